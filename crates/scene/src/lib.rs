@@ -1,0 +1,478 @@
+//! # scene — the primitives between producers and sinks
+//!
+//! Every tunnelvis producer (`interp` contour maps, `mesh` hidden-line meshes, `volume` particle
+//! renders) emits a [`Scene`]: a fixed-size pixel canvas with a [`ColorMap`] and a list of
+//! [`Primitive`]s (polylines, filled panels, indexed rasters, text labels). Every sink consumes
+//! one: the `tek4115` encoder turns it into 4100-series command bytes, [`Scene::render_rgb`]
+//! paints it directly into an RGB image (the "direct render" the emulator is checked against).
+//!
+//! ## Coordinates
+//! Scene coordinates are **pixel units of the canvas**, origin at the **lower-left** corner,
+//! y up — the 4115B's own pixel space (1280×1024, [`TEK4115_WIDTH`]×[`TEK4115_HEIGHT`]).
+//! Integer coordinate `(i, j)` addresses pixel column `i`, pixel row `j` counted from the
+//! bottom. Vector endpoints may be fractional; sinks round them to the nearest addressable point.
+//!
+//! Rasters are the exception that proves the rule: an [`IndexedRaster`] is placed by its
+//! lower-left pixel, but its `pixels` are stored **top row first** (image order), because every
+//! producer thinks in image rows and the 4115 paints a pixel viewport from its top-left corner.
+
+use std::path::Path;
+
+/// Width of the Tektronix 4115B screen in pixels (Programming for the 4115B, UO TR-1984-012).
+pub const TEK4115_WIDTH: u32 = 1280;
+/// Height of the Tektronix 4115B screen in pixels.
+pub const TEK4115_HEIGHT: u32 = 1024;
+
+/// An 8-bit-per-channel colour, the "machine RGB" 0..255 of the 4115B.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Rgb8 {
+    /// Red, 0..255.
+    pub r: u8,
+    /// Green, 0..255.
+    pub g: u8,
+    /// Blue, 0..255.
+    pub b: u8,
+}
+
+impl Rgb8 {
+    /// A colour from its three components.
+    pub const fn new(r: u8, g: u8, b: u8) -> Self {
+        Self { r, g, b }
+    }
+    /// A neutral grey `(v, v, v)`.
+    pub const fn grey(v: u8) -> Self {
+        Self { r: v, g: v, b: v }
+    }
+}
+
+/// A colour lookup table: index → colour, at most 256 entries (the 4115B's 8 bit planes).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct ColorMap {
+    entries: Vec<Rgb8>,
+}
+
+/// The most entries a colour map can hold (2⁸, one per value of 8 bit planes).
+pub const MAX_COLORS: usize = 256;
+
+impl ColorMap {
+    /// A colour map from explicit entries; `None` if there are none or more than [`MAX_COLORS`].
+    pub fn new(entries: Vec<Rgb8>) -> Option<Self> {
+        (!entries.is_empty() && entries.len() <= MAX_COLORS).then_some(Self { entries })
+    }
+
+    /// `n` evenly spaced greys from black (index 0) to white (index `n − 1`), `2 ≤ n ≤ 256`.
+    /// Entry `k` is `round(255·k/(n−1))`. Used for the report's grey-scale particle images
+    /// (Ch. 3.2: "different intensities of grey scale", white = [255, 255, 255]).
+    pub fn grey_ramp(n: usize) -> Option<Self> {
+        if !(2..=MAX_COLORS).contains(&n) {
+            return None;
+        }
+        let last = (n - 1) as f64;
+        Self::new(
+            (0..n)
+                .map(|k| Rgb8::grey((255.0 * k as f64 / last).round() as u8))
+                .collect(),
+        )
+    }
+
+    /// Number of entries.
+    pub fn len(&self) -> usize {
+        self.entries.len()
+    }
+
+    /// Always false: a colour map has at least one entry.
+    pub fn is_empty(&self) -> bool {
+        self.entries.is_empty()
+    }
+
+    /// The colour at `index`, or black when the index is beyond the table.
+    pub fn get(&self, index: u8) -> Rgb8 {
+        self.entries
+            .get(index as usize)
+            .copied()
+            .unwrap_or_default()
+    }
+
+    /// All entries in index order.
+    pub fn entries(&self) -> &[Rgb8] {
+        &self.entries
+    }
+}
+
+/// A point in scene (pixel) coordinates, origin lower-left, y up.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct Point {
+    /// Horizontal pixel coordinate.
+    pub x: f64,
+    /// Vertical pixel coordinate, counted from the bottom.
+    pub y: f64,
+}
+
+impl Point {
+    /// A point from its coordinates.
+    pub const fn new(x: f64, y: f64) -> Self {
+        Self { x, y }
+    }
+}
+
+/// The eight line styles of the 4100 series (SET LINE STYLE, `ESC M V`): 0 solid, 1 dotted,
+/// 2 dot-dash, 3 short dash, 4 long dash, 5 dash-3-dot, 6 dot-long-dash, 7 long-gap dash.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct LineStyle(pub u8);
+
+/// A connected chain of straight segments in one colour.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Polyline {
+    /// Vertices in drawing order; fewer than two draws nothing.
+    pub points: Vec<Point>,
+    /// Colour-map index of the line.
+    pub color: u8,
+    /// Dash pattern.
+    pub style: LineStyle,
+}
+
+/// A filled polygon (the 4100 "panel"), closed implicitly from the last vertex to the first.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Panel {
+    /// Boundary vertices.
+    pub points: Vec<Point>,
+    /// Colour-map index of the solid fill.
+    pub fill: u8,
+    /// Colour-map index of an outline drawn around it, if any.
+    pub outline: Option<u8>,
+}
+
+/// A rectangle of colour-map indices placed on the canvas.
+///
+/// `pixels[row * width + col]`, **row 0 = top row**. Each raster element covers
+/// `pixel_size × pixel_size` screen pixels (the report's 3×3-pixel "display units", Ch. 3.2), so
+/// the raster occupies `width·pixel_size × height·pixel_size` pixels with its lower-left corner
+/// at `(left, bottom)`.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct IndexedRaster {
+    /// Screen column of the raster's left edge.
+    pub left: u32,
+    /// Screen row (from the bottom) of the raster's bottom edge.
+    pub bottom: u32,
+    /// Elements per row.
+    pub width: u32,
+    /// Rows.
+    pub height: u32,
+    /// Screen pixels per element along each axis (1 = one element per pixel).
+    pub pixel_size: u32,
+    /// Colour-map indices, top row first.
+    pub pixels: Vec<u8>,
+}
+
+impl IndexedRaster {
+    /// A raster of `width × height` elements, or `None` if `pixels` has the wrong length or
+    /// `pixel_size` is 0.
+    pub fn new(
+        left: u32,
+        bottom: u32,
+        width: u32,
+        height: u32,
+        pixel_size: u32,
+        pixels: Vec<u8>,
+    ) -> Option<Self> {
+        (pixel_size > 0 && pixels.len() == width as usize * height as usize).then_some(Self {
+            left,
+            bottom,
+            width,
+            height,
+            pixel_size,
+            pixels,
+        })
+    }
+
+    /// Row `r` (0 = top) as a slice of indices.
+    pub fn row(&self, r: u32) -> &[u8] {
+        let w = self.width as usize;
+        &self.pixels[r as usize * w..(r as usize + 1) * w]
+    }
+
+    /// Width on screen in pixels.
+    pub fn screen_width(&self) -> u32 {
+        self.width * self.pixel_size
+    }
+
+    /// Height on screen in pixels.
+    pub fn screen_height(&self) -> u32 {
+        self.height * self.pixel_size
+    }
+}
+
+/// A text label drawn with the terminal's stroke font (GRAPHIC TEXT).
+#[derive(Debug, Clone, PartialEq)]
+pub struct TextLabel {
+    /// Lower-left corner of the first character cell.
+    pub origin: Point,
+    /// Character cell height in pixels.
+    pub height: f64,
+    /// Rotation in degrees, counter-clockwise.
+    pub rotation_degrees: f64,
+    /// Colour-map index.
+    pub color: u8,
+    /// Printable ASCII text (other characters are replaced by `?` by sinks).
+    pub text: String,
+}
+
+/// One drawable item.
+#[derive(Debug, Clone, PartialEq)]
+pub enum Primitive {
+    /// Vectors.
+    Polyline(Polyline),
+    /// A solid-filled polygon.
+    Panel(Panel),
+    /// An image of colour indices.
+    Raster(IndexedRaster),
+    /// A text label.
+    Text(TextLabel),
+}
+
+/// One page: a canvas, its colour map and what is drawn on it, in painting order.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Scene {
+    /// Canvas width in pixels.
+    pub width: u32,
+    /// Canvas height in pixels.
+    pub height: u32,
+    /// The colour map the primitives' indices refer to.
+    pub colors: ColorMap,
+    /// Colour-map index the page is erased to.
+    pub background: u8,
+    /// Items in painting order (later items paint over earlier ones).
+    pub items: Vec<Primitive>,
+}
+
+impl Scene {
+    /// An empty 4115B-sized page (1280×1024) with the given colour map, background index 0.
+    pub fn tek4115(colors: ColorMap) -> Self {
+        Self {
+            width: TEK4115_WIDTH,
+            height: TEK4115_HEIGHT,
+            colors,
+            background: 0,
+            items: Vec::new(),
+        }
+    }
+
+    /// Paint the scene's rasters, panels and polylines into an image of colour-map indices,
+    /// `width × height`, top row first (image order). Text labels are not painted here: only the
+    /// `tek4115` emulator carries the stroke font. Lines use Bresenham on rounded endpoints,
+    /// solid style only; panels are filled with the even-odd rule at pixel centres.
+    pub fn render_indices(&self) -> Vec<u8> {
+        let (w, h) = (self.width as usize, self.height as usize);
+        let mut buf = vec![self.background; w * h];
+        let mut put = |x: i64, y: i64, c: u8| {
+            if x >= 0 && y >= 0 && (x as usize) < w && (y as usize) < h {
+                buf[(h - 1 - y as usize) * w + x as usize] = c;
+            }
+        };
+        for item in &self.items {
+            match item {
+                Primitive::Raster(r) => {
+                    let s = r.pixel_size as i64;
+                    for row in 0..r.height {
+                        // raster row 0 is the top; its screen row index from the bottom:
+                        let y0 = r.bottom as i64 + (r.height - 1 - row) as i64 * s;
+                        for (col, &c) in r.row(row).iter().enumerate() {
+                            let x0 = r.left as i64 + col as i64 * s;
+                            for dy in 0..s {
+                                for dx in 0..s {
+                                    put(x0 + dx, y0 + dy, c);
+                                }
+                            }
+                        }
+                    }
+                }
+                Primitive::Polyline(p) => {
+                    for seg in p.points.windows(2) {
+                        bresenham(round(seg[0]), round(seg[1]), |x, y| put(x, y, p.color));
+                    }
+                }
+                Primitive::Panel(p) => {
+                    fill_even_odd(&p.points, w, h, |x, y| put(x, y, p.fill));
+                    if let Some(c) = p.outline {
+                        for (a, b) in p.points.iter().zip(p.points.iter().cycle().skip(1)) {
+                            bresenham(round(*a), round(*b), |x, y| put(x, y, c));
+                        }
+                    }
+                }
+                Primitive::Text(_) => {}
+            }
+        }
+        buf
+    }
+
+    /// [`Scene::render_indices`] looked up through the colour map.
+    pub fn render_rgb(&self) -> image::RgbImage {
+        let idx = self.render_indices();
+        let mut img = image::RgbImage::new(self.width, self.height);
+        for (px, &i) in img.pixels_mut().zip(idx.iter()) {
+            let c = self.colors.get(i);
+            *px = image::Rgb([c.r, c.g, c.b]);
+        }
+        img
+    }
+
+    /// Write [`Scene::render_rgb`] to a PNG file.
+    pub fn save_png(&self, path: &Path) -> Result<(), SceneError> {
+        self.render_rgb()
+            .save_with_format(path, image::ImageFormat::Png)
+            .map_err(|source| SceneError::Image {
+                path: path.display().to_string(),
+                source,
+            })
+    }
+}
+
+/// Errors from scene sinks.
+#[derive(Debug, thiserror::Error)]
+pub enum SceneError {
+    /// The image could not be encoded or written.
+    #[error("cannot write image {path}: {source}")]
+    Image {
+        /// The file being written.
+        path: String,
+        /// What the image library reported.
+        #[source]
+        source: image::ImageError,
+    },
+}
+
+fn round(p: Point) -> (i64, i64) {
+    (p.x.round() as i64, p.y.round() as i64)
+}
+
+/// Bresenham's integer line (Foley & van Dam 1983, the report's [5]), all octants, both
+/// endpoints plotted: `max(|dx|, |dy|) + 1` points, each 8-adjacent to the next.
+pub fn bresenham(from: (i64, i64), to: (i64, i64), mut plot: impl FnMut(i64, i64)) {
+    let (mut x, mut y) = from;
+    let dx = (to.0 - x).abs();
+    let dy = (to.1 - y).abs();
+    let sx = if to.0 >= x { 1 } else { -1 };
+    let sy = if to.1 >= y { 1 } else { -1 };
+    let mut err = dx - dy;
+    loop {
+        plot(x, y);
+        if (x, y) == to {
+            break;
+        }
+        let e2 = 2 * err;
+        if e2 > -dy {
+            err -= dy;
+            x += sx;
+        }
+        if e2 < dx {
+            err += dx;
+            y += sy;
+        }
+    }
+}
+
+/// Fill a polygon by the even-odd rule, sampling at pixel centres `(x + ½, y + ½)`.
+fn fill_even_odd(points: &[Point], w: usize, h: usize, mut plot: impl FnMut(i64, i64)) {
+    if points.len() < 3 {
+        return;
+    }
+    let mut xs = Vec::new();
+    for y in 0..h as i64 {
+        let yc = y as f64 + 0.5;
+        xs.clear();
+        for (a, b) in points.iter().zip(points.iter().cycle().skip(1)) {
+            if (a.y <= yc) != (b.y <= yc) {
+                xs.push(a.x + (yc - a.y) / (b.y - a.y) * (b.x - a.x));
+            }
+        }
+        xs.sort_by(f64::total_cmp);
+        for pair in xs.chunks_exact(2) {
+            let x0 = (pair[0] - 0.5).ceil().max(0.0) as i64;
+            let x1 = ((pair[1] - 0.5).floor() as i64).min(w as i64 - 1);
+            for x in x0..=x1 {
+                plot(x, y);
+            }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bresenham_counts_and_endpoints() {
+        for &(a, b) in &[
+            ((0, 0), (10, 3)),
+            ((5, 5), (-3, 9)),
+            ((0, 0), (0, -7)),
+            ((2, 2), (9, 9)),
+        ] {
+            let mut pts = Vec::new();
+            bresenham(a, b, |x, y| pts.push((x, y)));
+            let n = (b.0 - a.0).abs().max((b.1 - a.1).abs()) + 1;
+            assert_eq!(pts.len() as i64, n);
+            assert_eq!(pts[0], a);
+            assert_eq!(*pts.last().unwrap(), b);
+            for w in pts.windows(2) {
+                assert!((w[0].0 - w[1].0).abs() <= 1 && (w[0].1 - w[1].1).abs() <= 1);
+            }
+        }
+    }
+
+    #[test]
+    fn raster_is_placed_bottom_left_with_top_row_first() {
+        let map = ColorMap::grey_ramp(4).unwrap();
+        let mut s = Scene {
+            width: 4,
+            height: 4,
+            colors: map,
+            background: 0,
+            items: vec![],
+        };
+        // 2x1 raster of display units 2x2 at (0,0): indices [1, 2]
+        s.items.push(Primitive::Raster(
+            IndexedRaster::new(0, 0, 2, 1, 2, vec![1, 2]).unwrap(),
+        ));
+        let idx = s.render_indices();
+        // bottom two image rows (rows 2 and 3 of image order) hold the raster
+        assert_eq!(&idx[8..12], &[1, 1, 2, 2]);
+        assert_eq!(&idx[12..16], &[1, 1, 2, 2]);
+        assert_eq!(&idx[0..8], &[0; 8]);
+    }
+
+    #[test]
+    fn panel_fill_covers_pixel_centres_inside() {
+        let map = ColorMap::grey_ramp(2).unwrap();
+        let mut s = Scene {
+            width: 6,
+            height: 6,
+            colors: map,
+            background: 0,
+            items: vec![],
+        };
+        let sq = vec![
+            Point::new(1.0, 1.0),
+            Point::new(5.0, 1.0),
+            Point::new(5.0, 5.0),
+            Point::new(1.0, 5.0),
+        ];
+        s.items.push(Primitive::Panel(Panel {
+            points: sq,
+            fill: 1,
+            outline: None,
+        }));
+        let idx = s.render_indices();
+        let filled = idx.iter().filter(|&&c| c == 1).count();
+        assert_eq!(filled, 16);
+    }
+
+    #[test]
+    fn grey_ramp_ends() {
+        let m = ColorMap::grey_ramp(256).unwrap();
+        assert_eq!(m.get(0), Rgb8::grey(0));
+        assert_eq!(m.get(255), Rgb8::grey(255));
+        assert_eq!(m.get(128), Rgb8::grey(128));
+        assert!(ColorMap::grey_ramp(1).is_none());
+    }
+}

@@ -1,0 +1,241 @@
+//! The typed 4100-series command set (`docs/tek4100-protocol.md` §5).
+//!
+//! A [`Command`] is one unit of the host → terminal byte stream: an `ESC`-introduced command
+//! with its decoded parameters, a 4010-style mode control character (GS/US/FS), an xy address
+//! received in vector or marker mode, or a run of plain alpha-mode text. The stream-level form
+//! is kept (a GS vector run decodes to [`Command::EnterVectorMode`] followed by
+//! [`Command::VectorAddress`]es) so that decoding is lossless and transcripts show what was
+//! actually sent; [`crate::lower_vectors`]-style helpers turn it into plain MOVE/DRAW.
+//!
+//! Parameter value types ([`Xy`], [`Real`], [`ColorMapEntry`]) live here too; their byte
+//! encodings are in `params.rs`.
+
+/// An xy address in the terminal's 12-bit space, `0..=4095` on each axis (§2.4).
+///
+/// The same type carries terminal-space coordinates (MOVE, DRAW, panels, SET WINDOW) and pixel
+/// coordinates (SET PIXEL VIEWPORT, SET PIXEL BEAM POSITION): the wire encoding is identical.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Xy {
+    /// x, 0..=4095.
+    pub x: u16,
+    /// y, 0..=4095.
+    pub y: u16,
+}
+
+impl Xy {
+    /// The largest coordinate value an xy address can carry (12 bits).
+    pub const MAX: u16 = 4095;
+
+    /// An address; coordinates above [`Xy::MAX`] are clamped to it.
+    pub const fn new(x: u16, y: u16) -> Self {
+        Self {
+            x: if x > Self::MAX { Self::MAX } else { x },
+            y: if y > Self::MAX { Self::MAX } else { y },
+        }
+    }
+}
+
+/// A real parameter, `mantissa · 2^exponent` (§2.2), kept as the two integers that were sent so
+/// that decoding and re-encoding are lossless (90 may arrive as 45·2¹ or as 90·2⁰).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct Real {
+    /// Signed mantissa, |m| ≤ 32767.
+    pub mantissa: i16,
+    /// Signed binary exponent, |e| ≤ 32767.
+    pub exponent: i16,
+}
+
+impl Real {
+    /// The value as a float: `mantissa · 2^exponent`.
+    pub fn to_f64(self) -> f64 {
+        f64::from(self.mantissa) * 2f64.powi(i32::from(self.exponent))
+    }
+}
+
+/// One colour-map quadruple of SET SURFACE COLOR MAP: `index` ← `(c1, c2, c3)` in the current
+/// colour mode (RGB 0..100, machine RGB 0..255, HLS degrees/percent, CMY 0..100).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub struct ColorMapEntry {
+    /// Colour-map index (0..=255 on the 4115B).
+    pub index: i16,
+    /// First colour coordinate (R, H or C).
+    pub c1: i16,
+    /// Second colour coordinate (G, L or M).
+    pub c2: i16,
+    /// Third colour coordinate (B, S or Y).
+    pub c3: i16,
+}
+
+/// One decoded element of a 4100-series host stream.
+///
+/// Integers are 16-bit signed on the wire (|v| ≤ 32767, §2.1), hence `i16`.
+/// Opcodes and parameter types follow the spec's §5 command table; each variant names its opcode.
+#[derive(Debug, Clone, PartialEq, Eq, Hash)]
+pub enum Command {
+    // ----- mode and page -----
+    /// SELECT CODE, `ESC % !` i: 0 = Tek, 1 = ANSI, 2 = edit.
+    SelectCode(i16),
+    /// PAGE, `ESC FF`: erase graphics, home, alpha mode.
+    Page,
+    /// GS (0x1D): enter vector mode; the first following address is a dark move, later ones draw.
+    EnterVectorMode,
+    /// FS (0x1C): enter marker mode; each following address draws a marker.
+    EnterMarkerMode,
+    /// US (0x1F): return to alpha mode.
+    EnterAlphaMode,
+    /// An xy address received in vector or marker mode (bytes outside any ESC command).
+    VectorAddress(Xy),
+    /// Printable characters received in alpha mode, outside any command.
+    AlphaText(Vec<u8>),
+
+    // ----- dialog area and terminal set-up -----
+    /// SET DIALOG AREA VISIBILITY, `ESC L V` i: 0 hide, 1 show.
+    SetDialogAreaVisibility(i16),
+    /// SET DIALOG AREA LINES, `ESC L L` i.
+    SetDialogAreaLines(i16),
+    /// CLEAR DIALOG SCROLL, `ESC L Z`.
+    ClearDialogScroll,
+    /// ENABLE DIALOG AREA, `ESC K A` i.
+    EnableDialogArea(i16),
+    /// SET FLAGGING MODE, `ESC N F` i: 1 = DC1/DC3 (XON/XOFF) flow control.
+    SetFlaggingMode(i16),
+    /// SET QUEUE SIZE, `ESC N Q` i.
+    SetQueueSize(i16),
+    /// SET IGNORE DELETES, `ESC K I` i.
+    SetIgnoreDeletes(i16),
+    /// SET ECHO, `ESC K E` i.
+    SetEcho(i16),
+    /// CANCEL, `ESC K C`.
+    Cancel,
+    /// RENEW VIEW, `ESC K N` i (−1 = all views).
+    RenewView(i16),
+    /// CLEAR VIEW (as gnuplot uses it at init), `ESC R K` i.
+    ClearView(i16),
+    /// DELETE SEGMENT, `ESC S K` i (−1 = all).
+    DeleteSegment(i16),
+    /// SET BORDER VISIBILITY, `ESC R E` i.
+    SetBorderVisibility(i16),
+    /// SET FIXUP LEVEL, `ESC R F` i.
+    SetFixupLevel(i16),
+
+    // ----- colour -----
+    /// SET COLOR MODE, `ESC T M` i i i: colour coordinates, overlay mode, grey/colour.
+    SetColorMode {
+        /// Colour coordinate system (1 = RGB 0..100; others see `colors.rs`).
+        coordinates: i16,
+        /// Colour overlay mode (1 = opaque).
+        overlay: i16,
+        /// 1 = colour, 2 = grey.
+        grey: i16,
+    },
+    /// SET SURFACE COLOR MAP, `ESC T G` i surface, ia of quadruples.
+    SetSurfaceColorMap {
+        /// Surface number (1 in every driver seen).
+        surface: i16,
+        /// Quadruples in order.
+        entries: Vec<ColorMapEntry>,
+    },
+    /// SET BACKGROUND COLOR, `ESC T B` i i i in the current colour mode.
+    SetBackgroundColor(i16, i16, i16),
+    /// SET GIN CURSOR COLOR, `ESC T C` i i i.
+    SetGinCursorColor(i16, i16, i16),
+    /// SET SURFACE DEFINITIONS, `ESC R D` ia: bit planes per surface.
+    SetSurfaceDefinitions(Vec<i16>),
+
+    // ----- vectors, markers, panels, text -----
+    /// SET WINDOW, `ESC R W` xy xy: terminal-space rectangle shown on screen.
+    SetWindow {
+        /// Lower-left corner.
+        lower_left: Xy,
+        /// Upper-right corner.
+        upper_right: Xy,
+    },
+    /// SET LINE INDEX, `ESC M L` i: colour index for lines.
+    SetLineIndex(i16),
+    /// SET LINE STYLE, `ESC M V` i: 0..7.
+    SetLineStyle(i16),
+    /// SET MARKER TYPE, `ESC M M` i: 0..10.
+    SetMarkerType(i16),
+    /// MOVE, `ESC L F` xy.
+    Move(Xy),
+    /// DRAW (DRAW LINE), `ESC L G` xy.
+    Draw(Xy),
+    /// DRAW MARKER, `ESC L H` xy.
+    DrawMarker(Xy),
+    /// BEGIN PANEL BOUNDARY, `ESC L P` xy i: first vertex; i = 1 also draws the outline.
+    BeginPanelBoundary {
+        /// First vertex.
+        start: Xy,
+        /// 1 = draw the boundary, 0 = fill only.
+        draw_boundary: i16,
+    },
+    /// END PANEL, `ESC L E`: close and fill.
+    EndPanel,
+    /// SET FILL PATTERN, `ESC M P` i: ≤ 0 solid fill in colour −i, > 0 patterns.
+    SetFillPattern(i16),
+    /// GRAPHIC TEXT, `ESC L T` ca.
+    GraphicText(Vec<u8>),
+    /// SET TEXT INDEX, `ESC M T` i.
+    SetTextIndex(i16),
+    /// SET GRAPHTEXT SIZE, `ESC M C` i i i: width, height, spacing in terminal units.
+    SetGraphtextSize {
+        /// Character width.
+        width: i16,
+        /// Character height.
+        height: i16,
+        /// Inter-character spacing.
+        spacing: i16,
+    },
+    /// SET GRAPHTEXT ROTATION, `ESC M R` r: degrees.
+    SetGraphtextRotation(Real),
+    /// SET GRAPHTEXT PRECISION, `ESC M Q` i: 1 string, 2 stroke.
+    SetGraphtextPrecision(i16),
+    /// SET GRAPHTEXT FONT, `ESC M F` i.
+    SetGraphtextFont(i16),
+    /// SET CHARACTER PATH, `ESC M N` i.
+    SetCharacterPath(i16),
+    /// SET GRAPHICS AREA WRITING MODE, `ESC M G` i.
+    SetGraphicsAreaWritingMode(i16),
+    /// SET BACKGROUND INDICES, `ESC M B` i i.
+    SetBackgroundIndices(i16, i16),
+
+    // ----- pixel operations -----
+    /// BEGIN PIXEL OPERATIONS, `ESC R U` i i i.
+    BeginPixelOperations {
+        /// Surface (ZB sends 0, RAL −1).
+        surface: i16,
+        /// ALU mode (11 = replace).
+        alu_mode: i16,
+        /// Bits per pixel of the following RASTER WRITE / RUNLENGTH WRITE data.
+        bits_per_pixel: i16,
+    },
+    /// SET PIXEL VIEWPORT, `ESC R S` xy xy: two opposite corners, inclusive, pixel space.
+    SetPixelViewport {
+        /// First corner as sent.
+        first: Xy,
+        /// Opposite corner as sent.
+        second: Xy,
+    },
+    /// SET PIXEL BEAM POSITION, `ESC R H` xy.
+    SetPixelBeamPosition(Xy),
+    /// RASTER WRITE, `ESC R P` i ca: pixel count and the packed 6-bit characters as sent
+    /// (unpack them with the bits-per-pixel of the last BEGIN PIXEL OPERATIONS, §2.5).
+    RasterWrite {
+        /// Number of pixels encoded.
+        pixel_count: i16,
+        /// The character array's bytes, each `0x20 + six bits`.
+        packed: Vec<u8>,
+    },
+    /// RUNLENGTH WRITE, `ESC R L` ia: run codes `length · 2^bpp + colour` (§2.6).
+    RunlengthWrite(Vec<i16>),
+
+    /// Any `ESC` sequence this crate does not model, kept byte for byte so that it re-encodes
+    /// losslessly: `opcode` are the bytes after `ESC` that name it, `params` the raw bytes up to
+    /// (not including) the next `ESC` or mode control character.
+    Unknown {
+        /// Opcode characters after ESC (usually two letters).
+        opcode: Vec<u8>,
+        /// Raw parameter bytes.
+        params: Vec<u8>,
+    },
+}
