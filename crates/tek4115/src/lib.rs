@@ -12,6 +12,8 @@
 //! - [`emulator`]: executes commands on a 1280×1024, 8-plane framebuffer and renders a PNG.
 
 pub mod command;
+pub mod coords;
 pub mod emulator;
 
 pub use command::{ColorMapEntry, Command, Real, Xy};
+pub use coords::{DEFAULT_WINDOW, Window};
