@@ -1,0 +1,78 @@
+//! The 4115B framebuffer: 1280 × 1024 pixels of 8 bit planes, one colour-map index per pixel.
+//!
+//! Addressing is the terminal's pixel space (`docs/tek4100-protocol.md` §3): `(x, y)` with the
+//! origin at the **lower-left**, y up. Storage is image order (row 0 = the top screen row), so
+//! the buffer converts to a PNG without flipping. Writes outside the screen are clipped.
+
+use scene::{TEK4115_HEIGHT, TEK4115_WIDTH};
+
+/// Screen width in pixels.
+pub const WIDTH: i64 = TEK4115_WIDTH as i64;
+/// Screen height in pixels.
+pub const HEIGHT: i64 = TEK4115_HEIGHT as i64;
+
+/// One colour-map index per pixel, top row first.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Framebuffer {
+    indices: Vec<u8>,
+    /// Set by every write, cleared by [`Framebuffer::erase`]; lets `--pages` skip blank pages.
+    drawn: bool,
+}
+
+impl Default for Framebuffer {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl Framebuffer {
+    /// An erased (all index 0) screen.
+    pub fn new() -> Self {
+        Self {
+            indices: vec![0; (WIDTH * HEIGHT) as usize],
+            drawn: false,
+        }
+    }
+
+    /// Set pixel `(x, y)` (lower-left origin) to `index`; outside the screen nothing happens.
+    #[inline]
+    pub fn put(&mut self, x: i64, y: i64, index: u8) {
+        if (0..WIDTH).contains(&x) && (0..HEIGHT).contains(&y) {
+            self.indices[((HEIGHT - 1 - y) * WIDTH + x) as usize] = index;
+            self.drawn = true;
+        }
+    }
+
+    /// Set pixels `x0..=x1` of row `y` to `index`, clipped to the screen.
+    pub fn fill_span(&mut self, x0: i64, x1: i64, y: i64, index: u8) {
+        let (x0, x1) = (x0.max(0), x1.min(WIDTH - 1));
+        if x0 > x1 || !(0..HEIGHT).contains(&y) {
+            return;
+        }
+        let row = ((HEIGHT - 1 - y) * WIDTH) as usize;
+        self.indices[row + x0 as usize..=row + x1 as usize].fill(index);
+        self.drawn = true;
+    }
+
+    /// The index at `(x, y)` (lower-left origin), `None` outside the screen.
+    pub fn get(&self, x: i64, y: i64) -> Option<u8> {
+        ((0..WIDTH).contains(&x) && (0..HEIGHT).contains(&y))
+            .then(|| self.indices[((HEIGHT - 1 - y) * WIDTH + x) as usize])
+    }
+
+    /// Set every pixel to index 0 (the background), as PAGE does.
+    pub fn erase(&mut self) {
+        self.indices.fill(0);
+        self.drawn = false;
+    }
+
+    /// Whether anything was written since the last erase.
+    pub fn is_drawn(&self) -> bool {
+        self.drawn
+    }
+
+    /// All indices, row 0 = top screen row, `WIDTH` per row.
+    pub fn indices(&self) -> &[u8] {
+        &self.indices
+    }
+}

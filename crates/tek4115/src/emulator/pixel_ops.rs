@@ -1,0 +1,342 @@
+//! Pixel operations: BEGIN PIXEL OPERATIONS, SET PIXEL VIEWPORT, SET PIXEL BEAM POSITION,
+//! RASTER WRITE and RUNLENGTH WRITE (`docs/tek4100-protocol.md` §2.5, §2.6, §5, Q2–Q5).
+//!
+//! ## Conventions (the one place they are decided; see also `docs/emulator.md`)
+//! - **Viewport**: SET PIXEL VIEWPORT's two corners may arrive in either order (ZB sends
+//!   lower-left/upper-right, RAL upper-left/lower-right); they are normalised to the inclusive
+//!   rectangle `left..=right × bottom..=top`, clipped to the screen.
+//! - **Beam start**: after SET PIXEL VIEWPORT the beam is at the viewport's **upper-left**
+//!   pixel `(left, top)`.
+//! - **Painting order**: each pixel is written at the beam, then the beam moves one pixel right;
+//!   past `right` it wraps to `left` of the next row **down**; below `bottom` it wraps to `top`.
+//!   This is what RAL's "no beam repositioning between rows" RUNLENGTH images need, and it makes
+//!   a top-row-first [`scene::IndexedRaster`] come out the right way up.
+//! - **SET PIXEL BEAM POSITION** follows the protocol crate's decision (`pixel.rs`,
+//!   `BEAM_POSITION_IS_ABSOLUTE`): an **absolute** pixel address, clamped into the viewport.
+//!   (Evidence the other way, reported to the lead: ZB's 4107 driver sends `(0, row)` after a
+//!   viewport at an arbitrary `(x, y)`, commenting "Coords here are relative to the pixel
+//!   viewport", with an absolute `y +` commented out. [`BEAM_POSITION_RELATIVE_TO_VIEWPORT`]
+//!   switches the reading in one place.)
+//! - **Bits per pixel** (BEGIN PIXEL OPERATIONS' third parameter) applies to both RASTER WRITE
+//!   unpacking and the RUNLENGTH multiplier `2^bpp` (Q5, as RAL sends it). Values 1..=8.
+//! - **ALU mode**: only 11 (replace) is sourced (ZB "overwrite", RAL); any other mode is
+//!   reported as unmodelled and painted as replace.
+
+use super::framebuffer::{Framebuffer, HEIGHT, WIDTH};
+
+/// Whether SET PIXEL BEAM POSITION addresses are offsets from the viewport's lower-left pixel
+/// (ZB's reading) instead of absolute pixels (the protocol crate's decision, followed here; see
+/// the module docs).
+pub const BEAM_POSITION_RELATIVE_TO_VIEWPORT: bool = false;
+
+/// The one ALU mode sources give: 11 = replace the pixel's planes with the new value.
+pub const ALU_REPLACE: i16 = 11;
+
+/// Largest bits-per-pixel value: the 4115B's 8 bit planes.
+pub const MAX_BITS_PER_PIXEL: u32 = 8;
+
+/// An inclusive pixel rectangle, lower-left origin.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct PixelViewport {
+    /// Leftmost column.
+    pub left: i64,
+    /// Bottom row.
+    pub bottom: i64,
+    /// Rightmost column (inclusive).
+    pub right: i64,
+    /// Top row (inclusive).
+    pub top: i64,
+}
+
+impl PixelViewport {
+    /// The whole screen, the power-up viewport [INF].
+    pub const FULL_SCREEN: Self = Self {
+        left: 0,
+        bottom: 0,
+        right: WIDTH - 1,
+        top: HEIGHT - 1,
+    };
+
+    /// The inclusive rectangle spanned by two opposite corners sent in any order, clipped to the
+    /// screen.
+    pub fn from_corners(a: (i64, i64), b: (i64, i64)) -> Self {
+        let clip_x = |v: i64| v.clamp(0, WIDTH - 1);
+        let clip_y = |v: i64| v.clamp(0, HEIGHT - 1);
+        Self {
+            left: clip_x(a.0.min(b.0)),
+            right: clip_x(a.0.max(b.0)),
+            bottom: clip_y(a.1.min(b.1)),
+            top: clip_y(a.1.max(b.1)),
+        }
+    }
+
+    /// Width in pixels.
+    pub fn width(&self) -> i64 {
+        self.right - self.left + 1
+    }
+
+    /// Height in pixels.
+    pub fn height(&self) -> i64 {
+        self.top - self.bottom + 1
+    }
+}
+
+/// The pixel-operation state: viewport, beam, bits per pixel, ALU mode, surface.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct PixelOps {
+    /// Current viewport.
+    pub viewport: PixelViewport,
+    /// Beam column (absolute screen pixel).
+    pub beam_x: i64,
+    /// Beam row (absolute screen pixel, from the bottom).
+    pub beam_y: i64,
+    /// Bits per pixel of RASTER WRITE data and of the RUNLENGTH multiplier.
+    pub bits_per_pixel: u32,
+    /// ALU mode as sent.
+    pub alu_mode: i16,
+    /// Surface as sent (0 and −1 both mean "all planes" in ZB/RAL usage).
+    pub surface: i16,
+}
+
+impl Default for PixelOps {
+    fn default() -> Self {
+        Self::new()
+    }
+}
+
+impl PixelOps {
+    /// Power-up state [INF]: full-screen viewport, beam at its upper-left, 8 bits per pixel
+    /// (all planes), replace.
+    pub fn new() -> Self {
+        Self {
+            viewport: PixelViewport::FULL_SCREEN,
+            beam_x: 0,
+            beam_y: HEIGHT - 1,
+            bits_per_pixel: MAX_BITS_PER_PIXEL,
+            alu_mode: ALU_REPLACE,
+            surface: 0,
+        }
+    }
+
+    /// SET PIXEL VIEWPORT: normalise the corners and put the beam at the upper-left.
+    pub fn set_viewport(&mut self, a: (i64, i64), b: (i64, i64)) {
+        self.viewport = PixelViewport::from_corners(a, b);
+        self.beam_x = self.viewport.left;
+        self.beam_y = self.viewport.top;
+    }
+
+    /// SET PIXEL BEAM POSITION (see [`BEAM_POSITION_RELATIVE_TO_VIEWPORT`]), clamped into the
+    /// viewport.
+    pub fn set_beam(&mut self, x: i64, y: i64) {
+        let v = self.viewport;
+        let (ax, ay) = if BEAM_POSITION_RELATIVE_TO_VIEWPORT {
+            (v.left + x, v.bottom + y)
+        } else {
+            (x, y)
+        };
+        self.beam_x = ax.clamp(v.left, v.right);
+        self.beam_y = ay.clamp(v.bottom, v.top);
+    }
+
+    /// Paint `count` pixels of `index` at the beam, advancing and wrapping it.
+    ///
+    /// Each stretch up to the viewport's right edge is painted as one slice fill.
+    pub fn paint_run(&mut self, fb: &mut Framebuffer, index: u8, mut count: u64) {
+        let v = self.viewport;
+        while count > 0 {
+            let room = (v.right - self.beam_x + 1) as u64;
+            let n = room.min(count);
+            fb.fill_span(self.beam_x, self.beam_x + n as i64 - 1, self.beam_y, index);
+            count -= n;
+            self.beam_x += n as i64;
+            if self.beam_x > v.right {
+                self.beam_x = v.left;
+                self.beam_y -= 1;
+                if self.beam_y < v.bottom {
+                    self.beam_y = v.top;
+                }
+            }
+        }
+    }
+
+    /// Paint one pixel at the beam and advance it.
+    #[inline]
+    pub fn paint(&mut self, fb: &mut Framebuffer, index: u8) {
+        fb.put(self.beam_x, self.beam_y, index);
+        self.beam_x += 1;
+        if self.beam_x > self.viewport.right {
+            self.beam_x = self.viewport.left;
+            self.beam_y -= 1;
+            if self.beam_y < self.viewport.bottom {
+                self.beam_y = self.viewport.top;
+            }
+        }
+    }
+}
+
+/// What went wrong unpacking pixel data (reported, never fatal unless strict).
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub enum PixelDataIssue {
+    /// The character array holds fewer bits than `pixel_count × bpp`; `available` pixels were
+    /// painted.
+    ShortData {
+        /// Pixels announced.
+        announced: usize,
+        /// Pixels the characters actually hold.
+        available: usize,
+    },
+    /// A packed character outside `0x20..=0x5F` (its low six bits were used).
+    BadCharacter {
+        /// Position in the character array.
+        position: usize,
+        /// The byte.
+        byte: u8,
+    },
+    /// A negative pixel count.
+    NegativeCount(i16),
+}
+
+/// Unpack RASTER WRITE characters (§2.5): each char carries six bits (`char − 0x20`), the bits
+/// form one MSB-first stream, cut into `bpp`-bit pixel values. Returns at most `pixel_count`
+/// values and the first issue found.
+pub fn unpack_raster(
+    packed: &[u8],
+    bits_per_pixel: u32,
+    pixel_count: usize,
+) -> (Vec<u8>, Option<PixelDataIssue>) {
+    let bpp = bits_per_pixel.clamp(1, MAX_BITS_PER_PIXEL);
+    let mut issue = None;
+    let mut out = Vec::with_capacity(pixel_count);
+    let mut acc: u32 = 0;
+    let mut nbits: u32 = 0;
+    let mask = (1u32 << bpp) - 1;
+    for (position, &byte) in packed.iter().enumerate() {
+        if out.len() == pixel_count {
+            break;
+        }
+        if !(0x20..=0x5F).contains(&byte) && issue.is_none() {
+            issue = Some(PixelDataIssue::BadCharacter { position, byte });
+        }
+        acc = (acc << 6) | u32::from(byte.wrapping_sub(0x20) & 0x3F);
+        nbits += 6;
+        while nbits >= bpp && out.len() < pixel_count {
+            nbits -= bpp;
+            out.push(((acc >> nbits) & mask) as u8);
+        }
+        acc &= (1u32 << nbits) - 1;
+    }
+    if out.len() < pixel_count && issue.is_none() {
+        issue = Some(PixelDataIssue::ShortData {
+            announced: pixel_count,
+            available: out.len(),
+        });
+    }
+    (out, issue)
+}
+
+/// Split a RUNLENGTH WRITE code (§2.6): `code = run_length · 2^bpp + colour_index`.
+/// Returns `(run_length, colour_index)`; negative codes are `None`.
+pub fn split_runlength(code: i16, bits_per_pixel: u32) -> Option<(u32, u8)> {
+    let bpp = bits_per_pixel.clamp(1, MAX_BITS_PER_PIXEL);
+    let code = u32::try_from(code).ok()?;
+    Some((code >> bpp, (code & ((1 << bpp) - 1)) as u8))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn unpack_matches_the_spec_table() {
+        assert_eq!(unpack_raster(&[0x24, 0x43], 4, 3).0, vec![1, 2, 3]);
+        assert_eq!(
+            unpack_raster(&[0x21, 0x3A, 0x5C, 0x30], 4, 5).0,
+            vec![0, 5, 10, 15, 1]
+        );
+        assert_eq!(unpack_raster(&[0x3E, 0x30], 4, 2).0, vec![7, 9]);
+        assert_eq!(
+            unpack_raster(&[0x4C, 0x50], 1, 8).0,
+            vec![1, 0, 1, 1, 0, 0, 1, 1]
+        );
+        assert_eq!(
+            unpack_raster(&[0x5F, 0x50, 0x22, 0x20], 8, 3).0,
+            vec![255, 0, 128]
+        );
+    }
+
+    #[test]
+    fn unpack_reports_short_and_bad_data() {
+        let (v, issue) = unpack_raster(&[0x24], 4, 3);
+        assert_eq!(v, vec![1]);
+        assert_eq!(
+            issue,
+            Some(PixelDataIssue::ShortData {
+                announced: 3,
+                available: 1
+            })
+        );
+        let (_, issue) = unpack_raster(&[0x24, 0x7F], 4, 3);
+        assert_eq!(
+            issue,
+            Some(PixelDataIssue::BadCharacter {
+                position: 1,
+                byte: 0x7F
+            })
+        );
+    }
+
+    #[test]
+    fn runlength_codes_match_the_spec_table() {
+        assert_eq!(split_runlength(773, 8), Some((3, 5)));
+        assert_eq!(split_runlength(96, 4), Some((6, 0)));
+        assert_eq!(split_runlength(127 * 256 + 9, 8), Some((127, 9)));
+        assert_eq!(split_runlength(-1, 8), None);
+    }
+
+    #[test]
+    fn viewport_normalises_and_beam_wraps_down() {
+        let mut ops = PixelOps::new();
+        ops.set_viewport((12, 10), (10, 11)); // upper-right / lower-left in odd order
+        assert_eq!(
+            ops.viewport,
+            PixelViewport {
+                left: 10,
+                bottom: 10,
+                right: 12,
+                top: 11
+            }
+        );
+        assert_eq!((ops.beam_x, ops.beam_y), (10, 11));
+        let mut fb = Framebuffer::new();
+        for i in 1..=7 {
+            ops.paint(&mut fb, i);
+        }
+        assert_eq!(fb.get(10, 11), Some(7)); // 7th pixel wrapped back to the top-left
+        assert_eq!(fb.get(12, 11), Some(3));
+        assert_eq!(fb.get(10, 10), Some(4));
+        assert_eq!(fb.get(12, 10), Some(6));
+        ops.set_beam(11, 10);
+        assert_eq!((ops.beam_x, ops.beam_y), (11, 10));
+        ops.set_beam(100, 100);
+        assert_eq!((ops.beam_x, ops.beam_y), (12, 11));
+        ops.set_beam(0, 0);
+        assert_eq!((ops.beam_x, ops.beam_y), (10, 10));
+    }
+
+    #[test]
+    fn paint_run_equals_repeated_paint() {
+        let mut a = PixelOps::new();
+        let mut b = PixelOps::new();
+        a.set_viewport((3, 3), (9, 6));
+        b.set_viewport((3, 3), (9, 6));
+        let (mut fa, mut fb) = (Framebuffer::new(), Framebuffer::new());
+        for (i, n) in [(1u8, 5u64), (2, 11), (3, 40), (4, 1)] {
+            a.paint_run(&mut fa, i, n);
+            for _ in 0..n {
+                b.paint(&mut fb, i);
+            }
+        }
+        assert_eq!(fa, fb);
+        assert_eq!((a.beam_x, a.beam_y), (b.beam_x, b.beam_y));
+    }
+}
