@@ -1,0 +1,344 @@
+//! The report's raw volume file, streamed: D(i, j, k) with i fastest, then j, then k (Ch. 3.2,
+//! "D(i,j,k) precedes D(i₁,j₁,k₁) if (k,j,i) is lexicographically less"), no header.
+//!
+//! Samples are f32 (default; A14), u8 or u16, little- or big-endian. A [`RawReader`] holds one
+//! plane of bytes and converts it into the caller's f32 plane, so memory is O(nx·ny) however
+//! many planes there are. The file length is checked against the dimensions when it is opened;
+//! every plane is checked for NaN and negative values, naming the voxel and byte offset.
+//! Obstacles: +∞ in f32 data, or any sample equal to the configured sentinel (for u8/u16 data
+//! there is no ∞, so a sentinel such as 255 or 65535 marks solid voxels).
+
+use crate::error::VolumeError;
+use crate::source::{Dims, PlaneSource, check_plane};
+use std::fs::File;
+use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::path::{Path, PathBuf};
+
+/// Sample type of a raw file.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum SampleType {
+    /// IEEE-754 binary32.
+    #[default]
+    F32,
+    /// Unsigned byte.
+    U8,
+    /// Unsigned 16-bit integer (the report's 2 bytes per voxel, Ch. 5.3).
+    U16,
+}
+
+impl SampleType {
+    /// Bytes per sample.
+    pub fn size(self) -> usize {
+        match self {
+            SampleType::F32 => 4,
+            SampleType::U8 => 1,
+            SampleType::U16 => 2,
+        }
+    }
+
+    /// Lower-case name (`f32`, `u8`, `u16`).
+    pub fn name(self) -> &'static str {
+        match self {
+            SampleType::F32 => "f32",
+            SampleType::U8 => "u8",
+            SampleType::U16 => "u16",
+        }
+    }
+}
+
+/// Byte order of multi-byte samples.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Endian {
+    /// Least significant byte first.
+    #[default]
+    Little,
+    /// Most significant byte first.
+    Big,
+}
+
+/// How to read a raw file.
+#[derive(Debug, Clone, Copy, PartialEq, Default)]
+pub struct RawFormat {
+    /// Sample type.
+    pub sample: SampleType,
+    /// Byte order.
+    pub endian: Endian,
+    /// A sample value (after conversion to f32) that marks an obstacle voxel, besides +∞.
+    pub obstacle_sentinel: Option<f32>,
+}
+
+/// Streaming reader of a raw volume from any seekable byte source.
+pub struct RawReader<R> {
+    inner: R,
+    path: PathBuf,
+    dims: Dims,
+    format: RawFormat,
+    bytes: Vec<u8>,
+    /// Byte position of `inner` (to skip needless seeks when planes come in order).
+    position: u64,
+}
+
+impl RawReader<BufReader<File>> {
+    /// Open a file and check its length against `dims` and the sample size.
+    pub fn open(path: &Path, dims: Dims, format: RawFormat) -> Result<Self, VolumeError> {
+        let file = File::open(path).map_err(|e| VolumeError::io(path, e))?;
+        let len = file.metadata().map_err(|e| VolumeError::io(path, e))?.len();
+        Self::with_length(BufReader::new(file), len, path, dims, format)
+    }
+}
+
+impl<R: Read + Seek> RawReader<R> {
+    /// A reader over `inner`, which holds `len` bytes; `path` names it in errors.
+    pub fn with_length(
+        inner: R,
+        len: u64,
+        path: &Path,
+        dims: Dims,
+        format: RawFormat,
+    ) -> Result<Self, VolumeError> {
+        let expected = dims.len() as u64 * format.sample.size() as u64;
+        if len != expected {
+            return Err(VolumeError::SizeMismatch {
+                path: path.to_path_buf(),
+                expected,
+                actual: len,
+                nx: dims.nx,
+                ny: dims.ny,
+                nz: dims.nz,
+                sample: format.sample.name(),
+            });
+        }
+        Ok(Self {
+            inner,
+            path: path.to_path_buf(),
+            dims,
+            format,
+            bytes: vec![0; dims.plane_len() * format.sample.size()],
+            position: 0,
+        })
+    }
+
+    /// Bytes of one plane (the size of the reused buffer).
+    pub fn plane_bytes(&self) -> usize {
+        self.bytes.len()
+    }
+}
+
+impl<R: Read + Seek> PlaneSource for RawReader<R> {
+    fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        let offset = k as u64 * self.bytes.len() as u64;
+        if offset != self.position {
+            self.inner
+                .seek(SeekFrom::Start(offset))
+                .map_err(|e| VolumeError::io(&self.path, e))?;
+            self.position = offset;
+        }
+        let mut filled = 0;
+        while filled < self.bytes.len() {
+            match self.inner.read(&mut self.bytes[filled..]) {
+                Ok(0) => {
+                    return Err(VolumeError::Truncated {
+                        path: self.path.clone(),
+                        k,
+                        offset,
+                        needed: (self.bytes.len() - filled) as u64,
+                    });
+                }
+                Ok(n) => filled += n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(VolumeError::io(&self.path, e)),
+            }
+        }
+        self.position = offset + filled as u64;
+        decode_samples(&self.bytes, self.format, out);
+        check_plane(
+            &self.path,
+            self.dims,
+            k,
+            out,
+            offset,
+            self.format.sample.size() as u64,
+        )?;
+        if let Some(s) = self.format.obstacle_sentinel {
+            for d in out.iter_mut() {
+                if *d == s {
+                    *d = f32::INFINITY;
+                }
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Convert raw sample bytes into f32 (`out.len()` samples). Sentinels are applied after the
+/// NaN/negative check, so a negative sentinel such as −1 is allowed.
+pub fn decode_samples(bytes: &[u8], format: RawFormat, out: &mut [f32]) {
+    match (format.sample, format.endian) {
+        (SampleType::F32, Endian::Little) => {
+            for (o, b) in out.iter_mut().zip(bytes.chunks_exact(4)) {
+                *o = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+            }
+        }
+        (SampleType::F32, Endian::Big) => {
+            for (o, b) in out.iter_mut().zip(bytes.chunks_exact(4)) {
+                *o = f32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+            }
+        }
+        (SampleType::U16, Endian::Little) => {
+            for (o, b) in out.iter_mut().zip(bytes.chunks_exact(2)) {
+                *o = u16::from_le_bytes([b[0], b[1]]) as f32;
+            }
+        }
+        (SampleType::U16, Endian::Big) => {
+            for (o, b) in out.iter_mut().zip(bytes.chunks_exact(2)) {
+                *o = u16::from_be_bytes([b[0], b[1]]) as f32;
+            }
+        }
+        (SampleType::U8, _) => {
+            for (o, &b) in out.iter_mut().zip(bytes) {
+                *o = b as f32;
+            }
+        }
+    }
+}
+
+/// Read a whole raw file into memory (small volumes, masks, tests).
+pub fn read_volume(
+    path: &Path,
+    dims: Dims,
+    format: RawFormat,
+) -> Result<crate::source::Volume, VolumeError> {
+    let mut reader = RawReader::open(path, dims, format)?;
+    let mut data = vec![0.0f32; dims.len()];
+    for (k, plane) in data.chunks_exact_mut(dims.plane_len()).enumerate() {
+        reader.read_plane(k, plane)?;
+    }
+    crate::source::Volume::new(dims, data)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use std::io::Cursor;
+
+    fn reader(
+        bytes: Vec<u8>,
+        dims: Dims,
+        format: RawFormat,
+    ) -> Result<RawReader<Cursor<Vec<u8>>>, VolumeError> {
+        let len = bytes.len() as u64;
+        RawReader::with_length(Cursor::new(bytes), len, Path::new("t.raw"), dims, format)
+    }
+
+    #[test]
+    fn reads_all_types_and_orders() {
+        let dims = Dims::new(2, 1, 2).unwrap();
+        let vals = [0.5f32, 1.0, 2.0, 300.0];
+        let mut out = vec![0.0; 2];
+        let le: Vec<u8> = vals.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let be: Vec<u8> = vals.iter().flat_map(|v| v.to_be_bytes()).collect();
+        let mut r = reader(le, dims, RawFormat::default()).unwrap();
+        r.read_plane(1, &mut out).unwrap();
+        assert_eq!(out, vec![2.0, 300.0]);
+        r.read_plane(0, &mut out).unwrap();
+        assert_eq!(out, vec![0.5, 1.0]);
+        let fmt = RawFormat {
+            endian: Endian::Big,
+            ..Default::default()
+        };
+        let mut r = reader(be, dims, fmt).unwrap();
+        r.read_plane(1, &mut out).unwrap();
+        assert_eq!(out, vec![2.0, 300.0]);
+        let u16s: Vec<u8> = [1u16, 2, 65535, 7]
+            .iter()
+            .flat_map(|v| v.to_be_bytes())
+            .collect();
+        let fmt = RawFormat {
+            sample: SampleType::U16,
+            endian: Endian::Big,
+            obstacle_sentinel: Some(65535.0),
+        };
+        let mut r = reader(u16s, dims, fmt).unwrap();
+        r.read_plane(1, &mut out).unwrap();
+        assert_eq!(out, vec![f32::INFINITY, 7.0]);
+        let fmt = RawFormat {
+            sample: SampleType::U8,
+            ..Default::default()
+        };
+        let mut r = reader(vec![1, 2, 3, 255], dims, fmt).unwrap();
+        r.read_plane(1, &mut out).unwrap();
+        assert_eq!(out, vec![3.0, 255.0]);
+    }
+
+    #[test]
+    fn wrong_length_is_reported_with_both_sizes() {
+        let dims = Dims::new(4, 4, 4).unwrap();
+        let e = reader(vec![0; 100], dims, RawFormat::default())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("100 bytes") && e.contains("256 bytes") && e.contains("4×4×4"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn truncation_after_open_is_reported() {
+        // Claim a longer length than the data really has (a file shrinking under us).
+        let dims = Dims::new(2, 2, 2).unwrap();
+        let mut r = RawReader::with_length(
+            Cursor::new(vec![0u8; 20]),
+            32,
+            Path::new("t.raw"),
+            dims,
+            RawFormat::default(),
+        )
+        .unwrap();
+        let mut out = vec![0.0; 4];
+        r.read_plane(0, &mut out).unwrap();
+        let e = r.read_plane(1, &mut out).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                VolumeError::Truncated {
+                    k: 1,
+                    offset: 16,
+                    needed: 12,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn nan_and_negative_are_errors_with_position() {
+        let dims = Dims::new(2, 2, 1).unwrap();
+        let vals = [0.0f32, 1.0, -2.0, 1.0];
+        let bytes: Vec<u8> = vals.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let mut r = reader(bytes, dims, RawFormat::default()).unwrap();
+        let e = r.read_plane(0, &mut [0.0; 4]).unwrap_err().to_string();
+        assert!(
+            e.contains("(i=0, j=1, k=0)") && e.contains("byte offset 8"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn memory_does_not_grow_with_nz() {
+        // A tall thin volume: 4×3×100000 f32 (4.8 MB). The reader's buffer is one plane.
+        let dims = Dims::new(4, 3, 100_000).unwrap();
+        let bytes = vec![0u8; dims.len() * 4];
+        let mut r = reader(bytes, dims, RawFormat::default()).unwrap();
+        assert_eq!(r.plane_bytes(), 48);
+        let mut out = vec![0.0; 12];
+        for k in 0..dims.nz {
+            r.read_plane(k, &mut out).unwrap();
+        }
+    }
+}

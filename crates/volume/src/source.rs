@@ -1,0 +1,423 @@
+//! Volumes as sources of k-planes (the report's storage order: i fastest, then j, then k —
+//! Ch. 3.2), the in-memory [`Volume`], and adapters that turn masks or thresholds into the
+//! report's obstacle marker D = +∞ (Ch. 4) or pack blocks of voxels (Ch. 5.1).
+//!
+//! Every renderer in this crate pulls planes through [`PlaneSource::read_plane`] into one
+//! reused buffer, so memory never grows with the number of planes.
+
+use crate::error::{BadDensity, VolumeError};
+use std::path::{Path, PathBuf};
+
+/// Sample counts along i (fastest), j and k (slowest).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
+pub struct Dims {
+    /// Samples along i.
+    pub nx: usize,
+    /// Samples along j.
+    pub ny: usize,
+    /// Samples along k.
+    pub nz: usize,
+}
+
+impl Dims {
+    /// Checked dimensions: all positive and nx·ny·nz fits in a `usize`.
+    pub fn new(nx: usize, ny: usize, nz: usize) -> Result<Self, VolumeError> {
+        let bad = |reason| VolumeError::BadDims { nx, ny, nz, reason };
+        if nx == 0 || ny == 0 || nz == 0 {
+            return Err(bad("every dimension must be at least 1"));
+        }
+        nx.checked_mul(ny)
+            .and_then(|p| p.checked_mul(nz))
+            .ok_or_else(|| bad("nx·ny·nz overflows"))?;
+        if nz > u32::MAX as usize - 1 || nx > u32::MAX as usize || ny > u32::MAX as usize {
+            return Err(bad("a dimension exceeds 2³² − 2"));
+        }
+        Ok(Self { nx, ny, nz })
+    }
+
+    /// Voxels in one k-plane.
+    pub fn plane_len(&self) -> usize {
+        self.nx * self.ny
+    }
+
+    /// Voxels in the volume.
+    pub fn len(&self) -> usize {
+        self.nx * self.ny * self.nz
+    }
+
+    /// Always false (dimensions are at least 1).
+    pub fn is_empty(&self) -> bool {
+        self.len() == 0
+    }
+
+    /// (nx, ny, nz).
+    pub fn tuple(&self) -> (usize, usize, usize) {
+        (self.nx, self.ny, self.nz)
+    }
+}
+
+/// Something that yields k-planes of densities (+∞ = obstacle), in any order.
+pub trait PlaneSource {
+    /// The volume's dimensions.
+    fn dims(&self) -> Dims;
+    /// Fill `out` (length nx·ny, i fastest) with plane `k`.
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError>;
+}
+
+impl<S: PlaneSource + ?Sized> PlaneSource for &mut S {
+    fn dims(&self) -> Dims {
+        (**self).dims()
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        (**self).read_plane(k, out)
+    }
+}
+
+impl<S: PlaneSource + ?Sized> PlaneSource for Box<S> {
+    fn dims(&self) -> Dims {
+        (**self).dims()
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        (**self).read_plane(k, out)
+    }
+}
+
+/// Reject NaN and negative densities of plane `k`, naming the voxel (i, j, k) and its byte
+/// offset (`sample_bytes` per voxel from `base_offset`).
+pub fn check_plane(
+    path: &Path,
+    dims: Dims,
+    k: usize,
+    plane: &[f32],
+    base_offset: u64,
+    sample_bytes: u64,
+) -> Result<(), VolumeError> {
+    // Fast path: one branch-free pass; `!(d >= 0)` is true for NaN and for negatives.
+    if plane.iter().all(|&d| d >= 0.0) {
+        return Ok(());
+    }
+    let index = plane
+        .iter()
+        .position(|&d| d.is_nan() || d < 0.0)
+        .unwrap_or(0);
+    let value = plane[index];
+    Err(VolumeError::BadDensity {
+        path: path.to_path_buf(),
+        i: index % dims.nx,
+        j: index / dims.nx,
+        k,
+        offset: base_offset + index as u64 * sample_bytes,
+        value,
+        kind: if value.is_nan() {
+            BadDensity::NaN
+        } else {
+            BadDensity::Negative
+        },
+    })
+}
+
+/// A whole volume in memory (i fastest), for generated data, VTK files and tests.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Volume {
+    dims: Dims,
+    data: Vec<f32>,
+}
+
+impl Volume {
+    /// A volume from its samples; checks the length and that every density is ≥ 0 or +∞.
+    pub fn new(dims: Dims, data: Vec<f32>) -> Result<Self, VolumeError> {
+        if data.len() != dims.len() {
+            return Err(VolumeError::SizeMismatch {
+                path: PathBuf::from("<memory>"),
+                expected: dims.len() as u64 * 4,
+                actual: data.len() as u64 * 4,
+                nx: dims.nx,
+                ny: dims.ny,
+                nz: dims.nz,
+                sample: "f32",
+            });
+        }
+        for (k, plane) in data.chunks_exact(dims.plane_len()).enumerate() {
+            check_plane(
+                Path::new("<memory>"),
+                dims,
+                k,
+                plane,
+                (k * dims.plane_len() * 4) as u64,
+                4,
+            )?;
+        }
+        Ok(Self { dims, data })
+    }
+
+    /// The dimensions.
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    /// All samples, i fastest.
+    pub fn data(&self) -> &[f32] {
+        &self.data
+    }
+
+    /// D(i, j, k).
+    pub fn get(&self, i: usize, j: usize, k: usize) -> f32 {
+        self.data[i + self.dims.nx * (j + self.dims.ny * k)]
+    }
+
+    /// Plane k.
+    pub fn plane(&self, k: usize) -> &[f32] {
+        let n = self.dims.plane_len();
+        &self.data[k * n..(k + 1) * n]
+    }
+
+    /// A [`PlaneSource`] over this volume.
+    pub fn planes(&self) -> VolumePlanes<'_> {
+        VolumePlanes { volume: self }
+    }
+
+    /// Mark every voxel where `solid` is true as an obstacle (D = +∞).
+    pub fn mark_obstacles(&mut self, solid: impl Fn(usize, usize, usize) -> bool) {
+        let Dims { nx, ny, .. } = self.dims;
+        for (n, d) in self.data.iter_mut().enumerate() {
+            if solid(n % nx, n / nx % ny, n / (nx * ny)) {
+                *d = f32::INFINITY;
+            }
+        }
+    }
+}
+
+/// [`PlaneSource`] borrowing a [`Volume`].
+#[derive(Debug, Clone, Copy)]
+pub struct VolumePlanes<'a> {
+    volume: &'a Volume,
+}
+
+impl PlaneSource for VolumePlanes<'_> {
+    fn dims(&self) -> Dims {
+        self.volume.dims
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        out.copy_from_slice(self.volume.plane(k));
+        Ok(())
+    }
+}
+
+/// Marks an obstacle (+∞) wherever a second volume, the mask, is non-zero (or equals a given
+/// value), plane by plane (`--obstacle mask.raw`).
+pub struct MaskedObstacles<D, M> {
+    density: D,
+    mask: M,
+    solid_value: Option<f32>,
+    buffer: Vec<f32>,
+}
+
+impl<D: PlaneSource, M: PlaneSource> MaskedObstacles<D, M> {
+    /// Combine; the dimensions must agree. `solid_value`: `None` = solid where the mask is
+    /// non-zero; `Some(v)` = solid where the mask equals `v` (e.g. VTK `vpor` = 0).
+    pub fn new(density: D, mask: M, solid_value: Option<f32>) -> Result<Self, VolumeError> {
+        if density.dims() != mask.dims() {
+            return Err(VolumeError::DimsDiffer {
+                what: "density volume and obstacle mask".into(),
+                a: density.dims().tuple(),
+                b: mask.dims().tuple(),
+            });
+        }
+        let n = density.dims().plane_len();
+        Ok(Self {
+            density,
+            mask,
+            solid_value,
+            buffer: vec![0.0; n],
+        })
+    }
+}
+
+impl<D: PlaneSource, M: PlaneSource> PlaneSource for MaskedObstacles<D, M> {
+    fn dims(&self) -> Dims {
+        self.density.dims()
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        self.density.read_plane(k, out)?;
+        self.mask.read_plane(k, &mut self.buffer)?;
+        for (d, &m) in out.iter_mut().zip(&self.buffer) {
+            let solid = match self.solid_value {
+                None => m != 0.0,
+                Some(v) => m == v,
+            };
+            if solid {
+                *d = f32::INFINITY;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Marks an obstacle wherever D ≥ a threshold (`--obstacle-threshold`).
+pub struct ThresholdObstacles<S> {
+    inner: S,
+    threshold: f32,
+}
+
+impl<S: PlaneSource> ThresholdObstacles<S> {
+    /// Densities at or above `threshold` become +∞.
+    pub fn new(inner: S, threshold: f32) -> Self {
+        Self { inner, threshold }
+    }
+}
+
+impl<S: PlaneSource> PlaneSource for ThresholdObstacles<S> {
+    fn dims(&self) -> Dims {
+        self.inner.dims()
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        self.inner.read_plane(k, out)?;
+        for d in out.iter_mut() {
+            if *d >= self.threshold {
+                *d = f32::INFINITY;
+            }
+        }
+        Ok(())
+    }
+}
+
+/// Ch. 5.1 "pack data": each packed cube holds the average density of a p×p×p block (blocks at
+/// the far edges average only the voxels they have). A block containing an obstacle voxel
+/// averages to +∞, so it is an obstacle. Reads p source planes per packed plane.
+pub struct Packed<S> {
+    inner: S,
+    factor: usize,
+    dims: Dims,
+    buffer: Vec<f32>,
+    sums: Vec<f64>,
+}
+
+impl<S: PlaneSource> Packed<S> {
+    /// Pack by `factor` ≥ 1 along all three axes.
+    pub fn new(inner: S, factor: usize) -> Result<Self, VolumeError> {
+        let d = inner.dims();
+        let factor = factor.max(1);
+        let dims = Dims::new(
+            d.nx.div_ceil(factor),
+            d.ny.div_ceil(factor),
+            d.nz.div_ceil(factor),
+        )?;
+        Ok(Self {
+            buffer: vec![0.0; d.plane_len()],
+            sums: vec![0.0; dims.plane_len()],
+            inner,
+            factor,
+            dims,
+        })
+    }
+}
+
+impl<S: PlaneSource> PlaneSource for Packed<S> {
+    fn dims(&self) -> Dims {
+        self.dims
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        let src = self.inner.dims();
+        let p = self.factor;
+        self.sums.iter_mut().for_each(|s| *s = 0.0);
+        let k0 = k * p;
+        let k1 = (k0 + p).min(src.nz);
+        for ks in k0..k1 {
+            self.inner.read_plane(ks, &mut self.buffer)?;
+            for (j, row) in self.buffer.chunks_exact(src.nx).enumerate() {
+                let out_row = &mut self.sums[(j / p) * self.dims.nx..][..self.dims.nx];
+                for (i, &d) in row.iter().enumerate() {
+                    out_row[i / p] += d as f64;
+                }
+            }
+        }
+        for (n, (o, &s)) in out.iter_mut().zip(&self.sums).enumerate() {
+            let (bi, bj) = (n % self.dims.nx, n / self.dims.nx);
+            let cx = (src.nx - bi * p).min(p);
+            let cy = (src.ny - bj * p).min(p);
+            let count = cx * cy * (k1 - k0);
+            *o = (s / count as f64) as f32;
+        }
+        Ok(())
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn dims_are_checked() {
+        assert!(Dims::new(0, 1, 1).is_err());
+        assert!(Dims::new(usize::MAX, 2, 1).is_err());
+        assert_eq!(Dims::new(3, 4, 5).unwrap().len(), 60);
+    }
+
+    #[test]
+    fn bad_densities_name_the_voxel() {
+        let d = Dims::new(2, 2, 2).unwrap();
+        let mut v = vec![0.0f32; 8];
+        v[5] = f32::NAN;
+        match Volume::new(d, v.clone()) {
+            Err(VolumeError::BadDensity {
+                i,
+                j,
+                k,
+                kind,
+                offset,
+                ..
+            }) => {
+                assert_eq!((i, j, k, kind, offset), (1, 0, 1, BadDensity::NaN, 20));
+            }
+            other => panic!("{other:?}"),
+        }
+        v[5] = -1.0;
+        let e = Volume::new(d, v.clone()).unwrap_err().to_string();
+        assert!(
+            e.contains("(i=1, j=0, k=1)") && e.contains("negative"),
+            "{e}"
+        );
+        v[5] = f32::INFINITY;
+        assert!(Volume::new(d, v).is_ok());
+    }
+
+    #[test]
+    fn packing_averages_blocks_and_edges() {
+        let d = Dims::new(3, 2, 3).unwrap();
+        let data: Vec<f32> = (0..18).map(|x| x as f32).collect();
+        let v = Volume::new(d, data).unwrap();
+        let mut p = Packed::new(v.planes(), 2).unwrap();
+        assert_eq!(p.dims().tuple(), (2, 1, 2));
+        let mut out = vec![0.0; 2];
+        p.read_plane(0, &mut out).unwrap();
+        // block (0,0,0): i 0..2, j 0..2, k 0..2 → values 0,1,3,4,6,7,9,10 → mean 5
+        assert_eq!(out[0], 5.0);
+        // block (1,0,0): i = 2 only → 2,5,8,11 → 6.5
+        assert_eq!(out[1], 6.5);
+        p.read_plane(1, &mut out).unwrap();
+        // k = 2 only: 12,13,15,16 → 14
+        assert_eq!(out[0], 14.0);
+    }
+
+    #[test]
+    fn masks_and_thresholds_mark_obstacles() {
+        let d = Dims::new(2, 1, 1).unwrap();
+        let v = Volume::new(d, vec![1.0, 9.0]).unwrap();
+        let m = Volume::new(d, vec![0.0, 1.0]).unwrap();
+        let mut out = vec![0.0; 2];
+        MaskedObstacles::new(v.planes(), m.planes(), None)
+            .unwrap()
+            .read_plane(0, &mut out)
+            .unwrap();
+        assert_eq!(out, vec![1.0, f32::INFINITY]);
+        MaskedObstacles::new(v.planes(), m.planes(), Some(0.0))
+            .unwrap()
+            .read_plane(0, &mut out)
+            .unwrap();
+        assert_eq!(out, vec![f32::INFINITY, 9.0]);
+        ThresholdObstacles::new(v.planes(), 5.0)
+            .read_plane(0, &mut out)
+            .unwrap();
+        assert_eq!(out, vec![1.0, f32::INFINITY]);
+    }
+}
