@@ -1,1 +1,44 @@
-//! # interp — scattered pressure taps to fine grids (report Ch. 2.1–2.3). Being built: issue 4.
+//! # interp — scattered pressure taps to fine grids (report Ch. 2.1–2.3)
+//!
+//! The first system of Luan & Martin (1985) turns measured pressure taps into a display-sized
+//! grid in three stages, each a module here:
+//!
+//! 1. [`akima`]: scattered `(x, y, z)` → coarse regular [`Grid`] with Akima's 1978 bivariate
+//!    quintic interpolation (TOMS 526; report §2.1), on a Delaunay triangulation (spade).
+//! 2. [`coons`]: coarse → intermediate grid, with McAllister–Roulier shape-preserving quadratic
+//!    splines ([`quadratic_spline`], TOMS 574) along every grid line and a bilinearly blended
+//!    Coons patch in every cell (report §2.2): [`refine`].
+//! 3. [`bilinear`]: the final per-pixel step `Z = C1·X + C2·Y + C3·XY + C4` (report §2.3):
+//!    [`sample`], [`sample_lattice`].
+//!
+//! Inputs and outputs: [`Samples`] (scattered points, from CSV/whitespace text via [`csv`] or
+//! Tecplot ASCII POINT zones via [`tecplot`]) and [`Grid`] (CSV `x,y,z`, x fastest; see
+//! [`csv::write_grid_csv`] and [`csv::read_grid_csv`]). [`franke`] has Franke's (1979) test
+//! functions used by the accuracy tests, benches and `tools/`.
+//!
+//! All choices made where the report is ambiguous are listed in each module's docs and
+//! collected in `docs/interp.md`.
+
+// Numeric kernels index several parallel arrays with one loop variable; iterator chains would
+// hide the formulas they transcribe.
+#![allow(clippy::needless_range_loop)]
+
+pub mod akima;
+pub mod bilinear;
+pub mod coons;
+pub mod csv;
+pub mod error;
+pub mod franke;
+pub mod grid;
+mod neighbours;
+pub mod quadratic_spline;
+pub mod samples;
+pub mod tecplot;
+
+pub use akima::{AkimaInterpolant, AkimaOptions, GridReport, grid_akima};
+pub use bilinear::{BilinearCoefficients, sample, sample_lattice};
+pub use coons::refine;
+pub use error::{Error, Result};
+pub use grid::{Grid, linspace};
+pub use quadratic_spline::QuadraticSpline;
+pub use samples::{ColumnSpec, DuplicatePolicy, RowFilter, Sample, Samples};
