@@ -24,14 +24,32 @@ pub const POWER_UP_PRIMARIES: [Rgb8; 8] = [
     Rgb8::new(255, 255, 0),
 ];
 
-/// The power-up colour map: entry `i` is [`POWER_UP_PRIMARIES`]`[i mod 8]`.
-///
-/// **Our choice for 8..=255** (no source documents them): repeat the eight primaries, which is
-/// what a program written for a 3-plane 4105 sees when its indices are masked to 3 bits, so a
-/// foreign stream that draws with index 9 without loading the map still shows (white) rather than
-/// vanishing into a black default.
+/// Power-up colours 8..=15 [INF, from the 4107/4207 family's 16-colour default map, which no
+/// public source in `docs/tek4100-protocol.md` shows]: the six mixed hues between the primaries
+/// (Tektronix HLS hues 150, 210, 270, 330, 30, 90 at lightness 50, saturation 100: orange,
+/// yellow-green, green-cyan, cyan-blue, blue-magenta, magenta-red), dark grey and light grey.
+pub const POWER_UP_MIXED: [Rgb8; 8] = [
+    Rgb8::new(255, 128, 0),
+    Rgb8::new(128, 255, 0),
+    Rgb8::new(0, 255, 128),
+    Rgb8::new(0, 128, 255),
+    Rgb8::new(128, 0, 255),
+    Rgb8::new(255, 0, 128),
+    Rgb8::new(85, 85, 85),
+    Rgb8::new(170, 170, 170),
+];
+
+/// The power-up colour map, decided here and nowhere else: entries 0..=7 are
+/// [`POWER_UP_PRIMARIES`], 8..=15 [`POWER_UP_MIXED`], and **our choice for 16..=255** (no source
+/// documents them) repeats those sixteen (`i mod 16`), which is what a program written for a
+/// 4-plane 4107 sees when its indices are masked to 4 bits. A foreign stream that draws with a
+/// high index without loading the map therefore still shows, instead of vanishing into a black
+/// default. (gnuplot's `tek410x` draws its border in index 15: light grey.)
 pub fn power_up_color_map() -> [Rgb8; COLOR_MAP_SIZE] {
-    std::array::from_fn(|i| POWER_UP_PRIMARIES[i % POWER_UP_PRIMARIES.len()])
+    std::array::from_fn(|i| match i % 16 {
+        k @ 0..=7 => POWER_UP_PRIMARIES[k],
+        k => POWER_UP_MIXED[k - 8],
+    })
 }
 
 /// The colour coordinate systems of SET COLOR MODE's first parameter (§4, Q7).
@@ -157,8 +175,17 @@ mod tests {
         assert_eq!(m[1], Rgb8::new(255, 255, 255));
         assert_eq!(m[2], Rgb8::new(255, 0, 0));
         assert_eq!(m[7], Rgb8::new(255, 255, 0));
-        assert_eq!(m[9], m[1]);
-        assert_eq!(m[255], m[7]);
+        assert_eq!(m[15], Rgb8::grey(170));
+        assert_eq!(m[17], m[1]);
+        assert_eq!(m[255], m[15]);
+    }
+
+    #[test]
+    fn mixed_defaults_are_the_stated_hls_hues() {
+        let hls = ColorCoordinates::Hls;
+        for (k, hue) in [150, 210, 270, 330, 30, 90].into_iter().enumerate() {
+            assert_eq!(hls.to_rgb8(hue, 50, 100), POWER_UP_MIXED[k], "hue {hue}");
+        }
     }
 
     #[test]
