@@ -1,10 +1,183 @@
-//! `tunnelvis grid` (being built).
+//! `tunnelvis grid`: scattered pressure taps → regular grid with Akima's 1978 method
+//! (report §2.1). Input: CSV/whitespace text with a header, or Tecplot ASCII (`.tec`, `.dat`,
+//! `.plt`, or any file starting with TITLE/VARIABLES/ZONE). Output: grid CSV `x,y,z`, one row per
+//! node, x fastest, `NaN` where there is no value.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use interp::akima::{AkimaInterpolant, AkimaOptions, DEFAULT_NCP};
+use interp::csv::{Table, write_grid_csv};
+use interp::tecplot::TecplotData;
+use interp::{ColumnSpec, DuplicatePolicy, RowFilter, Samples, linspace};
 
 /// Arguments of `tunnelvis grid`.
 #[derive(clap::Args, Debug)]
-pub struct GridArgs {}
+pub struct GridArgs {
+    /// Scattered samples: CSV/TSV/whitespace text with a header, or Tecplot ASCII.
+    pub input: PathBuf,
+    /// Output grid CSV (`x,y,z`, x fastest; `NaN` = no value).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Number of grid nodes in x.
+    #[arg(long, default_value_t = 41)]
+    pub nx: usize,
+    /// Number of grid nodes in y.
+    #[arg(long, default_value_t = 41)]
+    pub ny: usize,
+    /// x range `A:B` of the grid (default: the data's bounding box). Use `--xrange=-1:1` for
+    /// negative numbers.
+    #[arg(long, value_name = "A:B")]
+    pub xrange: Option<String>,
+    /// y range `C:D` of the grid (default: the data's bounding box).
+    #[arg(long, value_name = "C:D")]
+    pub yrange: Option<String>,
+    /// Extrapolate outside the convex hull of the data (Akima's strips and wedges); without it
+    /// such nodes are left empty (`NaN`).
+    #[arg(long)]
+    pub extrapolate: bool,
+    /// Column (or Tecplot variable) holding x.
+    #[arg(long = "x", default_value = "x", value_name = "NAME")]
+    pub x_column: String,
+    /// Column holding y.
+    #[arg(long = "y", default_value = "y", value_name = "NAME")]
+    pub y_column: String,
+    /// Column holding the value z (e.g. `cp`).
+    #[arg(long = "z", default_value = "z", value_name = "NAME")]
+    pub z_column: String,
+    /// Keep only rows where `COLUMN OP VALUE` holds (OP: = != < <= > >=); repeatable, all must
+    /// hold. Examples: `surface=upper`, `Z/L>=0`, `zone<=4` (Tecplot zone number).
+    #[arg(long = "filter", value_name = "EXPR")]
+    pub filters: Vec<String>,
+    /// Neighbours per point for Akima's derivative estimates (2..=25).
+    #[arg(long, default_value_t = DEFAULT_NCP)]
+    pub ncp: usize,
+    /// Merge samples at identical (x, y) into one with the mean value (default: error).
+    #[arg(long)]
+    pub merge_duplicates: bool,
+}
+
+/// Parses `A:B` with finite `A < B`.
+pub(crate) fn parse_range(text: &str, what: &str) -> anyhow::Result<(f64, f64)> {
+    let (a, b) = text
+        .split_once(':')
+        .with_context(|| format!("{what} {text:?}: expected A:B"))?;
+    let a: f64 = a
+        .trim()
+        .parse()
+        .with_context(|| format!("{what} {text:?}: {a:?} is not a number"))?;
+    let b: f64 = b
+        .trim()
+        .parse()
+        .with_context(|| format!("{what} {text:?}: {b:?} is not a number"))?;
+    if !(a.is_finite() && b.is_finite() && a < b) {
+        bail!("{what} {text:?}: need finite A < B");
+    }
+    Ok((a, b))
+}
+
+fn is_tecplot(path: &std::path::Path, text: &str) -> bool {
+    let ext = path
+        .extension()
+        .and_then(|e| e.to_str())
+        .unwrap_or("")
+        .to_ascii_lowercase();
+    if matches!(ext.as_str(), "tec" | "plt" | "dat") {
+        return true;
+    }
+    let first = text
+        .trim_start_matches('\u{feff}')
+        .lines()
+        .map(str::trim)
+        .find(|l| !l.is_empty() && !l.starts_with('#'))
+        .unwrap_or("")
+        .to_ascii_uppercase();
+    ["TITLE", "VARIABLES", "ZONE"].iter().any(|k| {
+        first.starts_with(k)
+            && first[k.len()..]
+                .trim_start()
+                .starts_with(['=', ' ', 'T', 'I'])
+    })
+}
+
+/// Reads scattered samples from CSV or Tecplot with the given columns and filters.
+pub(crate) fn read_samples(
+    path: &std::path::Path,
+    spec: &ColumnSpec,
+    filters: &[RowFilter],
+) -> anyhow::Result<Samples> {
+    let text =
+        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
+    let name = path.display().to_string();
+    let samples = if is_tecplot(path, &text) {
+        TecplotData::parse(&text, &name)?.samples(spec, filters)?
+    } else {
+        Table::parse(&text, &name)?.samples(spec, filters)?
+    };
+    Ok(samples)
+}
 
 /// Run `tunnelvis grid`.
-pub fn run(_args: GridArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`tunnelvis grid` is not built yet")
+pub fn run(args: GridArgs) -> anyhow::Result<()> {
+    if args.nx < 2 || args.ny < 2 {
+        bail!(
+            "--nx and --ny must be at least 2 (got {} × {})",
+            args.nx,
+            args.ny
+        );
+    }
+    let spec = ColumnSpec {
+        x: args.x_column.clone(),
+        y: args.y_column.clone(),
+        z: args.z_column.clone(),
+    };
+    let filters: Vec<RowFilter> = args
+        .filters
+        .iter()
+        .map(|f| RowFilter::parse(f))
+        .collect::<Result<_, _>>()?;
+    let samples = read_samples(&args.input, &spec, &filters)?;
+    let Some(((x0, x1), (y0, y1))) = samples.bounding_box() else {
+        bail!(
+            "{}: no samples (after filters {:?})",
+            args.input.display(),
+            args.filters
+        );
+    };
+    let (xa, xb) = match &args.xrange {
+        Some(r) => parse_range(r, "--xrange")?,
+        None if x1 > x0 => (x0, x1),
+        None => bail!("all samples have x = {x0}; give --xrange"),
+    };
+    let (ya, yb) = match &args.yrange {
+        Some(r) => parse_range(r, "--yrange")?,
+        None if y1 > y0 => (y0, y1),
+        None => bail!("all samples have y = {y0}; give --yrange"),
+    };
+    let options = AkimaOptions {
+        ncp: args.ncp,
+        extrapolate: args.extrapolate,
+        duplicates: if args.merge_duplicates {
+            DuplicatePolicy::Average
+        } else {
+            DuplicatePolicy::Reject
+        },
+    };
+    let akima = AkimaInterpolant::new(&samples, options)
+        .with_context(|| format!("gridding {}", args.input.display()))?;
+    let (grid, report) = akima.grid(linspace(xa, xb, args.nx), linspace(ya, yb, args.ny))?;
+    write_grid_csv(&grid, &args.output)?;
+    eprintln!(
+        "tunnelvis grid: {} samples ({} distinct, {} triangles) → {}×{} grid {}: {} nodes inside the data hull, {} extrapolated, {} without value",
+        samples.len(),
+        report.data_points,
+        report.triangles,
+        args.nx,
+        args.ny,
+        args.output.display(),
+        report.inside,
+        report.extrapolated,
+        report.missing
+    );
+    Ok(())
 }

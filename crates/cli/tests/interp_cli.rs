@@ -1,0 +1,245 @@
+//! End-to-end tests of `tunnelvis grid` and `tunnelvis refine` (report §2.1–2.2).
+
+use std::path::PathBuf;
+use std::process::Command;
+
+fn bin() -> Command {
+    Command::new(env!("CARGO_BIN_EXE_tunnelvis"))
+}
+
+fn shared(rel: &str) -> PathBuf {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../../shared/data/"
+    ))
+    .join(rel)
+}
+
+fn fixture(rel: &str) -> PathBuf {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/interp/"
+    ))
+    .join(rel)
+}
+
+fn tmp(name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tunnelvis-interp-cli-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).unwrap();
+    dir.join(name)
+}
+
+fn run_ok(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap();
+    assert!(
+        out.status.success(),
+        "failed: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    String::from_utf8(out.stderr).unwrap()
+}
+
+fn run_err(cmd: &mut Command) -> String {
+    let out = cmd.output().unwrap();
+    assert!(!out.status.success(), "unexpectedly succeeded");
+    String::from_utf8(out.stderr).unwrap()
+}
+
+#[test]
+fn onera_upper_surface_from_csv_and_tecplot_agree() {
+    let a = tmp("onera_csv.csv");
+    let b = tmp("onera_tec.csv");
+    let msg = run_ok(
+        bin()
+            .arg("grid")
+            .arg(shared("onera_m6/onera_m6_test2308_cp.csv"))
+            .arg("-o")
+            .arg(&a)
+            .args([
+                "--z",
+                "cp",
+                "--filter",
+                "surface=upper",
+                "--nx",
+                "21",
+                "--ny",
+                "11",
+            ]),
+    );
+    assert!(msg.contains("185 samples"), "{msg}");
+    run_ok(
+        bin()
+            .arg("grid")
+            .arg(shared("onera_m6/ONERAb114.tec"))
+            .arg("-o")
+            .arg(&b)
+            .args([
+                "--x", "X/L", "--y", "Y/b", "--z", "Cp", "--filter", "Z/L>=0", "--nx", "21",
+                "--ny", "11",
+            ]),
+    );
+    let (ta, tb) = (
+        std::fs::read_to_string(&a).unwrap(),
+        std::fs::read_to_string(&b).unwrap(),
+    );
+    assert_eq!(ta, tb);
+    let lines: Vec<&str> = ta.lines().collect();
+    assert_eq!(lines[0], "x,y,z");
+    assert_eq!(lines.len(), 1 + 21 * 11);
+    // x fastest: the second row has the first y and the second x.
+    assert!(lines[2].ends_with(&format!(
+        ",{},{}",
+        0.2,
+        lines[2].rsplit(',').next().unwrap()
+    )));
+    // Cp of the real wing lies within the measured range wherever a value exists.
+    for l in &lines[1..] {
+        let z = l.rsplit(',').next().unwrap();
+        if z != "NaN" {
+            let v: f64 = z.parse().unwrap();
+            assert!((-2.0..=1.5).contains(&v), "{l}");
+        }
+    }
+    let fine = tmp("onera_fine.csv");
+    let msg = run_ok(
+        bin()
+            .arg("refine")
+            .arg(&a)
+            .arg("-o")
+            .arg(&fine)
+            .args(["--factor", "4"]),
+    );
+    assert!(msg.contains("21×11 → 81×41"), "{msg}");
+    assert_eq!(
+        std::fs::read_to_string(&fine).unwrap().lines().count(),
+        1 + 81 * 41
+    );
+}
+
+#[test]
+fn grid_reproduces_taps_and_extrapolates_on_request() {
+    let out = tmp("small.csv");
+    run_ok(
+        bin()
+            .arg("grid")
+            .arg(fixture("taps_small.csv"))
+            .arg("-o")
+            .arg(&out)
+            .args([
+                "--z",
+                "cp",
+                "--filter",
+                "surface=upper",
+                "--nx",
+                "5",
+                "--ny",
+                "5",
+            ]),
+    );
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(text.contains("\n0.5,0.5,-0.6\n"), "{text}");
+    assert!(text.contains("\n0.25,0.75,-0.2\n"));
+    assert!(text.contains("\n1,1,0.2\n"));
+    assert!(!text.contains("NaN"));
+    let wide = tmp("wide.csv");
+    let msg = run_ok(
+        bin()
+            .arg("grid")
+            .arg(fixture("taps_small.csv"))
+            .arg("-o")
+            .arg(&wide)
+            .args([
+                "--z",
+                "cp",
+                "--filter",
+                "surface=upper",
+                "--nx",
+                "9",
+                "--ny",
+                "9",
+                "--xrange=-0.5:1.5",
+                "--yrange",
+                "0:1",
+            ]),
+    );
+    assert!(
+        msg.contains("0 extrapolated") && !msg.contains(" 0 without value"),
+        "{msg}"
+    );
+    let msg = run_ok(
+        bin()
+            .arg("grid")
+            .arg(fixture("taps_small.csv"))
+            .arg("-o")
+            .arg(&wide)
+            .args([
+                "--z",
+                "cp",
+                "--filter",
+                "surface=upper",
+                "--nx",
+                "9",
+                "--ny",
+                "9",
+                "--xrange=-0.5:1.5",
+                "--yrange",
+                "0:1",
+                "--extrapolate",
+            ]),
+    );
+    assert!(msg.contains(" 0 without value"), "{msg}");
+}
+
+#[test]
+fn errors_name_the_problem() {
+    // duplicate position (upper and lower tap at 0.5, 0.5) without a filter
+    let out = tmp("dup.csv");
+    let e = run_err(
+        bin()
+            .arg("grid")
+            .arg(fixture("taps_small.csv"))
+            .arg("-o")
+            .arg(&out)
+            .args(["--z", "cp"]),
+    );
+    assert!(
+        e.contains("duplicate point")
+            && e.contains("taps_small.csv:7")
+            && e.contains("taps_small.csv:10"),
+        "{e}"
+    );
+    run_ok(
+        bin()
+            .arg("grid")
+            .arg(fixture("taps_small.csv"))
+            .arg("-o")
+            .arg(&out)
+            .args(["--z", "cp", "--merge-duplicates"]),
+    );
+    let e = run_err(
+        bin()
+            .arg("grid")
+            .arg(fixture("taps_small.csv"))
+            .arg("-o")
+            .arg(&out)
+            .args(["--z", "pressure"]),
+    );
+    assert!(e.contains("no column named \"pressure\""), "{e}");
+    let bad = tmp("bad.csv");
+    std::fs::write(&bad, "x,y,z\n0,0,1\n1,0,2\n0,1,oops\n").unwrap();
+    let e = run_err(bin().arg("grid").arg(&bad).arg("-o").arg(&out));
+    assert!(e.contains("bad.csv:4:5:"), "{e}");
+    let holes = tmp("holes.csv");
+    std::fs::write(&holes, "x,y,z\n0,0,1\n1,0,2\n0,1,3\n").unwrap();
+    let e = run_err(bin().arg("refine").arg(&holes).arg("-o").arg(&out));
+    assert!(e.contains("node (x = 1, y = 1) is missing"), "{e}");
+    let e = run_err(
+        bin()
+            .arg("grid")
+            .arg(fixture("taps_small.csv"))
+            .arg("-o")
+            .arg(&out)
+            .args(["--z", "cp", "--filter", "surface=upper", "--xrange", "3:1"]),
+    );
+    assert!(e.contains("--xrange"), "{e}");
+}
