@@ -39,8 +39,8 @@ pub mod raw;
 pub mod render;
 pub mod source;
 pub mod synthetic;
-// pub mod vti;
-// pub mod vtk_legacy;
+pub mod vti;
+pub mod vtk_legacy;
 
 pub use error::VolumeError;
 pub use model::ReportReadings;

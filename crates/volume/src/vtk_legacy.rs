@@ -1,0 +1,634 @@
+//! VTK legacy (`.vtk`) reader for regular grids: `STRUCTURED_POINTS`, `RECTILINEAR_GRID` and
+//! `STRUCTURED_GRID` whose points are in fact rectilinear (the kitchen data set), ASCII or BINARY
+//! (big-endian, as the format requires).
+//!
+//! Attribute sections `POINT_DATA n` / `CELL_DATA n` with `SCALARS name type [ncomp]` (+
+//! `LOOKUP_TABLE`), `VECTORS`, `NORMALS`, `TENSORS`, `TEXTURE_COORDINATES`, `COLOR_SCALARS`,
+//! `LOOKUP_TABLE` and `FIELD` arrays are understood; the requested point arrays are kept, the
+//! rest skipped. Types: bit (0/1 in ASCII, packed MSB-first bits in BINARY), (unsigned_)char,
+//! short, int, long, vtktypeint64/uint64, float, double. Version-5 `METADATA` blocks are skipped.
+//!
+//! A hand-written tokenizer (not nom: the format switches between text tokens and binary runs
+//! whose length only the preceding header knows); every error names the line.
+
+use crate::error::VolumeError;
+use crate::source::{Dims, Volume};
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Relative tolerance for "these STRUCTURED_GRID points are rectilinear": coordinates written
+/// with 8 significant digits (the kitchen file) agree to ~1e-7 of the extent.
+const RECTILINEAR_TOLERANCE: f64 = 1e-5;
+
+/// A legacy VTK grid with the point arrays asked for.
+#[derive(Debug, Clone, PartialEq)]
+pub struct LegacyGrid {
+    /// Grid dimensions.
+    pub dims: Dims,
+    /// Axis coordinates (x, y, z); uniform grids get origin + index·spacing.
+    pub axes: [Vec<f64>; 3],
+    /// The requested arrays, by name, i fastest.
+    pub arrays: BTreeMap<String, Vec<f32>>,
+    /// Names of every point array in the file (for error messages and `--help`).
+    pub available: Vec<String>,
+}
+
+impl LegacyGrid {
+    /// The array `name` as a density volume (checked: ≥ 0 or +∞).
+    pub fn volume(&self, name: &str) -> Result<Volume, VolumeError> {
+        let data = self.arrays.get(name).ok_or_else(|| VolumeError::Parse {
+            path: PathBuf::from("<vtk>"),
+            location: "POINT_DATA".into(),
+            message: format!("no point array {name:?}; the file has {:?}", self.available),
+        })?;
+        Volume::new(self.dims, data.clone())
+    }
+}
+
+struct Cursor<'a> {
+    path: PathBuf,
+    b: &'a [u8],
+    pos: usize,
+    line: usize,
+}
+
+impl<'a> Cursor<'a> {
+    fn err(&self, msg: impl Into<String>) -> VolumeError {
+        VolumeError::at_line(&self.path, self.line, msg)
+    }
+
+    fn skip_ws(&mut self) {
+        while self.pos < self.b.len() && self.b[self.pos].is_ascii_whitespace() {
+            if self.b[self.pos] == b'\n' {
+                self.line += 1;
+            }
+            self.pos += 1;
+        }
+    }
+
+    fn token(&mut self) -> Option<&'a str> {
+        self.skip_ws();
+        let s = self.pos;
+        while self.pos < self.b.len() && !self.b[self.pos].is_ascii_whitespace() {
+            self.pos += 1;
+        }
+        (self.pos > s).then(|| std::str::from_utf8(&self.b[s..self.pos]).unwrap_or("\u{fffd}"))
+    }
+
+    fn expect_token(&mut self, what: &str) -> Result<&'a str, VolumeError> {
+        self.token()
+            .ok_or_else(|| self.err(format!("file ends where {what} was expected")))
+    }
+
+    fn number<T: std::str::FromStr>(&mut self, what: &str) -> Result<T, VolumeError> {
+        let t = self.expect_token(what)?;
+        t.parse()
+            .map_err(|_| self.err(format!("{t:?} is not {what}")))
+    }
+
+    /// A VTK data type token.
+    fn data_type(&mut self) -> Result<VtkType, VolumeError> {
+        let t = self.expect_token("a data type")?;
+        VtkType::parse(t).ok_or_else(|| self.err(format!("{t:?} is not a VTK data type")))
+    }
+
+    /// The next token if it is on the current line (the cursor stays before the newline).
+    fn line_token(&mut self) -> Option<&'a str> {
+        while self.pos < self.b.len()
+            && (self.b[self.pos] == b' ' || self.b[self.pos] == b'\t' || self.b[self.pos] == b'\r')
+        {
+            self.pos += 1;
+        }
+        if self.pos < self.b.len() && self.b[self.pos] == b'\n' {
+            return None;
+        }
+        self.token()
+    }
+
+    /// The rest of the current line (for titles).
+    fn rest_of_line(&mut self) -> &'a str {
+        let s = self.pos;
+        while self.pos < self.b.len() && self.b[self.pos] != b'\n' {
+            self.pos += 1;
+        }
+        let text = std::str::from_utf8(&self.b[s..self.pos]).unwrap_or("");
+        if self.pos < self.b.len() {
+            self.pos += 1;
+            self.line += 1;
+        }
+        text
+    }
+
+    /// Skip to the start of the next line (binary data follows its header line).
+    fn next_line(&mut self) {
+        self.rest_of_line();
+    }
+}
+
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+enum VtkType {
+    Bit,
+    I8,
+    U8,
+    I16,
+    U16,
+    I32,
+    U32,
+    I64,
+    U64,
+    F32,
+    F64,
+}
+
+impl VtkType {
+    fn parse(s: &str) -> Option<Self> {
+        Some(match s.to_ascii_lowercase().as_str() {
+            "bit" => VtkType::Bit,
+            "char" => VtkType::I8,
+            "unsigned_char" => VtkType::U8,
+            "short" => VtkType::I16,
+            "unsigned_short" => VtkType::U16,
+            "int" => VtkType::I32,
+            "unsigned_int" => VtkType::U32,
+            "long" | "vtktypeint64" => VtkType::I64,
+            "unsigned_long" | "vtktypeuint64" => VtkType::U64,
+            "float" => VtkType::F32,
+            "double" => VtkType::F64,
+            _ => return None,
+        })
+    }
+    fn size(self) -> usize {
+        match self {
+            VtkType::Bit => 0,
+            VtkType::I8 | VtkType::U8 => 1,
+            VtkType::I16 | VtkType::U16 => 2,
+            VtkType::I32 | VtkType::U32 | VtkType::F32 => 4,
+            VtkType::I64 | VtkType::U64 | VtkType::F64 => 8,
+        }
+    }
+}
+
+/// Read `count` values of `ty` at the cursor (ASCII tokens, or big-endian binary starting on the
+/// next line). `keep = false` skips them without storing.
+fn read_values(
+    c: &mut Cursor,
+    binary: bool,
+    ty: VtkType,
+    count: usize,
+    keep: bool,
+) -> Result<Vec<f64>, VolumeError> {
+    let mut out = Vec::new();
+    if !binary {
+        if keep {
+            out.reserve(count.min(c.b.len() / 2 + 1));
+        }
+        for n in 0..count {
+            let t = c
+                .token()
+                .ok_or_else(|| c.err(format!("file ends after {n} of {count} values")))?;
+            let v: f64 = t
+                .parse()
+                .map_err(|_| c.err(format!("{t:?} is not a number (value {n} of {count})")))?;
+            if keep {
+                out.push(v);
+            }
+        }
+        return Ok(out);
+    }
+    c.next_line();
+    let bytes = if ty == VtkType::Bit {
+        count.div_ceil(8)
+    } else {
+        count
+            .checked_mul(ty.size())
+            .ok_or_else(|| c.err("array too large"))?
+    };
+    let data = c.b.get(c.pos..c.pos.saturating_add(bytes)).ok_or_else(|| {
+        c.err(format!(
+            "binary data needs {bytes} bytes, the file has {} left",
+            c.b.len() - c.pos
+        ))
+    })?;
+    c.pos += bytes;
+    if !keep {
+        return Ok(out);
+    }
+    out.reserve(count);
+    if ty == VtkType::Bit {
+        for n in 0..count {
+            out.push(((data[n / 8] >> (7 - n % 8)) & 1) as f64);
+        }
+        return Ok(out);
+    }
+    for ch in data.chunks_exact(ty.size()) {
+        macro_rules! be {
+            ($t:ty, $n:expr) => {{
+                let mut a = [0u8; $n];
+                a.copy_from_slice(ch);
+                <$t>::from_be_bytes(a) as f64
+            }};
+        }
+        out.push(match ty {
+            VtkType::I8 => ch[0] as i8 as f64,
+            VtkType::U8 => ch[0] as f64,
+            VtkType::I16 => be!(i16, 2),
+            VtkType::U16 => be!(u16, 2),
+            VtkType::I32 => be!(i32, 4),
+            VtkType::U32 => be!(u32, 4),
+            VtkType::I64 => be!(i64, 8),
+            VtkType::U64 => be!(u64, 8),
+            VtkType::F32 => be!(f32, 4),
+            VtkType::F64 => be!(f64, 8),
+            VtkType::Bit => unreachable!(),
+        });
+    }
+    Ok(out)
+}
+
+/// Read a legacy `.vtk` file, keeping the point arrays named in `keep`.
+pub fn read_vtk_legacy(path: &Path, keep: &[&str]) -> Result<LegacyGrid, VolumeError> {
+    let bytes = std::fs::read(path).map_err(|e| VolumeError::io(path, e))?;
+    parse_vtk_legacy(&bytes, path, keep)
+}
+
+/// Parse legacy `.vtk` bytes; `keep` lists the point arrays to return (empty = the first
+/// SCALARS array only).
+pub fn parse_vtk_legacy(
+    bytes: &[u8],
+    path: &Path,
+    keep: &[&str],
+) -> Result<LegacyGrid, VolumeError> {
+    let mut c = Cursor {
+        path: path.to_path_buf(),
+        b: bytes,
+        pos: 0,
+        line: 1,
+    };
+    let head = c.rest_of_line();
+    if !head.starts_with("# vtk DataFile") {
+        return Err(VolumeError::at_line(
+            path,
+            1,
+            format!(
+                "expected \"# vtk DataFile Version …\", found {:?}",
+                head.chars().take(40).collect::<String>()
+            ),
+        ));
+    }
+    let _title = c.rest_of_line();
+    let binary = match c
+        .expect_token("ASCII or BINARY")?
+        .to_ascii_uppercase()
+        .as_str()
+    {
+        "ASCII" => false,
+        "BINARY" => true,
+        o => return Err(c.err(format!("{o:?}: expected ASCII or BINARY"))),
+    };
+    if !c.expect_token("DATASET")?.eq_ignore_ascii_case("DATASET") {
+        return Err(c.err("expected DATASET"));
+    }
+    let kind = c.expect_token("a dataset type")?.to_ascii_uppercase();
+    let mut dims = None;
+    let mut origin = [0.0; 3];
+    let mut spacing = [1.0; 3];
+    let mut axes: [Option<Vec<f64>>; 3] = [None, None, None];
+    let mut arrays: BTreeMap<String, Vec<f32>> = BTreeMap::new();
+    let mut available = Vec::new();
+    let mut section: Option<(bool, usize)> = None; // (point data?, count)
+    let first_scalars_only = keep.is_empty();
+    while let Some(tok) = c.token() {
+        let upper = tok.to_ascii_uppercase();
+        match upper.as_str() {
+            "DIMENSIONS" => {
+                let nx: usize = c.number("an integer")?;
+                let ny: usize = c.number("an integer")?;
+                let nz: usize = c.number("an integer")?;
+                dims = Some(Dims::new(nx, ny, nz)?);
+            }
+            "ORIGIN" => {
+                for o in origin.iter_mut() {
+                    *o = c.number("a number")?;
+                }
+            }
+            "SPACING" | "ASPECT_RATIO" => {
+                for s in spacing.iter_mut() {
+                    *s = c.number("a number")?;
+                }
+            }
+            "X_COORDINATES" | "Y_COORDINATES" | "Z_COORDINATES" => {
+                let a = (upper.as_bytes()[0] - b'X') as usize;
+                let n: usize = c.number("a count")?;
+                let ty = c.data_type()?;
+                axes[a] = Some(read_values(&mut c, binary, ty, n, true)?);
+            }
+            "POINTS" => {
+                let n: usize = c.number("a count")?;
+                let ty = c.data_type()?;
+                let d = dims.ok_or_else(|| c.err("POINTS before DIMENSIONS"))?;
+                if n != d.len() {
+                    return Err(c.err(format!("POINTS {n}, but DIMENSIONS make {}", d.len())));
+                }
+                let line = c.line;
+                let pts = read_values(&mut c, binary, ty, 3 * n, true)?;
+                axes =
+                    rectilinear_axes(&pts, d).map_err(|m| VolumeError::at_line(path, line, m))?;
+            }
+            "POINT_DATA" | "CELL_DATA" => {
+                let n: usize = c.number("a count")?;
+                section = Some((upper == "POINT_DATA", n));
+            }
+            "METADATA" => {
+                // Skip until an empty line.
+                loop {
+                    let l = c.rest_of_line();
+                    if l.trim().is_empty() || c.pos >= c.b.len() {
+                        break;
+                    }
+                }
+            }
+            "SCALARS"
+            | "VECTORS"
+            | "NORMALS"
+            | "TENSORS"
+            | "TEXTURE_COORDINATES"
+            | "COLOR_SCALARS"
+            | "LOOKUP_TABLE"
+            | "FIELD" => {
+                let (point, n) =
+                    section.ok_or_else(|| c.err(format!("{tok} outside POINT_DATA/CELL_DATA")))?;
+                match upper.as_str() {
+                    "SCALARS" => {
+                        let name = c.expect_token("an array name")?.to_string();
+                        let ty = c.data_type()?;
+                        // optional component count on the same line, then an optional
+                        // LOOKUP_TABLE line (required before version 5)
+                        let mut ncomp = 1usize;
+                        if let Some(t) = c.line_token() {
+                            ncomp = t
+                                .parse()
+                                .map_err(|_| c.err(format!("{t:?} is not a component count")))?;
+                        }
+                        let save = (c.pos, c.line);
+                        if c.token()
+                            .is_some_and(|t| t.eq_ignore_ascii_case("LOOKUP_TABLE"))
+                        {
+                            c.expect_token("a lookup table name")?;
+                        } else {
+                            (c.pos, c.line) = save;
+                        }
+                        if ncomp != 1 {
+                            return Err(c.err(format!(
+                                "SCALARS {name} has {ncomp} components; densities need 1"
+                            )));
+                        }
+                        let wanted = point
+                            && (keep.contains(&name.as_str())
+                                || (first_scalars_only && arrays.is_empty()));
+                        let v = read_values(&mut c, binary, ty, n, wanted)?;
+                        if point {
+                            available.push(name.clone());
+                        }
+                        if wanted {
+                            arrays.insert(name, v.into_iter().map(|x| x as f32).collect());
+                        }
+                    }
+                    "VECTORS" | "NORMALS" => {
+                        c.expect_token("an array name")?;
+                        let ty = c.data_type()?;
+                        read_values(&mut c, binary, ty, 3 * n, false)?;
+                    }
+                    "TENSORS" => {
+                        c.expect_token("an array name")?;
+                        let ty = c.data_type()?;
+                        read_values(&mut c, binary, ty, 9 * n, false)?;
+                    }
+                    "TEXTURE_COORDINATES" => {
+                        c.expect_token("an array name")?;
+                        let k: usize = c.number("a dimension")?;
+                        let ty = c.data_type()?;
+                        read_values(&mut c, binary, ty, k.saturating_mul(n), false)?;
+                    }
+                    "COLOR_SCALARS" => {
+                        c.expect_token("an array name")?;
+                        let k: usize = c.number("a count")?;
+                        let ty = if binary { VtkType::U8 } else { VtkType::F32 };
+                        read_values(&mut c, binary, ty, k.saturating_mul(n), false)?;
+                    }
+                    "LOOKUP_TABLE" => {
+                        c.expect_token("a table name")?;
+                        let k: usize = c.number("a count")?;
+                        let ty = if binary { VtkType::U8 } else { VtkType::F32 };
+                        read_values(&mut c, binary, ty, k.saturating_mul(4), false)?;
+                    }
+                    _ => {
+                        // FIELD name nArrays, then per array: name ncomp ntuples type values
+                        c.expect_token("a field name")?;
+                        let na: usize = c.number("an array count")?;
+                        for _ in 0..na {
+                            let name = c.expect_token("an array name")?.to_string();
+                            let ncomp: usize = c.number("a component count")?;
+                            let nt: usize = c.number("a tuple count")?;
+                            let ty = c.data_type()?;
+                            let wanted =
+                                point && ncomp == 1 && nt == n && keep.contains(&name.as_str());
+                            let v =
+                                read_values(&mut c, binary, ty, ncomp.saturating_mul(nt), wanted)?;
+                            if point && ncomp == 1 {
+                                available.push(name.clone());
+                            }
+                            if wanted {
+                                arrays.insert(name, v.into_iter().map(|x| x as f32).collect());
+                            }
+                        }
+                    }
+                }
+            }
+            _ => return Err(c.err(format!("unexpected keyword {tok:?} in a {kind} file"))),
+        }
+    }
+    let dims = dims.ok_or_else(|| c.err("no DIMENSIONS"))?;
+    match kind.as_str() {
+        "STRUCTURED_POINTS" => {
+            let n = [dims.nx, dims.ny, dims.nz];
+            for a in 0..3 {
+                axes[a] = Some((0..n[a]).map(|i| origin[a] + i as f64 * spacing[a]).collect());
+            }
+        }
+        "RECTILINEAR_GRID" | "STRUCTURED_GRID" => {}
+        other => return Err(c.err(format!("DATASET {other}: only STRUCTURED_POINTS, RECTILINEAR_GRID and (rectilinear) STRUCTURED_GRID are volumes"))),
+    }
+    let n = [dims.nx, dims.ny, dims.nz];
+    let mut out_axes: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
+    for a in 0..3 {
+        let ax = axes[a].take().ok_or_else(|| {
+            c.err(format!(
+                "{kind}: missing coordinates for axis {}",
+                ["x", "y", "z"][a]
+            ))
+        })?;
+        if ax.len() != n[a] {
+            return Err(c.err(format!(
+                "axis {} has {} coordinates, DIMENSIONS say {}",
+                ["x", "y", "z"][a],
+                ax.len(),
+                n[a]
+            )));
+        }
+        out_axes[a] = ax;
+    }
+    for (name, v) in &arrays {
+        if v.len() != dims.len() {
+            return Err(c.err(format!(
+                "array {name} has {} values, the grid {}",
+                v.len(),
+                dims.len()
+            )));
+        }
+    }
+    for k in keep {
+        if !arrays.contains_key(*k) {
+            return Err(c.err(format!("no point array {k:?}; the file has {available:?}")));
+        }
+    }
+    Ok(LegacyGrid {
+        dims,
+        axes: out_axes,
+        arrays,
+        available,
+    })
+}
+
+/// Axes of a STRUCTURED_GRID whose points are rectilinear (x depends on i only, …).
+#[allow(clippy::needless_range_loop)] // three nested lattice indices read clearer than zipped iterators
+fn rectilinear_axes(pts: &[f64], d: Dims) -> Result<[Option<Vec<f64>>; 3], String> {
+    let p = |i: usize, j: usize, k: usize, a: usize| pts[3 * (i + d.nx * (j + d.ny * k)) + a];
+    let x: Vec<f64> = (0..d.nx).map(|i| p(i, 0, 0, 0)).collect();
+    let y: Vec<f64> = (0..d.ny).map(|j| p(0, j, 0, 1)).collect();
+    let z: Vec<f64> = (0..d.nz).map(|k| p(0, 0, k, 2)).collect();
+    let extent = pts.iter().fold(0.0f64, |m, v| m.max(v.abs())).max(1e-30);
+    let tol = RECTILINEAR_TOLERANCE * extent;
+    for k in 0..d.nz {
+        for j in 0..d.ny {
+            for i in 0..d.nx {
+                if (p(i, j, k, 0) - x[i]).abs() > tol
+                    || (p(i, j, k, 1) - y[j]).abs() > tol
+                    || (p(i, j, k, 2) - z[k]).abs() > tol
+                {
+                    return Err(format!(
+                        "STRUCTURED_GRID point ({i}, {j}, {k}) is off the rectilinear lattice: curvilinear grids are not volumes this renderer reads"
+                    ));
+                }
+            }
+        }
+    }
+    Ok([Some(x), Some(y), Some(z)])
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use proptest::prelude::*;
+
+    fn data_dir() -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/kitchen")
+    }
+
+    #[test]
+    fn kitchen_vtk_matches_the_derived_raw_files() {
+        let dir = data_dir();
+        if !dir.join("kitchen.vtk").exists() {
+            eprintln!("skipping: kitchen data not present");
+            return;
+        }
+        let g = read_vtk_legacy(&dir.join("kitchen.vtk"), &["c1", "vpor"]).unwrap();
+        assert_eq!(g.dims.tuple(), (28, 24, 17));
+        let raw = std::fs::read(dir.join("kitchen_c1_28x24x17_f32le.raw")).unwrap();
+        let c1: Vec<f32> = raw
+            .chunks_exact(4)
+            .map(|c| f32::from_le_bytes([c[0], c[1], c[2], c[3]]))
+            .collect();
+        assert_eq!(g.arrays["c1"], c1);
+        let solid = std::fs::read(dir.join("kitchen_solid_vpor0_28x24x17_u8.raw")).unwrap();
+        let from_vpor: Vec<u8> = g.arrays["vpor"].iter().map(|&v| (v == 0.0) as u8).collect();
+        assert_eq!(from_vpor, solid);
+        assert_eq!(solid.iter().filter(|&&s| s == 1).count(), 288);
+        assert!((g.axes[0][27] - 7.0).abs() < 1e-6);
+        assert!(g.available.contains(&"c1".to_string()));
+    }
+
+    fn structured_points(binary: bool) -> Vec<u8> {
+        let mut f = format!(
+            "# vtk DataFile Version 3.0\ntest\n{}\nDATASET STRUCTURED_POINTS\nDIMENSIONS 2 2 2\nORIGIN 0 0 0\nSPACING 1 1 2\nPOINT_DATA 8\nSCALARS d float 1\nLOOKUP_TABLE default\n",
+            if binary { "BINARY" } else { "ASCII" }
+        )
+        .into_bytes();
+        let vals: Vec<f32> = (0..8).map(|x| x as f32 * 0.5).collect();
+        if binary {
+            for v in &vals {
+                f.extend(v.to_be_bytes());
+            }
+            f.extend(b"\nSCALARS m bit\nLOOKUP_TABLE default\n");
+            f.push(0b1010_0000);
+            f.extend(b"\n");
+        } else {
+            for v in &vals {
+                f.extend(format!("{v}\n").bytes());
+            }
+            f.extend(b"SCALARS m bit\nLOOKUP_TABLE default\n1 0 1 0 0 0 0 0\n");
+        }
+        f
+    }
+
+    #[test]
+    fn structured_points_ascii_and_binary() {
+        for binary in [false, true] {
+            let g = parse_vtk_legacy(&structured_points(binary), Path::new("t.vtk"), &["d", "m"])
+                .unwrap();
+            assert_eq!(
+                g.arrays["d"],
+                (0..8).map(|x| x as f32 * 0.5).collect::<Vec<_>>()
+            );
+            assert_eq!(g.arrays["m"], vec![1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
+            assert_eq!(g.axes[2], vec![0.0, 2.0]);
+        }
+    }
+
+    #[test]
+    fn rectilinear_grid_and_errors() {
+        let f = b"# vtk DataFile Version 2.0\nr\nASCII\nDATASET RECTILINEAR_GRID\nDIMENSIONS 2 1 1\nX_COORDINATES 2 float\n0 3\nY_COORDINATES 1 float\n0\nZ_COORDINATES 1 float\n0\nPOINT_DATA 2\nSCALARS d double\nLOOKUP_TABLE default\n1 2\n";
+        let g = parse_vtk_legacy(f, Path::new("r.vtk"), &[]).unwrap();
+        assert_eq!(g.arrays["d"], vec![1.0, 2.0]);
+        assert_eq!(g.axes[0], vec![0.0, 3.0]);
+        let cut = &f[..f.len() - 3];
+        let e = parse_vtk_legacy(cut, Path::new("r.vtk"), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("r.vtk: line 15") && e.contains("1 of 2"), "{e}");
+        let e = parse_vtk_legacy(f, Path::new("r.vtk"), &["zz"])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("no point array \"zz\""), "{e}");
+        let bad = String::from_utf8_lossy(f).replace("0 3\n", "0 x\n");
+        let e = parse_vtk_legacy(bad.as_bytes(), Path::new("r.vtk"), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("line 7") && e.contains("\"x\""), "{e}");
+    }
+
+    proptest! {
+        #[test]
+        fn corrupted_files_never_panic(cut in 0usize..200, flip in 0usize..200, byte in any::<u8>(), binary in any::<bool>()) {
+            let mut f = structured_points(binary);
+            if flip < f.len() { f[flip] = byte; }
+            f.truncate(f.len().saturating_sub(cut));
+            let _ = parse_vtk_legacy(&f, Path::new("f.vtk"), &["d"]);
+        }
+        #[test]
+        fn arbitrary_bytes_never_panic(bytes in proptest::collection::vec(any::<u8>(), 0..400)) {
+            let mut f = b"# vtk DataFile Version 3.0\nt\n".to_vec();
+            f.extend(bytes);
+            let _ = parse_vtk_legacy(&f, Path::new("f.vtk"), &[]);
+        }
+    }
+}
