@@ -78,6 +78,10 @@ pub enum Command {
     /// PAGE, `ESC FF`: erase graphics, home, alpha mode.
     Page,
     /// GS (0x1D): enter vector mode; the first following address is a dark move, later ones draw.
+    ///
+    /// Inside a panel (after BEGIN PANEL BOUNDARY, before END PANEL) every address is a boundary
+    /// vertex, including the first one after GS: that is how PL and RAL send panels (§6 recipe
+    /// `ESC L P <v1> 0 GS <v2> … <vN> US ESC L E`) and what our encoder writes.
     EnterVectorMode,
     /// FS (0x1C): enter marker mode; each following address draws a marker.
     EnterMarkerMode,
@@ -232,10 +236,50 @@ pub enum Command {
     /// Any `ESC` sequence this crate does not model, kept byte for byte so that it re-encodes
     /// losslessly: `opcode` are the bytes after `ESC` that name it, `params` the raw bytes up to
     /// (not including) the next `ESC` or mode control character.
+    ///
+    /// The decoder also yields it for a modelled command whose parameters are cut short by an
+    /// ESC/GS/US/FS (gnuplot's `ESC M C B 7 C ;` then `ESC`, §8): the opcode and the bytes that
+    /// did arrive, so the stream re-encodes byte for byte and decoding goes on. Opcode rule: two
+    /// bytes if the two bytes after ESC are both ≥ 0x20, one byte if only the first is, none if
+    /// the byte after ESC is itself ESC/GS/US/FS. Because its parameters run to the next
+    /// ESC/GS/US/FS, an `Unknown` must not be followed directly by [`Command::AlphaText`] or
+    /// [`Command::VectorAddress`] (the encoder refuses that).
     Unknown {
         /// Opcode characters after ESC (usually two letters).
         opcode: Vec<u8>,
         /// Raw parameter bytes.
         params: Vec<u8>,
     },
+}
+
+/// The 4010-style mode the stream is in (§1): it decides what bytes outside ESC commands mean
+/// (text in alpha mode, xy addresses in vector and marker mode).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum StreamMode {
+    /// Alpha mode (after US, PAGE, SELECT CODE, and at the start): printable bytes are text.
+    #[default]
+    Alpha,
+    /// Vector mode (after GS): xy addresses; the first after GS is a dark move.
+    Vector,
+    /// Marker mode (after FS): each xy address draws a marker.
+    Marker,
+}
+
+impl StreamMode {
+    /// The mode after `cmd`: GS → vector, FS → marker, US, PAGE and SELECT CODE → alpha, any
+    /// other command leaves it unchanged (an ESC command inside vector mode does not end it).
+    /// Encoder, decoder and emulator all use this one rule.
+    pub fn after(self, cmd: &Command) -> StreamMode {
+        match cmd {
+            Command::EnterVectorMode => StreamMode::Vector,
+            Command::EnterMarkerMode => StreamMode::Marker,
+            Command::EnterAlphaMode | Command::Page | Command::SelectCode(_) => StreamMode::Alpha,
+            _ => self,
+        }
+    }
+
+    /// True in vector and marker mode, where bytes 0x20..=0x7F are xy addresses.
+    pub fn takes_addresses(self) -> bool {
+        self != StreamMode::Alpha
+    }
 }

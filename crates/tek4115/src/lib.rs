@@ -1,19 +1,41 @@
 //! # tek4115 — the Tektronix 4100-series (4115B) host protocol
 //!
 //! Everything tunnelvis shows on a terminal ends up as 4100-series command bytes. This crate
-//! knows the protocol alone (it never depends on the producers):
+//! knows the protocol alone (it never depends on the producers). Byte-level reference:
+//! `docs/tek4100-protocol.md` (cited as §n); what we emit and every choice on its open
+//! questions: `docs/protocol.md`.
 //!
-//! - [`command`]: the typed [`Command`] enum and parameter value types ([`Xy`], [`Real`]).
-//! - `params`: byte encodings of integers, reals, xy addresses (with byte omission), integer
-//!   and character arrays, packed pixel arrays and runlength codes (`docs/tek4100-protocol.md` §2).
-//! - `encoder`: writes commands to any `io::Write`; turns a [`scene::Scene`] into a stream.
-//! - `decoder`: a streaming nom parser from bytes back to commands, resynchronising on garbage.
-//! - `transcript`: a readable one-command-per-line listing for snapshot tests and users.
+//! - [`command`]: the typed [`Command`] enum, parameter value types ([`Xy`], [`Real`]) and the
+//!   stream mode rule ([`StreamMode`]).
+//! - [`opcode`]: the opcode table (opcode bytes, names, parameter types).
+//! - [`params`]: byte encodings and nom parsers of integers, reals, xy addresses (with byte
+//!   omission), integer and character arrays (§2).
+//! - [`pixel`]: packed pixel arrays, runlength codes, and the pixel-viewport beam order (Q3).
+//! - [`color_mode`]: SET COLOR MODE codes and colour conversions (Q7).
+//! - [`encoder`]: [`Encoder`] writes commands to any `io::Write`, merging draws into GS vector
+//!   runs; [`encode_scene`] turns a [`scene::Scene`] into a stream.
+//! - [`decoder`]: a streaming nom parser from bytes back to commands, resynchronising on
+//!   garbage ([`decode`], [`StreamDecoder`]).
+//! - [`transcript`]: a readable one-command-per-line listing for snapshot tests and users.
 //! - [`emulator`]: executes commands on a 1280×1024, 8-plane framebuffer and renders a PNG.
 
+pub mod color_mode;
 pub mod command;
 pub mod coords;
+pub mod decoder;
 pub mod emulator;
+pub mod encoder;
+pub mod opcode;
+pub mod params;
+pub mod pixel;
+pub mod scene_encoder;
+pub mod transcript;
 
-pub use command::{ColorMapEntry, Command, Real, Xy};
+pub use command::{ColorMapEntry, Command, Real, StreamMode, Xy};
 pub use coords::{DEFAULT_WINDOW, Window};
+pub use decoder::{DecodeError, Decoded, StreamDecoder, decode};
+pub use encoder::{
+    ColorCoordinates, EncodeStats, Encoder, EncoderOptions, RasterEncoding, XyOmission,
+};
+pub use scene_encoder::{SceneEncodeOptions, encode_scene};
+pub use transcript::{TranscriptOptions, transcript};
