@@ -6,6 +6,7 @@
 //! the hardware takes). SET SURFACE COLOR MAP and SET BACKGROUND COLOR send colours in the
 //! *current colour coordinate system*, converted by [`ColorCoordinates::to_rgb8`].
 
+use crate::color_mode;
 use scene::Rgb8;
 
 /// Number of colour-map entries on the 4115B (8 bit planes, 2⁸).
@@ -55,7 +56,8 @@ pub fn power_up_color_map() -> [Rgb8; COLOR_MAP_SIZE] {
 /// The colour coordinate systems of SET COLOR MODE's first parameter (§4, Q7).
 ///
 /// Only code 1 (RGB) is confirmed by driver bytes [C2]; 2 = CMY, 3 = HLS, 4 = machine RGB are
-/// the spec's inference [INF]. The codes live here and nowhere else in the emulator.
+/// the spec's inference [INF]. The numeric codes are the protocol crate's
+/// ([`crate::color_mode`]), so encoder and emulator cannot disagree.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash)]
 pub enum ColorCoordinates {
     /// Red, green, blue, each 0..=100 percent. Code 1.
@@ -71,22 +73,13 @@ pub enum ColorCoordinates {
 }
 
 impl ColorCoordinates {
-    /// SET COLOR MODE code for RGB (confirmed by ZB, RAL and PL bytes `TM111`).
-    pub const CODE_RGB: i16 = 1;
-    /// SET COLOR MODE code for CMY [INF].
-    pub const CODE_CMY: i16 = 2;
-    /// SET COLOR MODE code for HLS [INF].
-    pub const CODE_HLS: i16 = 3;
-    /// SET COLOR MODE code for machine RGB [INF].
-    pub const CODE_MACHINE_RGB: i16 = 4;
-
     /// The system a SET COLOR MODE code selects, or `None` for a code no source names.
     pub fn from_code(code: i16) -> Option<Self> {
         match code {
-            Self::CODE_RGB => Some(Self::Rgb),
-            Self::CODE_CMY => Some(Self::Cmy),
-            Self::CODE_HLS => Some(Self::Hls),
-            Self::CODE_MACHINE_RGB => Some(Self::MachineRgb),
+            color_mode::RGB_PERCENT => Some(Self::Rgb),
+            color_mode::CMY => Some(Self::Cmy),
+            color_mode::HLS => Some(Self::Hls),
+            color_mode::MACHINE_RGB => Some(Self::MachineRgb),
             _ => None,
         }
     }

@@ -32,11 +32,12 @@ pub mod summary;
 pub mod text;
 pub mod vector;
 
+use crate::pixel::{BitsPerPixel, split_runlength, unpack_pixels};
 use crate::{Command, DEFAULT_WINDOW, Window, Xy};
 use colour::{COLOR_MAP_SIZE, ColorCoordinates, grey_of, power_up_color_map};
 use framebuffer::Framebuffer;
 use panel::Panel;
-use pixel_ops::{ALU_REPLACE, MAX_BITS_PER_PIXEL, PixelOps, split_runlength, unpack_raster};
+use pixel_ops::{ALU_REPLACE, MAX_BITS_PER_PIXEL, PixelOps, unpack_raster};
 use scene::Rgb8;
 pub use summary::{Note, Summary, command_kind};
 use text::TextStyle;
@@ -146,6 +147,13 @@ fn indices_to_rgb(indices: &[u8], palette: &[Rgb8]) -> image::RgbImage {
     img
 }
 
+/// Decode and emulate a whole stream with default (lenient) options; the final screen.
+pub fn render_stream(bytes: &[u8]) -> Result<image::RgbImage, EmulatorError> {
+    let mut emu = Emulator::new();
+    emu.run_stream(bytes)?;
+    Ok(emu.screen_rgb())
+}
+
 impl Emulator {
     /// A terminal at power-up (see `docs/emulator.md` for every default).
     pub fn new() -> Self {
@@ -225,6 +233,34 @@ impl Emulator {
     /// Set the byte offset reported with notes for the following commands.
     pub fn set_offset(&mut self, offset: Option<usize>) {
         self.offset = offset;
+    }
+
+    /// Decode `bytes` with [`crate::decoder::iter`] and execute every command in order; decode
+    /// errors are counted with their offsets (and, in strict mode, returned). The bytes are added
+    /// to [`Summary::bytes`]. Call it once per stream: decoder state (mode, remembered xy bytes)
+    /// starts fresh, emulator state carries on.
+    pub fn run_stream(&mut self, bytes: &[u8]) -> Result<(), EmulatorError> {
+        self.add_bytes(bytes.len());
+        for item in crate::decoder::iter(bytes) {
+            self.execute_decoded(item)?;
+        }
+        self.offset = None;
+        Ok(())
+    }
+
+    /// Execute one item of a decoder ([`crate::decode`], [`crate::StreamDecoder`]): a command
+    /// (its offset is used in notes) or a decode error (counted).
+    pub fn execute_decoded(
+        &mut self,
+        item: Result<crate::Decoded, crate::DecodeError>,
+    ) -> Result<(), EmulatorError> {
+        match item {
+            Ok(d) => {
+                self.offset = Some(d.offset);
+                self.execute(&d.command)
+            }
+            Err(e) => self.decode_error(e.offset, e.to_string()),
+        }
     }
 
     /// Count a decode error at `offset`; an error in strict mode.
@@ -330,13 +366,37 @@ impl Emulator {
         use Command as C;
         let kind = command_kind(command);
         if let C::Unknown { opcode, params } = command {
-            let name = format!("ESC {}", String::from_utf8_lossy(opcode));
+            let printable: String = opcode
+                .iter()
+                .map(|&b| {
+                    if b.is_ascii_graphic() {
+                        char::from(b)
+                    } else {
+                        '?'
+                    }
+                })
+                .collect();
+            let (name, detail) = match crate::opcode::lookup(opcode) {
+                // a modelled command cut short by ESC/GS/US/FS (gnuplot's `ESC M C B 7 C ;`)
+                Some(info) => (
+                    format!("ESC {printable} ({}) cut short", info.name),
+                    format!(
+                        "parameters incomplete after {} bytes; ignored, as a terminal aborts a \
+                         command on ESC",
+                        params.len()
+                    ),
+                ),
+                None => (
+                    format!("ESC {printable}"),
+                    format!("unknown opcode, {} parameter bytes skipped", params.len()),
+                ),
+            };
             *self.summary.by_kind.entry("unknown".into()).or_default() += 1;
             *self.summary.unknown.entry(name.clone()).or_default() += 1;
             let note = Note {
                 offset: self.offset,
                 kind: name,
-                detail: format!("unknown opcode, {} parameter bytes skipped", params.len()),
+                detail,
             };
             self.summary.note(note.clone());
             if self.options.strict {
@@ -349,6 +409,8 @@ impl Emulator {
             C::Unknown { .. } => {}
             // ----- mode and page -----
             C::SelectCode(code) => {
+                // the stream mode rule of `StreamMode::after`: SELECT CODE returns to alpha
+                self.mode = Mode::Alpha;
                 if !(0..=2).contains(code) {
                     self.not_modelled(kind, format!("code {code}"))?;
                 }
@@ -622,23 +684,38 @@ impl Emulator {
                 if *pixel_count < 0 {
                     self.not_modelled(kind, format!("negative pixel count {pixel_count}"))?;
                 }
-                let (values, issue) = unpack_raster(packed, self.pixel.bits_per_pixel, count);
-                for v in values {
-                    self.pixel.paint(&mut self.fb, v);
-                }
-                if let Some(issue) = issue {
-                    self.not_modelled(kind, format!("{issue:?}"))?;
+                let bpp = self.pixel.bits_per_pixel;
+                let exact = BitsPerPixel::new(bpp as u8).map(|b| unpack_pixels(packed, count, b));
+                match exact {
+                    Some(Ok(values)) => {
+                        for v in values {
+                            self.pixel.paint(&mut self.fb, v);
+                        }
+                    }
+                    Some(Err(e)) => {
+                        let (values, _) = unpack_raster(packed, bpp, count);
+                        let painted = values.len();
+                        for v in values {
+                            self.pixel.paint(&mut self.fb, v);
+                        }
+                        self.not_modelled(
+                            kind,
+                            format!("{e}; painted the {painted} pixels present"),
+                        )?;
+                    }
+                    None => {}
                 }
             }
             C::RunlengthWrite(codes) => {
+                let Some(bpp) = BitsPerPixel::new(self.pixel.bits_per_pixel as u8) else {
+                    return Ok(());
+                };
                 for &code in codes {
-                    match split_runlength(code, self.pixel.bits_per_pixel) {
-                        Some((len, index)) => {
+                    match split_runlength(code, bpp) {
+                        Ok((len, index)) => {
                             self.pixel.paint_run(&mut self.fb, index, u64::from(len))
                         }
-                        None => {
-                            self.not_modelled(kind, format!("negative run code {code} skipped"))?
-                        }
+                        Err(e) => self.not_modelled(kind, format!("{e}; code skipped"))?,
                     }
                 }
             }

@@ -27,10 +27,10 @@ use super::framebuffer::{Framebuffer, HEIGHT, WIDTH};
 /// Whether SET PIXEL BEAM POSITION addresses are offsets from the viewport's lower-left pixel
 /// (ZB's reading) instead of absolute pixels (the protocol crate's decision, followed here; see
 /// the module docs).
-pub const BEAM_POSITION_RELATIVE_TO_VIEWPORT: bool = false;
+pub const BEAM_POSITION_RELATIVE_TO_VIEWPORT: bool = !crate::pixel::BEAM_POSITION_IS_ABSOLUTE;
 
 /// The one ALU mode sources give: 11 = replace the pixel's planes with the new value.
-pub const ALU_REPLACE: i16 = 11;
+pub const ALU_REPLACE: i16 = crate::pixel::ALU_REPLACE;
 
 /// Largest bits-per-pixel value: the 4115B's 8 bit planes.
 pub const MAX_BITS_PER_PIXEL: u32 = 8;
@@ -196,7 +196,9 @@ pub enum PixelDataIssue {
     NegativeCount(i16),
 }
 
-/// Unpack RASTER WRITE characters (§2.5): each char carries six bits (`char − 0x20`), the bits
+/// Lenient RASTER WRITE unpacking, used when the exact [`crate::pixel::unpack_pixels`] rejects
+/// the data (so a short or damaged array still paints what it holds, and the problem is
+/// reported). Unpack RASTER WRITE characters (§2.5): each char carries six bits (`char − 0x20`), the bits
 /// form one MSB-first stream, cut into `bpp`-bit pixel values. Returns at most `pixel_count`
 /// values and the first issue found.
 pub fn unpack_raster(
@@ -234,17 +236,32 @@ pub fn unpack_raster(
     (out, issue)
 }
 
-/// Split a RUNLENGTH WRITE code (§2.6): `code = run_length · 2^bpp + colour_index`.
-/// Returns `(run_length, colour_index)`; negative codes are `None`.
-pub fn split_runlength(code: i16, bits_per_pixel: u32) -> Option<(u32, u8)> {
-    let bpp = bits_per_pixel.clamp(1, MAX_BITS_PER_PIXEL);
-    let code = u32::try_from(code).ok()?;
-    Some((code >> bpp, (code & ((1 << bpp) - 1)) as u8))
-}
-
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn beam_order_is_the_protocol_crates() {
+        // paint()/paint_run() implement exactly this order; if pixel.rs changes it, so must we.
+        let o = crate::pixel::BEAM_ORDER;
+        assert!(o.starts_at_top && o.left_to_right && o.rows_go_down);
+    }
+
+    #[test]
+    fn lenient_unpack_agrees_with_the_exact_one() {
+        use crate::pixel::{BitsPerPixel, pack_pixels, unpack_pixels};
+        for bpp in 1..=8u8 {
+            let d = BitsPerPixel::new(bpp).unwrap();
+            let values: Vec<u8> = (0..61u32)
+                .map(|i| (i * 29 % 256) as u8 & d.max_value())
+                .collect();
+            let packed = pack_pixels(&values, d);
+            let exact = unpack_pixels(&packed, values.len(), d).unwrap();
+            let (lenient, issue) = unpack_raster(&packed, u32::from(bpp), values.len());
+            assert_eq!(exact, lenient);
+            assert_eq!(issue, None);
+        }
+    }
 
     #[test]
     fn unpack_matches_the_spec_table() {
@@ -283,14 +300,6 @@ mod tests {
                 byte: 0x7F
             })
         );
-    }
-
-    #[test]
-    fn runlength_codes_match_the_spec_table() {
-        assert_eq!(split_runlength(773, 8), Some((3, 5)));
-        assert_eq!(split_runlength(96, 4), Some((6, 0)));
-        assert_eq!(split_runlength(127 * 256 + 9, 8), Some((127, 9)));
-        assert_eq!(split_runlength(-1, 8), None);
     }
 
     #[test]
