@@ -267,6 +267,8 @@ pub struct AkimaInterpolant {
 struct TriangleBuckets {
     x0: f64,
     y0: f64,
+    x1: f64,
+    y1: f64,
     cw: f64,
     ch: f64,
     nx: usize,
@@ -340,6 +342,8 @@ impl TriangleBuckets {
         Self {
             x0,
             y0,
+            x1,
+            y1,
             cw,
             ch,
             nx,
@@ -350,11 +354,12 @@ impl TriangleBuckets {
     }
 
     fn candidates(&self, x: f64, y: f64) -> &[u32] {
-        let fx = (x - self.x0) / self.cw;
-        let fy = (y - self.y0) / self.ch;
-        if !(fx >= 0.0 && fy >= 0.0 && fx <= self.nx as f64 && fy <= self.ny as f64) {
+        // Compare with the box itself: (x1 − x0)/cw may round to just above nx.
+        if !(x >= self.x0 && x <= self.x1 && y >= self.y0 && y <= self.y1) {
             return &[];
         }
+        let fx = (x - self.x0) / self.cw;
+        let fy = (y - self.y0) / self.ch;
         let b = (fy as usize).min(self.ny - 1) * self.nx + (fx as usize).min(self.nx - 1);
         &self.items[self.start[b] as usize..self.start[b + 1] as usize]
     }

@@ -88,7 +88,7 @@ impl Grid {
     }
 
     /// A grid whose value at `(x, y)` is `f(x, y)` (x fastest).
-    pub fn from_fn(x: Vec<f64>, y: Vec<f64>, f: impl Fn(f64, f64) -> f64) -> Result<Self> {
+    pub fn from_fn(x: Vec<f64>, y: Vec<f64>, mut f: impl FnMut(f64, f64) -> f64) -> Result<Self> {
         let z = y
             .iter()
             .flat_map(|&yy| x.iter().map(move |&xx| (xx, yy)))

@@ -263,10 +263,22 @@ impl TecplotData {
                         }
                     };
                     let nv = data.variables.len();
-                    let npts = ni * nj * nk;
-                    let need = npts * nv;
-                    let mut values: Vec<f64> = Vec::with_capacity(need);
-                    let mut starts: Vec<usize> = Vec::with_capacity(need);
+                    let too_big = || {
+                        lx.err(
+                            line_no,
+                            1,
+                            format!("ZONE I={ni}, J={nj}, K={nk} is too large"),
+                        )
+                    };
+                    let npts = ni
+                        .checked_mul(nj)
+                        .and_then(|v| v.checked_mul(nk))
+                        .ok_or_else(too_big)?;
+                    let need = npts.checked_mul(nv).ok_or_else(too_big)?;
+                    // Reserve no more than the text can hold: every number takes ≥ 2 bytes.
+                    let cap = need.min(text.len() / 2 + 1);
+                    let mut values: Vec<f64> = Vec::with_capacity(cap);
+                    let mut starts: Vec<usize> = Vec::with_capacity(cap);
                     while values.len() < need {
                         if k >= lines.len() {
                             return Err(lx.err(lines.len().max(1), 1, format!("zone {} ends early: {} of {} numbers ({} points × {} variables)", data.zones.len() + 1, values.len(), need, npts, nv)));
