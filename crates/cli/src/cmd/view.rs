@@ -1,10 +1,144 @@
-//! `tunnelvis view` (being built).
+//! `tunnelvis view IN.tek -o OUT.png`: the 4115B emulator ([`tek4115::emulator`]) — decode a
+//! 4100-series stream, execute it on a 1280×1024, 8-plane screen and save what the terminal would
+//! show. `-` reads standard input. A summary goes to stderr: bytes, transmission time at 9600 and
+//! 38400 baud (`bytes × 10 / baud`), commands by kind, unknown and unmodelled commands, decode
+//! errors with byte offsets.
+//!
+//! Decode errors and commands the emulator does not model are counted and reported; with
+//! `--strict` the first of them is an error naming the file and byte offset.
+
+use std::io::{self, Read};
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use image::RgbImage;
+use image::imageops::FilterType;
+use tek4115::emulator::{Emulator, EmulatorOptions};
 
 /// Arguments of `tunnelvis view`.
 #[derive(clap::Args, Debug)]
-pub struct ViewArgs {}
+pub struct ViewArgs {
+    /// The .tek stream to show; `-` reads standard input.
+    pub input: PathBuf,
+    /// Where to save the final screen (PNG).
+    #[arg(short, long, value_name = "OUT.png")]
+    pub output: PathBuf,
+    /// Also save every page as DIR/page-0001.png, … : each drawn screen erased by PAGE (or a
+    /// full view clear), then the final screen.
+    #[arg(long, value_name = "DIR")]
+    pub pages: Option<PathBuf>,
+    /// Scale the saved images by F (e.g. 0.5 for 640×512; integer factors enlarge pixel-exact).
+    #[arg(long, value_name = "F", default_value_t = 1.0)]
+    pub scale: f64,
+    /// Fail on the first decode error or unknown/unmodelled command instead of counting it.
+    #[arg(long)]
+    pub strict: bool,
+    /// Do not print the summary.
+    #[arg(long, short)]
+    pub quiet: bool,
+}
+
+/// Smallest and largest accepted `--scale` (a 13-pixel-wide or 16384-pixel-wide image).
+const SCALE_RANGE: std::ops::RangeInclusive<f64> = 0.01..=12.8;
 
 /// Run `tunnelvis view`.
-pub fn run(_args: ViewArgs) -> anyhow::Result<()> {
-    anyhow::bail!("`tunnelvis view` is not built yet")
+pub fn run(args: ViewArgs) -> anyhow::Result<()> {
+    if !SCALE_RANGE.contains(&args.scale) {
+        bail!(
+            "--scale {} is outside {}..={}",
+            args.scale,
+            SCALE_RANGE.start(),
+            SCALE_RANGE.end()
+        );
+    }
+    check_png_path(&args.output)?;
+    let (name, bytes) = read_input(&args.input)?;
+    let mut emu = Emulator::with_options(EmulatorOptions {
+        strict: args.strict,
+        keep_pages: args.pages.is_some(),
+    });
+    let started = Instant::now();
+    emu.run_stream(&bytes)
+        .with_context(|| format!("{name}: emulation stopped (--strict)"))?;
+    let elapsed = started.elapsed();
+
+    save(&emu.screen_rgb(), args.scale, &args.output)?;
+    if let Some(dir) = &args.pages {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create page folder {}", dir.display()))?;
+        let mut n = 0;
+        for page in emu.pages() {
+            n += 1;
+            save(&page.to_rgb(), args.scale, &page_path(dir, n))?;
+        }
+        if emu.screen_is_drawn() || n == 0 {
+            n += 1;
+            save(&emu.screen_rgb(), args.scale, &page_path(dir, n))?;
+        }
+        if !args.quiet {
+            eprintln!("{n} page(s) written to {}", dir.display());
+        }
+    }
+    if !args.quiet {
+        let s = emu.summary();
+        eprintln!("{name}: {s}");
+        eprintln!(
+            "emulated in {:.3} s ({:.1} Mbyte/s)",
+            elapsed.as_secs_f64(),
+            bytes.len() as f64 / elapsed.as_secs_f64().max(1e-9) / 1e6
+        );
+        eprintln!("screen saved to {}", args.output.display());
+    }
+    Ok(())
+}
+
+fn page_path(dir: &Path, n: usize) -> PathBuf {
+    dir.join(format!("page-{n:04}.png"))
+}
+
+fn check_png_path(path: &Path) -> anyhow::Result<()> {
+    match path.extension().and_then(|e| e.to_str()) {
+        Some(e) if e.eq_ignore_ascii_case("png") => Ok(()),
+        _ => bail!(
+            "{}: the emulator writes PNG screens; give a file name ending in .png",
+            path.display()
+        ),
+    }
+}
+
+fn read_input(path: &Path) -> anyhow::Result<(String, Vec<u8>)> {
+    if path.as_os_str() == "-" {
+        let mut b = Vec::new();
+        io::stdin()
+            .lock()
+            .read_to_end(&mut b)
+            .context("cannot read standard input")?;
+        Ok(("<stdin>".to_string(), b))
+    } else {
+        let name = path.display().to_string();
+        let b = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+        Ok((name, b))
+    }
+}
+
+/// Scale (nearest neighbour for whole enlargements, so pixels stay crisp; a triangle filter
+/// otherwise, so one-pixel lines survive reduction) and write a PNG.
+fn save(img: &RgbImage, scale: f64, path: &Path) -> anyhow::Result<()> {
+    let scaled;
+    let out = if scale == 1.0 {
+        img
+    } else {
+        let w = ((f64::from(img.width()) * scale).round() as u32).max(1);
+        let h = ((f64::from(img.height()) * scale).round() as u32).max(1);
+        let filter = if scale >= 1.0 && scale.fract() == 0.0 {
+            FilterType::Nearest
+        } else {
+            FilterType::Triangle
+        };
+        scaled = image::imageops::resize(img, w, h, filter);
+        &scaled
+    };
+    out.save_with_format(path, image::ImageFormat::Png)
+        .with_context(|| format!("cannot write {}", path.display()))
 }
