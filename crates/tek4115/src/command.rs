@@ -240,8 +240,9 @@ pub enum Command {
     /// The decoder also yields it for a modelled command whose parameters are cut short by an
     /// ESC/GS/US/FS (gnuplot's `ESC M C B 7 C ;` then `ESC`, §8): the opcode and the bytes that
     /// did arrive, so the stream re-encodes byte for byte and decoding goes on. Opcode rule: two
-    /// bytes if the two bytes after ESC are both ≥ 0x20, one byte if only the first is, none if
-    /// the byte after ESC is itself ESC/GS/US/FS. Because its parameters run to the next
+    /// bytes if the two bytes after ESC are both ≥ 0x20, one byte if only the first is (or the
+    /// input ends after it), none if the byte after ESC is itself ESC/GS/US/FS or the input
+    /// ends. Because its parameters run to the next
     /// ESC/GS/US/FS, an `Unknown` must not be followed directly by [`Command::AlphaText`] or
     /// [`Command::VectorAddress`] (the encoder refuses that).
     Unknown {

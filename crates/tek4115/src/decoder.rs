@@ -384,15 +384,9 @@ impl Core {
 
     fn escape(&mut self, input: &[u8], at: usize, eof: bool) -> Step {
         let Some(&b1) = input.get(1) else {
+            // a lone ESC at the very end: an Unknown without opcode (so that it re-encodes)
             return if eof {
-                self.bad(
-                    at + 1,
-                    at,
-                    None,
-                    "an opcode after ESC",
-                    Found::EndOfInput,
-                    1,
-                )
+                self.unknown(at, input, 1, 1, eof)
             } else {
                 Step::NeedMore
             };
@@ -816,10 +810,13 @@ mod tests {
                 Command::EndPanel
             ]
         );
-        // a lone ESC at the very end is a truncated command
+        // a lone ESC at the very end is an Unknown without opcode
         assert_eq!(
-            decode(b"\x1b")[0].as_ref().unwrap_err().found,
-            Found::EndOfInput
+            cmds(b"\x1b"),
+            [Command::Unknown {
+                opcode: vec![],
+                params: vec![]
+            }]
         );
         assert_eq!(
             cmds(b"\x1b\x05xy"),

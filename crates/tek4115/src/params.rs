@@ -71,9 +71,9 @@ pub enum EncodeError {
     /// Arrays are preceded by an integer count.
     #[error("array of {0} elements is longer than 32767")]
     ArrayTooLong(usize),
-    /// A character array may only carry bytes 0x20..=0x7F (§7: no control bytes inside a
-    /// command).
-    #[error("character array byte {index} is the control byte 0x{byte:02X}")]
+    /// A character array may only carry bytes 0x20..=0x7F (§1: a 7-bit stream; §7: no
+    /// control bytes inside a command).
+    #[error("character array byte {index} is 0x{byte:02X}, outside 0x20..=0x7F")]
     ControlInCharArray {
         /// Position in the array.
         index: usize,
@@ -211,7 +211,11 @@ pub fn encode_int_array(values: &[i16], out: &mut Vec<u8>) -> Result<(), EncodeE
 
 /// Append a character array: the count, then the raw bytes (§2.3). Bytes must be 0x20..=0x7F.
 pub fn encode_char_array(chars: &[u8], out: &mut Vec<u8>) -> Result<(), EncodeError> {
-    if let Some((index, &byte)) = chars.iter().enumerate().find(|(_, b)| **b < 0x20) {
+    if let Some((index, &byte)) = chars
+        .iter()
+        .enumerate()
+        .find(|(_, b)| !(0x20..=0x7F).contains(*b))
+    {
         return Err(EncodeError::ControlInCharArray { index, byte });
     }
     encode_count(chars.len(), out)?;
@@ -391,14 +395,17 @@ fn incomplete<T>() -> PResult<'static, T> {
 }
 
 /// The next non-filler byte and the input after it; `Incomplete` at the end,
-/// [`ParamErrorKind::CutShort`] on ESC/GS/US/FS, `Expected(what)` on other control bytes.
+/// [`ParamErrorKind::CutShort`] on ESC/GS/US/FS, `Expected(what)` on other control bytes and
+/// on bytes above 0x7F (the protocol is 7-bit, §1).
 fn param_byte<'a>(mut input: &'a [u8], what: &'static str) -> PResult<'a, u8> {
     loop {
         match input.first() {
             None => return incomplete(),
             Some(&b) if is_filler(b) => input = &input[1..],
             Some(&b) if is_sync(b) => return fail(input, ParamErrorKind::CutShort),
-            Some(&b) if b < 0x20 => return fail(input, ParamErrorKind::Expected(what)),
+            Some(&b) if !(0x20..=0x7F).contains(&b) => {
+                return fail(input, ParamErrorKind::Expected(what));
+            }
             Some(&b) => return Ok((&input[1..], b)),
         }
     }

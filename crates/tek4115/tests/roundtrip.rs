@@ -1,0 +1,351 @@
+//! Property tests of the protocol crate (bounded, so they stay fast in CI):
+//!
+//! * decode(encode(cmds)) == cmds for arbitrary command sequences, under every encoder option
+//!   set (plain, compact, gnuplot-style omission everywhere);
+//! * decoding arbitrary bytes never panics, reports in-bounds, increasing offsets, and the
+//!   streaming decoder gives the same results for any chunking;
+//! * what decodes from foreign bytes re-encodes to a stream that decodes to the same commands
+//!   (unknown sequences pass through byte for byte);
+//! * xy addresses with byte omission and integers round-trip exhaustively / by property.
+
+use proptest::prelude::*;
+use tek4115::params::{self, XyRegisters, is_alpha_text};
+use tek4115::{
+    ColorMapEntry, Command, Encoder, EncoderOptions, Real, StreamDecoder, StreamMode, Xy,
+    XyOmission, decode,
+};
+
+fn int() -> impl Strategy<Value = i16> {
+    prop_oneof![
+        -32767i16..=32767,
+        -20i16..=20,
+        Just(0),
+        Just(32767),
+        Just(-32767)
+    ]
+}
+
+fn xy() -> impl Strategy<Value = Xy> {
+    prop_oneof![
+        (0u16..=4095, 0u16..=4095).prop_map(|(x, y)| Xy { x, y }),
+        // small steps, where omission matters
+        (0u16..=8, 0u16..=8).prop_map(|(x, y)| Xy { x, y }),
+    ]
+}
+
+fn ints(max: usize) -> impl Strategy<Value = Vec<i16>> {
+    prop::collection::vec(int(), 0..max)
+}
+
+fn chars(max: usize) -> impl Strategy<Value = Vec<u8>> {
+    prop::collection::vec(0x20u8..=0x7F, 0..max)
+}
+
+fn unknown() -> impl Strategy<Value = Command> {
+    (
+        (0x41u8..=0x5A, 0x20u8..=0x7E),
+        prop::collection::vec(
+            any::<u8>().prop_filter("no sync", |b| !params::is_sync(*b)),
+            0..12,
+        ),
+    )
+        .prop_filter("not a modelled opcode", |((a, b), _)| {
+            tek4115::opcode::lookup(&[*a, *b]).is_none()
+        })
+        .prop_map(|((a, b), params)| Command::Unknown {
+            opcode: vec![a, b],
+            params,
+        })
+}
+
+fn command() -> impl Strategy<Value = Command> {
+    let simple = prop_oneof![
+        int().prop_map(Command::SelectCode),
+        Just(Command::Page),
+        Just(Command::EnterVectorMode),
+        Just(Command::EnterMarkerMode),
+        Just(Command::EnterAlphaMode),
+        int().prop_map(Command::SetDialogAreaVisibility),
+        int().prop_map(Command::SetDialogAreaLines),
+        Just(Command::ClearDialogScroll),
+        int().prop_map(Command::EnableDialogArea),
+        int().prop_map(Command::SetFlaggingMode),
+        int().prop_map(Command::SetQueueSize),
+        int().prop_map(Command::SetIgnoreDeletes),
+        int().prop_map(Command::SetEcho),
+        Just(Command::Cancel),
+        int().prop_map(Command::RenewView),
+        int().prop_map(Command::ClearView),
+        int().prop_map(Command::DeleteSegment),
+        int().prop_map(Command::SetBorderVisibility),
+        int().prop_map(Command::SetFixupLevel),
+        int().prop_map(Command::SetLineIndex),
+        int().prop_map(Command::SetLineStyle),
+        int().prop_map(Command::SetMarkerType),
+        int().prop_map(Command::SetFillPattern),
+        int().prop_map(Command::SetTextIndex),
+        int().prop_map(Command::SetGraphtextPrecision),
+        int().prop_map(Command::SetGraphtextFont),
+        int().prop_map(Command::SetCharacterPath),
+        int().prop_map(Command::SetGraphicsAreaWritingMode),
+        Just(Command::EndPanel),
+    ];
+    let composite = prop_oneof![
+        (int(), int(), int()).prop_map(|(a, b, c)| Command::SetColorMode {
+            coordinates: a,
+            overlay: b,
+            grey: c
+        }),
+        (
+            int(),
+            prop::collection::vec((int(), int(), int(), int()), 0..5)
+        )
+            .prop_map(|(s, q)| {
+                Command::SetSurfaceColorMap {
+                    surface: s,
+                    entries: q
+                        .into_iter()
+                        .map(|(index, c1, c2, c3)| ColorMapEntry { index, c1, c2, c3 })
+                        .collect(),
+                }
+            }),
+        (int(), int(), int()).prop_map(|(a, b, c)| Command::SetBackgroundColor(a, b, c)),
+        (int(), int(), int()).prop_map(|(a, b, c)| Command::SetGinCursorColor(a, b, c)),
+        ints(6).prop_map(Command::SetSurfaceDefinitions),
+        (xy(), xy()).prop_map(|(a, b)| Command::SetWindow {
+            lower_left: a,
+            upper_right: b
+        }),
+        xy().prop_map(Command::Move),
+        xy().prop_map(Command::Draw),
+        xy().prop_map(Command::DrawMarker),
+        (xy(), int()).prop_map(|(a, b)| Command::BeginPanelBoundary {
+            start: a,
+            draw_boundary: b
+        }),
+        chars(10).prop_map(Command::GraphicText),
+        (int(), int(), int()).prop_map(|(a, b, c)| Command::SetGraphtextSize {
+            width: a,
+            height: b,
+            spacing: c
+        }),
+        (int(), int()).prop_map(|(m, e)| Command::SetGraphtextRotation(Real {
+            mantissa: m,
+            exponent: e
+        })),
+        (int(), int()).prop_map(|(a, b)| Command::SetBackgroundIndices(a, b)),
+        (int(), int(), int()).prop_map(|(a, b, c)| Command::BeginPixelOperations {
+            surface: a,
+            alu_mode: b,
+            bits_per_pixel: c
+        }),
+        (xy(), xy()).prop_map(|(a, b)| Command::SetPixelViewport {
+            first: a,
+            second: b
+        }),
+        xy().prop_map(Command::SetPixelBeamPosition),
+        (int(), chars(12)).prop_map(|(n, p)| Command::RasterWrite {
+            pixel_count: n,
+            packed: p
+        }),
+        ints(8).prop_map(Command::RunlengthWrite),
+    ];
+    prop_oneof![
+        3 => simple,
+        3 => composite,
+        // vector runs need many addresses
+        6 => xy().prop_map(Command::VectorAddress),
+        1 => prop::collection::vec(
+            any::<u8>().prop_filter("text byte", |b| is_alpha_text(*b)),
+            1..10
+        )
+        .prop_map(Command::AlphaText),
+        1 => unknown(),
+    ]
+}
+
+/// Make an arbitrary sequence one the stream can carry: addresses only in vector/marker mode,
+/// text only in alpha mode, neither right after an Unknown (whose parameters would absorb
+/// them), adjacent text runs merged (they decode as one).
+fn canonical(cmds: Vec<Command>) -> Vec<Command> {
+    let mut out: Vec<Command> = Vec::new();
+    let mut mode = StreamMode::Alpha;
+    for c in cmds {
+        let after_unknown = matches!(out.last(), Some(Command::Unknown { .. }));
+        match &c {
+            Command::VectorAddress(_) if !mode.takes_addresses() || after_unknown => continue,
+            Command::AlphaText(_) if mode.takes_addresses() || after_unknown => continue,
+            Command::AlphaText(t) => {
+                if let Some(Command::AlphaText(prev)) = out.last_mut() {
+                    prev.extend_from_slice(t);
+                    continue;
+                }
+            }
+            _ => {}
+        }
+        mode = mode.after(&c);
+        out.push(c);
+    }
+    out
+}
+
+fn encode(cmds: &[Command], opts: EncoderOptions) -> Vec<u8> {
+    let mut e = Encoder::new(Vec::new(), opts);
+    for c in cmds {
+        e.command(c).unwrap_or_else(|err| panic!("{c:?}: {err}"));
+    }
+    e.finish().unwrap()
+}
+
+fn decoded(bytes: &[u8]) -> Vec<Command> {
+    decode(bytes)
+        .into_iter()
+        .map(|r| r.unwrap_or_else(|e| panic!("{e}")).command)
+        .collect()
+}
+
+fn option_sets() -> [EncoderOptions; 3] {
+    let mut always = EncoderOptions::compact();
+    always.xy_omission = XyOmission::Always;
+    [EncoderOptions::plain(), EncoderOptions::compact(), always]
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+
+    #[test]
+    fn decode_of_encode_is_identity(cmds in prop::collection::vec(command(), 0..40)) {
+        let cmds = canonical(cmds);
+        for opts in option_sets() {
+            let bytes = encode(&cmds, opts);
+            prop_assert_eq!(&decoded(&bytes), &cmds, "options {:?}", opts);
+        }
+    }
+
+    #[test]
+    fn arbitrary_bytes_never_panic_and_offsets_are_sane(bytes in prop::collection::vec(any::<u8>(), 0..600)) {
+        let mut last_end = 0;
+        for r in decode(&bytes) {
+            match r {
+                Ok(d) => {
+                    prop_assert!(d.offset >= last_end && d.len > 0 && d.offset + d.len <= bytes.len());
+                    last_end = d.offset + d.len;
+                }
+                Err(e) => {
+                    prop_assert!(e.offset <= bytes.len());
+                    prop_assert!(e.command_offset >= last_end);
+                    let _ = e.to_string();
+                }
+            }
+        }
+        let _ = tek4115::transcript(&bytes, tek4115::TranscriptOptions::default());
+    }
+
+    #[test]
+    fn chunking_does_not_change_the_result(
+        bytes in prop::collection::vec(prop_oneof![any::<u8>(), 0x1Bu8..=0x1F, 0x20u8..=0x7F], 0..400),
+        cuts in prop::collection::vec(1usize..40, 1..30),
+    ) {
+        let whole = decode(&bytes);
+        let mut s = StreamDecoder::new();
+        let mut got = Vec::new();
+        let mut rest = &bytes[..];
+        let mut i = 0;
+        while !rest.is_empty() {
+            let n = cuts[i % cuts.len()].min(rest.len());
+            s.push(&rest[..n]);
+            rest = &rest[n..];
+            got.extend(s.by_ref());
+            i += 1;
+        }
+        s.finish();
+        got.extend(s.by_ref());
+        prop_assert_eq!(got, whole);
+    }
+
+    #[test]
+    fn decoded_foreign_streams_re_encode_to_the_same_commands(
+        bytes in prop::collection::vec(prop_oneof![
+            4 => 0x20u8..=0x7F,
+            1 => Just(0x1Bu8),
+            1 => prop::sample::select(vec![0x1Cu8, 0x1D, 0x1F, 0x16, 0x0D, 0x0A, 0x00]),
+            1 => prop::sample::select(vec![b'L', b'M', b'R', b'T']),
+        ], 0..300)
+    ) {
+        // errors skip bytes up to the next ESC/GS/US/FS, which never changes the mode or the
+        // xy registers, so the commands that did decode form a stream of their own
+        let cmds = canonical(decode(&bytes).into_iter().filter_map(|r| r.ok()).map(|d| d.command).collect());
+        let again = encode(&cmds, EncoderOptions::plain());
+        prop_assert_eq!(canonical(decoded(&again)), cmds);
+    }
+
+    #[test]
+    fn xy_omission_round_trips(points in prop::collection::vec(xy(), 1..60)) {
+        let mut prev: Option<XyRegisters> = None;
+        let mut dec = XyRegisters::default();
+        let mut bytes = Vec::new();
+        for &p in &points {
+            prev = Some(params::encode_xy(p, prev.as_ref(), &mut bytes).unwrap());
+        }
+        let mut rest = &bytes[..];
+        for &p in &points {
+            let (r, b) = params::parse_xy_bytes(rest).unwrap();
+            prop_assert_eq!(dec.apply(b), p);
+            rest = r;
+        }
+        prop_assert!(rest.is_empty());
+    }
+}
+
+#[test]
+fn every_integer_round_trips_in_both_forms() {
+    for v in -32767i16..=32767 {
+        for padded in [false, true] {
+            let mut b = Vec::new();
+            if padded {
+                params::encode_int_padded(v, &mut b).unwrap();
+            } else {
+                params::encode_int(v, &mut b).unwrap();
+                assert_eq!(b.len(), params::int_len(v));
+            }
+            b.push(b'!');
+            let (rest, back) = params::parse_int(&b).unwrap();
+            assert_eq!((back, rest), (v, &b"!"[..]));
+        }
+    }
+}
+
+#[test]
+fn compact_high_level_vectors_decode_to_the_drawn_polylines() {
+    let lines: Vec<Vec<Xy>> = (0..50u16)
+        .map(|i| {
+            (0..5u16)
+                .map(|k| Xy::new(i * 80 + k * 3, (i * 37 + k * k * 11) % 3000))
+                .collect()
+        })
+        .collect();
+    for opts in option_sets() {
+        let mut e = Encoder::new(Vec::new(), opts);
+        for l in &lines {
+            e.polyline(l).unwrap();
+        }
+        let bytes = e.finish().unwrap();
+        // replay: MOVE/DRAW or GS runs (first address dark)
+        let mut got: Vec<Vec<Xy>> = Vec::new();
+        let mut first = false;
+        for c in decoded(&bytes) {
+            match c {
+                Command::Move(p) => got.push(vec![p]),
+                Command::Draw(p) => got.last_mut().unwrap().push(p),
+                Command::EnterVectorMode => first = true,
+                Command::VectorAddress(p) if first => {
+                    got.push(vec![p]);
+                    first = false;
+                }
+                Command::VectorAddress(p) => got.last_mut().unwrap().push(p),
+                _ => {}
+            }
+        }
+        assert_eq!(got, lines, "{opts:?}");
+    }
+}
