@@ -16,6 +16,22 @@
 //! [`csv::write_grid_csv`] and [`csv::read_grid_csv`]). [`franke`] has Franke's (1979) test
 //! functions used by the accuracy tests, benches and `tools/`.
 //!
+//! ```
+//! use interp::{AkimaInterpolant, AkimaOptions, Samples, linspace, refine, sample};
+//! let taps = Samples::from_xyz(
+//!     &[0.0, 1.0, 0.0, 1.0, 0.4],
+//!     &[0.0, 0.0, 1.0, 1.0, 0.6],
+//!     &[1.0, 2.0, 3.0, 4.0, 0.0],
+//! )?;
+//! let (coarse, report) = AkimaInterpolant::new(&taps, AkimaOptions::default())?
+//!     .grid(linspace(0.0, 1.0, 41), linspace(0.0, 1.0, 41))?;
+//! assert_eq!(report.missing, 0);
+//! let fine = refine(&coarse, 8, 8)?; // 321 × 321 nodes
+//! let z = sample(&fine, 0.3, 0.7).expect("inside the grid");
+//! assert!(z.is_finite());
+//! # Ok::<(), interp::Error>(())
+//! ```
+//!
 //! All choices made where the report is ambiguous are listed in each module's docs and
 //! collected in `docs/interp.md`.
 
