@@ -96,7 +96,7 @@ impl Panel {
     pub fn outline_edges(&self) -> impl Iterator<Item = ((i64, i64), (i64, i64))> + '_ {
         self.boundaries
             .iter()
-            .filter(|b| b.len() >= 2)
+            .filter(|b| !b.is_empty())
             .flat_map(|b| {
                 b.iter()
                     .zip(b.iter().cycle().skip(1))
