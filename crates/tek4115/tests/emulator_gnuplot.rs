@@ -14,7 +14,7 @@
 //! Needs `gnuplot` (Debian `gnuplot-nox`). If it is missing the test prints a note and passes,
 //! unless the `CI` environment variable is set, where it fails.
 
-use std::path::PathBuf;
+use std::path::Path;
 use std::process::Command;
 
 /// How far (Chebyshev distance, pixels) a line pixel of one picture may be from the nearest line
@@ -39,7 +39,7 @@ fn have_gnuplot() -> bool {
         .is_ok_and(|o| o.status.success())
 }
 
-fn gnuplot(terminal: &str, out: &PathBuf) {
+fn gnuplot(terminal: &str, out: &Path) {
     let script = format!(
         "set terminal {terminal}; set output '{}'; {PLOT}",
         out.display()
