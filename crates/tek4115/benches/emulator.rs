@@ -7,7 +7,7 @@
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use std::hint::black_box;
 use tek4115::emulator::Emulator;
-use tek4115::{Command, Xy};
+use tek4115::{Command, Encoder, EncoderOptions, Xy};
 
 const W: usize = 1280;
 const H: usize = 1024;
@@ -123,6 +123,41 @@ fn benches(c: &mut Criterion) {
     let cmds = vector_stream();
     g.throughput(Throughput::Elements(cmds.len() as u64));
     g.bench_function("draw_commands", |b| b.iter(|| black_box(run(&cmds))));
+    g.finish();
+
+    // what `tunnelvis view` does: bytes → decoder → emulator, on a full-screen 8-bpp raster
+    let mut g = c.benchmark_group("view");
+    g.sample_size(10);
+    let mut bytes = Vec::new();
+    {
+        let mut enc = Encoder::new(&mut bytes, EncoderOptions::compact());
+        for c in raster_stream(8) {
+            enc.command(&c).expect("encodes");
+        }
+        enc.finish().expect("flushes");
+    }
+    g.throughput(Throughput::Elements((W * H) as u64));
+    g.bench_function(
+        format!(
+            "decode_and_emulate_raster_8bpp_{}_bytes_pixels",
+            bytes.len()
+        ),
+        |b| {
+            b.iter(|| {
+                let mut emu = Emulator::new();
+                emu.run_stream(&bytes).expect("lenient");
+                black_box(emu)
+            })
+        },
+    );
+    g.throughput(Throughput::Bytes(bytes.len() as u64));
+    g.bench_function("decode_and_emulate_raster_8bpp_bytes", |b| {
+        b.iter(|| {
+            let mut emu = Emulator::new();
+            emu.run_stream(&bytes).expect("lenient");
+            black_box(emu)
+        })
+    });
     g.finish();
 }
 

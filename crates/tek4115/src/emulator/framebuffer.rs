@@ -54,6 +54,21 @@ impl Framebuffer {
         self.drawn = true;
     }
 
+    /// Copy `values` into row `y` starting at column `x0`, clipped to the screen.
+    pub fn write_span(&mut self, x0: i64, y: i64, values: &[u8]) {
+        if !(0..HEIGHT).contains(&y) || values.is_empty() {
+            return;
+        }
+        let (start, end) = (x0.max(0), (x0 + values.len() as i64).min(WIDTH));
+        if start >= end {
+            return;
+        }
+        let row = ((HEIGHT - 1 - y) * WIDTH) as usize;
+        let src = &values[(start - x0) as usize..(end - x0) as usize];
+        self.indices[row + start as usize..row + end as usize].copy_from_slice(src);
+        self.drawn = true;
+    }
+
     /// The index at `(x, y)` (lower-left origin), `None` outside the screen.
     pub fn get(&self, x: i64, y: i64) -> Option<u8> {
         ((0..WIDTH).contains(&x) && (0..HEIGHT).contains(&y))

@@ -687,17 +687,11 @@ impl Emulator {
                 let bpp = self.pixel.bits_per_pixel;
                 let exact = BitsPerPixel::new(bpp as u8).map(|b| unpack_pixels(packed, count, b));
                 match exact {
-                    Some(Ok(values)) => {
-                        for v in values {
-                            self.pixel.paint(&mut self.fb, v);
-                        }
-                    }
+                    Some(Ok(values)) => self.pixel.paint_values(&mut self.fb, &values),
                     Some(Err(e)) => {
                         let (values, _) = unpack_raster(packed, bpp, count);
                         let painted = values.len();
-                        for v in values {
-                            self.pixel.paint(&mut self.fb, v);
-                        }
+                        self.pixel.paint_values(&mut self.fb, &values);
                         self.not_modelled(
                             kind,
                             format!("{e}; painted the {painted} pixels present"),

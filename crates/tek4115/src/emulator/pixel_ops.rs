@@ -159,6 +159,26 @@ impl PixelOps {
         }
     }
 
+    /// Paint `values` at the beam in order, advancing and wrapping it (one slice copy per
+    /// stretch up to the viewport's right edge).
+    pub fn paint_values(&mut self, fb: &mut Framebuffer, mut values: &[u8]) {
+        let v = self.viewport;
+        while !values.is_empty() {
+            let room = (v.right - self.beam_x + 1) as usize;
+            let (now, rest) = values.split_at(room.min(values.len()));
+            fb.write_span(self.beam_x, self.beam_y, now);
+            values = rest;
+            self.beam_x += now.len() as i64;
+            if self.beam_x > v.right {
+                self.beam_x = v.left;
+                self.beam_y -= 1;
+                if self.beam_y < v.bottom {
+                    self.beam_y = v.top;
+                }
+            }
+        }
+    }
+
     /// Paint one pixel at the beam and advance it.
     #[inline]
     pub fn paint(&mut self, fb: &mut Framebuffer, index: u8) {
@@ -344,6 +364,14 @@ mod tests {
             for _ in 0..n {
                 b.paint(&mut fb, i);
             }
+        }
+        assert_eq!(fa, fb);
+        assert_eq!((a.beam_x, a.beam_y), (b.beam_x, b.beam_y));
+        // and painting a list of values equals painting them one by one
+        let values: Vec<u8> = (0..100u8).collect();
+        a.paint_values(&mut fa, &values);
+        for &v in &values {
+            b.paint(&mut fb, v);
         }
         assert_eq!(fa, fb);
         assert_eq!((a.beam_x, a.beam_y), (b.beam_x, b.beam_y));
