@@ -108,8 +108,8 @@ def main():
     g = np.linspace(0.0, 1.0, 65)
     gx, gy = np.meshgrid(g, g)
     print(f"Franke functions, {a.n}+4 points (seed {a.seed}), errors on 65x65 nodes (max / RMS)\n")
-    print("| f | tunnelvis Akima | Akima 17² + refine ×4 | scipy linear | scipy cubic |")
-    print("|---|---|---|---|---|")
+    print("| f | tunnelvis Akima 1978 | Akima 1978 17² + refine ×4 | tunnelvis Akima 1996 | scipy linear | scipy cubic |")
+    print("|---|---|---|---|---|---|")
     for k in range(1, 7):
         z = franke(k, pts[:, 0], pts[:, 1])
         src = os.path.join(tmp, f"f{k}.csv")
@@ -117,12 +117,15 @@ def main():
         direct = os.path.join(tmp, f"f{k}_65.csv")
         coarse = os.path.join(tmp, f"f{k}_17.csv")
         fine = os.path.join(tmp, f"f{k}_fine.csv")
+        revised = os.path.join(tmp, f"f{k}_1996.csv")
         run([a.bin, "grid", src, "-o", direct, "--nx", "65", "--ny", "65", "--xrange", "0:1", "--yrange", "0:1"])
+        run([a.bin, "grid", src, "-o", revised, "--nx", "65", "--ny", "65", "--xrange", "0:1", "--yrange", "0:1",
+             "--method", "akima1996"])
         run([a.bin, "grid", src, "-o", coarse, "--nx", "17", "--ny", "17", "--xrange", "0:1", "--yrange", "0:1"])
         run([a.bin, "refine", coarse, "-o", fine, "--factor", "4"])
         truth = franke(k, gx, gy)
         cells = []
-        for path in (direct, fine):
+        for path in (direct, fine, revised):
             xs, ys, zz = read_grid(path)
             assert len(xs) == 65 and len(ys) == 65
             cells.append(errs(zz, franke(k, *np.meshgrid(xs, ys))))

@@ -36,6 +36,19 @@ fn benches(c: &mut Criterion) {
         })
     });
 
+    g.bench_function("akima1996_10k_points_to_500x500", |b| {
+        let opts = AkimaOptions {
+            method: interp::AkimaMethod::Akima1996,
+            ..Default::default()
+        };
+        b.iter(|| {
+            AkimaInterpolant::new(&s, opts)
+                .unwrap()
+                .grid(linspace(0.0, 1.0, 500), linspace(0.0, 1.0, 500))
+                .unwrap()
+        })
+    });
+
     let coarse = Grid::from_fn(linspace(0.0, 1.0, 100), linspace(0.0, 1.0, 100), |x, y| {
         franke(1, x, y)
     })

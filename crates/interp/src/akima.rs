@@ -46,9 +46,23 @@ pub const DEFAULT_NCP: usize = 4;
 /// TOMS 526's largest NCP (the arrays of IDCLDP are sized for it).
 pub const MAX_NCP: usize = 25;
 
+/// How the partial derivatives at the data points are estimated.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum AkimaMethod {
+    /// TOMS 526 (1978, the report's method): area-weighted normals over `ncp` neighbours;
+    /// linear precision.
+    #[default]
+    Akima1978,
+    /// TOMS 761 (1996 revision, [`crate::akima1996`]): weighted local cubic fits; cubic
+    /// precision. Needs at least 10 points; `ncp` is not used.
+    Akima1996,
+}
+
 /// Options for [`AkimaInterpolant`].
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct AkimaOptions {
+    /// Derivative estimation: 1978 (default) or the 1996 revision.
+    pub method: AkimaMethod,
     /// Neighbours per data point for the partial derivatives (2 ≤ ncp ≤ 25; reduced to n−1
     /// when there are fewer points).
     pub ncp: usize,
@@ -61,6 +75,7 @@ pub struct AkimaOptions {
 impl Default for AkimaOptions {
     fn default() -> Self {
         Self {
+            method: AkimaMethod::Akima1978,
             ncp: DEFAULT_NCP,
             extrapolate: false,
             duplicates: DuplicatePolicy::Reject,
@@ -405,7 +420,17 @@ impl AkimaInterpolant {
             )));
         }
         let border = border_edges(&triangles);
-        let partials = estimate_partials(&points, &xy, options.ncp.min(n - 1));
+        let partials = match options.method {
+            AkimaMethod::Akima1978 => estimate_partials(&points, &xy, options.ncp.min(n - 1)),
+            AkimaMethod::Akima1996 => {
+                if n < 10 {
+                    return Err(Error::TooFewPoints(format!(
+                        "{n} distinct points; the 1996 method needs at least 10"
+                    )));
+                }
+                crate::akima1996::estimate_partials(&points, &xy)
+            }
+        };
         let quintics = triangles
             .iter()
             .map(|t| {

@@ -40,6 +40,7 @@
 #![allow(clippy::needless_range_loop)]
 
 pub mod akima;
+pub mod akima1996;
 pub mod bilinear;
 pub mod coons;
 pub mod csv;
@@ -51,7 +52,7 @@ pub mod quadratic_spline;
 pub mod samples;
 pub mod tecplot;
 
-pub use akima::{AkimaInterpolant, AkimaOptions, GridReport, grid_akima};
+pub use akima::{AkimaInterpolant, AkimaMethod, AkimaOptions, GridReport, grid_akima};
 pub use bilinear::{BilinearCoefficients, sample, sample_lattice};
 pub use coons::refine;
 pub use error::{Error, Result};

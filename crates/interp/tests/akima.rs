@@ -296,3 +296,71 @@ fn collinear_stations_still_give_cross_derivatives() {
         );
     }
 }
+
+/// Tolerance for cubic data under the 1996 method. Exact in exact arithmetic; measured 1.0e-7:
+/// the 10-point fits accept condition numbers up to 1.5e5 and the quintics of the sliver
+/// triangles along the border amplify round-off further. The 1978 method errs by ~1e-1 here.
+const CUBIC_TOL: f64 = 1e-6;
+
+#[test]
+fn akima_1996_has_cubic_precision_and_1978_does_not() {
+    use interp::AkimaMethod;
+    let f = |x: f64, y: f64| {
+        0.5 + x - 2.0 * y + 0.7 * x * x - 0.4 * x * y + 0.3 * y * y + 1.1 * x * x * x
+            - 0.6 * x * x * y
+            + 0.9 * x * y * y
+            - 0.8 * y * y * y
+    };
+    let pts = scattered_points(150, 21);
+    let s = Samples::new(
+        pts.iter()
+            .map(|&(x, y)| Sample { x, y, z: f(x, y) })
+            .collect(),
+    )
+    .unwrap();
+    let xs = linspace(0.0, 1.0, 41);
+    let max_err = |method| {
+        let a = AkimaInterpolant::new(
+            &s,
+            AkimaOptions {
+                method,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        for p in a.points() {
+            assert_eq!(a.evaluate(p.x, p.y), Evaluation::Inside(p.z));
+        }
+        let (g, _) = a.grid(xs.clone(), xs.clone()).unwrap();
+        let mut e = 0.0f64;
+        for j in 0..g.ny() {
+            for i in 0..g.nx() {
+                e = e.max((g.z(i, j) - f(g.x()[i], g.y()[j])).abs());
+            }
+        }
+        e
+    };
+    let (e1996, e1978) = (
+        max_err(AkimaMethod::Akima1996),
+        max_err(AkimaMethod::Akima1978),
+    );
+    eprintln!("cubic data: max error 1996 {e1996:.2e}, 1978 {e1978:.2e}");
+    assert!(e1996 < CUBIC_TOL, "{e1996}");
+    assert!(e1978 > 1e3 * CUBIC_TOL, "{e1978}");
+    let few = Samples::from_xyz(
+        &[0.0, 1.0, 0.0, 1.0, 0.5],
+        &[0.0, 0.0, 1.0, 1.0, 0.5],
+        &[0.0; 5],
+    )
+    .unwrap();
+    assert!(matches!(
+        AkimaInterpolant::new(
+            &few,
+            AkimaOptions {
+                method: AkimaMethod::Akima1996,
+                ..Default::default()
+            }
+        ),
+        Err(Error::TooFewPoints(_))
+    ));
+}

@@ -151,7 +151,8 @@ fn franke_accuracy() {
     const MAX_ERR_BOUND: [f64; COUNT] = [0.3, 0.15, 0.11, 0.05, 0.1, 0.08];
     let pts = scattered_points(100, 1);
     let fine = linspace(0.0, 1.0, 65);
-    eprintln!("Franke | Akima 65² max / RMS | Akima 17² + refine×4 max / RMS");
+    eprintln!("Franke | Akima 65² max / RMS | Akima 17² + refine×4 max / RMS | Akima 1996 65²");
+    let (mut rms_1978, mut rms_1996) = (0.0, 0.0);
     for k in 1..=COUNT {
         let s = Samples::new(
             pts.iter()
@@ -173,11 +174,25 @@ fn franke_accuracy() {
         assert_eq!(refined.x().len(), 65);
         let (dm, dr, _) = errors(&direct, k);
         let (rm, rr, _) = errors(&refined, k);
-        eprintln!("F{k} | {dm:.4} / {dr:.5} | {rm:.4} / {rr:.5}");
+        let b = AkimaInterpolant::new(
+            &s,
+            AkimaOptions {
+                method: interp::AkimaMethod::Akima1996,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let (revised, _) = b.grid(fine.clone(), fine.clone()).unwrap();
+        let (vm, vr, _) = errors(&revised, k);
+        eprintln!("F{k} | {dm:.4} / {dr:.5} | {rm:.4} / {rr:.5} | 1996: {vm:.4} / {vr:.5}");
+        rms_1978 += dr;
+        rms_1996 += vr;
         assert!(
             dm < MAX_ERR_BOUND[k - 1] && rm < MAX_ERR_BOUND[k - 1],
             "F{k}: {dm} {rm}"
         );
         assert!(dr < dm && rr < rm);
     }
+    // The 1996 revision's cubic precision shows on average over the six functions.
+    assert!(rms_1996 < rms_1978, "1996 {rms_1996} vs 1978 {rms_1978}");
 }

@@ -6,7 +6,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use interp::akima::{AkimaInterpolant, AkimaOptions, DEFAULT_NCP};
+use interp::akima::{AkimaInterpolant, AkimaMethod, AkimaOptions, DEFAULT_NCP};
 use interp::csv::{Table, write_grid_csv};
 use interp::tecplot::TecplotData;
 use interp::{ColumnSpec, DuplicatePolicy, RowFilter, Samples, linspace};
@@ -49,12 +49,25 @@ pub struct GridArgs {
     /// hold. Examples: `surface=upper`, `Z/L>=0`, `zone<=4` (Tecplot zone number).
     #[arg(long = "filter", value_name = "EXPR")]
     pub filters: Vec<String>,
-    /// Neighbours per point for Akima's derivative estimates (2..=25).
+    /// Derivative estimation: `akima1978` (TOMS 526, the report's method) or `akima1996`
+    /// (TOMS 761, cubic precision, needs ≥ 10 points).
+    #[arg(long, value_enum, default_value_t = Method::Akima1978)]
+    pub method: Method,
+    /// Neighbours per point for the 1978 derivative estimates (2..=25).
     #[arg(long, default_value_t = DEFAULT_NCP)]
     pub ncp: usize,
     /// Merge samples at identical (x, y) into one with the mean value (default: error).
     #[arg(long)]
     pub merge_duplicates: bool,
+}
+
+/// Which Akima variant `--method` selects.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Method {
+    /// Akima 1978 (ACM TOMS Algorithm 526).
+    Akima1978,
+    /// Akima 1996 (ACM TOMS Algorithm 761).
+    Akima1996,
 }
 
 /// Parses `A:B` with finite `A < B`.
@@ -155,6 +168,10 @@ pub fn run(args: GridArgs) -> anyhow::Result<()> {
         None => bail!("all samples have y = {y0}; give --yrange"),
     };
     let options = AkimaOptions {
+        method: match args.method {
+            Method::Akima1978 => AkimaMethod::Akima1978,
+            Method::Akima1996 => AkimaMethod::Akima1996,
+        },
         ncp: args.ncp,
         extrapolate: args.extrapolate,
         duplicates: if args.merge_duplicates {
