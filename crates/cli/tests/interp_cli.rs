@@ -100,6 +100,28 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
             assert!((-2.0..=1.5).contains(&v), "{l}");
         }
     }
+    let revised = tmp("onera_1996.csv");
+    let msg = run_ok(
+        bin()
+            .arg("grid")
+            .arg(shared("onera_m6/onera_m6_test2308_cp.csv"))
+            .arg("-o")
+            .arg(&revised)
+            .args([
+                "--z",
+                "cp",
+                "--filter",
+                "surface=upper",
+                "--nx",
+                "21",
+                "--ny",
+                "11",
+                "--method",
+                "akima1996",
+            ]),
+    );
+    assert!(msg.contains("185 samples"), "{msg}");
+    assert_ne!(std::fs::read_to_string(&revised).unwrap(), ta);
     let fine = tmp("onera_fine.csv");
     let msg = run_ok(
         bin()
@@ -225,6 +247,22 @@ fn errors_name_the_problem() {
             .args(["--z", "pressure"]),
     );
     assert!(e.contains("no column named \"pressure\""), "{e}");
+    let e = run_err(
+        bin()
+            .arg("grid")
+            .arg(fixture("taps_small.csv"))
+            .arg("-o")
+            .arg(&out)
+            .args([
+                "--z",
+                "cp",
+                "--filter",
+                "surface=upper",
+                "--method",
+                "akima1996",
+            ]),
+    );
+    assert!(e.contains("needs at least 10"), "{e}");
     let bad = tmp("bad.csv");
     std::fs::write(&bad, "x,y,z\n0,0,1\n1,0,2\n0,1,oops\n").unwrap();
     let e = run_err(bin().arg("grid").arg(&bad).arg("-o").arg(&out));
