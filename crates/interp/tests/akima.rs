@@ -118,12 +118,9 @@ fn c1_across_triangle_edges() {
             edge_owner.insert((tri[e], tri[(e + 1) % 3]), t);
         }
     }
-    let quintic_of = |t: usize, x: f64, y: f64| {
-        // evaluate triangle t's polynomial off its own triangle through a tiny step: use
-        // evaluate() on points strictly inside t, which the location puts into t.
-        let _ = t;
-        a.evaluate(x, y).value().unwrap()
-    };
+    // Points strictly inside a triangle are located in it, so evaluate() gives that
+    // triangle's quintic; the triangle index is passed only to document which side is meant.
+    let quintic_of = |_triangle: usize, x: f64, y: f64| a.evaluate(x, y).value().unwrap();
     let mut checked = 0;
     let mut rng = SplitMix64::new(11);
     let mut edges: Vec<(&(u32, u32), &usize)> = edge_owner.iter().collect();
