@@ -31,7 +31,37 @@ fn test_volume(n: usize) -> Volume {
     Volume::new(dims, data).unwrap()
 }
 
+/// Sum with 16 independent lanes so the loop vectorises and runs at memory speed: the
+/// "read the bytes once" baseline. (A single running f64 sum is bound by add latency instead.)
+fn lane_sum(data: &[f32]) -> f32 {
+    let mut lanes = [0.0f32; 16];
+    let chunks = data.chunks_exact(16);
+    let tail: f32 = chunks.remainder().iter().sum();
+    for c in chunks {
+        for (l, &v) in lanes.iter_mut().zip(c) {
+            *l += v;
+        }
+    }
+    lanes.iter().sum::<f32>() + tail
+}
+
 fn bench(c: &mut Criterion) {
+    {
+        let plume = volume::synthetic::plume(&volume::synthetic::PlumeParams::default());
+        let mut g = c.benchmark_group("plume_150");
+        g.sample_size(10);
+        g.throughput(Throughput::Elements(plume.dims().len() as u64));
+        for (label, parallel) in [("1 core", false), ("all cores", true)] {
+            let opts = RenderOptions {
+                parallel,
+                ..Default::default()
+            };
+            g.bench_function(BenchmarkId::new("render", label), |b| {
+                b.iter(|| black_box(render_volume(&plume, &opts).unwrap()))
+            });
+        }
+        g.finish();
+    }
     for n in [150usize, 512] {
         let vol = test_volume(n);
         let voxels = vol.dims().len() as u64;
@@ -39,15 +69,15 @@ fn bench(c: &mut Criterion) {
         g.sample_size(10);
         g.throughput(Throughput::Elements(voxels));
         g.bench_function(BenchmarkId::new("sum_bytes", "1 core"), |b| {
-            b.iter(|| black_box(vol.data().iter().map(|&d| d as f64).sum::<f64>()))
+            b.iter(|| black_box(lane_sum(vol.data())))
         });
         g.bench_function(BenchmarkId::new("sum_bytes", "all cores"), |b| {
             b.iter(|| {
                 black_box(
                     vol.data()
-                        .par_chunks(1 << 16)
-                        .map(|c| c.iter().map(|&d| d as f64).sum::<f64>())
-                        .sum::<f64>(),
+                        .par_chunks(1 << 18)
+                        .map(lane_sum)
+                        .sum::<f32>(),
                 )
             })
         });

@@ -181,6 +181,33 @@ pub fn write_png(
     }
 }
 
+/// A rendered volume in every form a caller needs: the view, its screen image, its 4115 scene.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Picture {
+    /// Intensities and obstacle depths in the display frame.
+    pub rendering: Rendering,
+    /// The same, arranged on screen (top row first).
+    pub image: DisplayImage,
+    /// The 4115 page (grey colour map + one raster of `zoom`-pixel display units, centred).
+    pub scene: Scene,
+}
+
+/// Render an in-memory volume and build its image and centred scene (the demo's one call).
+pub fn picture(
+    volume: &crate::Volume,
+    options: &crate::RenderOptions,
+    zoom: usize,
+) -> Result<Picture, VolumeError> {
+    let rendering = crate::render_volume(volume, options)?;
+    let image = DisplayImage::from_rendering(&rendering);
+    let scene = to_scene(&image, zoom, Placement::Centred)?;
+    Ok(Picture {
+        rendering,
+        image,
+        scene,
+    })
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

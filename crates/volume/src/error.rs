@@ -79,9 +79,9 @@ pub enum VolumeError {
         needed: u64,
     },
     /// A density is NaN or negative.
-    #[error(
-        "{path}: density {value} at voxel (i={i}, j={j}, k={k}), byte offset {offset}, is {kind}; densities must be ≥ 0 (+∞ marks an obstacle)"
-    )]
+    #[error("{path}: density {value} at voxel (i={i}, j={j}, k={k}){}, is {kind}; densities must be ≥ 0 (+∞ marks an obstacle){}",
+        offset.map(|o| format!(", byte offset {o}")).unwrap_or_default(),
+        if *kind == BadDensity::Negative { " (pass --clamp-negative to read negatives as 0)" } else { "" })]
     BadDensity {
         /// The file.
         path: PathBuf,
@@ -91,8 +91,8 @@ pub enum VolumeError {
         j: usize,
         /// Voxel index along k.
         k: usize,
-        /// Byte offset of the sample (element index × size for in-memory data).
-        offset: u64,
+        /// Byte offset of the sample in its file (None when decoded from a container format).
+        offset: Option<u64>,
         /// The value read.
         value: f32,
         /// What is wrong with it.

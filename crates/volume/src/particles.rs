@@ -107,6 +107,17 @@ impl CubeOptics {
         (density as f64 * self.planes_per_density) as u64
     }
 
+    /// True when the cube holds no plane (N = 0, so R = 0 and B = 1 exactly): the renderer
+    /// skips it, which changes no bit of the result.
+    #[inline]
+    pub fn is_clear(&self, density: f32) -> bool {
+        let x = density as f64 * self.planes_per_density;
+        match self.planes {
+            PlaneCount::Floor => x < 1.0,
+            PlaneCount::Fractional => x == 0.0,
+        }
+    }
+
     /// R for a cube of this density (Eq. 3.1 + 3.2 over I).
     #[inline]
     pub fn reflectance(&self, density: f32) -> f64 {

@@ -65,6 +65,9 @@ pub struct RawFormat {
     pub endian: Endian,
     /// A sample value (after conversion to f32) that marks an obstacle voxel, besides +∞.
     pub obstacle_sentinel: Option<f32>,
+    /// Read negative densities as 0 instead of failing (CFD output carries round-off such as
+    /// −5·10⁻¹⁶); NaN is always an error.
+    pub clamp_negative: bool,
 }
 
 /// Streaming reader of a raw volume from any seekable byte source.
@@ -155,14 +158,6 @@ impl<R: Read + Seek> PlaneSource for RawReader<R> {
         }
         self.position = offset + filled as u64;
         decode_samples(&self.bytes, self.format, out);
-        check_plane(
-            &self.path,
-            self.dims,
-            k,
-            out,
-            offset,
-            self.format.sample.size() as u64,
-        )?;
         if let Some(s) = self.format.obstacle_sentinel {
             for d in out.iter_mut() {
                 if *d == s {
@@ -170,12 +165,22 @@ impl<R: Read + Seek> PlaneSource for RawReader<R> {
                 }
             }
         }
+        if self.format.clamp_negative {
+            crate::source::clamp_negative(out);
+        }
+        check_plane(
+            &self.path,
+            self.dims,
+            k,
+            out,
+            Some((offset, self.format.sample.size() as u64)),
+        )?;
         Ok(())
     }
 }
 
-/// Convert raw sample bytes into f32 (`out.len()` samples). Sentinels are applied after the
-/// NaN/negative check, so a negative sentinel such as −1 is allowed.
+/// Convert raw sample bytes into f32 (`out.len()` samples). The reader then maps sentinels to +∞
+/// before the NaN/negative check, so a negative sentinel such as −1 is allowed.
 pub fn decode_samples(bytes: &[u8], format: RawFormat, out: &mut [f32]) {
     match (format.sample, format.endian) {
         (SampleType::F32, Endian::Little) => {
@@ -261,6 +266,7 @@ mod tests {
             sample: SampleType::U16,
             endian: Endian::Big,
             obstacle_sentinel: Some(65535.0),
+            ..Default::default()
         };
         let mut r = reader(u16s, dims, fmt).unwrap();
         r.read_plane(1, &mut out).unwrap();
@@ -327,6 +333,32 @@ mod tests {
             e.contains("(i=0, j=1, k=0)") && e.contains("byte offset 8"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn negative_sentinel_and_clamping() {
+        let dims = Dims::new(3, 1, 1).unwrap();
+        let vals = [-1.0f32, -5e-16, 2.0];
+        let bytes: Vec<u8> = vals.iter().flat_map(|v| v.to_le_bytes()).collect();
+        let fmt = RawFormat {
+            obstacle_sentinel: Some(-1.0),
+            ..Default::default()
+        };
+        let mut out = vec![0.0; 3];
+        let e = reader(bytes.clone(), dims, fmt)
+            .unwrap()
+            .read_plane(0, &mut out)
+            .unwrap_err();
+        assert!(matches!(e, VolumeError::BadDensity { i: 1, .. }), "{e}");
+        let fmt = RawFormat {
+            clamp_negative: true,
+            ..fmt
+        };
+        reader(bytes, dims, fmt)
+            .unwrap()
+            .read_plane(0, &mut out)
+            .unwrap();
+        assert_eq!(out, vec![f32::INFINITY, 0.0, 2.0]);
     }
 
     #[test]

@@ -398,6 +398,9 @@ fn step_columns<const A3: bool>(
             }
             continue;
         }
+        if optics.is_clear(d) {
+            continue;
+        }
         let ir = optics.reflectance(d) * transmitted[c];
         if A3 {
             reflected[c] += ir * returned[c];

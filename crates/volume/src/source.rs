@@ -82,15 +82,14 @@ impl<S: PlaneSource + ?Sized> PlaneSource for Box<S> {
     }
 }
 
-/// Reject NaN and negative densities of plane `k`, naming the voxel (i, j, k) and its byte
-/// offset (`sample_bytes` per voxel from `base_offset`).
+/// Reject NaN and negative densities of plane `k`, naming the voxel (i, j, k) and, for files
+/// read sample by sample, its byte offset (`bytes = Some((plane_offset, sample_bytes))`).
 pub fn check_plane(
     path: &Path,
     dims: Dims,
     k: usize,
     plane: &[f32],
-    base_offset: u64,
-    sample_bytes: u64,
+    bytes: Option<(u64, u64)>,
 ) -> Result<(), VolumeError> {
     // Fast path: one branch-free pass; `!(d >= 0)` is true for NaN and for negatives.
     if plane.iter().all(|&d| d >= 0.0) {
@@ -106,7 +105,7 @@ pub fn check_plane(
         i: index % dims.nx,
         j: index / dims.nx,
         k,
-        offset: base_offset + index as u64 * sample_bytes,
+        offset: bytes.map(|(base, size)| base + index as u64 * size),
         value,
         kind: if value.is_nan() {
             BadDensity::NaN
@@ -114,6 +113,15 @@ pub fn check_plane(
             BadDensity::Negative
         },
     })
+}
+
+/// Replace negative densities (including −∞) by 0; NaN is left for [`check_plane`] to report.
+pub fn clamp_negative(plane: &mut [f32]) {
+    for d in plane.iter_mut() {
+        if *d < 0.0 {
+            *d = 0.0;
+        }
+    }
 }
 
 /// A whole volume in memory (i fastest), for generated data, VTK files and tests.
@@ -143,8 +151,7 @@ impl Volume {
                 dims,
                 k,
                 plane,
-                (k * dims.plane_len() * 4) as u64,
-                4,
+                Some(((k * dims.plane_len() * 4) as u64, 4)),
             )?;
         }
         Ok(Self { dims, data })
@@ -367,7 +374,10 @@ mod tests {
                 offset,
                 ..
             }) => {
-                assert_eq!((i, j, k, kind, offset), (1, 0, 1, BadDensity::NaN, 20));
+                assert_eq!(
+                    (i, j, k, kind, offset),
+                    (1, 0, 1, BadDensity::NaN, Some(20))
+                );
             }
             other => panic!("{other:?}"),
         }

@@ -59,8 +59,8 @@ impl Default for PlumeParams {
             radius: 0.14,
             nozzles: 7,
             particles: 28_000,
-            diffusivity: 0.02,
-            peak_density: 12.0,
+            diffusivity: 0.06,
+            peak_density: 30.0,
         }
     }
 }
@@ -276,7 +276,7 @@ mod tests {
             .copied()
             .filter(|d| d.is_finite())
             .fold(0.0f32, f32::max);
-        assert!((max - 12.0).abs() < 1e-4);
+        assert!((max - 30.0).abs() < 1e-4);
         let c = plume(&PlumeParams { seed: 7, ..p });
         assert_ne!(a, c);
     }

@@ -25,6 +25,8 @@ use std::path::{Path, PathBuf};
 pub struct ArraySelection {
     /// Array `Name`; `None` = the `Scalars` attribute of PointData, else its first array.
     pub name: Option<String>,
+    /// Read negative values as 0 (see [`crate::raw::RawFormat::clamp_negative`]).
+    pub clamp_negative: bool,
 }
 
 /// A parsed `.vti`: the selected array as a [`Volume`], with its geometry.
@@ -532,8 +534,11 @@ pub fn parse_vti(
             ),
         ));
     }
+    if select.clamp_negative {
+        crate::source::clamp_negative(&mut data);
+    }
     for (k, plane) in data.chunks_exact(dims.plane_len()).enumerate() {
-        check_plane(path, dims, k, plane, 0, 0)?;
+        check_plane(path, dims, k, plane, None)?;
     }
     Ok(ImageData {
         volume: Volume::new(dims, data)?,
@@ -973,6 +978,7 @@ mod tests {
             Path::new("t.vti"),
             &ArraySelection {
                 name: Some("nope".into()),
+                ..Default::default()
             },
         )
         .unwrap_err()

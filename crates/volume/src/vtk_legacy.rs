@@ -31,17 +31,30 @@ pub struct LegacyGrid {
     pub arrays: BTreeMap<String, Vec<f32>>,
     /// Names of every point array in the file (for error messages and `--help`).
     pub available: Vec<String>,
+    /// The file it came from (named in errors).
+    pub path: PathBuf,
 }
 
 impl LegacyGrid {
-    /// The array `name` as a density volume (checked: ≥ 0 or +∞).
-    pub fn volume(&self, name: &str) -> Result<Volume, VolumeError> {
-        let data = self.arrays.get(name).ok_or_else(|| VolumeError::Parse {
-            path: PathBuf::from("<vtk>"),
-            location: "POINT_DATA".into(),
-            message: format!("no point array {name:?}; the file has {:?}", self.available),
-        })?;
-        Volume::new(self.dims, data.clone())
+    /// The array `name` as a density volume (checked: ≥ 0 or +∞; negatives read as 0 when
+    /// `clamp_negative`).
+    pub fn volume(&self, name: &str, clamp_negative: bool) -> Result<Volume, VolumeError> {
+        let mut data = self
+            .arrays
+            .get(name)
+            .ok_or_else(|| VolumeError::Parse {
+                path: self.path.clone(),
+                location: "POINT_DATA".into(),
+                message: format!("no point array {name:?}; the file has {:?}", self.available),
+            })?
+            .clone();
+        if clamp_negative {
+            crate::source::clamp_negative(&mut data);
+        }
+        for (k, plane) in data.chunks_exact(self.dims.plane_len()).enumerate() {
+            crate::source::check_plane(&self.path, self.dims, k, plane, None)?;
+        }
+        Volume::new(self.dims, data)
     }
 }
 
@@ -496,6 +509,7 @@ pub fn parse_vtk_legacy(
         axes: out_axes,
         arrays,
         available,
+        path: path.to_path_buf(),
     })
 }
 
