@@ -580,12 +580,17 @@ fn row_commands(
                 .collect()
         }
         RasterEncoding::Auto => {
-            let rl = Command::RunlengthWrite(codes_of(&pixel::runs(row, bpp)));
-            let rp = raster_write();
-            if encoded_len(&rl) <= encoded_len(&rp) {
-                vec![rl]
+            // sizes by arithmetic (ESC + 2 opcode bytes + parameters), build only the winner
+            let codes = codes_of(&pixel::runs(row, bpp));
+            let chars = pixel::packed_len(row.len(), bpp);
+            let rl_len = 3
+                + params::int_len(codes.len() as i16)
+                + codes.iter().map(|&c| params::int_len(c)).sum::<usize>();
+            let rp_len = 3 + params::int_len(count) + params::int_len(chars as i16) + chars;
+            if rl_len <= rp_len {
+                vec![Command::RunlengthWrite(codes)]
             } else {
-                vec![rp]
+                vec![raster_write()]
             }
         }
     })
@@ -886,6 +891,39 @@ mod tests {
         assert_eq!(b, want);
         assert_eq!(stats.raster_commands, 2);
         assert_eq!(stats.raster_pixels, 12);
+    }
+
+    #[test]
+    fn auto_row_choice_uses_exact_sizes() {
+        // rows of every kind: the chosen command is never longer than the other form
+        for seed in 0..40u32 {
+            let row: Vec<u8> = (0..(seed * 7 + 1))
+                .map(|i| {
+                    if seed % 3 == 0 {
+                        5
+                    } else {
+                        (i.wrapping_mul(seed).wrapping_mul(2_654_435_761) >> 13) as u8
+                            % (seed as u8 + 1)
+                    }
+                })
+                .collect();
+            let auto = row_commands(&row, 1, RasterEncoding::Auto).unwrap();
+            let rl = row_commands(
+                &row,
+                1,
+                RasterEncoding::Runlength {
+                    max_runs_per_command: None,
+                },
+            )
+            .unwrap();
+            let rp = row_commands(&row, 1, RasterEncoding::RasterWrite).unwrap();
+            let (a, l, p) = (
+                encoded_len(&auto[0]),
+                encoded_len(&rl[0]),
+                encoded_len(&rp[0]),
+            );
+            assert_eq!(a, l.min(p), "seed {seed}");
+        }
     }
 
     #[test]

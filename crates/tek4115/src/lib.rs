@@ -18,6 +18,20 @@
 //!   garbage ([`decode`], [`StreamDecoder`]).
 //! - [`transcript`]: a readable one-command-per-line listing for snapshot tests and users.
 //! - [`emulator`]: executes commands on a 1280×1024, 8-plane framebuffer and renders a PNG.
+//!
+//! ```
+//! use tek4115::{Command, Encoder, EncoderOptions, TranscriptOptions, Xy, decode, transcript};
+//!
+//! let mut enc = Encoder::new(Vec::new(), EncoderOptions::compact());
+//! enc.command(&Command::SetLineIndex(5))?;
+//! enc.polyline(&[Xy::new(0, 0), Xy::new(4, 0), Xy::new(4, 4)])?; // one GS vector run
+//! let bytes = enc.finish()?;
+//! assert_eq!(bytes, b"\x1bML5\x1d\x20\x60\x60\x20\x40\x41\x61\x41\x1f");
+//! let cmds: Vec<Command> = decode(&bytes).into_iter().map(|r| r.map(|d| d.command)).collect::<Result<_, _>>()?;
+//! assert_eq!(cmds[2], Command::VectorAddress(Xy::new(0, 0)));
+//! assert_eq!(transcript(&bytes, TranscriptOptions::default()).lines().nth(3), Some("   VECTOR DRAW (4, 0)"));
+//! # Ok::<(), Box<dyn std::error::Error>>(())
+//! ```
 
 pub mod color_mode;
 pub mod command;
