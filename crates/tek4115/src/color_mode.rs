@@ -17,7 +17,7 @@
 
 /// Colour coordinates RGB, components 0..100 percent. [C2: ZB, RAL, PL bytes `TM111`]
 pub const RGB_PERCENT: i16 = 1;
-/// Colour coordinates CMY, 0..100. [INF]
+/// Colour coordinates CMY, 0..100. \[INF\]
 pub const CMY: i16 = 2;
 /// Colour coordinates HLS: hue degrees (0 = blue, 120 = red, 240 = green), lightness and
 /// saturation 0..100. [INF for the code; C1 BRL for the hue origin]

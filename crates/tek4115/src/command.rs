@@ -5,7 +5,7 @@
 //! received in vector or marker mode, or a run of plain alpha-mode text. The stream-level form
 //! is kept (a GS vector run decodes to [`Command::EnterVectorMode`] followed by
 //! [`Command::VectorAddress`]es) so that decoding is lossless and transcripts show what was
-//! actually sent; [`crate::lower_vectors`]-style helpers turn it into plain MOVE/DRAW.
+//! actually sent; [`lower_vectors`] turns it into plain MOVE/DRAW/DRAW MARKER.
 //!
 //! Parameter value types ([`Xy`], [`Real`], [`ColorMapEntry`]) live here too; their byte
 //! encodings are in `params.rs`.
@@ -282,5 +282,89 @@ impl StreamMode {
     /// True in vector and marker mode, where bytes 0x20..=0x7F are xy addresses.
     pub fn takes_addresses(self) -> bool {
         self != StreamMode::Alpha
+    }
+}
+
+/// The stream with its 4010-style vector and marker modes lowered to ESC commands: the first
+/// address after GS becomes [`Command::Move`] and later ones [`Command::Draw`]; inside a panel
+/// (BEGIN PANEL BOUNDARY .. END PANEL) every address is a boundary vertex, i.e. a DRAW; an
+/// address in marker mode becomes [`Command::DrawMarker`]. GS, FS and US themselves are dropped;
+/// every other command is kept in order. Useful to compare streams by what they draw, not by
+/// how they were sent.
+pub fn lower_vectors(cmds: &[Command]) -> Vec<Command> {
+    let mut out = Vec::with_capacity(cmds.len());
+    let mut mode = StreamMode::Alpha;
+    let mut first_after_gs = false;
+    let mut in_panel = false;
+    for c in cmds {
+        match c {
+            Command::EnterVectorMode => first_after_gs = true,
+            Command::EnterMarkerMode | Command::EnterAlphaMode => {}
+            Command::VectorAddress(p) => {
+                out.push(match mode {
+                    StreamMode::Marker => Command::DrawMarker(*p),
+                    _ if in_panel => Command::Draw(*p),
+                    _ if first_after_gs => Command::Move(*p),
+                    _ => Command::Draw(*p),
+                });
+                first_after_gs = false;
+            }
+            Command::BeginPanelBoundary { .. } => {
+                in_panel = true;
+                out.push(c.clone());
+            }
+            Command::EndPanel => {
+                in_panel = false;
+                out.push(c.clone());
+            }
+            other => out.push(other.clone()),
+        }
+        mode = mode.after(c);
+    }
+    out
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn lowering_vector_runs_panels_and_markers() {
+        let a = Xy::new(1, 2);
+        let b = Xy::new(3, 4);
+        let cmds = [
+            Command::EnterVectorMode,
+            Command::VectorAddress(a),
+            Command::VectorAddress(b),
+            Command::EnterVectorMode,
+            Command::VectorAddress(b),
+            Command::EnterAlphaMode,
+            Command::BeginPanelBoundary {
+                start: a,
+                draw_boundary: 0,
+            },
+            Command::EnterVectorMode,
+            Command::VectorAddress(b),
+            Command::EnterAlphaMode,
+            Command::EndPanel,
+            Command::EnterMarkerMode,
+            Command::VectorAddress(a),
+            Command::EnterAlphaMode,
+        ];
+        assert_eq!(
+            lower_vectors(&cmds),
+            [
+                Command::Move(a),
+                Command::Draw(b),
+                Command::Move(b),
+                Command::BeginPanelBoundary {
+                    start: a,
+                    draw_boundary: 0
+                },
+                Command::Draw(b),
+                Command::EndPanel,
+                Command::DrawMarker(a),
+            ]
+        );
     }
 }

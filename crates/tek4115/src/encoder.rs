@@ -16,7 +16,7 @@
 //! previous address of the run (or of a run directly before it) — the spec's "safe encoder
 //! policy" (§2.4), which does not depend on open question Q9 (whether the terminal shares the
 //! remembered bytes between terminal-space and pixel-space parameters). [`XyOmission::Always`]
-//! also omits in ESC-command parameters across commands, as gnuplot does [C1].
+//! also omits in ESC-command parameters across commands, as gnuplot does \[C1\].
 
 use std::io::{self, Write};
 
@@ -41,7 +41,7 @@ pub enum XyOmission {
     /// command, alpha text or US in between (the spec's safe policy; default).
     WithinVectorRuns,
     /// Omit wherever the registers are known, also in ESC-command parameters (gnuplot's
-    /// practice, tested by GP on real terminals [C1]; depends on Q9 for pixel parameters).
+    /// practice, tested by GP on real terminals \[C1\]; depends on Q9 for pixel parameters).
     Always,
 }
 
@@ -75,7 +75,7 @@ pub struct EncoderOptions {
     /// Colour coordinates for [`Encoder::program_color_map`] and [`Encoder::color_mode_command`].
     pub color_coordinates: ColorCoordinates,
     /// Quadruples per SET SURFACE COLOR MAP command (at least 1). The drivers seen send one per
-    /// command [C2]; that a long array is accepted in one command is inferred (the parameter is
+    /// command \[C2\]; that a long array is accepted in one command is inferred (the parameter is
     /// an ordinary integer array).
     pub color_map_entries_per_command: usize,
 }

@@ -16,7 +16,7 @@
 //!   runs; [`encode_scene`] turns a [`scene::Scene`] into a stream.
 //! - [`decoder`]: a streaming nom parser from bytes back to commands, resynchronising on
 //!   garbage ([`decode`], [`StreamDecoder`]).
-//! - [`transcript`]: a readable one-command-per-line listing for snapshot tests and users.
+//! - [`transcript`](mod@transcript): a readable one-command-per-line listing for snapshot tests and users.
 //! - [`emulator`]: executes commands on a 1280×1024, 8-plane framebuffer and renders a PNG.
 //!
 //! ```
@@ -45,7 +45,7 @@ pub mod pixel;
 pub mod scene_encoder;
 pub mod transcript;
 
-pub use command::{ColorMapEntry, Command, Real, StreamMode, Xy};
+pub use command::{ColorMapEntry, Command, Real, StreamMode, Xy, lower_vectors};
 pub use coords::{DEFAULT_WINDOW, Window};
 pub use decoder::{DecodeError, Decoded, StreamDecoder, decode};
 pub use encoder::{
