@@ -190,8 +190,8 @@ impl Lister {
             }
             Command::SetSurfaceColorMap { surface, entries } => {
                 format!(
-                    "surface {surface}, {} entries: {}",
-                    entries.len(),
+                    "surface {surface}, {}: {}",
+                    plural(entries.len(), "entry", "entries"),
                     self.list(entries, |e| format!(
                         "{}=({}, {}, {})",
                         e.index, e.c1, e.c2, e.c3
@@ -252,8 +252,8 @@ impl Lister {
             }
             Command::RunlengthWrite(codes) => match self.bpp {
                 Some(bpp) => format!(
-                    "{} runs: {}",
-                    codes.len(),
+                    "{}: {}",
+                    plural(codes.len(), "run", "runs"),
                     self.list(codes, |&c| match pixel::split_runlength(c, bpp) {
                         Ok((l, v)) => format!("{l}×{v}"),
                         Err(_) => format!("[{c}]"),
@@ -281,6 +281,10 @@ impl Lister {
                 .join(" "),
         }
     }
+}
+
+fn plural(n: usize, one: &str, many: &str) -> String {
+    format!("{n} {}", if n == 1 { one } else { many })
 }
 
 /// Runs of equal values without the per-code length limit (for display).
@@ -384,7 +388,7 @@ mod tests {
       28     VECTOR DRAW (4, 0)
       29  US ENTER ALPHA MODE
       30  RU BEGIN PIXEL OPERATIONS surface -1, ALU 11, 8 bits/pixel
-      36  RL RUNLENGTH WRITE 1 runs: 3×5
+      36  RL RUNLENGTH WRITE 1 run: 3×5
       42  !! ERROR byte offset 45: expected an integer byte (Hi-I 0x40..0x7F or Lo-I 0x20..0x3F) (integer parameter 1 of 1) in SET LINE INDEX, found 0x05 ENQ
 ";
         assert_eq!(t, want);
