@@ -12,7 +12,7 @@ use proptest::prelude::*;
 use tek4115::params::{self, XyRegisters, is_alpha_text};
 use tek4115::{
     ColorMapEntry, Command, Encoder, EncoderOptions, Real, StreamDecoder, StreamMode, Xy,
-    XyOmission, decode,
+    XyOmission, decode, lower_vectors,
 };
 
 fn int() -> impl Strategy<Value = i16> {
@@ -294,6 +294,97 @@ proptest! {
             rest = r;
         }
         prop_assert!(rest.is_empty());
+    }
+}
+
+/// One call on the encoder's high-level API.
+#[derive(Debug, Clone)]
+enum Op {
+    MoveTo(Xy),
+    DrawTo(Xy),
+    LineIndex(i16),
+    Text(Vec<u8>),
+}
+
+/// What a sequence draws: segments with the line index in force, and texts with their origin.
+#[derive(Debug, Clone, PartialEq)]
+enum Drawn {
+    Segment(Xy, Xy, i16),
+    Text(Xy, Vec<u8>),
+}
+
+fn op() -> impl Strategy<Value = Op> {
+    prop_oneof![
+        2 => xy().prop_map(Op::MoveTo),
+        6 => xy().prop_map(Op::DrawTo),
+        1 => (0i16..8).prop_map(Op::LineIndex),
+        1 => prop::collection::vec(0x20u8..=0x7E, 1..5).prop_map(Op::Text),
+    ]
+}
+
+fn intended(start: Xy, ops: &[Op]) -> Vec<Drawn> {
+    let (mut pos, mut index, mut out) = (start, 0, Vec::new());
+    for o in ops {
+        match o {
+            Op::MoveTo(p) => pos = *p,
+            Op::DrawTo(p) => {
+                out.push(Drawn::Segment(pos, *p, index));
+                pos = *p;
+            }
+            Op::LineIndex(i) => index = *i,
+            Op::Text(t) => out.push(Drawn::Text(pos, t.clone())),
+        }
+    }
+    out
+}
+
+fn replayed(cmds: &[Command]) -> Vec<Drawn> {
+    let (mut pos, mut index, mut out) = (Xy::default(), 0, Vec::new());
+    for c in lower_vectors(cmds) {
+        match c {
+            Command::Move(p) => pos = p,
+            Command::Draw(p) => {
+                out.push(Drawn::Segment(pos, p, index));
+                pos = p;
+            }
+            Command::SetLineIndex(i) => index = i,
+            Command::GraphicText(t) => out.push(Drawn::Text(pos, t)),
+            _ => {}
+        }
+    }
+    out
+}
+
+proptest! {
+    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+
+    /// The high-level calls (lazy moves, merged GS runs, runs closed before other commands)
+    /// draw exactly what the calls describe, in plain and compact mode alike.
+    #[test]
+    fn high_level_calls_draw_what_they_say(start in xy(), ops in prop::collection::vec(op(), 0..60)) {
+        // text moves the terminal's position: follow every text by an explicit move
+        let mut seq = vec![Op::MoveTo(start)];
+        for o in ops {
+            let after_text = matches!(o, Op::Text(_));
+            seq.push(o);
+            if after_text {
+                seq.push(Op::MoveTo(start));
+            }
+        }
+        let want = intended(start, &seq);
+        for opts in option_sets() {
+            let mut e = Encoder::new(Vec::new(), opts);
+            for o in &seq {
+                match o {
+                    Op::MoveTo(p) => e.move_to(*p).unwrap(),
+                    Op::DrawTo(p) => e.draw_to(*p).unwrap(),
+                    Op::LineIndex(i) => e.command(&Command::SetLineIndex(*i)).unwrap(),
+                    Op::Text(t) => e.command(&Command::GraphicText(t.clone())).unwrap(),
+                }
+            }
+            let bytes = e.finish().unwrap();
+            prop_assert_eq!(&replayed(&decoded(&bytes)), &want, "{:?}", opts);
+        }
     }
 }
 
