@@ -150,6 +150,11 @@ impl Iterator for DecodeIter<'_> {
 /// A push decoder: feed bytes as they arrive with [`StreamDecoder::push`], take commands with
 /// [`StreamDecoder::next_item`]; call [`StreamDecoder::finish`] at the end of the input so a
 /// trailing text run or truncated command is reported.
+///
+/// A command that is still incomplete when the buffer runs out is parsed again from its first
+/// byte after the next push, so each push costs time linear in the pending command's length
+/// (commands are at most a few kilobytes: a full-width RASTER WRITE row is 1 700 bytes).
+/// Consumed bytes are dropped from the buffer once more than 64 KiB have accumulated.
 #[derive(Debug, Default)]
 pub struct StreamDecoder {
     buf: Vec<u8>,
