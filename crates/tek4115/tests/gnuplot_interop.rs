@@ -3,6 +3,10 @@
 //! points and text must decode without error, and their MOVE/DRAW/DRAW MARKER coordinates must
 //! be the ones gnuplot meant.
 //!
+//! A stronger check of the xy omission rules (§2.4): re-encoding the decoded commands with
+//! [`XyOmission::Always`] (gnuplot's own policy) reproduces gnuplot's bytes exactly, except for
+//! its doubled `%` in `ESC % % !` (§8).
+//!
 //! Two sources of streams: the captured fixtures in `fixtures/protocol/gnuplot/` (Debian
 //! gnuplot 5.4.4; these tests always run) and, when `gnuplot` is installed, streams produced
 //! now from the same scripts. If the `CI` environment variable is set and gnuplot is missing,
@@ -11,7 +15,7 @@
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;
 
-use tek4115::{Command, Xy, decode};
+use tek4115::{Command, Encoder, EncoderOptions, Xy, XyOmission, decode};
 
 /// gnuplot's tek410x plot area with `set margins 0,0,0,0`: x 0..4094, y 0..3130 (its terminal
 /// is 4095 × 3131 and gnuplot maps the plot range onto `xmax − 1`, `ymax − 1`).
@@ -194,6 +198,35 @@ fn check_full(bytes: &[u8], what: &str) {
     );
 }
 
+/// Decode, re-encode with gnuplot's omission policy, compare bytes.
+fn check_reencoding_is_byte_identical(bytes: &[u8], what: &str) {
+    let cmds = commands(bytes, what);
+    let mut opts = EncoderOptions::plain();
+    opts.xy_omission = XyOmission::Always;
+    let mut e = Encoder::new(Vec::new(), opts);
+    for c in &cmds {
+        e.command(c)
+            .unwrap_or_else(|err| panic!("{what}: {c:?}: {err}"));
+    }
+    let ours = e.finish().expect("finish");
+    // gnuplot's quirk: ESC % % ! (we write the single % of SELECT CODE)
+    let mut theirs = Vec::with_capacity(bytes.len());
+    let mut i = 0;
+    while i < bytes.len() {
+        if bytes[i..].starts_with(b"\x1b%%!") {
+            theirs.extend_from_slice(b"\x1b%!");
+            i += 4;
+        } else {
+            theirs.push(bytes[i]);
+            i += 1;
+        }
+    }
+    if let Some(at) = ours.iter().zip(&theirs).position(|(a, b)| a != b) {
+        panic!("{what}: re-encoding differs at byte {at}");
+    }
+    assert_eq!(ours.len(), theirs.len(), "{what}");
+}
+
 type Check = fn(&[u8], &str);
 const PLOTS: &[(&str, Check)] = &[
     ("lines", check_lines),
@@ -208,6 +241,7 @@ fn captured_gnuplot_streams_decode_to_what_gnuplot_meant() {
         let path = fixtures().join(format!("{name}.tek"));
         let bytes = std::fs::read(&path).unwrap_or_else(|e| panic!("{}: {e}", path.display()));
         check(&bytes, &path.display().to_string());
+        check_reencoding_is_byte_identical(&bytes, &path.display().to_string());
     }
 }
 
@@ -238,6 +272,7 @@ fn live_gnuplot_streams_decode_to_what_gnuplot_meant() {
         let out = dir.join(format!("{name}.tek"));
         let bytes = std::fs::read(&out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
         check(&bytes, &format!("live gnuplot {name}"));
+        check_reencoding_is_byte_identical(&bytes, &format!("live gnuplot {name}"));
     }
     let _ = std::fs::remove_dir_all(&dir);
 }
