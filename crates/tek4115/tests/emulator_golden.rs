@@ -45,7 +45,7 @@ fn check(name: &str, emu: &Emulator, left: u32, bottom: u32, w: u32, h: u32) {
 fn run(cmds: &[Command]) -> Emulator {
     let mut emu = Emulator::with_options(EmulatorOptions {
         strict: true,
-        keep_pages: false,
+        ..Default::default()
     });
     for c in cmds {
         emu.execute(c).unwrap_or_else(|e| panic!("{c:?}: {e}"));
@@ -422,4 +422,29 @@ fn golden_markers() {
     cmds.push(Command::EnterAlphaMode);
     let emu = run(&cmds);
     check("markers", &emu, 0, 0, 160, 30);
+}
+
+#[test]
+fn golden_alpha_text_with_the_dialog_area_disabled() {
+    // a 4014-style label: GS vectors, US, text with CR LF; then the same with the dialog enabled
+    // default window: alpha text is sized in terminal units (4014 grid, 56-unit advance)
+    let cmds = vec![
+        Command::EnableDialogArea(0),
+        Command::SetTextIndex(3),
+        Command::EnterVectorMode,
+        Command::VectorAddress(xy(40, 200)),
+        Command::VectorAddress(xy(600, 200)),
+        Command::EnterVectorMode,
+        Command::VectorAddress(xy(40, 120)),
+        Command::EnterAlphaMode,
+        Command::AlphaText(b"4014 label\r\nline 2\x08!".to_vec()),
+    ];
+    let emu = run(&cmds);
+    check("alpha_text", &emu, 0, 0, 200, 70);
+    // with the dialog area enabled (power-up) the text is not drawn, and is reported
+    let mut emu = Emulator::new();
+    for c in cmds.iter().filter(|c| **c != Command::EnableDialogArea(0)) {
+        emu.execute(c).unwrap();
+    }
+    assert_eq!(emu.summary().unmodelled.get("alpha text"), Some(&1));
 }

@@ -148,7 +148,7 @@ proptest! {
             cmds.push(Command::Move(Xy::new(v[0].0, v[0].1)));
             for p in &v[1..] { cmds.push(Command::Draw(Xy::new(p.0, p.1))); }
         }
-        let mut emu = Emulator::with_options(EmulatorOptions { strict: true, keep_pages: false });
+        let mut emu = Emulator::with_options(EmulatorOptions { strict: true, ..Default::default() });
         for c in &cmds { emu.execute(c).unwrap(); }
         prop_assert!(emu.screen_indices() == s.render_indices().as_slice());
     }

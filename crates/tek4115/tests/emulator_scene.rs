@@ -107,7 +107,7 @@ fn emulate(scene: &Scene, opts: &SceneEncodeOptions) -> Emulator {
     encode_scene(scene, opts, &mut bytes).unwrap();
     let mut emu = Emulator::with_options(EmulatorOptions {
         strict: true,
-        keep_pages: false,
+        ..Default::default()
     });
     emu.run_stream(&bytes)
         .unwrap_or_else(|e| panic!("our own stream is not fully modelled: {e}"));

@@ -34,6 +34,10 @@ pub struct ViewArgs {
     /// Fail on the first decode error or unknown/unmodelled command instead of counting it.
     #[arg(long)]
     pub strict: bool,
+    /// Start with the dialog area disabled (as after ENABLE DIALOG AREA 0), so the alpha-mode
+    /// text of 4010/4014-style streams (e.g. gnuplot's `tek40xx` labels) is drawn on the graphics.
+    #[arg(long)]
+    pub no_dialog: bool,
     /// Do not print the summary.
     #[arg(long, short)]
     pub quiet: bool,
@@ -57,6 +61,7 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
     let mut emu = Emulator::with_options(EmulatorOptions {
         strict: args.strict,
         keep_pages: args.pages.is_some(),
+        dialog_area_disabled: args.no_dialog,
     });
     let started = Instant::now();
     emu.run_stream(&bytes)

@@ -50,6 +50,10 @@ pub struct EmulatorOptions {
     pub strict: bool,
     /// Keep a snapshot of every drawn page that PAGE (or a full clear) erases, for `--pages`.
     pub keep_pages: bool,
+    /// Start with the dialog area disabled, as after ENABLE DIALOG AREA 0, so that alpha-mode
+    /// text (4010/4014-style labels) is drawn on the graphics at the current position instead of
+    /// going to the dialog area. Power-up default: enabled [INF].
+    pub dialog_area_disabled: bool,
 }
 
 /// Errors of the emulator (only in strict mode, or from the decoder contract).
@@ -125,6 +129,8 @@ pub struct Emulator {
     text_style: TextStyle,
     fill: Fill,
     panel: Option<Panel>,
+    /// ENABLE DIALOG AREA state: when false, alpha text is drawn on the graphics.
+    dialog_enabled: bool,
     pixel: PixelOps,
     summary: Summary,
     pages: Vec<PageSnapshot>,
@@ -179,6 +185,7 @@ impl Emulator {
             text_style: TextStyle::POWER_UP,
             fill: Fill::LineIndex,
             panel: None,
+            dialog_enabled: !options.dialog_area_disabled,
             pixel: PixelOps::new(),
             summary: Summary::default(),
             pages: Vec::new(),
@@ -355,6 +362,39 @@ impl Emulator {
         self.move_to(xy);
     }
 
+    /// Alpha-mode text with the dialog area disabled: drawn at the current position in the
+    /// 4014-sized alpha font ([`text::ALPHA_TEXT`]) in the text index; CR returns to the
+    /// window's left edge, LF moves down one line, BS and HT move one character back and forward,
+    /// BEL does nothing.
+    fn alpha_text_on_graphics(&mut self, bytes: &[u8]) {
+        let style = text::ALPHA_TEXT;
+        let advance = style.width + style.spacing;
+        let mut pos = (f64::from(self.position.x), f64::from(self.position.y));
+        let mut run_start = 0;
+        let flush = |emu: &mut Self, pos: &mut (f64, f64), run: &[u8]| {
+            if !run.is_empty() {
+                *pos = text::draw_text(&mut emu.fb, &emu.window, *pos, &style, emu.text_index, run);
+            }
+        };
+        for (i, &b) in bytes.iter().enumerate() {
+            if (0x20..=0x7E).contains(&b) {
+                continue;
+            }
+            flush(self, &mut pos, &bytes[run_start..i]);
+            run_start = i + 1;
+            match b {
+                b'\r' => pos.0 = f64::from(self.window.lower_left.x),
+                b'\n' => pos.1 -= text::ALPHA_LINE_SPACING,
+                0x08 => pos.0 -= advance,
+                b'\t' => pos.0 += advance,
+                _ => {}
+            }
+        }
+        flush(self, &mut pos, &bytes[run_start..]);
+        let clamp = |v: f64| v.round().clamp(0.0, f64::from(Xy::MAX)) as u16;
+        self.move_to(Xy::new(clamp(pos.0), clamp(pos.1)));
+    }
+
     fn set_color(&mut self, index: i16, c1: i16, c2: i16, c3: i16) -> Result<(), EmulatorError> {
         let i = self.index_param("SET SURFACE COLOR MAP", index)?;
         self.colors[usize::from(i)] = self.coordinates.to_rgb8(c1, c2, c3);
@@ -437,18 +477,24 @@ impl Emulator {
                 }
             },
             C::AlphaText(bytes) => {
-                if bytes.iter().any(|b| b.is_ascii_graphic()) {
+                if !self.dialog_enabled {
+                    self.alpha_text_on_graphics(bytes);
+                } else if bytes.iter().any(|b| b.is_ascii_graphic()) {
                     self.not_modelled(
                         kind,
-                        format!("{} characters for the dialog area, not shown", bytes.len()),
+                        format!(
+                            "{} characters for the dialog area, not shown (it is not emulated; \
+                             ENABLE DIALOG AREA 0 or --no-dialog draws them on the graphics)",
+                            bytes.len()
+                        ),
                     )?;
                 }
             }
+            C::EnableDialogArea(e) => self.dialog_enabled = *e != 0,
             // ----- dialog and set-up: no effect on the graphics picture -----
             C::SetDialogAreaVisibility(_)
             | C::SetDialogAreaLines(_)
             | C::ClearDialogScroll
-            | C::EnableDialogArea(_)
             | C::SetFlaggingMode(_)
             | C::SetQueueSize(_)
             | C::SetIgnoreDeletes(_)

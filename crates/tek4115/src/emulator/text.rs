@@ -37,6 +37,19 @@ impl TextStyle {
     };
 }
 
+/// The alpha font used for alpha-mode text when the dialog area is disabled [INF]: the 4014's
+/// large character grid (74 columns in 4096 units: 56-unit advance), with the glyph box of the
+/// power-up graphtext size (39 × 59) and 17 units between boxes.
+pub const ALPHA_TEXT: TextStyle = TextStyle {
+    width: 39.0,
+    height: 59.0,
+    spacing: 17.0,
+    rotation_degrees: 0.0,
+};
+
+/// Line feed distance of alpha text: the 4014's 35 lines in 3120 units, 89 units.
+pub const ALPHA_LINE_SPACING: f64 = 89.0;
+
 /// A continuous terminal-space position to the nearest screen pixel, with the same formula as
 /// [`Window::to_pixel`].
 pub fn terminal_to_pixel(window: &Window, tx: f64, ty: f64) -> (i64, i64) {
