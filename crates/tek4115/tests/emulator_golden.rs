@@ -448,3 +448,52 @@ fn golden_alpha_text_with_the_dialog_area_disabled() {
     }
     assert_eq!(emu.summary().unmodelled.get("alpha text"), Some(&1));
 }
+
+#[test]
+fn raster_and_runlength_agree_at_every_depth() {
+    use tek4115::pixel::{BitsPerPixel, pack_pixels, runlength_code, runs};
+    for bpp in 1..=8u8 {
+        let depth = BitsPerPixel::new(bpp).unwrap();
+        let (w, h) = (37u16, 11u16);
+        let img: Vec<u8> = (0..u32::from(w) * u32::from(h))
+            .map(|i| ((i / 5 + i * i / 97) % 256) as u8 & depth.max_value())
+            .collect();
+        let setup = |cmds: &mut Vec<Command>| {
+            cmds.push(Command::BeginPixelOperations {
+                surface: -1,
+                alu_mode: 11,
+                bits_per_pixel: i16::from(bpp),
+            });
+            cmds.push(Command::SetPixelViewport {
+                first: xy(100, 200 + h - 1),
+                second: xy(100 + w - 1, 200),
+            });
+        };
+        let mut a = Vec::new();
+        setup(&mut a);
+        a.push(Command::RasterWrite {
+            pixel_count: img.len() as i16,
+            packed: pack_pixels(&img, depth),
+        });
+        let mut b = Vec::new();
+        setup(&mut b);
+        let codes: Vec<i16> = runs(&img, depth)
+            .into_iter()
+            .map(|(len, c)| runlength_code(u32::from(len), c, depth).unwrap())
+            .collect();
+        b.push(Command::RunlengthWrite(codes));
+        let (ea, eb) = (run(&a), run(&b));
+        assert!(ea.screen_indices() == eb.screen_indices(), "{bpp} bpp");
+        // and the image is where it should be, top row first
+        let idx = ea.screen_indices();
+        for r in 0..usize::from(h) {
+            let row = 1023 - (200 + usize::from(h) - 1 - r);
+            let got = &idx[row * 1280 + 100..row * 1280 + 100 + usize::from(w)];
+            assert_eq!(
+                got,
+                &img[r * usize::from(w)..(r + 1) * usize::from(w)],
+                "{bpp} bpp row {r}"
+            );
+        }
+    }
+}

@@ -459,8 +459,10 @@ impl Emulator {
                 self.erase();
                 self.panel = None;
                 self.mode = Mode::Alpha;
-                // home: the upper-left corner of the window
-                self.move_to(Xy::new(self.window.lower_left.x, self.window.upper_right.y));
+                // home: the first alpha line at the window's upper-left [INF]
+                let top = f64::from(self.window.upper_right.y) + 1.0 - text::ALPHA_LINE_SPACING;
+                let home_y = top.clamp(0.0, f64::from(Xy::MAX)) as u16;
+                self.move_to(Xy::new(self.window.lower_left.x, home_y));
             }
             C::EnterVectorMode => self.mode = Mode::Vector { dark: true },
             C::EnterMarkerMode => self.mode = Mode::Marker,
