@@ -631,7 +631,7 @@ impl Emulator {
             },
             C::SetFillPattern(p) => {
                 if *p <= 0 {
-                    let i = self.index_param(kind, -*p)?;
+                    let i = self.index_param(kind, p.saturating_neg())?;
                     self.fill = Fill::Solid(i);
                 } else {
                     self.not_modelled(
@@ -670,7 +670,14 @@ impl Emulator {
                 self.text_style.height = f64::from(height.unsigned_abs());
                 self.text_style.spacing = f64::from(*spacing);
             }
-            C::SetGraphtextRotation(r) => self.text_style.rotation_degrees = r.to_f64(),
+            C::SetGraphtextRotation(r) => {
+                let degrees = r.to_f64();
+                if degrees.is_finite() {
+                    self.text_style.rotation_degrees = degrees;
+                } else {
+                    self.not_modelled(kind, format!("rotation {r:?} is not finite, unchanged"))?;
+                }
+            }
             C::SetGraphtextPrecision(p) => {
                 // 1 = string, 2 = stroke: both are drawn with the stroke font.
                 if !(1..=2).contains(p) {

@@ -11,6 +11,7 @@
 
 use super::font::{GLYPH_HEIGHT, GLYPH_WIDTH, glyph};
 use super::framebuffer::Framebuffer;
+use super::vector::Pen;
 use crate::Window;
 
 /// The graphtext attributes.
@@ -84,7 +85,7 @@ pub fn draw_text(
             let mut prev = None;
             for p in stroke.iter().map(to_px) {
                 let from = prev.unwrap_or(p);
-                scene::bresenham(from, p, |x, y| fb.put(x, y, index));
+                Pen::default().segment(fb, from, p, index, 0);
                 prev = Some(p);
             }
         }

@@ -10,7 +10,7 @@
 //! No source gives the terminal's dash lengths; the patterns in [`LINE_STYLE_PATTERNS`] are our
 //! choice, sized to read clearly at 1280 × 1024 and to keep the styles distinguishable.
 
-use super::framebuffer::Framebuffer;
+use super::framebuffer::{Framebuffer, HEIGHT, WIDTH};
 
 /// On/off run lengths in pixels for line styles 0..=7, starting with "on". An empty pattern is
 /// solid.
@@ -60,6 +60,9 @@ impl Pen {
     }
 
     /// Draw a segment between two pixel positions in `index` and `style` (0..=7).
+    ///
+    /// Segments reaching beyond [`OFFSCREEN_GUARD_PX`] are first clipped to the screen (see
+    /// [`clip_far_segment`]); all others are rasterised whole, exactly as the scene render does.
     pub fn segment(
         &mut self,
         fb: &mut Framebuffer,
@@ -68,8 +71,24 @@ impl Pen {
         index: u8,
         style: usize,
     ) {
+        let steps = (to.0 - from.0).abs().max((to.1 - from.1).abs()) as u64;
+        let (from, to, skipped) = match clip_far_segment(from, to) {
+            Clip::Whole => (from, to, 0),
+            Clip::Part {
+                from: f,
+                to: t,
+                skipped,
+            } => (f, t, skipped),
+            Clip::Outside => {
+                self.phase += steps + u64::from(!self.continuing);
+                self.continuing = true;
+                return;
+            }
+        };
+        // steps of the original segment before the visible part keep the dash phase
+        self.phase += skipped;
         let mut first = true;
-        let skip_first = self.continuing;
+        let skip_first = self.continuing && skipped == 0;
         scene::bresenham(from, to, |x, y| {
             if first && skip_first {
                 first = false;
@@ -82,6 +101,76 @@ impl Pen {
             self.phase += 1;
         });
         self.continuing = true;
+    }
+}
+
+/// How far outside the screen (pixels) an endpoint may lie before its segment is clipped first.
+/// Ordinary drawings (and every stream our encoder writes, whose addresses lie in the window)
+/// stay inside it and are rasterised unclipped; a tiny SET WINDOW or huge text can throw
+/// endpoints millions of pixels away, and stepping Bresenham through all of them would let one
+/// command cost seconds. 4096 px keeps the clip far from anything visible.
+pub const OFFSCREEN_GUARD_PX: i64 = 4096;
+
+/// Result of [`clip_far_segment`].
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Clip {
+    /// Both endpoints within the guard band: draw as given.
+    Whole,
+    /// The part inside the screen (plus a 1-pixel margin), endpoints rounded; `skipped` is the
+    /// number of Bresenham steps before it (for the dash phase).
+    Part {
+        /// Start of the visible part.
+        from: (i64, i64),
+        /// End of the visible part.
+        to: (i64, i64),
+        /// Steps of the whole segment before `from`.
+        skipped: u64,
+    },
+    /// The segment misses the screen.
+    Outside,
+}
+
+/// Liang–Barsky clipping (Foley & van Dam §3.12) of a segment with a far endpoint against the
+/// screen grown by one pixel. The visible pixels may differ by one from the unclipped line's,
+/// since the clipped endpoints are rounded; only segments beyond the guard band are affected.
+pub fn clip_far_segment(from: (i64, i64), to: (i64, i64)) -> Clip {
+    let g = OFFSCREEN_GUARD_PX;
+    let inside = |p: (i64, i64)| (-g..WIDTH + g).contains(&p.0) && (-g..HEIGHT + g).contains(&p.1);
+    if inside(from) && inside(to) {
+        return Clip::Whole;
+    }
+    let (x0, y0) = (from.0 as f64, from.1 as f64);
+    let (dx, dy) = ((to.0 - from.0) as f64, (to.1 - from.1) as f64);
+    let (xmin, xmax, ymin, ymax) = (-1.0, WIDTH as f64, -1.0, HEIGHT as f64);
+    let (mut t0, mut t1) = (0.0f64, 1.0f64);
+    for (p, q) in [
+        (-dx, x0 - xmin),
+        (dx, xmax - x0),
+        (-dy, y0 - ymin),
+        (dy, ymax - y0),
+    ] {
+        if p == 0.0 {
+            if q < 0.0 {
+                return Clip::Outside;
+            }
+        } else {
+            let r = q / p;
+            if p < 0.0 {
+                t0 = t0.max(r);
+            } else {
+                t1 = t1.min(r);
+            }
+        }
+    }
+    if t0 > t1 {
+        return Clip::Outside;
+    }
+    let at = |t: f64| ((x0 + t * dx).round() as i64, (y0 + t * dy).round() as i64);
+    let steps = dx.abs().max(dy.abs());
+    Clip::Part {
+        from: at(t0),
+        to: at(t1),
+        skipped: (t0 * steps).round() as u64,
     }
 }
 
@@ -111,6 +200,28 @@ mod tests {
                 assert_ne!(all[i], all[j], "styles {i} and {j} look the same");
             }
         }
+    }
+
+    #[test]
+    fn far_segments_are_clipped_and_near_ones_are_not() {
+        assert_eq!(clip_far_segment((0, 0), (5000, 4000)), Clip::Whole);
+        assert_eq!(
+            clip_far_segment((-10_000_000, 5), (-9_000_000, 5)),
+            Clip::Outside
+        );
+        match clip_far_segment((-10_000_000, 500), (10_000_000, 500)) {
+            Clip::Part { from, to, skipped } => {
+                assert_eq!((from, to), ((-1, 500), (1280, 500)));
+                assert_eq!(skipped, 9_999_999);
+            }
+            other => panic!("{other:?}"),
+        }
+        // a far line paints the same screen pixels as the exact one would on this row
+        let mut fb = Framebuffer::new();
+        let mut pen = Pen::default();
+        pen.segment(&mut fb, (-10_000_000, 500), (10_000_000, 500), 1, 0);
+        assert!((0..1280).all(|x| fb.get(x, 500) == Some(1)));
+        assert_eq!(fb.indices().iter().filter(|&&c| c == 1).count(), 1280);
     }
 
     #[test]
