@@ -364,7 +364,14 @@ impl<W: Write> Encoder<W> {
             if cached.as_ref().map(|c| c.0) != Some(elem_row) {
                 let src = raster.row(elem_row as u32);
                 row_px.clear();
-                row_px.extend((0..u64::from(vis_w)).map(|dx| src[(dx / s) as usize]));
+                // each element repeated pixel_size times, cut at the visible width
+                for &v in src {
+                    let room = vis_w as usize - row_px.len();
+                    if room == 0 {
+                        break;
+                    }
+                    row_px.extend(std::iter::repeat_n(v, (s as usize).min(room)));
+                }
                 let cmds = row_commands(&row_px, s, encoding)?;
                 cached = Some((elem_row, cmds));
             }
@@ -958,6 +965,31 @@ mod tests {
         let mut e = Encoder::new(Vec::new(), EncoderOptions::compact());
         e.paint_raster(&r, RasterEncoding::RasterWrite).unwrap();
         assert_eq!(e.stats().raster_pixels, 4);
+        // display units of 3 pixels cut by the right and top edges: 2 of the first unit's
+        // 3 columns remain, and 1 of the top unit row's 3 rows
+        let big = IndexedRaster::new(1278, 1020, 2, 2, 3, vec![7, 8, 9, 10]).unwrap();
+        let mut e2 = Encoder::new(Vec::new(), EncoderOptions::compact());
+        e2.paint_raster(
+            &big,
+            RasterEncoding::Runlength {
+                max_runs_per_command: None,
+            },
+        )
+        .unwrap();
+        let cmds: Vec<Command> = crate::decoder::decode(&e2.finish().unwrap())
+            .into_iter()
+            .map(|r| r.unwrap().command)
+            .collect();
+        let b8 = SCENE_BITS_PER_PIXEL;
+        assert_eq!(
+            cmds[1],
+            Command::SetPixelViewport {
+                first: Xy::new(1278, 1023),
+                second: Xy::new(1279, 1020)
+            }
+        );
+        let rl = |c| Command::RunlengthWrite(vec![runlength_code(2, c, b8).unwrap()]);
+        assert_eq!(cmds[2..], [rl(7), rl(9), rl(9), rl(9)]);
         let off = IndexedRaster::new(1280, 0, 4, 4, 1, vec![0; 16]).unwrap();
         e.paint_raster(&off, RasterEncoding::RasterWrite).unwrap();
         assert_eq!(e.stats().raster_commands, 2);

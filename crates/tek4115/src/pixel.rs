@@ -140,6 +140,9 @@ pub const fn packed_len(count: usize, bpp: BitsPerPixel) -> usize {
 /// one bit stream, cut into 6-bit groups (the last padded with zero bits on the right), each sent
 /// as `0x20 + group`. Bits above `bpp` in a value are ignored.
 pub fn pack_pixels(values: &[u8], bpp: BitsPerPixel) -> Vec<u8> {
+    if bpp.0 == 8 {
+        return pack_8bpp(values);
+    }
     let bits = u32::from(bpp.0);
     let mask = u32::from(bpp.max_value());
     let mut out = Vec::with_capacity(packed_len(values.len(), bpp));
@@ -156,6 +159,33 @@ pub fn pack_pixels(values: &[u8], bpp: BitsPerPixel) -> Vec<u8> {
     }
     if n > 0 {
         out.push(0x20 + ((acc << (6 - n)) & 0x3F) as u8);
+    }
+    out
+}
+
+/// The 8-bit case of [`pack_pixels`] (our streams' depth): 3 pixels → 4 characters at a time.
+fn pack_8bpp(values: &[u8]) -> Vec<u8> {
+    let mut out = Vec::with_capacity(packed_len(values.len(), BitsPerPixel(8)));
+    let mut chunks = values.chunks_exact(3);
+    for c in &mut chunks {
+        let w = u32::from(c[0]) << 16 | u32::from(c[1]) << 8 | u32::from(c[2]);
+        out.extend_from_slice(&[
+            0x20 + (w >> 18) as u8,
+            0x20 + ((w >> 12) & 0x3F) as u8,
+            0x20 + ((w >> 6) & 0x3F) as u8,
+            0x20 + (w & 0x3F) as u8,
+        ]);
+    }
+    let rest = chunks.remainder();
+    if !rest.is_empty() {
+        let w = rest
+            .iter()
+            .enumerate()
+            .fold(0u32, |w, (i, &v)| w | u32::from(v) << (16 - 8 * i));
+        let n = packed_len(rest.len(), BitsPerPixel(8));
+        for k in 0..n {
+            out.push(0x20 + ((w >> (18 - 6 * k)) & 0x3F) as u8);
+        }
     }
     out
 }
@@ -329,6 +359,26 @@ mod tests {
             );
         }
         assert!(BitsPerPixel::new(0).is_none() && BitsPerPixel::new(9).is_none());
+    }
+
+    #[test]
+    fn fast_8bpp_packing_equals_the_bit_stream() {
+        for n in 0..20usize {
+            let v: Vec<u8> = (0..n).map(|i| (i * 97 + 13) as u8).collect();
+            // the general bit-stream packer, inlined for 8 bits
+            let mut bits = Vec::new();
+            for &x in &v {
+                bits.extend((0..8).rev().map(|k| (x >> k) & 1));
+            }
+            while bits.len() % 6 != 0 {
+                bits.push(0);
+            }
+            let want: Vec<u8> = bits
+                .chunks(6)
+                .map(|g| 0x20 + g.iter().fold(0, |a, &b| a << 1 | b))
+                .collect();
+            assert_eq!(pack_pixels(&v, bpp(8)), want, "{n}");
+        }
     }
 
     #[test]
