@@ -497,3 +497,40 @@ fn raster_and_runlength_agree_at_every_depth() {
         }
     }
 }
+
+#[test]
+fn pages_are_kept_when_erased_and_grey_mode_greys_the_palette() {
+    let mut emu = Emulator::with_options(EmulatorOptions {
+        keep_pages: true,
+        ..Default::default()
+    });
+    let line = |i: i16| {
+        [
+            Command::SetLineIndex(i),
+            Command::Move(xy(0, 0)),
+            Command::Draw(xy(4095, 0)),
+        ]
+    };
+    for c in line(2)
+        .iter()
+        .chain(&[Command::Page, Command::Page])
+        .chain(&line(3))
+    {
+        emu.execute(c).unwrap();
+    }
+    // the second PAGE erased a blank screen: one page kept, the red one
+    assert_eq!(emu.pages().len(), 1);
+    assert_eq!(emu.summary().pages, 1);
+    let page = emu.pages()[0].to_rgb();
+    assert_eq!(page.get_pixel(100, 1023).0, [255, 0, 0]);
+    assert_eq!(emu.screen_rgb().get_pixel(100, 1023).0, [0, 255, 0]);
+    assert!(emu.screen_is_drawn());
+    emu.execute(&Command::SetColorMode {
+        coordinates: 1,
+        overlay: 1,
+        grey: 2,
+    })
+    .unwrap();
+    // green (0, 255, 0) at NTSC weight 0.587
+    assert_eq!(emu.screen_rgb().get_pixel(100, 1023).0, [150, 150, 150]);
+}
