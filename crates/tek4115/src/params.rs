@@ -18,6 +18,8 @@
 //! (0x7F) is data. An `ESC`, `GS`, `US` or `FS` where a parameter byte is expected makes them fail
 //! with [`ParamErrorKind::CutShort`] (§1: an `ESC` arriving early starts a new command).
 
+use nom::Parser;
+
 use crate::command::{Real, Xy};
 
 /// The largest integer magnitude on the wire: 15 bits (§2.1).
@@ -439,11 +441,12 @@ pub fn parse_int(input: &[u8]) -> PResult<'_, i16> {
 
 /// Parse a real: mantissa and exponent integers (§2.2), kept as sent.
 pub fn parse_real(input: &[u8]) -> PResult<'_, Real> {
-    let (input, mantissa) = parse_int(input)?;
-    let (input, exponent) = parse_int(input)?;
-    Ok((input, Real { mantissa, exponent }))
+    (parse_int, parse_int)
+        .map(|(mantissa, exponent)| Real { mantissa, exponent })
+        .parse(input)
 }
 
+/// A non-negative count (of an array), as `usize`.
 fn parse_count(input: &[u8]) -> PResult<'_, usize> {
     let (rest, n) = parse_int(input)?;
     if n < 0 {
@@ -456,27 +459,14 @@ fn parse_count(input: &[u8]) -> PResult<'_, usize> {
 
 /// Parse an integer array: a non-negative count, then that many integers (§2.3).
 pub fn parse_int_array(input: &[u8]) -> PResult<'_, Vec<i16>> {
-    let (mut input, n) = parse_count(input)?;
-    let mut v = Vec::with_capacity(n.min(4096));
-    for _ in 0..n {
-        let (r, x) = parse_int(input)?;
-        v.push(x);
-        input = r;
-    }
-    Ok((input, v))
+    nom::multi::length_count(parse_count, parse_int).parse(input)
 }
 
 /// Parse a character array: a non-negative count, then that many bytes 0x20..=0x7F (filler
 /// between them skipped, §7).
 pub fn parse_char_array(input: &[u8]) -> PResult<'_, Vec<u8>> {
-    let (mut input, n) = parse_count(input)?;
-    let mut v = Vec::with_capacity(n.min(4096));
-    for _ in 0..n {
-        let (r, b) = param_byte(input, "a character (0x20..0x7F)")?;
-        v.push(b);
-        input = r;
-    }
-    Ok((input, v))
+    nom::multi::length_count(parse_count, |i| param_byte(i, "a character (0x20..0x7F)"))
+        .parse(input)
 }
 
 /// Parse the bytes of one xy address (§2.4 decoder algorithm) without resolving omitted
