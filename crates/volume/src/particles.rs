@@ -107,6 +107,13 @@ impl CubeOptics {
         (density as f64 * self.planes_per_density) as u64
     }
 
+    /// The hot-path view of Eq. 3.1 + 3.2 with the floor (A5 literal) when the table reaches
+    /// saturation: (s/a, R(0…len−1)). Then R(⌊D·s/a⌋) = table[min(⌊D·s/a⌋, len − 1)] exactly.
+    pub fn floor_table(&self) -> Option<(f64, &[f64])> {
+        (self.planes == PlaneCount::Floor && self.saturated)
+            .then_some((self.planes_per_density, self.reflect.as_slice()))
+    }
+
     /// True when the cube holds no plane (N = 0, so R = 0 and B = 1 exactly): the renderer
     /// skips it, which changes no bit of the result.
     #[inline]

@@ -378,6 +378,87 @@ fn step_columns<const A3: bool>(
     returned: &mut [f64],
     hits: &mut [Hit],
 ) {
+    match optics.floor_table() {
+        Some((planes_per_density, table)) if !A3 => step_columns_floor(
+            planes_per_density,
+            table,
+            depth,
+            densities,
+            reflected,
+            transmitted,
+            returned,
+            hits,
+        ),
+        _ => step_columns_general::<A3>(
+            optics,
+            depth,
+            densities,
+            reflected,
+            transmitted,
+            returned,
+            hits,
+        ),
+    }
+}
+
+/// [`step_columns`] for the report's defaults (floor, no A3) with one table lookup per voxel;
+/// bit-identical to the general path (same R values, same operations in the same order).
+#[inline]
+#[allow(clippy::too_many_arguments)]
+fn step_columns_floor(
+    planes_per_density: f64,
+    table: &[f64],
+    depth: u32,
+    densities: &[f32],
+    reflected: &mut [f64],
+    transmitted: &mut [f64],
+    returned: &mut [f64],
+    hits: &mut [Hit],
+) {
+    let n = densities.len();
+    let (reflected, transmitted, returned, hits) = (
+        &mut reflected[..n],
+        &mut transmitted[..n],
+        &mut returned[..n],
+        &mut hits[..n],
+    );
+    let last = table.len() - 1;
+    let last_f = last as f64;
+    for c in 0..n {
+        let d = densities[c];
+        let x = d as f64 * planes_per_density;
+        #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must skip too, like N = 0
+        if !(x >= 1.0) {
+            continue; // N = 0: R = 0, nothing changes
+        }
+        if d == f32::INFINITY {
+            if hits[c].depth == NO_SURFACE {
+                hits[c] = Hit {
+                    depth,
+                    transmitted: transmitted[c],
+                    returned: returned[c],
+                };
+                transmitted[c] = 0.0;
+            }
+            continue;
+        }
+        let index = if x < last_f { x as usize } else { last };
+        let ir = table[index] * transmitted[c];
+        reflected[c] += ir;
+        transmitted[c] -= ir;
+    }
+}
+
+#[inline]
+fn step_columns_general<const A3: bool>(
+    optics: &CubeOptics,
+    depth: u32,
+    densities: &[f32],
+    reflected: &mut [f64],
+    transmitted: &mut [f64],
+    returned: &mut [f64],
+    hits: &mut [Hit],
+) {
     let n = densities.len();
     let (reflected, transmitted, returned, hits) = (
         &mut reflected[..n],
