@@ -218,6 +218,8 @@ impl StreamDecoder {
     }
 }
 
+/// `next` is [`StreamDecoder::next_item`]: `None` means "push more bytes" until
+/// [`StreamDecoder::finish`] has been called, after which it means "done".
 impl Iterator for StreamDecoder {
     type Item = Result<Decoded, DecodeError>;
     fn next(&mut self) -> Option<Self::Item> {
