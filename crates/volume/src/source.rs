@@ -91,8 +91,12 @@ pub fn check_plane(
     plane: &[f32],
     bytes: Option<(u64, u64)>,
 ) -> Result<(), VolumeError> {
-    // Fast path: one branch-free pass; `!(d >= 0)` is true for NaN and for negatives.
-    if plane.iter().all(|&d| d >= 0.0) {
+    // Fast path: a branch-free (vectorisable) pass per 4096 samples; `d >= 0` is false for NaN
+    // and for negatives.
+    if plane
+        .chunks(4096)
+        .all(|c| c.iter().fold(true, |ok, &d| ok & (d >= 0.0)))
+    {
         return Ok(());
     }
     let index = plane
