@@ -12,7 +12,8 @@
 //! repositioned the beam every row, which works under either reading. Our choice matches the
 //! screen/image order every producer uses, and an emulator that follows it reproduces our
 //! direct PNG render; a stream that also sets the beam explicitly (SET PIXEL BEAM POSITION)
-//! is read as absolute pixel coordinates ([`BEAM_POSITION_IS_ABSOLUTE`]).
+//! is read as coordinates **relative to the viewport's lower-left corner**, as the only source
+//! (ZB) does ([`BEAM_POSITION_IS_ABSOLUTE`] is false).
 
 use crate::command::Xy;
 
@@ -36,10 +37,12 @@ pub const BEAM_ORDER: BeamOrder = BeamOrder {
     rows_go_down: true,
 };
 
-/// Q3, second half: SET PIXEL BEAM POSITION is read as an absolute pixel address (ZB treated it
-/// as viewport-relative, but ZB's viewports started at (0, 0), where the two readings agree).
-/// Our encoder never sends it, so only foreign streams depend on this.
-pub const BEAM_POSITION_IS_ABSOLUTE: bool = true;
+/// Q3, second half: SET PIXEL BEAM POSITION is **relative to the pixel viewport** (false here).
+/// The one public driver that sends it, ZB (`dev_4107.c`), says so in a comment and sends
+/// `(0, row)` after placing viewports that do not start at (0, 0), with the absolute `y +` form
+/// commented out; no source reads it as absolute. Our encoder never sends it today, so only
+/// foreign streams depend on this; flipping it switches the emulator too.
+pub const BEAM_POSITION_IS_ABSOLUTE: bool = false;
 
 /// The surface argument of our BEGIN PIXEL OPERATIONS (Q2): −1, as RAL sends with the same
 /// one-surface, eight-plane definition we use (`ESC R D 1 8`). ZB sent 0.

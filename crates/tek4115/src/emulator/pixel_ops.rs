@@ -12,11 +12,11 @@
 //!   This is what RAL's "no beam repositioning between rows" RUNLENGTH images need, and it makes
 //!   a top-row-first [`scene::IndexedRaster`] come out the right way up.
 //! - **SET PIXEL BEAM POSITION** follows the protocol crate's decision (`pixel.rs`,
-//!   `BEAM_POSITION_IS_ABSOLUTE`): an **absolute** pixel address, clamped into the viewport.
-//!   (Evidence the other way, reported to the lead: ZB's 4107 driver sends `(0, row)` after a
+//!   `BEAM_POSITION_IS_ABSOLUTE` = false): an offset from the viewport's **lower-left** pixel,
+//!   clamped into the viewport. The evidence: ZB's 4107 driver sends `(0, row)` after a
 //!   viewport at an arbitrary `(x, y)`, commenting "Coords here are relative to the pixel
 //!   viewport", with an absolute `y +` commented out. [`BEAM_POSITION_RELATIVE_TO_VIEWPORT`]
-//!   switches the reading in one place.)
+//!   mirrors the protocol crate's constant.
 //! - **Bits per pixel** (BEGIN PIXEL OPERATIONS' third parameter) applies to both RASTER WRITE
 //!   unpacking and the RUNLENGTH multiplier `2^bpp` (Q5, as RAL sends it). Values 1..=8.
 //! - **ALU mode**: only 11 (replace) is sourced (ZB "overwrite", RAL); any other mode is
@@ -25,8 +25,7 @@
 use super::framebuffer::{Framebuffer, HEIGHT, WIDTH};
 
 /// Whether SET PIXEL BEAM POSITION addresses are offsets from the viewport's lower-left pixel
-/// (ZB's reading) instead of absolute pixels (the protocol crate's decision, followed here; see
-/// the module docs).
+/// (ZB's reading, the protocol crate's decision) instead of absolute pixels; see the module docs.
 pub const BEAM_POSITION_RELATIVE_TO_VIEWPORT: bool = !crate::pixel::BEAM_POSITION_IS_ABSOLUTE;
 
 /// The one ALU mode sources give: 11 = replace the pixel's planes with the new value.
@@ -344,12 +343,13 @@ mod tests {
         assert_eq!(fb.get(12, 11), Some(3));
         assert_eq!(fb.get(10, 10), Some(4));
         assert_eq!(fb.get(12, 10), Some(6));
-        ops.set_beam(11, 10);
+        // viewport-relative (ZB's reading): (1, 0) is one right of the lower-left pixel
+        ops.set_beam(1, 0);
         assert_eq!((ops.beam_x, ops.beam_y), (11, 10));
         ops.set_beam(100, 100);
         assert_eq!((ops.beam_x, ops.beam_y), (12, 11));
-        ops.set_beam(0, 0);
-        assert_eq!((ops.beam_x, ops.beam_y), (10, 10));
+        ops.set_beam(0, 1);
+        assert_eq!((ops.beam_x, ops.beam_y), (10, 11));
     }
 
     #[test]
