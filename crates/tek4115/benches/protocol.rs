@@ -31,7 +31,12 @@ fn raster_scene() -> Scene {
             state ^= state << 13;
             state ^= state >> 17;
             state ^= state << 5;
-            let noise = if state.is_multiple_of(4) { (state >> 8) % 3 } else { 1 } as i32 - 1;
+            let noise = if state.is_multiple_of(4) {
+                (state >> 8) % 3
+            } else {
+                1
+            } as i32
+                - 1;
             let v = (255.0 - r * 0.3).clamp(0.0, 255.0) as i32 + noise;
             px.push(v.clamp(0, 255) as u8);
         }
