@@ -194,13 +194,17 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         "kitchen_solid_28x24x17_u8.raw",
         "--clamp-negative",
         "--density-scale",
-        "400",
+        "60",
+        "--fractional-planes",
+        "--view-axis=-x",
+        "--orientation",
+        "xy",
         "--zoom",
         "12",
     ];
     step(
         dir,
-        "real CFD volume: kitchen pollutant c1 with solid counter and hood, seen from above",
+        "real CFD volume: kitchen pollutant c1 with solid counter and hood, looking along -x",
         &[&["volume"], &kitchen[..], &["-o", "kitchen.png"]].concat(),
     )?;
     step(
