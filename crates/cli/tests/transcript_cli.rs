@@ -78,3 +78,89 @@ fn a_missing_file_names_it() {
     assert!(!ok);
     assert!(err.contains("cannot read /nonexistent/x.tek"), "{err}");
 }
+
+#[test]
+fn every_error_is_listed_at_its_place_and_the_first_offset_is_named() {
+    // LV 1, LM with ENQ for its integer (error at byte 7), LV 1, LM with BEL (error at byte 19).
+    let stream = b"\x1bLV1\x1bML\x05junk\x1bLV1\x1bML\x07";
+    let (ok, out, err) = run(&["--offsets", "-"], Some(stream));
+    assert!(!ok, "garbage accepted");
+    let expected_integer = "expected an integer byte (Hi-I 0x40..0x7F or Lo-I 0x20..0x3F) \
+                            (integer parameter 1 of 1) in SET LINE INDEX";
+    assert_eq!(
+        out,
+        format!(
+            "       0  LV SET DIALOG AREA VISIBILITY 1\n       \
+             4  !! ERROR byte offset 7: {expected_integer}, found 0x05 ENQ\n      \
+             12  LV SET DIALOG AREA VISIBILITY 1\n      \
+             16  !! ERROR byte offset 19: {expected_integer}, found 0x07 BEL\n"
+        )
+    );
+    assert!(
+        err.contains(&format!(
+            "<stdin>: 2 of 4 items did not decode; first: byte offset 7: {expected_integer}"
+        )),
+        "{err}"
+    );
+}
+
+#[test]
+fn an_error_in_a_file_names_the_file() {
+    let path = std::env::temp_dir().join(format!(
+        "tunnelvis-transcript-cli-{}-bad.tek",
+        std::process::id()
+    ));
+    std::fs::write(&path, b"\x1bLV1\x1bML\x05").expect("write");
+    let name = path.display().to_string();
+    let (ok, out, err) = run(&[&name], None);
+    let _ = std::fs::remove_file(&path);
+    assert!(!ok);
+    assert!(
+        out.starts_with("LV SET DIALOG AREA VISIBILITY 1\n!! ERROR byte offset 7:"),
+        "{out}"
+    );
+    assert!(
+        err.contains(&format!(
+            "{name}: 1 of 2 items did not decode; first: byte offset 7:"
+        )),
+        "{err}"
+    );
+}
+
+#[test]
+fn max_values_shortens_long_arrays() {
+    use tek4115::Command as Tek;
+    use tek4115::encoder::{Encoder, EncoderOptions};
+    let mut enc = Encoder::new(Vec::new(), EncoderOptions::default());
+    enc.command(&Tek::BeginPixelOperations {
+        surface: -1,
+        alu_mode: 11,
+        bits_per_pixel: 8,
+    })
+    .unwrap();
+    // Runs `length · 2^8 + colour`: 1×7, 2×9, 3×0, 1×255, 4×1.
+    enc.command(&Tek::RunlengthWrite(vec![263, 521, 768, 511, 1025]))
+        .unwrap();
+    let bytes = enc.finish().unwrap();
+
+    let (ok, out, err) = run(&["-", "--max-values", "2"], Some(&bytes));
+    assert!(ok, "{err}");
+    assert_eq!(
+        out,
+        "RU BEGIN PIXEL OPERATIONS surface -1, ALU 11, 8 bits/pixel\n\
+         RL RUNLENGTH WRITE 5 runs: 1×7 2×9 … (3 more)\n"
+    );
+    let (ok, full, err) = run(&["-"], Some(&bytes));
+    assert!(ok, "{err}");
+    assert!(
+        full.ends_with("RL RUNLENGTH WRITE 5 runs: 1×7 2×9 3×0 1×255 4×1\n"),
+        "{full}"
+    );
+}
+
+#[test]
+fn empty_input_is_an_empty_transcript() {
+    let (ok, out, err) = run(&["-"], Some(b""));
+    assert!(ok, "{err}");
+    assert_eq!(out, "");
+}
