@@ -164,3 +164,15 @@ fn empty_input_is_an_empty_transcript() {
     assert!(ok, "{err}");
     assert_eq!(out, "");
 }
+
+#[test]
+fn unknown_commands_are_listed_and_are_not_errors() {
+    let (ok, out, err) = run(&["--offsets", "-"], Some(b"\x1bLV1\x1bZZ1\x1bLV0"));
+    assert!(ok, "{err}");
+    assert_eq!(
+        out,
+        "       0  LV SET DIALOG AREA VISIBILITY 1\n       \
+         4  ?? UNKNOWN ESC Z Z params \"1\"\n       \
+         8  LV SET DIALOG AREA VISIBILITY 0\n"
+    );
+}

@@ -459,3 +459,95 @@ fn the_summary_gives_bytes_commands_and_line_times() {
     assert!(quiet.ok, "{}", quiet.stderr);
     assert_eq!(quiet.stderr, "");
 }
+
+#[test]
+fn alpha_text_is_drawn_only_with_no_dialog() {
+    let dir = Scratch::new("no-dialog");
+    // PAGE (which homes the alpha cursor to the first line), then text.
+    let text = b"\x1b\x0cHello world";
+    let dialog = dir.path("dialog.png");
+    let graphics = dir.path("graphics.png");
+    let a = tunnelvis(&["view", "-", "-o", dialog.to_str().unwrap()], Some(text));
+    assert!(a.ok, "{}", a.stderr);
+    // Text for the (not emulated) dialog area is counted, not drawn.
+    assert!(lit_rows(&load(&dialog)).is_empty(), "dialog text was drawn");
+    assert!(a.stderr.contains("not modelled"), "{}", a.stderr);
+    let b = tunnelvis(
+        &["view", "--no-dialog", "-", "-o", graphics.to_str().unwrap()],
+        Some(text),
+    );
+    assert!(b.ok, "{}", b.stderr);
+    let rows = lit_rows(&load(&graphics));
+    assert!(!rows.is_empty(), "--no-dialog text was not drawn");
+    // After PAGE the first 4014 alpha line is at the top of the screen.
+    assert!(rows.iter().all(|&r| r < 64), "{rows:?}");
+}
+
+#[test]
+fn a_truncated_stream_paints_what_arrived_and_strict_names_the_end() {
+    let dir = Scratch::new("truncated");
+    let full_tek = dir.path("full.tek");
+    let made = tunnelvis(
+        &[
+            "volume",
+            "--synthetic",
+            "sphere",
+            "--size",
+            "12",
+            "--zoom",
+            "3",
+            "-o",
+            full_tek.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(made.ok, "{}", made.stderr);
+    let bytes = std::fs::read(&full_tek).unwrap();
+    // Cut inside the last RUNLENGTH WRITE (the bottom screen row of the 36×36 viewport).
+    let cut = bytes.len() - 10;
+    let input = dir.write("cut.tek", &bytes[..cut]);
+    let full_png = dir.path("full.png");
+    let cut_png = dir.path("cut.png");
+
+    let strict = tunnelvis(
+        &["view", "--strict", &input, "-o", cut_png.to_str().unwrap()],
+        None,
+    );
+    assert!(!strict.ok);
+    assert!(
+        strict.stderr.contains(&format!(
+            "{input}: emulation stopped (--strict): byte {cut}:"
+        )),
+        "{}",
+        strict.stderr
+    );
+    assert!(strict.stderr.contains("end of input"), "{}", strict.stderr);
+
+    let a = tunnelvis(
+        &[
+            "view",
+            &full_tek.display().to_string(),
+            "-o",
+            full_png.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(a.ok, "{}", a.stderr);
+    let b = tunnelvis(&["view", &input, "-o", cut_png.to_str().unwrap()], None);
+    assert!(b.ok, "{}", b.stderr);
+    assert!(b.stderr.contains("decode errors: 1\n"), "{}", b.stderr);
+    let (full, cut) = (load(&full_png), load(&cut_png));
+    // Viewport 36×36 centred: bottom pixel row y = (1024 − 36) / 2 = 494 up, image row 529.
+    let bottom_row = 1023 - 494;
+    let mut differing = 0;
+    for (x, y, p) in full.enumerate_pixels() {
+        if p != cut.get_pixel(x, y) {
+            assert_eq!(y, bottom_row, "pixel ({x}, {y}) differs");
+            differing += 1;
+        }
+    }
+    assert!(
+        differing > 0,
+        "the lost row was blank anyway; cut elsewhere"
+    );
+}
