@@ -391,3 +391,27 @@ fn demo_kitchen_auto() {
         units: (24, 17),
     });
 }
+
+/// One-pixel display units: a RUNLENGTH WRITE code per pixel costs more than RASTER WRITE's
+/// 8 bits in 6-bit characters, so `auto` sends RASTER WRITE rows where runs are short.
+#[test]
+fn sphere_12_zoom1_auto_uses_raster_write() {
+    check(&Stream {
+        snapshot: "sphere_12_zoom1_auto",
+        volume_args: &[
+            "--synthetic",
+            "sphere",
+            "--size",
+            "12",
+            "--zoom",
+            "1",
+            "--runlength",
+            "auto",
+        ],
+        zoom: 1,
+        painting: Painting::Auto,
+        percent: false,
+        placement: Placement::Centre,
+        units: (12, 12),
+    });
+}
