@@ -79,6 +79,12 @@ impl Default for RenderOptions {
 /// Planes per slab: 16 planes of a 1024-column chunk are 64 KiB, which with the chunk's column
 /// state stays in a core's L2.
 pub const DEFAULT_SLAB_PLANES: usize = 16;
+/// A block with fewer than 1/8 of its cubes holding planes takes the branching update loop:
+/// below that density the branch predicts well and skipping beats the branch-free pass.
+const SPARSE_BLOCK_FRACTION: usize = 8;
+/// Columns tested together for "no cube holds a plane" (smaller skips more of thin smoke,
+/// larger costs less per test).
+const SKIP_BLOCK: usize = 256;
 /// Columns per parallel work item.
 const CHUNK_COLUMNS: usize = 1024;
 
@@ -424,6 +430,57 @@ fn step_columns_floor(
     );
     let last = table.len() - 1;
     let last_f = last as f64;
+    // Obstacle voxels are rare: a chunk without any goes through two branch-free passes (plane
+    // counts, then the column update), which the compiler vectorises in part; R(0) = 0 makes the
+    // update of an empty cube an exact no-op, so the result is the same bit for bit.
+    if !densities
+        .iter()
+        .fold(false, |any, &d| any | (d == f32::INFINITY))
+    {
+        let mut index = [0u32; SKIP_BLOCK];
+        let last_u32 = last as u32;
+        for (start, block) in (0..n)
+            .step_by(SKIP_BLOCK)
+            .map(|s| (s, &densities[s..(s + SKIP_BLOCK).min(n)]))
+        {
+            // All cubes without planes (N = 0)? This test vectorises; empty smoke stops here.
+            if block.iter().fold(true, |clear, &d| {
+                clear & ((d as f64 * planes_per_density) < 1.0)
+            }) {
+                continue;
+            }
+            let idx = &mut index[..block.len()];
+            for (o, &d) in idx.iter_mut().zip(block) {
+                let x = d as f64 * planes_per_density;
+                // `as` saturates (NaN → 0, as on the general path); min keeps it in the table.
+                *o = (x as u32).min(last_u32);
+            }
+            let refl = &mut reflected[start..start + block.len()];
+            let trans = &mut transmitted[start..start + block.len()];
+            // Smoke is mostly empty: skip empty blocks, branch over sparse ones, and run dense
+            // ones without branches (all three give the same bits).
+            let occupied = idx.iter().fold(0usize, |n, &i| n + (i != 0) as usize);
+            if occupied == 0 {
+                continue;
+            }
+            if occupied * SPARSE_BLOCK_FRACTION < idx.len() {
+                for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx.iter()) {
+                    if i != 0 {
+                        let ir = table[i as usize] * *t;
+                        *r += ir;
+                        *t -= ir;
+                    }
+                }
+            } else {
+                for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx.iter()) {
+                    let ir = table[i as usize] * *t;
+                    *r += ir;
+                    *t -= ir;
+                }
+            }
+        }
+        return;
+    }
     for c in 0..n {
         let d = densities[c];
         let x = d as f64 * planes_per_density;
