@@ -95,6 +95,19 @@ pub struct DecodeError {
     pub command_offset: usize,
 }
 
+impl DecodeError {
+    /// The message without its `byte offset N: ` prefix (`expected …, found …`), for callers
+    /// that print the offset themselves.
+    pub fn detail(&self) -> String {
+        format!(
+            "expected {}{}, found {}",
+            self.expected,
+            in_command(&self.command),
+            self.found
+        )
+    }
+}
+
 fn in_command(c: &Option<&'static str>) -> String {
     c.map(|n| format!(" in {n}")).unwrap_or_default()
 }

@@ -266,11 +266,12 @@ impl Emulator {
                 self.offset = Some(d.offset);
                 self.execute(&d.command)
             }
-            Err(e) => self.decode_error(e.offset, e.to_string()),
+            Err(e) => self.decode_error(e.offset, e.detail()),
         }
     }
 
-    /// Count a decode error at `offset`; an error in strict mode.
+    /// Count a decode error at `offset` (`message` says what was wrong, without the offset:
+    /// [`crate::decoder::DecodeError::detail`]); an error in strict mode.
     pub fn decode_error(&mut self, offset: usize, message: String) -> Result<(), EmulatorError> {
         self.summary.decode_errors += 1;
         if self.summary.decode_error_samples.len() < summary::MAX_KEPT_NOTES {
