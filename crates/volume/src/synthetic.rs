@@ -8,14 +8,13 @@
 //! * Smoke: particles leave the nozzles with a small Gaussian spread, are moved by second-order
 //!   Runge–Kutta steps of the velocity plus a random walk of diffusivity κ (√(2κ·dt) per axis),
 //!   and deposit their path (trilinear weights) into the grid: the time-integrated, i.e. steady,
-//!   concentration. Deposits are integers summed atomically, so the result is identical for any
+//!   concentration. Deposits are integers summed per batch and then added, so the result is identical for any
 //!   number of threads; randomness is a seeded SplitMix64 per particle.
 //! * Output densities are scaled so the largest is `peak_density` (in planes per cube, Eq. 3.1);
 //!   body voxels (centre inside the body) are +∞ (Ch. 4).
 
 use crate::source::{Dims, Volume};
 use rayon::prelude::*;
-use std::sync::atomic::{AtomicU32, Ordering};
 
 /// The solid body in the stream.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -88,6 +87,9 @@ impl SplitMix64 {
     }
 }
 
+/// Most accumulator volumes alive at once while tracing (memory: this many × 4 bytes × size³).
+const PLUME_BATCHES: usize = 4;
+
 /// Fixed-point scale of a deposit weight (weights 0…1 become 0…256).
 const DEPOSIT_SCALE: f64 = 256.0;
 
@@ -151,7 +153,6 @@ pub fn plume(params: &PlumeParams) -> Volume {
     let kappa = params.diffusivity * nf / 150.0;
     let dt = 0.5;
     let walk = (2.0 * kappa * dt).sqrt();
-    let acc: Vec<AtomicU32> = (0..dims.len()).map(|_| AtomicU32::new(0)).collect();
     let nozzles = params.nozzles.max(1);
     let span = 3.0 * radius;
     let nozzle_i = |m: usize| {
@@ -164,7 +165,10 @@ pub fn plume(params: &PlumeParams) -> Volume {
     let nozzle_sigma = 0.012 * nf;
     let start_j = 0.06 * nf;
     let max_steps = (4.0 * nf / dt) as usize;
-    (0..params.particles).into_par_iter().for_each(|pidx| {
+    // One integer accumulator per worker batch (at most PLUME_BATCHES), summed afterwards:
+    // integer sums do not depend on the order, so the volume is the same for any thread count.
+    let batch = params.particles.div_ceil(PLUME_BATCHES).max(1);
+    let trace = |acc: &mut Vec<u32>, pidx: usize| {
         let mut rng = SplitMix64(params.seed ^ (pidx as u64).wrapping_mul(0xA24B_AED4_963E_E407));
         let m = pidx % nozzles;
         let mut p = [
@@ -203,10 +207,26 @@ pub fn plume(params: &PlumeParams) -> Volume {
             if p.iter().any(|&c| c < 0.0 || c > nf - 1.0) {
                 break;
             }
-            deposit(&acc, dims, p);
+            deposit(acc, dims, p);
         }
-    });
-    let counts: Vec<u32> = acc.into_iter().map(AtomicU32::into_inner).collect();
+    };
+    let counts: Vec<u32> = (0..params.particles)
+        .into_par_iter()
+        .with_min_len(batch)
+        .fold(
+            || vec![0u32; dims.len()],
+            |mut acc, pidx| {
+                trace(&mut acc, pidx);
+                acc
+            },
+        )
+        .reduce_with(|mut a, b| {
+            for (x, y) in a.iter_mut().zip(&b) {
+                *x = x.wrapping_add(*y);
+            }
+            a
+        })
+        .unwrap_or_else(|| vec![0u32; dims.len()]);
     let max = counts.iter().copied().max().unwrap_or(0).max(1) as f64;
     let scale = params.peak_density as f64 / max;
     let mut data: Vec<f32> = counts.iter().map(|&c| (c as f64 * scale) as f32).collect();
@@ -223,7 +243,7 @@ pub fn plume(params: &PlumeParams) -> Volume {
     Volume::new(dims, data).unwrap_or_else(|e| unreachable!("generated densities are valid: {e}"))
 }
 
-fn deposit(acc: &[AtomicU32], dims: Dims, p: [f64; 3]) {
+fn deposit(acc: &mut [u32], dims: Dims, p: [f64; 3]) {
     let (i0, j0, k0) = (p[0].floor(), p[1].floor(), p[2].floor());
     let (fx, fy, fz) = (p[0] - i0, p[1] - j0, p[2] - k0);
     let (i0, j0, k0) = (i0 as usize, j0 as usize, k0 as usize);
@@ -234,7 +254,8 @@ fn deposit(acc: &[AtomicU32], dims: Dims, p: [f64; 3]) {
                 if i < dims.nx && j < dims.ny && k < dims.nz {
                     let w = (wx * wy * wz * DEPOSIT_SCALE).round() as u32;
                     if w > 0 {
-                        acc[i + dims.nx * (j + dims.ny * k)].fetch_add(w, Ordering::Relaxed);
+                        let a = &mut acc[i + dims.nx * (j + dims.ny * k)];
+                        *a = a.wrapping_add(w);
                     }
                 }
             }
