@@ -695,6 +695,46 @@ mod tests {
         }
     }
 
+    /// A source that makes planes on the fly: the volume never exists in memory.
+    struct Generated {
+        dims: Dims,
+        largest_request: usize,
+    }
+
+    impl PlaneSource for Generated {
+        fn dims(&self) -> Dims {
+            self.dims
+        }
+        fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+            self.largest_request = self.largest_request.max(out.len());
+            for (n, d) in out.iter_mut().enumerate() {
+                *d = if n == 0 && k == self.dims.nz - 1 {
+                    f32::INFINITY
+                } else {
+                    1.0
+                };
+            }
+            Ok(())
+        }
+    }
+
+    #[test]
+    fn tall_volume_streams_in_plane_sized_pieces() {
+        // 3×2×200000: 1.2 M voxels handed over one plane (6 values) at a time.
+        let mut src = Generated {
+            dims: Dims::new(3, 2, 200_000).unwrap(),
+            largest_request: 0,
+        };
+        let mut calls = 0;
+        let r = render_source(&mut src, &RenderOptions::default(), &mut |_, _| calls += 1).unwrap();
+        assert_eq!(src.largest_request, 6);
+        assert_eq!(calls, 200_000usize.div_ceil(DEFAULT_SLAB_PLANES));
+        // 200000 one-plane cubes reflect 1 − 0.995^200000 = 1 − 10⁻⁴³⁵ of the light: white.
+        assert!((r.particles[1] - 255.0).abs() < 1e-9);
+        assert_eq!(r.surface[0], 199_999);
+        assert_eq!(r.surface[1], NO_SURFACE);
+    }
+
     #[test]
     fn obstacle_at_depth_k_with_particles_in_front() {
         // A flat wall at k = 5 behind 5 one-plane cubes: inside (i, j ≥ 3) the wall is seen at peak
