@@ -94,7 +94,11 @@ fn bin() -> PathBuf {
 }
 
 fn run(args: &[&str]) -> std::process::Output {
-    let out = Command::new(bin()).arg("volume").args(args).output().unwrap();
+    let out = Command::new(bin())
+        .arg("volume")
+        .args(args)
+        .output()
+        .unwrap();
     assert!(
         out.status.success(),
         "tunnelvis {args:?} failed: {}",

@@ -72,14 +72,7 @@ fn bench(c: &mut Criterion) {
             b.iter(|| black_box(lane_sum(vol.data())))
         });
         g.bench_function(BenchmarkId::new("sum_bytes", "all cores"), |b| {
-            b.iter(|| {
-                black_box(
-                    vol.data()
-                        .par_chunks(1 << 18)
-                        .map(lane_sum)
-                        .sum::<f32>(),
-                )
-            })
+            b.iter(|| black_box(vol.data().par_chunks(1 << 18).map(lane_sum).sum::<f32>()))
         });
         for (label, parallel) in [("1 core", false), ("all cores", true)] {
             let opts = RenderOptions {
