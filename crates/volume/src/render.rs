@@ -129,6 +129,8 @@ pub struct Renderer {
     dims: Dims,
     options: RenderOptions,
     optics: CubeOptics,
+    /// The fast kernel when the readings allow it (floor, saturating table).
+    floor: Option<FloorKernel>,
     /// Column state in "natural" layout (see [`Renderer::natural_to_display`]).
     reflected: Vec<f64>,
     transmitted: Vec<f64>,
@@ -146,9 +148,11 @@ impl Renderer {
             Axis::X => dims.ny * dims.nz,
             Axis::Y => dims.nx * dims.nz,
         };
+        let optics = CubeOptics::new(&options.readings);
         Ok(Self {
             dims,
-            optics: CubeOptics::new(&options.readings),
+            floor: FloorKernel::new(&optics),
+            optics,
             options,
             reflected: vec![0.0; columns],
             transmitted: vec![1.0; columns],
@@ -206,12 +210,22 @@ impl Renderer {
 
     fn push_z<const A3: bool>(&mut self, planes: &[&[f32]]) {
         let optics = &self.optics;
+        let floor = self.floor.as_ref();
         let depth0 = self.planes_done as u32;
         let work = |(c, (((refl, trans), back), hits)): ChunkItem<'_, [f64], [Hit]>| {
             let start = c * CHUNK_COLUMNS;
             for (p, plane) in planes.iter().enumerate() {
                 let plane = &plane[start..start + refl.len()];
-                step_columns::<A3>(optics, depth0 + p as u32, plane, refl, trans, back, hits);
+                step_columns::<A3>(
+                    optics,
+                    floor,
+                    depth0 + p as u32,
+                    plane,
+                    refl,
+                    trans,
+                    back,
+                    hits,
+                );
             }
         };
         if self.options.parallel {
@@ -238,6 +252,7 @@ impl Renderer {
         let Dims { nx, ny, .. } = self.dims;
         let z = self.planes_done;
         let optics = &self.optics;
+        let floor = self.floor.as_ref();
         let readings = self.options.readings;
         let reversed = self.options.view.reversed;
         let range = z * ny..(z + 1) * ny;
@@ -253,9 +268,9 @@ impl Renderer {
                 let x = if reversed { nx - 1 - step } else { step };
                 let d = std::slice::from_ref(&row[x]);
                 if readings.return_attenuation {
-                    step_columns::<true>(optics, step as u32, d, r, t, b, h);
+                    step_columns::<true>(optics, floor, step as u32, d, r, t, b, h);
                 } else {
-                    step_columns::<false>(optics, step as u32, d, r, t, b, h);
+                    step_columns::<false>(optics, floor, step as u32, d, r, t, b, h);
                 }
             }
         };
@@ -285,6 +300,7 @@ impl Renderer {
         let Dims { nx, ny, .. } = self.dims;
         let z = self.planes_done;
         let optics = &self.optics;
+        let floor = self.floor.as_ref();
         let readings = self.options.readings;
         let reversed = self.options.view.reversed;
         let range = z * nx..(z + 1) * nx;
@@ -296,9 +312,9 @@ impl Renderer {
             let y = if reversed { ny - 1 - step } else { step };
             let row = &plane[y * nx..(y + 1) * nx];
             if readings.return_attenuation {
-                step_columns::<true>(optics, step as u32, row, refl, trans, back, hits);
+                step_columns::<true>(optics, floor, step as u32, row, refl, trans, back, hits);
             } else {
-                step_columns::<false>(optics, step as u32, row, refl, trans, back, hits);
+                step_columns::<false>(optics, floor, step as u32, row, refl, trans, back, hits);
             }
         }
     }
@@ -375,8 +391,10 @@ impl Renderer {
 /// One plane's step for a run of columns: the report's loop body (Iᵣ = R·Iₜ; Iₜ −= Iᵣ; sum Iᵣ),
 /// or the first obstacle of a column (remember Iₜ, stop the column by setting Iₜ = 0).
 #[inline]
+#[allow(clippy::too_many_arguments)]
 fn step_columns<const A3: bool>(
     optics: &CubeOptics,
+    floor: Option<&FloorKernel>,
     depth: u32,
     densities: &[f32],
     reflected: &mut [f64],
@@ -384,17 +402,10 @@ fn step_columns<const A3: bool>(
     returned: &mut [f64],
     hits: &mut [Hit],
 ) {
-    match optics.floor_table() {
-        Some((planes_per_density, table)) if !A3 => step_columns_floor(
-            planes_per_density,
-            table,
-            depth,
-            densities,
-            reflected,
-            transmitted,
-            returned,
-            hits,
-        ),
+    match floor {
+        Some(kernel) if !A3 => {
+            kernel.step(depth, densities, reflected, transmitted, returned, hits)
+        }
         _ => step_columns_general::<A3>(
             optics,
             depth,
@@ -407,102 +418,279 @@ fn step_columns<const A3: bool>(
     }
 }
 
-/// [`step_columns`] for the report's defaults (floor, no A3) with one table lookup per voxel;
-/// bit-identical to the general path (same R values, same operations in the same order).
-#[inline]
-#[allow(clippy::too_many_arguments)]
-fn step_columns_floor(
-    planes_per_density: f64,
-    table: &[f64],
-    depth: u32,
-    densities: &[f32],
-    reflected: &mut [f64],
-    transmitted: &mut [f64],
-    returned: &mut [f64],
-    hits: &mut [Hit],
-) {
-    let n = densities.len();
-    let (reflected, transmitted, returned, hits) = (
-        &mut reflected[..n],
-        &mut transmitted[..n],
-        &mut returned[..n],
-        &mut hits[..n],
-    );
-    let last = table.len() - 1;
-    let last_f = last as f64;
-    // Obstacle voxels are rare: a chunk without any goes through two branch-free passes (plane
-    // counts, then the column update), which the compiler vectorises in part; R(0) = 0 makes the
-    // update of an empty cube an exact no-op, so the result is the same bit for bit.
-    if !densities
-        .iter()
-        .fold(false, |any, &d| any | (d == f32::INFINITY))
-    {
+/// Table slots of the small padded table: enough for α ≥ 0.0046 (α = 0.005 saturates at
+/// N = 3805); 32 KiB, so it stays in L1 beside the column state.
+const SMALL_TABLE_SLOTS: usize = 1 << 12;
+/// Table slots of the large padded table: [`crate::particles::MAX_TABLE_PLANES`].
+const LARGE_TABLE_SLOTS: usize = crate::particles::MAX_TABLE_PLANES;
+/// Runs shorter than this take the scalar loop (views along x step one column at a time).
+const SHORT_RUN: usize = 32;
+
+/// The column state of a run of columns: (R, Iₜ, B, hits).
+type Columns<'a> = (&'a mut [f64], &'a mut [f64], &'a [f64], &'a mut [Hit]);
+
+/// R(N) for N = 0 … SLOTS − 1, padded past saturation with R(∞): a power-of-two array, so an
+/// index masked with SLOTS − 1 needs no bounds check and the column update vectorises.
+#[derive(Debug, Clone)]
+enum PaddedTable {
+    Small(Box<[f64; SMALL_TABLE_SLOTS]>),
+    Large(Box<[f64; LARGE_TABLE_SLOTS]>),
+}
+
+fn padded<const SLOTS: usize>(table: &[f64]) -> Option<Box<[f64; SLOTS]>> {
+    let last = *table.last()?;
+    let mut out = vec![last; SLOTS];
+    out.get_mut(..table.len())?.copy_from_slice(table);
+    out.into_boxed_slice().try_into().ok()
+}
+
+/// The kernel for the report's defaults (N = ⌊D·s/a⌋ with the floor, no A3, a saturating
+/// table): per block of columns a plane-count pass, then a branch-free column update.
+/// Bit-identical to [`step_columns_general`] and so to `column_serial`:
+/// - N is ⌊D·s/a⌋ clamped to the table (the table is flat past saturation, so clamping to the
+///   padded size gives the same R), NaN and negative products give N = 0, like `as u64`;
+/// - obstacle voxels get N = 0 in the update and are recorded afterwards (a column meets at
+///   most one voxel per plane, so the order inside a plane does not matter);
+/// - R(0) = +0 and a stopped column has Iₜ = +0, so updating an empty cube or a stopped column
+///   adds +0 and subtracts +0: no bit changes, and the update needs no branch;
+/// - the update is the serial loop's `Iᵣ = R·Iₜ; ΣIᵣ += Iᵣ; Iₜ −= Iᵣ` in f64, in that order.
+#[derive(Debug, Clone)]
+struct FloorKernel {
+    /// s/a.
+    scale: f64,
+    /// s/a as f32 when it is a power of two within f32's normal range: then D·(s/a) is exact in
+    /// f32 (or overflows to +∞, which clamps the same way), so four lanes per SSE2 register
+    /// give the same N as the f64 product.
+    scale_f32: Option<f32>,
+    table: PaddedTable,
+}
+
+impl FloorKernel {
+    fn new(optics: &CubeOptics) -> Option<Self> {
+        let (scale, table) = optics.floor_table()?;
+        let table = if table.len() <= SMALL_TABLE_SLOTS {
+            PaddedTable::Small(padded(table)?)
+        } else {
+            PaddedTable::Large(padded(table)?)
+        };
+        let narrow = scale as f32;
+        let exact_power_of_two = scale.is_finite()
+            && narrow.is_normal()
+            && narrow as f64 == scale
+            && narrow.to_bits() & 0x007f_ffff == 0
+            && (2f32.powi(-64)..=2f32.powi(64)).contains(&narrow);
+        Some(Self {
+            scale,
+            scale_f32: exact_power_of_two.then_some(narrow),
+            table,
+        })
+    }
+
+    fn step(
+        &self,
+        depth: u32,
+        densities: &[f32],
+        reflected: &mut [f64],
+        transmitted: &mut [f64],
+        returned: &[f64],
+        hits: &mut [Hit],
+    ) {
+        let columns = (reflected, transmitted, returned, hits);
+        match &self.table {
+            PaddedTable::Small(t) => self.step_with(t, depth, densities, columns),
+            PaddedTable::Large(t) => self.step_with(t, depth, densities, columns),
+        }
+    }
+
+    #[inline]
+    fn step_with<const SLOTS: usize>(
+        &self,
+        table: &[f64; SLOTS],
+        depth: u32,
+        densities: &[f32],
+        (reflected, transmitted, returned, hits): Columns<'_>,
+    ) {
+        let n = densities.len();
+        let (reflected, transmitted, returned, hits) = (
+            &mut reflected[..n],
+            &mut transmitted[..n],
+            &returned[..n],
+            &mut hits[..n],
+        );
+        if n < SHORT_RUN {
+            return step_scalar(
+                self.scale,
+                table,
+                depth,
+                densities,
+                (reflected, transmitted, returned, hits),
+            );
+        }
+        let top = (SLOTS - 1) as f64;
         let mut index = [0u32; SKIP_BLOCK];
-        let last_u32 = last as u32;
-        for (start, block) in (0..n)
-            .step_by(SKIP_BLOCK)
-            .map(|s| (s, &densities[s..(s + SKIP_BLOCK).min(n)]))
-        {
-            // All cubes without planes (N = 0)? This test vectorises; empty smoke stops here.
-            if block.iter().fold(true, |clear, &d| {
-                clear & ((d as f64 * planes_per_density) < 1.0)
-            }) {
+        for start in (0..n).step_by(SKIP_BLOCK) {
+            let end = (start + SKIP_BLOCK).min(n);
+            let block = &densities[start..end];
+            // All cubes without planes (N = 0, no obstacle)? Empty smoke stops here.
+            let clear = match self.scale_f32 {
+                Some(s) => block.iter().fold(true, |clear, &d| clear & (d * s < 1.0)),
+                None => block
+                    .iter()
+                    .fold(true, |clear, &d| clear & ((d as f64 * self.scale) < 1.0)),
+            };
+            if clear {
                 continue;
             }
             let idx = &mut index[..block.len()];
-            for (o, &d) in idx.iter_mut().zip(block) {
-                let x = d as f64 * planes_per_density;
-                // `as` saturates (NaN → 0, as on the general path); min keeps it in the table.
-                *o = (x as u32).min(last_u32);
-            }
-            let refl = &mut reflected[start..start + block.len()];
-            let trans = &mut transmitted[start..start + block.len()];
-            // Smoke is mostly empty: skip empty blocks, branch over sparse ones, and run dense
-            // ones without branches (all three give the same bits).
-            let occupied = idx.iter().fold(0usize, |n, &i| n + (i != 0) as usize);
-            if occupied == 0 {
-                continue;
-            }
-            if occupied * SPARSE_BLOCK_FRACTION < idx.len() {
+            let (occupied, solid) = match self.scale_f32 {
+                Some(s) => plane_counts_f32(block, s, top as f32, idx),
+                None => plane_counts_f64(block, self.scale, top, idx),
+            };
+            let refl = &mut reflected[start..end];
+            let trans = &mut transmitted[start..end];
+            if occupied as usize * SPARSE_BLOCK_FRACTION < idx.len() {
+                // Sparse smoke: a predictable branch beats updating every column.
                 for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx.iter()) {
                     if i != 0 {
-                        let ir = table[i as usize] * *t;
+                        let ir = table[i as usize & (SLOTS - 1)] * *t;
                         *r += ir;
                         *t -= ir;
                     }
                 }
             } else {
                 for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx.iter()) {
-                    let ir = table[i as usize] * *t;
+                    let ir = table[i as usize & (SLOTS - 1)] * *t;
                     *r += ir;
                     *t -= ir;
                 }
             }
+            if solid {
+                record_hits(
+                    depth,
+                    block,
+                    trans,
+                    &returned[start..end],
+                    &mut hits[start..end],
+                );
+            }
         }
-        return;
     }
-    for c in 0..n {
-        let d = densities[c];
-        let x = d as f64 * planes_per_density;
+}
+
+/// 2²³: adding it to an f32 in [0, 2²³) leaves the nearest integer in the mantissa.
+const ROUND_F32: f32 = 8_388_608.0;
+/// 2⁵²: the same for f64.
+const ROUND_F64: f64 = 4_503_599_627_370_496.0;
+
+/// N = ⌊D·s⌋ clamped to [0, top] (NaN → 0), with obstacle voxels (+∞) given N = 0, for s a
+/// power of two (exact in f32). Returns (cubes with N > 0, any obstacle).
+#[inline]
+fn plane_counts_f32(block: &[f32], scale: f32, top: f32, idx: &mut [u32]) -> (u32, bool) {
+    let mut occupied = 0u32;
+    let mut solid = false;
+    for (o, &d) in idx.iter_mut().zip(block) {
+        let x = d * scale;
+        let x = if x > 0.0 { x } else { 0.0 };
+        let x = if x < top { x } else { top };
+        // ⌊x⌋ for 0 ≤ x < 2²³ without a saturating cast (which SSE2 cannot vectorise): x + 2²³
+        // rounds x to the nearest integer in the low mantissa bits; one less if that rounded up.
+        let y = x + ROUND_F32;
+        let rounded_up = (y - ROUND_F32 > x) as u32;
+        let obstacle = d == f32::INFINITY;
+        let i = y.to_bits().wrapping_sub(ROUND_F32.to_bits()) - rounded_up;
+        let i = if obstacle { 0 } else { i };
+        *o = i;
+        occupied += (i != 0) as u32;
+        solid |= obstacle;
+    }
+    (occupied, solid)
+}
+
+/// [`plane_counts_f32`] for any s/a: the product in f64, as in `CubeOptics::plane_count`.
+#[inline]
+fn plane_counts_f64(block: &[f32], scale: f64, top: f64, idx: &mut [u32]) -> (u32, bool) {
+    let mut occupied = 0u32;
+    let mut solid = false;
+    for (o, &d) in idx.iter_mut().zip(block) {
+        let x = d as f64 * scale;
+        let x = if x > 0.0 { x } else { 0.0 };
+        let x = if x < top { x } else { top };
+        // ⌊x⌋ as in plane_counts_f32, with 2⁵² (0 ≤ x < 2⁵²).
+        let y = x + ROUND_F64;
+        let rounded_up = (y - ROUND_F64 > x) as u32;
+        let obstacle = d == f32::INFINITY;
+        let i = (y.to_bits().wrapping_sub(ROUND_F64.to_bits()) as u32) - rounded_up;
+        let i = if obstacle { 0 } else { i };
+        *o = i;
+        occupied += (i != 0) as u32;
+        solid |= obstacle;
+    }
+    (occupied, solid)
+}
+
+/// The first obstacle voxel of each column: remember Iₜ in front of it and stop the column.
+#[inline]
+fn record_hits(
+    depth: u32,
+    densities: &[f32],
+    transmitted: &mut [f64],
+    returned: &[f64],
+    hits: &mut [Hit],
+) {
+    for (((&d, t), &b), hit) in densities
+        .iter()
+        .zip(transmitted.iter_mut())
+        .zip(returned)
+        .zip(hits)
+    {
+        if d == f32::INFINITY && hit.depth == NO_SURFACE {
+            *hit = Hit {
+                depth,
+                transmitted: *t,
+                returned: b,
+            };
+            *t = 0.0;
+        }
+    }
+}
+
+/// The kernel's scalar loop for short runs (same arithmetic, one column at a time).
+#[inline]
+fn step_scalar<const SLOTS: usize>(
+    scale: f64,
+    table: &[f64; SLOTS],
+    depth: u32,
+    densities: &[f32],
+    (reflected, transmitted, returned, hits): Columns<'_>,
+) {
+    let top = (SLOTS - 1) as f64;
+    for ((((&d, r), t), &b), hit) in densities
+        .iter()
+        .zip(reflected.iter_mut())
+        .zip(transmitted.iter_mut())
+        .zip(returned)
+        .zip(hits.iter_mut())
+    {
+        let x = d as f64 * scale;
         #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must skip too, like N = 0
         if !(x >= 1.0) {
             continue; // N = 0: R = 0, nothing changes
         }
         if d == f32::INFINITY {
-            if hits[c].depth == NO_SURFACE {
-                hits[c] = Hit {
+            if hit.depth == NO_SURFACE {
+                *hit = Hit {
                     depth,
-                    transmitted: transmitted[c],
-                    returned: returned[c],
+                    transmitted: *t,
+                    returned: b,
                 };
-                transmitted[c] = 0.0;
+                *t = 0.0;
             }
             continue;
         }
-        let index = if x < last_f { x as usize } else { last };
-        let ir = table[index] * transmitted[c];
-        reflected[c] += ir;
-        transmitted[c] -= ir;
+        let i = if x < top { x as usize } else { SLOTS - 1 };
+        let ir = table[i & (SLOTS - 1)] * *t;
+        *r += ir;
+        *t -= ir;
     }
 }
 
@@ -691,6 +879,90 @@ mod tests {
                     }
                 }
                 let _ = d;
+            }
+        }
+    }
+
+    /// Densities that exercise every branch of the fast kernel: empty runs (skipped blocks),
+    /// sparse and dense blocks, fractional and huge values, NaN, negatives, ±∞.
+    fn awkward_planes(dims: Dims) -> Vec<Vec<f32>> {
+        (0..dims.nz)
+            .map(|k| {
+                (0..dims.plane_len())
+                    .map(|n| {
+                        let h = ((n + k * 7919) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40;
+                        let empty_run = (n / 300 + k) % 3 == 0;
+                        match h % 97 {
+                            _ if empty_run && !h.is_multiple_of(13) => 0.3,
+                            0 => f32::INFINITY,
+                            1 => f32::NAN,
+                            2 => -5.0,
+                            3 => f32::NEG_INFINITY,
+                            4 => 1e30,
+                            5 => 70_000.5,
+                            6..=40 => 0.0,
+                            v => (h % 4001) as f32 * 0.125 + v as f32 * 1e-3,
+                        }
+                    })
+                    .collect()
+            })
+            .collect()
+    }
+
+    #[test]
+    fn fast_kernel_equals_general_path_and_serial_loop_bit_for_bit() {
+        // 2600 columns: several parallel chunks, full and partial skip blocks.
+        let dims = Dims::new(65, 40, 23).unwrap();
+        let planes = awkward_planes(dims);
+        let cases = [
+            ReportReadings::default(), // s/a = 1: the f32 plane counts
+            ReportReadings {
+                density_scale: 0.5, // a power of two: f32
+                ..Default::default()
+            },
+            ReportReadings {
+                density_scale: 3.7, // any other: f64
+                approx: 1.3,
+                ..Default::default()
+            },
+            ReportReadings {
+                alpha: 0.001, // table longer than 4096: the large padding
+                ..Default::default()
+            },
+        ];
+        for readings in cases {
+            let optics = CubeOptics::new(&readings);
+            assert!(FloorKernel::new(&optics).is_some());
+            let render = |fast: bool, parallel: bool, slab: usize| {
+                let options = RenderOptions {
+                    readings,
+                    parallel,
+                    slab_planes: slab,
+                    ..Default::default()
+                };
+                let mut r = Renderer::new(dims, options).unwrap();
+                if !fast {
+                    r.floor = None;
+                }
+                for slab in planes.chunks(slab) {
+                    let refs: Vec<&[f32]> = slab.iter().map(|p| p.as_slice()).collect();
+                    r.push_planes(&refs);
+                }
+                r.finish()
+            };
+            let reference = render(false, false, 1);
+            for (parallel, slab) in [(false, 1), (true, 16), (true, 5)] {
+                assert_eq!(render(true, parallel, slab), reference, "{readings:?}");
+            }
+            for i in 0..dims.nx {
+                for j in 0..dims.ny {
+                    let n = i + j * dims.nx;
+                    let col: Vec<f32> = planes.iter().map(|p| p[n]).collect();
+                    let s = column_serial(&optics, false, &col);
+                    let idx = i * dims.ny + j;
+                    assert_eq!(reference.particles[idx], 255.0 * s.segment.reflected);
+                    assert_eq!(reference.surface[idx], s.hit.unwrap_or(NO_SURFACE));
+                }
             }
         }
     }
