@@ -214,6 +214,10 @@ impl Renderer {
         let depth0 = self.planes_done as u32;
         let work = |(c, (((refl, trans), back), hits)): ChunkItem<'_, [f64], [Hit]>| {
             let start = c * CHUNK_COLUMNS;
+            if let (Some(kernel), false) = (floor, A3) {
+                kernel.step_planes(depth0, planes, start, (refl, trans, back, hits));
+                return;
+            }
             for (p, plane) in planes.iter().enumerate() {
                 let plane = &plane[start..start + refl.len()];
                 step_columns::<A3>(
@@ -526,44 +530,20 @@ impl FloorKernel {
                 (reflected, transmitted, returned, hits),
             );
         }
-        let top = (SLOTS - 1) as f64;
         let mut index = [0u32; SKIP_BLOCK];
         for start in (0..n).step_by(SKIP_BLOCK) {
             let end = (start + SKIP_BLOCK).min(n);
             let block = &densities[start..end];
             // All cubes without planes (N = 0, no obstacle)? Empty smoke stops here.
-            let clear = match self.scale_f32 {
-                Some(s) => block.iter().fold(true, |clear, &d| clear & (d * s < 1.0)),
-                None => block
-                    .iter()
-                    .fold(true, |clear, &d| clear & ((d as f64 * self.scale) < 1.0)),
-            };
-            if clear {
+            if self.is_clear(block) {
                 continue;
             }
             let idx = &mut index[..block.len()];
-            let (occupied, solid) = match self.scale_f32 {
-                Some(s) => plane_counts_f32(block, s, top as f32, idx),
-                None => plane_counts_f64(block, self.scale, top, idx),
-            };
+            let (occupied, solid) = self.plane_counts::<SLOTS>(block, idx);
             let refl = &mut reflected[start..end];
             let trans = &mut transmitted[start..end];
-            if occupied as usize * SPARSE_BLOCK_FRACTION < idx.len() {
-                // Sparse smoke: a predictable branch beats updating every column.
-                for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx.iter()) {
-                    if i != 0 {
-                        let ir = table[i as usize & (SLOTS - 1)] * *t;
-                        *r += ir;
-                        *t -= ir;
-                    }
-                }
-            } else {
-                for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx.iter()) {
-                    let ir = table[i as usize & (SLOTS - 1)] * *t;
-                    *r += ir;
-                    *t -= ir;
-                }
-            }
+            let sparse = (occupied as usize) * SPARSE_BLOCK_FRACTION < idx.len();
+            update_plane(table, idx, sparse, refl, trans);
             if solid {
                 record_hits(
                     depth,
@@ -575,6 +555,183 @@ impl FloorKernel {
             }
         }
     }
+
+    /// True when no cube of the block holds a plane (N = 0 and no obstacle): a cheaper test
+    /// than [`Self::plane_counts`], for empty smoke.
+    #[inline]
+    fn is_clear(&self, block: &[f32]) -> bool {
+        match self.scale_f32 {
+            Some(s) => block.iter().fold(true, |clear, &d| clear & (d * s < 1.0)),
+            None => block
+                .iter()
+                .fold(true, |clear, &d| clear & ((d as f64 * self.scale) < 1.0)),
+        }
+    }
+
+    /// Table indices of a block (see [`plane_counts_f32`]): (cubes with N > 0, any obstacle).
+    #[inline]
+    fn plane_counts<const SLOTS: usize>(&self, block: &[f32], idx: &mut [u32]) -> (u32, bool) {
+        let top = (SLOTS - 1) as f64;
+        match self.scale_f32 {
+            Some(s) if s == 1.0 => plane_counts_f32::<false>(block, s, top as f32, idx),
+            Some(s) => plane_counts_f32::<true>(block, s, top as f32, idx),
+            None => plane_counts_f64(block, self.scale, top, idx),
+        }
+    }
+
+    /// All planes of a slab for one parallel chunk of columns (view along z) starting at
+    /// column `start`. Per block of columns the plane counts of up to [`FUSED_PLANES`] planes
+    /// are computed first; if none of them holds an obstacle, each column then takes those
+    /// planes' updates one after the other in registers, in depth order (the same operations
+    /// in the same order as plane by plane, so the same bits), else plane by plane.
+    fn step_planes(&self, depth0: u32, planes: &[&[f32]], start: usize, columns: Columns<'_>) {
+        match &self.table {
+            PaddedTable::Small(t) => self.step_planes_with(t, depth0, planes, start, columns),
+            PaddedTable::Large(t) => self.step_planes_with(t, depth0, planes, start, columns),
+        }
+    }
+
+    fn step_planes_with<const SLOTS: usize>(
+        &self,
+        table: &[f64; SLOTS],
+        depth0: u32,
+        planes: &[&[f32]],
+        start: usize,
+        (reflected, transmitted, returned, hits): Columns<'_>,
+    ) {
+        let n = reflected.len();
+        let (transmitted, returned, hits) = (&mut transmitted[..n], &returned[..n], &mut hits[..n]);
+        if n < SHORT_RUN {
+            for (p, plane) in planes.iter().enumerate() {
+                let densities = &plane[start..start + n];
+                let columns = (
+                    &mut reflected[..],
+                    &mut transmitted[..],
+                    returned,
+                    &mut hits[..],
+                );
+                step_scalar(self.scale, table, depth0 + p as u32, densities, columns);
+            }
+            return;
+        }
+        let mut index = [[0u32; SKIP_BLOCK]; FUSED_PLANES];
+        for b0 in (0..n).step_by(SKIP_BLOCK) {
+            let b1 = (b0 + SKIP_BLOCK).min(n);
+            let len = b1 - b0;
+            let refl = &mut reflected[b0..b1];
+            let trans = &mut transmitted[b0..b1];
+            // Skip the "clear" test while blocks are not clear (dense data).
+            let mut try_clear = true;
+            for (g, group) in planes.chunks(FUSED_PLANES).enumerate() {
+                let mut active = [0usize; FUSED_PLANES];
+                let mut n_active = 0;
+                let mut solid = false;
+                for (q, (plane, idx)) in group.iter().zip(index.iter_mut()).enumerate() {
+                    let block = &plane[start + b0..start + b1];
+                    if try_clear && self.is_clear(block) {
+                        continue;
+                    }
+                    let (occupied, obstacle) = self.plane_counts::<SLOTS>(block, &mut idx[..len]);
+                    try_clear = occupied == 0 && !obstacle;
+                    if !try_clear {
+                        active[n_active] = q;
+                        n_active += 1;
+                        solid |= obstacle;
+                    }
+                }
+                let active = &active[..n_active];
+                if !solid {
+                    update_fused(table, &index, active, refl, trans);
+                    continue;
+                }
+                for &q in active {
+                    update_plane(table, &index[q][..len], false, refl, trans);
+                    let depth = depth0 + (g * FUSED_PLANES + q) as u32;
+                    record_hits(
+                        depth,
+                        &group[q][start + b0..start + b1],
+                        trans,
+                        &returned[b0..b1],
+                        &mut hits[b0..b1],
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Planes whose updates a column takes in registers before its state goes back to memory.
+const FUSED_PLANES: usize = 16;
+/// Columns updated together in the fused loop: four SSE2 registers each of R and Iₜ, enough
+/// independent chains to hide the multiply–subtract latency of one column.
+const FUSED_LANES: usize = 8;
+
+/// One plane's update of a block: Iᵣ = R(N)·Iₜ; ΣIᵣ += Iᵣ; Iₜ −= Iᵣ (branch-free, or with a
+/// branch over N = 0 for sparse blocks; the same bits either way).
+#[inline]
+fn update_plane<const SLOTS: usize>(
+    table: &[f64; SLOTS],
+    idx: &[u32],
+    sparse: bool,
+    refl: &mut [f64],
+    trans: &mut [f64],
+) {
+    if sparse {
+        for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx) {
+            if i != 0 {
+                let ir = table[i as usize & (SLOTS - 1)] * *t;
+                *r += ir;
+                *t -= ir;
+            }
+        }
+    } else {
+        for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx) {
+            let ir = table[i as usize & (SLOTS - 1)] * *t;
+            *r += ir;
+            *t -= ir;
+        }
+    }
+}
+
+/// The updates of the planes `active` (indices into `index`, in depth order) for every column
+/// of the block, column state held in registers across the planes.
+#[inline]
+fn update_fused<const SLOTS: usize>(
+    table: &[f64; SLOTS],
+    index: &[[u32; SKIP_BLOCK]; FUSED_PLANES],
+    active: &[usize],
+    refl: &mut [f64],
+    trans: &mut [f64],
+) {
+    if active.is_empty() {
+        return;
+    }
+    let len = refl.len();
+    let whole = len - len % FUSED_LANES;
+    for c in (0..whole).step_by(FUSED_LANES) {
+        let mut r: [f64; FUSED_LANES] = refl[c..c + FUSED_LANES].try_into().unwrap_or_default();
+        let mut t: [f64; FUSED_LANES] = trans[c..c + FUSED_LANES].try_into().unwrap_or_default();
+        for &q in active {
+            let lanes = &index[q & (FUSED_PLANES - 1)];
+            let i: [u32; FUSED_LANES] = lanes[c..c + FUSED_LANES].try_into().unwrap_or_default();
+            for l in 0..FUSED_LANES {
+                let ir = table[i[l] as usize & (SLOTS - 1)] * t[l];
+                r[l] += ir;
+                t[l] -= ir;
+            }
+        }
+        refl[c..c + FUSED_LANES].copy_from_slice(&r);
+        trans[c..c + FUSED_LANES].copy_from_slice(&t);
+    }
+    for &q in active {
+        update_plane(
+            table,
+            &index[q][whole..len],
+            false,
+            &mut refl[whole..],
+            &mut trans[whole..],
+        );
+    }
 }
 
 /// 2²³: adding it to an f32 in [0, 2²³) leaves the nearest integer in the mantissa.
@@ -585,11 +742,16 @@ const ROUND_F64: f64 = 4_503_599_627_370_496.0;
 /// N = ⌊D·s⌋ clamped to [0, top] (NaN → 0), with obstacle voxels (+∞) given N = 0, for s a
 /// power of two (exact in f32). Returns (cubes with N > 0, any obstacle).
 #[inline]
-fn plane_counts_f32(block: &[f32], scale: f32, top: f32, idx: &mut [u32]) -> (u32, bool) {
+fn plane_counts_f32<const SCALED: bool>(
+    block: &[f32],
+    scale: f32,
+    top: f32,
+    idx: &mut [u32],
+) -> (u32, bool) {
     let mut occupied = 0u32;
     let mut solid = false;
     for (o, &d) in idx.iter_mut().zip(block) {
-        let x = d * scale;
+        let x = if SCALED { d * scale } else { d };
         let x = if x > 0.0 { x } else { 0.0 };
         let x = if x < top { x } else { top };
         // ⌊x⌋ for 0 ≤ x < 2²³ without a saturating cast (which SSE2 cannot vectorise): x + 2²³
@@ -892,9 +1054,12 @@ mod tests {
                     .map(|n| {
                         let h = ((n + k * 7919) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40;
                         let empty_run = (n / 300 + k) % 3 == 0;
+                        // Obstacles in some blocks only, so most blocks take the fused update.
+                        let solid_run = (n / 520 + k / 3) % 4 == 1;
                         match h % 97 {
                             _ if empty_run && !h.is_multiple_of(13) => 0.3,
-                            0 => f32::INFINITY,
+                            0 if solid_run => f32::INFINITY,
+                            0 => 2.5,
                             1 => f32::NAN,
                             2 => -5.0,
                             3 => f32::NEG_INFINITY,
@@ -951,7 +1116,7 @@ mod tests {
                 r.finish()
             };
             let reference = render(false, false, 1);
-            for (parallel, slab) in [(false, 1), (true, 16), (true, 5)] {
+            for (parallel, slab) in [(false, 1), (true, 16), (true, 5), (false, 23)] {
                 assert_eq!(render(true, parallel, slab), reference, "{readings:?}");
             }
             for i in 0..dims.nx {
