@@ -333,19 +333,23 @@ impl Renderer {
         }
     }
 
-    /// Display-frame index (u·cols + v) of natural column `n`.
-    fn natural_to_display(&self, n: usize) -> usize {
-        let Dims { nx, ny, nz } = self.dims;
+    /// Display-frame index (u·cols + v) of every natural column, in natural order. Natural
+    /// column n = a + A·b (a fastest; A = nx, ny, nx along z, x, y) has (u, v) = (a, b) along z
+    /// and x, (b, a) along y; u is mirrored when looking along the negative axis.
+    fn natural_to_display(&self) -> impl Iterator<Item = usize> {
+        let Dims { nx, ny, .. } = self.dims;
         let (rows, cols, _) = self.display_shape();
         let rev = self.options.view.reversed;
-        let mirror = |u: usize| if rev { rows - 1 - u } else { u };
-        let (u, v) = match self.options.view.axis {
-            Axis::Z => (n % nx, n / nx),
-            Axis::X => (n % ny, n / ny),
-            Axis::Y => (n / nx, n % nx),
-        };
-        let _ = nz;
-        mirror(u) * cols + v
+        let axis = self.options.view.axis;
+        let fastest = if axis == Axis::X { ny } else { nx };
+        let columns = rows * cols;
+        (0..columns / fastest).flat_map(move |b| {
+            (0..fastest).map(move |a| {
+                let (u, v) = if axis == Axis::Y { (b, a) } else { (a, b) };
+                let u = if rev { rows - 1 - u } else { u };
+                u * cols + v
+            })
+        })
     }
 
     /// Shade the obstacle surface and produce the view.
@@ -356,8 +360,7 @@ impl Renderer {
         let mut surface = vec![NO_SURFACE; n];
         let mut particles = vec![0.0; n];
         let mut hit_light = vec![0.0; n];
-        for c in 0..n {
-            let d = self.natural_to_display(c);
+        for (c, d) in self.natural_to_display().enumerate() {
             let hit = self.hits[c];
             surface[d] = hit.depth;
             particles[d] = readings.source * self.reflected[c];
@@ -539,7 +542,7 @@ impl FloorKernel {
                 continue;
             }
             let idx = &mut index[..block.len()];
-            let (occupied, solid) = self.plane_counts::<SLOTS>(block, idx);
+            let (occupied, solid) = self.plane_counts::<SLOTS, true>(block, idx);
             let refl = &mut reflected[start..end];
             let trans = &mut transmitted[start..end];
             let sparse = (occupied as usize) * SPARSE_BLOCK_FRACTION < idx.len();
@@ -561,6 +564,7 @@ impl FloorKernel {
     #[inline]
     fn is_clear(&self, block: &[f32]) -> bool {
         match self.scale_f32 {
+            Some(1.0) => block.iter().fold(true, |clear, &d| clear & (d < 1.0)),
             Some(s) => block.iter().fold(true, |clear, &d| clear & (d * s < 1.0)),
             None => block
                 .iter()
@@ -568,14 +572,19 @@ impl FloorKernel {
         }
     }
 
-    /// Table indices of a block (see [`plane_counts_f32`]): (cubes with N > 0, any obstacle).
+    /// Table indices of a block (see [`plane_counts_f32`]): (cubes with N > 0 if `COUNT`, else
+    /// a value that is 0 exactly when there are none; any obstacle).
     #[inline]
-    fn plane_counts<const SLOTS: usize>(&self, block: &[f32], idx: &mut [u32]) -> (u32, bool) {
+    fn plane_counts<const SLOTS: usize, const COUNT: bool>(
+        &self,
+        block: &[f32],
+        idx: &mut [u32],
+    ) -> (u32, bool) {
         let top = (SLOTS - 1) as f64;
         match self.scale_f32 {
-            Some(s) if s == 1.0 => plane_counts_f32::<false>(block, s, top as f32, idx),
-            Some(s) => plane_counts_f32::<true>(block, s, top as f32, idx),
-            None => plane_counts_f64(block, self.scale, top, idx),
+            Some(1.0) => plane_counts_f32::<false, COUNT>(block, 1.0, top as f32, idx),
+            Some(s) => plane_counts_f32::<true, COUNT>(block, s, top as f32, idx),
+            None => plane_counts_f64::<COUNT>(block, self.scale, top, idx),
         }
     }
 
@@ -631,7 +640,8 @@ impl FloorKernel {
                     if try_clear && self.is_clear(block) {
                         continue;
                     }
-                    let (occupied, obstacle) = self.plane_counts::<SLOTS>(block, &mut idx[..len]);
+                    let (occupied, obstacle) =
+                        self.plane_counts::<SLOTS, false>(block, &mut idx[..len]);
                     try_clear = occupied == 0 && !obstacle;
                     if !try_clear {
                         active[n_active] = q;
@@ -742,7 +752,7 @@ const ROUND_F64: f64 = 4_503_599_627_370_496.0;
 /// N = ⌊D·s⌋ clamped to [0, top] (NaN → 0), with obstacle voxels (+∞) given N = 0, for s a
 /// power of two (exact in f32). Returns (cubes with N > 0, any obstacle).
 #[inline]
-fn plane_counts_f32<const SCALED: bool>(
+fn plane_counts_f32<const SCALED: bool, const COUNT: bool>(
     block: &[f32],
     scale: f32,
     top: f32,
@@ -762,7 +772,11 @@ fn plane_counts_f32<const SCALED: bool>(
         let i = y.to_bits().wrapping_sub(ROUND_F32.to_bits()) - rounded_up;
         let i = if obstacle { 0 } else { i };
         *o = i;
-        occupied += (i != 0) as u32;
+        if COUNT {
+            occupied += (i != 0) as u32;
+        } else {
+            occupied |= i;
+        }
         solid |= obstacle;
     }
     (occupied, solid)
@@ -770,7 +784,12 @@ fn plane_counts_f32<const SCALED: bool>(
 
 /// [`plane_counts_f32`] for any s/a: the product in f64, as in `CubeOptics::plane_count`.
 #[inline]
-fn plane_counts_f64(block: &[f32], scale: f64, top: f64, idx: &mut [u32]) -> (u32, bool) {
+fn plane_counts_f64<const COUNT: bool>(
+    block: &[f32],
+    scale: f64,
+    top: f64,
+    idx: &mut [u32],
+) -> (u32, bool) {
     let mut occupied = 0u32;
     let mut solid = false;
     for (o, &d) in idx.iter_mut().zip(block) {
@@ -784,7 +803,11 @@ fn plane_counts_f64(block: &[f32], scale: f64, top: f64, idx: &mut [u32]) -> (u3
         let i = (y.to_bits().wrapping_sub(ROUND_F64.to_bits()) as u32) - rounded_up;
         let i = if obstacle { 0 } else { i };
         *o = i;
-        occupied += (i != 0) as u32;
+        if COUNT {
+            occupied += (i != 0) as u32;
+        } else {
+            occupied |= i;
+        }
         solid |= obstacle;
     }
     (occupied, solid)
