@@ -82,9 +82,11 @@ pub const DEFAULT_SLAB_PLANES: usize = 16;
 /// A block with fewer than 1/8 of its cubes holding planes takes the branching update loop:
 /// below that density the branch predicts well and skipping beats the branch-free pass.
 const SPARSE_BLOCK_FRACTION: usize = 8;
-/// Columns tested together for "no cube holds a plane" (smaller skips more of thin smoke,
-/// larger costs less per test).
-const SKIP_BLOCK: usize = 256;
+/// Columns tested together for "no cube holds a plane" and updated together across the fused
+/// planes (smaller skips more of thin smoke, larger costs less per test). Measured on 512³ and
+/// the plume (bench `render`): 128 beat 64 (same), 256 (−15 %), 512 and 1024 (−20 … −35 %):
+/// 16 planes × 128 columns of table indices (8 KiB) stay in L1 beside the column state.
+const SKIP_BLOCK: usize = 128;
 /// Columns per parallel work item.
 const CHUNK_COLUMNS: usize = 1024;
 
