@@ -1101,8 +1101,8 @@ mod tests {
 
     #[test]
     fn fast_kernel_equals_general_path_and_serial_loop_bit_for_bit() {
-        // 2600 columns: several parallel chunks, full and partial skip blocks.
-        let dims = Dims::new(65, 40, 23).unwrap();
+        // 2665 columns: several parallel chunks, full and partial blocks, a lane tail.
+        let dims = Dims::new(65, 41, 23).unwrap();
         let planes = awkward_planes(dims);
         let cases = [
             ReportReadings::default(), // s/a = 1: the f32 plane counts
