@@ -721,6 +721,8 @@ fn update_fused<const SLOTS: usize>(
     let len = refl.len();
     let whole = len - len % FUSED_LANES;
     for c in (0..whole).step_by(FUSED_LANES) {
+        // The slices are exactly FUSED_LANES long, so the conversions cannot fail (the default
+        // is never taken; it only avoids a panic path in the hot loop).
         let mut r: [f64; FUSED_LANES] = refl[c..c + FUSED_LANES].try_into().unwrap_or_default();
         let mut t: [f64; FUSED_LANES] = trans[c..c + FUSED_LANES].try_into().unwrap_or_default();
         for &q in active {
