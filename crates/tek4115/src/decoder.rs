@@ -732,6 +732,30 @@ mod tests {
         );
     }
 
+    /// Found by `cargo fuzz` (fuzz/, 2026-12-12): a known command cut short by ESC is a lossless
+    /// `Unknown`, but the same bytes at the end of input are a truncation error. Re-encoding
+    /// keeps the meaning only while the `Unknown` is still followed by an ESC command.
+    #[test]
+    fn cut_short_by_esc_is_unknown_but_cut_short_by_end_is_an_error() {
+        let d = decode(b"\x1bLL\x1bRL");
+        assert_eq!(
+            d[0].as_ref().map(|x| x.command.clone()),
+            Ok(Command::Unknown {
+                opcode: b"LL".to_vec(),
+                params: Vec::new()
+            })
+        );
+        let e = d[1]
+            .as_ref()
+            .expect_err("RUNLENGTH WRITE is cut off by the end of input");
+        assert_eq!((e.offset, e.command_offset), (6, 3));
+        let alone = decode(b"\x1bLL");
+        assert!(alone[0].as_ref().is_err_and(|e| e.offset == 3));
+        let before_page = decode(b"\x1bLL\x1b\x0c");
+        assert!(before_page.iter().all(|r| r.is_ok()));
+        assert_eq!(before_page.len(), 2);
+    }
+
     #[test]
     fn gnuplot_quirks() {
         // ESC % % ! 0, then MC with only two integers cut short by ESC
