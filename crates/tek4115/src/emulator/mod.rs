@@ -160,6 +160,14 @@ pub fn render_stream(bytes: &[u8]) -> Result<image::RgbImage, EmulatorError> {
     Ok(emu.screen_rgb())
 }
 
+/// The home position PAGE moves to, and where the terminal starts: the first alpha line at the
+/// window's upper-left, as on the 4010/4014 whose alpha cursor starts at the top-left [INF].
+fn home_position(window: &Window) -> Xy {
+    let top = f64::from(window.upper_right.y) + 1.0 - text::ALPHA_LINE_SPACING;
+    let home_y = top.clamp(0.0, f64::from(Xy::MAX)) as u16;
+    Xy::new(window.lower_left.x, home_y)
+}
+
 impl Emulator {
     /// A terminal at power-up (see `docs/emulator.md` for every default).
     pub fn new() -> Self {
@@ -176,7 +184,7 @@ impl Emulator {
             grey_display: false,
             window: DEFAULT_WINDOW,
             mode: Mode::Alpha,
-            position: Xy::new(0, 0),
+            position: home_position(&DEFAULT_WINDOW),
             pen: Pen::default(),
             line_index: 1,
             line_style: 0,
@@ -460,10 +468,7 @@ impl Emulator {
                 self.erase();
                 self.panel = None;
                 self.mode = Mode::Alpha;
-                // home: the first alpha line at the window's upper-left [INF]
-                let top = f64::from(self.window.upper_right.y) + 1.0 - text::ALPHA_LINE_SPACING;
-                let home_y = top.clamp(0.0, f64::from(Xy::MAX)) as u16;
-                self.move_to(Xy::new(self.window.lower_left.x, home_y));
+                self.move_to(home_position(&self.window));
             }
             C::EnterVectorMode => self.mode = Mode::Vector { dark: true },
             C::EnterMarkerMode => self.mode = Mode::Marker,
