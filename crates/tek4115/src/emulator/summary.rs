@@ -79,12 +79,14 @@ impl Summary {
 
 impl fmt::Display for Summary {
     fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        let plural =
+            |n: u64, one: &str, many: &str| format!("{n} {}", if n == 1 { one } else { many });
         writeln!(
             f,
-            "{} bytes, {} commands, {} pages",
+            "{} bytes, {}, {} (a page counts once something is drawn on it)",
             self.bytes,
-            self.commands(),
-            self.pages
+            plural(self.commands(), "command", "commands"),
+            plural(self.pages, "page", "pages")
         )?;
         for baud in REPORTED_BAUD_RATES {
             writeln!(f, "  at {baud} baud: {:.1} s", self.seconds_at(baud))?;
