@@ -376,21 +376,63 @@ fn fill_even_odd(points: &[Point], w: usize, h: usize, mut plot: impl FnMut(i64,
     if points.len() < 3 {
         return;
     }
+    let edges: Vec<Edge> = points
+        .iter()
+        .zip(points.iter().cycle().skip(1))
+        .map(|(a, b)| ((a.x, a.y), (b.x, b.y)))
+        .collect();
+    even_odd_spans(&edges, w as i64, h as i64, |x0, x1, y| {
+        for x in x0..=x1 {
+            plot(x, y);
+        }
+    });
+}
+
+/// A polygon edge from one vertex `(x, y)` to the next, in pixel units.
+pub type Edge = ((f64, f64), (f64, f64));
+
+/// The even-odd scanline fill shared by every raster sink (the direct render here and the
+/// `tek4115` emulator's panels), so that both paint exactly the same pixels.
+///
+/// `edges` are the closed boundary edges of one or more polygons (holes and self-intersections
+/// follow the even-odd rule). A pixel `(x, y)` of a `width × height` canvas (y up) is inside when
+/// a ray from its centre `(x + ½, y + ½)` crosses an odd number of edges; an edge counts for
+/// scanline `y` when exactly one endpoint lies at or below `y + ½`. Each inside run is reported
+/// as `span(x0, x1, y)`, inclusive, clipped to the canvas.
+pub fn even_odd_spans(
+    edges: &[Edge],
+    width: i64,
+    height: i64,
+    mut span: impl FnMut(i64, i64, i64),
+) {
+    let lowest = edges
+        .iter()
+        .map(|e| e.0.1.min(e.1.1))
+        .fold(f64::INFINITY, f64::min);
+    let highest = edges
+        .iter()
+        .map(|e| e.0.1.max(e.1.1))
+        .fold(f64::NEG_INFINITY, f64::max);
+    if !(lowest.is_finite() && highest.is_finite()) {
+        return;
+    }
+    let ymin = (lowest.floor() as i64).max(0);
+    let ymax = (highest.ceil() as i64).min(height - 1);
     let mut xs = Vec::new();
-    for y in 0..h as i64 {
+    for y in ymin..=ymax {
         let yc = y as f64 + 0.5;
         xs.clear();
-        for (a, b) in points.iter().zip(points.iter().cycle().skip(1)) {
-            if (a.y <= yc) != (b.y <= yc) {
-                xs.push(a.x + (yc - a.y) / (b.y - a.y) * (b.x - a.x));
+        for &((ax, ay), (bx, by)) in edges {
+            if (ay <= yc) != (by <= yc) {
+                xs.push(ax + (yc - ay) / (by - ay) * (bx - ax));
             }
         }
         xs.sort_by(f64::total_cmp);
         for pair in xs.chunks_exact(2) {
             let x0 = (pair[0] - 0.5).ceil().max(0.0) as i64;
-            let x1 = ((pair[1] - 0.5).floor() as i64).min(w as i64 - 1);
-            for x in x0..=x1 {
-                plot(x, y);
+            let x1 = ((pair[1] - 0.5).floor() as i64).min(width - 1);
+            if x0 <= x1 {
+                span(x0, x1, y);
             }
         }
     }

@@ -48,48 +48,19 @@ impl Panel {
 
     /// Fill the panel by the even-odd rule in `index`.
     pub fn fill(&self, fb: &mut Framebuffer, index: u8) {
-        let edges: Vec<((i64, i64), (i64, i64))> = self
+        let edges: Vec<scene::Edge> = self
             .boundaries
             .iter()
             .filter(|b| b.len() >= 3)
             .flat_map(|b| {
                 b.iter()
                     .zip(b.iter().cycle().skip(1))
-                    .map(|(a, c)| (*a, *c))
+                    .map(|(a, c)| ((a.0 as f64, a.1 as f64), (c.0 as f64, c.1 as f64)))
             })
             .collect();
-        if edges.is_empty() {
-            return;
-        }
-        let ymin = edges
-            .iter()
-            .map(|e| e.0.1.min(e.1.1))
-            .min()
-            .unwrap_or(0)
-            .max(0);
-        let ymax = edges
-            .iter()
-            .map(|e| e.0.1.max(e.1.1))
-            .max()
-            .unwrap_or(-1)
-            .min(HEIGHT - 1);
-        let mut xs: Vec<f64> = Vec::new();
-        for y in ymin..=ymax {
-            let yc = y as f64 + 0.5;
-            xs.clear();
-            for &((ax, ay), (bx, by)) in &edges {
-                let (ayf, byf) = (ay as f64, by as f64);
-                if (ayf <= yc) != (byf <= yc) {
-                    xs.push(ax as f64 + (yc - ayf) / (byf - ayf) * (bx - ax) as f64);
-                }
-            }
-            xs.sort_by(f64::total_cmp);
-            for pair in xs.chunks_exact(2) {
-                let x0 = (pair[0] - 0.5).ceil().max(0.0) as i64;
-                let x1 = ((pair[1] - 0.5).floor() as i64).min(WIDTH - 1);
-                fb.fill_span(x0, x1, y, index);
-            }
-        }
+        scene::even_odd_spans(&edges, WIDTH, HEIGHT, |x0, x1, y| {
+            fb.fill_span(x0, x1, y, index)
+        });
     }
 
     /// The closed boundary edges, for drawing the outline.
