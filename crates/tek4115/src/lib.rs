@@ -33,6 +33,7 @@
 //! # Ok::<(), Box<dyn std::error::Error>>(())
 //! ```
 
+mod clip;
 pub mod color_mode;
 pub mod command;
 pub mod coords;

@@ -23,6 +23,7 @@
 
 use std::io;
 
+use crate::clip::{ClipRect, liang_barsky};
 use crate::command::{Command, Real, Xy};
 use crate::coords::DEFAULT_WINDOW;
 use crate::encoder::{EncodeStats, Encoder, EncoderOptions, RasterEncoding};
@@ -277,30 +278,14 @@ fn clip_segment(a: (f64, f64), b: (f64, f64)) -> Option<((f64, f64), (f64, f64))
     if ![a.0, a.1, b.0, b.1].iter().all(|v| v.is_finite()) {
         return None;
     }
+    let space = ClipRect {
+        xmin: 0.0,
+        xmax: ADDRESS_MAX,
+        ymin: 0.0,
+        ymax: ADDRESS_MAX,
+    };
+    let (t0, t1) = liang_barsky(a, b, space)?;
     let (dx, dy) = (b.0 - a.0, b.1 - a.1);
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for (p, q) in [
-        (-dx, a.0),
-        (dx, ADDRESS_MAX - a.0),
-        (-dy, a.1),
-        (dy, ADDRESS_MAX - a.1),
-    ] {
-        if p == 0.0 {
-            if q < 0.0 {
-                return None;
-            }
-        } else {
-            let r = q / p;
-            if p < 0.0 {
-                t0 = t0.max(r);
-            } else {
-                t1 = t1.min(r);
-            }
-            if t0 > t1 {
-                return None;
-            }
-        }
-    }
     Some((
         (a.0 + t0 * dx, a.1 + t0 * dy),
         (a.0 + t1 * dx, a.1 + t1 * dy),

@@ -11,6 +11,7 @@
 //! choice, sized to read clearly at 1280 × 1024 and to keep the styles distinguishable.
 
 use super::framebuffer::{Framebuffer, HEIGHT, WIDTH};
+use crate::clip::{ClipRect, liang_barsky};
 
 /// On/off run lengths in pixels for line styles 0..=7, starting with "on". An empty pattern is
 /// solid.
@@ -141,30 +142,15 @@ pub fn clip_far_segment(from: (i64, i64), to: (i64, i64)) -> Clip {
     }
     let (x0, y0) = (from.0 as f64, from.1 as f64);
     let (dx, dy) = ((to.0 - from.0) as f64, (to.1 - from.1) as f64);
-    let (xmin, xmax, ymin, ymax) = (-1.0, WIDTH as f64, -1.0, HEIGHT as f64);
-    let (mut t0, mut t1) = (0.0f64, 1.0f64);
-    for (p, q) in [
-        (-dx, x0 - xmin),
-        (dx, xmax - x0),
-        (-dy, y0 - ymin),
-        (dy, ymax - y0),
-    ] {
-        if p == 0.0 {
-            if q < 0.0 {
-                return Clip::Outside;
-            }
-        } else {
-            let r = q / p;
-            if p < 0.0 {
-                t0 = t0.max(r);
-            } else {
-                t1 = t1.min(r);
-            }
-        }
-    }
-    if t0 > t1 {
+    let screen = ClipRect {
+        xmin: -1.0,
+        xmax: WIDTH as f64,
+        ymin: -1.0,
+        ymax: HEIGHT as f64,
+    };
+    let Some((t0, t1)) = liang_barsky((x0, y0), (to.0 as f64, to.1 as f64), screen) else {
         return Clip::Outside;
-    }
+    };
     let at = |t: f64| ((x0 + t * dx).round() as i64, (y0 + t * dy).round() as i64);
     let steps = dx.abs().max(dy.abs());
     Clip::Part {
