@@ -126,6 +126,34 @@ const NO_HIT: Hit = Hit {
 /// One work item of the zipped column-state iterators: (index, (((R, T), B), hits)).
 type ChunkItem<'a, F, H> = (usize, (((&'a mut F, &'a mut F), &'a mut F), &'a mut H));
 
+/// Run `work` on every chunk of `chunk` columns of the column state (reflected, transmitted,
+/// returned, hits), on all cores when `parallel`. Each column belongs to exactly one call, so the
+/// result does not depend on `parallel` or on the scheduling.
+fn for_each_column_chunk<W>(
+    parallel: bool,
+    chunk: usize,
+    (refl, trans, back, hits): (&mut [f64], &mut [f64], &mut [f64], &mut [Hit]),
+    work: W,
+) where
+    W: Fn(ChunkItem<'_, [f64], [Hit]>) + Sync + Send,
+{
+    if parallel {
+        refl.par_chunks_mut(chunk)
+            .zip(trans.par_chunks_mut(chunk))
+            .zip(back.par_chunks_mut(chunk))
+            .zip(hits.par_chunks_mut(chunk))
+            .enumerate()
+            .for_each(work);
+    } else {
+        refl.chunks_mut(chunk)
+            .zip(trans.chunks_mut(chunk))
+            .zip(back.chunks_mut(chunk))
+            .zip(hits.chunks_mut(chunk))
+            .enumerate()
+            .for_each(work);
+    }
+}
+
 /// Incremental renderer: push planes in [`Renderer::plane_order`], then [`Renderer::finish`].
 pub struct Renderer {
     dims: Dims,
@@ -234,23 +262,17 @@ impl Renderer {
                 );
             }
         };
-        if self.options.parallel {
-            self.reflected
-                .par_chunks_mut(CHUNK_COLUMNS)
-                .zip(self.transmitted.par_chunks_mut(CHUNK_COLUMNS))
-                .zip(self.returned.par_chunks_mut(CHUNK_COLUMNS))
-                .zip(self.hits.par_chunks_mut(CHUNK_COLUMNS))
-                .enumerate()
-                .for_each(work);
-        } else {
-            self.reflected
-                .chunks_mut(CHUNK_COLUMNS)
-                .zip(self.transmitted.chunks_mut(CHUNK_COLUMNS))
-                .zip(self.returned.chunks_mut(CHUNK_COLUMNS))
-                .zip(self.hits.chunks_mut(CHUNK_COLUMNS))
-                .enumerate()
-                .for_each(work);
-        }
+        for_each_column_chunk(
+            self.options.parallel,
+            CHUNK_COLUMNS,
+            (
+                &mut self.reflected,
+                &mut self.transmitted,
+                &mut self.returned,
+                &mut self.hits,
+            ),
+            work,
+        );
     }
 
     /// View along x: column (y, z) is row y of plane z, folded along x.
@@ -262,14 +284,9 @@ impl Renderer {
         let readings = self.options.readings;
         let reversed = self.options.view.reversed;
         let range = z * ny..(z + 1) * ny;
-        let work = |(y, (((refl, trans), back), hit)): ChunkItem<'_, f64, Hit>| {
+        // one column per chunk: chunk y is the column of row y
+        let work = |(y, (((r, t), b), h)): ChunkItem<'_, [f64], [Hit]>| {
             let row = &plane[y * nx..(y + 1) * nx];
-            let (r, t, b, h) = (
-                std::slice::from_mut(refl),
-                std::slice::from_mut(trans),
-                std::slice::from_mut(back),
-                std::slice::from_mut(hit),
-            );
             for step in 0..nx {
                 let x = if reversed { nx - 1 - step } else { step };
                 let d = std::slice::from_ref(&row[x]);
@@ -284,21 +301,7 @@ impl Renderer {
         let trans = &mut self.transmitted[range.clone()];
         let back = &mut self.returned[range.clone()];
         let hits = &mut self.hits[range];
-        if self.options.parallel {
-            refl.par_iter_mut()
-                .zip(trans.par_iter_mut())
-                .zip(back.par_iter_mut())
-                .zip(hits.par_iter_mut())
-                .enumerate()
-                .for_each(work);
-        } else {
-            refl.iter_mut()
-                .zip(trans.iter_mut())
-                .zip(back.iter_mut())
-                .zip(hits.iter_mut())
-                .enumerate()
-                .for_each(work);
-        }
+        for_each_column_chunk(self.options.parallel, 1, (refl, trans, back, hits), work);
     }
 
     /// View along y: column (x, z) lies in plane z, folded over the rows y.
