@@ -3,8 +3,7 @@
 //! every command line it prints re-runs from the output folder alone to the same files.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
-use std::process::Command;
+use std::path::Path;
 
 use image::RgbImage;
 
@@ -21,35 +20,12 @@ const KITCHEN_ZOOM: u32 = 12;
 /// Kitchen display units looking along −x at 28×24×17 with `--orientation xy`: y right, z up.
 const KITCHEN_UNITS: (u32, u32) = (24, 17);
 
-/// A scratch folder under the system temp dir, unique per test and process, removed on drop.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Self {
-        let dir =
-            std::env::temp_dir().join(format!("tunnelvis-demo-cli-{}-{test}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        Self(dir)
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
+mod common;
+use common::Scratch;
 
 fn tunnelvis(dir: Option<&Path>, args: &[&str]) -> (bool, String, String) {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_tunnelvis"));
-    if let Some(d) = dir {
-        cmd.current_dir(d);
-    }
-    let out = cmd.args(args).output().expect("spawn tunnelvis");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let o = common::tunnelvis(dir, args, None);
+    (o.ok, o.stdout, o.stderr)
 }
 
 fn rgb(path: &Path) -> RgbImage {
@@ -101,7 +77,7 @@ fn assert_centred_on_screen(img: &RgbImage, screen: &RgbImage, what: &str) {
 
 #[test]
 fn demo_writes_everything_and_its_commands_rerun() {
-    let scratch = Scratch::new("demo");
+    let scratch = Scratch::unborn("demo");
     let out = &scratch.0;
     let size = PLUME_SIZE.to_string();
     let (ok, stdout, stderr) = tunnelvis(
@@ -206,7 +182,7 @@ fn demo_writes_everything_and_its_commands_rerun() {
 
 #[test]
 fn demo_rejects_a_tiny_volume() {
-    let scratch = Scratch::new("tiny");
+    let scratch = Scratch::unborn("tiny");
     let (ok, _, stderr) = tunnelvis(
         None,
         &["demo", "--out", scratch.0.to_str().unwrap(), "--size", "7"],

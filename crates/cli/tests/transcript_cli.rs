@@ -1,9 +1,7 @@
 //! End-to-end tests of `tunnelvis transcript`: a file and standard input, offsets, and the
 //! non-zero exit (after printing everything) when bytes do not decode.
 
-use std::io::Write;
 use std::path::Path;
-use std::process::{Command, Stdio};
 
 fn fixture(name: &str) -> String {
     Path::new(env!("CARGO_MANIFEST_DIR"))
@@ -13,30 +11,11 @@ fn fixture(name: &str) -> String {
         .to_string()
 }
 
+mod common;
+
 fn run(args: &[&str], stdin: Option<&[u8]>) -> (bool, String, String) {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tunnelvis"))
-        .arg("transcript")
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn tunnelvis");
-    if let Some(input) = stdin {
-        child
-            .stdin
-            .take()
-            .expect("stdin")
-            .write_all(input)
-            .expect("write stdin");
-    }
-    drop(child.stdin.take());
-    let out = child.wait_with_output().expect("wait");
-    (
-        out.status.success(),
-        String::from_utf8_lossy(&out.stdout).into_owned(),
-        String::from_utf8_lossy(&out.stderr).into_owned(),
-    )
+    let o = common::tunnelvis(None, &[&["transcript"], args].concat(), stdin);
+    (o.ok, o.stdout, o.stderr)
 }
 
 #[test]

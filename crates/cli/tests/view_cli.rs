@@ -2,72 +2,17 @@
 //! per page, scaling, `--strict` against garbage and unknown commands, standard input, missing
 //! input, non-PNG output, and the summary (bytes, 9600/38400-baud times).
 
-use std::io::Write;
-use std::path::{Path, PathBuf};
-use std::process::{Command, Stdio};
+use std::path::Path;
 
 use image::RgbImage;
 use tek4115::encoder::{Encoder, EncoderOptions};
 use tek4115::{Command as Tek, Xy};
 
-/// A scratch folder under the system temp dir, unique per test and process, removed on drop.
-struct Scratch(PathBuf);
-
-impl Scratch {
-    fn new(test: &str) -> Self {
-        let dir =
-            std::env::temp_dir().join(format!("tunnelvis-view-cli-{}-{test}", std::process::id()));
-        let _ = std::fs::remove_dir_all(&dir);
-        std::fs::create_dir_all(&dir).expect("create scratch dir");
-        Self(dir)
-    }
-
-    fn path(&self, name: &str) -> PathBuf {
-        self.0.join(name)
-    }
-
-    fn write(&self, name: &str, bytes: &[u8]) -> String {
-        let p = self.path(name);
-        std::fs::write(&p, bytes).expect("write input");
-        p.display().to_string()
-    }
-}
-
-impl Drop for Scratch {
-    fn drop(&mut self) {
-        let _ = std::fs::remove_dir_all(&self.0);
-    }
-}
-
-struct Outcome {
-    ok: bool,
-    stdout: String,
-    stderr: String,
-}
+mod common;
+use common::{Outcome, Scratch};
 
 fn tunnelvis(args: &[&str], stdin: Option<&[u8]>) -> Outcome {
-    let mut child = Command::new(env!("CARGO_BIN_EXE_tunnelvis"))
-        .args(args)
-        .stdin(Stdio::piped())
-        .stdout(Stdio::piped())
-        .stderr(Stdio::piped())
-        .spawn()
-        .expect("spawn tunnelvis");
-    if let Some(input) = stdin {
-        child
-            .stdin
-            .take()
-            .expect("stdin")
-            .write_all(input)
-            .expect("write stdin");
-    }
-    drop(child.stdin.take());
-    let out = child.wait_with_output().expect("wait for tunnelvis");
-    Outcome {
-        ok: out.status.success(),
-        stdout: String::from_utf8_lossy(&out.stdout).into_owned(),
-        stderr: String::from_utf8_lossy(&out.stderr).into_owned(),
-    }
+    common::tunnelvis(None, args, stdin)
 }
 
 fn load(path: &Path) -> RgbImage {
