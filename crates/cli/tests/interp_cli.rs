@@ -1,6 +1,6 @@
 //! End-to-end tests of `tunnelvis grid` and `tunnelvis refine` (report §2.1–2.2).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::Command;
 
 fn bin() -> Command {
@@ -138,76 +138,46 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
     );
 }
 
-#[test]
-fn grid_reproduces_taps_and_extrapolates_on_request() {
-    let out = tmp("small.csv");
+/// `tunnelvis grid taps_small.csv -o OUT --z cp --filter surface=upper EXTRA…`.
+fn grid_small_taps(out: &Path, extra: &[&str]) -> String {
     run_ok(
         bin()
             .arg("grid")
             .arg(fixture("taps_small.csv"))
             .arg("-o")
-            .arg(&out)
-            .args([
-                "--z",
-                "cp",
-                "--filter",
-                "surface=upper",
-                "--nx",
-                "5",
-                "--ny",
-                "5",
-            ]),
-    );
+            .arg(out)
+            .args(["--z", "cp", "--filter", "surface=upper"])
+            .args(extra),
+    )
+}
+
+#[test]
+fn grid_reproduces_taps_and_extrapolates_on_request() {
+    let out = tmp("small.csv");
+    grid_small_taps(&out, &["--nx", "5", "--ny", "5"]);
     let text = std::fs::read_to_string(&out).unwrap();
     assert!(text.contains("\n0.5,0.5,-0.6\n"), "{text}");
     assert!(text.contains("\n0.25,0.75,-0.2\n"));
     assert!(text.contains("\n1,1,0.2\n"));
     assert!(!text.contains("NaN"));
     let wide = tmp("wide.csv");
-    let msg = run_ok(
-        bin()
-            .arg("grid")
-            .arg(fixture("taps_small.csv"))
-            .arg("-o")
-            .arg(&wide)
-            .args([
-                "--z",
-                "cp",
-                "--filter",
-                "surface=upper",
-                "--nx",
-                "9",
-                "--ny",
-                "9",
-                "--xrange=-0.5:1.5",
-                "--yrange",
-                "0:1",
-            ]),
-    );
+    let wider_than_the_taps = [
+        "--nx",
+        "9",
+        "--ny",
+        "9",
+        "--xrange=-0.5:1.5",
+        "--yrange",
+        "0:1",
+    ];
+    let msg = grid_small_taps(&wide, &wider_than_the_taps);
     assert!(
         msg.contains("0 extrapolated") && !msg.contains(" 0 without value"),
         "{msg}"
     );
-    let msg = run_ok(
-        bin()
-            .arg("grid")
-            .arg(fixture("taps_small.csv"))
-            .arg("-o")
-            .arg(&wide)
-            .args([
-                "--z",
-                "cp",
-                "--filter",
-                "surface=upper",
-                "--nx",
-                "9",
-                "--ny",
-                "9",
-                "--xrange=-0.5:1.5",
-                "--yrange",
-                "0:1",
-                "--extrapolate",
-            ]),
+    let msg = grid_small_taps(
+        &wide,
+        &[&wider_than_the_taps[..], &["--extrapolate"]].concat(),
     );
     assert!(msg.contains(" 0 without value"), "{msg}");
 }
