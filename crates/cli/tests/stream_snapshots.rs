@@ -15,6 +15,8 @@ use std::process::Command;
 
 use tek4115::{Command as Tek, Xy};
 
+mod common;
+
 /// Screen size of the 4115B in pixels.
 const SCREEN: (u16, u16) = (1280, 1024);
 /// Display units per RUNLENGTH WRITE in the report's scheme (Ch. 3.2).
@@ -364,26 +366,21 @@ fn demo_plume_24_report() {
 /// 28×24×17 kitchen, so 24 × 17 display units of 12×12 pixels.
 #[test]
 fn demo_kitchen_auto() {
-    check(&Stream {
-        snapshot: "demo_kitchen_auto",
-        volume_args: &[
+    let volume_args = [
+        &[
             "kitchen_c1_28x24x17_f32le.raw",
             "--dims",
             "28,24,17",
             "--obstacle",
             "kitchen_solid_vpor0_28x24x17_u8.raw",
-            "--clamp-negative",
-            "--density-scale",
-            "60",
-            "--fractional-planes",
-            "--view-axis=-x",
-            "--orientation",
-            "xy",
-            "--zoom",
-            "12",
-            "--runlength",
-            "auto",
-        ],
+        ][..],
+        &common::KITCHEN_MODEL[..],
+        &["--zoom", "12", "--runlength", "auto"],
+    ]
+    .concat();
+    check(&Stream {
+        snapshot: "demo_kitchen_auto",
+        volume_args: &volume_args,
         zoom: 12,
         painting: Painting::Auto,
         percent: false,

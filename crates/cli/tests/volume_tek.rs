@@ -11,6 +11,8 @@ use volume::display::{DisplayImage, Placement, to_scene};
 use volume::render::{RenderOptions, render_volume};
 use volume::synthetic::{PlumeParams, plume};
 
+mod common;
+
 /// RGB-percent colour maps carry 101 levels per component: grey g is sent as round(100·g/255)
 /// percent and comes back as round(2.55·p), at most ⌈1.275 + 0.5⌉ − 1 = 1 level away. The colour
 /// *indices* on screen must still be identical.
@@ -162,22 +164,16 @@ fn kitchen_tek_emulates_to_the_screen_png() {
     let png = tmp("kitchen_screen.png");
     let common = [
         vtk.to_str().unwrap(),
-        "--clamp-negative",
         "--array",
         "c1",
         "--obstacle-array",
         "vpor",
         "--solid-value",
         "0",
-        "--density-scale",
-        "60",
-        "--fractional-planes",
-        "--view-axis=-x",
-        "--orientation",
-        "xy",
         "--zoom",
         "12",
     ];
+    let common = [&common[..], &common::KITCHEN_MODEL[..]].concat();
     run(&[&common[..], &["-o", tek.to_str().unwrap()]].concat());
     run(&[&common[..], &["--screen", "-o", png.to_str().unwrap()]].concat());
     emulate_equals_screen_png(&tek, &png);

@@ -6,6 +6,19 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
 
+/// How the demo renders the kitchen CFD volume (`crates/cli/src/cmd/demo.rs`, documented in
+/// `docs/volume.md`): negatives from CFD round-off read as 0, densities × 60 with fractional
+/// plane counts (c1 is 0–0.208), looking along −x with height up. Tests add input and zoom.
+pub const KITCHEN_MODEL: [&str; 7] = [
+    "--clamp-negative",
+    "--density-scale",
+    "60",
+    "--fractional-planes",
+    "--view-axis=-x",
+    "--orientation",
+    "xy",
+];
+
 /// What a run of the binary did.
 pub struct Outcome {
     /// Exit status was success.
