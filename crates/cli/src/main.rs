@@ -4,6 +4,9 @@
 use clap::{Parser, Subcommand};
 
 mod cmd;
+// Shared by every writer; parts are unused until each command is moved onto it (issue 8).
+#[allow(dead_code)]
+mod output;
 
 /// Wind-tunnel data to pictures: pressure-tap grids and particle-volume renders, written as PNG
 /// or as Tektronix 4115 command streams (.tek), which `view` and `transcript` read back.
