@@ -7,10 +7,10 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tunnelvis"))
 }
 
-fn shared(rel: &str) -> PathBuf {
+fn fixture(rel: &str) -> PathBuf {
     PathBuf::from(concat!(
         env!("CARGO_MANIFEST_DIR"),
-        "/../../../shared/data/"
+        "/../../fixtures/data/"
     ))
     .join(rel)
 }
@@ -52,7 +52,7 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
     let msg = run_ok(
         bin()
             .arg("grid")
-            .arg(shared("onera_m6/onera_m6_test2308_cp.csv"))
+            .arg(fixture("onera_m6_test2308_cp.csv"))
             .arg("-o")
             .arg(&a)
             .args([
@@ -70,7 +70,7 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
     run_ok(
         bin()
             .arg("grid")
-            .arg(shared("onera_m6/ONERAb114.tec"))
+            .arg(fixture("ONERAb114.tec"))
             .arg("-o")
             .arg(&b)
             .args([
@@ -104,7 +104,7 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
     let msg = run_ok(
         bin()
             .arg("grid")
-            .arg(shared("onera_m6/onera_m6_test2308_cp.csv"))
+            .arg(fixture("onera_m6_test2308_cp.csv"))
             .arg("-o")
             .arg(&revised)
             .args([

@@ -48,10 +48,9 @@ fn tmp(name: &str) -> PathBuf {
     dir.join(name)
 }
 
-fn data(dir: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../../shared/data")
-        .join(dir)
+/// The committed real data (`fixtures/data/`, one folder for every data set).
+fn data(_set: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/data")
 }
 
 fn write_f32(name: &str, values: &[f32]) -> PathBuf {
@@ -217,10 +216,6 @@ fn bad_inputs_are_clear_errors() {
 #[test]
 fn kitchen_raw_with_mask_equals_kitchen_vtk_with_vpor() {
     let k = data("kitchen");
-    if !k.join("kitchen.vtk").exists() {
-        eprintln!("skipping: kitchen data not present");
-        return;
-    }
     let from_raw = tmp("kitchen_raw.png");
     let from_vtk = tmp("kitchen_vtk.png");
     let model = [&common::KITCHEN_MODEL[..], &["--zoom", "4"]].concat();
@@ -264,10 +259,6 @@ fn kitchen_raw_with_mask_equals_kitchen_vtk_with_vpor() {
 #[test]
 fn hydrogen_vti_renders_like_its_raw() {
     let h = data("hydrogen");
-    if !h.join("hydrogen.vti").exists() {
-        eprintln!("skipping: hydrogen data not present");
-        return;
-    }
     let a = tmp("h_vti.png");
     let b = tmp("h_raw.png");
     let model = [

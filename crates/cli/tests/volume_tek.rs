@@ -154,12 +154,8 @@ fn cli_tek_emulates_to_the_cli_screen_png() {
 
 #[test]
 fn kitchen_tek_emulates_to_the_screen_png() {
-    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/kitchen");
+    let dir = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/data");
     let vtk = dir.join("kitchen.vtk");
-    if !vtk.exists() {
-        eprintln!("skipping: {} not present", vtk.display());
-        return;
-    }
     let tek = tmp("kitchen.tek");
     let png = tmp("kitchen_screen.png");
     let common = [

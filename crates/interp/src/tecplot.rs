@@ -484,7 +484,7 @@ mod tests {
     fn reads_the_onera_file() {
         let path = concat!(
             env!("CARGO_MANIFEST_DIR"),
-            "/../../../shared/data/onera_m6/ONERAb114.tec"
+            "/../../fixtures/data/ONERAb114.tec"
         );
         let Ok(d) = TecplotData::read(Path::new(path)) else {
             panic!("shared data missing at {path}");

@@ -815,17 +815,13 @@ mod tests {
     use std::io::Write;
 
     fn data_dir() -> PathBuf {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data")
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/data")
     }
 
     #[test]
     fn hydrogen_vti_equals_its_raw() {
-        let dir = data_dir().join("hydrogen");
+        let dir = data_dir();
         let vti = dir.join("hydrogen.vti");
-        if !vti.exists() {
-            eprintln!("skipping: {} not present", vti.display());
-            return;
-        }
         let img = read_vti(&vti, &ArraySelection::default()).unwrap();
         assert_eq!(img.volume.dims().tuple(), (64, 64, 64));
         let raw =

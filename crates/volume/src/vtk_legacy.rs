@@ -545,16 +545,12 @@ mod tests {
     use proptest::prelude::*;
 
     fn data_dir() -> PathBuf {
-        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../../shared/data/kitchen")
+        PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/data")
     }
 
     #[test]
     fn kitchen_vtk_matches_the_derived_raw_files() {
         let dir = data_dir();
-        if !dir.join("kitchen.vtk").exists() {
-            eprintln!("skipping: kitchen data not present");
-            return;
-        }
         let g = read_vtk_legacy(&dir.join("kitchen.vtk"), &["c1", "vpor"]).unwrap();
         assert_eq!(g.dims.tuple(), (28, 24, 17));
         let raw = std::fs::read(dir.join("kitchen_c1_28x24x17_f32le.raw")).unwrap();
