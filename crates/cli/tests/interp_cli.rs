@@ -7,12 +7,8 @@ fn bin() -> Command {
     Command::new(env!("CARGO_BIN_EXE_tunnelvis"))
 }
 
-fn fixture(rel: &str) -> PathBuf {
-    PathBuf::from(concat!(
-        env!("CARGO_MANIFEST_DIR"),
-        "/../../fixtures/data/"
-    ))
-    .join(rel)
+fn real_data(rel: &str) -> PathBuf {
+    PathBuf::from(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/data/")).join(rel)
 }
 
 fn fixture(rel: &str) -> PathBuf {
@@ -52,7 +48,7 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
     let msg = run_ok(
         bin()
             .arg("grid")
-            .arg(fixture("onera_m6_test2308_cp.csv"))
+            .arg(real_data("onera_m6_test2308_cp.csv"))
             .arg("-o")
             .arg(&a)
             .args([
@@ -70,7 +66,7 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
     run_ok(
         bin()
             .arg("grid")
-            .arg(fixture("ONERAb114.tec"))
+            .arg(real_data("ONERAb114.tec"))
             .arg("-o")
             .arg(&b)
             .args([
@@ -104,7 +100,7 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
     let msg = run_ok(
         bin()
             .arg("grid")
-            .arg(fixture("onera_m6_test2308_cp.csv"))
+            .arg(real_data("onera_m6_test2308_cp.csv"))
             .arg("-o")
             .arg(&revised)
             .args([
