@@ -569,6 +569,7 @@ impl AkimaInterpolant {
         crate::grid::check_increasing("x", &xs)?;
         crate::grid::check_increasing("y", &ys)?;
         let (nx, ny) = (xs.len(), ys.len());
+        crate::grid::check_node_count(nx, ny)?;
         let mut z = vec![f64::NAN; nx * ny];
         let mut done = vec![false; nx * ny];
         for (t, tri) in self.triangles.iter().enumerate() {
@@ -612,10 +613,23 @@ impl AkimaInterpolant {
         } else {
             0
         };
+        // A node that got a value must hold a finite one: data near the largest doubles
+        // (±1.7e308) overflow the quintic's products to ±∞ and then NaN, which would be written
+        // as "no value" while counted as inside.
+        let overflowed: Vec<usize> = (0..nx * ny)
+            .filter(|&k| (done[k] || mask[k]) && !z[k].is_finite())
+            .collect();
+        if let Some(&first) = overflowed.first() {
+            return Err(Error::Overflow {
+                nodes: overflowed.len(),
+                x: xs[first % nx],
+                y: ys[first / nx],
+            });
+        }
         let report = GridReport {
             inside,
             extrapolated,
-            missing: nx * ny - inside - extrapolated,
+            missing: z.iter().filter(|v| v.is_nan()).count(),
             extrapolated_mask: mask,
             data_points: self.points.len(),
             triangles: self.triangles.len(),

@@ -47,6 +47,21 @@ fn refine_axis(c: &[f64], k: usize) -> (Vec<f64>, Vec<(usize, usize)>) {
 
 /// Values of the splines along one grid line (values `z` over coordinates `c`, `NaN` = missing)
 /// at the refined coordinates `fine` (with their `(interval, step)` indices).
+/// Says on which grid line (`axis = value`) a spline failed, instead of naming the spline's
+/// internal arrays: values near the largest doubles overflow the slopes.
+fn on_line(e: Error, axis: &str, value: f64) -> Error {
+    match e {
+        Error::NotFinite { what, value: v, .. } => Error::NotFinite {
+            what,
+            value: v,
+            location: format!(
+                "the grid line {axis} = {value} (the grid's values are too large to refine; scale them down)"
+            ),
+        },
+        e => e,
+    }
+}
+
 fn line_values(c: &[f64], z: &[f64], fine: &[f64], index: &[(usize, usize)]) -> Result<Vec<f64>> {
     let n = c.len();
     // Run id per coarse node (usize::MAX for missing) and one spline per run of ≥ 2 nodes.
@@ -103,6 +118,20 @@ pub fn refine(grid: &Grid, kx: usize, ky: usize) -> Result<Grid> {
     let (nx, ny) = (grid.nx(), grid.ny());
     let kx = if nx < 2 { 1 } else { kx };
     let ky = if ny < 2 { 1 } else { ky };
+    // (n − 1)·k + 1 nodes per axis, checked: a factor near usize::MAX must not wrap.
+    let fine = |n: usize, k: usize| (n - 1).checked_mul(k).and_then(|v| v.checked_add(1));
+    let (fnx, fny) = (
+        fine(nx, kx).unwrap_or(usize::MAX),
+        fine(ny, ky).unwrap_or(usize::MAX),
+    );
+    if crate::grid::check_node_count(fnx, fny).is_err() {
+        return Err(Error::TooManyNodes {
+            what: format!("refining a {nx} × {ny} grid by {kx} × {ky}"),
+            nx: fnx,
+            ny: fny,
+            max: crate::grid::MAX_NODES,
+        });
+    }
     let (fx, ix) = if nx < 2 {
         (grid.x().to_vec(), vec![(0, 0)])
     } else {
@@ -119,7 +148,10 @@ pub fn refine(grid: &Grid, kx: usize, ky: usize) -> Result<Grid> {
         (0..ny).map(|j| vec![z[j * nx]]).collect()
     } else {
         (0..ny)
-            .map(|j| line_values(grid.x(), &z[j * nx..(j + 1) * nx], &fx, &ix))
+            .map(|j| {
+                line_values(grid.x(), &z[j * nx..(j + 1) * nx], &fx, &ix)
+                    .map_err(|e| on_line(e, "y", grid.y()[j]))
+            })
             .collect::<Result<_>>()?
     };
     let cols: Vec<Vec<f64>> = if ny < 2 {
@@ -128,7 +160,7 @@ pub fn refine(grid: &Grid, kx: usize, ky: usize) -> Result<Grid> {
         (0..nx)
             .map(|i| {
                 let col: Vec<f64> = (0..ny).map(|j| z[j * nx + i]).collect();
-                line_values(grid.y(), &col, &fy, &iy)
+                line_values(grid.y(), &col, &fy, &iy).map_err(|e| on_line(e, "x", grid.x()[i]))
             })
             .collect::<Result<_>>()?
     };
@@ -170,6 +202,62 @@ mod tests {
 
     /// Round-off allowed when a patch reproduces bilinear data (a few ulps of O(10) values).
     const REPRODUCTION_TOL: f64 = 1e-12;
+
+    #[test]
+    fn factors_that_overflow_or_exceed_the_node_limit_are_errors() {
+        let g = sample_grid();
+        let e = refine(&g, usize::MAX, 1).unwrap_err().to_string();
+        assert!(
+            e.starts_with(&format!(
+                "refining a 5 × 4 grid by {} × 1: {} × 4 nodes is more than the 16777216",
+                usize::MAX,
+                usize::MAX
+            )),
+            "{e}"
+        );
+        let e = refine(&g, 2048, 2048).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::TooManyNodes {
+                    nx: 8193,
+                    ny: 6145,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        // (5 − 1)·1024 + 1 = 4097 > 4096 columns: one too many for 4096 rows.
+        let e = refine(&g, 1024, 1365).unwrap_err();
+        assert!(
+            matches!(
+                e,
+                Error::TooManyNodes {
+                    nx: 4097,
+                    ny: 4096,
+                    ..
+                }
+            ),
+            "{e}"
+        );
+        assert_eq!(refine(&g, 8, 8).unwrap().nx(), 33);
+    }
+
+    #[test]
+    fn overflowing_values_name_the_grid_line() {
+        let g = Grid::new(
+            vec![0.0, 1.0, 2.0],
+            vec![0.0, 1.0],
+            vec![1.7e308, -1.7e308, 1.7e308, 0.0, 1.0, 2.0],
+        )
+        .unwrap();
+        let e = refine(&g, 2, 2).unwrap_err().to_string();
+        assert!(
+            e.contains("at the grid line y = 0 (the grid's values are too large"),
+            "{e}"
+        );
+        assert!(!e.contains("slope["), "{e}");
+    }
 
     fn sample_grid() -> Grid {
         Grid::from_fn(

@@ -21,6 +21,33 @@ use crate::error::{Error, Result};
 use crate::grid::Grid;
 use crate::samples::{ColumnSpec, RowFilter, Sample, Samples, parse_number};
 
+/// Reads a whole text file. Errors name the file; bytes that are not UTF-8 are reported at
+/// their 1-based line and column (counted in bytes from the line start), a directory as such.
+pub fn read_text(path: &Path) -> Result<String> {
+    let io = |source| Error::Io {
+        path: path.into(),
+        source,
+    };
+    if path.is_dir() {
+        return Err(io(std::io::Error::new(
+            std::io::ErrorKind::IsADirectory,
+            "is a directory, not a file",
+        )));
+    }
+    let bytes = std::fs::read(path).map_err(io)?;
+    String::from_utf8(bytes).map_err(|e| {
+        let upto = &e.as_bytes()[..e.utf8_error().valid_up_to()];
+        let line = upto.iter().filter(|&&b| b == b'\n').count() + 1;
+        let column = upto.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
+        Error::Parse {
+            file: path.display().to_string(),
+            line,
+            column,
+            message: "not valid UTF-8 text".into(),
+        }
+    })
+}
+
 /// One field of a data line and the character column where it starts.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Field {
@@ -201,8 +228,46 @@ impl Table {
         } else {
             head_fields.iter().map(|f| f.text.clone()).collect()
         };
+        if !all_numeric {
+            for (k, f) in head_fields.iter().enumerate() {
+                if let Some(first) = head_fields[..k]
+                    .iter()
+                    .position(|g| g.text.trim().eq_ignore_ascii_case(f.text.trim()))
+                {
+                    return Err(Error::Parse {
+                        file: file.into(),
+                        line: hline,
+                        column: f.column,
+                        message: format!(
+                            "column {} {:?} repeats column {} {:?} (names are compared ignoring case)",
+                            k + 1,
+                            f.text,
+                            first + 1,
+                            head_fields[first].text
+                        ),
+                    });
+                }
+            }
+        }
+        let width = header.len();
         for (line_no, line) in lines {
-            let fields = split_fields(line, delim, file, line_no)?;
+            let mut fields = split_fields(line, delim, file, line_no)?;
+            // Fields past the header's: empty ones (trailing delimiters) are dropped, any other
+            // is an error (it belongs to no column).
+            if fields.len() > width {
+                if let Some(extra) = fields[width..].iter().find(|f| !f.text.is_empty()) {
+                    return Err(Error::Parse {
+                        file: file.into(),
+                        line: line_no,
+                        column: extra.column,
+                        message: format!(
+                            "the line has {} fields but the header names {width} columns",
+                            fields.len()
+                        ),
+                    });
+                }
+                fields.truncate(width);
+            }
             rows.push(Row {
                 line: line_no,
                 fields,
@@ -217,23 +282,8 @@ impl Table {
 
     /// Reads and parses a file.
     pub fn read(path: &Path) -> Result<Self> {
-        let bytes = std::fs::read(path).map_err(|source| Error::Io {
-            path: path.into(),
-            source,
-        })?;
-        let file = path.display().to_string();
-        let text = String::from_utf8(bytes).map_err(|e| {
-            let upto = &e.as_bytes()[..e.utf8_error().valid_up_to()];
-            let line = upto.iter().filter(|&&b| b == b'\n').count() + 1;
-            let column = upto.iter().rev().take_while(|&&b| b != b'\n').count() + 1;
-            Error::Parse {
-                file: file.clone(),
-                line,
-                column,
-                message: "not valid UTF-8 text".into(),
-            }
-        })?;
-        Self::parse(&text, &file)
+        let text = read_text(path)?;
+        Self::parse(&text, &path.display().to_string())
     }
 
     /// Index of the column `name` (case-insensitive).
@@ -337,30 +387,28 @@ pub fn read_samples_csv(path: &Path, spec: &ColumnSpec, filters: &[RowFilter]) -
     Table::read(path)?.samples(spec, filters)
 }
 
-/// Formats a grid as CSV text (header `x,y,z`, x fastest, `NaN` for missing values).
-pub fn grid_to_csv(grid: &Grid) -> String {
-    let mut s = String::with_capacity(grid.nx() * grid.ny() * 40 + 8);
-    s.push_str("x,y,z\n");
-    use std::fmt::Write;
+/// Writes a grid as CSV (header `x,y,z`, x fastest, `NaN` for missing values; see the module
+/// docs) into `w`, row by row. The caller owns the file (the CLI writes it atomically).
+pub fn write_grid_csv(grid: &Grid, w: &mut impl std::io::Write) -> std::io::Result<()> {
+    w.write_all(b"x,y,z\n")?;
     for (j, &y) in grid.y().iter().enumerate() {
         for (i, &x) in grid.x().iter().enumerate() {
             let z = grid.z(i, j);
             if z.is_nan() {
-                let _ = writeln!(s, "{x},{y},NaN");
+                writeln!(w, "{x},{y},NaN")?;
             } else {
-                let _ = writeln!(s, "{x},{y},{z}");
+                writeln!(w, "{x},{y},{z}")?;
             }
         }
     }
-    s
+    Ok(())
 }
 
-/// Writes a grid as CSV (see the module docs).
-pub fn write_grid_csv(grid: &Grid, path: &Path) -> Result<()> {
-    std::fs::write(path, grid_to_csv(grid)).map_err(|source| Error::Io {
-        path: path.into(),
-        source,
-    })
+/// A grid as CSV text (what [`write_grid_csv`] writes).
+pub fn grid_to_csv(grid: &Grid) -> String {
+    let mut bytes = Vec::with_capacity(grid.nx() * grid.ny() * 40 + 8);
+    write_grid_csv(grid, &mut bytes).expect("writing to memory cannot fail");
+    String::from_utf8(bytes).expect("the CSV is ASCII")
 }
 
 /// A grid from a parsed table with node columns `spec` (rows in any order; a complete lattice
@@ -398,15 +446,16 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
             message: "the grid file has no nodes".into(),
         });
     }
+    // Index every node first: the lattice `xs × ys` can be far larger than the file (n rows
+    // can name n distinct x and n distinct y), so nothing of size nx·ny is allocated before the
+    // rows are known to fill it exactly.
     let nx = xs.len();
-    let mut z = vec![f64::NAN; nx * ys.len()];
-    let mut line_of: HashMap<usize, usize> = HashMap::with_capacity(nodes.len());
-    for &(x, y, v, line) in &nodes {
+    let mut line_of: HashMap<(usize, usize), usize> = HashMap::with_capacity(nodes.len());
+    for &(x, y, _, line) in &nodes {
         // Both searches succeed: xs and ys were built from these very values.
         let i = xs.partition_point(|&t| t < x);
         let j = ys.partition_point(|&t| t < y);
-        let k = j * nx + i;
-        if let Some(&first_line) = line_of.get(&k) {
+        if let Some(&first_line) = line_of.get(&(i, j)) {
             return Err(Error::DuplicateNode {
                 file: table.file.clone(),
                 line,
@@ -415,19 +464,28 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
                 y,
             });
         }
-        line_of.insert(k, line);
-        z[k] = v;
+        line_of.insert((i, j), line);
     }
-    if line_of.len() != z.len() {
-        let k = (0..z.len()).find(|k| !line_of.contains_key(k)).unwrap_or(0);
+    // Distinct nodes: complete exactly when their count is nx·ny (never more).
+    if nx.checked_mul(ys.len()) != Some(nodes.len()) {
+        // Fewer nodes than lattice points, so a missing one is among the first nodes.len() + 1.
+        let k = (0..=nodes.len())
+            .find(|&k| !line_of.contains_key(&(k % nx, k / nx)))
+            .unwrap_or(0);
         return Err(Error::IncompleteLattice {
             file: table.file.clone(),
             x: xs[k % nx],
-            y: ys[k / nx],
+            y: ys[(k / nx).min(ys.len() - 1)],
             nx,
             ny: ys.len(),
             rows: nodes.len(),
         });
+    }
+    let mut z = vec![f64::NAN; nodes.len()];
+    for &(x, y, v, _) in &nodes {
+        let i = xs.partition_point(|&t| t < x);
+        let j = ys.partition_point(|&t| t < y);
+        z[j * nx + i] = v;
     }
     Grid::new(xs, ys, z)
 }
@@ -517,6 +575,60 @@ mod tests {
         assert!(Table::parse("x,y,z\n\"1,2,3\n", "u.csv").is_err());
     }
 
+    /// A diagonal of n rows names n distinct x and n distinct y: an n × n lattice that must be
+    /// rejected from the row count, without allocating n² nodes (here 200 000² ≈ 4·10¹⁰).
+    #[test]
+    fn a_diagonal_is_rejected_without_allocating_its_lattice() {
+        let n = 200_000;
+        let mut text = String::from("x,y,z\n");
+        for k in 0..n {
+            text.push_str(&format!("{k},{k},1\n"));
+        }
+        let e = grid_from_table(
+            &Table::parse(&text, "diag.csv").unwrap(),
+            &ColumnSpec::default(),
+        )
+        .unwrap_err();
+        assert!(
+            e.to_string()
+                .contains("node (x = 1, y = 0) is missing (200000 x values × 200000 y values expected, 200000 rows found)"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn extra_fields_and_repeated_column_names_are_errors() {
+        let e = Table::parse("x,y,z\n1,2,3\n1,2,3,4\n", "extra.csv").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "extra.csv:3:7: the line has 4 fields but the header names 3 columns"
+        );
+        let e = Table::parse("1 2 3\n4 5 6 7\n", "h.txt").unwrap_err();
+        assert!(e.to_string().starts_with("h.txt:2:7:"), "{e}");
+        // Trailing delimiters add only empty fields: accepted.
+        let t = Table::parse("x,y,z\n1,2,3,,\n", "trail.csv").unwrap();
+        assert_eq!(t.rows[0].fields.len(), 3);
+        let e = Table::parse("x,Cp,y,cp\n1,2,3,4\n", "dup.csv").unwrap_err();
+        assert_eq!(
+            e.to_string(),
+            "dup.csv:1:8: column 4 \"cp\" repeats column 2 \"Cp\" (names are compared ignoring case)"
+        );
+    }
+
+    #[test]
+    fn read_text_names_the_line_and_column_of_bad_bytes_and_refuses_folders() {
+        let dir = std::env::temp_dir().join(format!("interp-read-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let p = dir.join("bad.csv");
+        std::fs::write(&p, b"x,y,z\n1,2,\xff\n").unwrap();
+        let e = read_text(&p).unwrap_err().to_string();
+        assert!(e.ends_with("bad.csv:2:5: not valid UTF-8 text"), "{e}");
+        let e = read_text(&dir).unwrap_err();
+        let chain = format!("{e}: {}", std::error::Error::source(&e).unwrap());
+        assert!(chain.contains("is a directory"), "{chain}");
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     #[test]
     fn grid_round_trip_any_order_and_lattice_checks() {
         let g = Grid::from_fn(vec![0.1, 0.35, 1.0], vec![-2.0, 7.25], |x, y| {
@@ -563,5 +675,9 @@ mod tests {
         let e = grid_from_table(&Table::parse(dup, "d.csv").unwrap(), &ColumnSpec::default())
             .unwrap_err();
         assert!(e.to_string().starts_with("d.csv:3:"), "{e}");
+        let dup = "x,y,z\n0,0,1\n1,0,1\n0,1,1\n1,1,1\n1,1,2\n";
+        let e = grid_from_table(&Table::parse(dup, "d.csv").unwrap(), &ColumnSpec::default())
+            .unwrap_err();
+        assert!(e.to_string().starts_with("d.csv:6:"), "{e}");
     }
 }

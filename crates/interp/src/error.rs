@@ -6,8 +6,9 @@ use std::path::PathBuf;
 /// line and column (the column is the character position where the offending field starts).
 #[derive(Debug, thiserror::Error)]
 pub enum Error {
-    /// The file could not be opened or read.
-    #[error("{path}: {source}")]
+    /// The file could not be opened or read (the operating system's reason is the source, so
+    /// that an error chain prints it once).
+    #[error("cannot read {path}")]
     Io {
         /// The file.
         path: PathBuf,
@@ -107,6 +108,30 @@ pub enum Error {
         x: f64,
         /// y of the node.
         y: f64,
+    },
+    /// Interpolated values overflowed to infinity or NaN (data values or coordinates too large).
+    #[error(
+        "{nodes} grid node(s) overflowed to a non-finite value, the first at (x = {x}, y = {y}): the data's values are too large for the interpolant (scale them to well below 1e150)"
+    )]
+    Overflow {
+        /// How many nodes overflowed.
+        nodes: usize,
+        /// x of the first such node.
+        x: f64,
+        /// y of the first such node.
+        y: f64,
+    },
+    /// A grid would have more nodes than [`crate::grid::MAX_NODES`].
+    #[error("{what}: {nx} × {ny} nodes is more than the {max} a grid may have")]
+    TooManyNodes {
+        /// What asked for the grid (e.g. `refining 41 × 41 by 8 × 8`).
+        what: String,
+        /// Nodes along x (saturated at `usize::MAX`).
+        nx: usize,
+        /// Nodes along y.
+        ny: usize,
+        /// The limit.
+        max: usize,
     },
     /// A parameter outside its documented range.
     #[error("invalid parameter: {0}")]

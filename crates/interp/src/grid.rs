@@ -55,6 +55,24 @@ pub fn linspace(a: f64, b: f64, n: usize) -> Vec<f64> {
     }
 }
 
+/// Most nodes any grid may have: 2²⁴ (4096 × 4096). A node costs 8 bytes in memory and about
+/// 30 bytes of CSV, so the largest grid takes 128 MB in memory (more while it is computed) and
+/// about 0.5 GB as a file, well past a screen's 1280 × 1024 pixels.
+pub const MAX_NODES: usize = 1 << 24;
+
+/// Checks that an `nx × ny` grid has at most [`MAX_NODES`] nodes (no overflow in the product).
+pub fn check_node_count(nx: usize, ny: usize) -> Result<usize> {
+    match nx.checked_mul(ny) {
+        Some(n) if n <= MAX_NODES => Ok(n),
+        _ => Err(Error::TooManyNodes {
+            what: "the grid".into(),
+            nx,
+            ny,
+            max: MAX_NODES,
+        }),
+    }
+}
+
 impl Grid {
     /// A grid from its axes and values (x fastest). Errors if an axis is empty, not finite or not
     /// strictly increasing, or if `z.len() != x.len() * y.len()`. `NaN` in `z` means missing;

@@ -50,6 +50,7 @@ pub mod grid;
 mod neighbours;
 pub mod quadratic_spline;
 pub mod samples;
+pub mod scattered;
 pub mod tecplot;
 
 pub use akima::{AkimaInterpolant, AkimaMethod, AkimaOptions, GridReport, grid_akima};
@@ -59,3 +60,4 @@ pub use error::{Error, Result};
 pub use grid::{Grid, linspace};
 pub use quadratic_spline::QuadraticSpline;
 pub use samples::{ColumnSpec, DuplicatePolicy, RowFilter, Sample, Samples};
+pub use scattered::{is_tecplot, read_scattered};

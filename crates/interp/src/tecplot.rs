@@ -18,6 +18,12 @@ use std::path::Path;
 use crate::error::{Error, Result};
 use crate::samples::{ColumnSpec, RowFilter, Sample, Samples, parse_number};
 
+/// Most numbers a file may hold in all its zones together, counting each `n*value` as n.
+/// Repeat counts let a few bytes declare any number of values, so the text length alone cannot
+/// bound memory; 2²⁴ numbers (16.8 M, about 0.7 GB of parsed rows at worst) is far beyond any
+/// tap file (the ONERA M6 file has 1355) and still fits in memory.
+pub const MAX_NUMBERS: usize = 1 << 24;
+
 /// One zone: its title and its points (one row of values per point, in variable order).
 #[derive(Debug, Clone, PartialEq)]
 pub struct Zone {
@@ -154,6 +160,11 @@ fn keyword(line: &str) -> Option<(String, &str)> {
 impl TecplotData {
     /// Parses Tecplot ASCII text; `file` names it in errors.
     pub fn parse(text: &str, file: &str) -> Result<Self> {
+        Self::parse_limited(text, file, MAX_NUMBERS)
+    }
+
+    /// [`parse`](Self::parse) with at most `max_numbers` numbers in the file.
+    fn parse_limited(text: &str, file: &str, max_numbers: usize) -> Result<Self> {
         let lx = Lexer { file };
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
         let lines: Vec<&str> = text.lines().collect();
@@ -164,6 +175,8 @@ impl TecplotData {
             zones: Vec::new(),
         };
         let mut k = 0;
+        // Numbers of the zones read so far (each ≤ MAX_NUMBERS in total).
+        let mut numbers_so_far = 0usize;
         while k < lines.len() {
             let line_no = k + 1;
             let line = lines[k];
@@ -275,6 +288,17 @@ impl TecplotData {
                         .and_then(|v| v.checked_mul(nk))
                         .ok_or_else(too_big)?;
                     let need = npts.checked_mul(nv).ok_or_else(too_big)?;
+                    if need > max_numbers - numbers_so_far {
+                        return Err(lx.err(
+                            line_no,
+                            1,
+                            format!(
+                                "ZONE I={ni}, J={nj}, K={nk} with {nv} variables declares {need} numbers; \
+                                 a file may hold at most {max_numbers} (with {numbers_so_far} in the zones before)"
+                            ),
+                        ));
+                    }
+                    numbers_so_far += need;
                     // Reserve no more than the text can hold: every number takes ≥ 2 bytes.
                     let cap = need.min(text.len() / 2 + 1);
                     let mut values: Vec<f64> = Vec::with_capacity(cap);
@@ -356,10 +380,7 @@ impl TecplotData {
 
     /// Reads and parses a file.
     pub fn read(path: &Path) -> Result<Self> {
-        let text = std::fs::read_to_string(path).map_err(|source| Error::Io {
-            path: path.into(),
-            source,
-        })?;
+        let text = crate::csv::read_text(path)?;
         Self::parse(&text, &path.display().to_string())
     }
 
@@ -478,6 +499,32 @@ mod tests {
         assert!(TecplotData::parse("ZONE I=2\n1 2\n", "e.tec").is_err());
         assert!(TecplotData::parse("VARIABLES = \"a\"\nZONE N=3, E=1\n", "e.tec").is_err());
         assert!(TecplotData::parse("hello\n", "e.tec").is_err());
+    }
+
+    /// `n*value` repeats are bounded like plain numbers: a 60-byte file cannot declare 10⁹ values
+    /// (before, the text-length cap on the reservation did not apply to repeats, and this
+    /// expanded to 16 GB).
+    #[test]
+    fn repeat_counts_cannot_declare_more_than_the_limit() {
+        let huge = "VARIABLES = x, y, z\nZONE I=1000000000, F=BLOCK\n3000000000*0\n";
+        let e = TecplotData::parse(huge, "r.tec").unwrap_err().to_string();
+        assert!(
+            e.starts_with("r.tec:2:1: ZONE I=1000000000, J=1, K=1"),
+            "{e}"
+        );
+        assert!(e.contains(&format!("at most {MAX_NUMBERS}")), "{e}");
+        // Zones add up: two zones of 2/3 of the limit each are too many together.
+        let two = "VARIABLES = x, y, z\nZONE I=2, F=BLOCK\n6*0\nZONE I=2, F=BLOCK\n6*0\n";
+        assert!(TecplotData::parse_limited(two, "two.tec", 12).is_ok());
+        let e = TecplotData::parse_limited(two, "two.tec", 11)
+            .unwrap_err()
+            .to_string();
+        assert!(e.starts_with("two.tec:4:1:"), "{e}");
+        assert!(e.contains("at most 11 (with 6 in the zones before)"), "{e}");
+        // A repeat within a zone's count still works.
+        let ok = "VARIABLES = x, y, z\nZONE I=4, F=BLOCK\n4*1 0 1 0 1 4*2.5\n";
+        let d = TecplotData::parse(ok, "ok.tec").unwrap();
+        assert_eq!(d.zones[0].rows[3], vec![1.0, 1.0, 2.5]);
     }
 
     #[test]

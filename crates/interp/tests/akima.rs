@@ -361,3 +361,47 @@ fn akima_1996_has_cubic_precision_and_1978_does_not() {
         Err(Error::TooFewPoints(_))
     ));
 }
+
+/// Values near the largest doubles overflow the quintic: an error naming the first node, never
+/// NaN nodes counted as inside (issue 8: 1676 NaN nodes were written while the summary said 0).
+#[test]
+fn overflowing_values_are_an_error_not_missing_nodes() {
+    let taps = Samples::from_xyz(
+        &[0.0, 1.0, 0.0, 1.0, 0.4],
+        &[0.0, 0.0, 1.0, 1.0, 0.6],
+        &[1.7e308, -1.7e308, 1.7e308, -1.7e308, 1.0e308],
+    )
+    .unwrap();
+    let a = AkimaInterpolant::new(&taps, AkimaOptions::default()).unwrap();
+    let e = a
+        .grid(linspace(0.0, 1.0, 21), linspace(0.0, 1.0, 21))
+        .unwrap_err();
+    assert!(matches!(e, interp::Error::Overflow { .. }), "{e}");
+    assert!(e.to_string().contains("overflowed"), "{e}");
+    // Moderate values grid with every node counted where it is.
+    let fine = Samples::from_xyz(
+        &[0.0, 1.0, 0.0, 1.0, 0.4],
+        &[0.0, 0.0, 1.0, 1.0, 0.6],
+        &[1.0e10, -1.0e10, 1.0, 2.0, 3.0],
+    )
+    .unwrap();
+    let (g, report) = AkimaInterpolant::new(&fine, AkimaOptions::default())
+        .unwrap()
+        .grid(linspace(-0.5, 1.0, 16), linspace(0.0, 1.0, 11))
+        .unwrap();
+    assert_eq!(report.missing, g.missing_count());
+    assert_eq!(
+        report.inside + report.extrapolated + report.missing,
+        16 * 11
+    );
+}
+
+#[test]
+fn grids_past_the_node_limit_are_refused_before_allocation() {
+    let taps = Samples::from_xyz(&[0.0, 1.0, 0.0], &[0.0, 0.0, 1.0], &[1.0, 2.0, 3.0]).unwrap();
+    let a = AkimaInterpolant::new(&taps, AkimaOptions::default()).unwrap();
+    let e = a
+        .grid(linspace(0.0, 1.0, 100_000), linspace(0.0, 1.0, 100_000))
+        .unwrap_err();
+    assert!(matches!(e, interp::Error::TooManyNodes { .. }), "{e}");
+}

@@ -398,7 +398,8 @@ pub type Edge = ((f64, f64), (f64, f64));
 /// follow the even-odd rule). A pixel `(x, y)` of a `width × height` canvas (y up) is inside when
 /// a ray from its centre `(x + ½, y + ½)` crosses an odd number of edges; an edge counts for
 /// scanline `y` when exactly one endpoint lies at or below `y + ½`. Each inside run is reported
-/// as `span(x0, x1, y)`, inclusive, clipped to the canvas.
+/// as `span(x0, x1, y)`, inclusive, clipped to the canvas. A polygon with a non-finite vertex
+/// fills nothing.
 pub fn even_odd_spans(
     edges: &[Edge],
     width: i64,
@@ -413,7 +414,12 @@ pub fn even_odd_spans(
         .iter()
         .map(|e| e.0.1.max(e.1.1))
         .fold(f64::NEG_INFINITY, f64::max);
-    if !(lowest.is_finite() && highest.is_finite()) {
+    // A polygon with a NaN or infinite vertex has no defined inside: nothing is filled (the
+    // NaN used to reach the crossing list and fill arbitrary runs).
+    let finite = |((ax, ay), (bx, by)): &Edge| {
+        ax.is_finite() && ay.is_finite() && bx.is_finite() && by.is_finite()
+    };
+    if !(lowest.is_finite() && highest.is_finite()) || !edges.iter().all(finite) {
         return;
     }
     let ymin = (lowest.floor() as i64).max(0);
@@ -460,6 +466,152 @@ mod tests {
                 assert!((w[0].0 - w[1].0).abs() <= 1 && (w[0].1 - w[1].1).abs() <= 1);
             }
         }
+    }
+
+    fn line(a: (i64, i64), b: (i64, i64)) -> Vec<(i64, i64)> {
+        let mut pts = Vec::new();
+        bresenham(a, b, |x, y| pts.push((x, y)));
+        pts
+    }
+
+    /// The line from (0, 0) to (5, 2) in each octant, derived by hand: the ideal line has
+    /// y = 0.4·x, so the pixels are (x, round(0.4·x)) = 0, 0, 1, 1, 2, 2 (no ties); the other
+    /// octants are its reflections (swap x and y, negate either).
+    #[test]
+    fn bresenham_pixels_in_every_octant() {
+        let base = [(0, 0), (1, 0), (2, 1), (3, 1), (4, 2), (5, 2)];
+        let octants: [(&str, fn((i64, i64)) -> (i64, i64)); 8] = [
+            ("x-major, +x +y", |(x, y)| (x, y)),
+            ("y-major, +x +y", |(x, y)| (y, x)),
+            ("y-major, -x +y", |(x, y)| (-y, x)),
+            ("x-major, -x +y", |(x, y)| (-x, y)),
+            ("x-major, -x -y", |(x, y)| (-x, -y)),
+            ("y-major, -x -y", |(x, y)| (-y, -x)),
+            ("y-major, +x -y", |(x, y)| (y, -x)),
+            ("x-major, +x -y", |(x, y)| (x, -y)),
+        ];
+        for (name, map) in octants {
+            let expected: Vec<(i64, i64)> = base.iter().map(|&p| map(p)).collect();
+            assert_eq!(line((0, 0), map((5, 2))), expected, "{name}");
+        }
+        // Written out for two of them, away from the origin.
+        assert_eq!(
+            line((10, 10), (8, 15)),
+            [(10, 10), (10, 11), (9, 12), (9, 13), (8, 14), (8, 15)]
+        );
+        assert_eq!(
+            line((3, -1), (-2, -3)),
+            [(3, -1), (2, -1), (1, -2), (0, -2), (-1, -3), (-2, -3)]
+        );
+    }
+
+    #[test]
+    fn bresenham_horizontal_vertical_diagonal_and_single_points() {
+        assert_eq!(line((2, 3), (5, 3)), [(2, 3), (3, 3), (4, 3), (5, 3)]);
+        assert_eq!(line((5, 3), (2, 3)), [(5, 3), (4, 3), (3, 3), (2, 3)]);
+        assert_eq!(line((-1, 4), (-1, 1)), [(-1, 4), (-1, 3), (-1, 2), (-1, 1)]);
+        assert_eq!(line((0, 0), (0, 2)), [(0, 0), (0, 1), (0, 2)]);
+        assert_eq!(line((1, 1), (4, 4)), [(1, 1), (2, 2), (3, 3), (4, 4)]);
+        assert_eq!(line((0, 0), (-3, 3)), [(0, 0), (-1, 1), (-2, 2), (-3, 3)]);
+        assert_eq!(line((2, -2), (0, 0)), [(2, -2), (1, -1), (0, 0)]);
+        assert_eq!(line((7, 7), (7, 7)), [(7, 7)]);
+        assert_eq!(line((0, 0), (1, 0)), [(0, 0), (1, 0)]);
+        assert_eq!(line((0, 0), (1, 1)), [(0, 0), (1, 1)]);
+    }
+
+    /// (0, 0) → (4, 1) has y = 0.25·x: at x = 2 the ideal line passes exactly between rows 0
+    /// and 1. Bresenham's error term keeps the row of the start point there, so the line and
+    /// its reverse differ in that one pixel (as on a terminal drawing each vector from its
+    /// start).
+    #[test]
+    fn bresenham_ties_stay_on_the_start_row() {
+        assert_eq!(
+            line((0, 0), (4, 1)),
+            [(0, 0), (1, 0), (2, 0), (3, 1), (4, 1)]
+        );
+        assert_eq!(
+            line((4, 1), (0, 0)),
+            [(4, 1), (3, 1), (2, 1), (1, 0), (0, 0)]
+        );
+    }
+
+    fn spans(edges: &[Edge], w: i64, h: i64) -> Vec<(i64, i64, i64)> {
+        let mut out = Vec::new();
+        even_odd_spans(edges, w, h, |x0, x1, y| out.push((x0, x1, y)));
+        out
+    }
+
+    fn closed(points: &[(f64, f64)]) -> Vec<Edge> {
+        points
+            .iter()
+            .zip(points.iter().cycle().skip(1))
+            .map(|(&a, &b)| (a, b))
+            .collect()
+    }
+
+    /// Spans derived by hand from the rule: row y samples at y + ½, a pixel x is inside when
+    /// its centre x + ½ lies between a pair of crossings (centres on an edge count as inside).
+    #[test]
+    fn even_odd_spans_of_a_square_a_triangle_and_a_hole() {
+        // Square 1..5: centres 1.5..4.5 in both axes are inside.
+        let square = closed(&[(1.0, 1.0), (5.0, 1.0), (5.0, 5.0), (1.0, 5.0)]);
+        assert_eq!(
+            spans(&square, 6, 6),
+            [(1, 4, 1), (1, 4, 2), (1, 4, 3), (1, 4, 4)]
+        );
+        // Right triangle (0,0), (4,0), (0,4): row y is crossed at x = 0 and x = 4 − (y + ½), so it
+        // covers x + ½ ≤ 3.5 − y: 0..3, 0..2, 0..1, 0..0 (the last centre of each row on the
+        // hypotenuse).
+        let triangle = closed(&[(0.0, 0.0), (4.0, 0.0), (0.0, 4.0)]);
+        assert_eq!(
+            spans(&triangle, 8, 8),
+            [(0, 3, 0), (0, 2, 1), (0, 1, 2), (0, 0, 3)]
+        );
+        // A 6×6 square with a 2×2 hole (two closed loops, even-odd): rows 2 and 3 split in two.
+        let mut holed = closed(&[(0.0, 0.0), (6.0, 0.0), (6.0, 6.0), (0.0, 6.0)]);
+        holed.extend(closed(&[(2.0, 2.0), (4.0, 2.0), (4.0, 4.0), (2.0, 4.0)]));
+        assert_eq!(
+            spans(&holed, 8, 8),
+            [
+                (0, 5, 0),
+                (0, 5, 1),
+                (0, 1, 2),
+                (4, 5, 2),
+                (0, 1, 3),
+                (4, 5, 3),
+                (0, 5, 4),
+                (0, 5, 5)
+            ]
+        );
+    }
+
+    #[test]
+    fn even_odd_spans_of_a_bowtie_clipping_and_degenerate_input() {
+        // Self-intersecting bowtie (0,0) → (4,4) → (4,0) → (0,4): two triangles meeting at (2,2).
+        let bowtie = closed(&[(0.0, 0.0), (4.0, 4.0), (4.0, 0.0), (0.0, 4.0)]);
+        assert_eq!(
+            spans(&bowtie, 8, 8),
+            [
+                (0, 0, 0),
+                (3, 3, 0),
+                (0, 1, 1),
+                (2, 3, 1),
+                (0, 1, 2),
+                (2, 3, 2),
+                (0, 0, 3),
+                (3, 3, 3)
+            ]
+        );
+        // Clipped to a 5×3 canvas: x 2..9 → 2..4, y −3..1 → row 0 only.
+        let wide = closed(&[(2.0, -3.0), (10.0, -3.0), (10.0, 1.0), (2.0, 1.0)]);
+        assert_eq!(spans(&wide, 5, 3), [(2, 4, 0)]);
+        // Nothing for a polygon with no area, one entirely off the canvas, or NaN vertices.
+        let flat = closed(&[(0.0, 2.0), (5.0, 2.0), (3.0, 2.0)]);
+        assert!(spans(&flat, 8, 8).is_empty());
+        let off = closed(&[(10.0, 10.0), (12.0, 10.0), (12.0, 12.0)]);
+        assert!(spans(&off, 8, 8).is_empty());
+        let nan = closed(&[(f64::NAN, 0.0), (4.0, 0.0), (0.0, 4.0)]);
+        assert!(spans(&nan, 8, 8).is_empty());
     }
 
     #[test]
