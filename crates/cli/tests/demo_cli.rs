@@ -8,9 +8,9 @@ use std::path::Path;
 use image::RgbImage;
 
 /// Largest per-channel difference allowed between the emulator's screen and the direct render:
-/// one grey level, the most RGB-percent colour coordinates can lose (0..100 per channel cannot
-/// name every 0..255 grey; the demo's streams use machine RGB and should match exactly).
-const MAX_CHANNEL_DIFFERENCE: u8 = 1;
+/// none. The demo's streams use machine RGB (0..255 per channel), which names every grey the
+/// colour map holds, and the demo itself fails on any difference.
+const MAX_CHANNEL_DIFFERENCE: u8 = 0;
 
 /// Edge of the demo's synthetic plume volume here (small, so the test is fast).
 const PLUME_SIZE: u32 = 24;

@@ -184,7 +184,7 @@ fn an_unusable_scale_is_rejected() {
     let dir = Scratch::new("bad-scale");
     let input = dir.write("three.tek", &three_page_stream());
     let out_png = dir.path("x.png");
-    for scale in ["0", "-1", "100"] {
+    for scale in ["0", "-1", "100", "12.8", "4.01"] {
         let out = tunnelvis(
             &[
                 "view",

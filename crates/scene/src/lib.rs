@@ -419,7 +419,7 @@ pub fn even_odd_spans(
     let finite = |((ax, ay), (bx, by)): &Edge| {
         ax.is_finite() && ay.is_finite() && bx.is_finite() && by.is_finite()
     };
-    if !(lowest.is_finite() && highest.is_finite()) || !edges.iter().all(finite) {
+    if !(lowest.is_finite() && highest.is_finite() && edges.iter().all(finite)) {
         return;
     }
     let ymin = (lowest.floor() as i64).max(0);
@@ -480,7 +480,8 @@ mod tests {
     #[test]
     fn bresenham_pixels_in_every_octant() {
         let base = [(0, 0), (1, 0), (2, 1), (3, 1), (4, 2), (5, 2)];
-        let octants: [(&str, fn((i64, i64)) -> (i64, i64)); 8] = [
+        type Reflection = fn((i64, i64)) -> (i64, i64);
+        let octants: [(&str, Reflection); 8] = [
             ("x-major, +x +y", |(x, y)| (x, y)),
             ("y-major, +x +y", |(x, y)| (y, x)),
             ("y-major, -x +y", |(x, y)| (-y, x)),

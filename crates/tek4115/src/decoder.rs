@@ -154,7 +154,7 @@ impl Iterator for DecodeIter<'_> {
                     self.pos += n;
                     return Some(item);
                 }
-                Step::NeedMore => return None, // cannot happen at end of input
+                Step::NeedMore(_) => return None, // cannot happen at end of input
             }
         }
     }
@@ -165,9 +165,13 @@ impl Iterator for DecodeIter<'_> {
 /// trailing text run or truncated command is reported.
 ///
 /// A command that is still incomplete when the buffer runs out is parsed again from its first
-/// byte after the next push, so each push costs time linear in the pending command's length
-/// (commands are at most a few kilobytes: a full-width RASTER WRITE row is 1 700 bytes).
-/// Consumed bytes are dropped from the buffer once more than 64 KiB have accumulated.
+/// byte only once bytes have arrived that can change the outcome: the decoder records what the
+/// pending command waits for ([`Wait`]: so many more array integers or characters, a byte ending
+/// a text run or unknown command) and [`push`](Self::push) counts those bytes as they come. So
+/// a long command pushed byte by byte is parsed a bounded number of times, and decoding stays
+/// linear in the input (the test `long_pending_commands_are_parsed_a_bounded_number_of_times`
+/// counts the bytes parsed). Consumed bytes are dropped from the buffer once more than 64 KiB
+/// have accumulated.
 #[derive(Debug, Default)]
 pub struct StreamDecoder {
     buf: Vec<u8>,
@@ -175,6 +179,73 @@ pub struct StreamDecoder {
     base: usize,
     finished: bool,
     core: Core,
+    /// What the pending command waits for, after a parse that ran out of input.
+    wait: Option<Wait>,
+    /// Bytes handed to the parser over all attempts (the work the linearity test counts).
+    parsed_bytes: u64,
+}
+
+/// What an incomplete command needs before parsing it again can give a different result. Every
+/// rule is a lower bound: until it is met the parse would run out of input again.
+#[derive(Debug, Clone, Copy)]
+enum Wait {
+    /// At least this many more bytes of any kind.
+    Bytes(usize),
+    /// One byte for which the predicate holds (the end of a text run or of an unknown command).
+    Until(fn(u8) -> bool),
+    /// This many more integers of an array: Lo-I bytes (0x20..0x3F). `acc` is the Hi-I value of
+    /// the integer in progress; a Hi-I byte that makes it overflow, or any byte that is neither
+    /// filler nor 0x20..0x7F, ends the wait (the parse fails there).
+    Integers {
+        /// Integers still missing.
+        needed: usize,
+        /// Hi-I bits of the integer in progress, as [`params::parse_int`] accumulates them.
+        acc: u32,
+    },
+    /// This many more characters (0x20..0x7F) of a character array; any byte that is neither
+    /// filler nor a character ends the wait.
+    Characters(usize),
+}
+
+impl Wait {
+    /// Account for one arriving byte; `true` once the wait is over.
+    fn arrive(&mut self, b: u8) -> bool {
+        match self {
+            Self::Bytes(n) => {
+                *n = n.saturating_sub(1);
+                *n == 0
+            }
+            Self::Until(end) => end(b),
+            Self::Integers { needed, acc } => {
+                if params::is_filler(b) {
+                    return false;
+                }
+                match b {
+                    0x20..=0x3F => {
+                        *acc = 0;
+                        *needed = needed.saturating_sub(1);
+                        *needed == 0
+                    }
+                    0x40..=0x7F => {
+                        *acc = *acc << 6 | u32::from(b & 0x3F);
+                        *acc > 2047
+                    }
+                    _ => true,
+                }
+            }
+            Self::Characters(n) => {
+                if params::is_filler(b) {
+                    return false;
+                }
+                if (0x20..=0x7F).contains(&b) {
+                    *n = n.saturating_sub(1);
+                    *n == 0
+                } else {
+                    true
+                }
+            }
+        }
+    }
 }
 
 /// Consumed bytes kept in the buffer before it is compacted.
@@ -193,6 +264,11 @@ impl StreamDecoder {
             self.base += self.start;
             self.start = 0;
         }
+        if let Some(wait) = &mut self.wait
+            && bytes.iter().any(|&b| wait.arrive(b))
+        {
+            self.wait = None;
+        }
         self.buf.extend_from_slice(bytes);
     }
 
@@ -204,18 +280,26 @@ impl StreamDecoder {
     /// The next command or error, or `None` if more input is needed (or, after `finish`,
     /// everything has been decoded).
     pub fn next_item(&mut self) -> Option<Result<Decoded, DecodeError>> {
+        if self.wait.is_some() && !self.finished {
+            return None;
+        }
+        self.wait = None;
         loop {
             if self.start >= self.buf.len() {
                 return None;
             }
             let at = self.base + self.start;
+            self.parsed_bytes += (self.buf.len() - self.start) as u64;
             match self.core.step(&self.buf[self.start..], at, self.finished) {
                 Step::Skip(n) => self.start += n,
                 Step::Item(n, item) => {
                     self.start += n;
                     return Some(item);
                 }
-                Step::NeedMore => return None,
+                Step::NeedMore(wait) => {
+                    self.wait = Some(wait);
+                    return None;
+                }
             }
         }
     }
@@ -254,8 +338,8 @@ enum Step {
     Skip(usize),
     /// Bytes consumed and a result.
     Item(usize, Result<Decoded, DecodeError>),
-    /// The input ends inside something; wait for more.
-    NeedMore,
+    /// The input ends inside something; wait for more (for what, see [`Wait`]).
+    NeedMore(Wait),
 }
 
 /// How a command's parameters ended.
@@ -268,7 +352,7 @@ enum ParamsEnd {
         found: Found,
         consumed: usize,
     },
-    NeedMore,
+    NeedMore(Wait),
 }
 
 impl Core {
@@ -301,7 +385,7 @@ impl Core {
                     match input.iter().position(|&c| !is_alpha_text(c)) {
                         Some(n) => self.ok(at, n, Command::AlphaText(input[..n].to_vec())),
                         None if eof => self.ok(at, input.len(), Command::AlphaText(input.to_vec())),
-                        None => Step::NeedMore,
+                        None => Step::NeedMore(Wait::Until(|c| !is_alpha_text(c))),
                     }
                 } else {
                     self.bad(
@@ -320,7 +404,7 @@ impl Core {
                     let p = self.regs.apply(xy);
                     self.ok(at, input.len() - rest.len(), Command::VectorAddress(p))
                 }
-                Err(nom::Err::Incomplete(_)) if !eof => Step::NeedMore,
+                Err(nom::Err::Incomplete(_)) if !eof => Step::NeedMore(Wait::Bytes(1)),
                 Err(nom::Err::Incomplete(_)) => self.bad(
                     at + input.len(),
                     at,
@@ -408,7 +492,7 @@ impl Core {
             return if eof {
                 self.unknown(at, input, 1, 1, eof)
             } else {
-                Step::NeedMore
+                Step::NeedMore(Wait::Bytes(1))
             };
         };
         if b1 == FF {
@@ -424,7 +508,7 @@ impl Core {
             // gnuplot writes ESC % % ! 0: skip repeated '%'
             let extra = input[2..].iter().take_while(|&&c| c == b'%').count();
             match input.get(2 + extra) {
-                None if !eof => return Step::NeedMore,
+                None if !eof => return Step::NeedMore(Wait::Until(|c| c != b'%')),
                 Some(b'!') => {
                     let info = opcode::lookup(b"%!");
                     if let Some(info) = info {
@@ -438,7 +522,7 @@ impl Core {
             return if eof {
                 self.unknown(at, input, 2, 2, eof)
             } else {
-                Step::NeedMore
+                Step::NeedMore(Wait::Bytes(1))
             };
         };
         if b2 < 0x20 {
@@ -464,7 +548,7 @@ impl Core {
         let end = match rest.iter().position(|&b| is_sync(b)) {
             Some(n) => params_start + n,
             None if eof => input.len(),
-            None => return Step::NeedMore,
+            None => return Step::NeedMore(Wait::Until(is_sync)),
         };
         self.ok(
             at,
@@ -485,7 +569,7 @@ impl Core {
         eof: bool,
     ) -> Step {
         match parse_params(input, params_start, info, self.regs, eof) {
-            ParamsEnd::NeedMore => Step::NeedMore,
+            ParamsEnd::NeedMore(wait) => Step::NeedMore(wait),
             ParamsEnd::CutShort(end) => {
                 // keep the opcode as sent (for ESC % % !, the doubled % is a parameter byte
                 // of no command we know; keep it in `params` so the bytes survive)
@@ -581,7 +665,7 @@ fn parse_params(
                 values.push(v);
                 rest = r;
             }
-            Err(nom::Err::Incomplete(_)) if !eof => return ParamsEnd::NeedMore,
+            Err(nom::Err::Incomplete(_)) if !eof => return ParamsEnd::NeedMore(wait_in(t, rest)),
             Err(nom::Err::Incomplete(_)) => {
                 return ParamsEnd::Bad {
                     at: input.len(),
@@ -601,6 +685,38 @@ fn parse_params(
         }
     }
     ParamsEnd::Done(values, regs, input.len() - rest.len())
+}
+
+/// What a parameter of type `t` that ran out of input in `rest` (its bytes so far) waits for.
+/// Arrays wait for their missing elements; anything else for one more byte (it is short).
+fn wait_in(t: ParamType, rest: &[u8]) -> Wait {
+    let Ok((elements, count)) = params::parse_count(rest) else {
+        return Wait::Bytes(1);
+    };
+    match t {
+        ParamType::IntArray => {
+            // The elements so far parse without error: count their Lo-I bytes and carry the
+            // Hi-I bits of the one in progress.
+            let (mut done, mut acc) = (0usize, 0u32);
+            for &b in elements.iter().filter(|&&b| !params::is_filler(b)) {
+                if b < 0x40 {
+                    done += 1;
+                    acc = 0;
+                } else {
+                    acc = acc << 6 | u32::from(b & 0x3F);
+                }
+            }
+            Wait::Integers {
+                needed: count.saturating_sub(done).max(1),
+                acc,
+            }
+        }
+        ParamType::CharArray => {
+            let got = elements.iter().filter(|&&b| !params::is_filler(b)).count();
+            Wait::Characters(count.saturating_sub(got).max(1))
+        }
+        _ => Wait::Bytes(1),
+    }
 }
 
 fn param_error(
@@ -876,6 +992,88 @@ mod tests {
                 params: vec![]
             }]
         );
+    }
+
+    /// Push `bytes` one at a time; the commands and the bytes the parser was handed in all.
+    fn byte_by_byte(bytes: &[u8]) -> (Vec<Result<Decoded, DecodeError>>, u64) {
+        let mut s = StreamDecoder::new();
+        let mut got = Vec::new();
+        for b in bytes.chunks(1) {
+            s.push(b);
+            got.extend(s.by_ref());
+        }
+        s.finish();
+        got.extend(s.by_ref());
+        (got, s.parsed_bytes)
+    }
+
+    /// Issue 8: a pending command was parsed again from its first byte after every push, so a
+    /// long one pushed byte by byte cost O(n²) (here ~ 10⁹ bytes parsed). Now each kind of long
+    /// command is parsed a few times: the work is a small multiple of its length.
+    #[test]
+    fn long_pending_commands_are_parsed_a_bounded_number_of_times() {
+        /// Parses per command allowed: the first bytes (opcode, count) arrive one by one and
+        /// each is tried, then the array or text is tried again only when it can be complete.
+        const PARSES_PER_BYTE: u64 = 4;
+        let n = 30_000;
+        let mut int_array = b"\x1bRL".to_vec(); // RUNLENGTH WRITE: one integer array
+        crate::params::encode_int(n as i16, &mut int_array).unwrap();
+        for k in 0..n {
+            // values of one, two and three bytes, negative ones and filler between them
+            crate::params::encode_int(((k * 37) % 20000) as i16 - 10000, &mut int_array).unwrap();
+            if k % 1000 == 0 {
+                int_array.extend_from_slice(b"\r\n");
+            }
+        }
+        let mut text_array = b"\x1bLT".to_vec(); // GRAPHIC TEXT: one character array
+        crate::params::encode_int(n as i16, &mut text_array).unwrap();
+        text_array.extend((0..n).map(|k| b'A' + (k % 26) as u8));
+        let alpha_text: Vec<u8> = (0..n).map(|k| b'a' + (k % 26) as u8).collect();
+        let mut unknown = b"\x1bZZ".to_vec();
+        unknown.extend((0..n).map(|k| 0x20 + (k % 90) as u8));
+        for (name, bytes) in [
+            ("integer array", int_array),
+            ("character array", text_array),
+            ("alpha text", alpha_text),
+            ("unknown command", unknown),
+        ] {
+            let (got, parsed) = byte_by_byte(&bytes);
+            assert_eq!(got, decode(&bytes), "{name}");
+            assert_eq!(got.len(), 1, "{name}: {got:?}");
+            assert!(got[0].is_ok(), "{name}: {got:?}");
+            let len = bytes.len() as u64;
+            assert!(
+                parsed <= PARSES_PER_BYTE * len,
+                "{name}: {parsed} bytes parsed for a {len}-byte command"
+            );
+        }
+        // Followed by more commands, and cut short by ESC: the same as decoding all at once.
+        let mut mixed = b"\x1bRL".to_vec();
+        crate::params::encode_int(500, &mut mixed).unwrap();
+        for k in 0..400 {
+            crate::params::encode_int(k * 5 - 999, &mut mixed).unwrap();
+        }
+        mixed.extend_from_slice(b"\x1bLF\x20\x60\x60\x20\x40\x1bLT");
+        crate::params::encode_int(10, &mut mixed).unwrap();
+        mixed.extend_from_slice(b"abc\x1fhello");
+        let (got, _) = byte_by_byte(&mixed);
+        assert_eq!(got, decode(&mixed));
+    }
+
+    /// An integer that overflows while the array waits is reported where it happens, not when
+    /// the missing integers have arrived.
+    #[test]
+    fn an_error_inside_a_pending_array_is_reported_at_once() {
+        let mut bytes = b"\x1bRL".to_vec();
+        crate::params::encode_int(100, &mut bytes).unwrap();
+        crate::params::encode_int(5, &mut bytes).unwrap();
+        let mut s = StreamDecoder::new();
+        s.push(&bytes);
+        assert!(s.next_item().is_none());
+        s.push(b"\x7f\x7f"); // Hi-I bits 4095 > 2047: overflow at the second byte
+        let e = s.next_item().expect("an error").unwrap_err();
+        assert_eq!(e.command, Some("RUNLENGTH WRITE"));
+        assert_eq!(s.next_item(), None);
     }
 
     #[test]

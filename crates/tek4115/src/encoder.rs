@@ -205,10 +205,10 @@ impl<W: Write> Encoder<W> {
 
     /// Write one command as exactly that command. A pending `move_to` is written first (as
     /// MOVE), and a vector run opened by `draw_to` is closed with US first unless `cmd` is
-    /// itself a vector-mode element (GS/FS/US/vector address). Fails with
-    /// [`io::ErrorKind::InvalidInput`] (wrapping an [`EncodeError`]) on a command the wire
-    /// format or the current mode cannot carry; nothing is written then.
-    pub fn command(&mut self, cmd: &Command) -> io::Result<()> {
+    /// itself a vector-mode element (GS/FS/US/vector address). Fails with an [`EncodeError`] on
+    /// a command the wire format or the current mode cannot carry (nothing is written then), or
+    /// when writing fails ([`EncodeError::Write`]).
+    pub fn command(&mut self, cmd: &Command) -> Result<(), EncodeError> {
         self.flush_pending_move()?;
         if self.auto_run {
             if matches!(
@@ -228,7 +228,7 @@ impl<W: Write> Encoder<W> {
 
     /// Set the current position without drawing. In compact mode this is lazy: a following
     /// `draw_to` starts a vector run there (GS + dark address); anything else writes a MOVE.
-    pub fn move_to(&mut self, p: Xy) -> io::Result<()> {
+    pub fn move_to(&mut self, p: Xy) -> Result<(), EncodeError> {
         if self.opts.merge_draws {
             if self.auto_run && self.current == Some(p) {
                 self.pending_move = None;
@@ -245,7 +245,7 @@ impl<W: Write> Encoder<W> {
     /// Compact mode extends (or opens) a GS vector run; plain mode writes DRAW. With no known
     /// current position (start of stream, after PAGE or text) it writes DRAW, which draws from
     /// wherever the terminal's position is.
-    pub fn draw_to(&mut self, p: Xy) -> io::Result<()> {
+    pub fn draw_to(&mut self, p: Xy) -> Result<(), EncodeError> {
         if !self.opts.merge_draws {
             return self.command(&Command::Draw(p));
         }
@@ -270,7 +270,7 @@ impl<W: Write> Encoder<W> {
     }
 
     /// Draw a connected polyline: move to the first point, draw to each following one.
-    pub fn polyline(&mut self, points: &[Xy]) -> io::Result<()> {
+    pub fn polyline(&mut self, points: &[Xy]) -> Result<(), EncodeError> {
         let Some((first, rest)) = points.split_first() else {
             return Ok(());
         };
@@ -294,22 +294,26 @@ impl<W: Write> Encoder<W> {
     /// Program surface 1's colour map with every entry of `map`, in the options' colour
     /// coordinates (the stream must have selected them with [`Self::color_mode_command`]),
     /// [`EncoderOptions::color_map_entries_per_command`] quadruples per SET SURFACE COLOR MAP.
-    pub fn program_color_map(&mut self, map: &scene::ColorMap) -> io::Result<()> {
+    pub fn program_color_map(&mut self, map: &scene::ColorMap) -> Result<(), EncodeError> {
         let code = self.opts.color_coordinates.code();
         let entries: Vec<ColorMapEntry> = map
             .entries()
             .iter()
             .enumerate()
             .map(|(i, &rgb)| {
-                let (c1, c2, c3) = color_mode::components(code, rgb).unwrap_or_default();
-                ColorMapEntry {
-                    index: i as i16,
+                let (c1, c2, c3) =
+                    color_mode::components(code, rgb).ok_or(EncodeError::ColorCoordinates {
+                        index: i,
+                        coordinates: code,
+                    })?;
+                Ok(ColorMapEntry {
+                    index: i16::try_from(i).map_err(|_| EncodeError::ColorIndex(i))?,
                     c1,
                     c2,
                     c3,
-                }
+                })
             })
-            .collect();
+            .collect::<Result<_, EncodeError>>()?;
         for chunk in entries.chunks(self.opts.color_map_entries_per_command.max(1)) {
             self.command(&Command::SetSurfaceColorMap {
                 surface: 1,
@@ -329,22 +333,29 @@ impl<W: Write> Encoder<W> {
         &mut self,
         raster: &IndexedRaster,
         encoding: RasterEncoding,
-    ) -> io::Result<()> {
+    ) -> Result<(), EncodeError> {
         let s = u64::from(raster.pixel_size.max(1));
         let left = u64::from(raster.left);
         let bottom = u64::from(raster.bottom);
         let right_excl = (left + u64::from(raster.width) * s).min(u64::from(TEK4115_WIDTH));
         let top_excl = (bottom + u64::from(raster.height) * s).min(u64::from(TEK4115_HEIGHT));
-        if raster.pixels.len() != raster.width as usize * raster.height as usize
-            || left >= right_excl
-            || bottom >= top_excl
-        {
-            return Ok(());
+        if raster.pixels.len() as u64 != u64::from(raster.width) * u64::from(raster.height) {
+            return Err(EncodeError::InvalidRaster {
+                width: raster.width,
+                height: raster.height,
+                pixels: raster.pixels.len(),
+            });
+        }
+        if left >= right_excl || bottom >= top_excl {
+            return Ok(()); // entirely off screen: nothing to paint (documented above)
         }
         let (vis_w, vis_h) = ((right_excl - left) as u32, (top_excl - bottom) as u32);
-        let Some((ul, lr)) = viewport_corners(raster.left, raster.bottom, vis_w, vis_h) else {
-            return Ok(());
-        };
+        let (ul, lr) = viewport_corners(raster.left, raster.bottom, vis_w, vis_h).ok_or(
+            EncodeError::RasterNotAddressable {
+                left: raster.left,
+                bottom: raster.bottom,
+            },
+        )?;
         let bpp = SCENE_BITS_PER_PIXEL;
         self.command(&Command::BeginPixelOperations {
             surface: PIXEL_SURFACE,
@@ -385,12 +396,12 @@ impl<W: Write> Encoder<W> {
     }
 
     /// Close an open vector run, write a pending move, flush and return the writer.
-    pub fn finish(self) -> io::Result<W> {
+    pub fn finish(self) -> Result<W, EncodeError> {
         self.finish_with_stats().map(|(w, _)| w)
     }
 
     /// [`Self::finish`], also returning the final counts.
-    pub fn finish_with_stats(mut self) -> io::Result<(W, EncodeStats)> {
+    pub fn finish_with_stats(mut self) -> Result<(W, EncodeStats), EncodeError> {
         self.flush_pending_move()?;
         if self.auto_run {
             self.close_run()?;
@@ -399,7 +410,7 @@ impl<W: Write> Encoder<W> {
         Ok((self.out, self.stats))
     }
 
-    fn flush_pending_move(&mut self) -> io::Result<()> {
+    fn flush_pending_move(&mut self) -> Result<(), EncodeError> {
         if let Some(p) = self.pending_move.take() {
             if self.auto_run {
                 self.close_run()?;
@@ -409,13 +420,13 @@ impl<W: Write> Encoder<W> {
         Ok(())
     }
 
-    fn close_run(&mut self) -> io::Result<()> {
+    fn close_run(&mut self) -> Result<(), EncodeError> {
         self.auto_run = false;
         self.emit(&Command::EnterAlphaMode)
     }
 
     /// Encode `cmd` into the scratch buffer, write it, update the tracked state.
-    fn emit(&mut self, cmd: &Command) -> io::Result<()> {
+    fn emit(&mut self, cmd: &Command) -> Result<(), EncodeError> {
         self.buf.clear();
         let regs = self.encode_into(cmd)?;
         self.out.write_all(&self.buf)?;
@@ -543,6 +554,14 @@ impl<W: Write> Encoder<W> {
     }
 }
 
+/// The RUNLENGTH WRITE codes of `(length, colour)` runs; a run the format cannot carry is an
+/// error (never left out of the row).
+fn runlength_codes(runs: &[(u16, u8)], bpp: pixel::BitsPerPixel) -> Result<Vec<i16>, EncodeError> {
+    runs.iter()
+        .map(|&(len, c)| Ok(runlength_code(u32::from(len), c, bpp)?))
+        .collect()
+}
+
 /// The commands for one screen row of pixel values (`pixel_size` = pixels per raster element,
 /// used by the report's runlength scheme).
 fn row_commands(
@@ -556,16 +575,12 @@ fn row_commands(
         pixel_count: count,
         packed: pack_pixels(row, bpp),
     };
-    let codes_of = |runs: &[(u16, u8)]| -> Vec<i16> {
-        runs.iter()
-            .filter_map(|&(len, c)| runlength_code(u32::from(len), c, bpp).ok())
-            .collect()
-    };
+    let codes_of = |runs: &[(u16, u8)]| runlength_codes(runs, bpp);
     Ok(match encoding {
         RasterEncoding::RasterWrite => vec![raster_write()],
         RasterEncoding::Runlength {
             max_runs_per_command: None,
-        } => vec![Command::RunlengthWrite(codes_of(&pixel::runs(row, bpp)))],
+        } => vec![Command::RunlengthWrite(codes_of(&pixel::runs(row, bpp))?)],
         RasterEncoding::Runlength {
             max_runs_per_command: Some(n),
         } => {
@@ -581,14 +596,14 @@ fn row_commands(
                     left -= l;
                 }
             }
-            codes_of(&runs)
+            codes_of(&runs)?
                 .chunks(n.max(1))
                 .map(|c| Command::RunlengthWrite(c.to_vec()))
                 .collect()
         }
         RasterEncoding::Auto => {
             // sizes by arithmetic (ESC + 2 opcode bytes + parameters), build only the winner
-            let codes = codes_of(&pixel::runs(row, bpp));
+            let codes = codes_of(&pixel::runs(row, bpp))?;
             let chars = pixel::packed_len(row.len(), bpp);
             let rl_len = 3
                 + params::int_len(codes.len() as i16)
@@ -603,18 +618,16 @@ fn row_commands(
     })
 }
 
-/// Bytes an ESC command takes with all parameters in full (no omission).
-pub fn encoded_len(cmd: &Command) -> usize {
+/// Bytes an ESC command takes with all parameters in full (no omission), or why it cannot be
+/// encoded.
+pub fn encoded_len(cmd: &Command) -> Result<usize, EncodeError> {
     let mut e = Encoder::new(io::sink(), EncoderOptions::plain());
     // a vector address needs vector mode to be encodable
     if matches!(cmd, Command::VectorAddress(_)) {
         e.mode = StreamMode::Vector;
     }
-    let mut n = 0;
-    if e.encode_into(cmd).is_ok() {
-        n = e.buf.len();
-    }
-    n
+    e.encode_into(cmd)?;
+    Ok(e.buf.len())
 }
 
 #[cfg(test)]
@@ -623,7 +636,7 @@ mod tests {
 
     fn bytes(
         opts: EncoderOptions,
-        f: impl FnOnce(&mut Encoder<Vec<u8>>) -> io::Result<()>,
+        f: impl FnOnce(&mut Encoder<Vec<u8>>) -> Result<(), EncodeError>,
     ) -> Vec<u8> {
         let mut e = Encoder::new(Vec::new(), opts);
         f(&mut e).unwrap();
@@ -837,13 +850,70 @@ mod tests {
         );
     }
 
+    /// Issue 8: these were silent (a raster drawn as nothing, an error length of 0, a write
+    /// failure as an `io::Error` wrapping the typed one): each is now an `EncodeError`.
+    #[test]
+    fn bad_rasters_lengths_and_failing_writers_are_typed_errors() {
+        let bad = IndexedRaster {
+            left: 0,
+            bottom: 0,
+            width: 4,
+            height: 2,
+            pixel_size: 1,
+            pixels: vec![1; 7],
+        };
+        let mut e = Encoder::new(Vec::new(), EncoderOptions::compact());
+        assert_eq!(
+            e.paint_raster(&bad, RasterEncoding::RasterWrite),
+            Err(EncodeError::InvalidRaster {
+                width: 4,
+                height: 2,
+                pixels: 7
+            })
+        );
+        assert_eq!(e.bytes_written(), 0);
+        assert_eq!(
+            encoded_len(&Command::SetLineIndex(i16::MIN)),
+            Err(EncodeError::IntegerOutOfRange(-32768))
+        );
+        assert_eq!(encoded_len(&Command::SetLineIndex(1)), Ok(4));
+        let mut full = Encoder::new(
+            std::fs::OpenOptions::new()
+                .write(true)
+                .open("/dev/full")
+                .expect("/dev/full"),
+            EncoderOptions::compact(),
+        );
+        let err = full.command(&Command::Page).unwrap_err();
+        assert!(
+            matches!(
+                err,
+                EncodeError::Write {
+                    kind: io::ErrorKind::StorageFull,
+                    ..
+                }
+            ),
+            "{err:?}"
+        );
+    }
+
+    /// Runs the RUNLENGTH WRITE format cannot carry are errors, never dropped from the row.
+    #[test]
+    fn runlength_codes_that_cannot_be_encoded_are_errors() {
+        let bpp = SCENE_BITS_PER_PIXEL;
+        let too_long = (u32::from(pixel::max_run_length(bpp)) + 1) as u16;
+        let codes = runlength_codes(&[(3, 1), (too_long, 2)], bpp);
+        assert!(matches!(codes, Err(EncodeError::Run(_))), "{codes:?}");
+        assert_eq!(runlength_codes(&[(3, 1), (1, 2)], bpp).unwrap().len(), 2);
+    }
+
     #[test]
     fn invalid_commands_are_refused_and_write_nothing() {
         let mut e = Encoder::new(Vec::new(), EncoderOptions::compact());
         let err = e
             .command(&Command::VectorAddress(Xy::new(1, 1)))
             .unwrap_err();
-        assert_eq!(err.kind(), io::ErrorKind::InvalidInput);
+        assert_eq!(err, EncodeError::AddressOutsideVectorMode);
         assert!(e.command(&Command::SetLineIndex(i16::MIN)).is_err());
         assert!(e.command(&Command::GraphicText(b"\x1b".to_vec())).is_err());
         assert!(e.command(&Command::AlphaText(vec![])).is_err());
@@ -925,9 +995,9 @@ mod tests {
             .unwrap();
             let rp = row_commands(&row, 1, RasterEncoding::RasterWrite).unwrap();
             let (a, l, p) = (
-                encoded_len(&auto[0]),
-                encoded_len(&rl[0]),
-                encoded_len(&rp[0]),
+                encoded_len(&auto[0]).unwrap(),
+                encoded_len(&rl[0]).unwrap(),
+                encoded_len(&rp[0]).unwrap(),
             );
             assert_eq!(a, l.min(p), "seed {seed}");
         }

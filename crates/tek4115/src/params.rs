@@ -105,11 +105,55 @@ pub enum EncodeError {
     /// An UNKNOWN command's opcode or parameters contain ESC, GS, US or FS.
     #[error("UNKNOWN command contains the control byte 0x{0:02X} (ESC/GS/US/FS)")]
     SyncInUnknown(u8),
+    /// A raster whose pixel array does not hold `width × height` values.
+    #[error("raster of {width} × {height} elements has {pixels} pixel values")]
+    InvalidRaster {
+        /// Elements per row.
+        width: u32,
+        /// Rows.
+        height: u32,
+        /// Values in the pixel array.
+        pixels: usize,
+    },
+    /// A raster position the 4115's pixel viewport cannot address.
+    #[error("raster at ({left}, {bottom}) cannot be addressed as a pixel viewport")]
+    RasterNotAddressable {
+        /// Left screen pixel.
+        left: u32,
+        /// Bottom screen pixel.
+        bottom: u32,
+    },
+    /// A colour-map entry the chosen colour coordinates cannot express.
+    #[error("colour map entry {index}: colour coordinates {coordinates} cannot be written")]
+    ColorCoordinates {
+        /// The entry.
+        index: usize,
+        /// The SET COLOR MODE coordinate code.
+        coordinates: i16,
+    },
+    /// A colour-map index the wire format cannot carry (entries are 16-bit integers).
+    #[error("colour map entry {0} is beyond 32767")]
+    ColorIndex(usize),
+    /// A RUNLENGTH WRITE run the format cannot carry.
+    #[error("runlength run: {0}")]
+    Run(#[from] crate::pixel::PixelError),
+    /// Writing the encoded bytes failed (the kind and the operating system's message are kept;
+    /// `io::Error` itself is neither `Clone` nor `Eq`).
+    #[error("cannot write the stream: {message}")]
+    Write {
+        /// What kind of failure.
+        kind: std::io::ErrorKind,
+        /// The error's message.
+        message: String,
+    },
 }
 
-impl From<EncodeError> for std::io::Error {
-    fn from(e: EncodeError) -> Self {
-        std::io::Error::new(std::io::ErrorKind::InvalidInput, e)
+impl From<std::io::Error> for EncodeError {
+    fn from(e: std::io::Error) -> Self {
+        Self::Write {
+            kind: e.kind(),
+            message: e.to_string(),
+        }
     }
 }
 
@@ -447,7 +491,7 @@ pub fn parse_real(input: &[u8]) -> PResult<'_, Real> {
 }
 
 /// A non-negative count (of an array), as `usize`.
-fn parse_count(input: &[u8]) -> PResult<'_, usize> {
+pub(crate) fn parse_count(input: &[u8]) -> PResult<'_, usize> {
     let (rest, n) = parse_int(input)?;
     if n < 0 {
         // point at the count's first non-filler byte

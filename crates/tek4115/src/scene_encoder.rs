@@ -27,6 +27,7 @@ use crate::clip::{ClipRect, liang_barsky};
 use crate::command::{Command, Real, Xy};
 use crate::coords::DEFAULT_WINDOW;
 use crate::encoder::{EncodeStats, Encoder, EncoderOptions, RasterEncoding};
+use crate::params::EncodeError;
 use scene::{Point, Primitive, Scene};
 
 /// Options of [`encode_scene`].
@@ -67,7 +68,7 @@ pub fn encode_scene(
     scene: &Scene,
     opts: &SceneEncodeOptions,
     out: impl io::Write,
-) -> io::Result<EncodeStats> {
+) -> Result<EncodeStats, EncodeError> {
     let mut enc = Encoder::new(out, opts.encoder);
     let mut attrs = Attributes::default();
     if opts.init {
@@ -147,14 +148,22 @@ struct Attributes {
 }
 
 impl Attributes {
-    fn line_index<W: io::Write>(&mut self, enc: &mut Encoder<W>, v: i16) -> io::Result<()> {
+    fn line_index<W: io::Write>(
+        &mut self,
+        enc: &mut Encoder<W>,
+        v: i16,
+    ) -> Result<(), EncodeError> {
         if self.line_index != Some(v) {
             enc.command(&Command::SetLineIndex(v))?;
             self.line_index = Some(v);
         }
         Ok(())
     }
-    fn line_style<W: io::Write>(&mut self, enc: &mut Encoder<W>, v: i16) -> io::Result<()> {
+    fn line_style<W: io::Write>(
+        &mut self,
+        enc: &mut Encoder<W>,
+        v: i16,
+    ) -> Result<(), EncodeError> {
         // the power-up style is solid; send it anyway the first time, to be explicit
         if self.line_style != Some(v) {
             enc.command(&Command::SetLineStyle(v))?;
@@ -170,7 +179,7 @@ fn panel<W: io::Write>(
     verts: &[Xy],
     fill: u8,
     outline: Option<u8>,
-) -> io::Result<()> {
+) -> Result<(), EncodeError> {
     let pattern = -i16::from(fill);
     if attrs.fill != Some(pattern) {
         enc.command(&Command::SetFillPattern(pattern))?;
@@ -204,7 +213,7 @@ fn text<W: io::Write>(
     enc: &mut Encoder<W>,
     attrs: &mut Attributes,
     t: &scene::TextLabel,
-) -> io::Result<()> {
+) -> Result<(), EncodeError> {
     let (ox, oy) = to_terminal(t.origin);
     if !(0.0..=ADDRESS_MAX).contains(&ox) || !(0.0..=ADDRESS_MAX).contains(&oy) {
         return Ok(()); // origin off the address space (or NaN): nothing to anchor the text at

@@ -11,8 +11,8 @@
 //! terminals place the border identically (their character sizes differ); tics and key are off
 //! so only lines are compared.
 //!
-//! Needs `gnuplot` (Debian `gnuplot-nox`). If it is missing the test prints a note and passes,
-//! unless the `CI` environment variable is set, where it fails.
+//! Needs `gnuplot` (Debian `gnuplot-nox`), so it is `#[ignore]`d: `cargo test` lists it as
+//! ignored, and `.ci/run` installs gnuplot and runs it with `cargo test -- --ignored`.
 
 use std::path::Path;
 use std::process::Command;
@@ -32,13 +32,6 @@ const PLOT: &str = "set lmargin at screen 0.08; set rmargin at screen 0.96; \
     unset key; unset tics; set samples 60; \
     plot [0:1] [-0.1:1.1] x with lines lt 1, 0.5 + 0.45 * sin(12 * x) * exp(-x) with lines lt 1";
 
-fn have_gnuplot() -> bool {
-    Command::new("gnuplot")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success())
-}
-
 fn gnuplot(terminal: &str, out: &Path) {
     let script = format!(
         "set terminal {terminal}; set output '{}'; {PLOT}",
@@ -48,7 +41,7 @@ fn gnuplot(terminal: &str, out: &Path) {
         .arg("-e")
         .arg(&script)
         .output()
-        .expect("gnuplot runs");
+        .expect("run gnuplot (apt-get install gnuplot-nox)");
     assert!(
         o.status.success(),
         "gnuplot {terminal} failed: {}",
@@ -91,14 +84,8 @@ fn unmatched(a: &[Vec<bool>], b: &[Vec<bool>]) -> Vec<(i64, i64)> {
 }
 
 #[test]
+#[ignore = "needs gnuplot"]
 fn emulated_tek410x_lines_are_where_gnuplot_png_draws_them() {
-    if !have_gnuplot() {
-        if std::env::var_os("CI").is_some() {
-            panic!("gnuplot is not installed but CI is set (install gnuplot-nox)");
-        }
-        eprintln!("note: gnuplot not installed; skipping the gnuplot interop test");
-        return;
-    }
     let dir = std::env::temp_dir().join(format!("tunnelvis-gnuplot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
     let (tek, png) = (dir.join("plot.tek"), dir.join("plot.png"));

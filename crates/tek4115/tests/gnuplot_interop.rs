@@ -8,9 +8,9 @@
 //! its doubled `%` in `ESC % % !` (§8).
 //!
 //! Two sources of streams: the captured fixtures in `fixtures/protocol/gnuplot/` (Debian
-//! gnuplot 5.4.4; these tests always run) and, when `gnuplot` is installed, streams produced
-//! now from the same scripts. If the `CI` environment variable is set and gnuplot is missing,
-//! the live test fails instead of skipping.
+//! gnuplot 5.4.4; these tests always run) and streams produced now from the same scripts by an
+//! installed `gnuplot` (that test is `#[ignore = "needs gnuplot"]`; `.ci/run` installs gnuplot and
+//! runs the ignored tests).
 
 use std::path::{Path, PathBuf};
 use std::process::Command as Process;
@@ -246,19 +246,8 @@ fn captured_gnuplot_streams_decode_to_what_gnuplot_meant() {
 }
 
 #[test]
+#[ignore = "needs gnuplot"]
 fn live_gnuplot_streams_decode_to_what_gnuplot_meant() {
-    let available = Process::new("gnuplot")
-        .arg("--version")
-        .output()
-        .is_ok_and(|o| o.status.success());
-    if !available {
-        assert!(
-            std::env::var_os("CI").is_none(),
-            "CI is set but gnuplot is not installed (apt-get install gnuplot-nox)"
-        );
-        eprintln!("gnuplot not installed: live interop test skipped");
-        return;
-    }
     let dir = std::env::temp_dir().join(format!("tunnelvis-gnuplot-{}", std::process::id()));
     std::fs::create_dir_all(&dir).expect("temp dir");
     for (name, check) in PLOTS {
@@ -267,7 +256,7 @@ fn live_gnuplot_streams_decode_to_what_gnuplot_meant() {
             .arg(&script)
             .current_dir(&dir)
             .status()
-            .expect("run gnuplot");
+            .expect("run gnuplot (apt-get install gnuplot-nox)");
         assert!(status.success(), "gnuplot {} failed", script.display());
         let out = dir.join(format!("{name}.tek"));
         let bytes = std::fs::read(&out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));

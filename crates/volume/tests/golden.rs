@@ -1,6 +1,6 @@
 //! A tiny golden picture: a 32³ analytic volume (a smoke ball in front of a sphere) rendered with
 //! the report's defaults must reproduce `fixtures/volume/ball_sphere_32.png` exactly (grey levels,
-//! zoom 1). Regenerate with `UPDATE_GOLDEN=1 cargo test -p tunnelvis-volume --test golden` and
+//! zoom 1). Regenerate with `TUNNELVIS_BLESS=1 cargo test -p tunnelvis-volume --test golden` and
 //! look at the picture before committing it.
 
 use std::path::PathBuf;
@@ -33,12 +33,12 @@ fn ball_and_sphere_match_the_golden_png() {
     let image = DisplayImage::from_rendering(&view);
     let golden =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/volume/ball_sphere_32.png");
-    if std::env::var_os("UPDATE_GOLDEN").is_some() {
+    if std::env::var_os("TUNNELVIS_BLESS").is_some() {
         std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
         write_png(&image, 1, BitDepth::Eight, &golden).unwrap();
     }
     let expected = image::open(&golden)
-        .expect("golden PNG missing: run with UPDATE_GOLDEN=1")
+        .expect("golden PNG missing: run with TUNNELVIS_BLESS=1")
         .to_luma8();
     assert_eq!(expected.dimensions(), (32, 32));
     let levels = image.levels();

@@ -18,6 +18,7 @@
 //! Contour maps and hidden-line meshes of the pressure grids come with their own issues; the
 //! demo lists them as not yet built rather than pretending.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -93,24 +94,23 @@ fn transcript_to_file(args: super::transcript::TranscriptArgs) -> anyhow::Result
         },
     );
     let out = args.input.with_extension("transcript.txt");
-    std::fs::write(&out, text).with_context(|| format!("cannot write {}", out.display()))?;
+    write_input_file(&out, text.as_bytes())?;
     eprintln!("   wrote {}", out.display());
     Ok(())
 }
 
-fn write_input(dir: &Path, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
-    let path = dir.join(name);
-    std::fs::write(&path, bytes).with_context(|| format!("cannot write {}", path.display()))
+/// Write a whole file atomically through the CLI's output module.
+fn write_input_file(path: &Path, bytes: &[u8]) -> anyhow::Result<()> {
+    let destination = crate::output::Destination::File(path.to_path_buf());
+    crate::output::write_with(&destination, |w| Ok(w.write_all(bytes)?))
 }
 
-/// Largest per-channel difference between two same-sized PNGs.
-fn max_channel_difference(a: &Path, b: &Path) -> anyhow::Result<u8> {
-    let load = |p: &Path| {
-        image::open(p)
-            .with_context(|| format!("cannot read {}", p.display()))
-            .map(|i| i.to_rgb8())
-    };
-    let (a, b) = (load(a)?, load(b)?);
+fn write_input(dir: &Path, name: &str, bytes: &[u8]) -> anyhow::Result<()> {
+    write_input_file(&dir.join(name), bytes)
+}
+
+/// Largest per-channel difference between two same-sized RGB images.
+fn max_channel_difference(a: &image::RgbImage, b: &image::RgbImage) -> anyhow::Result<u8> {
     if a.dimensions() != b.dimensions() {
         bail!(
             "images differ in size: {:?} vs {:?}",
@@ -124,6 +124,29 @@ fn max_channel_difference(a: &Path, b: &Path) -> anyhow::Result<u8> {
         .map(|(x, y)| x.abs_diff(*y))
         .max()
         .unwrap_or(0))
+}
+
+/// The emulator's screen of a machine-RGB stream must equal the direct render exactly: both
+/// paint the same indexed raster through the same colour map, and machine RGB (0–255) names every
+/// grey the map holds. Any difference fails the demo.
+fn check_screen_equals_direct(emulated: &Path, direct: &Path) -> anyhow::Result<()> {
+    let load = |p: &Path| {
+        image::open(p)
+            .with_context(|| format!("cannot read {}", p.display()))
+            .map(|i| i.to_rgb8())
+    };
+    let diff = max_channel_difference(&load(emulated)?, &load(direct)?)
+        .with_context(|| format!("{} vs {}", emulated.display(), direct.display()))?;
+    eprintln!("   emulator screen vs direct render: largest channel difference {diff} (of 255)");
+    if diff != 0 {
+        bail!(
+            "the emulator's screen {} differs from the direct render {} by up to {diff} of 255 \
+             per channel; they must be equal",
+            emulated.display(),
+            direct.display()
+        );
+    }
+    Ok(())
 }
 
 /// Run `tunnelvis demo`.
@@ -155,7 +178,14 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         &[
             &["volume"],
             &plume[..],
-            &["-o", "plume.tek", "--runlength", "report"],
+            &[
+                "-o",
+                "plume.tek",
+                "--runlength",
+                "report",
+                "--color-coordinates",
+                "machine",
+            ],
         ]
         .concat(),
     )?;
@@ -174,11 +204,10 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         "decode the stream with the 4115 emulator",
         &["view", "plume.tek", "-o", "plume_screen.png"],
     )?;
-    let diff = max_channel_difference(
+    check_screen_equals_direct(
         &dir.join("plume_screen.png"),
         &dir.join("plume_direct_screen.png"),
     )?;
-    eprintln!("   emulator screen vs direct render: largest channel difference {diff} (of 255)");
     step(
         dir,
         "readable transcript of the stream",
@@ -213,7 +242,14 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         &[
             &["volume"],
             &kitchen[..],
-            &["-o", "kitchen.tek", "--runlength", "auto"],
+            &[
+                "-o",
+                "kitchen.tek",
+                "--runlength",
+                "auto",
+                "--color-coordinates",
+                "machine",
+            ],
         ]
         .concat(),
     )?;
@@ -263,4 +299,35 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         dir.display()
     );
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn scratch(name: &str) -> PathBuf {
+        let dir =
+            std::env::temp_dir().join(format!("tunnelvis-demo-{}-{name}", std::process::id()));
+        let _ = std::fs::remove_dir_all(&dir);
+        std::fs::create_dir_all(&dir).unwrap();
+        dir
+    }
+
+    #[test]
+    fn a_screen_one_level_off_the_direct_render_fails_the_demo() {
+        let dir = scratch("screens");
+        let (a, b) = (dir.join("a.png"), dir.join("b.png"));
+        let mut img = image::RgbImage::from_pixel(4, 3, image::Rgb([10, 20, 30]));
+        crate::output::write_png(&img, &a).unwrap();
+        crate::output::write_png(&img, &b).unwrap();
+        check_screen_equals_direct(&a, &b).unwrap();
+        img.put_pixel(3, 2, image::Rgb([10, 21, 30]));
+        crate::output::write_png(&img, &b).unwrap();
+        let e = check_screen_equals_direct(&a, &b).unwrap_err();
+        assert!(format!("{e:#}").contains("by up to 1 of 255"), "{e:#}");
+        let small = image::RgbImage::new(2, 2);
+        crate::output::write_png(&small, &b).unwrap();
+        assert!(check_screen_equals_direct(&a, &b).is_err());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
 }

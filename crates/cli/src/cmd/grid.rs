@@ -3,26 +3,28 @@
 //! `.plt`, or any file starting with TITLE/VARIABLES/ZONE). Output: grid CSV `x,y,z`, one row per
 //! node, x fastest, `NaN` where there is no value.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use interp::akima::{AkimaInterpolant, AkimaMethod, AkimaOptions, DEFAULT_NCP};
-use interp::csv::{Table, write_grid_csv};
-use interp::tecplot::TecplotData;
+use interp::csv::write_grid_csv;
+use interp::grid::MAX_NODES;
 use interp::{ColumnSpec, DuplicatePolicy, RowFilter, Samples, linspace};
+
+use crate::output::{Destination, check_output, write_with};
 
 /// Arguments of `tunnelvis grid`.
 #[derive(clap::Args, Debug)]
 pub struct GridArgs {
     /// Scattered samples: CSV/TSV/whitespace text with a header, or Tecplot ASCII.
     pub input: PathBuf,
-    /// Output grid CSV (`x,y,z`, x fastest; `NaN` = no value).
+    /// Output grid CSV (`x,y,z`, x fastest; `NaN` = no value); `-` writes standard output.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Number of grid nodes in x.
+    /// Number of grid nodes in x (at least 2; nx × ny at most 16777216 = 4096²).
     #[arg(long, default_value_t = 41)]
     pub nx: usize,
-    /// Number of grid nodes in y.
+    /// Number of grid nodes in y (at least 2; nx × ny at most 16777216 = 4096²).
     #[arg(long, default_value_t = 41)]
     pub ny: usize,
     /// x range `A:B` of the grid (default: the data's bounding box). Use `--xrange=-1:1` for
@@ -89,45 +91,28 @@ pub(crate) fn parse_range(text: &str, what: &str) -> anyhow::Result<(f64, f64)> 
     Ok((a, b))
 }
 
-fn is_tecplot(path: &std::path::Path, text: &str) -> bool {
-    let ext = path
-        .extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase();
-    if matches!(ext.as_str(), "tec" | "plt" | "dat") {
-        return true;
-    }
-    let first = text
-        .trim_start_matches('\u{feff}')
-        .lines()
-        .map(str::trim)
-        .find(|l| !l.is_empty() && !l.starts_with('#'))
-        .unwrap_or("")
-        .to_ascii_uppercase();
-    ["TITLE", "VARIABLES", "ZONE"].iter().any(|k| {
-        first.starts_with(k)
-            && first[k.len()..]
-                .trim_start()
-                .starts_with(['=', ' ', 'T', 'I'])
-    })
-}
-
-/// Reads scattered samples from CSV or Tecplot with the given columns and filters.
+/// Reads scattered samples from CSV or Tecplot with the given columns and filters (the format
+/// is detected by [`interp::is_tecplot`]).
 pub(crate) fn read_samples(
-    path: &std::path::Path,
+    path: &Path,
     spec: &ColumnSpec,
     filters: &[RowFilter],
 ) -> anyhow::Result<Samples> {
-    let text =
-        std::fs::read_to_string(path).with_context(|| format!("reading {}", path.display()))?;
-    let name = path.display().to_string();
-    let samples = if is_tecplot(path, &text) {
-        TecplotData::parse(&text, &name)?.samples(spec, filters)?
-    } else {
-        Table::parse(&text, &name)?.samples(spec, filters)?
-    };
-    Ok(samples)
+    Ok(interp::read_scattered(path, spec, filters)?)
+}
+
+/// `n` equally spaced grid coordinates over `a..b`, checked: a range so wide that its length
+/// overflows, or so narrow that neighbours coincide, is an error naming `what` (the flag, or the
+/// data's range).
+fn grid_axis(a: f64, b: f64, n: usize, what: &str) -> anyhow::Result<Vec<f64>> {
+    let axis = linspace(a, b, n);
+    if axis.iter().any(|v| !v.is_finite()) {
+        bail!("{what} {a}:{b}: too wide, its {n} grid coordinates overflow");
+    }
+    if axis.windows(2).any(|w| w[1] <= w[0]) {
+        bail!("{what} {a}:{b}: too narrow for {n} distinct grid coordinates");
+    }
+    Ok(axis)
 }
 
 /// Run `tunnelvis grid`.
@@ -139,6 +124,14 @@ pub fn run(args: GridArgs) -> anyhow::Result<()> {
             args.ny
         );
     }
+    if args.nx.checked_mul(args.ny).is_none_or(|n| n > MAX_NODES) {
+        bail!(
+            "--nx {} --ny {}: at most {MAX_NODES} grid nodes (4096 × 4096)",
+            args.nx,
+            args.ny
+        );
+    }
+    check_output(&args.output, &["csv"], Some("csv"))?;
     let spec = ColumnSpec {
         x: args.x_column.clone(),
         y: args.y_column.clone(),
@@ -157,16 +150,25 @@ pub fn run(args: GridArgs) -> anyhow::Result<()> {
             args.filters
         );
     };
-    let (xa, xb) = match &args.xrange {
-        Some(r) => parse_range(r, "--xrange")?,
-        None if x1 > x0 => (x0, x1),
-        None => bail!("all samples have x = {x0}; give --xrange"),
-    };
-    let (ya, yb) = match &args.yrange {
-        Some(r) => parse_range(r, "--yrange")?,
-        None if y1 > y0 => (y0, y1),
-        None => bail!("all samples have y = {y0}; give --yrange"),
-    };
+    let input = args.input.display();
+    let (xs, ys) = (
+        match &args.xrange {
+            Some(r) => {
+                let (a, b) = parse_range(r, "--xrange")?;
+                grid_axis(a, b, args.nx, "--xrange")?
+            }
+            None if x1 > x0 => grid_axis(x0, x1, args.nx, &format!("{input}: the data's x range"))?,
+            None => bail!("{input}: all samples have x = {x0}; give --xrange"),
+        },
+        match &args.yrange {
+            Some(r) => {
+                let (c, d) = parse_range(r, "--yrange")?;
+                grid_axis(c, d, args.ny, "--yrange")?
+            }
+            None if y1 > y0 => grid_axis(y0, y1, args.ny, &format!("{input}: the data's y range"))?,
+            None => bail!("{input}: all samples have y = {y0}; give --yrange"),
+        },
+    );
     let options = AkimaOptions {
         method: match args.method {
             Method::Akima1978 => AkimaMethod::Akima1978,
@@ -182,8 +184,11 @@ pub fn run(args: GridArgs) -> anyhow::Result<()> {
     };
     let akima = AkimaInterpolant::new(&samples, options)
         .with_context(|| format!("gridding {}", args.input.display()))?;
-    let (grid, report) = akima.grid(linspace(xa, xb, args.nx), linspace(ya, yb, args.ny))?;
-    write_grid_csv(&grid, &args.output)?;
+    let (grid, report) = akima
+        .grid(xs, ys)
+        .with_context(|| format!("gridding {}", args.input.display()))?;
+    let destination = Destination::from_arg(&args.output);
+    write_with(&destination, |w| Ok(write_grid_csv(&grid, w)?))?;
     eprintln!(
         "tunnelvis grid: {} samples ({} distinct, {} triangles) → {}×{} grid {}: {} nodes inside the data hull, {} extrapolated, {} without value",
         samples.len(),
@@ -191,7 +196,7 @@ pub fn run(args: GridArgs) -> anyhow::Result<()> {
         report.triangles,
         args.nx,
         args.ny,
-        args.output.display(),
+        destination.display(),
         report.inside,
         report.extrapolated,
         report.missing

@@ -4,19 +4,22 @@
 
 use std::path::PathBuf;
 
-use anyhow::bail;
+use anyhow::{Context, bail};
 use interp::ColumnSpec;
 use interp::csv::{read_grid_csv, write_grid_csv};
+
+use crate::output::{Destination, check_output, write_with};
 
 /// Arguments of `tunnelvis refine`.
 #[derive(clap::Args, Debug)]
 pub struct RefineArgs {
     /// Input grid CSV (as written by `tunnelvis grid`).
     pub input: PathBuf,
-    /// Output grid CSV.
+    /// Output grid CSV; `-` writes standard output.
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Split every cell into FACTOR × FACTOR sub-cells.
+    /// Split every cell into FACTOR × FACTOR sub-cells. The refined grid, ((nx − 1)·FX + 1) ×
+    /// ((ny − 1)·FY + 1) nodes, may have at most 16777216 (4096²).
     #[arg(long, default_value_t = 8)]
     pub factor: usize,
     /// Factor in x only (overrides --factor).
@@ -48,16 +51,19 @@ pub fn run(args: RefineArgs) -> anyhow::Result<()> {
     if kx == 0 || ky == 0 {
         bail!("refinement factors must be at least 1 (got {kx} × {ky})");
     }
+    check_output(&args.output, &["csv"], Some("csv"))?;
     let grid = read_grid_csv(&args.input, &spec)?;
-    let fine = interp::refine(&grid, kx, ky)?;
-    write_grid_csv(&fine, &args.output)?;
+    let fine = interp::refine(&grid, kx, ky)
+        .with_context(|| format!("{}: --factor/--fx/--fy {kx} × {ky}", args.input.display()))?;
+    let destination = Destination::from_arg(&args.output);
+    write_with(&destination, |w| Ok(write_grid_csv(&fine, w)?))?;
     eprintln!(
         "tunnelvis refine: {}×{} → {}×{} grid {} ({} nodes without value)",
         grid.nx(),
         grid.ny(),
         fine.nx(),
         fine.ny(),
-        args.output.display(),
+        destination.display(),
         fine.missing_count()
     );
     Ok(())

@@ -16,6 +16,8 @@ use image::RgbImage;
 use image::imageops::FilterType;
 use tek4115::emulator::{Emulator, EmulatorOptions};
 
+use crate::output::{check_output, write_png};
+
 /// Arguments of `tunnelvis view`.
 #[derive(clap::Args, Debug)]
 pub struct ViewArgs {
@@ -28,7 +30,8 @@ pub struct ViewArgs {
     /// full view clear), then the final screen.
     #[arg(long, value_name = "DIR")]
     pub pages: Option<PathBuf>,
-    /// Scale the saved images by F (e.g. 0.5 for 640×512; integer factors enlarge pixel-exact).
+    /// Scale the saved images by F, 0.01..=4 (e.g. 0.5 for 640×512, 4 for 5120×4096; integer
+    /// factors enlarge pixel-exact).
     #[arg(long, value_name = "F", default_value_t = 1.0)]
     pub scale: f64,
     /// Fail on the first decode error or unknown/unmodelled command instead of counting it.
@@ -43,8 +46,10 @@ pub struct ViewArgs {
     pub quiet: bool,
 }
 
-/// Smallest and largest accepted `--scale` (a 13-pixel-wide or 16384-pixel-wide image).
-const SCALE_RANGE: std::ops::RangeInclusive<f64> = 0.01..=12.8;
+/// Smallest and largest accepted `--scale`: a 13 × 10 or a 5120 × 4096 image. The upper bound
+/// keeps one scaled page at 63 MB and its resampling at about a second; 12.8 (16384 × 13107,
+/// 644 MB per image) took minutes.
+const SCALE_RANGE: std::ops::RangeInclusive<f64> = 0.01..=4.0;
 
 /// Run `tunnelvis view`.
 pub fn run(args: ViewArgs) -> anyhow::Result<()> {
@@ -56,7 +61,17 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
             SCALE_RANGE.end()
         );
     }
-    check_png_path(&args.output)?;
+    if crate::output::extension(&args.output) != "png" {
+        bail!(
+            "{}: the emulator writes PNG screens; give a file name ending in .png",
+            args.output.display()
+        );
+    }
+    check_output(&args.output, &["png"], None)?;
+    if let Some(dir) = &args.pages {
+        std::fs::create_dir_all(dir)
+            .with_context(|| format!("cannot create page folder {}", dir.display()))?;
+    }
     let (name, bytes) = read_input(&args.input)?;
     let mut emu = Emulator::with_options(EmulatorOptions {
         strict: args.strict,
@@ -64,19 +79,30 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
         dialog_area_disabled: args.no_dialog,
     });
     let started = Instant::now();
-    emu.run_stream(&bytes)
-        .with_context(|| format!("{name}: emulation stopped (--strict)"))?;
+    // Pages are written as they complete, so memory holds one page whatever the stream's
+    // length (keeping them all took 1.3 MB per page).
+    let mut pages_written = 0;
+    let mut write_pages = |emu: &mut Emulator| -> anyhow::Result<()> {
+        if let Some(dir) = &args.pages {
+            for page in emu.take_pages() {
+                pages_written += 1;
+                save(&page.to_rgb(), args.scale, &page_path(dir, pages_written))?;
+            }
+        }
+        Ok(())
+    };
+    emu.add_bytes(bytes.len());
+    for item in tek4115::decoder::iter(&bytes) {
+        emu.execute_decoded(item)
+            .with_context(|| format!("{name}: emulation stopped (--strict)"))?;
+        write_pages(&mut emu)?;
+    }
+    emu.set_offset(None);
     let elapsed = started.elapsed();
 
     save(&emu.screen_rgb(), args.scale, &args.output)?;
     if let Some(dir) = &args.pages {
-        std::fs::create_dir_all(dir)
-            .with_context(|| format!("cannot create page folder {}", dir.display()))?;
-        let mut n = 0;
-        for page in emu.pages() {
-            n += 1;
-            save(&page.to_rgb(), args.scale, &page_path(dir, n))?;
-        }
+        let mut n = pages_written;
         if emu.screen_is_drawn() || n == 0 {
             n += 1;
             save(&emu.screen_rgb(), args.scale, &page_path(dir, n))?;
@@ -100,16 +126,6 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
 
 fn page_path(dir: &Path, n: usize) -> PathBuf {
     dir.join(format!("page-{n:04}.png"))
-}
-
-fn check_png_path(path: &Path) -> anyhow::Result<()> {
-    match path.extension().and_then(|e| e.to_str()) {
-        Some(e) if e.eq_ignore_ascii_case("png") => Ok(()),
-        _ => bail!(
-            "{}: the emulator writes PNG screens; give a file name ending in .png",
-            path.display()
-        ),
-    }
 }
 
 fn read_input(path: &Path) -> anyhow::Result<(String, Vec<u8>)> {
@@ -144,6 +160,5 @@ fn save(img: &RgbImage, scale: f64, path: &Path) -> anyhow::Result<()> {
         scaled = image::imageops::resize(img, w, h, filter);
         &scaled
     };
-    out.save_with_format(path, image::ImageFormat::Png)
-        .with_context(|| format!("cannot write {}", path.display()))
+    write_png(out, path)
 }

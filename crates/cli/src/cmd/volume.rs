@@ -595,7 +595,8 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
                 &scene_options(args.runlength, args.color_coordinates),
                 &mut w,
             )
-            .and_then(|_| w.flush())
+            .map_err(anyhow::Error::from)
+            .and_then(|_| Ok(w.flush()?))
             .with_context(|| format!("cannot write {}", args.output.display()))?;
         }
         other => bail!(
