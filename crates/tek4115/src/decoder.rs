@@ -404,7 +404,9 @@ impl Core {
                     let p = self.regs.apply(xy);
                     self.ok(at, input.len() - rest.len(), Command::VectorAddress(p))
                 }
-                Err(nom::Err::Incomplete(_)) if !eof => Step::NeedMore(Wait::Bytes(1)),
+                Err(nom::Err::Incomplete(_)) if !eof => {
+                    Step::NeedMore(Wait::Until(|c| !params::is_filler(c)))
+                }
                 Err(nom::Err::Incomplete(_)) => self.bad(
                     at + input.len(),
                     at,
@@ -688,10 +690,12 @@ fn parse_params(
 }
 
 /// What a parameter of type `t` that ran out of input in `rest` (its bytes so far) waits for.
-/// Arrays wait for their missing elements; anything else for one more byte (it is short).
+/// Arrays wait for their missing elements; anything else (a few bytes long) for one more byte
+/// that is not filler (filler inside a parameter is skipped, so it cannot change the parse).
 fn wait_in(t: ParamType, rest: &[u8]) -> Wait {
+    let next_byte = Wait::Until(|c| !params::is_filler(c));
     let Ok((elements, count)) = params::parse_count(rest) else {
-        return Wait::Bytes(1);
+        return next_byte;
     };
     match t {
         ParamType::IntArray => {
@@ -715,7 +719,7 @@ fn wait_in(t: ParamType, rest: &[u8]) -> Wait {
             let got = elements.iter().filter(|&&b| !params::is_filler(b)).count();
             Wait::Characters(count.saturating_sub(got).max(1))
         }
-        _ => Wait::Bytes(1),
+        _ => next_byte,
     }
 }
 
@@ -1031,11 +1035,16 @@ mod tests {
         let alpha_text: Vec<u8> = (0..n).map(|k| b'a' + (k % 26) as u8).collect();
         let mut unknown = b"\x1bZZ".to_vec();
         unknown.extend((0..n).map(|k| 0x20 + (k % 90) as u8));
+        // SET LINE INDEX whose integer is preceded by n filler bytes (skipped inside parameters)
+        let mut padded = b"\x1bML".to_vec();
+        padded.extend((0..n).map(|k| if k % 2 == 0 { b'\r' } else { b'\n' }));
+        padded.push(0x31);
         for (name, bytes) in [
             ("integer array", int_array),
             ("character array", text_array),
             ("alpha text", alpha_text),
             ("unknown command", unknown),
+            ("integer after filler", padded),
         ] {
             let (got, parsed) = byte_by_byte(&bytes);
             assert_eq!(got, decode(&bytes), "{name}");

@@ -84,8 +84,12 @@ pub fn encode_scene(
         enc.command(&Command::SetSurfaceDefinitions(vec![8]))?;
         enc.program_color_map(&scene.colors)?;
         let code = enc.options().color_coordinates.code();
-        let (r, g, b) =
-            crate::color_mode::components(code, scene.colors.get(0)).unwrap_or_default();
+        let (r, g, b) = crate::color_mode::components(code, scene.colors.get(0)).ok_or(
+            EncodeError::ColorCoordinates {
+                index: 0,
+                coordinates: code,
+            },
+        )?;
         enc.command(&Command::SetBackgroundColor(r, g, b))?;
         if scene.background != 0 {
             let (ll, ur) = (DEFAULT_WINDOW.lower_left, DEFAULT_WINDOW.upper_right);
