@@ -534,3 +534,31 @@ fn pages_are_kept_when_erased_and_grey_mode_greys_the_palette() {
     // green (0, 255, 0) at NTSC weight 0.587
     assert_eq!(emu.screen_rgb().get_pixel(100, 1023).0, [150, 150, 150]);
 }
+
+/// `take_pages` hands over the pages erased so far and keeps none, so `view --pages` can write
+/// each page as it completes and hold one page in memory, not all of them.
+#[test]
+fn taken_pages_are_not_kept() {
+    let mut emu = Emulator::with_options(EmulatorOptions {
+        keep_pages: true,
+        ..Default::default()
+    });
+    let mut taken = 0;
+    for k in 0..20 {
+        for c in [
+            Command::SetLineIndex(1 + (k % 3) as i16),
+            Command::Move(xy(0, 4 * k)),
+            Command::Draw(xy(4095, 4 * k)),
+            Command::Page,
+        ] {
+            emu.execute(&c).unwrap();
+        }
+        let pages = emu.take_pages();
+        assert_eq!(pages.len(), 1, "page {k}");
+        assert!(emu.pages().is_empty());
+        taken += pages.len();
+    }
+    assert_eq!(taken, 20);
+    assert_eq!(emu.summary().pages, 20);
+    assert!(emu.take_pages().is_empty());
+}
