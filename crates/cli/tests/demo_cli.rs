@@ -7,11 +7,6 @@ use std::path::Path;
 
 use image::RgbImage;
 
-/// Largest per-channel difference allowed between the emulator's screen and the direct render:
-/// none. The demo's streams use machine RGB (0..255 per channel), which names every grey the
-/// colour map holds, and the demo itself fails on any difference.
-const MAX_CHANNEL_DIFFERENCE: u8 = 0;
-
 /// Edge of the demo's synthetic plume volume here (small, so the test is fast).
 const PLUME_SIZE: u32 = 24;
 /// Pixels per display unit of the plume (the report's 3×3) and of the kitchen (`--zoom 12`).
@@ -109,11 +104,10 @@ fn demo_writes_everything_and_its_commands_rerun() {
     // The emulator's screen of plume.tek against the direct render of the same scene.
     let emulated = rgb(&out.join("plume_screen.png"));
     let direct = rgb(&out.join("plume_direct_screen.png"));
+    // Exactly equal: the demo's streams use machine RGB (0..255 per channel), which names every
+    // grey the colour map holds, and the demo itself fails on any difference.
     let diff = max_channel_difference(&emulated, &direct);
-    assert!(
-        diff <= MAX_CHANNEL_DIFFERENCE,
-        "plume screens differ by {diff}"
-    );
+    assert_eq!(diff, 0, "plume screens differ by {diff}");
     assert!(
         stderr.contains(&format!(
             "emulator screen vs direct render: largest channel difference {diff} (of 255)"
