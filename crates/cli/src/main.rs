@@ -4,9 +4,11 @@
 use clap::{Parser, Subcommand};
 
 mod cmd;
+mod live;
 // Shared by every writer; parts are unused until each command is moved onto it (issue 8).
 #[allow(dead_code)]
 mod output;
+mod serial_args;
 
 /// Wind-tunnel data to pictures: pressure-tap grids and particle-volume renders, written as PNG
 /// or as Tektronix 4115 command streams (.tek), which `view` and `transcript` read back.
@@ -34,6 +36,11 @@ enum Command {
     View(cmd::view::ViewArgs),
     /// List the commands of a .tek stream, one per line.
     Transcript(cmd::transcript::TranscriptArgs),
+    /// Send a .tek stream to a real or emulated 4115 over a serial line (XON/XOFF, pacing,
+    /// resumable: exit code 3 on a line failure, with the command that resumes).
+    Send(cmd::send::SendArgs),
+    /// Be an emulated 4115 on a serial line or a pseudo-terminal, with snapshots and a live view.
+    Term(cmd::term::TermArgs),
 }
 
 fn main() -> std::process::ExitCode {
@@ -45,12 +52,18 @@ fn main() -> std::process::ExitCode {
         Command::Volume(a) => cmd::volume::run(a),
         Command::View(a) => cmd::view::run(a),
         Command::Transcript(a) => cmd::transcript::run(a),
+        Command::Send(a) => cmd::send::run(a),
+        Command::Term(a) => cmd::term::run(a),
     };
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
             eprintln!("tunnelvis: error: {e:#}");
-            std::process::ExitCode::FAILURE
+            if e.chain().any(|c| c.is::<output::LineFailure>()) {
+                std::process::ExitCode::from(output::EXIT_RESUMABLE)
+            } else {
+                std::process::ExitCode::FAILURE
+            }
         }
     }
 }

@@ -6,7 +6,10 @@
 //!   kill, a full disk or an error mid-way leaves the previous file untouched (the temporary
 //!   file is removed on drop).
 //! - [`Destination`] is what `-o` names: a path, or `-` for standard output (written directly,
-//!   never renamed: for `tunnelvis … -o - | tunnelvis send -`).
+//!   never renamed: for `tunnelvis … -o - | tunnelvis send -`); or, for `.tek` writers,
+//!   `--port PATH` (send while rendering, through [`wire::Sender`] with the serial flags of
+//!   [`crate::serial_args::SerialArgs`]). A line failure is a [`LineFailure`]: exit code 3,
+//!   "resumable".
 //! - [`check_output`] validates the path, its extension and its folder *before* long work starts.
 //! - [`write_png`] encodes a PNG through a checked writer (the `image` crate's `save` does not
 //!   surface a failing final flush).
@@ -22,14 +25,38 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::{Context, bail};
 
-/// Where an output goes: a file (written atomically) or standard output (`-o -`).
+use crate::serial_args::SerialArgs;
+
+/// Where an output goes: a file (written atomically), standard output (`-o -`) or a serial
+/// port (`--port PATH`).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub enum Destination {
     /// Standard output, written as the bytes are produced.
     Stdout,
     /// A file, written to a temporary sibling and renamed into place when complete.
     File(PathBuf),
+    /// A serial port (or a pseudo-terminal's slave), with the line flags.
+    Port(SerialArgs),
 }
+
+/// The line to the terminal failed part-way (exit code 3: resumable). The message says how
+/// many bytes and whole commands were delivered and how to resume.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LineFailure {
+    /// The whole message (several lines).
+    pub message: String,
+}
+
+impl std::fmt::Display for LineFailure {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.message)
+    }
+}
+
+impl std::error::Error for LineFailure {}
+
+/// The exit code of a [`LineFailure`].
+pub const EXIT_RESUMABLE: u8 = 3;
 
 impl Destination {
     /// `-` is standard output; anything else a file path.
@@ -41,11 +68,32 @@ impl Destination {
         }
     }
 
+    /// A `.tek` writer's destination: `--port PATH` when given, else `-o` (checked to be a
+    /// `.tek` file or `-`).
+    pub fn for_tek(output: Option<&Path>, serial: &SerialArgs) -> anyhow::Result<Self> {
+        match (serial.port(), output) {
+            (Some(_), None) => {
+                serial.settings().validate()?;
+                Ok(Self::Port(serial.clone()))
+            }
+            (Some(_), Some(_)) => bail!("give either -o or --port, not both"),
+            (None, Some(p)) => {
+                check_output(p, &["tek"], Some("tek"))?;
+                Ok(Self::from_arg(p))
+            }
+            (None, None) => bail!("give -o FILE.tek (or -o - for standard output) or --port PATH"),
+        }
+    }
+
     /// How the destination is named in messages.
     pub fn display(&self) -> String {
         match self {
             Self::Stdout => "standard output".to_string(),
             Self::File(p) => p.display().to_string(),
+            Self::Port(s) => s.port().map_or_else(
+                || "the serial port".to_string(),
+                |p| p.display().to_string(),
+            ),
         }
     }
 
@@ -55,8 +103,111 @@ impl Destination {
         Ok(match self {
             Self::Stdout => OutputWriter::Stdout(BufWriter::with_capacity(1 << 16, io::stdout())),
             Self::File(p) => OutputWriter::File(AtomicFile::create(p)?),
+            Self::Port(s) => OutputWriter::Port(Box::new(PortWriter::open(s)?)),
         })
     }
+}
+
+/// A `.tek` stream sent to a port as it is produced, with a progress bar on stderr.
+pub struct PortWriter {
+    sender: wire::Sender<wire::Port>,
+    serial: SerialArgs,
+    path: String,
+    bar: indicatif::ProgressBar,
+}
+
+impl PortWriter {
+    /// Open the port with the line settings.
+    pub fn open(serial: &SerialArgs) -> anyhow::Result<Self> {
+        let path = serial
+            .port()
+            .context("no --port given")?
+            .display()
+            .to_string();
+        let port = serial
+            .settings()
+            .open(&path, std::time::Duration::from_millis(20))?;
+        let mut sender = wire::Sender::new(port, serial.send_options());
+        let bar = progress_bar(None);
+        let b = bar.clone();
+        sender.on_progress(move |p| {
+            b.set_position(p.delivered);
+            b.set_message(format!("{} commands, {} XOFF", p.commands, p.xoff_pauses));
+        });
+        Ok(Self {
+            sender,
+            serial: serial.clone(),
+            path,
+            bar,
+        })
+    }
+
+    /// The failure as a [`LineFailure`] (resume through a file: the stream is not kept).
+    fn line_failure(&mut self) -> Option<anyhow::Error> {
+        let e = self.sender.take_failure()?;
+        self.bar.abandon();
+        Some(anyhow::Error::new(LineFailure {
+            message: format!(
+                "{}: {}\nresume: write the same stream to a file (this command with -o FILE.tek \
+                 instead of --port), then run\n  tunnelvis send FILE.tek --port {} {} \
+                 --resume-from {}",
+                self.path,
+                e,
+                crate::serial_args::shell_word(&self.path),
+                self.serial.to_flags(),
+                e.delivered
+            ),
+        }))
+    }
+
+    /// Wait for the line to drain; the sent line on stderr.
+    fn finish(mut self) -> anyhow::Result<()> {
+        match self.sender.finish() {
+            Ok(p) => {
+                self.bar.finish_and_clear();
+                eprintln!("{}", sent_line(&p, &self.path));
+                Ok(())
+            }
+            Err(e) => {
+                self.bar.abandon();
+                Err(anyhow::Error::new(LineFailure {
+                    message: format!("{}: {e}", self.path),
+                }))
+            }
+        }
+    }
+}
+
+/// The progress bar of a send: bytes, rate, ETA (spinner when the total is unknown). Hidden when
+/// stderr is not a terminal.
+pub fn progress_bar(total: Option<u64>) -> indicatif::ProgressBar {
+    use indicatif::{ProgressBar, ProgressDrawTarget, ProgressStyle};
+    let bar = match total {
+        Some(t) => ProgressBar::with_draw_target(Some(t), ProgressDrawTarget::stderr()),
+        None => ProgressBar::with_draw_target(None, ProgressDrawTarget::stderr()),
+    };
+    let template = if total.is_some() {
+        "{bytes}/{total_bytes} [{bar:30}] {bytes_per_sec}, ETA {eta} ({msg})"
+    } else {
+        "{spinner} {bytes} sent, {bytes_per_sec} ({msg})"
+    };
+    bar.set_style(
+        ProgressStyle::with_template(template).unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar
+}
+
+/// `sent: N bytes, M commands to PORT in T s (R bytes/s); XOFF pauses: K (P s)`.
+pub fn sent_line(p: &wire::Progress, port: &str) -> String {
+    format!(
+        "sent: {} bytes, {} commands to {port} in {:.2} s ({:.0} bytes/s); XOFF pauses: {} ({:.2} s)",
+        p.delivered,
+        p.commands,
+        p.elapsed.as_secs_f64(),
+        p.rate(),
+        p.xoff_pauses,
+        p.paused.as_secs_f64()
+    )
 }
 
 /// A writer opened by [`Destination::create`].
@@ -65,6 +216,8 @@ pub enum OutputWriter {
     Stdout(BufWriter<io::Stdout>),
     /// An atomic file.
     File(AtomicFile),
+    /// A serial port.
+    Port(Box<PortWriter>),
 }
 
 impl OutputWriter {
@@ -73,6 +226,15 @@ impl OutputWriter {
         match self {
             Self::Stdout(mut w) => w.flush().context("cannot write to standard output"),
             Self::File(f) => f.commit(),
+            Self::Port(p) => p.finish(),
+        }
+    }
+
+    /// After a failed write: the line failure, if the port is what failed.
+    pub fn line_failure(&mut self) -> Option<anyhow::Error> {
+        match self {
+            Self::Port(p) => p.line_failure(),
+            _ => None,
         }
     }
 }
@@ -82,18 +244,21 @@ impl Write for OutputWriter {
         match self {
             Self::Stdout(w) => w.write(buf),
             Self::File(f) => f.write(buf),
+            Self::Port(p) => p.sender.write(buf),
         }
     }
     fn write_all(&mut self, buf: &[u8]) -> io::Result<()> {
         match self {
             Self::Stdout(w) => w.write_all(buf),
             Self::File(f) => f.write_all(buf),
+            Self::Port(p) => p.sender.write_all(buf),
         }
     }
     fn flush(&mut self) -> io::Result<()> {
         match self {
             Self::Stdout(w) => w.flush(),
             Self::File(f) => f.flush(),
+            Self::Port(p) => p.sender.flush(),
         }
     }
 }
@@ -185,7 +350,11 @@ pub fn write_with(
     body: impl FnOnce(&mut OutputWriter) -> anyhow::Result<()>,
 ) -> anyhow::Result<()> {
     let mut w = destination.create()?;
-    body(&mut w).with_context(|| format!("cannot write {}", destination.display()))?;
+    if let Err(e) = body(&mut w) {
+        return Err(w
+            .line_failure()
+            .unwrap_or_else(|| e.context(format!("cannot write {}", destination.display()))));
+    }
     w.finish()
 }
 

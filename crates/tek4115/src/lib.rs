@@ -17,6 +17,7 @@
 //! - [`decoder`]: a streaming nom parser from bytes back to commands, resynchronising on
 //!   garbage ([`decode`], [`StreamDecoder`]).
 //! - [`transcript`](mod@transcript): a readable one-command-per-line listing for snapshot tests and users.
+//! - [`resume`]: where to restart a stream part-way and the state prologue to send first.
 //! - [`emulator`]: executes commands on a 1280×1024, 8-plane framebuffer and renders a PNG.
 //!
 //! ```
@@ -43,6 +44,7 @@ pub mod encoder;
 pub mod opcode;
 pub mod params;
 pub mod pixel;
+pub mod resume;
 pub mod scene_encoder;
 pub mod transcript;
 

@@ -3,6 +3,8 @@
 pub mod demo;
 pub mod grid;
 pub mod refine;
+pub mod send;
+pub mod term;
 pub mod transcript;
 pub mod view;
 pub mod volume;

@@ -9,8 +9,6 @@
 //! or `--obstacle-threshold`. Every model choice is a flag whose default is the report's literal
 //! reading (`volume::model`).
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
@@ -24,15 +22,21 @@ use volume::source::{MaskedObstacles, Packed, PlaneSource, ThresholdObstacles, V
 use volume::synthetic::{Body, PlumeParams};
 use volume::{Dims, vti, vtk_legacy};
 
+use crate::output::{Destination, write_with};
+
 /// Arguments of `tunnelvis volume`.
 #[derive(clap::Args, Debug)]
 pub struct VolumeArgs {
     /// Density volume: raw samples (needs --dims), `.vtk` (legacy) or `.vti` (XML ImageData).
     /// Omit it with --synthetic.
     pub input: Option<PathBuf>,
-    /// Output: `.png` (viewport, or the whole screen with --screen) or `.tek` (4115 stream).
-    #[arg(short, long)]
-    pub output: PathBuf,
+    /// Output: `.png` (viewport, or the whole screen with --screen) or `.tek` (4115 stream;
+    /// `-` for standard output).
+    #[arg(short, long, required_unless_present = "port", conflicts_with = "port")]
+    pub output: Option<PathBuf>,
+    /// Send the .tek stream to a serial port instead of -o (send while rendering).
+    #[command(flatten)]
+    pub serial: crate::serial_args::SerialArgs,
     /// Raw dimensions NX,NY,NZ (i fastest, then j, then k).
     #[arg(long, value_name = "NX,NY,NZ", value_parser = parse_dims)]
     pub dims: Option<Dims>,
@@ -518,6 +522,11 @@ pub const REPORT_UNITS_PER_COMMAND: usize = 50;
 
 /// Run `tunnelvis volume`.
 pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
+    // `.tek` to a file, standard output or a port: checked before the work.
+    let tek_destination = match args.output.as_deref() {
+        Some(p) if p.as_os_str() != "-" && extension(p) != "tek" => None,
+        output => Some(Destination::for_tek(output, &args.serial)?),
+    };
     let readings = args.readings();
     readings.validate()?;
     let options = RenderOptions {
@@ -550,24 +559,8 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         seconds,
         dims.len() as f64 / seconds.max(1e-9) / 1e6
     );
-    match extension(&args.output).as_str() {
-        "png" => {
-            if args.screen {
-                let scene = display::to_scene(&image, args.zoom, placement)?;
-                scene.save_png(&args.output)?;
-            } else {
-                if args.bits != 8 && args.bits != 16 {
-                    bail!("--bits {}: PNG grey samples are 8 or 16 bits", args.bits);
-                }
-                let depth = if args.bits == 16 {
-                    BitDepth::Sixteen
-                } else {
-                    BitDepth::Eight
-                };
-                display::write_png(&image, args.zoom, depth, &args.output)?;
-            }
-        }
-        "tek" => {
+    match tek_destination {
+        Some(destination) => {
             let scene = display::to_scene(&image, args.zoom, placement)?;
             for choice in [RunlengthArg::Report, RunlengthArg::Rows, RunlengthArg::Auto] {
                 let stats = tek4115::encode_scene(
@@ -587,21 +580,40 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
                     }
                 );
             }
-            let file = File::create(&args.output)
-                .with_context(|| format!("cannot create {}", args.output.display()))?;
-            let mut w = BufWriter::new(file);
-            tek4115::encode_scene(
-                &scene,
-                &scene_options(args.runlength, args.color_coordinates),
-                &mut w,
-            )
-            .and_then(|_| w.flush())
-            .with_context(|| format!("cannot write {}", args.output.display()))?;
+            write_with(&destination, |w| {
+                tek4115::encode_scene(
+                    &scene,
+                    &scene_options(args.runlength, args.color_coordinates),
+                    w,
+                )?;
+                Ok(())
+            })?;
         }
-        other => bail!(
-            "{}: unknown output type {other:?}; use .png or .tek",
-            args.output.display()
-        ),
+        None => {
+            let output = args.output.clone().unwrap_or_default();
+            match extension(&output).as_str() {
+                "png" => {
+                    if args.screen {
+                        let scene = display::to_scene(&image, args.zoom, placement)?;
+                        scene.save_png(&output)?;
+                    } else {
+                        if args.bits != 8 && args.bits != 16 {
+                            bail!("--bits {}: PNG grey samples are 8 or 16 bits", args.bits);
+                        }
+                        let depth = if args.bits == 16 {
+                            BitDepth::Sixteen
+                        } else {
+                            BitDepth::Eight
+                        };
+                        display::write_png(&image, args.zoom, depth, &output)?;
+                    }
+                }
+                other => bail!(
+                    "{}: unknown output type {other:?}; use .png or .tek",
+                    output.display()
+                ),
+            }
+        }
     }
     Ok(())
 }

@@ -109,6 +109,21 @@ impl PageSnapshot {
     }
 }
 
+/// What [`Emulator::line_state`] reports.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct LineState {
+    /// Alpha, vector or marker mode.
+    pub mode: crate::StreamMode,
+    /// In vector mode: the next address is a dark move (nothing was addressed since GS).
+    pub next_address_is_move: bool,
+    /// Current graphics position, terminal space.
+    pub position: Xy,
+    /// A BEGIN PANEL BOUNDARY has not been closed yet.
+    pub panel_open: bool,
+    /// Pixel viewport, beam, bits per pixel.
+    pub pixel: PixelOps,
+}
+
 /// The emulated 4115B.
 #[derive(Debug, Clone)]
 pub struct Emulator {
@@ -238,6 +253,31 @@ impl Emulator {
     /// The current terminal window.
     pub fn window(&self) -> Window {
         self.window
+    }
+
+    /// Remove and return the pages kept so far (with [`EmulatorOptions::keep_pages`]), so a
+    /// long-running terminal (`tunnelvis term --snapshots`) can save them as they come without
+    /// holding every page in memory. The page count in the summary is unchanged.
+    pub fn take_pages(&mut self) -> Vec<PageSnapshot> {
+        std::mem::take(&mut self.pages)
+    }
+
+    /// The state a resumed stream has to restore that no single command sets: the stream mode,
+    /// the current graphics position, whether a panel is open and the pixel beam
+    /// ([`crate::resume`]).
+    pub fn line_state(&self) -> LineState {
+        let (mode, next_address_is_move) = match self.mode {
+            Mode::Alpha => (crate::StreamMode::Alpha, false),
+            Mode::Vector { dark } => (crate::StreamMode::Vector, dark),
+            Mode::Marker => (crate::StreamMode::Marker, false),
+        };
+        LineState {
+            mode,
+            next_address_is_move,
+            position: self.position,
+            panel_open: self.panel.is_some(),
+            pixel: self.pixel.clone(),
+        }
     }
 
     /// Record that bytes were consumed (for the summary's byte count and baud times).

@@ -1,0 +1,131 @@
+//! `tunnelvis send FILE.tek|- --port PATH [--baud 9600] [--flow xonxoff|rtscts|none]
+//! [--data-bits 8 --parity none --stop-bits 1] [--pace] [--timeout 30s] [--resume-from BYTE]`:
+//! stream a 4100-series file to a real or emulated 4115 over a serial line ([`wire::Sender`]:
+//! chunks, XON/XOFF handled by us and counted, pacing, timeouts). `docs/wire.md`.
+//!
+//! On a line failure it exits with code 3 ("resumable") and a message that says how many bytes
+//! and whole commands were delivered and the exact command that resumes: `--resume-from BYTE`
+//! restarts at the command holding BYTE after a state prologue ([`tek4115::resume`]).
+
+use std::io::{Read, Write};
+use std::path::PathBuf;
+use std::time::Duration;
+
+use anyhow::{Context, bail};
+use tek4115::resume::{resume_point, whole_commands_before};
+
+use crate::output::{LineFailure, progress_bar, sent_line};
+use crate::serial_args::{SerialArgs, shell_word};
+
+/// Arguments of `tunnelvis send`.
+#[derive(clap::Args, Debug)]
+pub struct SendArgs {
+    /// The .tek stream; `-` reads standard input (to its end, then sends).
+    pub input: PathBuf,
+    #[command(flatten)]
+    pub serial: SerialArgs,
+    /// Resume: start at the command that holds this byte of the stream (the number a failed send
+    /// printed), after re-sending the state the skipped part set up.
+    #[arg(long, value_name = "BYTE")]
+    pub resume_from: Option<u64>,
+}
+
+/// How long one read or write on the port may block before the sender looks at its clocks.
+const PORT_POLL: Duration = Duration::from_millis(20);
+
+/// Run `tunnelvis send`.
+pub fn run(args: SendArgs) -> anyhow::Result<()> {
+    let Some(port_path) = args.serial.port().map(PathBuf::from) else {
+        bail!(
+            "send needs --port PATH (a serial device, or the /dev/pts/N of `tunnelvis term --pty`)"
+        );
+    };
+    let port_name = port_path.display().to_string();
+    let settings = args.serial.settings();
+    settings.validate()?;
+    let (name, bytes) = read_input(&args.input)?;
+
+    let (start, prologue) = match args.resume_from {
+        None => (0, Vec::new()),
+        Some(b) => {
+            let b = usize::try_from(b).unwrap_or(usize::MAX);
+            let r = resume_point(&bytes, b).with_context(|| format!("{name}"))?;
+            eprintln!(
+                "resuming {name} at byte {} (the command holding byte {b}; {} whole commands \
+                 skipped) after a {}-byte state prologue",
+                r.start,
+                r.commands_before,
+                r.prologue.len()
+            );
+            (r.start, r.prologue)
+        }
+    };
+    let mut stream = prologue.clone();
+    stream.extend_from_slice(&bytes[start..]);
+
+    let port = settings.open(&port_name, PORT_POLL)?;
+    let mut sender = wire::Sender::new(port, args.serial.send_options());
+    let bar = progress_bar(Some(stream.len() as u64));
+    let b = bar.clone();
+    sender.on_progress(move |p| {
+        b.set_position(p.delivered);
+        b.set_message(format!("{} XOFF", p.xoff_pauses));
+    });
+    let wrote = sender.write_all(&stream).and_then(|()| sender.flush());
+    let result = match wrote {
+        Ok(()) => sender.finish(),
+        Err(_) => Err(sender
+            .take_failure()
+            .context("the write failed without a line failure")?),
+    };
+    match result {
+        Ok(p) => {
+            bar.finish_and_clear();
+            eprintln!("{}", sent_line(&p, &port_name));
+            Ok(())
+        }
+        Err(e) => {
+            bar.abandon();
+            // Back to offsets in the file: the prologue delivers no byte of the file.
+            let delivered_in_stream = usize::try_from(e.delivered).unwrap_or(usize::MAX);
+            let delivered = if delivered_in_stream >= prologue.len() {
+                (start + delivered_in_stream - prologue.len()).min(bytes.len())
+            } else {
+                start
+            };
+            let commands = whole_commands_before(&bytes, delivered);
+            let input = if args.input.as_os_str() == "-" {
+                "- (the same stream again on standard input)".to_string()
+            } else {
+                shell_word(&args.input.display().to_string())
+            };
+            Err(LineFailure {
+                message: format!(
+                    "{name}: {} on {port_name}\ndelivered: {delivered} of {} bytes, {commands} \
+                     whole commands\nresume with: tunnelvis send {input} --port {} {} \
+                     --resume-from {delivered}",
+                    e.failure,
+                    bytes.len(),
+                    shell_word(&port_name),
+                    args.serial.to_flags(),
+                ),
+            }
+            .into())
+        }
+    }
+}
+
+fn read_input(path: &PathBuf) -> anyhow::Result<(String, Vec<u8>)> {
+    if path.as_os_str() == "-" {
+        let mut b = Vec::new();
+        std::io::stdin()
+            .lock()
+            .read_to_end(&mut b)
+            .context("cannot read standard input")?;
+        Ok(("<stdin>".to_string(), b))
+    } else {
+        let name = path.display().to_string();
+        let b = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+        Ok((name, b))
+    }
+}
