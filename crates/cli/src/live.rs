@@ -101,7 +101,14 @@ fn encode(screen: &LiveScreen) -> anyhow::Result<Vec<u8>> {
 }
 
 fn serve(shared: &Mutex<Shared>, rq: tiny_http::Request) {
-    let path = rq.url().split('?').next().unwrap_or("/").to_string();
+    let path = format!(
+        "/{}",
+        rq.url()
+            .split('?')
+            .next()
+            .unwrap_or("/")
+            .trim_start_matches('/')
+    );
     let (status, content_type, body): (u16, &str, Vec<u8>) = match path.as_str() {
         "/" | "/index.html" => (200, "text/html; charset=utf-8", PAGE.as_bytes().to_vec()),
         "/status.json" => {

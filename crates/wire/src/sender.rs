@@ -112,6 +112,9 @@ impl Progress {
     }
 }
 
+/// What [`Sender::on_progress`] keeps.
+type ProgressCallback = Box<dyn FnMut(&Progress)>;
+
 /// A flow-controlled, optionally paced writer onto a line (module docs).
 pub struct Sender<L: Line> {
     line: L,
@@ -128,7 +131,7 @@ pub struct Sender<L: Line> {
     started: Option<Instant>,
     pace_origin: Option<(Instant, u64)>,
     failure: Option<SendError>,
-    progress: Option<Box<dyn FnMut(&Progress)>>,
+    progress: Option<ProgressCallback>,
     last_progress: Option<Instant>,
 }
 

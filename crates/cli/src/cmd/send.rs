@@ -49,7 +49,7 @@ pub fn run(args: SendArgs) -> anyhow::Result<()> {
         None => (0, Vec::new()),
         Some(b) => {
             let b = usize::try_from(b).unwrap_or(usize::MAX);
-            let r = resume_point(&bytes, b).with_context(|| format!("{name}"))?;
+            let r = resume_point(&bytes, b).with_context(|| name.clone())?;
             eprintln!(
                 "resuming {name} at byte {} (the command holding byte {b}; {} whole commands \
                  skipped) after a {}-byte state prologue",
