@@ -94,8 +94,9 @@ pub fn run(args: SendArgs) -> anyhow::Result<()> {
                 start
             };
             let commands = whole_commands_before(&bytes, delivered);
-            let input = if args.input.as_os_str() == "-" {
-                "- (the same stream again on standard input)".to_string()
+            let stdin = args.input.as_os_str() == "-";
+            let input = if stdin {
+                "-".to_string()
             } else {
                 shell_word(&args.input.display().to_string())
             };
@@ -103,11 +104,16 @@ pub fn run(args: SendArgs) -> anyhow::Result<()> {
                 message: format!(
                     "{name}: {} on {port_name}\ndelivered: {delivered} of {} bytes, {commands} \
                      whole commands\nresume with: tunnelvis send {input} --port {} {} \
-                     --resume-from {delivered}",
+                     --resume-from {delivered}{}",
                     e.failure,
                     bytes.len(),
                     shell_word(&port_name),
                     args.serial.to_flags(),
+                    if stdin {
+                        "\n(feed it the same stream again on standard input)"
+                    } else {
+                        ""
+                    },
                 ),
             }
             .into())
