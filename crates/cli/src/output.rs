@@ -145,19 +145,25 @@ impl PortWriter {
     /// The failure as a [`LineFailure`] (resume through a file: the stream is not kept).
     fn line_failure(&mut self) -> Option<anyhow::Error> {
         let e = self.sender.take_failure()?;
+        Some(self.resumable(&e))
+    }
+
+    fn resumable(&self, e: &wire::SendError) -> anyhow::Error {
         self.bar.abandon();
-        Some(anyhow::Error::new(LineFailure {
+        anyhow::Error::new(LineFailure {
             message: format!(
-                "{}: {}\nresume: write the same stream to a file (this command with -o FILE.tek \
-                 instead of --port), then run\n  tunnelvis send FILE.tek --port {} {} \
-                 --resume-from {}",
+                "{}: {}\ndelivered: {} bytes, {} whole commands\nresume: write the same stream \
+                 to a file (this command with -o FILE.tek instead of --port), then run\n  \
+                 tunnelvis send FILE.tek --port {} {} --resume-from {}",
                 self.path,
-                e,
+                e.failure,
+                e.delivered,
+                e.commands,
                 crate::serial_args::shell_word(&self.path),
                 self.serial.to_flags(),
                 e.delivered
             ),
-        }))
+        })
     }
 
     /// Wait for the line to drain; the sent line on stderr.
@@ -168,12 +174,7 @@ impl PortWriter {
                 eprintln!("{}", sent_line(&p, &self.path));
                 Ok(())
             }
-            Err(e) => {
-                self.bar.abandon();
-                Err(anyhow::Error::new(LineFailure {
-                    message: format!("{}: {e}", self.path),
-                }))
-            }
+            Err(e) => Err(self.resumable(&e)),
         }
     }
 }

@@ -5,8 +5,9 @@
 //!   echo, no CR/LF translation, no kernel IXON).
 //! * Bytes go into an input buffer of `--buffer BYTES` (2048) that the drawing drains at
 //!   `--drain BYTES_PER_S` (3840, a 38400-baud line) into the decoder and emulator; with XON/XOFF
-//!   flow control it sends XOFF at ¾ full and XON at ¼ ([`wire::InputBuffer`]), counted; with
-//!   `--flow rtscts` on a port it drops and raises RTS at the same levels.
+//!   flow control it sends XOFF at ¾ full and XON at ¼ ([`wire::InputBuffer`]), counted, and
+//!   reads the line as bytes come (what arrives while the buffer is full is kept and counted as
+//!   overrun); with `--flow rtscts` on a port it drops and raises RTS at the same levels.
 //! * `--snapshots DIR` writes `page-0001.png`, … as `view --pages` names them (each page erased
 //!   by PAGE, then the last screen) and `final.png`; `--http ADDR` serves the live view
 //!   ([`crate::live`]).
