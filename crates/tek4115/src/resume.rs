@@ -3,8 +3,10 @@
 //! skipped part had left it.
 //!
 //! * The restart point is the first byte of the command that holds `BYTE`, so the terminal
-//!   never sees half a command; inside a panel (BEGIN PANEL BOUNDARY … END PANEL) it is the
-//!   panel's BEGIN, because the vertices sent before the cut are part of the panel.
+//!   never sees half a command (a byte in undecodable garbage: the next command); inside a
+//!   panel (BEGIN PANEL BOUNDARY … END PANEL) it is the panel's BEGIN, because the vertices sent
+//!   before the cut are part of the panel; inside a polyline drawn in a dashed line style it is
+//!   the polyline's first command, so the dash pattern keeps its phase.
 //! * The prologue is computed by decoding the skipped bytes ([`crate::decode`]) and running them
 //!   through the emulator ([`crate::emulator::Emulator::line_state`]):
 //!   1. every SET COLOR MODE, SET SURFACE COLOR MAP and SET BACKGROUND COLOR, in stream order
@@ -138,6 +140,43 @@ pub fn whole_commands_before(bytes: &[u8], end: usize) -> usize {
         .count()
 }
 
+/// If `cmds[cut]` continues a connected polyline drawn in a dashed line style, the index of the
+/// command that started that polyline (MOVE, GS, …): the dash pattern runs on across the joints
+/// and restarts at a move (`emulator::vector`), so resuming mid-polyline after the prologue's
+/// MOVE would shift the dashes. Re-drawing the polyline's first segments repaints the same
+/// pixels.
+fn dashed_polyline_start(cmds: &[(usize, usize, Command)], cut: usize) -> Option<usize> {
+    let mut style = 0;
+    let mut mode = StreamMode::Alpha;
+    let mut dark = false;
+    let mut pen_start = None;
+    for (i, (_, _, c)) in cmds[..cut].iter().enumerate() {
+        match c {
+            Command::SetLineStyle(s) => style = *s,
+            Command::EnterVectorMode => {
+                dark = true;
+                pen_start = Some(i);
+            }
+            Command::VectorAddress(_) if mode == StreamMode::Vector => dark = false,
+            Command::VectorAddress(_)
+            | Command::Move(_)
+            | Command::DrawMarker(_)
+            | Command::GraphicText(_)
+            | Command::AlphaText(_)
+            | Command::Page
+            | Command::EndPanel => pen_start = Some(i),
+            _ => {}
+        }
+        mode = mode.after(c);
+    }
+    let continues = match cmds.get(cut).map(|c| &c.2) {
+        Some(Command::Draw(_)) => true,
+        Some(Command::VectorAddress(_)) => mode == StreamMode::Vector && !dark,
+        _ => false,
+    };
+    (continues && style != 0).then_some(pen_start).flatten()
+}
+
 /// Where to restart `bytes` so that the command holding byte `byte` is sent whole, and the
 /// prologue that restores the state the skipped part set up (module docs).
 pub fn resume_point(bytes: &[u8], byte: usize) -> Result<ResumePoint, ResumeError> {
@@ -160,6 +199,8 @@ pub fn resume_point(bytes: &[u8], byte: usize) -> Result<ResumePoint, ResumeErro
         }
     }
     if let Some(i) = open_panel {
+        cut = i;
+    } else if let Some(i) = dashed_polyline_start(&cmds, cut) {
         cut = i;
     }
     let start = cmds.get(cut).map_or(bytes.len(), |(s, _, _)| *s);
@@ -291,41 +332,87 @@ mod tests {
         e.finish().unwrap()
     }
 
-    /// Emulate `prefix`, forget the state but keep the screen (a new emulator whose framebuffer
-    /// is the old one is not constructible, so compare through a composite: the screen of
-    /// prologue + rest painted over the prefix's screen wherever it was drawn).
+    /// A terminal that drew `bytes[..start]`, lost its state but kept its screen, then got the
+    /// prologue and the rest, shows the whole stream's screen. Modelled without a way to reset
+    /// an emulator's state: the fresh emulator's drawing (non-zero indices) over the kept one's
+    /// screen, compared by colour-map index, with the final colour maps equal.
+    fn resumes_to_the_full_screen(bytes: &[u8], full: &Emulator, r: &ResumePoint) -> bool {
+        let mut kept = Emulator::new();
+        kept.run_stream(&bytes[..r.start]).unwrap();
+        let mut fresh = Emulator::new();
+        let mut resumed = r.prologue.clone();
+        resumed.extend_from_slice(&bytes[r.start..]);
+        fresh.run_stream(&resumed).unwrap();
+        fresh.palette() == full.palette()
+            && kept
+                .screen_indices()
+                .iter()
+                .zip(fresh.screen_indices())
+                .map(|(&k, &f)| if f != 0 { f } else { k })
+                .eq(full.screen_indices().iter().copied())
+    }
+
     #[test]
     fn every_cut_point_resumes_to_the_same_screen_on_a_kept_screen() {
         for opts in [EncoderOptions::plain(), EncoderOptions::compact()] {
             let bytes = stream(opts);
-            let full = crate::emulator::render_stream(&bytes).unwrap();
+            let mut full = Emulator::new();
+            full.run_stream(&bytes).unwrap();
             for byte in 0..bytes.len() {
                 let r = resume_point(&bytes, byte).unwrap();
-                assert!(r.start <= byte || r.start == bytes.len());
-                // The terminal drew the prefix, then lost its state: replay the prefix's
-                // drawing, reset to power-up state by a fresh emulator fed only the prologue…
-                let mut kept = Emulator::new();
-                kept.run_stream(&bytes[..r.start]).unwrap();
-                let mut fresh = Emulator::new();
-                let mut resumed = r.prologue.clone();
-                resumed.extend_from_slice(&bytes[r.start..]);
-                fresh.run_stream(&resumed).unwrap();
-                // … the composite (fresh where it drew, kept elsewhere) is the whole picture.
-                let (a, b) = (kept.screen_rgb(), fresh.screen_rgb());
-                let bg = fresh.palette()[0];
-                let composite = image::RgbImage::from_fn(a.width(), a.height(), |x, y| {
-                    let p = *b.get_pixel(x, y);
-                    if p.0 != [bg.r, bg.g, bg.b] {
-                        p
-                    } else {
-                        *a.get_pixel(x, y)
-                    }
-                });
+                assert!(r.start <= byte);
                 assert!(
-                    composite == full,
+                    resumes_to_the_full_screen(&bytes, &full, &r),
                     "cut at byte {byte} (restart {})",
                     r.start
                 );
+            }
+        }
+    }
+
+    /// gnuplot omits xy bytes everywhere (XyOmission::Always): cuts resume or are refused, never
+    /// resume wrongly.
+    #[test]
+    fn a_foreign_stream_resumes_exactly_or_is_refused() {
+        let bytes = std::fs::read(concat!(
+            env!("CARGO_MANIFEST_DIR"),
+            "/../../fixtures/emulator/gnuplot-demo.tek"
+        ))
+        .unwrap();
+        let mut full = Emulator::new();
+        full.run_stream(&bytes).unwrap();
+        let (mut resumed, mut refused) = (0, 0);
+        for byte in (0..bytes.len()).step_by(13) {
+            match resume_point(&bytes, byte) {
+                Ok(r) => {
+                    assert!(
+                        resumes_to_the_full_screen(&bytes, &full, &r),
+                        "cut at byte {byte}"
+                    );
+                    resumed += 1;
+                }
+                Err(ResumeError::Diverges { .. }) => refused += 1,
+                Err(e) => panic!("cut at byte {byte}: {e}"),
+            }
+        }
+        assert!(
+            resumed > 10 * refused,
+            "{resumed} resumed, {refused} refused"
+        );
+    }
+
+    proptest::proptest! {
+        #![proptest_config(proptest::prelude::ProptestConfig::with_cases(64))]
+        /// Arbitrary bytes never panic (a byte in undecodable garbage restarts at the next
+        /// command, possibly after it).
+        #[test]
+        fn arbitrary_bytes_never_panic(
+            bytes in proptest::collection::vec(proptest::prelude::any::<u8>(), 1..400),
+            cut in 0usize..400,
+        ) {
+            let cut = cut % bytes.len();
+            if let Ok(r) = resume_point(&bytes, cut) {
+                proptest::prop_assert!(r.start <= bytes.len());
             }
         }
     }
