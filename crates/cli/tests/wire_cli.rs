@@ -96,13 +96,9 @@ impl Term {
         }
     }
 
-    fn signal(&self, sig: &str) {
-        let ok = Command::new("kill")
-            .args([sig, &self.child.id().to_string()])
-            .status()
-            .expect("kill")
-            .success();
-        assert!(ok, "kill {sig}");
+    fn signal(&self, sig: nix::sys::signal::Signal) {
+        let pid = nix::unistd::Pid::from_raw(i32::try_from(self.child.id()).expect("pid"));
+        nix::sys::signal::kill(pid, sig).expect("signal term");
     }
 
     /// Wait for the end (within the limit); (exit ok, rest of stdout, stderr).
@@ -330,7 +326,7 @@ fn killing_the_receiver_is_resumable_and_the_resume_completes_the_picture() {
         .spawn()
         .expect("spawn send");
     std::thread::sleep(Duration::from_millis(1500));
-    term1.signal("-TERM");
+    term1.signal(nix::sys::signal::Signal::SIGTERM);
     let pty1 = term1.pty.clone();
     let (ok1, out1, err1) = term1.wait();
     assert!(ok1, "term: {err1}");
@@ -565,7 +561,7 @@ fn the_live_page_in_headless_chromium_shows_the_picture() {
         "no screenshot: {}",
         String::from_utf8_lossy(&out.stderr)
     );
-    term.signal("-TERM");
+    term.signal(nix::sys::signal::Signal::SIGTERM);
     let (ok, _, err) = term.wait();
     assert!(ok, "{err}");
 
@@ -588,4 +584,20 @@ fn the_live_page_in_headless_chromium_shows_the_picture() {
         "{outliers} pixels ({:.2} %) differ by more than {BROWSER_CHANNEL_TOLERANCE} levels",
         fraction * 100.0
     );
+}
+
+#[test]
+fn ctrl_c_ends_the_terminal_cleanly_with_its_snapshot() {
+    let _g = serial();
+    let s = Scratch::new("sigint");
+    let term = Term::start(&s.0, &["--snapshots", "shots"]);
+    std::thread::sleep(Duration::from_millis(300));
+    term.signal(nix::sys::signal::Signal::SIGINT);
+    let (ok, out, err) = term.wait();
+    assert!(ok, "{err}");
+    assert!(err.contains("stopped by a signal"), "{err}");
+    assert_eq!(received(&out), (0, sha256_hex(b"")));
+    let shot = rgb(&s.0.join("shots/final.png"));
+    assert_eq!(shot.dimensions(), (1280, 1024));
+    assert!(s.0.join("shots/page-0001.png").is_file());
 }
