@@ -239,10 +239,16 @@ impl Emulator {
         indices_to_rgb(self.fb.indices(), &self.palette())
     }
 
-    /// Pages erased so far (only with [`EmulatorOptions::keep_pages`]); the screen now is not
-    /// among them.
+    /// Pages erased so far and not yet taken (only with [`EmulatorOptions::keep_pages`]); the
+    /// screen now is not among them.
     pub fn pages(&self) -> &[PageSnapshot] {
         &self.pages
+    }
+
+    /// Take the pages erased since the last call (oldest first), so that a caller writing them
+    /// out as they complete holds at most one page in memory (a 1280 × 1024 page is 1.3 MB).
+    pub fn take_pages(&mut self) -> Vec<PageSnapshot> {
+        std::mem::take(&mut self.pages)
     }
 
     /// Whether anything was drawn since the last erase.
@@ -253,13 +259,6 @@ impl Emulator {
     /// The current terminal window.
     pub fn window(&self) -> Window {
         self.window
-    }
-
-    /// Remove and return the pages kept so far (with [`EmulatorOptions::keep_pages`]), so a
-    /// long-running terminal (`tunnelvis term --snapshots`) can save them as they come without
-    /// holding every page in memory. The page count in the summary is unchanged.
-    pub fn take_pages(&mut self) -> Vec<PageSnapshot> {
-        std::mem::take(&mut self.pages)
     }
 
     /// The state a resumed stream has to restore that no single command sets: the stream mode,
