@@ -1,8 +1,37 @@
-//! # mesh — general surface meshes with exact hidden-line removal (report §2.4)
+//! # mesh — surface meshes from any viewpoint with exact hidden-line removal (report §2.4)
 //!
-//! **Not built yet.** This crate is a placeholder so the workspace has the layout of
-//! `docs/design.md`; it exports nothing. The planned contents, for the issue that builds it:
-//! an observer (azimuth, elevation) with orthographic projection (`algorithms.md` §6), the
-//! surface of an `interp::Grid` split into the report's two triangles per cell, exact
-//! segment-versus-triangle occlusion with interval union (§7.2, curing Janssen's diagonal and
-//! tolerance defects) and Bresenham rasterisation for the report's "software lines".
+//! The report's "general surface mesh": the grid lines of a (refined) pressure surface seen by
+//! an observer at azimuth θ and elevation φ, hidden lines removed, drawn as terminal vectors
+//! ("hardware lines") or point by point ("software lines", Bresenham + RASTER WRITE).
+//!
+//! ## Viewing convention (one everywhere: crate, CLI, CSV, README)
+//! P = (x, y, s·z) with the vertical exaggeration s; toward-viewer e = (cosφ·cosθ, cosφ·sinθ,
+//! sinφ); screen right r = (−sinθ, cosθ, 0); screen up t = e × r = (−sinφ·cosθ, −sinφ·sinθ,
+//! cosφ); view coordinates **u = P·r, v = P·t**, depth **w = P·e, larger = nearer the viewer**.
+//! Orthographic as in the report; optional perspective with a distance ([`view`]). Fitting to a
+//! viewport happens afterwards and for drawing only ([`fit`]).
+//!
+//! ## Pipeline
+//! 1. [`surface::Surface::new`]: project every node once (shared bit-identically), list the
+//!    grid-line segments and the two triangles per cell (diagonal (i, j)–(i+1, j+1); NaN nodes
+//!    remove their cells).
+//! 2. [`hidden::visible_pieces`]: exact segment-versus-triangle occlusion with interval union
+//!    (exact `robust` predicates, closed triangles, strictly behind; no data-set tolerance),
+//!    bucketed in screen space ([`bins`]) so the cost is O(n²) for an n×n grid, not O(n⁴).
+//! 3. [`chain::chain_pieces`]: visible pieces joined into polylines along each grid line.
+//! 4. [`draw`]: a [`scene::Scene`] with hardware lines (polylines) or software lines
+//!    (Bresenham pixels, each with its own colour, as [`scene::pixels::PixelPath`]).
+
+pub mod bins;
+pub mod chain;
+pub mod draw;
+pub mod error;
+pub mod fit;
+pub mod hidden;
+pub mod surface;
+pub mod view;
+
+pub use error::MeshError;
+pub use hidden::{HiddenLineStats, VisiblePiece, Visibility, visible_pieces};
+pub use surface::Surface;
+pub use view::{Projector, View, ViewBasis};

@@ -18,6 +18,10 @@
 
 use std::path::Path;
 
+pub mod pixels;
+
+pub use pixels::{PixelPath, PixelPoint};
+
 /// Width of the Tektronix 4115B screen in pixels (Programming for the 4115B, UO TR-1984-012).
 pub const TEK4115_WIDTH: u32 = 1280;
 /// Height of the Tektronix 4115B screen in pixels.
@@ -228,6 +232,8 @@ pub enum Primitive {
     Raster(IndexedRaster),
     /// A text label.
     Text(TextLabel),
+    /// Pixels plotted one by one with their own colours ("software lines", [`pixels`]).
+    Pixels(PixelPath),
 }
 
 /// One page: a canvas, its colour map and what is drawn on it, in painting order.
@@ -300,6 +306,11 @@ impl Scene {
                     }
                 }
                 Primitive::Text(_) => {}
+                Primitive::Pixels(path) => {
+                    for q in &path.points {
+                        put(i64::from(q.x), i64::from(q.y), q.color);
+                    }
+                }
             }
         }
         buf

@@ -15,6 +15,12 @@
 //!      BOUNDARY at the first vertex, the other vertices (GS run in compact mode, DRAW each in
 //!      plain mode), END PANEL; clipped to the address space;
 //!    * rasters: [`Encoder::paint_raster`] with [`SceneEncodeOptions::raster`];
+//!    * pixel paths ("software lines"): BEGIN PIXEL OPERATIONS (as for rasters), SET PIXEL
+//!      VIEWPORT = the whole 1280×1024 screen, then per run of horizontally adjacent pixels
+//!      ([`scene::pixels::horizontal_runs`]) SET PIXEL BEAM POSITION at the run's left pixel
+//!      and RASTER WRITE of its colours. The viewport's lower-left corner is (0, 0), so the
+//!      beam position is the same whether the terminal reads it relative to the viewport (our
+//!      decision, [`crate::pixel::BEAM_POSITION_IS_ABSOLUTE`]) or absolute;
 //!    * text: MOVE to the origin, SET TEXT INDEX, SET GRAPHTEXT SIZE / ROTATION when they
 //!      change, SET GRAPHTEXT PRECISION 2 (stroke) once, GRAPHIC TEXT.
 //!
@@ -129,9 +135,47 @@ pub fn encode_scene(
             }
             Primitive::Raster(r) => enc.paint_raster(r, opts.raster)?,
             Primitive::Text(t) => text(&mut enc, &mut attrs, t)?,
+            Primitive::Pixels(path) => pixel_path(&mut enc, path)?,
         }
     }
     Ok(enc.finish_with_stats()?.1)
+}
+
+/// A [`scene::PixelPath`] as beam positions and RASTER WRITEs (module docs); pixels off the
+/// 1280×1024 screen are dropped, runs crossing its right edge are cut.
+fn pixel_path<W: io::Write>(enc: &mut Encoder<W>, path: &scene::PixelPath) -> io::Result<()> {
+    use crate::pixel::{ALU_REPLACE, PIXEL_SURFACE, SCENE_BITS_PER_PIXEL, pack_pixels};
+    let (w, h) = (scene::TEK4115_WIDTH, scene::TEK4115_HEIGHT);
+    let runs: Vec<_> = scene::pixels::horizontal_runs(&path.points)
+        .into_iter()
+        .filter(|r| r.0 < w && r.1 < h)
+        .collect();
+    let Some((ul, lr)) = crate::pixel::viewport_corners(0, 0, w, h) else {
+        return Ok(());
+    };
+    if runs.is_empty() {
+        return Ok(());
+    }
+    let bpp = SCENE_BITS_PER_PIXEL;
+    enc.command(&Command::BeginPixelOperations {
+        surface: PIXEL_SURFACE,
+        alu_mode: ALU_REPLACE,
+        bits_per_pixel: i16::from(bpp.get()),
+    })?;
+    enc.command(&Command::SetPixelViewport {
+        first: ul,
+        second: lr,
+    })?;
+    for (x, y, colors) in runs {
+        let n = colors.len().min((w - x) as usize);
+        // x < 1280, y < 1024 and n ≤ 1280 fit the 12-bit and i16 ranges
+        enc.command(&Command::SetPixelBeamPosition(Xy::new(x as u16, y as u16)))?;
+        enc.command(&Command::RasterWrite {
+            pixel_count: n as i16,
+            packed: pack_pixels(&colors[..n], bpp),
+        })?;
+    }
+    Ok(())
 }
 
 /// Attribute values already sent, so unchanged ones are not repeated.

@@ -1,0 +1,157 @@
+//! Uniform screen-space bucketing of triangles (`algorithms.md` §7.2 "a uniform screen-space
+//! bin grid"): each triangle is listed in every bin its (u, v) bounding box overlaps, in a
+//! compressed-row layout. A query visits the bins of a segment's bounding box and reports each
+//! overlapping triangle **once** without a visited set: a triangle is reported only from the
+//! first bin (lowest column, then row) of the overlap of its bin range with the query's.
+
+/// Bins per triangle aimed at: the bin side is the mean triangle bounding-box side, which keeps
+/// a short grid-line segment inside about 2 × 2 bins and a bin at a few triangles; the total
+/// bin count is capped at this many times the triangle count so memory stays linear.
+const MAX_BINS_PER_TRIANGLE: f64 = 4.0;
+
+/// A closed axis-aligned box `(u_min, v_min, u_max, v_max)`.
+pub type Bounds = (f64, f64, f64, f64);
+
+/// The bin grid.
+#[derive(Debug, Clone)]
+pub struct BinGrid {
+    origin: (f64, f64),
+    inv_size: (f64, f64),
+    cols: usize,
+    rows: usize,
+    /// `start[b]..start[b+1]` indexes `items` for bin b = row · cols + col.
+    start: Vec<u32>,
+    items: Vec<u32>,
+    /// Per triangle: its first bin column and row.
+    first_bin: Vec<(u32, u32)>,
+}
+
+impl BinGrid {
+    /// Bins over `extent` for triangles with bounding boxes `boxes`.
+    pub fn new(extent: Bounds, boxes: &[Bounds]) -> Self {
+        let (w, h) = ((extent.2 - extent.0).max(0.0), (extent.3 - extent.1).max(0.0));
+        let n = boxes.len().max(1) as f64;
+        let mean_side = if boxes.is_empty() {
+            1.0
+        } else {
+            boxes
+                .iter()
+                .map(|b| 0.5 * ((b.2 - b.0) + (b.3 - b.1)))
+                .sum::<f64>()
+                / n
+        };
+        let mut side = if mean_side > 0.0 { mean_side } else { w.max(h).max(1.0) };
+        // cap the bin count
+        let max_bins = (MAX_BINS_PER_TRIANGLE * n).max(1.0);
+        if (w / side + 1.0) * (h / side + 1.0) > max_bins {
+            side = ((w * h) / max_bins).sqrt().max(w.max(h) / max_bins).max(f64::MIN_POSITIVE);
+        }
+        let cols = ((w / side).floor() as usize + 1).clamp(1, 1 << 16);
+        let rows = ((h / side).floor() as usize + 1).clamp(1, 1 << 16);
+        let inv_size = (
+            if w > 0.0 { cols as f64 / w } else { 0.0 },
+            if h > 0.0 { rows as f64 / h } else { 0.0 },
+        );
+        let mut grid = Self {
+            origin: (extent.0, extent.1),
+            inv_size,
+            cols,
+            rows,
+            start: vec![0; cols * rows + 1],
+            items: Vec::new(),
+            first_bin: Vec::with_capacity(boxes.len()),
+        };
+        let ranges: Vec<_> = boxes.iter().map(|b| grid.range(b)).collect();
+        for &(c0, r0, c1, r1) in &ranges {
+            grid.first_bin.push((c0 as u32, r0 as u32));
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    grid.start[r * cols + c + 1] += 1;
+                }
+            }
+        }
+        for b in 0..cols * rows {
+            grid.start[b + 1] += grid.start[b];
+        }
+        let mut fill = grid.start.clone();
+        grid.items = vec![0; grid.start[cols * rows] as usize];
+        for (t, &(c0, r0, c1, r1)) in ranges.iter().enumerate() {
+            for r in r0..=r1 {
+                for c in c0..=c1 {
+                    let slot = &mut fill[r * cols + c];
+                    grid.items[*slot as usize] = t as u32;
+                    *slot += 1;
+                }
+            }
+        }
+        grid
+    }
+
+    fn cell(&self, value: f64, origin: f64, inv: f64, n: usize) -> usize {
+        let k = ((value - origin) * inv).floor();
+        if k.is_nan() || k < 0.0 {
+            0
+        } else {
+            (k as usize).min(n - 1)
+        }
+    }
+
+    /// Inclusive bin range `(c0, r0, c1, r1)` of a box (clamped to the grid).
+    fn range(&self, b: &Bounds) -> (usize, usize, usize, usize) {
+        (
+            self.cell(b.0, self.origin.0, self.inv_size.0, self.cols),
+            self.cell(b.1, self.origin.1, self.inv_size.1, self.rows),
+            self.cell(b.2, self.origin.0, self.inv_size.0, self.cols),
+            self.cell(b.3, self.origin.1, self.inv_size.1, self.rows),
+        )
+    }
+
+    /// Calls `f(triangle)` once for every triangle listed in a bin overlapped by `query`.
+    pub fn for_each_candidate(&self, query: &Bounds, mut f: impl FnMut(u32)) {
+        let (c0, r0, c1, r1) = self.range(query);
+        for r in r0..=r1 {
+            for c in c0..=c1 {
+                let b = r * self.cols + c;
+                for &t in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
+                    let (tc, tr) = self.first_bin[t as usize];
+                    if (tc as usize).max(c0) == c && (tr as usize).max(r0) == r {
+                        f(t);
+                    }
+                }
+            }
+        }
+    }
+
+    /// Number of bins.
+    pub fn bin_count(&self) -> usize {
+        self.cols * self.rows
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn every_overlapping_box_is_reported_exactly_once() {
+        let boxes: Vec<Bounds> = (0..200)
+            .map(|k| {
+                let u = (k * 37 % 101) as f64 * 0.1;
+                let v = (k * 53 % 89) as f64 * 0.1;
+                (u, v, u + (k % 7) as f64 * 0.3, v + (k % 5) as f64 * 0.4)
+            })
+            .collect();
+        let grid = BinGrid::new((0.0, 0.0, 13.0, 11.0), &boxes);
+        for q in [(1.0, 1.0, 2.0, 3.0), (0.0, 0.0, 13.0, 11.0), (5.5, 5.5, 5.5, 5.5)] {
+            let mut seen = vec![0; boxes.len()];
+            grid.for_each_candidate(&q, |t| seen[t as usize] += 1);
+            for (t, b) in boxes.iter().enumerate() {
+                let overlaps = b.0 <= q.2 && q.0 <= b.2 && b.1 <= q.3 && q.1 <= b.3;
+                assert!(seen[t] <= 1);
+                if overlaps {
+                    assert_eq!(seen[t], 1, "box {t} {b:?} vs {q:?}");
+                }
+            }
+        }
+    }
+}

@@ -1,0 +1,40 @@
+//! Typed errors of the mesh crate.
+
+/// Everything that can go wrong building or drawing a mesh.
+#[derive(Debug, thiserror::Error, PartialEq)]
+pub enum MeshError {
+    /// A viewing parameter is not finite (or an exaggeration / distance is not positive).
+    #[error("invalid view parameter {name} = {value}: {expected}")]
+    InvalidView {
+        /// Parameter name (`azimuth`, `elevation`, `exaggeration`, `distance`).
+        name: &'static str,
+        /// The value given.
+        value: f64,
+        /// What was expected.
+        expected: &'static str,
+    },
+    /// Perspective: a node lies at or behind the eye.
+    #[error(
+        "perspective distance {distance} puts the eye inside the surface (a node lies {depth} in front of the centre); use a larger distance"
+    )]
+    EyeInsideSurface {
+        /// The viewing distance from the centre of the data.
+        distance: f64,
+        /// The node's depth relative to the centre.
+        depth: f64,
+    },
+    /// The grid has no segment between two nodes with values: nothing to draw.
+    #[error("the grid has no two adjacent nodes with values: no mesh line to draw")]
+    NoSegments,
+    /// A grid is too large for 32-bit node indices.
+    #[error("grid of {0} nodes is too large (at most 2^32 − 1)")]
+    TooLarge(usize),
+    /// A viewport has no area.
+    #[error("viewport {width}×{height} has no area")]
+    EmptyViewport {
+        /// Width in pixels.
+        width: u32,
+        /// Height in pixels.
+        height: u32,
+    },
+}

@@ -1,0 +1,312 @@
+//! Exact hidden-line removal: segment versus triangle with exact predicates and interval union
+//! (`algorithms.md` §7.2; the cure for both faults of Janssen's method the report names in §2.4).
+//!
+//! For every grid-line segment A→B (view coordinates, [`crate::surface`]) and every triangle
+//! T the bin grid ([`crate::bins`]) offers:
+//!
+//! 1. **Screen coverage.** T is put counter-clockwise in (u, v); a triangle seen edge-on (zero
+//!    projected area, exact [`robust::orient2d`]) hides nothing. Each edge keeps the parameters
+//!    t with orient2d(E0, E1, A + t(B − A)) ≥ 0 — **closed** triangles; the signs are exact and
+//!    only the cut t* = o_A/(o_A − o_B) is rounded. An edge's orientation is always evaluated
+//!    with its endpoints in node-index order and negated when needed, so the two triangles
+//!    sharing an edge (a cell's diagonal) compute bit-identical cuts: the union has no crack.
+//! 2. **Depth.** The hidden part is where the segment is **strictly behind** T's plane. The
+//!    sign of exact [`robust::orient3d`](T0, T1, T2, X) in (u, v, w), T counter-clockwise, is
+//!    positive exactly when X lies below the plane, i.e. at smaller depth w (farther from the
+//!    viewer, since w grows toward the viewer). It is affine in t, so a sign change is cut at
+//!    its root. A segment lying in T's plane has orient3d ≡ 0 and is never hidden by T: a
+//!    segment is not hidden by its own cells (whose triangles also skip it by index).
+//! 3. **Union.** The hidden intervals are sorted and united; the drawn pieces are [0, 1] minus
+//!    the union, dropping pieces shorter than [`MIN_PIECE_PARAMETER`].
+//!
+//! No tolerance depends on the data: every decision (inside, outside, in front, behind,
+//! coplanar) is an exact sign; rounded numbers are only cut positions. Views from below need
+//! nothing special (the underside is a triangle like any other).
+//!
+//! **Complexity.** Building the bins is O(T + B) for T triangles and B bins (B ≤ 4T). Each
+//! segment tests the triangles listed in the bins its bounding box overlaps: O(S·k) in all for
+//! S segments, k the number of triangles near the segment in screen space — for an n×n grid
+//! seen obliquely k is about the number of surface layers over a point of the screen (a small
+//! constant for a smooth surface), so the cost grows as O(n²), against Janssen's all-pairs
+//! O(S·T) = O(n⁴). Triangles entirely behind a segment (largest vertex depth ≤ the segment's
+//! smallest) are rejected before any predicate. Segments run in parallel (rayon); the output
+//! does not depend on the thread count.
+
+use rayon::prelude::*;
+use robust::{Coord, Coord3D, orient2d, orient3d};
+
+use crate::bins::{BinGrid, Bounds};
+use crate::surface::{NodeId, Segment, Surface};
+
+/// Visible pieces shorter than this fraction of their segment are dropped. Such slivers arise
+/// only where two hidden intervals meet at a cut computed from different edges (rounded cut
+/// positions differ in the last bits); 1e-9 of a segment is far below a pixel for any segment
+/// shorter than a million pixels, and is relative, so it is the same for every data set.
+pub const MIN_PIECE_PARAMETER: f64 = 1e-9;
+
+/// Segments handed to one parallel task.
+const SEGMENTS_PER_TASK: usize = 512;
+
+/// One maximal visible piece of one grid-line segment: parameters `t0 < t1` in [0, 1] along
+/// the segment from its node `a` to its node `b`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct VisiblePiece {
+    /// Index into [`Surface::segments`].
+    pub segment: u32,
+    /// Start parameter.
+    pub t0: f64,
+    /// End parameter.
+    pub t1: f64,
+}
+
+/// Counts of one hidden-line run (for the documentation of the complexity reached).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct HiddenLineStats {
+    /// Grid-line segments tested.
+    pub segments: u64,
+    /// Triangles that can hide (non-zero projected area).
+    pub triangles: u64,
+    /// Bins of the screen-space grid.
+    pub bins: u64,
+    /// Segment–triangle pairs that reached the exact predicates.
+    pub pairs_tested: u64,
+    /// Visible pieces output.
+    pub visible_pieces: u64,
+}
+
+/// The result: the visible pieces in segment order and the counts.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Visibility {
+    /// Visible pieces, ordered by segment then parameter.
+    pub pieces: Vec<VisiblePiece>,
+    /// Counts.
+    pub stats: HiddenLineStats,
+}
+
+/// A triangle prepared for testing: vertices counter-clockwise on screen, bounds, nearest depth.
+#[derive(Debug, Clone, Copy)]
+struct Occluder {
+    nodes: [NodeId; 3],
+    bounds: Bounds,
+    max_depth: f64,
+}
+
+fn c2(p: [f64; 3]) -> Coord<f64> {
+    Coord { x: p[0], y: p[1] }
+}
+fn c3(p: [f64; 3]) -> Coord3D<f64> {
+    Coord3D {
+        x: p[0],
+        y: p[1],
+        z: p[2],
+    }
+}
+
+/// Remove hidden lines from `surface` (module docs).
+pub fn visible_pieces(surface: &Surface) -> Visibility {
+    let nodes = surface.nodes();
+    let occluders: Vec<Occluder> = surface
+        .triangles()
+        .iter()
+        .filter_map(|t| {
+            let [a, b, c] = t.nodes;
+            let (pa, pb, pc) = (nodes[a as usize], nodes[b as usize], nodes[c as usize]);
+            let o = orient2d(c2(pa), c2(pb), c2(pc));
+            let nodes = if o > 0.0 {
+                [a, b, c]
+            } else if o < 0.0 {
+                [a, c, b]
+            } else {
+                return None; // edge-on: hides nothing
+            };
+            Some(Occluder {
+                nodes,
+                bounds: (
+                    pa[0].min(pb[0]).min(pc[0]),
+                    pa[1].min(pb[1]).min(pc[1]),
+                    pa[0].max(pb[0]).max(pc[0]),
+                    pa[1].max(pb[1]).max(pc[1]),
+                ),
+                max_depth: pa[2].max(pb[2]).max(pc[2]),
+            })
+        })
+        .collect();
+    let boxes: Vec<Bounds> = occluders.iter().map(|o| o.bounds).collect();
+    let bins = BinGrid::new(surface.view_bounds(), &boxes);
+    let segments = surface.segments();
+    let results: Vec<(Vec<VisiblePiece>, u64)> = segments
+        .par_chunks(SEGMENTS_PER_TASK)
+        .enumerate()
+        .map(|(chunk, segs)| {
+            let mut out = Vec::with_capacity(segs.len());
+            let mut hidden = Vec::new();
+            let mut pairs = 0u64;
+            for (k, &seg) in segs.iter().enumerate() {
+                let index = (chunk * SEGMENTS_PER_TASK + k) as u32;
+                hidden.clear();
+                pairs += hidden_intervals(nodes, &occluders, &bins, seg, &mut hidden);
+                complement(index, &mut hidden, &mut out);
+            }
+            (out, pairs)
+        })
+        .collect();
+    let mut pieces = Vec::with_capacity(segments.len());
+    let mut pairs_tested = 0;
+    for (p, n) in results {
+        pieces.extend(p);
+        pairs_tested += n;
+    }
+    let stats = HiddenLineStats {
+        segments: segments.len() as u64,
+        triangles: occluders.len() as u64,
+        bins: bins.bin_count() as u64,
+        pairs_tested,
+        visible_pieces: pieces.len() as u64,
+    };
+    Visibility { pieces, stats }
+}
+
+/// orient2d of `x` against the directed edge p→q, evaluated with the endpoints in node-index
+/// order (module docs, step 1) so both triangles of an edge get the same bits up to sign.
+fn edge_orientation(nodes: &[[f64; 3]], p: NodeId, q: NodeId, x: [f64; 3]) -> f64 {
+    if p < q {
+        orient2d(c2(nodes[p as usize]), c2(nodes[q as usize]), c2(x))
+    } else {
+        -orient2d(c2(nodes[q as usize]), c2(nodes[p as usize]), c2(x))
+    }
+}
+
+/// Pushes the parameter intervals of `seg` hidden by each candidate triangle; returns the number
+/// of pairs that reached the predicates.
+fn hidden_intervals(
+    nodes: &[[f64; 3]],
+    occluders: &[Occluder],
+    bins: &BinGrid,
+    seg: Segment,
+    hidden: &mut Vec<(f64, f64)>,
+) -> u64 {
+    let (a, b) = (nodes[seg.a as usize], nodes[seg.b as usize]);
+    let query = (a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1]));
+    let nearest_needed = a[2].min(b[2]);
+    let mut pairs = 0;
+    bins.for_each_candidate(&query, |t| {
+        let occ = &occluders[t as usize];
+        let bb = occ.bounds;
+        // closed boxes: anything outside cannot cover; a triangle wholly at or behind the
+        // segment's farthest point is never strictly in front of it.
+        if bb.0 > query.2 || bb.2 < query.0 || bb.1 > query.3 || bb.3 < query.1 {
+            return;
+        }
+        if occ.max_depth <= nearest_needed {
+            return;
+        }
+        let has = |n: NodeId| occ.nodes.contains(&n);
+        if has(seg.a) && has(seg.b) {
+            return; // the segment is an edge of this triangle: its own cell
+        }
+        pairs += 1;
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for e in 0..3 {
+            let (p, q) = (occ.nodes[e], occ.nodes[(e + 1) % 3]);
+            let oa = edge_orientation(nodes, p, q, a);
+            let ob = edge_orientation(nodes, p, q, b);
+            if oa < 0.0 && ob < 0.0 {
+                return;
+            }
+            if oa >= 0.0 && ob >= 0.0 {
+                continue;
+            }
+            let cut = oa / (oa - ob);
+            if oa < 0.0 {
+                lo = lo.max(cut);
+            } else {
+                hi = hi.min(cut);
+            }
+        }
+        if hi <= lo {
+            return;
+        }
+        let [t0, t1, t2] = occ.nodes.map(|n| c3(nodes[n as usize]));
+        // > 0: strictly below the plane of the counter-clockwise triangle = farther away
+        let ga = orient3d(t0, t1, t2, c3(a));
+        let gb = orient3d(t0, t1, t2, c3(b));
+        let (s, e) = match (ga > 0.0, gb > 0.0) {
+            (true, true) => (lo, hi),
+            (false, false) => return,
+            (true, false) => (lo, hi.min(ga / (ga - gb))),
+            (false, true) => (lo.max(ga / (ga - gb)), hi),
+        };
+        if e > s {
+            hidden.push((s, e));
+        }
+    });
+    pairs
+}
+
+/// [0, 1] minus the union of `hidden`, as pieces of segment `index` appended to `out`.
+fn complement(index: u32, hidden: &mut [(f64, f64)], out: &mut Vec<VisiblePiece>) {
+    hidden.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
+    let mut start = 0.0;
+    let mut push = |t0: f64, t1: f64| {
+        if t1 - t0 > MIN_PIECE_PARAMETER {
+            out.push(VisiblePiece {
+                segment: index,
+                t0,
+                t1,
+            });
+        }
+    };
+    for &(s, e) in hidden.iter() {
+        if s > start {
+            push(start, s);
+        }
+        if e > start {
+            start = e;
+        }
+    }
+    if start < 1.0 {
+        push(start, 1.0);
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::view::View;
+    use interp::Grid;
+
+    #[test]
+    fn orient3d_positive_means_farther_from_the_viewer() {
+        // counter-clockwise seen from +w (the viewer's side), point at smaller w
+        let t = [[0.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.0]].map(c3);
+        assert!(orient3d(t[0], t[1], t[2], c3([0.2, 0.2, -1.0])) > 0.0);
+        assert!(orient3d(t[0], t[1], t[2], c3([0.2, 0.2, 1.0])) < 0.0);
+    }
+
+    #[test]
+    fn union_and_complement() {
+        let mut out = Vec::new();
+        complement(3, &mut [(0.5, 0.7), (0.1, 0.2), (0.15, 0.3), (0.7, 0.8)], &mut out);
+        let got: Vec<_> = out.iter().map(|p| (p.t0, p.t1)).collect();
+        assert_eq!(got, vec![(0.0, 0.1), (0.3, 0.5), (0.8, 1.0)]);
+        out.clear();
+        complement(0, &mut [(0.0, 1.0)], &mut out);
+        assert!(out.is_empty());
+    }
+
+    #[test]
+    fn a_flat_plane_is_all_visible() {
+        let x = interp::linspace(0.0, 1.0, 6);
+        let g = Grid::from_fn(x.clone(), x, |x, y| 0.3 * x - 0.2 * y).unwrap();
+        for elevation in [25.0, 60.0, -30.0] {
+            let view = View {
+                elevation_deg: elevation,
+                ..View::default()
+            };
+            let s = Surface::new(&g, &view).unwrap();
+            let vis = visible_pieces(&s);
+            assert_eq!(vis.pieces.len(), s.segments().len());
+            assert!(vis.pieces.iter().all(|p| p.t0 == 0.0 && p.t1 == 1.0));
+        }
+    }
+}
