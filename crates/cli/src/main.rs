@@ -26,6 +26,8 @@ enum Command {
     Demo(cmd::demo::DemoArgs),
     /// Grid scattered pressure taps onto a regular grid with Akima's 1978 method (report §2.1).
     Grid(cmd::grid::GridArgs),
+    /// Surface mesh of a grid from any viewpoint, hidden lines removed exactly (report §2.4).
+    Mesh(cmd::mesh::MeshArgs),
     /// Refine a grid with shape-preserving splines and Coons patches (report §2.2).
     Refine(cmd::refine::RefineArgs),
     /// Render a particle-density volume with obstacles (report Ch. 3–4) to PNG or .tek.
@@ -41,6 +43,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Grid(a) => cmd::grid::run(a),
+        Command::Mesh(a) => cmd::mesh::run(a),
         Command::Refine(a) => cmd::refine::run(a),
         Command::Volume(a) => cmd::volume::run(a),
         Command::View(a) => cmd::view::run(a),

@@ -2,6 +2,7 @@
 
 pub mod demo;
 pub mod grid;
+pub mod mesh;
 pub mod refine;
 pub mod transcript;
 pub mod view;
