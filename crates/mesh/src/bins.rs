@@ -87,6 +87,19 @@ impl BinGrid {
         grid
     }
 
+    /// One bin holding every triangle (all-pairs testing).
+    pub fn single(boxes: &[Bounds]) -> Self {
+        Self {
+            origin: (0.0, 0.0),
+            inv_size: (0.0, 0.0),
+            cols: 1,
+            rows: 1,
+            start: vec![0, boxes.len() as u32],
+            items: (0..boxes.len() as u32).collect(),
+            first_bin: vec![(0, 0); boxes.len()],
+        }
+    }
+
     fn cell(&self, value: f64, origin: f64, inv: f64, n: usize) -> usize {
         let k = ((value - origin) * inv).floor();
         if k.is_nan() || k < 0.0 {

@@ -102,8 +102,25 @@ fn c3(p: [f64; 3]) -> Coord3D<f64> {
     }
 }
 
+/// How candidate triangles are found.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Bucketing {
+    /// The uniform screen-space bin grid (module docs): O(S·k).
+    #[default]
+    Uniform,
+    /// Every segment against every triangle (one bin): O(S·T), Janssen's cost. The same
+    /// predicates in the same order, so the same output bits; the reference for tests and the
+    /// benchmark's baseline.
+    AllPairs,
+}
+
 /// Remove hidden lines from `surface` (module docs).
 pub fn visible_pieces(surface: &Surface) -> Visibility {
+    visible_pieces_with(surface, Bucketing::Uniform)
+}
+
+/// [`visible_pieces`] with a choice of candidate search.
+pub fn visible_pieces_with(surface: &Surface, bucketing: Bucketing) -> Visibility {
     let nodes = surface.nodes();
     let occluders: Vec<Occluder> = surface
         .triangles()
@@ -132,7 +149,10 @@ pub fn visible_pieces(surface: &Surface) -> Visibility {
         })
         .collect();
     let boxes: Vec<Bounds> = occluders.iter().map(|o| o.bounds).collect();
-    let bins = BinGrid::new(surface.view_bounds(), &boxes);
+    let bins = match bucketing {
+        Bucketing::Uniform => BinGrid::new(surface.view_bounds(), &boxes),
+        Bucketing::AllPairs => BinGrid::single(&boxes),
+    };
     let segments = surface.segments();
     let results: Vec<(Vec<VisiblePiece>, u64)> = segments
         .par_chunks(SEGMENTS_PER_TASK)

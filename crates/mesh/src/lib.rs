@@ -32,6 +32,8 @@ pub mod surface;
 pub mod view;
 
 pub use error::MeshError;
-pub use hidden::{HiddenLineStats, VisiblePiece, Visibility, visible_pieces};
+pub use hidden::{
+    Bucketing, HiddenLineStats, VisiblePiece, Visibility, visible_pieces, visible_pieces_with,
+};
 pub use surface::Surface;
 pub use view::{Projector, View, ViewBasis};
