@@ -21,9 +21,17 @@ pub struct BinGrid {
     rows: usize,
     /// `start[b]..start[b+1]` indexes `items` for bin b = row · cols + col.
     start: Vec<u32>,
-    items: Vec<u32>,
-    /// Per triangle: its first bin column and row.
-    first_bin: Vec<(u32, u32)>,
+    /// Per listing: the triangle and its first bin column and row (kept beside it so the
+    /// once-only test needs no second lookup).
+    items: Vec<Entry>,
+}
+
+/// One listing of a triangle in a bin.
+#[derive(Debug, Clone, Copy, Default)]
+struct Entry {
+    triangle: u32,
+    first_col: u16,
+    first_row: u16,
 }
 
 impl BinGrid {
@@ -48,6 +56,7 @@ impl BinGrid {
         }
         let cols = ((w / side).floor() as usize + 1).clamp(1, 1 << 16);
         let rows = ((h / side).floor() as usize + 1).clamp(1, 1 << 16);
+        // (at most 2^16 columns and rows: indices 0..=65535 fit the u16 of an Entry)
         let inv_size = (
             if w > 0.0 { cols as f64 / w } else { 0.0 },
             if h > 0.0 { rows as f64 / h } else { 0.0 },
@@ -59,11 +68,9 @@ impl BinGrid {
             rows,
             start: vec![0; cols * rows + 1],
             items: Vec::new(),
-            first_bin: Vec::with_capacity(boxes.len()),
         };
         let ranges: Vec<_> = boxes.iter().map(|b| grid.range(b)).collect();
         for &(c0, r0, c1, r1) in &ranges {
-            grid.first_bin.push((c0 as u32, r0 as u32));
             for r in r0..=r1 {
                 for c in c0..=c1 {
                     grid.start[r * cols + c + 1] += 1;
@@ -74,12 +81,17 @@ impl BinGrid {
             grid.start[b + 1] += grid.start[b];
         }
         let mut fill = grid.start.clone();
-        grid.items = vec![0; grid.start[cols * rows] as usize];
+        grid.items = vec![Entry::default(); grid.start[cols * rows] as usize];
         for (t, &(c0, r0, c1, r1)) in ranges.iter().enumerate() {
             for r in r0..=r1 {
                 for c in c0..=c1 {
                     let slot = &mut fill[r * cols + c];
-                    grid.items[*slot as usize] = t as u32;
+                    // cols, rows ≤ 2^16, so bin indices fit u16
+                    grid.items[*slot as usize] = Entry {
+                        triangle: t as u32,
+                        first_col: c0 as u16,
+                        first_row: r0 as u16,
+                    };
                     *slot += 1;
                 }
             }
@@ -95,8 +107,13 @@ impl BinGrid {
             cols: 1,
             rows: 1,
             start: vec![0, boxes.len() as u32],
-            items: (0..boxes.len() as u32).collect(),
-            first_bin: vec![(0, 0); boxes.len()],
+            items: (0..boxes.len() as u32)
+                .map(|triangle| Entry {
+                    triangle,
+                    first_col: 0,
+                    first_row: 0,
+                })
+                .collect(),
         }
     }
 
@@ -125,10 +142,9 @@ impl BinGrid {
         for r in r0..=r1 {
             for c in c0..=c1 {
                 let b = r * self.cols + c;
-                for &t in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
-                    let (tc, tr) = self.first_bin[t as usize];
-                    if (tc as usize).max(c0) == c && (tr as usize).max(r0) == r {
-                        f(t);
+                for e in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
+                    if (e.first_col as usize).max(c0) == c && (e.first_row as usize).max(r0) == r {
+                        f(e.triangle);
                     }
                 }
             }

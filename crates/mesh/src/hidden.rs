@@ -225,11 +225,23 @@ fn hidden_intervals(
             return; // the segment is an edge of this triangle: its own cell
         }
         pairs += 1;
-        let (mut lo, mut hi) = (0.0f64, 1.0f64);
-        for e in 0..3 {
+        // 2-D coverage first (orient2d is cheaper than orient3d). Edges through a shared
+        // endpoint come first: there the endpoint's orientation is exactly 0 without a
+        // predicate, and a segment leaving the triangle's wedge at that vertex is done after
+        // one predicate.
+        let mut edges = [0usize, 1, 2];
+        let touches = |e: usize| {
             let (p, q) = (occ.nodes[e], occ.nodes[(e + 1) % 3]);
-            let oa = edge_orientation(nodes, p, q, a);
-            let ob = edge_orientation(nodes, p, q, b);
+            [p, q].iter().any(|&n| n == seg.a || n == seg.b)
+        };
+        edges.sort_by_key(|&e| !touches(e));
+        let (mut lo, mut hi) = (0.0f64, 1.0f64);
+        for e in edges {
+            let (p, q) = (occ.nodes[e], occ.nodes[(e + 1) % 3]);
+            // an endpoint that is a vertex of this edge lies on it: orientation exactly 0
+            let on = |n: NodeId| n == p || n == q;
+            let oa = if on(seg.a) { 0.0 } else { edge_orientation(nodes, p, q, a) };
+            let ob = if on(seg.b) { 0.0 } else { edge_orientation(nodes, p, q, b) };
             if oa < 0.0 && ob < 0.0 {
                 return;
             }
@@ -242,14 +254,16 @@ fn hidden_intervals(
             } else {
                 hi = hi.min(cut);
             }
+            if hi <= lo {
+                return;
+            }
         }
-        if hi <= lo {
-            return;
-        }
+        // Depth: strictly behind T's plane. An endpoint that is a vertex of T lies in its plane
+        // (exactly 0, no predicate needed).
         let [t0, t1, t2] = occ.nodes.map(|n| c3(nodes[n as usize]));
         // > 0: strictly below the plane of the counter-clockwise triangle = farther away
-        let ga = orient3d(t0, t1, t2, c3(a));
-        let gb = orient3d(t0, t1, t2, c3(b));
+        let ga = if has(seg.a) { 0.0 } else { orient3d(t0, t1, t2, c3(a)) };
+        let gb = if has(seg.b) { 0.0 } else { orient3d(t0, t1, t2, c3(b)) };
         let (s, e) = match (ga > 0.0, gb > 0.0) {
             (true, true) => (lo, hi),
             (false, false) => return,
