@@ -18,6 +18,8 @@
 
 use std::path::Path;
 
+pub mod palette;
+
 /// Width of the Tektronix 4115B screen in pixels (Programming for the 4115B, UO TR-1984-012).
 pub const TEK4115_WIDTH: u32 = 1280;
 /// Height of the Tektronix 4115B screen in pixels.
