@@ -1,5 +1,6 @@
-//! The built-in stroke font for GRAPHIC TEXT: our own single-stroke ("simplex") vector glyphs
-//! for printable ASCII 0x20..=0x7E.
+//! The stroke font for text labels: our own single-stroke ("simplex") vector glyphs for
+//! printable ASCII 0x20..=0x7E, shared by the `tek4115` emulator (GRAPHIC TEXT) and the direct
+//! render ([`crate::Scene::render_indices`]), so both draw exactly the same pixels.
 //!
 //! Glyph coordinates live on a small grid: x from 0 (left of the character box) to
 //! [`GLYPH_WIDTH`] = 4 (right), y from 0 (baseline) to [`GLYPH_HEIGHT`] = 6 (cap height),
@@ -116,6 +117,59 @@ const GLYPH_SOURCE: [&str; 95] = [
     "1,6.5 2,6 2,3.5 3,3 2,2.5 2,0 1,-0.5",                                 // }
     "0,3 1,4 3,3 4,4",                                                      // ~
 ];
+
+/// Character cell width per height of the GRAPHIC TEXT that sinks send for a
+/// [`crate::TextLabel`]: 39/59, the proportions of the `ESC M C B 7 C ; <` (39, 59, 12) size
+/// RAL and BRL send (`docs/tek4100-protocol.md` §5).
+pub const TEXT_WIDTH_PER_HEIGHT: f64 = 39.0 / 59.0;
+/// Inter-character spacing per height, 12/59 from the same command.
+pub const TEXT_SPACING_PER_HEIGHT: f64 = 12.0 / 59.0;
+
+/// The size and direction of a run of text, in the units of its origin (terminal units for the
+/// 4115): SET GRAPHTEXT SIZE's width, height and spacing, and SET GRAPHTEXT ROTATION.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct TextStyle {
+    /// Character box width.
+    pub width: f64,
+    /// Character box (cap) height.
+    pub height: f64,
+    /// Gap between character boxes.
+    pub spacing: f64,
+    /// Rotation, degrees counter-clockwise.
+    pub rotation_degrees: f64,
+}
+
+/// Lay `text` out from `origin` and call `stroke` with each glyph stroke's points, in the units
+/// of `origin` and `style`; returns the position after the last character.
+///
+/// Character `k` has its box's lower-left corner (on the baseline) at
+/// `origin + R(θ)·(k·(width + spacing), 0)`; a glyph point `(gx, gy)` lands at
+/// `corner + R(θ)·(gx·width/4, gy·height/6)`. Bytes outside printable ASCII draw as `?`.
+pub fn layout_text(
+    origin: (f64, f64),
+    style: &TextStyle,
+    text: &[u8],
+    mut stroke: impl FnMut(&[(f64, f64)]),
+) -> (f64, f64) {
+    let (sin, cos) = style.rotation_degrees.to_radians().sin_cos();
+    let rot = |x: f64, y: f64| (x * cos - y * sin, x * sin + y * cos);
+    let advance = style.width + style.spacing;
+    let (sx, sy) = (style.width / GLYPH_WIDTH, style.height / GLYPH_HEIGHT);
+    let mut pts = Vec::new();
+    for (k, &c) in text.iter().enumerate() {
+        let cell = k as f64 * advance;
+        for s in glyph(c) {
+            pts.clear();
+            pts.extend(s.iter().map(|&(gx, gy)| {
+                let (dx, dy) = rot(cell + gx * sx, gy * sy);
+                (origin.0 + dx, origin.1 + dy)
+            }));
+            stroke(&pts);
+        }
+    }
+    let (dx, dy) = rot(text.len() as f64 * advance, 0.0);
+    (origin.0 + dx, origin.1 + dy)
+}
 
 /// Parse one glyph spelling; `None` if it is malformed (the unit tests prove none is).
 fn parse_glyph(src: &str) -> Option<Glyph> {

@@ -18,6 +18,8 @@
 
 use std::path::Path;
 
+pub mod address;
+pub mod font;
 pub mod palette;
 
 /// Width of the Tektronix 4115B screen in pixels (Programming for the 4115B, UO TR-1984-012).
@@ -259,10 +261,12 @@ impl Scene {
         }
     }
 
-    /// Paint the scene's rasters, panels and polylines into an image of colour-map indices,
-    /// `width × height`, top row first (image order). Text labels are not painted here: only the
-    /// `tek4115` emulator carries the stroke font. Lines use Bresenham on rounded endpoints,
-    /// solid style only; panels are filled with the even-odd rule at pixel centres.
+    /// Paint the scene into an image of colour-map indices, `width × height`, top row first
+    /// (image order). Lines use Bresenham on rounded endpoints, solid style only; panels are
+    /// filled with the even-odd rule at pixel centres; text labels are drawn with the stroke
+    /// font ([`font`]) exactly as the 4115 sink sends them and the emulator draws them
+    /// ([`address::label_text_style`]: origin and size quantised to terminal units, each glyph
+    /// point rounded to its pixel).
     pub fn render_indices(&self) -> Vec<u8> {
         let (w, h) = (self.width as usize, self.height as usize);
         let mut buf = vec![self.background; w * h];
@@ -301,7 +305,19 @@ impl Scene {
                         }
                     }
                 }
-                Primitive::Text(_) => {}
+                Primitive::Text(t) => {
+                    let Some((origin, style)) = address::label_text_style(t) else {
+                        continue;
+                    };
+                    let origin = (f64::from(origin.0), f64::from(origin.1));
+                    font::layout_text(origin, &style, &address::label_bytes(t), |stroke| {
+                        let mut prev = None;
+                        for q in stroke.iter().map(|&q| address::terminal_to_pixel(q)) {
+                            bresenham(prev.unwrap_or(q), q, |x, y| put(x, y, t.color));
+                            prev = Some(q);
+                        }
+                    });
+                }
             }
         }
         buf

@@ -64,6 +64,15 @@ mod tests {
     use super::*;
 
     #[test]
+    fn scene_address_grid_is_this_window() {
+        assert_eq!(
+            DEFAULT_WINDOW.units_per_pixel(),
+            scene::address::UNITS_PER_PIXEL
+        );
+        assert_eq!(DEFAULT_WINDOW.lower_left, Xy::new(0, 0));
+    }
+
+    #[test]
     fn every_integer_pixel_round_trips_through_the_default_window() {
         let w = DEFAULT_WINDOW;
         for px in 0..TEK4115_WIDTH {

@@ -51,11 +51,7 @@ impl Default for SceneEncodeOptions {
     }
 }
 
-/// Character cell width per height of our GRAPHIC TEXT: 39/59, the proportions of the
-/// `ESC M C B 7 C ; <` (39, 59, 12) size RAL and BRL send (§5).
-pub const TEXT_WIDTH_PER_HEIGHT: f64 = 39.0 / 59.0;
-/// Inter-character spacing per height, 12/59 from the same command.
-pub const TEXT_SPACING_PER_HEIGHT: f64 = 12.0 / 59.0;
+pub use scene::font::{TEXT_SPACING_PER_HEIGHT, TEXT_WIDTH_PER_HEIGHT};
 /// SET GRAPHTEXT PRECISION 2 = stroke text, which scales and rotates (§5).
 pub const TEXT_PRECISION_STROKE: i16 = 2;
 
@@ -205,32 +201,17 @@ fn text<W: io::Write>(
     attrs: &mut Attributes,
     t: &scene::TextLabel,
 ) -> io::Result<()> {
-    let (ox, oy) = to_terminal(t.origin);
-    if !(0.0..=ADDRESS_MAX).contains(&ox) || !(0.0..=ADDRESS_MAX).contains(&oy) {
-        return Ok(()); // origin off the address space (or NaN): nothing to anchor the text at
-    }
-    let (_, uy) = DEFAULT_WINDOW.units_per_pixel();
-    let h = (t.height * uy).round().clamp(1.0, ADDRESS_MAX);
-    let size = (
-        (h * TEXT_WIDTH_PER_HEIGHT).round().max(1.0) as i16,
-        h as i16,
-        (h * TEXT_SPACING_PER_HEIGHT).round() as i16,
-    );
-    let rotation = Real::from_f64(t.rotation_degrees.rem_euclid(360.0)).unwrap_or_default();
-    let bytes: Vec<u8> = t
-        .text
-        .chars()
-        .map(|c| {
-            if (' '..='~').contains(&c) {
-                c as u8
-            } else {
-                b'?'
-            }
-        })
-        .collect();
-    if bytes.is_empty() {
+    // origin off the address space (or NaN), or nothing to draw: no text
+    let Some((origin, style)) = scene::address::label_text_style(t) else {
         return Ok(());
-    }
+    };
+    let size = (
+        style.width as i16,
+        style.height as i16,
+        style.spacing as i16,
+    );
+    let rotation = Real::from_f64(style.rotation_degrees).unwrap_or_default();
+    let bytes = scene::address::label_bytes(t);
     if attrs.text_index != Some(i16::from(t.color)) {
         enc.command(&Command::SetTextIndex(i16::from(t.color)))?;
         attrs.text_index = Some(i16::from(t.color));
@@ -251,7 +232,7 @@ fn text<W: io::Write>(
         enc.command(&Command::SetGraphtextPrecision(TEXT_PRECISION_STROKE))?;
         attrs.precision_sent = true;
     }
-    enc.command(&Command::Move(round((ox, oy))))?;
+    enc.command(&Command::Move(Xy::new(origin.0, origin.1)))?;
     for chunk in bytes.chunks(i16::MAX as usize) {
         enc.command(&Command::GraphicText(chunk.to_vec()))?;
     }

@@ -252,3 +252,33 @@ fn fractional_endpoints_land_within_one_pixel() {
         "{differing} of {lit} line pixels differ"
     );
 }
+
+#[test]
+fn text_labels_match_the_direct_render_exactly() {
+    let mut s = Scene::tek4115(palette());
+    for (k, (h, rot)) in [
+        (12.0, 0.0),
+        (18.5, 90.0),
+        (7.0, 0.0),
+        (30.0, 270.0),
+        (15.0, 180.0),
+    ]
+    .into_iter()
+    .enumerate()
+    {
+        s.items.push(Primitive::Text(scene::TextLabel {
+            origin: Point::new(100.3 + 200.0 * k as f64, 500.7 - 37.0 * k as f64),
+            height: h,
+            rotation_degrees: rot,
+            color: 200 + k as u8,
+            text: "Cp -0.25 x/c {ONERA} M6 é".into(),
+        }));
+    }
+    let direct = s.render_indices();
+    assert!(
+        direct.iter().filter(|&&c| c != 0).count() > 1000,
+        "text drawn"
+    );
+    let emu = emulate(&s, &SceneEncodeOptions::default());
+    assert!(emu.screen_indices() == direct.as_slice());
+}

@@ -23,7 +23,7 @@
 //! error.
 
 pub mod colour;
-pub mod font;
+pub use scene::font;
 pub mod framebuffer;
 pub mod marker;
 pub mod panel;
@@ -190,7 +190,7 @@ impl Emulator {
             line_style: 0,
             marker_type: 0,
             text_index: 1,
-            text_style: TextStyle::POWER_UP,
+            text_style: text::POWER_UP,
             fill: Fill::LineIndex,
             panel: None,
             dialog_enabled: !options.dialog_area_disabled,
