@@ -21,6 +21,7 @@ use std::path::Path;
 pub mod address;
 pub mod font;
 pub mod palette;
+pub mod svg;
 
 /// Width of the Tektronix 4115B screen in pixels (Programming for the 4115B, UO TR-1984-012).
 pub const TEK4115_WIDTH: u32 = 1280;
@@ -261,9 +262,23 @@ impl Scene {
         }
     }
 
+    /// Move every polyline and panel vertex and every text origin onto the scene position of
+    /// its nearest 4115 terminal address ([`address::snap`]), so that the direct render and
+    /// the emulator's screen of the `.tek` stream share every end point.
+    pub fn snap_to_terminal_addresses(&mut self) {
+        for item in &mut self.items {
+            match item {
+                Primitive::Polyline(p) => p.points.iter_mut().for_each(|q| *q = address::snap(*q)),
+                Primitive::Panel(p) => p.points.iter_mut().for_each(|q| *q = address::snap(*q)),
+                Primitive::Text(t) => t.origin = address::snap(t.origin),
+                Primitive::Raster(_) => {}
+            }
+        }
+    }
+
     /// Paint the scene into an image of colour-map indices, `width × height`, top row first
     /// (image order). Lines use Bresenham on rounded endpoints, solid style only; panels are
-    /// filled with the even-odd rule at pixel centres; text labels are drawn with the stroke
+    /// filled with the even-odd rule at pixel centres (vertices rounded to pixels); text labels are drawn with the stroke
     /// font ([`font`]) exactly as the 4115 sink sends them and the emulator draws them
     /// ([`address::label_text_style`]: origin and size quantised to terminal units, each glyph
     /// point rounded to its pixel).
@@ -389,15 +404,17 @@ pub fn bresenham(from: (i64, i64), to: (i64, i64), mut plot: impl FnMut(i64, i64
     }
 }
 
-/// Fill a polygon by the even-odd rule, sampling at pixel centres `(x + ½, y + ½)`.
+/// Fill a polygon by the even-odd rule, sampling at pixel centres `(x + ½, y + ½)`, with its
+/// vertices at their rounded pixel positions (as lines are, and as the emulator fills panels).
 fn fill_even_odd(points: &[Point], w: usize, h: usize, mut plot: impl FnMut(i64, i64)) {
     if points.len() < 3 {
         return;
     }
+    let px = |p: &Point| (p.x.round(), p.y.round());
     let edges: Vec<Edge> = points
         .iter()
         .zip(points.iter().cycle().skip(1))
-        .map(|(a, b)| ((a.x, a.y), (b.x, b.y)))
+        .map(|(a, b)| (px(a), px(b)))
         .collect();
     even_odd_spans(&edges, w as i64, h as i64, |x0, x1, y| {
         for x in x0..=x1 {

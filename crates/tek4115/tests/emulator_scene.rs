@@ -254,6 +254,36 @@ fn fractional_endpoints_land_within_one_pixel() {
 }
 
 #[test]
+fn snapped_fractional_endpoints_match_exactly() {
+    // the same fractional lines as above, snapped to terminal addresses: no pixel may differ
+    let mut s = Scene::tek4115(palette());
+    for k in 0..200 {
+        let t = f64::from(k);
+        s.items.push(Primitive::Polyline(Polyline {
+            points: vec![
+                Point::new(13.37 + t * 6.1, 20.5 + t * 0.77),
+                Point::new(40.49 + t * 5.3, 900.52 - t * 2.9),
+                Point::new(600.25 + t * 0.5, 700.5),
+            ],
+            color: 201,
+            style: LineStyle(0),
+        }));
+    }
+    s.items.push(Primitive::Panel(Panel {
+        points: vec![
+            Point::new(900.3, 100.49),
+            Point::new(1100.77, 130.5),
+            Point::new(1010.5, 400.51),
+        ],
+        fill: 202,
+        outline: Some(203),
+    }));
+    s.snap_to_terminal_addresses();
+    let emu = emulate(&s, &SceneEncodeOptions::default());
+    assert!(emu.screen_indices() == s.render_indices().as_slice());
+}
+
+#[test]
 fn text_labels_match_the_direct_render_exactly() {
     let mut s = Scene::tek4115(palette());
     for (k, (h, rot)) in [
