@@ -4,6 +4,9 @@
 use clap::{Parser, Subcommand};
 
 mod cmd;
+// Shared by the map commands (contour, mesh), wired in by them.
+#[allow(dead_code)]
+mod pressure_input;
 // Shared by every writer; parts are unused until each command is moved onto it (issue 8).
 #[allow(dead_code)]
 mod output;

@@ -141,7 +141,7 @@ fn demo_writes_everything_and_its_commands_rerun() {
     for (name, nodes) in [("onera_grid.csv", 41 * 41), ("onera_fine.csv", 321 * 321)] {
         let text = std::fs::read_to_string(out.join(name)).expect("grid csv");
         let mut lines = text.lines();
-        assert_eq!(lines.next(), Some("x,y,z"), "{name}");
+        assert_eq!(lines.next(), Some("x,y,cp"), "{name}");
         assert_eq!(lines.count(), nodes, "{name}");
     }
 

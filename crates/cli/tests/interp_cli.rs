@@ -78,9 +78,14 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
         std::fs::read_to_string(&a).unwrap(),
         std::fs::read_to_string(&b).unwrap(),
     );
-    assert_eq!(ta, tb);
+    // the value column keeps the name each input gives it; the nodes are the same
+    assert_eq!(
+        ta.split_once('\n').unwrap().1,
+        tb.split_once('\n').unwrap().1
+    );
+    assert_eq!(tb.lines().next(), Some("x,y,Cp"));
     let lines: Vec<&str> = ta.lines().collect();
-    assert_eq!(lines[0], "x,y,z");
+    assert_eq!(lines[0], "x,y,cp");
     assert_eq!(lines.len(), 1 + 21 * 11);
     // x fastest: the second row has the first y and the second x.
     assert!(lines[2].ends_with(&format!(

@@ -339,8 +339,27 @@ pub fn read_samples_csv(path: &Path, spec: &ColumnSpec, filters: &[RowFilter]) -
 
 /// Formats a grid as CSV text (header `x,y,z`, x fastest, `NaN` for missing values).
 pub fn grid_to_csv(grid: &Grid) -> String {
-    let mut s = String::with_capacity(grid.nx() * grid.ny() * 40 + 8);
-    s.push_str("x,y,z\n");
+    grid_to_csv_named(grid, "z")
+}
+
+/// [`grid_to_csv`] with the value column called `value_name` (header `x,y,<value_name>`), so a
+/// grid of `cp` stays `cp` through `grid` and `refine` (and a contour map's default title).
+/// A name that is empty or would break the header (comma, quote, line break) is written as `z`.
+pub fn grid_to_csv_named(grid: &Grid, value_name: &str) -> String {
+    let name = value_name.trim();
+    let name = if name.is_empty()
+        || name.contains([',', '"', '\n', '\r', '\t'])
+        || name.eq_ignore_ascii_case("x")
+        || name.eq_ignore_ascii_case("y")
+    {
+        "z"
+    } else {
+        name
+    };
+    let mut s = String::with_capacity(grid.nx() * grid.ny() * 40 + 8 + name.len());
+    s.push_str("x,y,");
+    s.push_str(name);
+    s.push('\n');
     use std::fmt::Write;
     for (j, &y) in grid.y().iter().enumerate() {
         for (i, &x) in grid.x().iter().enumerate() {
@@ -357,10 +376,44 @@ pub fn grid_to_csv(grid: &Grid) -> String {
 
 /// Writes a grid as CSV (see the module docs).
 pub fn write_grid_csv(grid: &Grid, path: &Path) -> Result<()> {
-    std::fs::write(path, grid_to_csv(grid)).map_err(|source| Error::Io {
+    write_grid_csv_named(grid, "z", path)
+}
+
+/// Writes a grid as CSV with the value column called `value_name` ([`grid_to_csv_named`]).
+pub fn write_grid_csv_named(grid: &Grid, value_name: &str, path: &Path) -> Result<()> {
+    std::fs::write(path, grid_to_csv_named(grid, value_name)).map_err(|source| Error::Io {
         path: path.into(),
         source,
     })
+}
+
+/// The value column of a grid table whose node columns are `x` and `y`: the only other column,
+/// or, when there are several, the one called `z`. This is how a grid written by
+/// [`grid_to_csv_named`] is read back without being told its value name.
+pub fn grid_value_column(table: &Table, x: &str, y: &str) -> Result<String> {
+    let (cx, cy) = (table.column(x)?, table.column(y)?);
+    let others: Vec<&String> = table
+        .header
+        .iter()
+        .enumerate()
+        .filter(|&(i, _)| i != cx && i != cy)
+        .map(|(_, h)| h)
+        .collect();
+    match others[..] {
+        [one] => Ok(one.trim().to_string()),
+        _ => others
+            .iter()
+            .find(|h| h.trim().eq_ignore_ascii_case("z"))
+            .map(|h| h.trim().to_string())
+            .ok_or_else(|| Error::Parse {
+                file: table.file.clone(),
+                line: 1,
+                column: 1,
+                message: format!(
+                    "cannot tell the grid's value column: besides {x:?} and {y:?} the header has {others:?} (want exactly one, or one called z)"
+                ),
+            }),
+    }
 }
 
 /// A grid from a parsed table with node columns `spec` (rows in any order; a complete lattice
@@ -420,8 +473,20 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
     }
     if line_of.len() != z.len() {
         let k = (0..z.len()).find(|k| !line_of.contains_key(k)).unwrap_or(0);
+        // the row whose x or y is shared by the fewest others: a jittered or stray node
+        let mut count_x: HashMap<u64, usize> = HashMap::new();
+        let mut count_y: HashMap<u64, usize> = HashMap::new();
+        for n in &nodes {
+            *count_x.entry(n.0.to_bits()).or_default() += 1;
+            *count_y.entry(n.1.to_bits()).or_default() += 1;
+        }
+        let line = nodes
+            .iter()
+            .min_by_key(|n| count_x[&n.0.to_bits()].min(count_y[&n.1.to_bits()]))
+            .map_or(1, |n| n.3);
         return Err(Error::IncompleteLattice {
             file: table.file.clone(),
+            line,
             x: xs[k % nx],
             y: ys[k / nx],
             nx,

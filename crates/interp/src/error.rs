@@ -78,11 +78,13 @@ pub enum Error {
     },
     /// Grid file rows do not form a complete rectilinear lattice.
     #[error(
-        "{file}: the nodes do not form a complete lattice: node (x = {x}, y = {y}) is missing ({nx} x values × {ny} y values expected, {rows} rows found)"
+        "{file}:{line}: the nodes do not form a complete regular lattice: node (x = {x}, y = {y}) is missing ({nx} x values × {ny} y values expected, {rows} rows found); the node on line {line} shares its x or y with the fewest others"
     )]
     IncompleteLattice {
         /// The file.
         file: String,
+        /// Line of the node whose x or y is shared by the fewest other nodes (the likely stray).
+        line: usize,
         /// x of the first missing node.
         x: f64,
         /// y of the first missing node.

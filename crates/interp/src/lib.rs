@@ -48,6 +48,7 @@ pub mod error;
 pub mod franke;
 pub mod grid;
 mod neighbours;
+pub mod planform;
 pub mod quadratic_spline;
 pub mod samples;
 pub mod tecplot;

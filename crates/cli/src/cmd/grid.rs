@@ -1,13 +1,14 @@
 //! `tunnelvis grid`: scattered pressure taps → regular grid with Akima's 1978 method
 //! (report §2.1). Input: CSV/whitespace text with a header, or Tecplot ASCII (`.tec`, `.dat`,
-//! `.plt`, or any file starting with TITLE/VARIABLES/ZONE). Output: grid CSV `x,y,z`, one row per
-//! node, x fastest, `NaN` where there is no value.
+//! `.plt`, or any file starting with TITLE/VARIABLES/ZONE). Output: grid CSV `x,y,<z column>`
+//! (the value column keeps its input name, e.g. `cp`), one row per node, x fastest, `NaN` where
+//! there is no value.
 
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use interp::akima::{AkimaInterpolant, AkimaMethod, AkimaOptions, DEFAULT_NCP};
-use interp::csv::{Table, write_grid_csv};
+use interp::csv::{Table, write_grid_csv_named};
 use interp::tecplot::TecplotData;
 use interp::{ColumnSpec, DuplicatePolicy, RowFilter, Samples, linspace};
 
@@ -16,7 +17,7 @@ use interp::{ColumnSpec, DuplicatePolicy, RowFilter, Samples, linspace};
 pub struct GridArgs {
     /// Scattered samples: CSV/TSV/whitespace text with a header, or Tecplot ASCII.
     pub input: PathBuf,
-    /// Output grid CSV (`x,y,z`, x fastest; `NaN` = no value).
+    /// Output grid CSV (`x,y,<value column>`, x fastest; `NaN` = no value).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Number of grid nodes in x.
@@ -25,6 +26,15 @@ pub struct GridArgs {
     /// Number of grid nodes in y.
     #[arg(long, default_value_t = 41)]
     pub ny: usize,
+    /// Which columns to read, which rows to keep and how to grid them.
+    #[command(flatten)]
+    pub taps: TapOptions,
+}
+
+/// How scattered taps are read and gridded: the columns and filters of `tunnelvis grid`,
+/// shared (flattened) by every command that reads tap files (`contour`, `mesh`).
+#[derive(clap::Args, Debug, Clone)]
+pub struct TapOptions {
     /// x range `A:B` of the grid (default: the data's bounding box). Use `--xrange=-1:1` for
     /// negative numbers.
     #[arg(long, value_name = "A:B")]
@@ -42,7 +52,7 @@ pub struct GridArgs {
     /// Column holding y.
     #[arg(long = "y", default_value = "y", value_name = "NAME")]
     pub y_column: String,
-    /// Column holding the value z (e.g. `cp`).
+    /// Column holding the value z (e.g. `cp`); the output grid's value column keeps this name.
     #[arg(long = "z", default_value = "z", value_name = "NAME")]
     pub z_column: String,
     /// Keep only rows where `COLUMN OP VALUE` holds (OP: = != < <= > >=); repeatable, all must
@@ -59,6 +69,88 @@ pub struct GridArgs {
     /// Merge samples at identical (x, y) into one with the mean value (default: error).
     #[arg(long)]
     pub merge_duplicates: bool,
+}
+
+impl TapOptions {
+    /// The x, y, z column names.
+    pub fn spec(&self) -> ColumnSpec {
+        ColumnSpec {
+            x: self.x_column.clone(),
+            y: self.y_column.clone(),
+            z: self.z_column.clone(),
+        }
+    }
+
+    /// The parsed `--filter` expressions.
+    pub fn row_filters(&self) -> anyhow::Result<Vec<RowFilter>> {
+        Ok(self
+            .filters
+            .iter()
+            .map(|f| RowFilter::parse(f))
+            .collect::<Result<_, _>>()?)
+    }
+}
+
+/// Scattered taps gridded onto `nx × ny` nodes with Akima (what `tunnelvis grid` writes).
+pub struct GriddedTaps {
+    /// The samples read (after filters).
+    pub samples: Samples,
+    /// The grid.
+    pub grid: interp::Grid,
+    /// What Akima reported.
+    pub report: interp::GridReport,
+}
+
+/// Read the taps of `input` with `taps`' columns and filters and grid them onto `nx × ny` nodes.
+pub fn grid_taps(
+    input: &std::path::Path,
+    nx: usize,
+    ny: usize,
+    taps: &TapOptions,
+) -> anyhow::Result<GriddedTaps> {
+    if nx < 2 || ny < 2 {
+        bail!("--nx and --ny must be at least 2 (got {nx} × {ny})");
+    }
+    let filters = taps.row_filters()?;
+    let samples = read_samples(input, &taps.spec(), &filters)?;
+    let Some(((x0, x1), (y0, y1))) = samples.bounding_box() else {
+        bail!(
+            "{}: no samples (after filters {:?})",
+            input.display(),
+            taps.filters
+        );
+    };
+    let (xa, xb) = match &taps.xrange {
+        Some(r) => parse_range(r, "--xrange")?,
+        None if x1 > x0 => (x0, x1),
+        None => bail!("all samples have x = {x0}; give --xrange"),
+    };
+    let (ya, yb) = match &taps.yrange {
+        Some(r) => parse_range(r, "--yrange")?,
+        None if y1 > y0 => (y0, y1),
+        None => bail!("all samples have y = {y0}; give --yrange"),
+    };
+    let options = AkimaOptions {
+        method: match taps.method {
+            Method::Akima1978 => AkimaMethod::Akima1978,
+            Method::Akima1996 => AkimaMethod::Akima1996,
+        },
+        ncp: taps.ncp,
+        extrapolate: taps.extrapolate,
+        duplicates: if taps.merge_duplicates {
+            DuplicatePolicy::Average
+        } else {
+            DuplicatePolicy::Reject
+        },
+    };
+    let akima = AkimaInterpolant::new(&samples, options)
+        .with_context(|| format!("gridding {}", input.display()))?;
+    let (grid, report) = akima.grid(linspace(xa, xb, nx), linspace(ya, yb, ny))?;
+    Ok(GriddedTaps {
+        samples,
+        grid,
+        report,
+    })
 }
 
 /// Which Akima variant `--method` selects.
@@ -89,7 +181,7 @@ pub(crate) fn parse_range(text: &str, what: &str) -> anyhow::Result<(f64, f64)> 
     Ok((a, b))
 }
 
-fn is_tecplot(path: &std::path::Path, text: &str) -> bool {
+pub(crate) fn is_tecplot(path: &std::path::Path, text: &str) -> bool {
     let ext = path
         .extension()
         .and_then(|e| e.to_str())
@@ -132,58 +224,12 @@ pub(crate) fn read_samples(
 
 /// Run `tunnelvis grid`.
 pub fn run(args: GridArgs) -> anyhow::Result<()> {
-    if args.nx < 2 || args.ny < 2 {
-        bail!(
-            "--nx and --ny must be at least 2 (got {} × {})",
-            args.nx,
-            args.ny
-        );
-    }
-    let spec = ColumnSpec {
-        x: args.x_column.clone(),
-        y: args.y_column.clone(),
-        z: args.z_column.clone(),
-    };
-    let filters: Vec<RowFilter> = args
-        .filters
-        .iter()
-        .map(|f| RowFilter::parse(f))
-        .collect::<Result<_, _>>()?;
-    let samples = read_samples(&args.input, &spec, &filters)?;
-    let Some(((x0, x1), (y0, y1))) = samples.bounding_box() else {
-        bail!(
-            "{}: no samples (after filters {:?})",
-            args.input.display(),
-            args.filters
-        );
-    };
-    let (xa, xb) = match &args.xrange {
-        Some(r) => parse_range(r, "--xrange")?,
-        None if x1 > x0 => (x0, x1),
-        None => bail!("all samples have x = {x0}; give --xrange"),
-    };
-    let (ya, yb) = match &args.yrange {
-        Some(r) => parse_range(r, "--yrange")?,
-        None if y1 > y0 => (y0, y1),
-        None => bail!("all samples have y = {y0}; give --yrange"),
-    };
-    let options = AkimaOptions {
-        method: match args.method {
-            Method::Akima1978 => AkimaMethod::Akima1978,
-            Method::Akima1996 => AkimaMethod::Akima1996,
-        },
-        ncp: args.ncp,
-        extrapolate: args.extrapolate,
-        duplicates: if args.merge_duplicates {
-            DuplicatePolicy::Average
-        } else {
-            DuplicatePolicy::Reject
-        },
-    };
-    let akima = AkimaInterpolant::new(&samples, options)
-        .with_context(|| format!("gridding {}", args.input.display()))?;
-    let (grid, report) = akima.grid(linspace(xa, xb, args.nx), linspace(ya, yb, args.ny))?;
-    write_grid_csv(&grid, &args.output)?;
+    let GriddedTaps {
+        samples,
+        grid,
+        report,
+    } = grid_taps(&args.input, args.nx, args.ny, &args.taps)?;
+    write_grid_csv_named(&grid, &args.taps.z_column, &args.output)?;
     eprintln!(
         "tunnelvis grid: {} samples ({} distinct, {} triangles) → {}×{} grid {}: {} nodes inside the data hull, {} extrapolated, {} without value",
         samples.len(),

@@ -1,12 +1,13 @@
 //! `tunnelvis refine`: refine a grid with McAllister–Roulier shape-preserving splines along
 //! every grid line and Coons patches in every cell (report §2.2). Reads and writes grid CSV
-//! (`x,y,z`, one row per node; rows in any order on input, x fastest on output).
+//! (`x,y,<value>`, one row per node; rows in any order on input, x fastest on output; the value
+//! column keeps its name).
 
 use std::path::PathBuf;
 
 use anyhow::bail;
 use interp::ColumnSpec;
-use interp::csv::{read_grid_csv, write_grid_csv};
+use interp::csv::{Table, grid_from_table, grid_value_column, write_grid_csv_named};
 
 /// Arguments of `tunnelvis refine`.
 #[derive(clap::Args, Debug)]
@@ -25,21 +26,31 @@ pub struct RefineArgs {
     /// Factor in y only (overrides --factor).
     #[arg(long)]
     pub fy: Option<usize>,
-    /// Column names of the grid file, `X,Y,Z` (default `x,y,z`).
-    #[arg(long, value_name = "X,Y,Z", default_value = "x,y,z")]
-    pub columns: String,
+    /// Column names of the grid file, `X,Y,Z` (default: `x`, `y` and the one other column,
+    /// whose name the output keeps, e.g. `cp`).
+    #[arg(long, value_name = "X,Y,Z")]
+    pub columns: Option<String>,
 }
 
 /// Run `tunnelvis refine`.
 pub fn run(args: RefineArgs) -> anyhow::Result<()> {
-    let cols: Vec<&str> = args.columns.split(',').map(str::trim).collect();
-    let [x, y, z] = cols[..] else {
-        bail!("--columns {:?}: expected three names X,Y,Z", args.columns);
-    };
-    let spec = ColumnSpec {
-        x: x.into(),
-        y: y.into(),
-        z: z.into(),
+    let table = Table::read(&args.input)?;
+    let spec = match &args.columns {
+        Some(columns) => {
+            let cols: Vec<&str> = columns.split(',').map(str::trim).collect();
+            let [x, y, z] = cols[..] else {
+                bail!("--columns {columns:?}: expected three names X,Y,Z");
+            };
+            ColumnSpec {
+                x: x.into(),
+                y: y.into(),
+                z: z.into(),
+            }
+        }
+        None => ColumnSpec {
+            z: grid_value_column(&table, "x", "y")?,
+            ..ColumnSpec::default()
+        },
     };
     let (kx, ky) = (
         args.fx.unwrap_or(args.factor),
@@ -48,9 +59,9 @@ pub fn run(args: RefineArgs) -> anyhow::Result<()> {
     if kx == 0 || ky == 0 {
         bail!("refinement factors must be at least 1 (got {kx} × {ky})");
     }
-    let grid = read_grid_csv(&args.input, &spec)?;
+    let grid = grid_from_table(&table, &spec)?;
     let fine = interp::refine(&grid, kx, ky)?;
-    write_grid_csv(&fine, &args.output)?;
+    write_grid_csv_named(&fine, &spec.z, &args.output)?;
     eprintln!(
         "tunnelvis refine: {}×{} → {}×{} grid {} ({} nodes without value)",
         grid.nx(),
