@@ -18,7 +18,11 @@
 
 use std::path::Path;
 
+pub mod address;
+pub mod font;
+pub mod palette;
 pub mod pixels;
+pub mod svg;
 
 pub use pixels::{PixelPath, PixelPoint};
 
@@ -263,10 +267,26 @@ impl Scene {
         }
     }
 
-    /// Paint the scene's rasters, panels and polylines into an image of colour-map indices,
-    /// `width × height`, top row first (image order). Text labels are not painted here: only the
-    /// `tek4115` emulator carries the stroke font. Lines use Bresenham on rounded endpoints,
-    /// solid style only; panels are filled with the even-odd rule at pixel centres.
+    /// Move every polyline and panel vertex and every text origin onto the scene position of
+    /// its nearest 4115 terminal address ([`address::snap`]), so that the direct render and
+    /// the emulator's screen of the `.tek` stream share every end point.
+    pub fn snap_to_terminal_addresses(&mut self) {
+        for item in &mut self.items {
+            match item {
+                Primitive::Polyline(p) => p.points.iter_mut().for_each(|q| *q = address::snap(*q)),
+                Primitive::Panel(p) => p.points.iter_mut().for_each(|q| *q = address::snap(*q)),
+                Primitive::Text(t) => t.origin = address::snap(t.origin),
+                Primitive::Raster(_) | Primitive::Pixels(_) => {}
+            }
+        }
+    }
+
+    /// Paint the scene into an image of colour-map indices, `width × height`, top row first
+    /// (image order). Lines use Bresenham on rounded endpoints, solid style only; panels are
+    /// filled with the even-odd rule at pixel centres (vertices rounded to pixels); text labels are drawn with the stroke
+    /// font ([`font`]) exactly as the 4115 sink sends them and the emulator draws them
+    /// ([`address::label_text_style`]: origin and size quantised to terminal units, each glyph
+    /// point rounded to its pixel).
     pub fn render_indices(&self) -> Vec<u8> {
         let (w, h) = (self.width as usize, self.height as usize);
         let mut buf = vec![self.background; w * h];
@@ -305,7 +325,19 @@ impl Scene {
                         }
                     }
                 }
-                Primitive::Text(_) => {}
+                Primitive::Text(t) => {
+                    let Some((origin, style)) = address::label_text_style(t) else {
+                        continue;
+                    };
+                    let origin = (f64::from(origin.0), f64::from(origin.1));
+                    font::layout_text(origin, &style, &address::label_bytes(t), |stroke| {
+                        let mut prev = None;
+                        for q in stroke.iter().map(|&q| address::terminal_to_pixel(q)) {
+                            bresenham(prev.unwrap_or(q), q, |x, y| put(x, y, t.color));
+                            prev = Some(q);
+                        }
+                    });
+                }
                 Primitive::Pixels(path) => {
                     for q in &path.points {
                         put(i64::from(q.x), i64::from(q.y), q.color);
@@ -382,15 +414,17 @@ pub fn bresenham(from: (i64, i64), to: (i64, i64), mut plot: impl FnMut(i64, i64
     }
 }
 
-/// Fill a polygon by the even-odd rule, sampling at pixel centres `(x + ½, y + ½)`.
+/// Fill a polygon by the even-odd rule, sampling at pixel centres `(x + ½, y + ½)`, with its
+/// vertices at their rounded pixel positions (as lines are, and as the emulator fills panels).
 fn fill_even_odd(points: &[Point], w: usize, h: usize, mut plot: impl FnMut(i64, i64)) {
     if points.len() < 3 {
         return;
     }
+    let px = |p: &Point| (p.x.round(), p.y.round());
     let edges: Vec<Edge> = points
         .iter()
         .zip(points.iter().cycle().skip(1))
-        .map(|(a, b)| ((a.x, a.y), (b.x, b.y)))
+        .map(|(a, b)| (px(a), px(b)))
         .collect();
     even_odd_spans(&edges, w as i64, h as i64, |x0, x1, y| {
         for x in x0..=x1 {
