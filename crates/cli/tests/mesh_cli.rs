@@ -156,8 +156,9 @@ fn emulator_screen_equals_the_direct_render() {
                 }
             }
         } else {
-            // vectors pass through 4096-address rounding: every lit pixel of one image lies
-            // within one pixel of a lit pixel of the other
+            // end points snapped to terminal addresses: the same pixels
+            assert!(direct == emulated, "hardware lines: emulator differs from the direct render");
+            // (and in any case every lit pixel within one pixel of the other's)
             let (a, b) = (lit(&direct), lit(&emulated));
             assert!(a.len() > 500);
             let near = |set: &[(i64, i64)], img: &RgbImage| {

@@ -55,6 +55,18 @@ pub struct Surface {
 impl Surface {
     /// Project `grid` with `view` and build its segments and triangles.
     pub fn new(grid: &Grid, view: &View) -> Result<Self, MeshError> {
+        Self::with_positions(grid, view, |x, y| (x, y))
+    }
+
+    /// [`Surface::new`] with every node (x, y) of the grid placed at `place(x, y)` in the
+    /// plane first — e.g. the physical wing planform of (x/c, η) nodes (`interp::planform`).
+    /// The topology (segments, cells, diagonals) stays the grid's; hidden-line removal does
+    /// not assume a rectilinear lattice.
+    pub fn with_positions(
+        grid: &Grid,
+        view: &View,
+        place: impl Fn(f64, f64) -> (f64, f64),
+    ) -> Result<Self, MeshError> {
         let (nx, ny) = (grid.nx(), grid.ny());
         let n = nx * ny;
         if n >= u32::MAX as usize {
@@ -62,22 +74,28 @@ impl Surface {
         }
         let (zlo, zhi) = grid.z_range().unwrap_or((0.0, 0.0));
         let (x, y) = (grid.x(), grid.y());
-        let lo = DVec3::new(x[0], y[0], zlo);
-        let hi = DVec3::new(x[nx - 1], y[ny - 1], zhi);
-        let projector = Projector::new(view, lo, hi)?;
         let z = grid.values().to_vec();
-        let mut coords = Vec::with_capacity(n);
-        for j in 0..ny {
-            for i in 0..nx {
-                let zz = z[j * nx + i];
-                coords.push(if zz.is_nan() {
-                    [f64::NAN; 3]
-                } else {
-                    projector.project(x[i], y[j], zz)?
-                });
+        let mut placed = Vec::with_capacity(n);
+        let (mut lo, mut hi) = (DVec3::splat(f64::INFINITY), DVec3::splat(f64::NEG_INFINITY));
+        for &yy in y {
+            for &xx in x {
+                let (px, py) = place(xx, yy);
+                placed.push((px, py));
+                lo = lo.min(DVec3::new(px, py, zlo));
+                hi = hi.max(DVec3::new(px, py, zhi));
             }
         }
-        let valid = |i: usize, j: usize| !z[j * nx + i].is_nan();
+        let projector = Projector::new(view, lo, hi)?;
+        let mut coords = Vec::with_capacity(n);
+        for (k, &(px, py)) in placed.iter().enumerate() {
+            let zz = z[k];
+            coords.push(if zz.is_nan() || !px.is_finite() || !py.is_finite() {
+                [f64::NAN; 3]
+            } else {
+                projector.project(px, py, zz)?
+            });
+        }
+        let valid = |i: usize, j: usize| !coords[j * nx + i][0].is_nan();
         let id = |i: usize, j: usize| (j * nx + i) as NodeId;
         let mut segments = Vec::new();
         for j in 0..ny {

@@ -1,8 +1,9 @@
 //! `tunnelvis mesh`: the report's general surface mesh (§2.4) — grid lines of a pressure surface
 //! seen from any azimuth/elevation, hidden lines removed exactly (`crates/mesh`), written by
 //! extension: `.tek` (hardware MOVE/DRAW lines or software Bresenham + RASTER WRITE lines, `-o -`
-//! for standard output), `.png` (direct render), `.csv` (the visible pieces in view
-//! coordinates). See `docs/mesh.md`.
+//! for standard output), `.png` (direct render), `.svg` (vectors), `.csv` (the visible pieces
+//! in view coordinates). Input: taps or a grid CSV through [`crate::pressure_input`]. See
+//! `docs/mesh.md`.
 //!
 //! CSV contract (issue 10 §5): header `u0,v0,u1,v1`, then one row per maximal visible piece of
 //! one grid-line segment between two adjacent nodes with values (never a cell diagonal), in view
@@ -15,21 +16,27 @@ use std::path::PathBuf;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
-use interp::ColumnSpec;
 use mesh::draw::{Coloring, DrawOptions, LineKind, draw_mesh};
 use mesh::{Surface, View, visible_pieces};
 
 use crate::output::{Destination, StreamSummary, check_output, write_png, write_with};
+use crate::pressure_input::PressureInputArgs;
 
 /// Output types by extension.
-const OUTPUT_TYPES: [&str; 3] = ["tek", "png", "csv"];
+const OUTPUT_TYPES: [&str; 4] = ["tek", "png", "svg", "csv"];
+/// Default refinement factor on taps (issue 10 §2).
+const TAPS_DEFAULT_FACTOR: usize = 4;
+/// Colours sampled from the palette for `--color-by z`.
+const HEIGHT_COLORS: usize = 64;
 
 /// Arguments of `tunnelvis mesh`.
 #[derive(clap::Args, Debug)]
 pub struct MeshArgs {
-    /// Input grid CSV (`x,y,z` as `tunnelvis grid`/`refine` write; NaN = no value).
-    pub input: PathBuf,
-    /// Output: `.tek`, `.png` or `.csv` (`-` = .tek on standard output).
+    /// Taps or a grid CSV, with `grid`'s column and filter flags, `--input grid|taps`,
+    /// `--nx --ny --factor` (`--factor` defaults to 4 on taps, 1 on a grid).
+    #[command(flatten)]
+    pub input: PressureInputArgs,
+    /// Output: `.tek`, `.png`, `.svg` or `.csv` (`-` = .tek on standard output).
     #[arg(short, long)]
     pub output: PathBuf,
     /// Azimuth θ in degrees (e = (cosφ·cosθ, cosφ·sinθ, sinφ) points toward the viewer).
@@ -48,22 +55,22 @@ pub struct MeshArgs {
     /// with RASTER WRITE, depth-cued).
     #[arg(long, value_enum, default_value_t = LinesArg::Hardware)]
     pub lines: LinesArg,
-    /// Refine the grid by splines + Coons patches, FACTOR × FACTOR sub-cells per cell (as
-    /// `refine`); 1 = draw the grid as given.
-    #[arg(long, default_value_t = 1)]
-    pub factor: usize,
     /// Canvas size in pixels, `WxH`.
     #[arg(long, default_value = "1280x1024", value_name = "WxH")]
     pub size: String,
     /// Draw −z (the aerodynamic "−Cp up" habit).
     #[arg(long)]
     pub negate: bool,
+    /// Draw the surface over the physical wing planform (needs taps with the columns
+    /// x_planform_m, y_span_m, local_chord_m; the grid's x, y are x/c and η).
+    #[arg(long)]
+    pub planform: bool,
     /// Colour the lines by height (`z`); default one colour (software lines depth-cued).
     #[arg(long, value_enum)]
     pub color_by: Option<ColorByArg>,
-    /// Column names of the grid file, `X,Y,Z`.
-    #[arg(long, value_name = "X,Y,Z", default_value = "x,y,z")]
-    pub columns: String,
+    /// Palette of `--color-by z`.
+    #[arg(long, default_value = "viridis", value_name = "NAME")]
+    pub palette: String,
     /// Colour coordinates of the .tek colour map: `percent` RGB 0–100 (default) or `machine`
     /// RGB 0–255.
     #[arg(long, value_enum, default_value_t = ColorCoordinatesArg::Percent)]
@@ -113,27 +120,6 @@ fn parse_size(text: &str) -> anyhow::Result<(u32, u32)> {
     Ok((parse(w, "width")?, parse(h, "height")?))
 }
 
-/// A colour ramp for `--color-by z` (blue → cyan → green → yellow → red), 64 entries.
-fn height_palette() -> Vec<scene::Rgb8> {
-    const STOPS: [(f64, [f64; 3]); 5] = [
-        (0.0, [0.0, 0.0, 255.0]),
-        (0.25, [0.0, 255.0, 255.0]),
-        (0.5, [0.0, 255.0, 0.0]),
-        (0.75, [255.0, 255.0, 0.0]),
-        (1.0, [255.0, 0.0, 0.0]),
-    ];
-    (0..64)
-        .map(|k| {
-            let f = k as f64 / 63.0;
-            let s = STOPS.windows(2).find(|w| f <= w[1].0).unwrap_or(&STOPS[3..5]);
-            let g = (f - s[0].0) / (s[1].0 - s[0].0);
-            let c: [u8; 3] =
-                std::array::from_fn(|i| (s[0].1[i] + g * (s[1].1[i] - s[0].1[i])).round() as u8);
-            scene::Rgb8::new(c[0], c[1], c[2])
-        })
-        .collect()
-}
-
 /// The scene-encoder options for the colour coordinates chosen.
 fn encode_options(coords: ColorCoordinatesArg) -> tek4115::SceneEncodeOptions {
     let mut o = tek4115::SceneEncodeOptions::default();
@@ -148,26 +134,25 @@ fn encode_options(coords: ColorCoordinatesArg) -> tek4115::SceneEncodeOptions {
 pub fn run(args: MeshArgs) -> anyhow::Result<()> {
     let ext = check_output(&args.output, &OUTPUT_TYPES, Some("tek"))?;
     let (width, height) = parse_size(&args.size)?;
-    if args.factor == 0 {
-        bail!("--factor must be at least 1");
-    }
-    let cols: Vec<&str> = args.columns.split(',').map(str::trim).collect();
-    let [x, y, z] = cols[..] else {
-        bail!("--columns {:?}: expected three names X,Y,Z", args.columns);
-    };
-    let spec = ColumnSpec {
-        x: x.into(),
-        y: y.into(),
-        z: z.into(),
-    };
-    let mut grid = interp::csv::read_grid_csv(&args.input, &spec)?;
-    if args.factor > 1 {
-        grid = interp::refine(&grid, args.factor, args.factor)?;
-    }
+    let palette = scene::palette::Palette::by_name(&args.palette).with_context(|| {
+        format!(
+            "--palette {:?}: unknown; use one of {}",
+            args.palette,
+            scene::palette::Palette::names()
+        )
+    })?;
+    let input = args.input.load(TAPS_DEFAULT_FACTOR)?;
+    let mut grid = input.fine;
     if args.negate {
         let (gx, gy, gz) = grid.into_parts();
         grid = interp::Grid::new(gx, gy, gz.into_iter().map(|v| -v).collect())?;
     }
+    let planform = if args.planform {
+        Some(interp::planform::Planform::fit(&args.input.planform_taps()?)?)
+    } else {
+        None
+    };
+    let input_name = args.input.input.display().to_string();
     let view = View {
         azimuth_deg: args.azimuth,
         elevation_deg: args.elevation,
@@ -175,8 +160,11 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
         perspective_distance: args.perspective,
     };
     let started = Instant::now();
-    let surface = Surface::new(&grid, &view)
-        .with_context(|| format!("{}: cannot build the mesh", args.input.display()))?;
+    let surface = match &planform {
+        Some(p) => Surface::with_positions(&grid, &view, |xc, eta| p.to_physical(xc, eta)),
+        None => Surface::new(&grid, &view),
+    }
+    .with_context(|| format!("{input_name}: cannot build the mesh"))?;
     let visibility = visible_pieces(&surface);
     let st = visibility.stats;
     eprintln!(
@@ -205,7 +193,7 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
     }
     let coloring = match args.color_by {
         Some(ColorByArg::Z) => Coloring::ByHeight {
-            palette: height_palette(),
+            palette: palette.sample(HEIGHT_COLORS),
             range: grid.z_range().unwrap_or((0.0, 1.0)),
         },
         None => Coloring::Single,
@@ -221,8 +209,19 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
         LinesArg::Hardware => LineKind::Hardware,
         LinesArg::Software => LineKind::Software,
     };
-    let scene = draw_mesh(&surface, &visibility, &opts_for(kind))?;
+    // hardware lines: end points on terminal addresses, so the PNG/SVG and the emulator's
+    // screen of the .tek share every one (software lines are whole pixels already)
+    let draw = |lines| -> anyhow::Result<scene::Scene> {
+        let mut s = draw_mesh(&surface, &visibility, &opts_for(lines))?;
+        s.snap_to_terminal_addresses();
+        Ok(s)
+    };
+    let scene = draw(kind)?;
     match ext.as_str() {
+        "svg" => write_with(&dest, |w| {
+            scene::svg::write_svg(&scene, scene::svg::SvgRasters::CellPolygons, w)?;
+            Ok(())
+        }),
         "png" => {
             let path = match &dest {
                 Destination::File(p) => p,
@@ -249,7 +248,7 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
                 LineKind::Hardware => LineKind::Software,
                 LineKind::Software => LineKind::Hardware,
             };
-            let other_scene = draw_mesh(&surface, &visibility, &opts_for(other))?;
+            let other_scene = draw(other)?;
             let o = tek4115::encode_scene(&other_scene, &enc, std::io::sink())?;
             let other_summary = StreamSummary {
                 bytes: o.bytes,
