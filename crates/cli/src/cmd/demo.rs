@@ -58,6 +58,7 @@ enum StepCommand {
     Volume(super::volume::VolumeArgs),
     View(super::view::ViewArgs),
     Transcript(super::transcript::TranscriptArgs),
+    Mesh(super::mesh::MeshArgs),
 }
 
 /// Print a command line, parse it with the real definitions and run it in `dir`.
@@ -74,6 +75,7 @@ fn step(dir: &Path, what: &str, args: &[&str]) -> anyhow::Result<()> {
         StepCommand::Volume(a) => super::volume::run(a),
         StepCommand::View(a) => super::view::run(a),
         StepCommand::Transcript(a) => transcript_to_file(a),
+        StepCommand::Mesh(a) => super::mesh::run(a),
     };
     std::env::set_current_dir(&here).context("cannot return to the starting directory")?;
     result.with_context(|| format!("demo step failed: tunnelvis {}", args.join(" ")))?;
@@ -255,10 +257,62 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         ],
     )?;
 
+    // 4. The general surface mesh (Ch. 2.4): ONERA upper-surface −Cp over the wing planform,
+    // hidden lines removed exactly, from above and from below, every output kind.
+    for (name, azimuth, elevation) in [("above", "30", "25"), ("below", "210", "-30")] {
+        let base = format!("onera_mesh_{name}");
+        let view = [
+            "onera_m6_test2308_cp.csv",
+            "--z",
+            "cp",
+            "--filter",
+            "surface=upper",
+            "--nx",
+            "21",
+            "--ny",
+            "15",
+            "--negate",
+            "--planform",
+            "--exaggerate",
+            "0.3",
+            "--azimuth",
+            azimuth,
+            "--elevation",
+            elevation,
+        ];
+        for (ext, lines) in [
+            ("png", "hardware"),
+            ("svg", "hardware"),
+            ("hardware.tek", "hardware"),
+            ("software.tek", "software"),
+        ] {
+            let out = format!("{base}.{ext}");
+            let mut args = vec!["mesh"];
+            args.extend(view);
+            args.extend(["--lines", lines, "-o", &out]);
+            step(
+                dir,
+                &format!("Ch. 2.4: ONERA M6 -Cp mesh from {name}, {lines} lines -> {out}"),
+                &args,
+            )?;
+        }
+        for lines in ["hardware", "software"] {
+            let tek = format!("{base}.{lines}.tek");
+            let screen = format!("{base}.{lines}_screen.png");
+            step(
+                dir,
+                &format!("decode the {lines}-lines stream with the emulator"),
+                &["view", &tek, "-o", &screen],
+            )?;
+        }
+    }
+
     eprintln!(
         "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/kitchen.png; \
          the grids are {0}/onera_grid.csv and {0}/onera_fine.csv.\n\
-         Not built yet (later issues): contour maps and hidden-line meshes of the grids, \
+         Hidden-line meshes: {0}/onera_mesh_above.png and {0}/onera_mesh_below.png (also .svg, \
+         .hardware.tek, .software.tek and the emulator's _screen.png).\n\
+         Not built yet (later issues): contour maps of the grids, \
          serial streaming, rotated views.",
         dir.display()
     );
