@@ -26,11 +26,25 @@ fn load(path: &Path) -> RgbImage {
 fn csv_of_a_flat_plane_has_every_grid_segment_in_view_coordinates() {
     let dir = Scratch::new("flat");
     // a tilted plane, 3 × 2 nodes: every segment visible from above
-    let input = dir.write("plane.csv", b"x,y,z\n0,0,0\n0.5,0,0.1\n1,0,0.2\n0,1,0.3\n0.5,1,0.4\n1,1,0.5\n");
+    let input = dir.write(
+        "plane.csv",
+        b"x,y,z\n0,0,0\n0.5,0,0.1\n1,0,0.2\n0,1,0.3\n0.5,1,0.4\n1,1,0.5\n",
+    );
     let out = dir.path("m.csv");
     let o = tunnelvis(
         None,
-        &["mesh", &input, "-o", out.to_str().unwrap(), "--azimuth", "-40", "--elevation", "35", "--exaggerate", "2"],
+        &[
+            "mesh",
+            &input,
+            "-o",
+            out.to_str().unwrap(),
+            "--azimuth",
+            "-40",
+            "--elevation",
+            "35",
+            "--exaggerate",
+            "2",
+        ],
         None,
     );
     assert!(o.ok, "{}", o.stderr);
@@ -49,14 +63,25 @@ fn csv_of_a_flat_plane_has_every_grid_segment_in_view_coordinates() {
         let v = -p.sin() * t.cos() * x - p.sin() * t.sin() * y + p.cos() * z;
         (u, v)
     };
-    let nodes = [(0.0, 0.0, 0.0), (0.5, 0.0, 0.1), (1.0, 0.0, 0.2), (0.0, 1.0, 0.3), (0.5, 1.0, 0.4), (1.0, 1.0, 0.5)];
+    let nodes = [
+        (0.0, 0.0, 0.0),
+        (0.5, 0.0, 0.1),
+        (1.0, 0.0, 0.2),
+        (0.0, 1.0, 0.3),
+        (0.5, 1.0, 0.4),
+        (1.0, 1.0, 0.5),
+    ];
     let expected = [(0, 1), (1, 2), (3, 4), (4, 5), (0, 3), (1, 4), (2, 5)];
     for (row, &(a, b)) in rows.iter().zip(expected.iter()) {
         let (na, nb) = (nodes[a], nodes[b]);
         let (u0, v0) = uv(na.0, na.1, na.2);
         let (u1, v1) = uv(nb.0, nb.1, nb.2);
         for (got, want) in row.iter().zip([u0, v0, u1, v1]) {
-            assert!((got - want).abs() < 1e-12, "{row:?} vs {:?}", (u0, v0, u1, v1));
+            assert!(
+                (got - want).abs() < 1e-12,
+                "{row:?} vs {:?}",
+                (u0, v0, u1, v1)
+            );
         }
     }
     // shortest round-trip: every field prints back to itself
@@ -77,7 +102,20 @@ fn csv_rows_are_visible_pieces_and_a_hidden_line_is_cut() {
         b"x,y,z\n0,0,0\n0,1,0\n0,2,0\n1,0,0\n1,1,0\n1,2,0\n2,0,0\n2,1,5\n2,2,0\n",
     );
     let out = dir.path("m.csv");
-    let o = tunnelvis(None, &["mesh", &input, "-o", out.to_str().unwrap(), "--azimuth", "0", "--elevation", "5"], None);
+    let o = tunnelvis(
+        None,
+        &[
+            "mesh",
+            &input,
+            "-o",
+            out.to_str().unwrap(),
+            "--azimuth",
+            "0",
+            "--elevation",
+            "5",
+        ],
+        None,
+    );
     assert!(o.ok, "{}", o.stderr);
     let text = std::fs::read_to_string(&out).unwrap();
     let n = text.lines().count() - 1;
@@ -93,13 +131,25 @@ fn tek_to_standard_output_with_both_summaries() {
     assert!(o.ok, "{}", o.stderr);
     assert!(o.stdout.starts_with('\u{1b}'), "a .tek stream on stdout");
     assert!(o.stderr.contains("stream: "), "{}", o.stderr);
-    assert!(o.stderr.contains("hardware lines: stream: "), "{}", o.stderr);
-    assert!(o.stderr.contains("software lines: stream: "), "{}", o.stderr);
+    assert!(
+        o.stderr.contains("hardware lines: stream: "),
+        "{}",
+        o.stderr
+    );
+    assert!(
+        o.stderr.contains("software lines: stream: "),
+        "{}",
+        o.stderr
+    );
     assert!(o.stderr.contains("at 9600 baud") && o.stderr.contains("at 38400 baud"));
 }
 
 fn transcript(tek: &Path) -> String {
-    let o = tunnelvis(None, &["transcript", "--max-values", "6", tek.to_str().unwrap()], None);
+    let o = tunnelvis(
+        None,
+        &["transcript", "--max-values", "6", tek.to_str().unwrap()],
+        None,
+    );
     assert!(o.ok, "{}", o.stderr);
     o.stdout
 }
@@ -112,7 +162,16 @@ fn transcripts_of_a_small_mesh_with_both_line_kinds() {
         let tek = dir.path(&format!("{lines}.tek"));
         let o = tunnelvis(
             None,
-            &["mesh", &input, "-o", tek.to_str().unwrap(), "--lines", lines, "--size", "160x128"],
+            &[
+                "mesh",
+                &input,
+                "-o",
+                tek.to_str().unwrap(),
+                "--lines",
+                lines,
+                "--size",
+                "160x128",
+            ],
             None,
         );
         assert!(o.ok, "{}", o.stderr);
@@ -137,27 +196,52 @@ fn emulator_screen_equals_the_direct_render() {
         for out in [&tek, &png] {
             let o = tunnelvis(
                 None,
-                &["mesh", &input, "-o", out.to_str().unwrap(), "--lines", lines, "--factor", "3", "--elevation", "-20"],
+                &[
+                    "mesh",
+                    &input,
+                    "-o",
+                    out.to_str().unwrap(),
+                    "--lines",
+                    lines,
+                    "--factor",
+                    "3",
+                    "--elevation",
+                    "-20",
+                ],
                 None,
             );
             assert!(o.ok, "{}", o.stderr);
         }
-        let o = tunnelvis(None, &["view", tek.to_str().unwrap(), "-o", emu.to_str().unwrap()], None);
+        let o = tunnelvis(
+            None,
+            &["view", tek.to_str().unwrap(), "-o", emu.to_str().unwrap()],
+            None,
+        );
         assert!(o.ok, "{}", o.stderr);
         let (direct, emulated) = (load(&png), load(&emu));
         assert_eq!(direct.dimensions(), emulated.dimensions());
         if lines == "software" {
             // the same pixels, sent one by one: the same lit pixels, colours equal up to the
             // RGB-percent colour map's quantisation (255/100 per level, half a level each way)
-            assert_eq!(lit(&direct), lit(&emulated), "software lines: other pixels lit");
+            assert_eq!(
+                lit(&direct),
+                lit(&emulated),
+                "software lines: other pixels lit"
+            );
             for (p, q) in direct.pixels().zip(emulated.pixels()) {
                 for k in 0..3 {
-                    assert!(p.0[k].abs_diff(q.0[k]) <= PERCENT_QUANTISATION, "{p:?} vs {q:?}");
+                    assert!(
+                        p.0[k].abs_diff(q.0[k]) <= PERCENT_QUANTISATION,
+                        "{p:?} vs {q:?}"
+                    );
                 }
             }
         } else {
             // end points snapped to terminal addresses: the same pixels
-            assert!(direct == emulated, "hardware lines: emulator differs from the direct render");
+            assert!(
+                direct == emulated,
+                "hardware lines: emulator differs from the direct render"
+            );
             // (and in any case every lit pixel within one pixel of the other's)
             let (a, b) = (lit(&direct), lit(&emulated));
             assert!(a.len() > 500);
@@ -175,7 +259,10 @@ fn emulator_screen_equals_the_direct_render() {
                     })
                 })
             };
-            assert!(near(&a, &emulated) && near(&b, &direct), "hardware lines differ by more than a pixel");
+            assert!(
+                near(&a, &emulated) && near(&b, &direct),
+                "hardware lines differ by more than a pixel"
+            );
         }
     }
 }
@@ -188,12 +275,108 @@ fn bad_input_and_outputs_are_named() {
     assert!(o.stderr.contains("no-such-grid.csv"), "{}", o.stderr);
     let input = dir.write("g.csv", SMALL_GRID.as_bytes());
     let o = tunnelvis(None, &["mesh", &input, "-o", "m.jpeg"], None);
-    assert!(!o.ok && o.stderr.contains("unknown output type"), "{}", o.stderr);
+    assert!(
+        !o.ok && o.stderr.contains("unknown output type"),
+        "{}",
+        o.stderr
+    );
     let bad = dir.write("bad.csv", b"x,y,z\n0,0,1\n1,0,oops\n");
-    let o = tunnelvis(None, &["mesh", &bad, "-o", dir.path("m.csv").to_str().unwrap()], None);
+    let o = tunnelvis(
+        None,
+        &["mesh", &bad, "-o", dir.path("m.csv").to_str().unwrap()],
+        None,
+    );
     assert!(!o.ok && o.stderr.contains("bad.csv"), "{}", o.stderr);
-    let o = tunnelvis(None, &["mesh", &input, "-o", dir.path("m.tek").to_str().unwrap(), "--size", "0x10"], None);
+    let o = tunnelvis(
+        None,
+        &[
+            "mesh",
+            &input,
+            "-o",
+            dir.path("m.tek").to_str().unwrap(),
+            "--size",
+            "0x10",
+        ],
+        None,
+    );
     assert!(!o.ok && o.stderr.contains("--size"), "{}", o.stderr);
-    let o = tunnelvis(None, &["mesh", &input, "-o", dir.path("m.tek").to_str().unwrap(), "--exaggerate", "0"], None);
+    let o = tunnelvis(
+        None,
+        &[
+            "mesh",
+            &input,
+            "-o",
+            dir.path("m.tek").to_str().unwrap(),
+            "--exaggerate",
+            "0",
+        ],
+        None,
+    );
     assert!(!o.ok && o.stderr.contains("exaggeration"), "{}", o.stderr);
+}
+
+#[test]
+fn onera_taps_over_the_planform_as_svg_and_png_coloured_by_height() {
+    let dir = Scratch::new("onera");
+    let taps =
+        Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/data/onera_m6_test2308_cp.csv");
+    let taps = taps.to_str().unwrap();
+    let view = [
+        "--z",
+        "cp",
+        "--filter",
+        "surface=upper",
+        "--nx",
+        "11",
+        "--ny",
+        "8",
+        "--negate",
+        "--planform",
+        "--exaggerate",
+        "0.3",
+        "--color-by",
+        "z",
+        "--elevation",
+        "-30",
+    ];
+    let svg = dir.path("m.svg");
+    let mut args = vec!["mesh", taps, "-o", svg.to_str().unwrap()];
+    args.extend(view);
+    let o = tunnelvis(None, &args, None);
+    assert!(o.ok, "{}", o.stderr);
+    let text = std::fs::read_to_string(&svg).unwrap();
+    assert!(
+        text.starts_with("<?xml") && text.contains("<polyline"),
+        "vectors in the SVG"
+    );
+    // several colours of the palette
+    let colours: std::collections::BTreeSet<&str> = text
+        .split("stroke=\"")
+        .skip(1)
+        .filter_map(|s| s.split('"').next())
+        .collect();
+    assert!(colours.len() > 5, "{colours:?}");
+    // factor 4 on taps: 11 × 8 → 41 × 29 nodes
+    assert!(o.stderr.contains("41×29 grid"), "{}", o.stderr);
+    let png = dir.path("m.png");
+    let mut args = vec![
+        "mesh",
+        taps,
+        "-o",
+        png.to_str().unwrap(),
+        "--lines",
+        "software",
+    ];
+    args.extend(view);
+    let o = tunnelvis(None, &args, None);
+    assert!(o.ok, "{}", o.stderr);
+    assert!(lit(&load(&png)).len() > 2000);
+    // --planform needs taps, not a grid
+    let grid = dir.write("g.csv", SMALL_GRID.as_bytes());
+    let o = tunnelvis(
+        None,
+        &["mesh", &grid, "--planform", "-o", png.to_str().unwrap()],
+        None,
+    );
+    assert!(!o.ok && o.stderr.contains("--planform"), "{}", o.stderr);
 }

@@ -37,7 +37,10 @@ struct Entry {
 impl BinGrid {
     /// Bins over `extent` for triangles with bounding boxes `boxes`.
     pub fn new(extent: Bounds, boxes: &[Bounds]) -> Self {
-        let (w, h) = ((extent.2 - extent.0).max(0.0), (extent.3 - extent.1).max(0.0));
+        let (w, h) = (
+            (extent.2 - extent.0).max(0.0),
+            (extent.3 - extent.1).max(0.0),
+        );
         let n = boxes.len().max(1) as f64;
         let mean_side = if boxes.is_empty() {
             1.0
@@ -48,11 +51,18 @@ impl BinGrid {
                 .sum::<f64>()
                 / n
         };
-        let mut side = if mean_side > 0.0 { mean_side } else { w.max(h).max(1.0) };
+        let mut side = if mean_side > 0.0 {
+            mean_side
+        } else {
+            w.max(h).max(1.0)
+        };
         // cap the bin count
         let max_bins = (MAX_BINS_PER_TRIANGLE * n).max(1.0);
         if (w / side + 1.0) * (h / side + 1.0) > max_bins {
-            side = ((w * h) / max_bins).sqrt().max(w.max(h) / max_bins).max(f64::MIN_POSITIVE);
+            side = ((w * h) / max_bins)
+                .sqrt()
+                .max(w.max(h) / max_bins)
+                .max(f64::MIN_POSITIVE);
         }
         let cols = ((w / side).floor() as usize + 1).clamp(1, 1 << 16);
         let rows = ((h / side).floor() as usize + 1).clamp(1, 1 << 16);
@@ -171,7 +181,11 @@ mod tests {
             })
             .collect();
         let grid = BinGrid::new((0.0, 0.0, 13.0, 11.0), &boxes);
-        for q in [(1.0, 1.0, 2.0, 3.0), (0.0, 0.0, 13.0, 11.0), (5.5, 5.5, 5.5, 5.5)] {
+        for q in [
+            (1.0, 1.0, 2.0, 3.0),
+            (0.0, 0.0, 13.0, 11.0),
+            (5.5, 5.5, 5.5, 5.5),
+        ] {
             let mut seen = vec![0; boxes.len()];
             grid.for_each_candidate(&q, |t| seen[t as usize] += 1);
             for (t, b) in boxes.iter().enumerate() {

@@ -16,7 +16,7 @@ use scene::{ColorMap, LineStyle, PixelPath, PixelPoint, Point, Polyline, Primiti
 use crate::chain::{chain_pieces, chain_points};
 use crate::error::MeshError;
 use crate::fit::{DEFAULT_MARGIN, Fit};
-use crate::hidden::{VisiblePiece, Visibility};
+use crate::hidden::{Visibility, VisiblePiece};
 use crate::surface::Surface;
 
 /// Grey levels of the software lines' depth cue (colour-map entries 1..=DEPTH_CUE_LEVELS).
@@ -152,7 +152,10 @@ pub fn draw_mesh(
         LineKind::Hardware => {
             let chains = chain_pieces(surface, pieces, |p| height_index(p, 0.5 * (p.t0 + p.t1)));
             for r in chains {
-                let color = height_index(&pieces[r.start], 0.5 * (pieces[r.start].t0 + pieces[r.start].t1));
+                let color = height_index(
+                    &pieces[r.start],
+                    0.5 * (pieces[r.start].t0 + pieces[r.start].t1),
+                );
                 let points = chain_points(surface, &pieces[r])
                     .into_iter()
                     .map(|q| {
@@ -170,7 +173,11 @@ pub fn draw_mesh(
         LineKind::Software => {
             let (wlo, whi) = surface.depth_range();
             let depth_index = |w: f64| -> u8 {
-                let f = if whi > wlo { ((w - wlo) / (whi - wlo)).clamp(0.0, 1.0) } else { 1.0 };
+                let f = if whi > wlo {
+                    ((w - wlo) / (whi - wlo)).clamp(0.0, 1.0)
+                } else {
+                    1.0
+                };
                 1 + (f * (DEPTH_CUE_LEVELS - 1) as f64).round() as u8
             };
             let (cw, ch) = (i64::from(opts.width), i64::from(opts.height));

@@ -49,6 +49,9 @@ impl Fit {
 
     /// Pixel position of view point (u, v).
     pub fn apply(&self, u: f64, v: f64) -> (f64, f64) {
-        (self.offset_x + u * self.scale, self.offset_y + v * self.scale)
+        (
+            self.offset_x + u * self.scale,
+            self.offset_y + v * self.scale,
+        )
     }
 }

@@ -206,7 +206,12 @@ fn hidden_intervals(
     hidden: &mut Vec<(f64, f64)>,
 ) -> u64 {
     let (a, b) = (nodes[seg.a as usize], nodes[seg.b as usize]);
-    let query = (a[0].min(b[0]), a[1].min(b[1]), a[0].max(b[0]), a[1].max(b[1]));
+    let query = (
+        a[0].min(b[0]),
+        a[1].min(b[1]),
+        a[0].max(b[0]),
+        a[1].max(b[1]),
+    );
     let nearest_needed = a[2].min(b[2]);
     let mut pairs = 0;
     bins.for_each_candidate(&query, |t| {
@@ -240,8 +245,16 @@ fn hidden_intervals(
             let (p, q) = (occ.nodes[e], occ.nodes[(e + 1) % 3]);
             // an endpoint that is a vertex of this edge lies on it: orientation exactly 0
             let on = |n: NodeId| n == p || n == q;
-            let oa = if on(seg.a) { 0.0 } else { edge_orientation(nodes, p, q, a) };
-            let ob = if on(seg.b) { 0.0 } else { edge_orientation(nodes, p, q, b) };
+            let oa = if on(seg.a) {
+                0.0
+            } else {
+                edge_orientation(nodes, p, q, a)
+            };
+            let ob = if on(seg.b) {
+                0.0
+            } else {
+                edge_orientation(nodes, p, q, b)
+            };
             if oa < 0.0 && ob < 0.0 {
                 return;
             }
@@ -262,8 +275,16 @@ fn hidden_intervals(
         // (exactly 0, no predicate needed).
         let [t0, t1, t2] = occ.nodes.map(|n| c3(nodes[n as usize]));
         // > 0: strictly below the plane of the counter-clockwise triangle = farther away
-        let ga = if has(seg.a) { 0.0 } else { orient3d(t0, t1, t2, c3(a)) };
-        let gb = if has(seg.b) { 0.0 } else { orient3d(t0, t1, t2, c3(b)) };
+        let ga = if has(seg.a) {
+            0.0
+        } else {
+            orient3d(t0, t1, t2, c3(a))
+        };
+        let gb = if has(seg.b) {
+            0.0
+        } else {
+            orient3d(t0, t1, t2, c3(b))
+        };
         let (s, e) = match (ga > 0.0, gb > 0.0) {
             (true, true) => (lo, hi),
             (false, false) => return,
@@ -320,7 +341,11 @@ mod tests {
     #[test]
     fn union_and_complement() {
         let mut out = Vec::new();
-        complement(3, &mut [(0.5, 0.7), (0.1, 0.2), (0.15, 0.3), (0.7, 0.8)], &mut out);
+        complement(
+            3,
+            &mut [(0.5, 0.7), (0.1, 0.2), (0.15, 0.3), (0.7, 0.8)],
+            &mut out,
+        );
         let got: Vec<_> = out.iter().map(|p| (p.t0, p.t1)).collect();
         assert_eq!(got, vec![(0.0, 0.1), (0.3, 0.5), (0.8, 1.0)]);
         out.clear();

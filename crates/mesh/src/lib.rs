@@ -33,7 +33,7 @@ pub mod view;
 
 pub use error::MeshError;
 pub use hidden::{
-    Bucketing, HiddenLineStats, VisiblePiece, Visibility, visible_pieces, visible_pieces_with,
+    Bucketing, HiddenLineStats, Visibility, VisiblePiece, visible_pieces, visible_pieces_with,
 };
 pub use surface::Surface;
 pub use view::{Projector, View, ViewBasis};

@@ -181,7 +181,12 @@ impl Surface {
     }
     /// The bounding box `(u_min, v_min, u_max, v_max)` of every node with a value.
     pub fn view_bounds(&self) -> (f64, f64, f64, f64) {
-        let mut b = (f64::INFINITY, f64::INFINITY, f64::NEG_INFINITY, f64::NEG_INFINITY);
+        let mut b = (
+            f64::INFINITY,
+            f64::INFINITY,
+            f64::NEG_INFINITY,
+            f64::NEG_INFINITY,
+        );
         for p in self.view.iter().filter(|p| !p[0].is_nan()) {
             b = (b.0.min(p[0]), b.1.min(p[1]), b.2.max(p[0]), b.3.max(p[1]));
         }

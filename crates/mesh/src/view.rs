@@ -63,7 +63,13 @@ pub struct ViewBasis {
 impl View {
     /// Checks the parameters: finite angles, finite positive exaggeration and distance.
     pub fn validate(&self) -> Result<(), MeshError> {
-        let bad = |name, value, expected| Err(MeshError::InvalidView { name, value, expected });
+        let bad = |name, value, expected| {
+            Err(MeshError::InvalidView {
+                name,
+                value,
+                expected,
+            })
+        };
         if !self.azimuth_deg.is_finite() {
             return bad("azimuth", self.azimuth_deg, "a finite angle in degrees");
         }
@@ -116,7 +122,11 @@ impl Projector {
         let basis = view.basis();
         let s = view.exaggeration;
         let perspective = view.perspective_distance.map(|d| {
-            let c = DVec3::new(0.5 * (lo.x + hi.x), 0.5 * (lo.y + hi.y), 0.5 * s * (lo.z + hi.z));
+            let c = DVec3::new(
+                0.5 * (lo.x + hi.x),
+                0.5 * (lo.y + hi.y),
+                0.5 * s * (lo.z + hi.z),
+            );
             (d, c, basis.project(c))
         });
         Ok(Self {

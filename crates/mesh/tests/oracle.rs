@@ -34,12 +34,7 @@ struct Report {
     violations: Vec<String>,
 }
 
-fn oracle_hidden(
-    nodes: &[[f64; 3]],
-    tris: &[[usize; 3]],
-    p: [f64; 3],
-    depth_slack: f64,
-) -> bool {
+fn oracle_hidden(nodes: &[[f64; 3]], tris: &[[usize; 3]], p: [f64; 3], depth_slack: f64) -> bool {
     for t in tris {
         let [a, b, c] = t.map(|k| nodes[k]);
         if p[0] < a[0].min(b[0]).min(c[0]) - 1e-9 * (1.0 + p[0].abs())
@@ -113,7 +108,7 @@ fn check(grid: &Grid, view: &View) -> Report {
             if verdict[k] {
                 rep.hidden_samples += 1;
             }
-            if drawn == !verdict[k] || k == 0 || k == m {
+            if drawn != verdict[k] || k == 0 || k == m {
                 continue;
             }
             let lo = k.saturating_sub(band);
@@ -171,9 +166,18 @@ fn two_bumps(n: usize) -> Grid {
 #[test]
 fn two_bumps_from_several_views_including_below() {
     let g = two_bumps(14);
-    for (az, el) in [(30.0, 25.0), (-60.0, 10.0), (135.0, 40.0), (30.0, -25.0), (200.0, -60.0)] {
+    for (az, el) in [
+        (30.0, 25.0),
+        (-60.0, 10.0),
+        (135.0, 40.0),
+        (30.0, -25.0),
+        (200.0, -60.0),
+    ] {
         let rep = assert_clean(&format!("bumps {az}/{el}"), &g, &view(az, el, 1.0));
-        assert!(rep.hidden_samples > 0 || el > 35.0, "{az}/{el}: nothing hidden");
+        assert!(
+            rep.hidden_samples > 0 || el > 35.0,
+            "{az}/{el}: nothing hidden"
+        );
     }
 }
 
@@ -184,7 +188,10 @@ fn a_surface_folding_over_itself_in_view() {
     let g = Grid::from_fn(x.clone(), x, |x, y| 0.25 * (9.0 * x).sin() * (1.0 + y)).unwrap();
     for (az, el) in [(5.0, 8.0), (170.0, 12.0), (-20.0, -10.0)] {
         let rep = assert_clean("ridges", &g, &view(az, el, 1.0));
-        assert!(rep.hidden_samples * 10 > rep.samples, "{az}/{el}: too little hidden");
+        assert!(
+            rep.hidden_samples * 10 > rep.samples,
+            "{az}/{el}: too little hidden"
+        );
     }
 }
 
@@ -198,7 +205,12 @@ fn very_flat_and_very_steep_cells() {
     assert_clean("steep", &g, &view(40.0, 30.0, 1e3));
     // a step between two plateaus, nearly vertical cells
     let x = linspace(0.0, 1.0, 12);
-    let step = Grid::from_fn(x.clone(), x, |x, y| if x + 0.3 * y > 0.6 { 50.0 } else { 0.0 }).unwrap();
+    let step = Grid::from_fn(
+        x.clone(),
+        x,
+        |x, y| if x + 0.3 * y > 0.6 { 50.0 } else { 0.0 },
+    )
+    .unwrap();
     assert_clean("step", &step, &view(-30.0, 20.0, 1.0));
     assert_clean("step from below", &step, &view(150.0, -20.0, 1.0));
 }
@@ -211,7 +223,13 @@ fn missing_nodes_remove_their_cells() {
         .values()
         .iter()
         .enumerate()
-        .map(|(k, &v)| if (k % 14 + k / 14) % 7 == 3 { f64::NAN } else { v })
+        .map(|(k, &v)| {
+            if (k % 14 + k / 14) % 7 == 3 {
+                f64::NAN
+            } else {
+                v
+            }
+        })
         .collect();
     let g = Grid::new(x.clone(), x, z).unwrap();
     assert_clean("holes", &g, &view(30.0, 20.0, 1.0));
@@ -248,14 +266,20 @@ fn a_far_line_on_a_near_cells_diagonal_is_hidden() {
     assert!(
         vis.pieces.iter().all(|p| p.segment as usize != far),
         "the far line on the diagonal must be hidden: {:?}",
-        vis.pieces.iter().filter(|p| p.segment as usize == far).collect::<Vec<_>>()
+        vis.pieces
+            .iter()
+            .filter(|p| p.segment as usize == far)
+            .collect::<Vec<_>>()
     );
     assert_clean("diagonal", &g, &v);
 }
 
 #[test]
 fn the_onera_m6_upper_surface() {
-    let path = concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/data/onera_m6_test2308_cp.csv");
+    let path = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/data/onera_m6_test2308_cp.csv"
+    );
     let table = interp::csv::Table::read(std::path::Path::new(path)).unwrap();
     let spec = ColumnSpec {
         x: "x".into(),
@@ -279,4 +303,3 @@ fn the_onera_m6_upper_surface() {
         assert_clean("onera", &g, &view(az, el, 0.3));
     }
 }
-

@@ -72,7 +72,14 @@ mod tests {
 
     #[test]
     fn runs_follow_rows_in_both_directions() {
-        let pts = [p(3, 1, 1), p(4, 1, 2), p(5, 1, 3), p(6, 2, 4), p(5, 2, 5), p(4, 2, 6)];
+        let pts = [
+            p(3, 1, 1),
+            p(4, 1, 2),
+            p(5, 1, 3),
+            p(6, 2, 4),
+            p(5, 2, 5),
+            p(4, 2, 6),
+        ];
         assert_eq!(
             horizontal_runs(&pts),
             vec![(3, 1, vec![1, 2, 3]), (4, 2, vec![6, 5, 4])]

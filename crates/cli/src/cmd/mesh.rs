@@ -148,7 +148,9 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
         grid = interp::Grid::new(gx, gy, gz.into_iter().map(|v| -v).collect())?;
     }
     let planform = if args.planform {
-        Some(interp::planform::Planform::fit(&args.input.planform_taps()?)?)
+        Some(interp::planform::Planform::fit(
+            &args.input.planform_taps()?,
+        )?)
     } else {
         None
     };
