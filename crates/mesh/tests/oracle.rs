@@ -182,6 +182,19 @@ fn two_bumps_from_several_views_including_below() {
 }
 
 #[test]
+fn perspective_views() {
+    let g = two_bumps(14);
+    for (az, el, d) in [(30.0, 25.0, 4.0), (120.0, -35.0, 3.0)] {
+        let v = View {
+            perspective_distance: Some(d),
+            ..view(az, el, 1.0)
+        };
+        let rep = assert_clean(&format!("perspective {az}/{el}/{d}"), &g, &v);
+        assert!(rep.hidden_samples > 0);
+    }
+}
+
+#[test]
 fn a_surface_folding_over_itself_in_view() {
     // ridges seen from low elevation: the projection overlaps itself many times
     let x = linspace(0.0, 1.0, 16);
