@@ -5,6 +5,9 @@ use clap::{Parser, Subcommand};
 
 mod cmd;
 mod live;
+// Shared by the map commands (contour, mesh), wired in by them.
+#[allow(dead_code)]
+mod pressure_input;
 // Shared by every writer; parts are unused until each command is moved onto it (issue 8).
 #[allow(dead_code)]
 mod output;
@@ -28,6 +31,8 @@ enum Command {
     Demo(cmd::demo::DemoArgs),
     /// Grid scattered pressure taps onto a regular grid with Akima's 1978 method (report §2.1).
     Grid(cmd::grid::GridArgs),
+    /// Surface mesh of a grid from any viewpoint, hidden lines removed exactly (report §2.4).
+    Mesh(cmd::mesh::MeshArgs),
     /// Refine a grid with shape-preserving splines and Coons patches (report §2.2).
     Refine(cmd::refine::RefineArgs),
     /// Render a particle-density volume with obstacles (report Ch. 3–4) to PNG or .tek.
@@ -48,6 +53,7 @@ fn main() -> std::process::ExitCode {
     let result = match cli.command {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Grid(a) => cmd::grid::run(a),
+        Command::Mesh(a) => cmd::mesh::run(a),
         Command::Refine(a) => cmd::refine::run(a),
         Command::Volume(a) => cmd::volume::run(a),
         Command::View(a) => cmd::view::run(a),

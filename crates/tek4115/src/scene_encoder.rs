@@ -15,6 +15,12 @@
 //!      BOUNDARY at the first vertex, the other vertices (GS run in compact mode, DRAW each in
 //!      plain mode), END PANEL; clipped to the address space;
 //!    * rasters: [`Encoder::paint_raster`] with [`SceneEncodeOptions::raster`];
+//!    * pixel paths ("software lines"): BEGIN PIXEL OPERATIONS (as for rasters), SET PIXEL
+//!      VIEWPORT = the whole 1280×1024 screen, then per run of horizontally adjacent pixels
+//!      ([`scene::pixels::horizontal_runs`]) SET PIXEL BEAM POSITION at the run's left pixel
+//!      and RASTER WRITE of its colours. The viewport's lower-left corner is (0, 0), so the
+//!      beam position is the same whether the terminal reads it relative to the viewport (our
+//!      decision, [`crate::pixel::BEAM_POSITION_IS_ABSOLUTE`]) or absolute;
 //!    * text: MOVE to the origin, SET TEXT INDEX, SET GRAPHTEXT SIZE / ROTATION when they
 //!      change, SET GRAPHTEXT PRECISION 2 (stroke) once, GRAPHIC TEXT.
 //!
@@ -52,11 +58,7 @@ impl Default for SceneEncodeOptions {
     }
 }
 
-/// Character cell width per height of our GRAPHIC TEXT: 39/59, the proportions of the
-/// `ESC M C B 7 C ; <` (39, 59, 12) size RAL and BRL send (§5).
-pub const TEXT_WIDTH_PER_HEIGHT: f64 = 39.0 / 59.0;
-/// Inter-character spacing per height, 12/59 from the same command.
-pub const TEXT_SPACING_PER_HEIGHT: f64 = 12.0 / 59.0;
+pub use scene::font::{TEXT_SPACING_PER_HEIGHT, TEXT_WIDTH_PER_HEIGHT};
 /// SET GRAPHTEXT PRECISION 2 = stroke text, which scales and rotates (§5).
 pub const TEXT_PRECISION_STROKE: i16 = 2;
 
@@ -134,9 +136,50 @@ pub fn encode_scene(
             }
             Primitive::Raster(r) => enc.paint_raster(r, opts.raster)?,
             Primitive::Text(t) => text(&mut enc, &mut attrs, t)?,
+            Primitive::Pixels(path) => pixel_path(&mut enc, path)?,
         }
     }
     Ok(enc.finish_with_stats()?.1)
+}
+
+/// A [`scene::PixelPath`] as beam positions and RASTER WRITEs (module docs); pixels off the
+/// 1280×1024 screen are dropped, runs crossing its right edge are cut.
+fn pixel_path<W: io::Write>(
+    enc: &mut Encoder<W>,
+    path: &scene::PixelPath,
+) -> Result<(), EncodeError> {
+    use crate::pixel::{ALU_REPLACE, PIXEL_SURFACE, SCENE_BITS_PER_PIXEL, pack_pixels};
+    let (w, h) = (scene::TEK4115_WIDTH, scene::TEK4115_HEIGHT);
+    let runs: Vec<_> = scene::pixels::horizontal_runs(&path.points)
+        .into_iter()
+        .filter(|r| r.0 < w && r.1 < h)
+        .collect();
+    let Some((ul, lr)) = crate::pixel::viewport_corners(0, 0, w, h) else {
+        return Ok(());
+    };
+    if runs.is_empty() {
+        return Ok(());
+    }
+    let bpp = SCENE_BITS_PER_PIXEL;
+    enc.command(&Command::BeginPixelOperations {
+        surface: PIXEL_SURFACE,
+        alu_mode: ALU_REPLACE,
+        bits_per_pixel: i16::from(bpp.get()),
+    })?;
+    enc.command(&Command::SetPixelViewport {
+        first: ul,
+        second: lr,
+    })?;
+    for (x, y, colors) in runs {
+        let n = colors.len().min((w - x) as usize);
+        // x < 1280, y < 1024 and n ≤ 1280 fit the 12-bit and i16 ranges
+        enc.command(&Command::SetPixelBeamPosition(Xy::new(x as u16, y as u16)))?;
+        enc.command(&Command::RasterWrite {
+            pixel_count: n as i16,
+            packed: pack_pixels(&colors[..n], bpp),
+        })?;
+    }
+    Ok(())
 }
 
 /// Attribute values already sent, so unchanged ones are not repeated.
@@ -218,32 +261,17 @@ fn text<W: io::Write>(
     attrs: &mut Attributes,
     t: &scene::TextLabel,
 ) -> Result<(), EncodeError> {
-    let (ox, oy) = to_terminal(t.origin);
-    if !(0.0..=ADDRESS_MAX).contains(&ox) || !(0.0..=ADDRESS_MAX).contains(&oy) {
-        return Ok(()); // origin off the address space (or NaN): nothing to anchor the text at
-    }
-    let (_, uy) = DEFAULT_WINDOW.units_per_pixel();
-    let h = (t.height * uy).round().clamp(1.0, ADDRESS_MAX);
-    let size = (
-        (h * TEXT_WIDTH_PER_HEIGHT).round().max(1.0) as i16,
-        h as i16,
-        (h * TEXT_SPACING_PER_HEIGHT).round() as i16,
-    );
-    let rotation = Real::from_f64(t.rotation_degrees.rem_euclid(360.0)).unwrap_or_default();
-    let bytes: Vec<u8> = t
-        .text
-        .chars()
-        .map(|c| {
-            if (' '..='~').contains(&c) {
-                c as u8
-            } else {
-                b'?'
-            }
-        })
-        .collect();
-    if bytes.is_empty() {
+    // origin off the address space (or NaN), or nothing to draw: no text
+    let Some((origin, style)) = scene::address::label_text_style(t) else {
         return Ok(());
-    }
+    };
+    let size = (
+        style.width as i16,
+        style.height as i16,
+        style.spacing as i16,
+    );
+    let rotation = Real::from_f64(style.rotation_degrees).unwrap_or_default();
+    let bytes = scene::address::label_bytes(t);
     if attrs.text_index != Some(i16::from(t.color)) {
         enc.command(&Command::SetTextIndex(i16::from(t.color)))?;
         attrs.text_index = Some(i16::from(t.color));
@@ -264,7 +292,7 @@ fn text<W: io::Write>(
         enc.command(&Command::SetGraphtextPrecision(TEXT_PRECISION_STROKE))?;
         attrs.precision_sent = true;
     }
-    enc.command(&Command::Move(round((ox, oy))))?;
+    enc.command(&Command::Move(Xy::new(origin.0, origin.1)))?;
     for chunk in bytes.chunks(i16::MAX as usize) {
         enc.command(&Command::GraphicText(chunk.to_vec()))?;
     }
