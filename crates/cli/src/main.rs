@@ -4,8 +4,6 @@
 use clap::{Parser, Subcommand};
 
 mod cmd;
-// Shared by the map commands (contour, mesh), wired in by them.
-#[allow(dead_code)]
 mod pressure_input;
 // Shared by every writer; parts are unused until each command is moved onto it (issue 8).
 #[allow(dead_code)]
@@ -31,6 +29,8 @@ enum Command {
     Grid(cmd::grid::GridArgs),
     /// Refine a grid with shape-preserving splines and Coons patches (report §2.2).
     Refine(cmd::refine::RefineArgs),
+    /// Colour contour map of taps or a grid (report §2.3) to PNG, SVG or .tek.
+    Contour(cmd::contour::ContourArgs),
     /// Render a particle-density volume with obstacles (report Ch. 3–4) to PNG or .tek.
     Volume(cmd::volume::VolumeArgs),
     /// Emulate a Tektronix 4115B: decode a .tek stream and save the screen as PNG.
@@ -45,6 +45,7 @@ fn main() -> std::process::ExitCode {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Grid(a) => cmd::grid::run(a),
         Command::Refine(a) => cmd::refine::run(a),
+        Command::Contour(a) => cmd::contour::run(a),
         Command::Volume(a) => cmd::volume::run(a),
         Command::View(a) => cmd::view::run(a),
         Command::Transcript(a) => cmd::transcript::run(a),

@@ -1,0 +1,256 @@
+//! `tunnelvis contour`: planar colour contour maps (report §2.3, issue 9): taps or a grid →
+//! fine grid (`pressure_input`) → classified map with colour bar, axes and optional iso-lines,
+//! tap markers and planform view (`contour` crate) → `.png` (direct render), `.svg` or `.tek`
+//! (4115 stream; `-o -` for standard output). `--map-only` writes just the map area as a
+//! `W × H` PNG. Documentation: `docs/contour.md`.
+
+use std::path::PathBuf;
+
+use anyhow::{Context, bail};
+use contour::{ContourOptions, LevelChoice};
+use scene::palette::Palette;
+use scene::svg::{SvgRasters, write_svg};
+
+use crate::output::{Destination, StreamSummary, check_output, encode_png, write_with};
+use crate::pressure_input::PressureInputArgs;
+
+/// Default refinement factor of taps for contour maps (issue 9 §6).
+pub const CONTOUR_DEFAULT_FACTOR: usize = 8;
+
+/// Arguments of `tunnelvis contour`.
+#[derive(clap::Args, Debug)]
+pub struct ContourArgs {
+    /// Input taps or grid, columns, filters and gridding.
+    #[command(flatten)]
+    pub input: PressureInputArgs,
+    /// Output: `.png` (direct render), `.svg` or `.tek` (`-` = .tek on standard output).
+    #[arg(short, long)]
+    pub output: PathBuf,
+    /// Number of colour levels (1..=253).
+    #[arg(long, default_value_t = 16)]
+    pub levels: usize,
+    /// Explicit level boundaries `v0,v1,...,vK` (K levels; overrides --levels and --range).
+    #[arg(long, value_name = "V0,V1,...", allow_hyphen_values = true)]
+    pub levels_at: Option<String>,
+    /// Palette: diverging (blue low, red high), viridis or grey.
+    #[arg(long, default_value = "diverging", value_name = "NAME")]
+    pub palette: String,
+    /// Value range `LO:HI` of the levels (default: the range of the values drawn). Use
+    /// `--range=-1.5:1` for negative numbers.
+    #[arg(long, value_name = "LO:HI", allow_hyphen_values = true)]
+    pub range: Option<String>,
+    /// Map area size `WxH` in display units (default 720x720, 450x450 with --map-only).
+    #[arg(long, value_name = "WxH")]
+    pub size: Option<String>,
+    /// Draw iso-lines (black) at the level boundaries.
+    #[arg(long)]
+    pub isolines: bool,
+    /// Mark the taps (input taps only).
+    #[arg(long)]
+    pub taps: bool,
+    /// Draw the map on the physical wing planform (needs taps with x_planform_m, y_span_m,
+    /// local_chord_m).
+    #[arg(long)]
+    pub planform: bool,
+    /// Colour-bar title (default: the value column's name).
+    #[arg(long)]
+    pub title: Option<String>,
+    /// Write only the map area as a WxH PNG, no decorations.
+    #[arg(long)]
+    pub map_only: bool,
+    /// SVG rasters as cell polygons (one rect per run) instead of an embedded PNG.
+    #[arg(long)]
+    pub svg_cells: bool,
+}
+
+/// Parses `WxH` with both at least 1.
+fn parse_size(text: &str) -> anyhow::Result<(u32, u32)> {
+    let (w, h) = text
+        .split_once(['x', 'X'])
+        .with_context(|| format!("--size {text:?}: expected WxH, e.g. 450x450"))?;
+    let p = |v: &str| -> anyhow::Result<u32> {
+        v.trim()
+            .parse::<u32>()
+            .ok()
+            .filter(|&n| n >= 1)
+            .with_context(|| format!("--size {text:?}: {v:?} is not a positive whole number"))
+    };
+    Ok((p(w)?, p(h)?))
+}
+
+/// Parses `--levels-at v0,v1,...`.
+fn parse_levels_at(text: &str) -> anyhow::Result<Vec<f64>> {
+    text.split(',')
+        .map(|v| {
+            v.trim()
+                .parse::<f64>()
+                .ok()
+                .filter(|x| x.is_finite())
+                .with_context(|| format!("--levels-at {text:?}: {v:?} is not a finite number"))
+        })
+        .collect()
+}
+
+/// Parses `--range LO:HI` (an empty range `LO >= HI` is an error naming the flag).
+fn parse_value_range(text: &str) -> anyhow::Result<(f64, f64)> {
+    let (a, b) = text
+        .split_once(':')
+        .with_context(|| format!("--range {text:?}: expected LO:HI"))?;
+    let num = |v: &str| -> anyhow::Result<f64> {
+        v.trim()
+            .parse::<f64>()
+            .ok()
+            .filter(|x| x.is_finite())
+            .with_context(|| format!("--range {text:?}: {v:?} is not a finite number"))
+    };
+    let (lo, hi) = (num(a)?, num(b)?);
+    if lo >= hi {
+        bail!("--range {text:?}: the range is empty; need LO < HI");
+    }
+    Ok((lo, hi))
+}
+
+/// Run `tunnelvis contour`.
+pub fn run(args: ContourArgs) -> anyhow::Result<()> {
+    let ext = check_output(&args.output, &["png", "svg", "tek"], Some("tek"))?;
+    if args.map_only && ext != "png" {
+        bail!(
+            "--map-only writes a PNG; {} is not one",
+            Destination::from_arg(&args.output).display()
+        );
+    }
+    if args.map_only && args.planform {
+        bail!(
+            "--map-only works in the grid's own coordinates; it cannot be combined with --planform"
+        );
+    }
+    let palette = Palette::by_name(&args.palette).with_context(|| {
+        format!(
+            "--palette {:?}: no such palette; use one of {}",
+            args.palette,
+            Palette::names()
+        )
+    })?;
+    if args.levels == 0 {
+        bail!("--levels 0: need at least 1 level");
+    }
+    let range = args.range.as_deref().map(parse_value_range).transpose()?;
+    let levels = match &args.levels_at {
+        Some(t) => LevelChoice::At(parse_levels_at(t)?),
+        None => LevelChoice::Count(args.levels),
+    };
+    let size = match &args.size {
+        Some(s) => parse_size(s)?,
+        None if args.map_only => contour::map::DEFAULT_MAP_ONLY_SIZE,
+        None => contour::map::DEFAULT_MAP_SIZE,
+    };
+    let loaded = args.input.load(CONTOUR_DEFAULT_FACTOR)?;
+    let planform = if args.planform {
+        let taps = args.input.planform_taps()?;
+        Some(interp::planform::Planform::fit(&taps).with_context(|| {
+            format!(
+                "--planform: fitting the planform of {}",
+                args.input.input.display()
+            )
+        })?)
+    } else {
+        None
+    };
+    let taps = match (&loaded.samples, args.taps) {
+        (Some(s), true) => s.points().iter().map(|p| (p.x, p.y)).collect(),
+        (None, true) => bail!(
+            "--taps: {} is a grid; tap markers need the taps file",
+            args.input.input.display()
+        ),
+        _ => Vec::new(),
+    };
+    let (x_label, y_label) = if planform.is_some() {
+        (
+            crate::pressure_input::PLANFORM_COLUMNS[0].to_string(),
+            crate::pressure_input::PLANFORM_COLUMNS[1].to_string(),
+        )
+    } else {
+        (
+            args.input.taps.x_column.clone(),
+            args.input.taps.y_column.clone(),
+        )
+    };
+    let opts = ContourOptions {
+        levels,
+        range,
+        palette,
+        size,
+        isolines: args.isolines,
+        taps,
+        planform,
+        title: args
+            .title
+            .clone()
+            .unwrap_or_else(|| loaded.value_name.clone()),
+        x_label,
+        y_label,
+    };
+    let map = if args.map_only {
+        contour::map_only(&loaded.fine, &opts)?
+    } else {
+        contour::contour_map(&loaded.fine, &opts)?
+    };
+    let dest = Destination::from_arg(&args.output);
+    match ext.as_str() {
+        "png" => {
+            let img = map.scene.render_rgb();
+            write_with(&dest, |w| encode_png(&img, w))?;
+        }
+        "svg" => {
+            let rasters = if args.svg_cells {
+                SvgRasters::CellPolygons
+            } else {
+                SvgRasters::EmbeddedPng
+            };
+            write_with(&dest, |w| Ok(write_svg(&map.scene, rasters, w)?))?;
+        }
+        _ => {
+            let mut stats = None;
+            write_with(&dest, |w| {
+                stats = Some(tek4115::encode_scene(
+                    &map.scene,
+                    &tek4115::SceneEncodeOptions::default(),
+                    w,
+                )?);
+                Ok(())
+            })?;
+            if let Some(s) = stats {
+                eprintln!(
+                    "{}",
+                    StreamSummary {
+                        bytes: s.bytes,
+                        commands: s.commands,
+                    }
+                    .line()
+                );
+            }
+        }
+    }
+    let k = map.levels.count();
+    let b = map.levels.boundaries();
+    eprintln!(
+        "tunnelvis contour: {}x{} {} → {}x{} grid (factor {}) → {}x{} display units, {k} levels {}..{}, {} without value, {} iso-lines → {}",
+        loaded.coarse.nx(),
+        loaded.coarse.ny(),
+        match loaded.kind {
+            crate::pressure_input::InputKind::Grid => "input grid",
+            crate::pressure_input::InputKind::Taps => "Akima grid of the taps",
+        },
+        loaded.fine.nx(),
+        loaded.fine.ny(),
+        loaded.factor,
+        map.area.width,
+        map.area.height,
+        b[0],
+        b[k],
+        map.no_data_units(),
+        map.isoline_count,
+        dest.display()
+    );
+    Ok(())
+}
