@@ -900,6 +900,34 @@ mod tests {
         assert_eq!(stats.raster_pixels, 12);
     }
 
+    proptest::proptest! {
+        /// Issue 9: the per-row choice is never larger than RASTER WRITE alone nor RUNLENGTH
+        /// WRITE alone, for rows of runs of any length (a contour map's long runs, noise, and
+        /// everything between), checked on the bytes actually written.
+        #[test]
+        fn auto_row_is_never_larger_than_either_alone(
+            runs in proptest::collection::vec((1usize..400, 0u8..=255), 1..40),
+        ) {
+            let row: Vec<u8> = runs
+                .iter()
+                .flat_map(|&(n, v)| std::iter::repeat_n(v, n))
+                .take(1280)
+                .collect();
+            let bytes = |enc: RasterEncoding| -> usize {
+                row_commands(&row, 1, enc)
+                    .unwrap()
+                    .iter()
+                    .map(encoded_len)
+                    .sum()
+            };
+            let auto = bytes(RasterEncoding::Auto);
+            let rl = bytes(RasterEncoding::Runlength { max_runs_per_command: None });
+            let rp = bytes(RasterEncoding::RasterWrite);
+            proptest::prop_assert!(auto <= rl && auto <= rp, "auto {auto}, runlength {rl}, raster {rp}");
+            proptest::prop_assert_eq!(auto, rl.min(rp));
+        }
+    }
+
     #[test]
     fn auto_row_choice_uses_exact_sizes() {
         // rows of every kind: the chosen command is never longer than the other form
