@@ -145,6 +145,20 @@ fn demo_writes_everything_and_its_commands_rerun() {
         assert_eq!(lines.count(), nodes, "{name}");
     }
 
+    // The contour map (Ch. 2.3): PNG, SVG and stream, whose emulated screen is the direct render.
+    let map = rgb(&out.join("onera_cp.png"));
+    assert_eq!(map.dimensions(), (1280, 1024));
+    assert!(
+        max_channel_difference(&map, &rgb(&out.join("onera_cp_screen.png")))
+            <= MAX_CHANNEL_DIFFERENCE
+    );
+    let svg = std::fs::read_to_string(out.join("onera_cp.svg")).expect("svg");
+    assert!(svg.contains("<svg") && svg.trim_end().ends_with("</svg>"));
+    assert!(
+        stderr.contains("stream: ") && stderr.contains("onera_cp.tek"),
+        "{stderr}"
+    );
+
     // The transcript file is what `tunnelvis transcript` prints.
     let transcript = std::fs::read_to_string(out.join("plume.transcript.txt")).unwrap();
     assert!(
@@ -164,7 +178,9 @@ fn demo_writes_everything_and_its_commands_rerun() {
         let (ok, stdout, err) = tunnelvis(Some(out), &args);
         assert!(ok, "re-running `tunnelvis {line}` failed: {err}");
         if args[0] == "transcript" {
-            assert_eq!(stdout, transcript, "tunnelvis {line}");
+            let file = Path::new(args[1]).with_extension("transcript.txt");
+            let saved = String::from_utf8_lossy(&before[file.to_str().unwrap()]).into_owned();
+            assert_eq!(stdout, saved, "tunnelvis {line}");
         }
     }
     let after = contents(out);

@@ -61,6 +61,21 @@ pub struct ContourArgs {
     /// SVG rasters as cell polygons (one rect per run) instead of an embedded PNG.
     #[arg(long)]
     pub svg_cells: bool,
+    /// How `.tek` raster rows are sent: `auto` (the cheaper of RASTER WRITE and RUNLENGTH WRITE
+    /// per row), `raster` (all RASTER WRITE, the naive size) or `runlength` (all RUNLENGTH WRITE).
+    #[arg(long, value_enum, default_value_t = RowEncoding::Auto)]
+    pub row_encoding: RowEncoding,
+}
+
+/// `--row-encoding`.
+#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
+pub enum RowEncoding {
+    /// Per row, whichever is fewer bytes.
+    Auto,
+    /// RASTER WRITE only.
+    Raster,
+    /// RUNLENGTH WRITE only (maximal runs, one command per row).
+    Runlength,
 }
 
 /// Parses `WxH` with both at least 1.
@@ -212,11 +227,18 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
         _ => {
             let mut stats = None;
             write_with(&dest, |w| {
-                stats = Some(tek4115::encode_scene(
-                    &map.scene,
-                    &tek4115::SceneEncodeOptions::default(),
-                    w,
-                )?);
+                let raster = match args.row_encoding {
+                    RowEncoding::Auto => tek4115::RasterEncoding::Auto,
+                    RowEncoding::Raster => tek4115::RasterEncoding::RasterWrite,
+                    RowEncoding::Runlength => tek4115::RasterEncoding::Runlength {
+                        max_runs_per_command: None,
+                    },
+                };
+                let opts = tek4115::SceneEncodeOptions {
+                    raster,
+                    ..Default::default()
+                };
+                stats = Some(tek4115::encode_scene(&map.scene, &opts, w)?);
                 Ok(())
             })?;
             if let Some(s) = stats {

@@ -13,10 +13,13 @@
 //! 2. the real kitchen CFD volume (pollutant with a solid counter and hood);
 //! 3. the ONERA M6 upper-surface taps gridded by Akima (Ch. 2.1) and refined by splines + Coons
 //!    (Ch. 2.2) to CSV grids;
-//! 4. readable transcripts of the streams.
+//! 4. the ONERA M6 upper-surface Cp contour map (report §2.3) on the physical planform with
+//!    iso-lines, as PNG (direct render), SVG and a 4115 stream, and the emulator's screen of the
+//!    stream (checked against the direct render);
+//! 5. readable transcripts of the streams.
 //!
-//! Contour maps and hidden-line meshes of the pressure grids come with their own issues; the
-//! demo lists them as not yet built rather than pretending.
+//! Hidden-line meshes of the pressure grids come with their own issue; the demo lists them as
+//! not yet built rather than pretending.
 
 use std::path::{Path, PathBuf};
 use std::time::Instant;
@@ -55,6 +58,7 @@ struct Step {
 enum StepCommand {
     Grid(super::grid::GridArgs),
     Refine(super::refine::RefineArgs),
+    Contour(super::contour::ContourArgs),
     Volume(super::volume::VolumeArgs),
     View(super::view::ViewArgs),
     Transcript(super::transcript::TranscriptArgs),
@@ -71,6 +75,7 @@ fn step(dir: &Path, what: &str, args: &[&str]) -> anyhow::Result<()> {
     let result = match parsed.command {
         StepCommand::Grid(a) => super::grid::run(a),
         StepCommand::Refine(a) => super::refine::run(a),
+        StepCommand::Contour(a) => super::contour::run(a),
         StepCommand::Volume(a) => super::volume::run(a),
         StepCommand::View(a) => super::view::run(a),
         StepCommand::Transcript(a) => transcript_to_file(a),
@@ -255,10 +260,58 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         ],
     )?;
 
+    // 4. The contour map (Ch. 2.3) of the same taps, on the physical planform.
+    let onera_map = [
+        "contour",
+        "onera_m6_test2308_cp.csv",
+        "--z",
+        "cp",
+        "--filter",
+        "surface=upper",
+        "--planform",
+        "--isolines",
+        "--title",
+        "Cp",
+    ];
+    step(
+        dir,
+        "Ch. 2.3: ONERA M6 upper-surface Cp contour map on the wing planform, iso-lines (PNG)",
+        &[&onera_map[..], &["-o", "onera_cp.png"]].concat(),
+    )?;
+    step(
+        dir,
+        "the same map as SVG (vectors and text, the map as an embedded image)",
+        &[&onera_map[..], &["-o", "onera_cp.svg"]].concat(),
+    )?;
+    step(
+        dir,
+        "the same map as a 4115 stream (cheaper of RASTER/RUNLENGTH WRITE per row)",
+        &[&onera_map[..], &["-o", "onera_cp.tek"]].concat(),
+    )?;
+    step(
+        dir,
+        "decode it with the emulator",
+        &["view", "onera_cp.tek", "-o", "onera_cp_screen.png"],
+    )?;
+    let diff = max_channel_difference(&dir.join("onera_cp_screen.png"), &dir.join("onera_cp.png"))?;
+    eprintln!("   emulator screen vs direct render: largest channel difference {diff} (of 255)");
+    step(
+        dir,
+        "readable transcript of the map's stream",
+        &[
+            "transcript",
+            "onera_cp.tek",
+            "--offsets",
+            "--max-values",
+            "8",
+        ],
+    )?;
+
     eprintln!(
-        "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/kitchen.png; \
+        "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/kitchen.png, {0}/onera_cp.png, \
+         {0}/onera_cp.svg, {0}/onera_cp_screen.png; \
          the grids are {0}/onera_grid.csv and {0}/onera_fine.csv.\n\
-         Not built yet (later issues): contour maps and hidden-line meshes of the grids, \
+         Not built yet (later issues): hidden-line meshes of the grids, \
          serial streaming, rotated views.",
         dir.display()
     );
