@@ -364,3 +364,69 @@ fn bad_input_names_the_file_line_or_flag() {
     }
     assert!(!dir.path("m.png").exists(), "nothing written on error");
 }
+
+#[test]
+fn emulator_indices_equal_the_scene_render_exactly() {
+    // the ONERA taps through the libraries (as `contour` composes them): Akima, ×4, planform map
+    // with iso-lines, taps and a no-data swatch; encode, emulate, compare colour indices
+    use interp::{AkimaInterpolant, AkimaOptions, ColumnSpec, RowFilter, linspace};
+    let path = onera();
+    let filter = [RowFilter::parse("surface=upper").unwrap()];
+    let read = |z: &str| {
+        let spec = ColumnSpec {
+            z: z.into(),
+            ..ColumnSpec::default()
+        };
+        interp::csv::read_samples_csv(Path::new(&path), &spec, &filter).unwrap()
+    };
+    let cp = read("cp");
+    let (coarse, _) = AkimaInterpolant::new(&cp, AkimaOptions::default())
+        .unwrap()
+        .grid(linspace(0.0, 0.98611, 25), linspace(0.2, 0.99, 25))
+        .unwrap();
+    let fine = interp::refine(&coarse, 4, 4).unwrap();
+    let (xp, ys, ch) = (
+        read("x_planform_m"),
+        read("y_span_m"),
+        read("local_chord_m"),
+    );
+    let taps: Vec<interp::planform::PlanformTap> = (0..cp.len())
+        .map(|k| interp::planform::PlanformTap {
+            x_over_c: cp.points()[k].x,
+            eta: cp.points()[k].y,
+            x_planform: xp.points()[k].z,
+            y_span: ys.points()[k].z,
+            local_chord: ch.points()[k].z,
+        })
+        .collect();
+    let opts = contour::ContourOptions {
+        levels: contour::LevelChoice::Count(12),
+        range: None,
+        palette: scene::palette::VIRIDIS,
+        size: (500, 480),
+        isolines: true,
+        taps: cp.points().iter().map(|p| (p.x, p.y)).collect(),
+        planform: Some(interp::planform::Planform::fit(&taps).unwrap()),
+        title: "Cp".into(),
+        x_label: "x".into(),
+        y_label: "y".into(),
+    };
+    let map = contour::contour_map(&fine, &opts).unwrap();
+    assert!(map.no_data_units() > 0 && map.isoline_count > 10);
+    let mut bytes = Vec::new();
+    tek4115::encode_scene(
+        &map.scene,
+        &tek4115::SceneEncodeOptions::default(),
+        &mut bytes,
+    )
+    .unwrap();
+    let mut emu = tek4115::emulator::Emulator::with_options(tek4115::emulator::EmulatorOptions {
+        strict: true,
+        ..Default::default()
+    });
+    emu.run_stream(&bytes).unwrap();
+    let direct = map.scene.render_indices();
+    let got = emu.screen_indices();
+    let differing = direct.iter().zip(got).filter(|(a, b)| a != b).count();
+    assert_eq!(differing, 0, "{differing} pixels differ in colour index");
+}
