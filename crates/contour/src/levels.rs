@@ -93,9 +93,14 @@ impl Levels {
         }
         Some(match self {
             Self::Uniform { lo, hi, count } => {
-                let l = ((z - lo) / (hi - lo) * *count as f64).floor();
-                // clamp in floating point first: ±∞ and huge values saturate
-                l.clamp(0.0, (*count - 1) as f64) as usize
+                let t = (z - lo) / (hi - lo) * *count as f64;
+                // ⌊t⌋ clamped to 0..K−1: below 0 is level 0; for t ≥ 0 truncation is the floor
+                // (and saturates for +∞), without a libm floor call per display unit
+                if t < 0.0 {
+                    0
+                } else {
+                    (t as usize).min(*count - 1)
+                }
             }
             Self::Explicit(b) => b[1..b.len() - 1].partition_point(|&v| v <= z),
         })
