@@ -5,8 +5,6 @@ use clap::{Parser, Subcommand};
 
 mod cmd;
 mod live;
-// Shared by the map commands (contour, mesh), wired in by them.
-#[allow(dead_code)]
 mod pressure_input;
 // Shared by every writer; parts are unused until each command is moved onto it (issue 8).
 #[allow(dead_code)]
@@ -35,6 +33,8 @@ enum Command {
     Mesh(cmd::mesh::MeshArgs),
     /// Refine a grid with shape-preserving splines and Coons patches (report §2.2).
     Refine(cmd::refine::RefineArgs),
+    /// Colour contour map of taps or a grid (report §2.3) to PNG, SVG or .tek.
+    Contour(cmd::contour::ContourArgs),
     /// Render a particle-density volume with obstacles (report Ch. 3–4) to PNG or .tek.
     Volume(cmd::volume::VolumeArgs),
     /// Emulate a Tektronix 4115B: decode a .tek stream and save the screen as PNG.
@@ -55,6 +55,7 @@ fn main() -> std::process::ExitCode {
         Command::Grid(a) => cmd::grid::run(a),
         Command::Mesh(a) => cmd::mesh::run(a),
         Command::Refine(a) => cmd::refine::run(a),
+        Command::Contour(a) => cmd::contour::run(a),
         Command::Volume(a) => cmd::volume::run(a),
         Command::View(a) => cmd::view::run(a),
         Command::Transcript(a) => cmd::transcript::run(a),

@@ -13,10 +13,13 @@
 //! 2. the real kitchen CFD volume (pollutant with a solid counter and hood);
 //! 3. the ONERA M6 upper-surface taps gridded by Akima (Ch. 2.1) and refined by splines + Coons
 //!    (Ch. 2.2) to CSV grids;
-//! 4. readable transcripts of the streams.
-//!
-//! Contour maps and hidden-line meshes of the pressure grids come with their own issues; the
-//! demo lists them as not yet built rather than pretending.
+//! 4. the ONERA M6 upper-surface Cp contour map (report §2.3) on the physical planform with
+//!    iso-lines, as PNG (direct render), SVG and a 4115 stream, and the emulator's screen of the
+//!    stream (checked against the direct render);
+//! 5. the ONERA M6 upper-surface −Cp surface mesh (report §2.4) over the planform, hidden lines
+//!    removed exactly, from above and from below, as PNG, SVG and hardware- and software-line
+//!    4115 streams with the emulator's screens;
+//! 6. readable transcripts of the streams.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -56,6 +59,7 @@ struct Step {
 enum StepCommand {
     Grid(super::grid::GridArgs),
     Refine(super::refine::RefineArgs),
+    Contour(super::contour::ContourArgs),
     Volume(super::volume::VolumeArgs),
     View(super::view::ViewArgs),
     Transcript(super::transcript::TranscriptArgs),
@@ -73,6 +77,7 @@ fn step(dir: &Path, what: &str, args: &[&str]) -> anyhow::Result<()> {
     let result = match parsed.command {
         StepCommand::Grid(a) => super::grid::run(a),
         StepCommand::Refine(a) => super::refine::run(a),
+        StepCommand::Contour(a) => super::contour::run(a),
         StepCommand::Volume(a) => super::volume::run(a),
         StepCommand::View(a) => super::view::run(a),
         StepCommand::Transcript(a) => transcript_to_file(a),
@@ -128,10 +133,24 @@ fn max_channel_difference(a: &image::RgbImage, b: &image::RgbImage) -> anyhow::R
         .unwrap_or(0))
 }
 
+/// Largest channel difference RGB 0–100 colour coordinates can cause: each map entry is rounded
+/// to a percent, 255/100/2 < 1.3, so one level of 255 after the emulator's rounding back.
+const RGB_PERCENT_ROUNDING: u8 = 1;
+
 /// The emulator's screen of a machine-RGB stream must equal the direct render exactly: both
 /// paint the same indexed raster through the same colour map, and machine RGB (0–255) names every
 /// grey the map holds. Any difference fails the demo.
 fn check_screen_equals_direct(emulated: &Path, direct: &Path) -> anyhow::Result<()> {
+    check_screen_matches_direct(emulated, direct, 0)
+}
+
+/// The emulator's screen must match the direct render within `tolerance` levels per channel
+/// (0 = exactly; [`RGB_PERCENT_ROUNDING`] for an RGB 0–100 stream). Anything more fails the demo.
+fn check_screen_matches_direct(
+    emulated: &Path,
+    direct: &Path,
+    tolerance: u8,
+) -> anyhow::Result<()> {
     let load = |p: &Path| {
         image::open(p)
             .with_context(|| format!("cannot read {}", p.display()))
@@ -140,10 +159,10 @@ fn check_screen_equals_direct(emulated: &Path, direct: &Path) -> anyhow::Result<
     let diff = max_channel_difference(&load(emulated)?, &load(direct)?)
         .with_context(|| format!("{} vs {}", emulated.display(), direct.display()))?;
     eprintln!("   emulator screen vs direct render: largest channel difference {diff} (of 255)");
-    if diff != 0 {
+    if diff > tolerance {
         bail!(
             "the emulator's screen {} differs from the direct render {} by up to {diff} of 255 \
-             per channel; they must be equal",
+             per channel; at most {tolerance} is allowed",
             emulated.display(),
             direct.display()
         );
@@ -293,7 +312,58 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         ],
     )?;
 
-    // 4. The general surface mesh (Ch. 2.4): ONERA upper-surface −Cp over the wing planform,
+    // 4. The contour map (Ch. 2.3) of the same taps, on the physical planform.
+    let onera_map = [
+        "contour",
+        "onera_m6_test2308_cp.csv",
+        "--z",
+        "cp",
+        "--filter",
+        "surface=upper",
+        "--planform",
+        "--isolines",
+        "--title",
+        "Cp",
+    ];
+    step(
+        dir,
+        "Ch. 2.3: ONERA M6 upper-surface Cp contour map on the wing planform, iso-lines (PNG)",
+        &[&onera_map[..], &["-o", "onera_cp.png"]].concat(),
+    )?;
+    step(
+        dir,
+        "the same map as SVG (vectors and text, the map as an embedded image)",
+        &[&onera_map[..], &["-o", "onera_cp.svg"]].concat(),
+    )?;
+    step(
+        dir,
+        "the same map as a 4115 stream (cheaper of RASTER/RUNLENGTH WRITE per row)",
+        &[&onera_map[..], &["-o", "onera_cp.tek"]].concat(),
+    )?;
+    step(
+        dir,
+        "decode it with the emulator",
+        &["view", "onera_cp.tek", "-o", "onera_cp_screen.png"],
+    )?;
+    // RGB 0–100 rounds each colour-map entry to a percent: one level of 255 at most.
+    check_screen_matches_direct(
+        &dir.join("onera_cp_screen.png"),
+        &dir.join("onera_cp.png"),
+        RGB_PERCENT_ROUNDING,
+    )?;
+    step(
+        dir,
+        "readable transcript of the map's stream",
+        &[
+            "transcript",
+            "onera_cp.tek",
+            "--offsets",
+            "--max-values",
+            "8",
+        ],
+    )?;
+
+    // 5. The general surface mesh (Ch. 2.4): ONERA upper-surface −Cp over the wing planform,
     // hidden lines removed exactly, from above and from below, every output kind.
     for (name, azimuth, elevation) in [("above", "30", "25"), ("below", "210", "-30")] {
         let base = format!("onera_mesh_{name}");
@@ -344,12 +414,12 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     }
 
     eprintln!(
-        "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/kitchen.png; \
+        "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/kitchen.png, {0}/onera_cp.png, \
+         {0}/onera_cp.svg, {0}/onera_cp_screen.png; \
          the grids are {0}/onera_grid.csv and {0}/onera_fine.csv.\n\
          Hidden-line meshes: {0}/onera_mesh_above.png and {0}/onera_mesh_below.png (also .svg, \
          .hardware.tek, .software.tek and the emulator's _screen.png).\n\
-         Not built yet (later issues): contour maps of the grids, \
-         serial streaming, rotated views.",
+         Not built yet (later issues):          serial streaming, rotated views.",
         dir.display()
     );
     Ok(())
