@@ -12,7 +12,7 @@ use crate::error::VolumeError;
 use crate::model::Orientation;
 use crate::render::Rendering;
 use scene::{ColorMap, IndexedRaster, Primitive, Scene, TEK4115_HEIGHT, TEK4115_WIDTH};
-use std::path::Path;
+use std::io::Write;
 
 /// The view as an image of intensities, top row first.
 #[derive(Debug, Clone, PartialEq)]
@@ -95,7 +95,7 @@ pub fn to_scene(
     zoom: usize,
     placement: Placement,
 ) -> Result<Scene, VolumeError> {
-    let zoom = zoom.max(1);
+    check_fits_screen(image.width, image.height, zoom)?;
     let (sw, sh) = (TEK4115_WIDTH as usize, TEK4115_HEIGHT as usize);
     let (pw, ph) = (image.width * zoom, image.height * zoom);
     let too_large = || VolumeError::TooLarge {
@@ -105,9 +105,6 @@ pub fn to_scene(
         screen_w: sw,
         screen_h: sh,
     };
-    if pw > sw || ph > sh {
-        return Err(too_large());
-    }
     let (left, bottom) = match placement {
         Placement::Centred => (((sw - pw) / 2) as u32, ((sh - ph) / 2) as u32),
         Placement::LowerLeft => (0, 0),
@@ -142,70 +139,98 @@ pub enum BitDepth {
     Sixteen,
 }
 
-/// Write the viewport (display units enlarged to `zoom × zoom` pixels) as a grey PNG.
-pub fn write_png(
+/// Largest PNG viewport edge in pixels: keeps the image buffer of a viewport PNG within 1 GiB
+/// (8-bit) or 2 GiB (16-bit); the picture is built in memory before it is encoded.
+pub const MAX_VIEWPORT_EDGE: usize = 32_768;
+
+/// Width and height in display units of a view of `rows × cols` (the rendering's u × v) in an
+/// orientation (see [`DisplayImage::from_rendering`]).
+pub fn display_size(rows: usize, cols: usize, orientation: Orientation) -> (usize, usize) {
+    match orientation {
+        Orientation::IRowsJColumns => (cols, rows),
+        Orientation::IRightJUp => (rows, cols),
+    }
+}
+
+/// The viewport PNG's size in pixels for `width × height` display units at `zoom`: checked,
+/// at most [`MAX_VIEWPORT_EDGE`] each way (call it before rendering to fail early).
+pub fn viewport_pixels(
+    width: usize,
+    height: usize,
+    zoom: usize,
+) -> Result<(u32, u32), VolumeError> {
+    let too_large = || VolumeError::ViewportTooLarge {
+        width,
+        height,
+        zoom,
+        max: MAX_VIEWPORT_EDGE,
+    };
+    let w = width.checked_mul(zoom).filter(|&w| w <= MAX_VIEWPORT_EDGE);
+    let h = height.checked_mul(zoom).filter(|&h| h <= MAX_VIEWPORT_EDGE);
+    match (w, h, zoom) {
+        (Some(w), Some(h), 1..) => Ok((w as u32, h as u32)),
+        _ => Err(too_large()),
+    }
+}
+
+/// Check that `width × height` display units at `zoom` fit the 1280×1024 screen (the `.tek`
+/// stream and `--screen` PNG; call it before rendering to fail early).
+pub fn check_fits_screen(width: usize, height: usize, zoom: usize) -> Result<(), VolumeError> {
+    let (sw, sh) = (TEK4115_WIDTH as usize, TEK4115_HEIGHT as usize);
+    let fits = |n: usize, screen: usize| n.checked_mul(zoom).is_some_and(|p| p <= screen);
+    if zoom >= 1 && fits(width, sw) && fits(height, sh) {
+        Ok(())
+    } else {
+        Err(VolumeError::TooLarge {
+            width,
+            height,
+            zoom,
+            screen_w: sw,
+            screen_h: sh,
+        })
+    }
+}
+
+/// Encode the viewport (display units enlarged to `zoom × zoom` pixels) as a grey PNG into `w`
+/// (the caller owns the file: the CLI writes it atomically), surfacing every write error.
+pub fn encode_png(
     image: &DisplayImage,
     zoom: usize,
     depth: BitDepth,
-    path: &Path,
+    w: &mut impl Write,
 ) -> Result<(), VolumeError> {
-    let zoom = zoom.max(1);
-    let (w, h) = (image.width * zoom, image.height * zoom);
-    let sample = |x: usize, y: usize| image.intensity[(y / zoom) * image.width + x / zoom];
-    let err = |e: image::ImageError| VolumeError::io(path, std::io::Error::other(e));
+    use image::ImageEncoder;
+    let (pw, ph) = viewport_pixels(image.width, image.height, zoom)?;
+    let sample =
+        |x: u32, y: u32| image.intensity[(y as usize / zoom) * image.width + x as usize / zoom];
+    let encoder = image::codecs::png::PngEncoder::new(&mut *w);
     match depth {
         BitDepth::Eight => {
-            let img = image::GrayImage::from_fn(w as u32, h as u32, |x, y| {
-                image::Luma([grey_level(sample(x as usize, y as usize))])
-            });
-            img.save_with_format(path, image::ImageFormat::Png)
-                .map_err(err)
+            let img =
+                image::GrayImage::from_fn(pw, ph, |x, y| image::Luma([grey_level(sample(x, y))]));
+            encoder.write_image(img.as_raw(), pw, ph, image::ExtendedColorType::L8)
         }
         BitDepth::Sixteen => {
-            let img = image::ImageBuffer::<image::Luma<u16>, Vec<u16>>::from_fn(
-                w as u32,
-                h as u32,
-                |x, y| {
-                    let i = sample(x as usize, y as usize);
+            // The image crate takes 16-bit samples in native byte order (PNG stores them
+            // big-endian; the encoder converts).
+            let bytes: Vec<u8> = (0..ph)
+                .flat_map(|y| (0..pw).map(move |x| (x, y)))
+                .flat_map(|(x, y)| {
+                    let i = sample(x, y);
                     let v = if i.is_nan() {
                         0.0
                     } else {
                         (i / 255.0).clamp(0.0, 1.0)
                     };
-                    image::Luma([(v * 65535.0).round() as u16])
-                },
-            );
-            img.save_with_format(path, image::ImageFormat::Png)
-                .map_err(err)
+                    ((v * 65535.0).round() as u16).to_ne_bytes()
+                })
+                .collect();
+            encoder.write_image(&bytes, pw, ph, image::ExtendedColorType::L16)
         }
     }
-}
-
-/// A rendered volume in every form a caller needs: the view, its screen image, its 4115 scene.
-#[derive(Debug, Clone, PartialEq)]
-pub struct Picture {
-    /// Intensities and obstacle depths in the display frame.
-    pub rendering: Rendering,
-    /// The same, arranged on screen (top row first).
-    pub image: DisplayImage,
-    /// The 4115 page (grey colour map + one raster of `zoom`-pixel display units, centred).
-    pub scene: Scene,
-}
-
-/// Render an in-memory volume and build its image and centred scene (the demo's one call).
-pub fn picture(
-    volume: &crate::Volume,
-    options: &crate::RenderOptions,
-    zoom: usize,
-) -> Result<Picture, VolumeError> {
-    let rendering = crate::render_volume(volume, options)?;
-    let image = DisplayImage::from_rendering(&rendering);
-    let scene = to_scene(&image, zoom, Placement::Centred)?;
-    Ok(Picture {
-        rendering,
-        image,
-        scene,
-    })
+    .map_err(VolumeError::Png)?;
+    w.flush()
+        .map_err(|e| VolumeError::Png(image::ImageError::IoError(e)))
 }
 
 #[cfg(test)]
@@ -241,6 +266,57 @@ mod tests {
     }
 
     #[test]
+    fn huge_zooms_are_errors_not_wrapped_products() {
+        // 64 × 67108865 wraps a 32-bit product; 2⁶³ wraps 64 bits.
+        for zoom in [67_108_865usize, 1 << 63, usize::MAX] {
+            assert!(check_fits_screen(64, 64, zoom).is_err());
+            assert!(viewport_pixels(64, 64, zoom).is_err());
+        }
+        assert_eq!(viewport_pixels(150, 100, 3).unwrap(), (450, 300));
+        assert!(viewport_pixels(2, 2, 0).is_err());
+        assert!(viewport_pixels(MAX_VIEWPORT_EDGE + 1, 1, 1).is_err());
+        let img = DisplayImage {
+            width: 64,
+            height: 64,
+            intensity: vec![1.0; 64 * 64],
+        };
+        let mut out = Vec::new();
+        assert!(encode_png(&img, 67_108_865, BitDepth::Eight, &mut out).is_err());
+        assert!(out.is_empty());
+    }
+
+    #[test]
+    fn png_round_trips_both_depths_and_write_errors_surface() {
+        let img = DisplayImage {
+            width: 3,
+            height: 2,
+            intensity: vec![0.0, 127.5, 255.0, 300.0, -1.0, 51.0],
+        };
+        let mut out = Vec::new();
+        encode_png(&img, 2, BitDepth::Eight, &mut out).unwrap();
+        let back = image::load_from_memory(&out).unwrap().to_luma8();
+        assert_eq!(back.dimensions(), (6, 4));
+        assert_eq!(back.get_pixel(2, 0).0, [128]);
+        assert_eq!(back.get_pixel(5, 3).0, [51]);
+        let mut out = Vec::new();
+        encode_png(&img, 1, BitDepth::Sixteen, &mut out).unwrap();
+        let back = image::load_from_memory(&out).unwrap().to_luma16();
+        assert_eq!(back.get_pixel(1, 0).0, [32768]);
+        assert_eq!(back.get_pixel(0, 1).0, [65535]);
+        /// A writer that always fails, like a full disk.
+        struct Full;
+        impl Write for Full {
+            fn write(&mut self, _: &[u8]) -> std::io::Result<usize> {
+                Err(std::io::Error::other("disk full"))
+            }
+            fn flush(&mut self) -> std::io::Result<()> {
+                Err(std::io::Error::other("disk full"))
+            }
+        }
+        assert!(encode_png(&img, 1, BitDepth::Eight, &mut Full).is_err());
+    }
+
+    #[test]
     fn report_viewport_is_centred_450() {
         let img = DisplayImage {
             width: 150,
@@ -255,6 +331,7 @@ mod tests {
         assert_eq!((r.left, r.bottom), (415, 287));
         assert!(r.pixels.iter().all(|&p| p == 255));
         assert!(to_scene(&img, 9, Placement::Centred).is_err());
+        assert!(to_scene(&img, 0, Placement::Centred).is_err());
         assert_eq!(grey_level(1.275), 1);
         assert_eq!(grey_level(-3.0), 0);
     }

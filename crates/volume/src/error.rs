@@ -118,11 +118,43 @@ pub enum VolumeError {
         /// What was found and what was expected.
         message: String,
     },
+    /// The viewport PNG would be larger than [`crate::display::MAX_VIEWPORT_EDGE`] each way.
+    #[error(
+        "a {width}×{height} view at zoom {zoom} makes a PNG larger than {max}×{max} pixels (use a smaller --zoom or --pack)"
+    )]
+    ViewportTooLarge {
+        /// Display units across.
+        width: usize,
+        /// Display units down.
+        height: usize,
+        /// Pixels per display unit.
+        zoom: usize,
+        /// The largest edge.
+        max: usize,
+    },
+    /// PNG encoding or writing failed.
+    #[error("PNG encoding failed: {0}")]
+    Png(#[source] image::ImageError),
+    /// An option that cannot apply (a NaN sentinel, a pack factor of 0, an obstacle array for a
+    /// raw file, …); `option` names the [`crate::open::OpenOptions`] field and its CLI flag.
+    #[error("{option}: {message}")]
+    InvalidOption {
+        /// The option, as its command-line flag (`--sentinel`, `--pack`, …).
+        option: &'static str,
+        /// What is wrong and what is expected.
+        message: String,
+    },
+    /// An input path that is a directory, not a file.
+    #[error("{path}: is a directory, not a volume file")]
+    IsDirectory {
+        /// The path.
+        path: PathBuf,
+    },
     /// Invalid rendering parameters.
     #[error(transparent)]
     Reading(#[from] crate::model::InvalidReading),
     /// The rendered view does not fit the screen at this zoom.
-    #[error("a {width}×{height} view at zoom {zoom} needs {}×{} pixels; the screen is {screen_w}×{screen_h} (use a smaller --zoom or --pack)", width * zoom, height * zoom)]
+    #[error("a {width}×{height} view at zoom {zoom} needs {}×{} pixels; the screen is {screen_w}×{screen_h} (use a smaller --zoom or --pack)", width.saturating_mul(*zoom), height.saturating_mul(*zoom))]
     TooLarge {
         /// Display units across.
         width: usize,

@@ -12,11 +12,13 @@
 //! | [`model`] | [`ReportReadings`]: the report's parameters and every ambiguity resolved in one place |
 //! | [`particles`] | Eq. 3.1–3.3, the closed form R(N), the exact column monoid [`ColumnSegment`] |
 //! | [`obstacle`] | S → T → facets → β → Torrance–Sparrow, streamed with five rows ([`ObstacleShader`]) |
-//! | [`render`] | the streamed front-to-back renderer over k-planes, parallel over columns |
+//! | [`render`] | the streamed front-to-back renderer: driver (`render`), display frame (`render::frame`), column kernel (`render::kernel`) |
 //! | [`source`] | [`Dims`], [`PlaneSource`], in-memory [`Volume`], mask/threshold obstacles, Ch. 5.1 packing |
+//! | [`open`](mod@open) | [`open::open`](fn@open::open): format detection, density and mask arrays, sentinel, threshold, packing → one [`open::BoxedSource`] |
 //! | [`raw`] | the report's raw file (i fastest), f32/u8/u16, either byte order, streamed |
 //! | [`vtk_legacy`] | VTK legacy STRUCTURED_POINTS / RECTILINEAR_GRID / STRUCTURED_GRID (rectilinear) |
-//! | [`vti`] | VTK XML ImageData (.vti): inline or appended, raw or base64, zlib-compressed |
+//! | [`vti`] | VTK XML ImageData (.vti): XML scan (`vti::xml`), binary blocks (`vti::blocks`), inline or appended, raw or base64, zlib |
+//! | [`samples`] | the one decoder of VTK numeric samples (both byte orders) shared by `vti` and `vtk_legacy` |
 //! | [`synthetic`] | a smoke plume past an obstacle in potential flow, for the demo |
 //! | [`display`] | grey levels, the 4115 [`scene::Scene`], 8/16-bit PNG |
 //!
@@ -34,9 +36,11 @@ pub mod display;
 pub mod error;
 pub mod model;
 pub mod obstacle;
+pub mod open;
 pub mod particles;
 pub mod raw;
 pub mod render;
+pub mod samples;
 pub mod source;
 pub mod synthetic;
 pub mod vti;
@@ -45,6 +49,7 @@ pub mod vtk_legacy;
 pub use error::VolumeError;
 pub use model::ReportReadings;
 pub use obstacle::ObstacleShader;
+pub use open::{BoxedSource, Format, OpenOptions, open};
 pub use particles::ColumnSegment;
 pub use render::{RenderOptions, Rendering, render_source, render_volume};
 pub use source::{Dims, PlaneSource, Volume};

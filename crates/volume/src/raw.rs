@@ -99,7 +99,14 @@ impl<R: Read + Seek> RawReader<R> {
         dims: Dims,
         format: RawFormat,
     ) -> Result<Self, VolumeError> {
-        let expected = dims.len() as u64 * format.sample.size() as u64;
+        let expected = (dims.len() as u64)
+            .checked_mul(format.sample.size() as u64)
+            .ok_or(VolumeError::BadDims {
+                nx: dims.nx,
+                ny: dims.ny,
+                nz: dims.nz,
+                reason: "the byte count of the samples overflows 64 bits",
+            })?;
         if len != expected {
             return Err(VolumeError::SizeMismatch {
                 path: path.to_path_buf(),
@@ -359,6 +366,18 @@ mod tests {
             .read_plane(0, &mut out)
             .unwrap();
         assert_eq!(out, vec![f32::INFINITY, 0.0, 2.0]);
+    }
+
+    #[test]
+    fn byte_count_overflow_is_an_error() {
+        // 2³¹ · 2³¹ · 1 f32 samples: the byte count 2⁶⁴ used to wrap to 0 and pass the size
+        // check of an empty file.
+        let dims = Dims::new(1 << 31, 1 << 31, 1).unwrap();
+        let e = reader(Vec::new(), dims, RawFormat::default())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("overflows 64 bits"), "{e}");
     }
 
     #[test]

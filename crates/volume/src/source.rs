@@ -198,6 +198,55 @@ impl Volume {
     }
 }
 
+/// An owned [`Volume`] is a plane source too (for generated and VTK volumes behind
+/// [`crate::open::BoxedSource`]).
+impl PlaneSource for Volume {
+    fn dims(&self) -> Dims {
+        self.dims
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        out.copy_from_slice(self.plane(k));
+        Ok(())
+    }
+}
+
+/// Mask samples in memory, unchecked (a mask is not a density: any value may mark solid, see
+/// [`MaskedObstacles`]), i fastest.
+#[derive(Debug, Clone, PartialEq)]
+pub struct MaskGrid {
+    dims: Dims,
+    data: Vec<f32>,
+}
+
+impl MaskGrid {
+    /// A mask from its samples; the length must be nx·ny·nz.
+    pub fn new(dims: Dims, data: Vec<f32>) -> Result<Self, VolumeError> {
+        if data.len() != dims.len() {
+            return Err(VolumeError::SizeMismatch {
+                path: PathBuf::from("<memory>"),
+                expected: dims.len() as u64 * 4,
+                actual: data.len() as u64 * 4,
+                nx: dims.nx,
+                ny: dims.ny,
+                nz: dims.nz,
+                sample: "f32",
+            });
+        }
+        Ok(Self { dims, data })
+    }
+}
+
+impl PlaneSource for MaskGrid {
+    fn dims(&self) -> Dims {
+        self.dims
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        let n = self.dims.plane_len();
+        out.copy_from_slice(&self.data[k * n..(k + 1) * n]);
+        Ok(())
+    }
+}
+
 /// [`PlaneSource`] borrowing a [`Volume`].
 #[derive(Debug, Clone, Copy)]
 pub struct VolumePlanes<'a> {

@@ -138,6 +138,10 @@ fn inside(body: Body, c: [f64; 3], r: f64, p: [f64; 3]) -> bool {
     }
 }
 
+/// Largest plume edge the CLI accepts (`--size`): tracing holds five volumes
+/// of size³ four-byte values (512³: 2.7 GB).
+pub const MAX_SIZE: usize = 512;
+
 /// Generate the plume volume (densities ≥ 0, body voxels +∞).
 pub fn plume(params: &PlumeParams) -> Volume {
     let n = params.size.max(4);

@@ -12,6 +12,7 @@
 //! whose length only the preceding header knows); every error names the line.
 
 use crate::error::VolumeError;
+use crate::samples::{ByteOrder, ScalarType, narrow_density};
 use crate::source::{Dims, Volume};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -55,6 +56,18 @@ impl LegacyGrid {
             crate::source::check_plane(&self.path, self.dims, k, plane, None)?;
         }
         Volume::new(self.dims, data)
+    }
+}
+
+impl LegacyGrid {
+    /// The point array `name` as an obstacle mask (values as read, unchecked).
+    pub fn mask(&self, name: &str) -> Result<crate::source::MaskGrid, VolumeError> {
+        let data = self.arrays.get(name).ok_or_else(|| VolumeError::Parse {
+            path: self.path.clone(),
+            location: "POINT_DATA".into(),
+            message: format!("no point array {name:?}; the file has {:?}", self.available),
+        })?;
+        crate::source::MaskGrid::new(self.dims, data.clone())
     }
 }
 
@@ -138,45 +151,21 @@ impl<'a> Cursor<'a> {
     }
 }
 
+/// A legacy data type: `bit`, or one of the byte-sized numeric types.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum VtkType {
+    /// Packed bits, most significant first (0/1 in ASCII).
     Bit,
-    I8,
-    U8,
-    I16,
-    U16,
-    I32,
-    U32,
-    I64,
-    U64,
-    F32,
-    F64,
+    /// `char` … `double`.
+    Number(ScalarType),
 }
 
 impl VtkType {
     fn parse(s: &str) -> Option<Self> {
-        Some(match s.to_ascii_lowercase().as_str() {
-            "bit" => VtkType::Bit,
-            "char" => VtkType::I8,
-            "unsigned_char" => VtkType::U8,
-            "short" => VtkType::I16,
-            "unsigned_short" => VtkType::U16,
-            "int" => VtkType::I32,
-            "unsigned_int" => VtkType::U32,
-            "long" | "vtktypeint64" => VtkType::I64,
-            "unsigned_long" | "vtktypeuint64" => VtkType::U64,
-            "float" => VtkType::F32,
-            "double" => VtkType::F64,
-            _ => return None,
-        })
-    }
-    fn size(self) -> usize {
-        match self {
-            VtkType::Bit => 0,
-            VtkType::I8 | VtkType::U8 => 1,
-            VtkType::I16 | VtkType::U16 => 2,
-            VtkType::I32 | VtkType::U32 | VtkType::F32 => 4,
-            VtkType::I64 | VtkType::U64 | VtkType::F64 => 8,
+        if s.eq_ignore_ascii_case("bit") {
+            Some(VtkType::Bit)
+        } else {
+            ScalarType::from_legacy_name(s).map(VtkType::Number)
         }
     }
 }
@@ -209,12 +198,11 @@ fn read_values(
         return Ok(out);
     }
     c.next_line();
-    let bytes = if ty == VtkType::Bit {
-        count.div_ceil(8)
-    } else {
-        count
-            .checked_mul(ty.size())
-            .ok_or_else(|| c.err("array too large"))?
+    let bytes = match ty {
+        VtkType::Bit => count.div_ceil(8),
+        VtkType::Number(s) => count
+            .checked_mul(s.size())
+            .ok_or_else(|| c.err("array too large"))?,
     };
     let data = c.b.get(c.pos..c.pos.saturating_add(bytes)).ok_or_else(|| {
         c.err(format!(
@@ -226,36 +214,37 @@ fn read_values(
     if !keep {
         return Ok(out);
     }
-    out.reserve(count);
-    if ty == VtkType::Bit {
-        for n in 0..count {
-            out.push(((data[n / 8] >> (7 - n % 8)) & 1) as f64);
-        }
-        return Ok(out);
-    }
-    for ch in data.chunks_exact(ty.size()) {
-        macro_rules! be {
-            ($t:ty, $n:expr) => {{
-                let mut a = [0u8; $n];
-                a.copy_from_slice(ch);
-                <$t>::from_be_bytes(a) as f64
-            }};
-        }
-        out.push(match ty {
-            VtkType::I8 => ch[0] as i8 as f64,
-            VtkType::U8 => ch[0] as f64,
-            VtkType::I16 => be!(i16, 2),
-            VtkType::U16 => be!(u16, 2),
-            VtkType::I32 => be!(i32, 4),
-            VtkType::U32 => be!(u32, 4),
-            VtkType::I64 => be!(i64, 8),
-            VtkType::U64 => be!(u64, 8),
-            VtkType::F32 => be!(f32, 4),
-            VtkType::F64 => be!(f64, 8),
-            VtkType::Bit => unreachable!(),
-        });
-    }
-    Ok(out)
+    Ok(match ty {
+        VtkType::Bit => (0..count)
+            .map(|n| ((data[n / 8] >> (7 - n % 8)) & 1) as f64)
+            .collect(),
+        VtkType::Number(s) => s.decode_all(data, ByteOrder::Big),
+    })
+}
+
+/// Values as f32 densities; a finite value too large for f32 is an error at `line` (it would
+/// read as +∞, which marks an obstacle).
+fn narrow_array(
+    path: &Path,
+    line: usize,
+    name: &str,
+    values: Vec<f64>,
+) -> Result<Vec<f32>, VolumeError> {
+    values
+        .into_iter()
+        .enumerate()
+        .map(|(n, v)| {
+            narrow_density(v).ok_or_else(|| {
+                VolumeError::at_line(
+                    path,
+                    line,
+                    format!(
+                        "array {name}: value {v} (value {n}) is too large for f32 and would read as +∞, an obstacle"
+                    ),
+                )
+            })
+        })
+        .collect()
 }
 
 /// Read a legacy `.vtk` file, keeping the point arrays named in `keep`.
@@ -317,7 +306,17 @@ pub fn parse_vtk_legacy(
                 let nx: usize = c.number("an integer")?;
                 let ny: usize = c.number("an integer")?;
                 let nz: usize = c.number("an integer")?;
-                dims = Some(Dims::new(nx, ny, nz)?);
+                let d = Dims::new(nx, ny, nz)?;
+                // Every point needs at least one bit of data (a `bit` array) and STRUCTURED_POINTS
+                // axes are built from DIMENSIONS: bound them by what the file can hold.
+                if d.len() > bytes.len().saturating_mul(8) {
+                    return Err(c.err(format!(
+                        "DIMENSIONS {nx} {ny} {nz} make {} points, more than a file of {} bytes can hold",
+                        d.len(),
+                        bytes.len()
+                    )));
+                }
+                dims = Some(d);
             }
             "ORIGIN" => {
                 for o in origin.iter_mut() {
@@ -398,12 +397,14 @@ pub fn parse_vtk_legacy(
                         let wanted = point
                             && (keep.contains(&name.as_str())
                                 || (first_scalars_only && arrays.is_empty()));
+                        let line = c.line;
                         let v = read_values(&mut c, binary, ty, n, wanted)?;
                         if point {
                             available.push(name.clone());
                         }
                         if wanted {
-                            arrays.insert(name, v.into_iter().map(|x| x as f32).collect());
+                            let v = narrow_array(path, line, &name, v)?;
+                            arrays.insert(name, v);
                         }
                     }
                     "VECTORS" | "NORMALS" => {
@@ -425,13 +426,21 @@ pub fn parse_vtk_legacy(
                     "COLOR_SCALARS" => {
                         c.expect_token("an array name")?;
                         let k: usize = c.number("a count")?;
-                        let ty = if binary { VtkType::U8 } else { VtkType::F32 };
+                        let ty = VtkType::Number(if binary {
+                            ScalarType::U8
+                        } else {
+                            ScalarType::F32
+                        });
                         read_values(&mut c, binary, ty, k.saturating_mul(n), false)?;
                     }
                     "LOOKUP_TABLE" => {
                         c.expect_token("a table name")?;
                         let k: usize = c.number("a count")?;
-                        let ty = if binary { VtkType::U8 } else { VtkType::F32 };
+                        let ty = VtkType::Number(if binary {
+                            ScalarType::U8
+                        } else {
+                            ScalarType::F32
+                        });
                         read_values(&mut c, binary, ty, k.saturating_mul(4), false)?;
                     }
                     _ => {
@@ -445,13 +454,15 @@ pub fn parse_vtk_legacy(
                             let ty = c.data_type()?;
                             let wanted =
                                 point && ncomp == 1 && nt == n && keep.contains(&name.as_str());
+                            let line = c.line;
                             let v =
                                 read_values(&mut c, binary, ty, ncomp.saturating_mul(nt), wanted)?;
                             if point && ncomp == 1 {
                                 available.push(name.clone());
                             }
                             if wanted {
-                                arrays.insert(name, v.into_iter().map(|x| x as f32).collect());
+                                let v = narrow_array(path, line, &name, v)?;
+                                arrays.insert(name, v);
                             }
                         }
                     }

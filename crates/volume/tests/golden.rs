@@ -4,7 +4,7 @@
 //! look at the picture before committing it.
 
 use std::path::PathBuf;
-use volume::display::{BitDepth, DisplayImage, write_png};
+use volume::display::{BitDepth, DisplayImage, encode_png};
 use volume::render::{RenderOptions, render_volume};
 use volume::{Dims, Volume};
 
@@ -35,7 +35,9 @@ fn ball_and_sphere_match_the_golden_png() {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/volume/ball_sphere_32.png");
     if std::env::var_os("UPDATE_GOLDEN").is_some() {
         std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
-        write_png(&image, 1, BitDepth::Eight, &golden).unwrap();
+        let mut png = Vec::new();
+        encode_png(&image, 1, BitDepth::Eight, &mut png).unwrap();
+        std::fs::write(&golden, png).unwrap();
     }
     let expected = image::open(&golden)
         .expect("golden PNG missing: run with UPDATE_GOLDEN=1")

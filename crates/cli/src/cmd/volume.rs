@@ -9,20 +9,21 @@
 //! or `--obstacle-threshold`. Every model choice is a flag whose default is the report's literal
 //! reading (`volume::model`).
 
-use std::fs::File;
-use std::io::{BufWriter, Write};
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::ValueEnum;
 use indicatif::{ProgressBar, ProgressStyle};
+use volume::Dims;
 use volume::display::{self, BitDepth, DisplayImage, Placement};
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
-use volume::raw::{Endian, RawFormat, RawReader, SampleType};
+use volume::open::{BoxedSource, MaskSource, OpenOptions};
+use volume::raw::{Endian, SampleType};
 use volume::render::{Axis, RenderOptions, Rendering, ViewAxis, render_source};
-use volume::source::{MaskedObstacles, Packed, PlaneSource, ThresholdObstacles, Volume};
+use volume::source::PlaneSource;
 use volume::synthetic::{Body, PlumeParams};
-use volume::{Dims, vti, vtk_legacy};
+
+use crate::output::{self, Destination, StreamSummary};
 
 /// Arguments of `tunnelvis volume`.
 #[derive(clap::Args, Debug)]
@@ -43,8 +44,8 @@ pub struct VolumeArgs {
     #[arg(long, value_enum, default_value = "little")]
     pub endian: EndianArg,
     /// A raw sample value that marks an obstacle voxel (besides +∞ in f32 data), e.g. 255 for
-    /// u8 data.
-    #[arg(long, allow_negative_numbers = true)]
+    /// u8 data. Raw input only; NaN is rejected (it equals no sample).
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_not_nan)]
     pub sentinel: Option<f32>,
     /// Read negative densities as 0 (CFD round-off such as −5e−16) instead of failing; NaN is
     /// always an error.
@@ -62,17 +63,17 @@ pub struct VolumeArgs {
     /// VTK array used as the obstacle mask (e.g. `vpor` with --solid-value 0 for kitchen.vtk).
     #[arg(long)]
     pub obstacle_array: Option<String>,
-    /// Mask value meaning solid (default: any non-zero value is solid).
-    #[arg(long, allow_negative_numbers = true)]
+    /// Mask value meaning solid (default: any non-zero value is solid); not NaN.
+    #[arg(long, allow_negative_numbers = true, value_parser = parse_not_nan)]
     pub solid_value: Option<f32>,
-    /// Densities at or above this value are solid.
-    #[arg(long)]
+    /// Densities at or above this value are solid; not NaN.
+    #[arg(long, value_parser = parse_not_nan)]
     pub obstacle_threshold: Option<f32>,
     /// Generate the demo's smoke plume past this body instead of reading a file.
     #[arg(long, value_enum)]
     pub synthetic: Option<BodyArg>,
-    /// Edge of the synthetic volume.
-    #[arg(long, default_value_t = 150)]
+    /// Edge of the synthetic volume, 4–512 (memory: about 5 × 4 × size³ bytes while tracing).
+    #[arg(long, default_value_t = 150, value_parser = parse_size)]
     pub size: usize,
     /// Seed of the synthetic plume.
     #[arg(long, default_value_t = 1985)]
@@ -121,11 +122,13 @@ pub struct VolumeArgs {
     /// j up).
     #[arg(long, value_enum, default_value = "rows")]
     pub orientation: OrientationArg,
-    /// Pixels per display unit (report: 3 → 150 units make a 450×450 viewport).
-    #[arg(long, default_value_t = 3)]
+    /// Pixels per display unit, 1–1024 (report: 3 → 150 units make a 450×450 viewport). The
+    /// picture must fit the 1280×1024 screen (.tek, --screen) or 32768×32768 pixels (PNG
+    /// viewport); checked before rendering.
+    #[arg(long, default_value_t = 3, value_parser = parse_zoom)]
     pub zoom: usize,
-    /// Ch. 5.1 "pack data": average P×P×P blocks into one cube first.
-    #[arg(long, default_value_t = 1)]
+    /// Ch. 5.1 "pack data": average P×P×P blocks into one cube first (P ≥ 1).
+    #[arg(long, default_value_t = 1, value_parser = parse_pack)]
     pub pack: usize,
     /// PNG bits per grey sample.
     #[arg(long, default_value_t = 8, value_parser = clap::value_parser!(u8).range(8..=16))]
@@ -139,8 +142,9 @@ pub struct VolumeArgs {
     /// whichever of RASTER WRITE and RUNLENGTH WRITE is fewer bytes.
     #[arg(long, value_enum, default_value = "report")]
     pub runlength: RunlengthArg,
-    /// Colour coordinates of the .tek colour map: `machine` RGB 0–255 (the report's
-    /// "[255, 255, 255]", exact greys) or `percent` RGB 0–100.
+    /// Colour coordinates of the .tek colour map: `percent` RGB 0–100 (colour-mode code 1,
+    /// which every 4100-series terminal accepts; greys within one level) or `machine` RGB 0–255
+    /// (the report's "[255, 255, 255]", exact greys).
     #[arg(long, value_enum, default_value = "machine")]
     pub color_coordinates: ColorCoordinatesArg,
     /// Raster placement on the screen.
@@ -247,6 +251,38 @@ fn parse_dims(s: &str) -> Result<Dims, String> {
     Dims::new(v[0], v[1], v[2]).map_err(|e| e.to_string())
 }
 
+fn parse_zoom(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(z) if (1..=MAX_ZOOM).contains(&z) => Ok(z),
+        _ => Err(format!("{s:?}: expected a zoom from 1 to {MAX_ZOOM}")),
+    }
+}
+
+fn parse_pack(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(p) if p >= 1 => Ok(p),
+        _ => Err(format!("{s:?}: expected a pack factor of at least 1")),
+    }
+}
+
+fn parse_size(s: &str) -> Result<usize, String> {
+    let max = volume::synthetic::MAX_SIZE;
+    match s.parse::<usize>() {
+        Ok(n) if (4..=max).contains(&n) => Ok(n),
+        _ => Err(format!(
+            "{s:?}: expected a synthetic volume edge from 4 to {max}"
+        )),
+    }
+}
+
+fn parse_not_nan(s: &str) -> Result<f32, String> {
+    match s.parse::<f32>() {
+        Ok(v) if v.is_nan() => Err(format!("{s:?}: NaN equals no sample; give a number")),
+        Ok(v) => Ok(v),
+        Err(_) => Err(format!("{s:?}: expected a number")),
+    }
+}
+
 fn parse_axis(s: &str) -> Result<ViewAxis, String> {
     let (reversed, name) = match s.strip_prefix('-') {
         Some(rest) => (true, rest),
@@ -305,18 +341,46 @@ impl VolumeArgs {
     }
 }
 
-fn extension(p: &Path) -> String {
-    p.extension()
-        .and_then(|e| e.to_str())
-        .unwrap_or("")
-        .to_ascii_lowercase()
+/// The library's open options for these flags.
+fn open_options(args: &VolumeArgs) -> OpenOptions {
+    OpenOptions {
+        format: None,
+        dims: args.dims,
+        sample: sample_type(args.sample),
+        endian: match args.endian {
+            EndianArg::Little => Endian::Little,
+            EndianArg::Big => Endian::Big,
+        },
+        array: args.array.clone(),
+        sentinel: args.sentinel,
+        clamp_negative: args.clamp_negative,
+        mask: match (&args.obstacle, &args.obstacle_array) {
+            (Some(path), _) => Some(MaskSource::RawFile {
+                path: path.clone(),
+                sample: sample_type(args.obstacle_type),
+            }),
+            (None, Some(name)) => Some(MaskSource::Array(name.clone())),
+            (None, None) => None,
+        },
+        solid_value: args.solid_value,
+        threshold: args.obstacle_threshold,
+        pack: args.pack,
+    }
 }
 
-/// Build the plane source the flags describe (boxed adapters: mask, threshold, packing).
-fn open_source(args: &VolumeArgs) -> anyhow::Result<Box<dyn PlaneSource>> {
-    let base: Box<dyn PlaneSource> = if let Some(body) = args.synthetic {
+/// Build the plane source the flags describe: `volume::open` for a file, the plume composed
+/// with the same adapters for `--synthetic`.
+fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
+    let options = open_options(args);
+    if args.obstacle.is_some() && args.obstacle_array.is_some() {
+        bail!("give either --obstacle FILE or --obstacle-array NAME, not both");
+    }
+    if let Some(body) = args.synthetic {
         if args.input.is_some() {
             bail!("give either an input file or --synthetic, not both");
+        }
+        if args.obstacle_array.is_some() {
+            bail!("--obstacle-array: the synthetic plume has no named arrays");
         }
         let params = PlumeParams {
             size: args.size,
@@ -328,146 +392,14 @@ fn open_source(args: &VolumeArgs) -> anyhow::Result<Box<dyn PlaneSource>> {
             },
             ..Default::default()
         };
-        Box::new(OwnedPlanes(volume::synthetic::plume(&params)))
-    } else {
-        let input = args
-            .input
-            .as_ref()
-            .context("no input: give a volume file or --synthetic sphere|cylinder|none")?;
-        match extension(input).as_str() {
-            "vtk" => {
-                let density = args.array.clone();
-                let mut keep: Vec<&str> = Vec::new();
-                if let Some(d) = &density {
-                    keep.push(d);
-                }
-                if let Some(o) = &args.obstacle_array {
-                    keep.push(o);
-                }
-                let grid = vtk_legacy::read_vtk_legacy(input, &keep)?;
-                let name = match &density {
-                    Some(d) => d.clone(),
-                    None => grid
-                        .available
-                        .first()
-                        .cloned()
-                        .context("the VTK file has no point SCALARS")?,
-                };
-                let vol = grid.volume(&name, args.clamp_negative)?;
-                match &args.obstacle_array {
-                    Some(o) => {
-                        let mask = grid.arrays.get(o).with_context(|| {
-                            format!("{}: no point array {o:?}", input.display())
-                        })?;
-                        Box::new(OwnedPlanes(apply_mask(vol, mask, args.solid_value)))
-                    }
-                    None => Box::new(OwnedPlanes(vol)),
-                }
-            }
-            "vti" => {
-                if args.obstacle_array.is_some() {
-                    let dens = vti::read_vti(
-                        input,
-                        &vti::ArraySelection {
-                            name: args.array.clone(),
-                            clamp_negative: args.clamp_negative,
-                        },
-                    )?;
-                    let mask = vti::read_vti(
-                        input,
-                        &vti::ArraySelection {
-                            name: args.obstacle_array.clone(),
-                            clamp_negative: true,
-                        },
-                    )?;
-                    Box::new(OwnedPlanes(apply_mask(
-                        dens.volume,
-                        mask.volume.data(),
-                        args.solid_value,
-                    )))
-                } else {
-                    let img = vti::read_vti(
-                        input,
-                        &vti::ArraySelection {
-                            name: args.array.clone(),
-                            clamp_negative: args.clamp_negative,
-                        },
-                    )?;
-                    Box::new(OwnedPlanes(img.volume))
-                }
-            }
-            _ => {
-                let dims = args.dims.with_context(|| {
-                    format!("{}: a raw volume needs --dims NX,NY,NZ", input.display())
-                })?;
-                let format = RawFormat {
-                    sample: sample_type(args.sample),
-                    endian: match args.endian {
-                        EndianArg::Little => Endian::Little,
-                        EndianArg::Big => Endian::Big,
-                    },
-                    obstacle_sentinel: args.sentinel,
-                    clamp_negative: args.clamp_negative,
-                };
-                Box::new(RawReader::open(input, dims, format)?)
-            }
-        }
-    };
-    let with_mask: Box<dyn PlaneSource> = match &args.obstacle {
-        Some(mask_path) => {
-            let dims = base.dims();
-            let mask = RawReader::open(
-                mask_path,
-                dims,
-                RawFormat {
-                    sample: sample_type(args.obstacle_type),
-                    endian: match args.endian {
-                        EndianArg::Little => Endian::Little,
-                        EndianArg::Big => Endian::Big,
-                    },
-                    obstacle_sentinel: None,
-                    clamp_negative: false,
-                },
-            )?;
-            Box::new(MaskedObstacles::new(base, mask, args.solid_value)?)
-        }
-        None => base,
-    };
-    let with_threshold: Box<dyn PlaneSource> = match args.obstacle_threshold {
-        Some(t) => Box::new(ThresholdObstacles::new(with_mask, t)),
-        None => with_mask,
-    };
-    Ok(if args.pack > 1 {
-        Box::new(Packed::new(with_threshold, args.pack)?)
-    } else {
-        with_threshold
-    })
-}
-
-fn apply_mask(mut vol: Volume, mask: &[f32], solid_value: Option<f32>) -> Volume {
-    let nx = vol.dims().nx;
-    let ny = vol.dims().ny;
-    vol.mark_obstacles(|i, j, k| {
-        let m = mask[i + nx * (j + ny * k)];
-        match solid_value {
-            Some(v) => m == v,
-            None => m != 0.0,
-        }
-    });
-    vol
-}
-
-/// A [`PlaneSource`] owning its in-memory volume.
-struct OwnedPlanes(Volume);
-
-impl PlaneSource for OwnedPlanes {
-    fn dims(&self) -> Dims {
-        self.0.dims()
+        let base: BoxedSource = Box::new(volume::synthetic::plume(&params));
+        return Ok(volume::open::compose(base, &options)?);
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), volume::VolumeError> {
-        out.copy_from_slice(self.0.plane(k));
-        Ok(())
-    }
+    let input = args
+        .input
+        .as_ref()
+        .context("no input: give a volume file or --synthetic sphere|cylinder|none")?;
+    Ok(volume::open(input, &options)?)
 }
 
 /// Render with a progress bar (drawn only when stderr is a terminal).
@@ -516,8 +448,29 @@ pub fn scene_options(
 /// Report Ch. 3.2: "RUNLENGTH WRITE is used to paint 50 display units at a time".
 pub const REPORT_UNITS_PER_COMMAND: usize = 50;
 
+/// Largest `--zoom`: a display unit of more pixels than the screen's height cannot be shown
+/// (`.tek`, `--screen`), and the viewport PNG is bounded by [`display::MAX_VIEWPORT_EDGE`].
+pub const MAX_ZOOM: usize = 1024;
+
+/// Check the output path, its extension and the flag combination before any long work; returns
+/// the output type (`png` or `tek`).
+fn check_output_and_flags(args: &VolumeArgs) -> anyhow::Result<String> {
+    let ext = output::check_output(&args.output, &["png", "tek"], Some("tek"))?;
+    if ext == "tek" && args.screen {
+        bail!("--screen applies to .png output (a .tek stream always paints the whole screen)");
+    }
+    if args.bits != 8 && (ext == "tek" || args.screen) {
+        bail!(
+            "--bits {}: only the viewport PNG has 16-bit samples (the .tek stream and --screen use the terminal's 256 grey levels)",
+            args.bits
+        );
+    }
+    Ok(ext)
+}
+
 /// Run `tunnelvis volume`.
 pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
+    let ext = check_output_and_flags(&args)?;
     let readings = args.readings();
     readings.validate()?;
     let options = RenderOptions {
@@ -527,6 +480,14 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
     };
     let mut source = open_source(&args)?;
     let dims = source.dims();
+    // The picture's size is known before the render: fail now, not after it.
+    let (rows, cols, _) = volume::render::display_shape(dims, args.view_axis);
+    let (width, height) = display::display_size(rows, cols, readings.orientation);
+    if ext == "png" && !args.screen {
+        display::viewport_pixels(width, height, args.zoom)?;
+    } else {
+        display::check_fits_screen(width, height, args.zoom)?;
+    }
     let start = std::time::Instant::now();
     let rendering = render_with_progress(source.as_mut(), &options)?;
     let seconds = start.elapsed().as_secs_f64();
@@ -550,58 +511,60 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         seconds,
         dims.len() as f64 / seconds.max(1e-9) / 1e6
     );
-    match extension(&args.output).as_str() {
-        "png" => {
-            if args.screen {
-                let scene = display::to_scene(&image, args.zoom, placement)?;
-                scene.save_png(&args.output)?;
-            } else {
-                if args.bits != 8 && args.bits != 16 {
-                    bail!("--bits {}: PNG grey samples are 8 or 16 bits", args.bits);
-                }
-                let depth = if args.bits == 16 {
-                    BitDepth::Sixteen
-                } else {
-                    BitDepth::Eight
-                };
-                display::write_png(&image, args.zoom, depth, &args.output)?;
-            }
-        }
-        "tek" => {
+    let destination = Destination::from_arg(&args.output);
+    if ext == "png" {
+        if args.screen {
             let scene = display::to_scene(&image, args.zoom, placement)?;
-            for choice in [RunlengthArg::Report, RunlengthArg::Rows, RunlengthArg::Auto] {
-                let stats = tek4115::encode_scene(
-                    &scene,
-                    &scene_options(choice, args.color_coordinates),
-                    std::io::sink(),
-                )?;
-                eprintln!(
-                    "  raster {:<6} {:>9} bytes, {:>6} raster commands{}",
-                    format!("{choice:?}").to_lowercase(),
-                    stats.bytes,
-                    stats.raster_commands,
-                    if choice == args.runlength {
-                        "  ← written"
-                    } else {
-                        ""
-                    }
-                );
-            }
-            let file = File::create(&args.output)
-                .with_context(|| format!("cannot create {}", args.output.display()))?;
-            let mut w = BufWriter::new(file);
-            tek4115::encode_scene(
-                &scene,
-                &scene_options(args.runlength, args.color_coordinates),
-                &mut w,
-            )
-            .and_then(|_| w.flush())
-            .with_context(|| format!("cannot write {}", args.output.display()))?;
+            output::write_png(&scene.render_rgb(), &args.output)?;
+        } else {
+            let depth = if args.bits == 16 {
+                BitDepth::Sixteen
+            } else {
+                BitDepth::Eight
+            };
+            output::write_with(&destination, |w| {
+                Ok(display::encode_png(&image, args.zoom, depth, w)?)
+            })?;
         }
-        other => bail!(
-            "{}: unknown output type {other:?}; use .png or .tek",
-            args.output.display()
-        ),
+        return Ok(());
+    }
+    let scene = display::to_scene(&image, args.zoom, placement)?;
+    for choice in [RunlengthArg::Report, RunlengthArg::Rows, RunlengthArg::Auto] {
+        let stats = tek4115::encode_scene(
+            &scene,
+            &scene_options(choice, args.color_coordinates),
+            std::io::sink(),
+        )?;
+        eprintln!(
+            "  raster {:<6} {:>9} bytes, {:>6} raster commands{}",
+            format!("{choice:?}").to_lowercase(),
+            stats.bytes,
+            stats.raster_commands,
+            if choice == args.runlength {
+                "  ← written"
+            } else {
+                ""
+            }
+        );
+    }
+    let mut written = None;
+    output::write_with(&destination, |w| {
+        written = Some(tek4115::encode_scene(
+            &scene,
+            &scene_options(args.runlength, args.color_coordinates),
+            w,
+        )?);
+        Ok(())
+    })?;
+    if let Some(stats) = written {
+        eprintln!(
+            "{}",
+            StreamSummary {
+                bytes: stats.bytes,
+                commands: stats.commands,
+            }
+            .line()
+        );
     }
     Ok(())
 }

@@ -1,0 +1,598 @@
+//! The per-plane column update of the report's loop (Ch. 3.2, Eq. 3.2–3.3) and the fast
+//! bit-identical kernel for the literal readings.
+
+use crate::obstacle::NO_SURFACE;
+use crate::particles::CubeOptics;
+
+/// A block with fewer than 1/8 of its cubes holding planes takes the branching update loop:
+/// below that density the branch predicts well and skipping beats the branch-free pass.
+const SPARSE_BLOCK_FRACTION: usize = 8;
+/// Columns tested together for "no cube holds a plane" and updated together across the fused
+/// planes (smaller skips more of thin smoke, larger costs less per test). Measured on 512³ and
+/// the plume (bench `render`): 128 beat 64 (same), 256 (−15 %), 512 and 1024 (−20 … −35 %):
+/// 16 planes × 128 columns of table indices (8 KiB) stay in L1 beside the column state.
+const SKIP_BLOCK: usize = 128;
+
+/// Where a column met its first obstacle voxel, and the light that reached it.
+#[derive(Debug, Clone, Copy)]
+pub(super) struct Hit {
+    /// S: planes in front of the obstacle voxel ([`NO_SURFACE`] = none met).
+    pub(super) depth: u32,
+    /// Iₜ,S−1: the light transmitted to the surface (relative to the source).
+    pub(super) transmitted: f64,
+    /// B at the surface: the back-transmittance of the cubes in front (1 without A3).
+    pub(super) returned: f64,
+}
+
+/// The hit of a column that met no obstacle.
+pub(super) const NO_HIT: Hit = Hit {
+    depth: NO_SURFACE,
+    transmitted: 0.0,
+    returned: 0.0,
+};
+
+/// The state of a run of columns (the renderer's column arrays or a slice of them).
+pub(super) struct ColumnState<'a> {
+    /// ΣIᵣ of each column.
+    pub(super) reflected: &'a mut [f64],
+    /// Iₜ of each column (0 once stopped by an obstacle).
+    pub(super) transmitted: &'a mut [f64],
+    /// B, the back-transmittance of the cubes in front (option A3).
+    pub(super) returned: &'a mut [f64],
+    /// First obstacle voxel of each column.
+    pub(super) hits: &'a mut [Hit],
+}
+
+impl ColumnState<'_> {
+    /// The same columns for the fast kernel, which only reads B.
+    pub(super) fn run(&mut self) -> ColumnRun<'_> {
+        ColumnRun {
+            reflected: self.reflected,
+            transmitted: self.transmitted,
+            returned: self.returned,
+            hits: self.hits,
+        }
+    }
+}
+
+/// A run of columns as the fast kernel sees it (no return attenuation: B is only read).
+pub(super) struct ColumnRun<'a> {
+    reflected: &'a mut [f64],
+    transmitted: &'a mut [f64],
+    returned: &'a [f64],
+    hits: &'a mut [Hit],
+}
+
+/// One plane's step for a run of columns: the report's loop body (Iᵣ = R·Iₜ; Iₜ −= Iᵣ; sum Iᵣ),
+/// or the first obstacle of a column (remember Iₜ, stop the column by setting Iₜ = 0).
+/// `RETURN_ATTENUATION` is reading A3 ([`crate::model::ReportReadings::return_attenuation`]).
+#[inline]
+pub(super) fn step_columns<const RETURN_ATTENUATION: bool>(
+    optics: &CubeOptics,
+    floor: Option<&FloorKernel>,
+    depth: u32,
+    densities: &[f32],
+    columns: &mut ColumnState<'_>,
+) {
+    match floor {
+        Some(kernel) if !RETURN_ATTENUATION => kernel.step(depth, densities, columns.run()),
+        _ => step_columns_general::<RETURN_ATTENUATION>(optics, depth, densities, columns),
+    }
+}
+
+/// Table slots of the small padded table: enough for α ≥ 0.0046 (α = 0.005 saturates at
+/// N = 3805); 32 KiB, so it stays in L1 beside the column state.
+const SMALL_TABLE_SLOTS: usize = 1 << 12;
+/// Table slots of the large padded table: [`crate::particles::MAX_TABLE_PLANES`].
+const LARGE_TABLE_SLOTS: usize = crate::particles::MAX_TABLE_PLANES;
+/// Runs shorter than this take the scalar loop (views along x step one column at a time).
+const SHORT_RUN: usize = 32;
+
+/// R(N) for N = 0 … SLOTS − 1, padded past saturation with R(∞): a power-of-two array, so an
+/// index masked with SLOTS − 1 needs no bounds check and the column update vectorises.
+#[derive(Debug, Clone)]
+enum PaddedTable {
+    Small(Box<[f64; SMALL_TABLE_SLOTS]>),
+    Large(Box<[f64; LARGE_TABLE_SLOTS]>),
+}
+
+fn padded<const SLOTS: usize>(table: &[f64]) -> Option<Box<[f64; SLOTS]>> {
+    let last = *table.last()?;
+    let mut out = vec![last; SLOTS];
+    out.get_mut(..table.len())?.copy_from_slice(table);
+    out.into_boxed_slice().try_into().ok()
+}
+
+/// The kernel for the report's defaults (N = ⌊D·s/a⌋ with the floor, no A3, a saturating
+/// table): per block of columns a plane-count pass, then a branch-free column update.
+/// Bit-identical to [`step_columns_general`] and so to `column_serial`:
+/// - N is ⌊D·s/a⌋ clamped to the table (the table is flat past saturation, so clamping to the
+///   padded size gives the same R), NaN and negative products give N = 0, like `as u64`;
+/// - obstacle voxels get N = 0 in the update and are recorded afterwards (a column meets at
+///   most one voxel per plane, so the order inside a plane does not matter);
+/// - R(0) = +0 and a stopped column has Iₜ = +0, so updating an empty cube or a stopped column
+///   adds +0 and subtracts +0: no bit changes, and the update needs no branch;
+/// - the update is the serial loop's `Iᵣ = R·Iₜ; ΣIᵣ += Iᵣ; Iₜ −= Iᵣ` in f64, in that order.
+#[derive(Debug, Clone)]
+pub(super) struct FloorKernel {
+    /// s/a.
+    scale: f64,
+    /// s/a as f32 when it is a power of two within f32's normal range: then D·(s/a) is exact in
+    /// f32 (or overflows to +∞, which clamps the same way), so four lanes per SSE2 register
+    /// give the same N as the f64 product.
+    scale_f32: Option<f32>,
+    table: PaddedTable,
+}
+
+impl FloorKernel {
+    pub(super) fn new(optics: &CubeOptics) -> Option<Self> {
+        let (scale, table) = optics.floor_table()?;
+        let table = if table.len() <= SMALL_TABLE_SLOTS {
+            PaddedTable::Small(padded(table)?)
+        } else {
+            PaddedTable::Large(padded(table)?)
+        };
+        let narrow = scale as f32;
+        let exact_power_of_two = scale.is_finite()
+            && narrow.is_normal()
+            && narrow as f64 == scale
+            && narrow.to_bits() & 0x007f_ffff == 0
+            && (2f32.powi(-64)..=2f32.powi(64)).contains(&narrow);
+        Some(Self {
+            scale,
+            scale_f32: exact_power_of_two.then_some(narrow),
+            table,
+        })
+    }
+
+    fn step(&self, depth: u32, densities: &[f32], columns: ColumnRun<'_>) {
+        match &self.table {
+            PaddedTable::Small(t) => self.step_with(t, depth, densities, columns),
+            PaddedTable::Large(t) => self.step_with(t, depth, densities, columns),
+        }
+    }
+
+    #[inline]
+    fn step_with<const SLOTS: usize>(
+        &self,
+        table: &[f64; SLOTS],
+        depth: u32,
+        densities: &[f32],
+        ColumnRun {
+            reflected,
+            transmitted,
+            returned,
+            hits,
+        }: ColumnRun<'_>,
+    ) {
+        let n = densities.len();
+        let (reflected, transmitted, returned, hits) = (
+            &mut reflected[..n],
+            &mut transmitted[..n],
+            &returned[..n],
+            &mut hits[..n],
+        );
+        if n < SHORT_RUN {
+            return step_scalar(
+                self.scale,
+                table,
+                depth,
+                densities,
+                ColumnRun {
+                    reflected,
+                    transmitted,
+                    returned,
+                    hits,
+                },
+            );
+        }
+        let mut index = [0u32; SKIP_BLOCK];
+        for start in (0..n).step_by(SKIP_BLOCK) {
+            let end = (start + SKIP_BLOCK).min(n);
+            let block = &densities[start..end];
+            // All cubes without planes (N = 0, no obstacle)? Empty smoke stops here.
+            if self.is_clear(block) {
+                continue;
+            }
+            let idx = &mut index[..block.len()];
+            let (occupied, solid) = self.plane_counts::<SLOTS, true>(block, idx);
+            let refl = &mut reflected[start..end];
+            let trans = &mut transmitted[start..end];
+            let sparse = (occupied as usize) * SPARSE_BLOCK_FRACTION < idx.len();
+            update_plane(table, idx, sparse, refl, trans);
+            if solid {
+                record_hits(
+                    depth,
+                    block,
+                    trans,
+                    &returned[start..end],
+                    &mut hits[start..end],
+                );
+            }
+        }
+    }
+
+    /// True when no cube of the block holds a plane (N = 0 and no obstacle): a cheaper test
+    /// than [`Self::plane_counts`], for empty smoke.
+    #[inline]
+    fn is_clear(&self, block: &[f32]) -> bool {
+        match self.scale_f32 {
+            Some(1.0) => block.iter().fold(true, |clear, &d| clear & (d < 1.0)),
+            Some(s) => block.iter().fold(true, |clear, &d| clear & (d * s < 1.0)),
+            None => block
+                .iter()
+                .fold(true, |clear, &d| clear & ((d as f64 * self.scale) < 1.0)),
+        }
+    }
+
+    /// Table indices of a block (see [`plane_counts_f32`]): (cubes with N > 0 if `COUNT`, else
+    /// a value that is 0 exactly when there are none; any obstacle).
+    #[inline]
+    fn plane_counts<const SLOTS: usize, const COUNT: bool>(
+        &self,
+        block: &[f32],
+        idx: &mut [u32],
+    ) -> (u32, bool) {
+        let top = (SLOTS - 1) as f64;
+        match self.scale_f32 {
+            Some(1.0) => plane_counts_f32::<false, COUNT>(block, 1.0, top as f32, idx),
+            Some(s) => plane_counts_f32::<true, COUNT>(block, s, top as f32, idx),
+            None => plane_counts_f64::<COUNT>(block, self.scale, top, idx),
+        }
+    }
+
+    /// All planes of a slab for one parallel chunk of columns (view along z) starting at
+    /// column `start`. Per block of columns the plane counts of up to [`FUSED_PLANES`] planes
+    /// are computed first; if none of them holds an obstacle, each column then takes those
+    /// planes' updates one after the other in registers, in depth order (the same operations
+    /// in the same order as plane by plane, so the same bits), else plane by plane.
+    pub(super) fn step_planes(
+        &self,
+        depth0: u32,
+        planes: &[&[f32]],
+        start: usize,
+        columns: ColumnRun<'_>,
+    ) {
+        match &self.table {
+            PaddedTable::Small(t) => self.step_planes_with(t, depth0, planes, start, columns),
+            PaddedTable::Large(t) => self.step_planes_with(t, depth0, planes, start, columns),
+        }
+    }
+
+    fn step_planes_with<const SLOTS: usize>(
+        &self,
+        table: &[f64; SLOTS],
+        depth0: u32,
+        planes: &[&[f32]],
+        start: usize,
+        ColumnRun {
+            reflected,
+            transmitted,
+            returned,
+            hits,
+        }: ColumnRun<'_>,
+    ) {
+        let n = reflected.len();
+        let (transmitted, returned, hits) = (&mut transmitted[..n], &returned[..n], &mut hits[..n]);
+        if n < SHORT_RUN {
+            for (p, plane) in planes.iter().enumerate() {
+                let densities = &plane[start..start + n];
+                let columns = ColumnRun {
+                    reflected: &mut reflected[..],
+                    transmitted: &mut transmitted[..],
+                    returned,
+                    hits: &mut hits[..],
+                };
+                step_scalar(self.scale, table, depth0 + p as u32, densities, columns);
+            }
+            return;
+        }
+        let mut index = [[0u32; SKIP_BLOCK]; FUSED_PLANES];
+        for b0 in (0..n).step_by(SKIP_BLOCK) {
+            let b1 = (b0 + SKIP_BLOCK).min(n);
+            let len = b1 - b0;
+            let refl = &mut reflected[b0..b1];
+            let trans = &mut transmitted[b0..b1];
+            // Skip the "clear" test while blocks are not clear (dense data).
+            let mut try_clear = true;
+            for (g, group) in planes.chunks(FUSED_PLANES).enumerate() {
+                let mut active = [0usize; FUSED_PLANES];
+                let mut n_active = 0;
+                let mut solid = false;
+                for (q, (plane, idx)) in group.iter().zip(index.iter_mut()).enumerate() {
+                    let block = &plane[start + b0..start + b1];
+                    if try_clear && self.is_clear(block) {
+                        continue;
+                    }
+                    let (occupied, obstacle) =
+                        self.plane_counts::<SLOTS, false>(block, &mut idx[..len]);
+                    try_clear = occupied == 0 && !obstacle;
+                    if !try_clear {
+                        active[n_active] = q;
+                        n_active += 1;
+                        solid |= obstacle;
+                    }
+                }
+                let active = &active[..n_active];
+                if !solid {
+                    update_fused(table, &index, active, refl, trans);
+                    continue;
+                }
+                for &q in active {
+                    update_plane(table, &index[q][..len], false, refl, trans);
+                    let depth = depth0 + (g * FUSED_PLANES + q) as u32;
+                    record_hits(
+                        depth,
+                        &group[q][start + b0..start + b1],
+                        trans,
+                        &returned[b0..b1],
+                        &mut hits[b0..b1],
+                    );
+                }
+            }
+        }
+    }
+}
+
+/// Planes whose updates a column takes in registers before its state goes back to memory.
+const FUSED_PLANES: usize = 16;
+/// Columns updated together in the fused loop: four SSE2 registers each of R and Iₜ, enough
+/// independent chains to hide the multiply–subtract latency of one column.
+const FUSED_LANES: usize = 8;
+
+/// One plane's update of a block: Iᵣ = R(N)·Iₜ; ΣIᵣ += Iᵣ; Iₜ −= Iᵣ (branch-free, or with a
+/// branch over N = 0 for sparse blocks; the same bits either way).
+#[inline]
+fn update_plane<const SLOTS: usize>(
+    table: &[f64; SLOTS],
+    idx: &[u32],
+    sparse: bool,
+    refl: &mut [f64],
+    trans: &mut [f64],
+) {
+    if sparse {
+        for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx) {
+            if i != 0 {
+                let ir = table[i as usize & (SLOTS - 1)] * *t;
+                *r += ir;
+                *t -= ir;
+            }
+        }
+    } else {
+        for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx) {
+            let ir = table[i as usize & (SLOTS - 1)] * *t;
+            *r += ir;
+            *t -= ir;
+        }
+    }
+}
+
+/// The updates of the planes `active` (indices into `index`, in depth order) for every column
+/// of the block, column state held in registers across the planes.
+#[inline]
+fn update_fused<const SLOTS: usize>(
+    table: &[f64; SLOTS],
+    index: &[[u32; SKIP_BLOCK]; FUSED_PLANES],
+    active: &[usize],
+    refl: &mut [f64],
+    trans: &mut [f64],
+) {
+    if active.is_empty() {
+        return;
+    }
+    let len = refl.len();
+    let whole = len - len % FUSED_LANES;
+    for c in (0..whole).step_by(FUSED_LANES) {
+        // The slices are exactly FUSED_LANES long, so the conversions cannot fail (the default
+        // is never taken; it only avoids a panic path in the hot loop).
+        let mut r: [f64; FUSED_LANES] = refl[c..c + FUSED_LANES].try_into().unwrap_or_default();
+        let mut t: [f64; FUSED_LANES] = trans[c..c + FUSED_LANES].try_into().unwrap_or_default();
+        for &q in active {
+            let lanes = &index[q & (FUSED_PLANES - 1)];
+            let i: [u32; FUSED_LANES] = lanes[c..c + FUSED_LANES].try_into().unwrap_or_default();
+            for l in 0..FUSED_LANES {
+                let ir = table[i[l] as usize & (SLOTS - 1)] * t[l];
+                r[l] += ir;
+                t[l] -= ir;
+            }
+        }
+        refl[c..c + FUSED_LANES].copy_from_slice(&r);
+        trans[c..c + FUSED_LANES].copy_from_slice(&t);
+    }
+    for &q in active {
+        update_plane(
+            table,
+            &index[q][whole..len],
+            false,
+            &mut refl[whole..],
+            &mut trans[whole..],
+        );
+    }
+}
+
+/// 2²³: adding it to an f32 in [0, 2²³) leaves the nearest integer in the mantissa.
+const ROUND_F32: f32 = 8_388_608.0;
+/// 2⁵²: the same for f64.
+const ROUND_F64: f64 = 4_503_599_627_370_496.0;
+
+/// N = ⌊D·s⌋ clamped to [0, top] (NaN → 0), with obstacle voxels (+∞) given N = 0, for s a
+/// power of two (exact in f32). Returns (cubes with N > 0, any obstacle).
+#[inline]
+fn plane_counts_f32<const SCALED: bool, const COUNT: bool>(
+    block: &[f32],
+    scale: f32,
+    top: f32,
+    idx: &mut [u32],
+) -> (u32, bool) {
+    let mut occupied = 0u32;
+    let mut solid = false;
+    for (o, &d) in idx.iter_mut().zip(block) {
+        let x = if SCALED { d * scale } else { d };
+        let x = if x > 0.0 { x } else { 0.0 };
+        let x = if x < top { x } else { top };
+        // ⌊x⌋ for 0 ≤ x < 2²³ without a saturating cast (which SSE2 cannot vectorise): x + 2²³
+        // rounds x to the nearest integer in the low mantissa bits; one less if that rounded up.
+        let y = x + ROUND_F32;
+        let rounded_up = (y - ROUND_F32 > x) as u32;
+        let obstacle = d == f32::INFINITY;
+        let i = y.to_bits().wrapping_sub(ROUND_F32.to_bits()) - rounded_up;
+        let i = if obstacle { 0 } else { i };
+        *o = i;
+        if COUNT {
+            occupied += (i != 0) as u32;
+        } else {
+            occupied |= i;
+        }
+        solid |= obstacle;
+    }
+    (occupied, solid)
+}
+
+/// [`plane_counts_f32`] for any s/a: the product in f64, as in `CubeOptics::plane_count`.
+#[inline]
+fn plane_counts_f64<const COUNT: bool>(
+    block: &[f32],
+    scale: f64,
+    top: f64,
+    idx: &mut [u32],
+) -> (u32, bool) {
+    let mut occupied = 0u32;
+    let mut solid = false;
+    for (o, &d) in idx.iter_mut().zip(block) {
+        let x = d as f64 * scale;
+        let x = if x > 0.0 { x } else { 0.0 };
+        let x = if x < top { x } else { top };
+        // ⌊x⌋ as in plane_counts_f32, with 2⁵² (0 ≤ x < 2⁵²).
+        let y = x + ROUND_F64;
+        let rounded_up = (y - ROUND_F64 > x) as u32;
+        let obstacle = d == f32::INFINITY;
+        let i = (y.to_bits().wrapping_sub(ROUND_F64.to_bits()) as u32) - rounded_up;
+        let i = if obstacle { 0 } else { i };
+        *o = i;
+        if COUNT {
+            occupied += (i != 0) as u32;
+        } else {
+            occupied |= i;
+        }
+        solid |= obstacle;
+    }
+    (occupied, solid)
+}
+
+/// The first obstacle voxel of each column: remember Iₜ in front of it and stop the column.
+#[inline]
+fn record_hits(
+    depth: u32,
+    densities: &[f32],
+    transmitted: &mut [f64],
+    returned: &[f64],
+    hits: &mut [Hit],
+) {
+    for (((&d, t), &b), hit) in densities
+        .iter()
+        .zip(transmitted.iter_mut())
+        .zip(returned)
+        .zip(hits)
+    {
+        if d == f32::INFINITY && hit.depth == NO_SURFACE {
+            *hit = Hit {
+                depth,
+                transmitted: *t,
+                returned: b,
+            };
+            *t = 0.0;
+        }
+    }
+}
+
+/// The kernel's scalar loop for short runs (same arithmetic, one column at a time).
+#[inline]
+fn step_scalar<const SLOTS: usize>(
+    scale: f64,
+    table: &[f64; SLOTS],
+    depth: u32,
+    densities: &[f32],
+    ColumnRun {
+        reflected,
+        transmitted,
+        returned,
+        hits,
+    }: ColumnRun<'_>,
+) {
+    let top = (SLOTS - 1) as f64;
+    for ((((&d, r), t), &b), hit) in densities
+        .iter()
+        .zip(reflected.iter_mut())
+        .zip(transmitted.iter_mut())
+        .zip(returned)
+        .zip(hits.iter_mut())
+    {
+        let x = d as f64 * scale;
+        #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must skip too, like N = 0
+        if !(x >= 1.0) {
+            continue; // N = 0: R = 0, nothing changes
+        }
+        if d == f32::INFINITY {
+            if hit.depth == NO_SURFACE {
+                *hit = Hit {
+                    depth,
+                    transmitted: *t,
+                    returned: b,
+                };
+                *t = 0.0;
+            }
+            continue;
+        }
+        let i = if x < top { x as usize } else { SLOTS - 1 };
+        let ir = table[i & (SLOTS - 1)] * *t;
+        *r += ir;
+        *t -= ir;
+    }
+}
+
+#[inline]
+fn step_columns_general<const RETURN_ATTENUATION: bool>(
+    optics: &CubeOptics,
+    depth: u32,
+    densities: &[f32],
+    columns: &mut ColumnState<'_>,
+) {
+    let ColumnState {
+        reflected,
+        transmitted,
+        returned,
+        hits,
+    } = columns;
+    let n = densities.len();
+    let (reflected, transmitted, returned, hits) = (
+        &mut reflected[..n],
+        &mut transmitted[..n],
+        &mut returned[..n],
+        &mut hits[..n],
+    );
+    for c in 0..n {
+        let d = densities[c];
+        if d == f32::INFINITY {
+            if hits[c].depth == NO_SURFACE {
+                hits[c] = Hit {
+                    depth,
+                    transmitted: transmitted[c],
+                    returned: returned[c],
+                };
+                transmitted[c] = 0.0;
+            }
+            continue;
+        }
+        if optics.is_clear(d) {
+            continue;
+        }
+        let ir = optics.reflectance(d) * transmitted[c];
+        if RETURN_ATTENUATION {
+            reflected[c] += ir * returned[c];
+            returned[c] *= optics.back_transmittance(d);
+        } else {
+            reflected[c] += ir;
+        }
+        transmitted[c] -= ir;
+    }
+}
