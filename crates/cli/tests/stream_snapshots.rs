@@ -259,6 +259,8 @@ fn sphere_12_zoom3_report() {
             "12",
             "--zoom",
             "3",
+            "--color-coordinates",
+            "machine",
             "--runlength",
             "report",
         ],
@@ -286,7 +288,7 @@ fn sphere_12_zoom3_auto() {
         ],
         zoom: 3,
         painting: Painting::Auto,
-        percent: false,
+        percent: true,
         placement: Placement::Centre,
         units: (12, 12),
     });
@@ -335,7 +337,7 @@ fn sphere_55_zoom1_report_splits_rows_at_50_units() {
         ],
         zoom: 1,
         painting: Painting::Report,
-        percent: false,
+        percent: true,
         placement: Placement::Centre,
         units: (55, 55),
     });
@@ -356,7 +358,7 @@ fn demo_plume_24_report() {
         ],
         zoom: 3,
         painting: Painting::Report,
-        percent: false,
+        percent: true,
         placement: Placement::Centre,
         units: (24, 24),
     });
@@ -383,7 +385,7 @@ fn demo_kitchen_auto() {
         volume_args: &volume_args,
         zoom: 12,
         painting: Painting::Auto,
-        percent: false,
+        percent: true,
         placement: Placement::Centre,
         units: (24, 17),
     });
@@ -402,6 +404,8 @@ fn sphere_12_zoom1_auto_uses_raster_write() {
             "12",
             "--zoom",
             "1",
+            "--color-coordinates",
+            "machine",
             "--runlength",
             "auto",
         ],

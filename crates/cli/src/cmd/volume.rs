@@ -145,7 +145,7 @@ pub struct VolumeArgs {
     /// Colour coordinates of the .tek colour map: `percent` RGB 0–100 (colour-mode code 1,
     /// which every 4100-series terminal accepts; greys within one level) or `machine` RGB 0–255
     /// (the report's "[255, 255, 255]", exact greys).
-    #[arg(long, value_enum, default_value = "machine")]
+    #[arg(long, value_enum, default_value = "percent")]
     pub color_coordinates: ColorCoordinatesArg,
     /// Raster placement on the screen.
     #[arg(long, value_enum, default_value = "centre")]
