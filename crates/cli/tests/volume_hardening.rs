@@ -59,19 +59,10 @@ fn size_flags_are_bounded() {
         ],
     );
     assert!(e.contains("--zoom") && e.contains("1024"), "{e}");
-    for zoom in ["0", "-3"] {
+    for zoom in ["--zoom=0", "--zoom=-3"] {
         let e = fails(
             &dir,
-            &[
-                "--synthetic",
-                "none",
-                "--size",
-                "8",
-                "--zoom",
-                zoom,
-                "-o",
-                "x.png",
-            ],
+            &["--synthetic", "none", "--size", "8", zoom, "-o", "x.png"],
         );
         assert!(e.contains("--zoom"), "{e}");
     }

@@ -306,7 +306,7 @@ pub fn parse_vtk_legacy(
                 let nx: usize = c.number("an integer")?;
                 let ny: usize = c.number("an integer")?;
                 let nz: usize = c.number("an integer")?;
-                let d = Dims::new(nx, ny, nz)?;
+                let d = Dims::new(nx, ny, nz).map_err(|e| c.err(format!("DIMENSIONS: {e}")))?;
                 // Every point needs at least one bit of data (a `bit` array) and STRUCTURED_POINTS
                 // axes are built from DIMENSIONS: bound them by what the file can hold.
                 if d.len() > bytes.len().saturating_mul(8) {
@@ -635,6 +635,27 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("line 7") && e.contains("\"x\""), "{e}");
+    }
+
+    #[test]
+    fn huge_dimensions_and_f32_overflow_are_errors() {
+        let f = b"# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_POINTS\nDIMENSIONS 4000000000 4000000000 1\nPOINT_DATA 2\nSCALARS d float\nLOOKUP_TABLE default\n1 2\n";
+        let e = parse_vtk_legacy(f, Path::new("h.vtk"), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("h.vtk: line 5") && e.contains("can hold"), "{e}");
+        let f = b"# vtk DataFile Version 3.0\nt\nASCII\nDATASET STRUCTURED_POINTS\nDIMENSIONS 2 1 1\nPOINT_DATA 2\nSCALARS d double\nLOOKUP_TABLE default\n1 1e39\n";
+        let e = parse_vtk_legacy(f, Path::new("o.vtk"), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("line 8") && e.contains("too large for f32"),
+            "{e}"
+        );
+        // An explicit infinity is an obstacle, as documented.
+        let f = String::from_utf8_lossy(f).replace("1e39", "inf");
+        let g = parse_vtk_legacy(f.as_bytes(), Path::new("o.vtk"), &[]).unwrap();
+        assert_eq!(g.arrays["d"], vec![1.0, f32::INFINITY]);
     }
 
     proptest! {

@@ -288,7 +288,8 @@ impl<'a> VtiFile<'a> {
             extent_len(w[0], w[1]),
             extent_len(w[2], w[3]),
             extent_len(w[4], w[5]),
-        )?;
+        )
+        .map_err(|e| p.err(0, format!("WholeExtent: {e}")))?;
         let mut pieces = Vec::with_capacity(chosen.len());
         let mut filled = 0usize;
         for a in &chosen {
@@ -720,6 +721,54 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("(i=1, j=1, k=0)"), "{e}");
+    }
+
+    #[test]
+    fn silent_acceptance_and_huge_extents_are_errors() {
+        let values: Vec<f32> = (0..8).map(|x| x as f32).collect();
+        let file = make_vti(&values, (2, 2, 2), "ascii", false, false);
+        let s = String::from_utf8(file).unwrap();
+        // No </VTKFile>: a file cut after its last DataArray used to read fine.
+        let cut = s.replace("</VTKFile>", "");
+        let e = parse_vti(
+            cut.as_bytes(),
+            Path::new("t.vti"),
+            &ArraySelection::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("</VTKFile>"), "{e}");
+        // A value beyond f32 used to become +∞ (an obstacle).
+        let big = s
+            .replace("type=\"Float32\"", "type=\"Float64\"")
+            .replacen(">0 ", ">1e39 ", 1);
+        let e = parse_vti(
+            big.as_bytes(),
+            Path::new("t.vti"),
+            &ArraySelection::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("too large for f32"), "{e}");
+        // A 300-byte file declaring 10¹⁴ samples is an error, not an allocation.
+        let huge = s.replace("0 1 0 1 0 1", "0 99999 0 99999 0 9999");
+        let e = parse_vti(
+            huge.as_bytes(),
+            Path::new("t.vti"),
+            &ArraySelection::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("8 values, expected"), "{e}");
+        let overflow = s.replace("0 1 0 1 0 1", "0 4294967293 0 4294967293 0 1");
+        let e = parse_vti(
+            overflow.as_bytes(),
+            Path::new("t.vti"),
+            &ArraySelection::default(),
+        )
+        .unwrap_err()
+        .to_string();
+        assert!(e.contains("WholeExtent") && e.contains("overflows"), "{e}");
     }
 
     proptest! {
