@@ -141,7 +141,10 @@ fn cli_tek_emulates_to_the_cli_screen_png() {
             "--runlength",
             runlength,
         ];
-        let out = run(&[&common[..], &["-o", tek.to_str().unwrap()]].concat());
+        // Machine RGB: the emulated screen is exact (RGB percent, the default, is within one
+        // level: `emulated_stream_equals_direct_render_for_every_encoding`).
+        let machine = ["--color-coordinates", "machine"];
+        let out = run(&[&common[..], &machine, &["-o", tek.to_str().unwrap()]].concat());
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(
             stderr.contains("raster report") && stderr.contains("raster auto"),
@@ -170,7 +173,8 @@ fn kitchen_tek_emulates_to_the_screen_png() {
         "12",
     ];
     let common = [&common[..], &common::KITCHEN_MODEL[..]].concat();
-    run(&[&common[..], &["-o", tek.to_str().unwrap()]].concat());
+    let machine = ["--color-coordinates", "machine"];
+    run(&[&common[..], &machine, &["-o", tek.to_str().unwrap()]].concat());
     run(&[&common[..], &["--screen", "-o", png.to_str().unwrap()]].concat());
     emulate_equals_screen_png(&tek, &png);
 }
