@@ -34,7 +34,8 @@ pub struct VolumeArgs {
     /// Output: `.png` (viewport, or the whole screen with --screen) or `.tek` (4115 stream).
     #[arg(short, long)]
     pub output: PathBuf,
-    /// Raw dimensions NX,NY,NZ (i fastest, then j, then k).
+    /// Raw dimensions NX,NY,NZ (i fastest, then j, then k), each 1 … 2³² − 2; the file must hold
+    /// exactly NX·NY·NZ samples.
     #[arg(long, value_name = "NX,NY,NZ", value_parser = parse_dims)]
     pub dims: Option<Dims>,
     /// Raw sample type.
