@@ -3,7 +3,8 @@
 //! report's obstacle marker D = +∞ (Ch. 4) or pack blocks of voxels (Ch. 5.1).
 //!
 //! Every renderer in this crate pulls planes through [`PlaneSource::read_plane`] into one
-//! reused buffer, so memory never grows with the number of planes.
+//! reused buffer, so the input side never grows with the number of planes (the renderer's column
+//! state is per display unit: see [`crate::render`]).
 
 use crate::error::{BadDensity, VolumeError};
 use std::path::{Path, PathBuf};

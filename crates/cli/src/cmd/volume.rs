@@ -2,9 +2,10 @@
 //! to PNG (the viewport, 8- or 16-bit grey, or the whole 1280×1024 screen) or to a Tektronix
 //! 4115 stream (`.tek`) painted with RUNLENGTH WRITE.
 //!
-//! Inputs: the report's raw format (`--dims`, `--type`, `--endian`; read plane by plane, so
-//! memory does not grow with NZ), VTK legacy `.vtk` and VTK XML `.vti` (read whole), or a
-//! synthetic smoke plume (`--synthetic sphere`). Obstacles: +∞ in f32 data, a `--sentinel`
+//! Inputs, all opened by `volume::open`: the report's raw format (`--dims`, `--type`,
+//! `--endian`; read plane by plane, so memory does not grow with NZ along ±z — along ±x/±y the
+//! picture, and the column state with it, grows with NZ), VTK legacy `.vtk` and VTK XML `.vti`
+//! (read whole), or a synthetic smoke plume (`--synthetic sphere`). Obstacles: +∞ in f32 data, a `--sentinel`
 //! sample value, a mask volume (`--obstacle mask.raw` or `--obstacle-array NAME` in a VTK file),
 //! or `--obstacle-threshold`. Every model choice is a flag whose default is the report's literal
 //! reading (`volume::model`).

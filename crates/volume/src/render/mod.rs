@@ -7,8 +7,9 @@
 //! [`ObstacleShader`] (five rows held, as in the report) and the display intensity is
 //! I·(R + G·Iₜ,S−1·B) (A12).
 //!
-//! Memory: the column state (≈ 40 bytes per display unit) plus the planes of one slab; nothing
-//! grows with the number of planes. Threads: the columns of a slab are split into chunks that
+//! Memory: the column state (≈ 40 bytes per display unit) plus the planes of one slab. Along ±z
+//! the display is nx × ny, so nothing grows with the number of planes; along ±x (ny × nz) and ±y
+//! (nz × nx) the display, and with it the column state, grows linearly with nz. Threads: the columns of a slab are split into chunks that
 //! run in parallel with rayon; every column sees its cubes in the same order as the serial loop,
 //! so results do not depend on the number of threads (and equal [`column_serial`] bit for bit).
 //! Slabs on separate machines would combine with [`crate::particles::SlabColumn::then`].
