@@ -16,7 +16,10 @@
 //! | [`source`] | [`Dims`], [`PlaneSource`], in-memory [`Volume`], mask/threshold obstacles, Ch. 5.1 packing |
 //! | [`raw`] | the report's raw file (i fastest), f32/u8/u16, either byte order, streamed |
 //! | [`vtk_legacy`] | VTK legacy STRUCTURED_POINTS / RECTILINEAR_GRID / STRUCTURED_GRID (rectilinear) |
+//! | [`plot3d`] | PLOT3D grid / solution / function files: every layout, detection, Q variables |
+//! | [`resample`] | curvilinear block → regular lattice by Newton inversion of trilinear cells |
 //! | [`vti`] | VTK XML ImageData (.vti): inline or appended, raw or base64, zlib-compressed |
+//! | [`vti_writer`] | write one lattice array as `.vti`, legacy `.vtk` or raw + NRRD `.nhdr` |
 //! | [`synthetic`] | a smoke plume past an obstacle in potential flow, for the demo |
 //! | [`display`] | grey levels, the 4115 [`scene::Scene`], 8/16-bit PNG |
 //!
@@ -35,11 +38,14 @@ pub mod error;
 pub mod model;
 pub mod obstacle;
 pub mod particles;
+pub mod plot3d;
 pub mod raw;
 pub mod render;
+pub mod resample;
 pub mod source;
 pub mod synthetic;
 pub mod vti;
+pub mod vti_writer;
 pub mod vtk_legacy;
 
 pub use error::VolumeError;

@@ -1,0 +1,697 @@
+//! Curvilinear block → regular lattice, by point location in hexahedral cells.
+//!
+//! A structured curvilinear block has nodes P(i, j, k); cell (i, j, k) is the hexahedron of the
+//! eight nodes (i + a, j + b, k + c), a, b, c ∈ {0, 1}, mapped from the unit cube by the
+//! trilinear map X(u, v, w) = Σ N_abc(u, v, w) P_abc with N_abc = uᵃ(1−u)¹⁻ᵃ · vᵇ(1−v)¹⁻ᵇ ·
+//! wᶜ(1−w)¹⁻ᶜ. For every lattice point p we find a cell whose inverse map X⁻¹(p) lies in the
+//! unit cube (Newton's method on X(u, v, w) − p = 0 with the analytic 3×3 Jacobian, from the
+//! cell centre) and interpolate the node values with the same weights N_abc.
+//!
+//! Candidate cells come from a uniform bucket index over the block's bounding box (each cell is
+//! listed in every bucket its bounding box touches, about one bucket per cell), so the work is
+//! proportional to lattice points × cells per bucket, never cells × points; the cell found for
+//! the previous point of a row is tried first.
+//!
+//! A point in no cell, or only in blanked cells (a cell is blanked when any of its eight nodes
+//! has IBLANK 0), gets the [`Outside`] value: 0 ("empty", no particles) or +∞ ("solid", the
+//! report's obstacle marker, Ch. 4). A 2-D block (one node along k) is extruded into one layer
+//! of cells around its plane, so the same code does bilinear inversion.
+
+use crate::error::VolumeError;
+use crate::source::Dims;
+use rayon::prelude::*;
+
+/// Newton stops when the parametric update is below this (parametric coordinates are O(1);
+/// 1e-12 is ~10⁴ ulps, well above round-off, far below any visible difference).
+pub const NEWTON_TOLERANCE: f64 = 1e-12;
+/// Newton gives up after this many iterations (distorted but valid cells converge in < 8).
+pub const NEWTON_MAX_ITERATIONS: usize = 30;
+/// A point is inside a cell when its parametric coordinates are within this of [0, 1]
+/// (covers round-off of points on shared faces, so no lattice point falls through a crack).
+pub const INSIDE_TOLERANCE: f64 = 1e-9;
+/// Parametric coordinates this close to 0 or 1 are snapped to it, so lattice points on nodes
+/// take the node value exactly (identity grids resample exactly).
+pub const SNAP_TOLERANCE: f64 = 1e-9;
+/// Relative padding of cell bounding boxes in the index (round-off at shared faces).
+const BOX_PADDING: f64 = 1e-9;
+
+/// What a lattice point outside the grid, or in a blanked cell, becomes.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum Outside {
+    /// Density 0 (nothing there).
+    #[default]
+    Empty,
+    /// +∞: an obstacle (a body in the flow).
+    Solid,
+}
+
+impl Outside {
+    /// The density written for such a point.
+    pub fn value(self) -> f32 {
+        match self {
+            Outside::Empty => 0.0,
+            Outside::Solid => f32::INFINITY,
+        }
+    }
+}
+
+/// A curvilinear block: node coordinates (i fastest) and optional IBLANK.
+#[derive(Debug, Clone, Copy)]
+pub struct CurvilinearBlock<'a> {
+    /// Nodes along i, j, k.
+    pub dims: [usize; 3],
+    /// x per node.
+    pub x: &'a [f64],
+    /// y per node.
+    pub y: &'a [f64],
+    /// z per node.
+    pub z: &'a [f64],
+    /// IBLANK per node (0 = blanked).
+    pub iblank: Option<&'a [i32]>,
+}
+
+/// A regular lattice: point (i, j, k) is at origin + (i, j, k) ∘ spacing.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Lattice {
+    /// Points along each axis.
+    pub dims: Dims,
+    /// Position of point (0, 0, 0).
+    pub origin: [f64; 3],
+    /// Distance between neighbouring points along each axis.
+    pub spacing: [f64; 3],
+}
+
+/// The lattice values and where they came from.
+#[derive(Debug, Clone, PartialEq)]
+pub struct Resampled {
+    /// The lattice.
+    pub lattice: Lattice,
+    /// One value per lattice point, i fastest.
+    pub values: Vec<f32>,
+    /// Points found in an unblanked cell.
+    pub inside: usize,
+    /// Points found only in blanked cells.
+    pub blanked: usize,
+    /// Points in no cell.
+    pub outside: usize,
+}
+
+impl CurvilinearBlock<'_> {
+    fn check(&self) -> Result<usize, VolumeError> {
+        let [ni, nj, nk] = self.dims;
+        let d = Dims::new(ni, nj, nk)?;
+        let n = d.len();
+        if self.x.len() != n || self.y.len() != n || self.z.len() != n {
+            return Err(VolumeError::BadDims {
+                nx: ni,
+                ny: nj,
+                nz: nk,
+                reason: "coordinate arrays do not have one value per node",
+            });
+        }
+        if self.iblank.is_some_and(|b| b.len() != n) {
+            return Err(VolumeError::BadDims {
+                nx: ni,
+                ny: nj,
+                nz: nk,
+                reason: "IBLANK does not have one value per node",
+            });
+        }
+        if ni < 2 || nj < 2 {
+            return Err(VolumeError::BadDims {
+                nx: ni,
+                ny: nj,
+                nz: nk,
+                reason: "a block needs at least 2 nodes along i and j to have cells",
+            });
+        }
+        Ok(n)
+    }
+
+    /// Bounding box (min, max) of the nodes.
+    pub fn bounds(&self) -> ([f64; 3], [f64; 3]) {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for (a, c) in [self.x, self.y, self.z].iter().enumerate() {
+            for &v in c.iter() {
+                lo[a] = lo[a].min(v);
+                hi[a] = hi[a].max(v);
+            }
+        }
+        (lo, hi)
+    }
+}
+
+/// The lattice over the block's bounding box with `n` points per axis (an axis along which
+/// the block is flat gets one point).
+pub fn lattice_with(block: &CurvilinearBlock<'_>, n: [usize; 3]) -> Result<Lattice, VolumeError> {
+    let (lo, hi) = block.bounds();
+    let dims = Dims::new(n[0], n[1], n[2])?;
+    let mut spacing = [1.0; 3];
+    for a in 0..3 {
+        if !(lo[a].is_finite() && hi[a].is_finite()) {
+            return Err(VolumeError::BadDims {
+                nx: n[0],
+                ny: n[1],
+                nz: n[2],
+                reason: "the grid has non-finite coordinates",
+            });
+        }
+        if n[a] > 1 {
+            spacing[a] = (hi[a] - lo[a]) / (n[a] - 1) as f64;
+            if spacing[a] == 0.0 {
+                spacing[a] = 1.0;
+            }
+        }
+    }
+    Ok(Lattice {
+        dims,
+        origin: lo,
+        spacing,
+    })
+}
+
+/// The default lattice: one spacing d on all axes, chosen so that the lattice has about as
+/// many points as the block has nodes (Π (extentₐ/d + 1) ≈ nodes, solved by bisection).
+pub fn default_lattice(block: &CurvilinearBlock<'_>) -> Result<Lattice, VolumeError> {
+    let nodes = block.check()? as f64;
+    let (lo, hi) = block.bounds();
+    let extents: Vec<f64> = (0..3).map(|a| hi[a] - lo[a]).filter(|&e| e > 0.0).collect();
+    if extents.is_empty() || extents.iter().any(|e| !e.is_finite()) {
+        return lattice_with(block, [1, 1, 1]);
+    }
+    let count = |d: f64| extents.iter().map(|e| e / d + 1.0).product::<f64>();
+    let (mut small, mut large) = (extents.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-6, extents.iter().cloned().fold(0.0, f64::max) * 2.0);
+    for _ in 0..200 {
+        let mid = 0.5 * (small + large);
+        if count(mid) > nodes {
+            small = mid;
+        } else {
+            large = mid;
+        }
+    }
+    let d = 0.5 * (small + large);
+    let mut n = [1usize; 3];
+    for a in 0..3 {
+        let e = hi[a] - lo[a];
+        if e > 0.0 {
+            n[a] = ((e / d).round() as usize + 1).max(2);
+        }
+    }
+    lattice_with(block, n)
+}
+
+/// Uniform bucket index of cells over a box.
+struct CellIndex {
+    lo: [f64; 3],
+    size: [f64; 3],
+    buckets: [usize; 3],
+    start: Vec<usize>,
+    cells: Vec<u32>,
+}
+
+/// The block as hexahedral cells (a 2-D block extruded to one layer).
+struct Cells {
+    nodes: [usize; 3],
+    points: Vec<[f64; 3]>,
+    blank: Option<Vec<bool>>,
+    /// For an extruded 2-D block: node index → original node.
+    two_d: bool,
+}
+
+impl Cells {
+    fn new(block: &CurvilinearBlock<'_>) -> Self {
+        let [ni, nj, nk] = block.dims;
+        let n = ni * nj * nk;
+        let point = |m: usize| [block.x[m], block.y[m], block.z[m]];
+        if nk > 1 {
+            let points = (0..n).map(point).collect();
+            Self {
+                nodes: block.dims,
+                points,
+                blank: block.iblank.map(|b| b.iter().map(|&v| v == 0).collect()),
+                two_d: false,
+            }
+        } else {
+            let (lo, hi) = block.bounds();
+            let extent = (0..3).map(|a| hi[a] - lo[a]).fold(0.0, f64::max);
+            let half = if extent > 0.0 { 0.5 * extent } else { 0.5 };
+            let mut points = Vec::with_capacity(2 * n);
+            for dz in [-half, half] {
+                points.extend((0..n).map(|m| {
+                    let p = point(m);
+                    [p[0], p[1], p[2] + dz]
+                }));
+            }
+            Self {
+                nodes: [ni, nj, 2],
+                points,
+                blank: block
+                    .iblank
+                    .map(|b| b.iter().chain(b.iter()).map(|&v| v == 0).collect()),
+                two_d: true,
+            }
+        }
+    }
+
+    fn cell_count(&self) -> usize {
+        (self.nodes[0] - 1) * (self.nodes[1] - 1) * (self.nodes[2] - 1)
+    }
+
+    /// The node indices of cell `c`, in N_abc order (a fastest).
+    fn corners(&self, c: usize) -> [usize; 8] {
+        let [ni, nj, _] = self.nodes;
+        let (ci, cj, ck) = (c % (ni - 1), c / (ni - 1) % (nj - 1), c / ((ni - 1) * (nj - 1)));
+        let base = ci + ni * (cj + nj * ck);
+        let (di, dj, dk) = (1, ni, ni * nj);
+        [
+            base,
+            base + di,
+            base + dj,
+            base + di + dj,
+            base + dk,
+            base + di + dk,
+            base + dj + dk,
+            base + di + dj + dk,
+        ]
+    }
+
+    fn blanked(&self, corners: &[usize; 8]) -> bool {
+        self.blank
+            .as_ref()
+            .is_some_and(|b| corners.iter().any(|&m| b[m]))
+    }
+
+    fn bounds(&self, corners: &[usize; 8]) -> ([f64; 3], [f64; 3]) {
+        let mut lo = [f64::INFINITY; 3];
+        let mut hi = [f64::NEG_INFINITY; 3];
+        for &m in corners {
+            for a in 0..3 {
+                lo[a] = lo[a].min(self.points[m][a]);
+                hi[a] = hi[a].max(self.points[m][a]);
+            }
+        }
+        (lo, hi)
+    }
+
+    /// Node index of the original block for an (extruded) node index.
+    fn original(&self, m: usize) -> usize {
+        if self.two_d {
+            m % (self.nodes[0] * self.nodes[1])
+        } else {
+            m
+        }
+    }
+}
+
+impl CellIndex {
+    fn new(cells: &Cells) -> Self {
+        let count = cells.cell_count();
+        let (lo, hi) = {
+            let mut lo = [f64::INFINITY; 3];
+            let mut hi = [f64::NEG_INFINITY; 3];
+            for p in &cells.points {
+                for a in 0..3 {
+                    lo[a] = lo[a].min(p[a]);
+                    hi[a] = hi[a].max(p[a]);
+                }
+            }
+            (lo, hi)
+        };
+        let extent: Vec<f64> = (0..3).map(|a| (hi[a] - lo[a]).max(f64::MIN_POSITIVE)).collect();
+        let volume: f64 = extent.iter().product();
+        let per = (volume / count.max(1) as f64).cbrt();
+        let mut buckets = [1usize; 3];
+        let mut size = [1.0; 3];
+        for a in 0..3 {
+            // about one bucket per cell, at most 1024 per axis
+            buckets[a] = ((extent[a] / per).ceil() as usize).clamp(1, 1024);
+            size[a] = extent[a] / buckets[a] as f64;
+        }
+        let mut index = Self {
+            lo,
+            size,
+            buckets,
+            start: Vec::new(),
+            cells: Vec::new(),
+        };
+        let total = buckets[0] * buckets[1] * buckets[2];
+        let mut counts = vec![0usize; total + 1];
+        let ranges = |c: usize| {
+            let corners = cells.corners(c);
+            let (blo, bhi) = cells.bounds(&corners);
+            index.range(blo, bhi)
+        };
+        for c in 0..count {
+            let r = ranges(c);
+            for k in r[2].0..=r[2].1 {
+                for j in r[1].0..=r[1].1 {
+                    for i in r[0].0..=r[0].1 {
+                        counts[i + buckets[0] * (j + buckets[1] * k) + 1] += 1;
+                    }
+                }
+            }
+        }
+        for b in 0..total {
+            counts[b + 1] += counts[b];
+        }
+        let mut fill = counts.clone();
+        let mut list = vec![0u32; counts[total]];
+        for c in 0..count {
+            let r = ranges(c);
+            for k in r[2].0..=r[2].1 {
+                for j in r[1].0..=r[1].1 {
+                    for i in r[0].0..=r[0].1 {
+                        let b = i + buckets[0] * (j + buckets[1] * k);
+                        list[fill[b]] = c as u32;
+                        fill[b] += 1;
+                    }
+                }
+            }
+        }
+        index.start = counts;
+        index.cells = list;
+        index
+    }
+
+    fn bucket_of(&self, v: f64, a: usize) -> usize {
+        let t = ((v - self.lo[a]) / self.size[a]).floor();
+        if t <= 0.0 {
+            0
+        } else {
+            (t as usize).min(self.buckets[a] - 1)
+        }
+    }
+
+    fn range(&self, lo: [f64; 3], hi: [f64; 3]) -> [(usize, usize); 3] {
+        let mut r = [(0, 0); 3];
+        for a in 0..3 {
+            let pad = BOX_PADDING * (self.size[a] * self.buckets[a] as f64);
+            r[a] = (self.bucket_of(lo[a] - pad, a), self.bucket_of(hi[a] + pad, a));
+        }
+        r
+    }
+
+    fn candidates(&self, p: [f64; 3]) -> &[u32] {
+        let mut b = [0; 3];
+        for a in 0..3 {
+            let pad = BOX_PADDING * (self.size[a] * self.buckets[a] as f64);
+            if p[a] < self.lo[a] - pad || p[a] > self.lo[a] + self.size[a] * self.buckets[a] as f64 + pad {
+                return &[];
+            }
+            b[a] = self.bucket_of(p[a], a);
+        }
+        let n = b[0] + self.buckets[0] * (b[1] + self.buckets[1] * b[2]);
+        &self.cells[self.start[n]..self.start[n + 1]]
+    }
+}
+
+/// The trilinear weights N_abc(u, v, w), a fastest.
+fn weights(t: [f64; 3]) -> [f64; 8] {
+    let [u, v, w] = t;
+    let (uu, vv, ww) = (1.0 - u, 1.0 - v, 1.0 - w);
+    [
+        uu * vv * ww,
+        u * vv * ww,
+        uu * v * ww,
+        u * v * ww,
+        uu * vv * w,
+        u * vv * w,
+        uu * v * w,
+        u * v * w,
+    ]
+}
+
+/// Invert the trilinear map of the eight corners `q` at `p` by Newton's method; the parametric
+/// coordinates when they lie in the unit cube (within [`INSIDE_TOLERANCE`]), snapped to 0 and 1
+/// within [`SNAP_TOLERANCE`].
+pub fn invert_trilinear(q: &[[f64; 3]; 8], p: [f64; 3]) -> Option<[f64; 3]> {
+    let mut t = [0.5; 3];
+    for _ in 0..NEWTON_MAX_ITERATIONS {
+        let [u, v, w] = t;
+        let (uu, vv, ww) = (1.0 - u, 1.0 - v, 1.0 - w);
+        let n = weights(t);
+        // ∂N/∂u, ∂N/∂v, ∂N/∂w
+        let du = [-vv * ww, vv * ww, -v * ww, v * ww, -vv * w, vv * w, -v * w, v * w];
+        let dv = [-uu * ww, -u * ww, uu * ww, u * ww, -uu * w, -u * w, uu * w, u * w];
+        let dw = [-uu * vv, -u * vv, -uu * v, -u * v, uu * vv, u * vv, uu * v, u * v];
+        let mut f = [-p[0], -p[1], -p[2]];
+        let mut j = [[0.0; 3]; 3]; // j[row = coordinate][col = parameter]
+        for c in 0..8 {
+            for a in 0..3 {
+                f[a] += n[c] * q[c][a];
+                j[a][0] += du[c] * q[c][a];
+                j[a][1] += dv[c] * q[c][a];
+                j[a][2] += dw[c] * q[c][a];
+            }
+        }
+        let det = j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1])
+            - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
+            + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]);
+        if det == 0.0 || !det.is_finite() {
+            return None;
+        }
+        // Cramer's rule for J Δ = f
+        let solve = |col: usize| {
+            let mut m = j;
+            for a in 0..3 {
+                m[a][col] = f[a];
+            }
+            (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]))
+                / det
+        };
+        let delta = [solve(0), solve(1), solve(2)];
+        for a in 0..3 {
+            t[a] -= delta[a];
+        }
+        if t.iter().any(|v| !v.is_finite() || v.abs() > 1e3) {
+            return None;
+        }
+        if delta.iter().all(|d| d.abs() < NEWTON_TOLERANCE) {
+            break;
+        }
+    }
+    if t.iter().all(|&v| (-INSIDE_TOLERANCE..=1.0 + INSIDE_TOLERANCE).contains(&v)) {
+        for v in t.iter_mut() {
+            if *v < SNAP_TOLERANCE {
+                *v = 0.0;
+            } else if *v > 1.0 - SNAP_TOLERANCE {
+                *v = 1.0;
+            }
+        }
+        Some(t)
+    } else {
+        None
+    }
+}
+
+enum Found {
+    Inside(f64),
+    Blanked,
+    Outside,
+}
+
+/// Resample `field` (one value per node of `block`) onto `lattice` (module docs).
+pub fn resample(
+    block: &CurvilinearBlock<'_>,
+    field: &[f64],
+    lattice: &Lattice,
+    outside: Outside,
+) -> Result<Resampled, VolumeError> {
+    let n = block.check()?;
+    if field.len() != n {
+        return Err(VolumeError::BadDims {
+            nx: block.dims[0],
+            ny: block.dims[1],
+            nz: block.dims[2],
+            reason: "the field does not have one value per node",
+        });
+    }
+    if block.dims[0] * block.dims[1] * block.dims[2].saturating_sub(1).max(1) > u32::MAX as usize {
+        return Err(VolumeError::BadDims {
+            nx: block.dims[0],
+            ny: block.dims[1],
+            nz: block.dims[2],
+            reason: "more than 2³² cells",
+        });
+    }
+    let cells = Cells::new(block);
+    let index = CellIndex::new(&cells);
+    let d = lattice.dims;
+    let plane = d.plane_len();
+    let mut values = vec![0.0f32; d.len()];
+    let counts: Vec<[usize; 3]> = values
+        .par_chunks_mut(plane)
+        .enumerate()
+        .map(|(k, out)| {
+            let mut hint: Option<u32> = None;
+            let mut count = [0usize; 3];
+            for (m, o) in out.iter_mut().enumerate() {
+                let (i, j) = (m % d.nx, m / d.nx);
+                let p = [
+                    lattice.origin[0] + i as f64 * lattice.spacing[0],
+                    lattice.origin[1] + j as f64 * lattice.spacing[1],
+                    lattice.origin[2] + k as f64 * lattice.spacing[2],
+                ];
+                let found = locate(&cells, &index, field, p, &mut hint);
+                *o = match found {
+                    Found::Inside(v) => {
+                        count[0] += 1;
+                        v as f32
+                    }
+                    Found::Blanked => {
+                        count[1] += 1;
+                        outside.value()
+                    }
+                    Found::Outside => {
+                        count[2] += 1;
+                        outside.value()
+                    }
+                };
+            }
+            count
+        })
+        .collect();
+    let total = counts.iter().fold([0; 3], |a, c| [a[0] + c[0], a[1] + c[1], a[2] + c[2]]);
+    Ok(Resampled {
+        lattice: *lattice,
+        values,
+        inside: total[0],
+        blanked: total[1],
+        outside: total[2],
+    })
+}
+
+fn locate(cells: &Cells, index: &CellIndex, field: &[f64], p: [f64; 3], hint: &mut Option<u32>) -> Found {
+    let try_cell = |c: u32| -> Option<(bool, f64)> {
+        let corners = cells.corners(c as usize);
+        let (lo, hi) = cells.bounds(&corners);
+        for a in 0..3 {
+            let pad = BOX_PADDING * (hi[a] - lo[a]).abs().max(1.0);
+            if p[a] < lo[a] - pad || p[a] > hi[a] + pad {
+                return None;
+            }
+        }
+        let q = corners.map(|m| cells.points[m]);
+        let t = invert_trilinear(&q, p)?;
+        let w = weights(t);
+        let value = corners
+            .iter()
+            .zip(w)
+            .map(|(&m, w)| if w == 0.0 { 0.0 } else { w * field[cells.original(m)] })
+            .sum();
+        Some((cells.blanked(&corners), value))
+    };
+    let mut blanked = false;
+    if let Some(h) = *hint
+        && let Some((b, v)) = try_cell(h)
+    {
+        if !b {
+            return Found::Inside(v);
+        }
+        blanked = true;
+    }
+    for &c in index.candidates(p) {
+        if Some(c) == *hint {
+            continue;
+        }
+        if let Some((b, v)) = try_cell(c) {
+            if !b {
+                *hint = Some(c);
+                return Found::Inside(v);
+            }
+            blanked = true;
+        }
+    }
+    if blanked { Found::Blanked } else { Found::Outside }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn identity(n: [usize; 3], h: f64) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut x = Vec::new();
+        let mut y = Vec::new();
+        let mut z = Vec::new();
+        for k in 0..n[2] {
+            for j in 0..n[1] {
+                for i in 0..n[0] {
+                    x.push(i as f64 * h);
+                    y.push(j as f64 * h);
+                    z.push(k as f64 * h);
+                }
+            }
+        }
+        (x, y, z)
+    }
+
+    #[test]
+    fn identity_grid_resamples_exactly_with_the_default_lattice() {
+        let n = [7, 5, 4];
+        let (x, y, z) = identity(n, 0.25);
+        let field: Vec<f64> = (0..x.len()).map(|m| (m as f64 * 0.37).sin()).collect();
+        let b = CurvilinearBlock { dims: n, x: &x, y: &y, z: &z, iblank: None };
+        let l = default_lattice(&b).unwrap();
+        assert_eq!(l.dims.tuple(), (7, 5, 4));
+        let r = resample(&b, &field, &l, Outside::Empty).unwrap();
+        let expect: Vec<f32> = field.iter().map(|&v| v as f32).collect();
+        assert_eq!(r.values, expect);
+        assert_eq!((r.inside, r.blanked, r.outside), (140, 0, 0));
+    }
+
+    #[test]
+    fn newton_inverts_a_bent_cell() {
+        let mut q = [[0.0; 3]; 8];
+        for (c, corner) in q.iter_mut().enumerate() {
+            let (a, b, d) = ((c & 1) as f64, ((c >> 1) & 1) as f64, ((c >> 2) & 1) as f64);
+            *corner = [a + 0.3 * b * d, b + 0.2 * a * a, d + 0.1 * a * b];
+        }
+        let t = [0.3, 0.6, 0.8];
+        let w = weights(t);
+        let mut p = [0.0; 3];
+        for c in 0..8 {
+            for a in 0..3 {
+                p[a] += w[c] * q[c][a];
+            }
+        }
+        let got = invert_trilinear(&q, p).unwrap();
+        for a in 0..3 {
+            assert!((got[a] - t[a]).abs() < 1e-10, "{got:?}");
+        }
+        assert!(invert_trilinear(&q, [5.0, 5.0, 5.0]).is_none());
+    }
+
+    #[test]
+    fn blanked_cells_and_outside_points_take_the_outside_value() {
+        let n = [3, 3, 3];
+        let (x, y, z) = identity(n, 1.0);
+        let mut ib = vec![1; 27];
+        ib[0] = 0; // blanks cell (0,0,0) only
+        let field = vec![2.0; 27];
+        let b = CurvilinearBlock { dims: n, x: &x, y: &y, z: &z, iblank: Some(&ib) };
+        let l = Lattice { dims: Dims::new(5, 1, 1).unwrap(), origin: [0.25, 0.25, 0.25], spacing: [0.5, 1.0, 1.0] };
+        // x = 0.25 (blanked cell), 0.75 (blanked), 1.25, 1.75 (inside), 2.25 (outside)
+        let r = resample(&b, &field, &l, Outside::Solid).unwrap();
+        assert_eq!(r.values, vec![f32::INFINITY, f32::INFINITY, 2.0, 2.0, f32::INFINITY]);
+        assert_eq!((r.inside, r.blanked, r.outside), (2, 2, 1));
+    }
+
+    #[test]
+    fn two_d_blocks_resample_bilinearly() {
+        let (x, y, z) = identity([4, 3, 1], 1.0);
+        let field: Vec<f64> = x.iter().zip(&y).map(|(a, b)| 2.0 * a + 3.0 * b + a * b).collect();
+        let b = CurvilinearBlock { dims: [4, 3, 1], x: &x, y: &y, z: &z, iblank: None };
+        let l = lattice_with(&b, [7, 5, 1]).unwrap();
+        let r = resample(&b, &field, &l, Outside::Empty).unwrap();
+        for j in 0..5 {
+            for i in 0..7 {
+                let (px, py) = (i as f64 * 0.5, j as f64 * 0.5);
+                let want = 2.0 * px + 3.0 * py + px * py;
+                assert!((r.values[i + 7 * j] as f64 - want).abs() < 1e-5);
+            }
+        }
+    }
+}
