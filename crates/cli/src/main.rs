@@ -30,6 +30,12 @@ enum Command {
     Refine(cmd::refine::RefineArgs),
     /// Render a particle-density volume with obstacles (report Ch. 3–4) to PNG or .tek.
     Volume(cmd::volume::VolumeArgs),
+    /// Convert a volume, a PLOT3D block (resampled) or a pressure grid to .vti, .vtk or .raw
+    /// (+ .nhdr).
+    Convert(cmd::convert::ConvertArgs),
+    /// Print what a file holds (format, layout, blocks, dimensions, arrays with value ranges) as
+    /// `key: value` lines or JSON.
+    Info(cmd::info::InfoArgs),
     /// Emulate a Tektronix 4115B: decode a .tek stream and save the screen as PNG.
     View(cmd::view::ViewArgs),
     /// List the commands of a .tek stream, one per line.
@@ -44,6 +50,8 @@ fn main() -> std::process::ExitCode {
         Command::Refine(a) => cmd::refine::run(a),
         Command::Volume(a) => cmd::volume::run(a),
         Command::View(a) => cmd::view::run(a),
+        Command::Convert(a) => cmd::convert::run(a),
+        Command::Info(a) => cmd::info::run(a),
         Command::Transcript(a) => cmd::transcript::run(a),
     };
     match result {

@@ -142,10 +142,27 @@ impl CurvilinearBlock<'_> {
     }
 }
 
-/// The lattice over the block's bounding box with `n` points per axis (an axis along which
-/// the block is flat gets one point).
-pub fn lattice_with(block: &CurvilinearBlock<'_>, n: [usize; 3]) -> Result<Lattice, VolumeError> {
-    let (lo, hi) = block.bounds();
+/// Bounding box (min, max) of several blocks.
+pub fn bounds_of(blocks: &[CurvilinearBlock<'_>]) -> ([f64; 3], [f64; 3]) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for b in blocks {
+        let (l, h) = b.bounds();
+        for a in 0..3 {
+            lo[a] = lo[a].min(l[a]);
+            hi[a] = hi[a].max(h[a]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The lattice over the blocks' bounding box with `n` points per axis (an axis along which
+/// the grid is flat gets spacing 1).
+pub fn lattice_with(
+    blocks: &[CurvilinearBlock<'_>],
+    n: [usize; 3],
+) -> Result<Lattice, VolumeError> {
+    let (lo, hi) = bounds_of(blocks);
     let dims = Dims::new(n[0], n[1], n[2])?;
     let mut spacing = [1.0; 3];
     for a in 0..3 {
@@ -172,16 +189,22 @@ pub fn lattice_with(block: &CurvilinearBlock<'_>, n: [usize; 3]) -> Result<Latti
 }
 
 /// The default lattice: one spacing d on all axes, chosen so that the lattice has about as
-/// many points as the block has nodes (Π (extentₐ/d + 1) ≈ nodes, solved by bisection).
-pub fn default_lattice(block: &CurvilinearBlock<'_>) -> Result<Lattice, VolumeError> {
-    let nodes = block.check()? as f64;
-    let (lo, hi) = block.bounds();
+/// many points as the blocks have nodes (Π (extentₐ/d + 1) ≈ nodes, solved by bisection); an
+/// axis along which the grid is flat gets one point.
+pub fn default_lattice(blocks: &[CurvilinearBlock<'_>]) -> Result<Lattice, VolumeError> {
+    let mut nodes = 0.0;
+    for b in blocks {
+        nodes += b.check()? as f64;
+    }
+    let (lo, hi) = bounds_of(blocks);
     let extents: Vec<f64> = (0..3).map(|a| hi[a] - lo[a]).filter(|&e| e > 0.0).collect();
     if extents.is_empty() || extents.iter().any(|e| !e.is_finite()) {
-        return lattice_with(block, [1, 1, 1]);
+        return lattice_with(blocks, [1, 1, 1]);
     }
     let count = |d: f64| extents.iter().map(|e| e / d + 1.0).product::<f64>();
-    let (mut small, mut large) = (extents.iter().cloned().fold(f64::INFINITY, f64::min) * 1e-6, extents.iter().cloned().fold(0.0, f64::max) * 2.0);
+    let smallest = extents.iter().cloned().fold(f64::INFINITY, f64::min);
+    let largest = extents.iter().cloned().fold(0.0, f64::max);
+    let (mut small, mut large) = (smallest * 1e-6, largest * 2.0);
     for _ in 0..200 {
         let mid = 0.5 * (small + large);
         if count(mid) > nodes {
@@ -198,7 +221,7 @@ pub fn default_lattice(block: &CurvilinearBlock<'_>) -> Result<Lattice, VolumeEr
             n[a] = ((e / d).round() as usize + 1).max(2);
         }
     }
-    lattice_with(block, n)
+    lattice_with(blocks, n)
 }
 
 /// Uniform bucket index of cells over a box.
@@ -261,7 +284,11 @@ impl Cells {
     /// The node indices of cell `c`, in N_abc order (a fastest).
     fn corners(&self, c: usize) -> [usize; 8] {
         let [ni, nj, _] = self.nodes;
-        let (ci, cj, ck) = (c % (ni - 1), c / (ni - 1) % (nj - 1), c / ((ni - 1) * (nj - 1)));
+        let (ci, cj, ck) = (
+            c % (ni - 1),
+            c / (ni - 1) % (nj - 1),
+            c / ((ni - 1) * (nj - 1)),
+        );
         let base = ci + ni * (cj + nj * ck);
         let (di, dj, dk) = (1, ni, ni * nj);
         [
@@ -318,7 +345,9 @@ impl CellIndex {
             }
             (lo, hi)
         };
-        let extent: Vec<f64> = (0..3).map(|a| (hi[a] - lo[a]).max(f64::MIN_POSITIVE)).collect();
+        let extent: Vec<f64> = (0..3)
+            .map(|a| (hi[a] - lo[a]).max(f64::MIN_POSITIVE))
+            .collect();
         let volume: f64 = extent.iter().product();
         let per = (volume / count.max(1) as f64).cbrt();
         let mut buckets = [1usize; 3];
@@ -387,7 +416,10 @@ impl CellIndex {
         let mut r = [(0, 0); 3];
         for a in 0..3 {
             let pad = BOX_PADDING * (self.size[a] * self.buckets[a] as f64);
-            r[a] = (self.bucket_of(lo[a] - pad, a), self.bucket_of(hi[a] + pad, a));
+            r[a] = (
+                self.bucket_of(lo[a] - pad, a),
+                self.bucket_of(hi[a] + pad, a),
+            );
         }
         r
     }
@@ -396,7 +428,9 @@ impl CellIndex {
         let mut b = [0; 3];
         for a in 0..3 {
             let pad = BOX_PADDING * (self.size[a] * self.buckets[a] as f64);
-            if p[a] < self.lo[a] - pad || p[a] > self.lo[a] + self.size[a] * self.buckets[a] as f64 + pad {
+            if p[a] < self.lo[a] - pad
+                || p[a] > self.lo[a] + self.size[a] * self.buckets[a] as f64 + pad
+            {
                 return &[];
             }
             b[a] = self.bucket_of(p[a], a);
@@ -432,9 +466,36 @@ pub fn invert_trilinear(q: &[[f64; 3]; 8], p: [f64; 3]) -> Option<[f64; 3]> {
         let (uu, vv, ww) = (1.0 - u, 1.0 - v, 1.0 - w);
         let n = weights(t);
         // ∂N/∂u, ∂N/∂v, ∂N/∂w
-        let du = [-vv * ww, vv * ww, -v * ww, v * ww, -vv * w, vv * w, -v * w, v * w];
-        let dv = [-uu * ww, -u * ww, uu * ww, u * ww, -uu * w, -u * w, uu * w, u * w];
-        let dw = [-uu * vv, -u * vv, -uu * v, -u * v, uu * vv, u * vv, uu * v, u * v];
+        let du = [
+            -vv * ww,
+            vv * ww,
+            -v * ww,
+            v * ww,
+            -vv * w,
+            vv * w,
+            -v * w,
+            v * w,
+        ];
+        let dv = [
+            -uu * ww,
+            -u * ww,
+            uu * ww,
+            u * ww,
+            -uu * w,
+            -u * w,
+            uu * w,
+            u * w,
+        ];
+        let dw = [
+            -uu * vv,
+            -u * vv,
+            -uu * v,
+            -u * v,
+            uu * vv,
+            u * vv,
+            uu * v,
+            u * v,
+        ];
         let mut f = [-p[0], -p[1], -p[2]];
         let mut j = [[0.0; 3]; 3]; // j[row = coordinate][col = parameter]
         for c in 0..8 {
@@ -473,7 +534,9 @@ pub fn invert_trilinear(q: &[[f64; 3]; 8], p: [f64; 3]) -> Option<[f64; 3]> {
             break;
         }
     }
-    if t.iter().all(|&v| (-INSIDE_TOLERANCE..=1.0 + INSIDE_TOLERANCE).contains(&v)) {
+    if t.iter()
+        .all(|&v| (-INSIDE_TOLERANCE..=1.0 + INSIDE_TOLERANCE).contains(&v))
+    {
         for v in t.iter_mut() {
             if *v < SNAP_TOLERANCE {
                 *v = 0.0;
@@ -500,25 +563,41 @@ pub fn resample(
     lattice: &Lattice,
     outside: Outside,
 ) -> Result<Resampled, VolumeError> {
-    let n = block.check()?;
-    if field.len() != n {
-        return Err(VolumeError::BadDims {
-            nx: block.dims[0],
-            ny: block.dims[1],
-            nz: block.dims[2],
-            reason: "the field does not have one value per node",
-        });
+    resample_blocks(&[(*block, field)], lattice, outside)
+}
+
+/// Resample several blocks (each with its field) onto one lattice: a point takes the value of
+/// the first block, in order, with an unblanked cell containing it.
+pub fn resample_blocks(
+    blocks: &[(CurvilinearBlock<'_>, &[f64])],
+    lattice: &Lattice,
+    outside: Outside,
+) -> Result<Resampled, VolumeError> {
+    let mut located = Vec::with_capacity(blocks.len());
+    for (block, field) in blocks {
+        let n = block.check()?;
+        if field.len() != n {
+            return Err(VolumeError::BadDims {
+                nx: block.dims[0],
+                ny: block.dims[1],
+                nz: block.dims[2],
+                reason: "the field does not have one value per node",
+            });
+        }
+        if block.dims[0] * block.dims[1] * block.dims[2].saturating_sub(1).max(1)
+            > u32::MAX as usize
+        {
+            return Err(VolumeError::BadDims {
+                nx: block.dims[0],
+                ny: block.dims[1],
+                nz: block.dims[2],
+                reason: "more than 2³² cells",
+            });
+        }
+        let cells = Cells::new(block);
+        let index = CellIndex::new(&cells);
+        located.push((cells, index, *field));
     }
-    if block.dims[0] * block.dims[1] * block.dims[2].saturating_sub(1).max(1) > u32::MAX as usize {
-        return Err(VolumeError::BadDims {
-            nx: block.dims[0],
-            ny: block.dims[1],
-            nz: block.dims[2],
-            reason: "more than 2³² cells",
-        });
-    }
-    let cells = Cells::new(block);
-    let index = CellIndex::new(&cells);
     let d = lattice.dims;
     let plane = d.plane_len();
     let mut values = vec![0.0f32; d.len()];
@@ -526,7 +605,7 @@ pub fn resample(
         .par_chunks_mut(plane)
         .enumerate()
         .map(|(k, out)| {
-            let mut hint: Option<u32> = None;
+            let mut hints: Vec<Option<u32>> = vec![None; located.len()];
             let mut count = [0usize; 3];
             for (m, o) in out.iter_mut().enumerate() {
                 let (i, j) = (m % d.nx, m / d.nx);
@@ -535,7 +614,17 @@ pub fn resample(
                     lattice.origin[1] + j as f64 * lattice.spacing[1],
                     lattice.origin[2] + k as f64 * lattice.spacing[2],
                 ];
-                let found = locate(&cells, &index, field, p, &mut hint);
+                let mut found = Found::Outside;
+                for ((cells, index, field), hint) in located.iter().zip(hints.iter_mut()) {
+                    match locate(cells, index, field, p, hint) {
+                        Found::Inside(v) => {
+                            found = Found::Inside(v);
+                            break;
+                        }
+                        Found::Blanked => found = Found::Blanked,
+                        Found::Outside => {}
+                    }
+                }
                 *o = match found {
                     Found::Inside(v) => {
                         count[0] += 1;
@@ -554,7 +643,9 @@ pub fn resample(
             count
         })
         .collect();
-    let total = counts.iter().fold([0; 3], |a, c| [a[0] + c[0], a[1] + c[1], a[2] + c[2]]);
+    let total = counts
+        .iter()
+        .fold([0; 3], |a, c| [a[0] + c[0], a[1] + c[1], a[2] + c[2]]);
     Ok(Resampled {
         lattice: *lattice,
         values,
@@ -564,7 +655,13 @@ pub fn resample(
     })
 }
 
-fn locate(cells: &Cells, index: &CellIndex, field: &[f64], p: [f64; 3], hint: &mut Option<u32>) -> Found {
+fn locate(
+    cells: &Cells,
+    index: &CellIndex,
+    field: &[f64],
+    p: [f64; 3],
+    hint: &mut Option<u32>,
+) -> Found {
     let try_cell = |c: u32| -> Option<(bool, f64)> {
         let corners = cells.corners(c as usize);
         let (lo, hi) = cells.bounds(&corners);
@@ -580,7 +677,13 @@ fn locate(cells: &Cells, index: &CellIndex, field: &[f64], p: [f64; 3], hint: &m
         let value = corners
             .iter()
             .zip(w)
-            .map(|(&m, w)| if w == 0.0 { 0.0 } else { w * field[cells.original(m)] })
+            .map(|(&m, w)| {
+                if w == 0.0 {
+                    0.0
+                } else {
+                    w * field[cells.original(m)]
+                }
+            })
             .sum();
         Some((cells.blanked(&corners), value))
     };
@@ -605,7 +708,11 @@ fn locate(cells: &Cells, index: &CellIndex, field: &[f64], p: [f64; 3], hint: &m
             blanked = true;
         }
     }
-    if blanked { Found::Blanked } else { Found::Outside }
+    if blanked {
+        Found::Blanked
+    } else {
+        Found::Outside
+    }
 }
 
 #[cfg(test)]
@@ -633,8 +740,14 @@ mod tests {
         let n = [7, 5, 4];
         let (x, y, z) = identity(n, 0.25);
         let field: Vec<f64> = (0..x.len()).map(|m| (m as f64 * 0.37).sin()).collect();
-        let b = CurvilinearBlock { dims: n, x: &x, y: &y, z: &z, iblank: None };
-        let l = default_lattice(&b).unwrap();
+        let b = CurvilinearBlock {
+            dims: n,
+            x: &x,
+            y: &y,
+            z: &z,
+            iblank: None,
+        };
+        let l = default_lattice(&[b]).unwrap();
         assert_eq!(l.dims.tuple(), (7, 5, 4));
         let r = resample(&b, &field, &l, Outside::Empty).unwrap();
         let expect: Vec<f32> = field.iter().map(|&v| v as f32).collect();
@@ -671,20 +784,43 @@ mod tests {
         let mut ib = vec![1; 27];
         ib[0] = 0; // blanks cell (0,0,0) only
         let field = vec![2.0; 27];
-        let b = CurvilinearBlock { dims: n, x: &x, y: &y, z: &z, iblank: Some(&ib) };
-        let l = Lattice { dims: Dims::new(5, 1, 1).unwrap(), origin: [0.25, 0.25, 0.25], spacing: [0.5, 1.0, 1.0] };
+        let b = CurvilinearBlock {
+            dims: n,
+            x: &x,
+            y: &y,
+            z: &z,
+            iblank: Some(&ib),
+        };
+        let l = Lattice {
+            dims: Dims::new(5, 1, 1).unwrap(),
+            origin: [0.25, 0.25, 0.25],
+            spacing: [0.5, 1.0, 1.0],
+        };
         // x = 0.25 (blanked cell), 0.75 (blanked), 1.25, 1.75 (inside), 2.25 (outside)
         let r = resample(&b, &field, &l, Outside::Solid).unwrap();
-        assert_eq!(r.values, vec![f32::INFINITY, f32::INFINITY, 2.0, 2.0, f32::INFINITY]);
+        assert_eq!(
+            r.values,
+            vec![f32::INFINITY, f32::INFINITY, 2.0, 2.0, f32::INFINITY]
+        );
         assert_eq!((r.inside, r.blanked, r.outside), (2, 2, 1));
     }
 
     #[test]
     fn two_d_blocks_resample_bilinearly() {
         let (x, y, z) = identity([4, 3, 1], 1.0);
-        let field: Vec<f64> = x.iter().zip(&y).map(|(a, b)| 2.0 * a + 3.0 * b + a * b).collect();
-        let b = CurvilinearBlock { dims: [4, 3, 1], x: &x, y: &y, z: &z, iblank: None };
-        let l = lattice_with(&b, [7, 5, 1]).unwrap();
+        let field: Vec<f64> = x
+            .iter()
+            .zip(&y)
+            .map(|(a, b)| 2.0 * a + 3.0 * b + a * b)
+            .collect();
+        let b = CurvilinearBlock {
+            dims: [4, 3, 1],
+            x: &x,
+            y: &y,
+            z: &z,
+            iblank: None,
+        };
+        let l = lattice_with(&[b], [7, 5, 1]).unwrap();
         let r = resample(&b, &field, &l, Outside::Empty).unwrap();
         for j in 0..5 {
             for i in 0..7 {

@@ -27,8 +27,9 @@ use volume::{Dims, vti, vtk_legacy};
 /// Arguments of `tunnelvis volume`.
 #[derive(clap::Args, Debug)]
 pub struct VolumeArgs {
-    /// Density volume: raw samples (needs --dims), `.vtk` (legacy) or `.vti` (XML ImageData).
-    /// Omit it with --synthetic.
+    /// Density volume: raw samples (needs --dims), `.vtk` (legacy), `.vti` (XML ImageData) or a
+    /// PLOT3D grid (`.xyz`, `.x`, with --q or --function; resampled onto a lattice). Omit it
+    /// with --synthetic.
     pub input: Option<PathBuf>,
     /// Output: `.png` (viewport, or the whole screen with --screen) or `.tek` (4115 stream).
     #[arg(short, long)]
@@ -146,6 +147,9 @@ pub struct VolumeArgs {
     /// Raster placement on the screen.
     #[arg(long, value_enum, default_value = "centre")]
     pub placement: PlacementArg,
+    /// PLOT3D input (a grid with --q or --function) and resampling flags.
+    #[command(flatten)]
+    pub plot3d: crate::cmd::plot3d_input::Plot3dArgs,
 }
 
 /// Raw sample type.
@@ -261,7 +265,8 @@ fn parse_axis(s: &str) -> Result<ViewAxis, String> {
     Ok(ViewAxis { axis, reversed })
 }
 
-fn sample_type(s: SampleArg) -> SampleType {
+/// The raw sample type of a `--type` choice.
+pub fn sample_type(s: SampleArg) -> SampleType {
     match s {
         SampleArg::F32 => SampleType::F32,
         SampleArg::U8 => SampleType::U8,
@@ -334,6 +339,17 @@ fn open_source(args: &VolumeArgs) -> anyhow::Result<Box<dyn PlaneSource>> {
             .input
             .as_ref()
             .context("no input: give a volume file or --synthetic sphere|cylinder|none")?;
+        if args.plot3d.applies_to(input) {
+            return finish_source(
+                args,
+                Box::new(OwnedPlanes(crate::cmd::plot3d_input::load_volume(
+                    input,
+                    &args.plot3d,
+                    args.array.as_deref(),
+                    args.clamp_negative,
+                )?)),
+            );
+        }
         match extension(input).as_str() {
             "vtk" => {
                 let density = args.array.clone();
@@ -413,6 +429,14 @@ fn open_source(args: &VolumeArgs) -> anyhow::Result<Box<dyn PlaneSource>> {
             }
         }
     };
+    finish_source(args, base)
+}
+
+/// The obstacle mask, threshold and packing adapters around a base source.
+fn finish_source(
+    args: &VolumeArgs,
+    base: Box<dyn PlaneSource>,
+) -> anyhow::Result<Box<dyn PlaneSource>> {
     let with_mask: Box<dyn PlaneSource> = match &args.obstacle {
         Some(mask_path) => {
             let dims = base.dims();

@@ -29,8 +29,8 @@ mod cursor;
 pub mod qvars;
 pub mod writer;
 
-pub use cursor::MARKER_BYTES;
 use cursor::Cursor;
+pub use cursor::MARKER_BYTES;
 
 use crate::raw::Endian;
 use std::path::{Path, PathBuf};
@@ -58,7 +58,9 @@ pub enum Plot3dError {
         message: String,
     },
     /// No layout fits the file.
-    #[error("{path}: not a PLOT3D {kind} file in any layout tried ({tried} layouts: {tried_list}); the layouts that read furthest failed with: {closest}")]
+    #[error(
+        "{path}: not a PLOT3D {kind} file in any layout tried ({tried} layouts: {tried_list}); the layouts that read furthest failed with: {closest}"
+    )]
     NoLayout {
         /// The file.
         path: PathBuf,
@@ -388,7 +390,11 @@ struct Walk {
 }
 
 /// Read the header: block count and dimensions, checked against the bytes that remain.
-fn read_headers(c: &mut Cursor<'_>, kind: Kind, layout: Layout) -> Result<Vec<BlockHeader>, Plot3dError> {
+fn read_headers(
+    c: &mut Cursor<'_>,
+    kind: Kind,
+    layout: Layout,
+) -> Result<Vec<BlockHeader>, Plot3dError> {
     let nblocks = if layout.multi_block {
         c.record("the block count", |c| c.count("the block count"))?
     } else {
@@ -450,7 +456,13 @@ fn read_headers(c: &mut Cursor<'_>, kind: Kind, layout: Layout) -> Result<Vec<Bl
     })
 }
 
-fn walk(bytes: &[u8], path: &Path, kind: Kind, layout: Layout, decode: bool) -> Result<Walk, Plot3dError> {
+fn walk(
+    bytes: &[u8],
+    path: &Path,
+    kind: Kind,
+    layout: Layout,
+    decode: bool,
+) -> Result<Walk, Plot3dError> {
     let mut c = Cursor::new(path, bytes, layout);
     let headers = read_headers(&mut c, kind, layout)?;
     let mut arrays = Vec::new();
@@ -487,7 +499,11 @@ fn walk(bytes: &[u8], path: &Path, kind: Kind, layout: Layout, decode: bool) -> 
             let mut ib = None;
             if kind == Kind::Grid && layout.iblank {
                 let mut values = Vec::new();
-                c.ints(n, &format!("IBLANK of block {b}"), decode.then_some(&mut values))?;
+                c.ints(
+                    n,
+                    &format!("IBLANK of block {b}"),
+                    decode.then_some(&mut values),
+                )?;
                 ib = Some(values);
             }
             Ok((block, ib))
@@ -516,7 +532,12 @@ pub struct Detection {
 }
 
 /// Find the layout of a PLOT3D file of `kind` among those `hints` allow (module docs).
-pub fn detect(bytes: &[u8], path: &Path, kind: Kind, hints: &LayoutHints) -> Result<Detection, Plot3dError> {
+pub fn detect(
+    bytes: &[u8],
+    path: &Path,
+    kind: Kind,
+    hints: &LayoutHints,
+) -> Result<Detection, Plot3dError> {
     let candidates = hints.candidates(kind);
     let mut fits: Vec<Detection> = Vec::new();
     let mut failures: Vec<(u64, Layout, Plot3dError)> = Vec::new();
@@ -641,14 +662,23 @@ fn read_bytes(path: &Path) -> Result<Vec<u8>, Plot3dError> {
     })
 }
 
-fn parse_kind(bytes: &[u8], path: &Path, kind: Kind, hints: &LayoutHints) -> Result<(Detection, Walk), Plot3dError> {
+fn parse_kind(
+    bytes: &[u8],
+    path: &Path,
+    kind: Kind,
+    hints: &LayoutHints,
+) -> Result<(Detection, Walk), Plot3dError> {
     let d = detect(bytes, path, kind, hints)?;
     let w = walk(bytes, path, kind, d.layout, true)?;
     Ok((d, w))
 }
 
 /// Parse grid-file bytes (`path` is named in errors).
-pub fn parse_grid(bytes: &[u8], path: &Path, hints: &LayoutHints) -> Result<Plot3dFile<GridBlock>, Plot3dError> {
+pub fn parse_grid(
+    bytes: &[u8],
+    path: &Path,
+    hints: &LayoutHints,
+) -> Result<Plot3dFile<GridBlock>, Plot3dError> {
     let (d, w) = parse_kind(bytes, path, Kind::Grid, hints)?;
     let blocks = w
         .headers
@@ -681,7 +711,11 @@ pub fn parse_grid(bytes: &[u8], path: &Path, hints: &LayoutHints) -> Result<Plot
 }
 
 /// Parse solution-file bytes.
-pub fn parse_solution(bytes: &[u8], path: &Path, hints: &LayoutHints) -> Result<Plot3dFile<SolutionBlock>, Plot3dError> {
+pub fn parse_solution(
+    bytes: &[u8],
+    path: &Path,
+    hints: &LayoutHints,
+) -> Result<Plot3dFile<SolutionBlock>, Plot3dError> {
     let (d, w) = parse_kind(bytes, path, Kind::Solution, hints)?;
     let blocks = w
         .headers
@@ -703,7 +737,11 @@ pub fn parse_solution(bytes: &[u8], path: &Path, hints: &LayoutHints) -> Result<
 }
 
 /// Parse function-file bytes.
-pub fn parse_function(bytes: &[u8], path: &Path, hints: &LayoutHints) -> Result<Plot3dFile<FunctionBlock>, Plot3dError> {
+pub fn parse_function(
+    bytes: &[u8],
+    path: &Path,
+    hints: &LayoutHints,
+) -> Result<Plot3dFile<FunctionBlock>, Plot3dError> {
     let (d, w) = parse_kind(bytes, path, Kind::Function, hints)?;
     let blocks = w
         .headers
@@ -728,18 +766,29 @@ pub fn read_grid(path: &Path, hints: &LayoutHints) -> Result<Plot3dFile<GridBloc
 }
 
 /// Read a solution file.
-pub fn read_solution(path: &Path, hints: &LayoutHints) -> Result<Plot3dFile<SolutionBlock>, Plot3dError> {
+pub fn read_solution(
+    path: &Path,
+    hints: &LayoutHints,
+) -> Result<Plot3dFile<SolutionBlock>, Plot3dError> {
     parse_solution(&read_bytes(path)?, path, hints)
 }
 
 /// Read a function file.
-pub fn read_function(path: &Path, hints: &LayoutHints) -> Result<Plot3dFile<FunctionBlock>, Plot3dError> {
+pub fn read_function(
+    path: &Path,
+    hints: &LayoutHints,
+) -> Result<Plot3dFile<FunctionBlock>, Plot3dError> {
     parse_function(&read_bytes(path)?, path, hints)
 }
 
 /// Check that a solution or function file describes the grid's blocks (same count and node
 /// counts).
-pub fn check_matches(grid: &[GridBlock], other: &[[usize; 3]], grid_path: &Path, other_path: &Path) -> Result<(), Plot3dError> {
+pub fn check_matches(
+    grid: &[GridBlock],
+    other: &[[usize; 3]],
+    grid_path: &Path,
+    other_path: &Path,
+) -> Result<(), Plot3dError> {
     let g: Vec<[usize; 3]> = grid.iter().map(|b| b.dims).collect();
     if g != other {
         return Err(Plot3dError::Mismatch {
@@ -753,6 +802,36 @@ pub fn check_matches(grid: &[GridBlock], other: &[[usize; 3]], grid_path: &Path,
         });
     }
     Ok(())
+}
+
+/// Which kind of PLOT3D file `bytes` are, for files whose name does not say: every kind is
+/// tried with [`detect`]; the kind whose layout leaves the fewest surplus bytes wins (a Q file
+/// also reads as a grid with surplus, never exactly), grid before solution before function on
+/// a tie.
+pub fn detect_kind(
+    bytes: &[u8],
+    path: &Path,
+    hints: &LayoutHints,
+) -> Result<(Kind, Detection), Plot3dError> {
+    let mut best: Option<(Kind, Detection)> = None;
+    let mut first_error = None;
+    for kind in [Kind::Grid, Kind::Solution, Kind::Function] {
+        match detect(bytes, path, kind, hints) {
+            Ok(d) => {
+                if best.as_ref().is_none_or(|(_, b)| d.surplus < b.surplus) {
+                    best = Some((kind, d));
+                }
+            }
+            Err(e) => {
+                first_error.get_or_insert(e);
+            }
+        }
+    }
+    match (best, first_error) {
+        (Some(b), _) => Ok(b),
+        (None, Some(e)) => Err(e),
+        (None, None) => unreachable_layout(path, Kind::Grid).map(|d| (Kind::Grid, d)),
+    }
 }
 
 /// A heuristic file-kind guess from the extension: `.q` solution, `.f`/`.fun` function,

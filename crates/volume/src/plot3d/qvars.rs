@@ -76,7 +76,12 @@ pub fn q_variable(block: &SolutionBlock, name: &str, gamma: f64) -> Result<Vec<f
             "pressure" => pressure,
             _ => {
                 if pressure.is_nan() || pressure <= 0.0 {
-                    return Err(undefined(block, node, name, format!("pressure p = {pressure}")));
+                    return Err(undefined(
+                        block,
+                        node,
+                        name,
+                        format!("pressure p = {pressure}"),
+                    ));
                 }
                 speed / (gamma * pressure / rho).sqrt()
             }

@@ -78,7 +78,9 @@ fn solution_blocks(layout: Layout) -> Vec<SolutionBlock> {
                 q: (0..nq)
                     .map(|a| {
                         (0..n)
-                            .map(|m| value(m, b, a, layout.precision == Precision::Double).abs() + 1.0)
+                            .map(|m| {
+                                value(m, b, a, layout.precision == Precision::Double).abs() + 1.0
+                            })
                             .collect()
                     })
                     .collect(),
@@ -140,9 +142,14 @@ fn exact_ties_name_the_deciding_flag() {
         tie.extend_from_slice(&v.to_be_bytes());
     }
     tie.extend_from_slice(&[0u8; 12]);
-    let e = detect(&tie, path(), Kind::Grid, &hints).unwrap_err().to_string();
+    let e = detect(&tie, path(), Kind::Grid, &hints)
+        .unwrap_err()
+        .to_string();
     assert!(e.contains("ambiguous"), "{e}");
-    assert!(e.contains("--plot3d-precision") && e.contains("--plot3d-dim"), "{e}");
+    assert!(
+        e.contains("--plot3d-precision") && e.contains("--plot3d-dim"),
+        "{e}"
+    );
     let pinned = LayoutHints {
         dim: Some(2),
         ..hints
@@ -157,7 +164,10 @@ fn exact_ties_name_the_deciding_flag() {
     }
     exact.extend_from_slice(&[0u8; 24]);
     let d = detect(&exact, path(), Kind::Grid, &hints).unwrap();
-    assert_eq!((d.layout.dim, d.layout.precision, d.surplus), (3, Precision::Single, 0));
+    assert_eq!(
+        (d.layout.dim, d.layout.precision, d.surplus),
+        (3, Precision::Single, 0)
+    );
 }
 
 #[test]
@@ -178,9 +188,17 @@ fn wrong_record_markers_are_named_with_their_offset() {
         multi_block: Some(false),
     };
     let e = parse_grid(&bytes, path(), &hints).unwrap_err().to_string();
-    assert!(e.contains(&format!("byte offset {last}")) && e.contains("record marker after"), "{e}");
-    let e = parse_grid(&bytes, path(), &LayoutHints::default()).unwrap_err().to_string();
-    assert!(e.contains("not a PLOT3D grid file") && e.contains(&format!("byte offset {last}")), "{e}");
+    assert!(
+        e.contains(&format!("byte offset {last}")) && e.contains("record marker after"),
+        "{e}"
+    );
+    let e = parse_grid(&bytes, path(), &LayoutHints::default())
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("not a PLOT3D grid file") && e.contains(&format!("byte offset {last}")),
+        "{e}"
+    );
 }
 
 #[test]
@@ -198,7 +216,10 @@ fn lying_block_counts_and_overflowing_sizes_are_clear_errors() {
         dim: Some(3),
     };
     let e = parse_grid(&bytes, path(), &hints).unwrap_err().to_string();
-    assert!(e.contains("byte offset 4") && e.contains("block count"), "{e}");
+    assert!(
+        e.contains("byte offset 4") && e.contains("block count"),
+        "{e}"
+    );
     let mut bytes = Vec::new();
     for v in [0x7fff_ffffu32, 0x7fff_ffff, 0x7fff_ffff] {
         bytes.extend_from_slice(&v.to_be_bytes());
@@ -209,8 +230,13 @@ fn lying_block_counts_and_overflowing_sizes_are_clear_errors() {
     };
     let e = parse_grid(&bytes, path(), &hints).unwrap_err().to_string();
     assert!(e.contains("byte offset"), "{e}");
-    let e = parse_grid(&bytes[..5], path(), &hints).unwrap_err().to_string();
-    assert!(e.contains("byte offset 0") && e.contains("truncated"), "{e}");
+    let e = parse_grid(&bytes[..5], path(), &hints)
+        .unwrap_err()
+        .to_string();
+    assert!(
+        e.contains("byte offset 0") && e.contains("truncated"),
+        "{e}"
+    );
 }
 
 #[test]
