@@ -830,4 +830,86 @@ mod tests {
             }
         }
     }
+
+    /// A grid mapped by `map` from the unit cube with n nodes per axis, and the field f at its
+    /// nodes.
+    fn mapped(n: usize, map: impl Fn(f64, f64, f64) -> [f64; 3]) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let h = 1.0 / (n - 1) as f64;
+        let (mut x, mut y, mut z) = (Vec::new(), Vec::new(), Vec::new());
+        for k in 0..n {
+            for j in 0..n {
+                for i in 0..n {
+                    let p = map(i as f64 * h, j as f64 * h, k as f64 * h);
+                    x.push(p[0]);
+                    y.push(p[1]);
+                    z.push(p[2]);
+                }
+            }
+        }
+        (x, y, z)
+    }
+
+    fn analytic(p: [f64; 3]) -> f64 {
+        (1.3 * p[0]).sin() + p[1] * p[1] + 0.5 * p[2]
+    }
+
+    /// Largest |resampled − analytic| over the lattice points found inside.
+    fn max_error(n: usize, map: impl Fn(f64, f64, f64) -> [f64; 3]) -> f64 {
+        let (x, y, z) = mapped(n, map);
+        let f: Vec<f64> = (0..x.len()).map(|m| analytic([x[m], y[m], z[m]])).collect();
+        let b = CurvilinearBlock {
+            dims: [n, n, n],
+            x: &x,
+            y: &y,
+            z: &z,
+            iblank: None,
+        };
+        let l = lattice_with(&[b], [25, 25, 25]).unwrap();
+        let r = resample(&b, &f, &l, Outside::Solid).unwrap();
+        assert!(r.inside > 1000, "{} inside", r.inside);
+        let d = l.dims;
+        let mut worst: f64 = 0.0;
+        for (m, &v) in r.values.iter().enumerate() {
+            if v.is_infinite() {
+                continue;
+            }
+            let p = [
+                l.origin[0] + (m % d.nx) as f64 * l.spacing[0],
+                l.origin[1] + (m / d.nx % d.ny) as f64 * l.spacing[1],
+                l.origin[2] + (m / d.plane_len()) as f64 * l.spacing[2],
+            ];
+            worst = worst.max((v as f64 - analytic(p)).abs());
+        }
+        worst
+    }
+
+    /// Resampling error bound on distorted grids: trilinear interpolation in parametric space
+    /// is second order, |error| ≤ C·h² with C from the field's and the map's second
+    /// derivatives; for these fields and maps C·h² < 5·h² (h = 1/(n−1) in parametric units),
+    /// and halving h cuts the error by about 4.
+    #[test]
+    fn analytic_field_on_sheared_and_bent_grids_is_within_the_stated_bound() {
+        let sheared = |u: f64, v: f64, w: f64| [u + 0.4 * v + 0.2 * w, v + 0.3 * w, w];
+        let bent = |u: f64, v: f64, w: f64| {
+            [
+                u + 0.2 * v,
+                v + 0.15 * (std::f64::consts::PI * u).sin(),
+                w * (1.0 + 0.3 * u),
+            ]
+        };
+        for (name, map) in [
+            ("sheared", &sheared as &dyn Fn(f64, f64, f64) -> [f64; 3]),
+            ("bent", &bent),
+        ] {
+            let coarse = max_error(11, map);
+            let fine = max_error(21, map);
+            let bound = |n: usize| 5.0 / ((n - 1) * (n - 1)) as f64;
+            assert!(coarse < bound(11), "{name}: {coarse} ≥ {}", bound(11));
+            assert!(fine < bound(21), "{name}: {fine} ≥ {}", bound(21));
+            assert!(
+                coarse / fine > 3.0,
+                "{name}: not second order: {coarse} / {fine}"
+            );
+        }
+    }
 }

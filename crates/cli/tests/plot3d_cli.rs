@@ -1,0 +1,531 @@
+//! End-to-end tests of PLOT3D input (`volume`, `info`, `convert`) and of the VTK/NRRD writers:
+//! the real combustor checked against values decoded by hand from its bytes, round trips
+//! through every layout written here, convert → our readers bit for bit, detection errors, and
+//! an independent reader (Python `vtk`) in an ignored test.
+
+use std::path::PathBuf;
+
+use volume::plot3d::writer::{grid_bytes, solution_bytes};
+use volume::plot3d::{GridBlock, Layout, LayoutHints, Precision, Records, SolutionBlock};
+use volume::raw::Endian;
+use volume::vti;
+
+mod common;
+use common::{Scratch, tunnelvis};
+
+fn combustor(name: &str) -> String {
+    PathBuf::from(concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/data/combustor/"
+    ))
+    .join(name)
+    .display()
+    .to_string()
+}
+
+fn run_ok(args: &[&str]) -> common::Outcome {
+    let out = tunnelvis(None, args, None);
+    assert!(out.ok, "tunnelvis {args:?}: {}", out.stderr);
+    out
+}
+
+fn run_fails(args: &[&str]) -> String {
+    let out = tunnelvis(None, args, None);
+    assert!(!out.ok, "tunnelvis {args:?} should fail");
+    out.stderr
+}
+
+/// Big-endian f32 number `index` of the array that starts at byte `start` — decoded by hand,
+/// independently of the reader.
+fn be_f32(bytes: &[u8], start: usize, index: usize) -> f32 {
+    let o = start + 4 * index;
+    f32::from_be_bytes([bytes[o], bytes[o + 1], bytes[o + 2], bytes[o + 3]])
+}
+
+fn value_of<'a>(stdout: &'a str, key: &str) -> &'a str {
+    stdout
+        .lines()
+        .find_map(|l| l.strip_prefix(&format!("{key}: ")))
+        .unwrap_or_else(|| panic!("no {key:?} line in\n{stdout}"))
+}
+
+fn range_of(stdout: &str, key: &str) -> (f64, f64) {
+    let v: Vec<f64> = value_of(stdout, key)
+        .split(' ')
+        .map(|t| t.parse().unwrap())
+        .collect();
+    (v[0], v[1])
+}
+
+#[test]
+fn combustor_info_matches_the_bytes() {
+    let xyz = std::fs::read(combustor("combxyz.bin")).unwrap();
+    let q = std::fs::read(combustor("combq.bin")).unwrap();
+    // header: three big-endian int32 57, 33, 25
+    assert_eq!(&xyz[..12], &[0, 0, 0, 57, 0, 0, 0, 33, 0, 0, 0, 25]);
+    let n = 57 * 33 * 25;
+    assert_eq!(xyz.len(), 12 + 3 * 4 * n);
+    assert_eq!(q.len(), 12 + 16 + 5 * 4 * n);
+    let minmax = |bytes: &[u8], start: usize| {
+        (0..n)
+            .map(|m| be_f32(bytes, start, m) as f64)
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), v| {
+                (a.min(v), b.max(v))
+            })
+    };
+    let out = run_ok(&[
+        "info",
+        &combustor("combxyz.bin"),
+        "--q",
+        &combustor("combq.bin"),
+    ]);
+    let s = &out.stdout;
+    assert_eq!(value_of(s, "format"), "plot3d grid");
+    assert_eq!(value_of(s, "dimensions"), "57 33 25");
+    assert_eq!(value_of(s, "nodes"), "47025");
+    assert_eq!(value_of(s, "endian"), "big");
+    assert_eq!(value_of(s, "records"), "none");
+    assert_eq!(value_of(s, "iblank"), "no");
+    assert_eq!(range_of(s, "block 0 z range"), minmax(&xyz, 12 + 8 * n));
+    assert_eq!(range_of(s, "block 0 density range"), minmax(&q, 28));
+    assert_eq!(
+        range_of(s, "block 0 momentum-z range"),
+        minmax(&q, 28 + 12 * n)
+    );
+    // the .q alone gives its dimensions and ranges
+    let out = run_ok(&["info", &combustor("combq.bin"), "--json"]);
+    assert!(
+        out.stdout.contains("\"format\": \"plot3d solution\""),
+        "{}",
+        out.stdout
+    );
+    assert!(
+        out.stdout.contains("\"dimensions\": [57, 33, 25]"),
+        "{}",
+        out.stdout
+    );
+    let (lo, hi) = minmax(&q, 28);
+    assert!(
+        out.stdout
+            .contains(&format!("\"block 0 density range\": [{lo:?}, {hi:?}]")),
+        "{}",
+        out.stdout
+    );
+}
+
+#[test]
+fn combustor_renders_and_a_region_outside_the_grid_is_black() {
+    let dir = Scratch::new("combustor_render");
+    let png = dir.path("comb.png");
+    let out = run_ok(&[
+        "volume",
+        &combustor("combxyz.bin"),
+        "--q",
+        &combustor("combq.bin"),
+        "--array",
+        "density",
+        "--resample",
+        "40,30,30",
+        "--fractional-planes",
+        "--density-scale",
+        "4",
+        "--zoom",
+        "1",
+        "--orientation",
+        "xy",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.stderr.contains("resampled 1 block(s) onto 40×30×30"),
+        "{}",
+        out.stderr
+    );
+    let img = image::open(&png).unwrap().to_luma8();
+    assert_eq!((img.width(), img.height()), (40, 30));
+    // Independent geometry: the grid's x range is 0…16.51 and at x = 0 its |y| ≤ y_max(x=0)
+    // < 5.66 (the sector widens with x, read from the bytes below); the lattice corner column
+    // (i = 0, j = 0) at (x = 0, y = −5.66) is outside every cell: black. A central column is
+    // inside the flow for all z: grey.
+    let xyz = std::fs::read(combustor("combxyz.bin")).unwrap();
+    let n = 57 * 33 * 25;
+    let y_at_x0: f32 = (0..n)
+        .filter(|&m| be_f32(&xyz, 12, m) == 0.0)
+        .map(|m| be_f32(&xyz, 12 + 4 * n, m).abs())
+        .fold(0.0, f32::max);
+    assert!(y_at_x0 < 5.6, "{y_at_x0}");
+    // orientation xy: i to the right, j up → lattice (0, 0) is the bottom-left pixel
+    assert_eq!(img.get_pixel(0, 29).0[0], 0);
+    assert!(img.get_pixel(20, 15).0[0] > 0);
+}
+
+fn identity_grid(layout: Layout, dims: [usize; 3]) -> (Vec<GridBlock>, Vec<SolutionBlock>) {
+    let n = dims[0] * dims[1] * dims[2];
+    let mut x = Vec::new();
+    let mut y = Vec::new();
+    let mut z = Vec::new();
+    for k in 0..dims[2] {
+        for j in 0..dims[1] {
+            for i in 0..dims[0] {
+                x.push(0.5 + 0.25 * i as f64);
+                y.push(-1.0 + 0.5 * j as f64);
+                z.push(if layout.dim == 3 { 2.0 * k as f64 } else { 0.0 });
+            }
+        }
+    }
+    let g = GridBlock {
+        dims,
+        x,
+        y,
+        z,
+        iblank: layout.iblank.then(|| vec![1; n]),
+    };
+    let nq = usize::from(layout.dim) + 2;
+    let s = SolutionBlock {
+        dims,
+        freestream: [0.8, 3.0, 1e6, 0.0],
+        q: (0..nq)
+            .map(|v| {
+                (0..n)
+                    .map(|m| 1.0 + (m * 7 % 13) as f64 / 3.0 + v as f64)
+                    .collect()
+            })
+            .collect(),
+    };
+    (vec![g], vec![s])
+}
+
+#[test]
+fn convert_gives_our_readers_the_values_bit_for_bit_in_every_layout() {
+    let dir = Scratch::new("convert_layouts");
+    let mut seen = 0;
+    for layout in LayoutHints::default().candidates(volume::plot3d::Kind::Grid) {
+        if layout.multi_block || (layout.dim == 2 && layout.iblank) {
+            continue; // multi-block and 2-D IBLANK are covered by the library round trips
+        }
+        let dims = if layout.dim == 3 {
+            [4, 3, 2]
+        } else {
+            [5, 3, 1]
+        };
+        let (g, s) = identity_grid(layout, dims);
+        let xyz = dir.write("g.xyz", &grid_bytes(&g, layout));
+        let q = dir.write(
+            "s.q",
+            &solution_bytes(
+                &s,
+                Layout {
+                    iblank: false,
+                    ..layout
+                },
+            ),
+        );
+        let vti_out = dir.path("out.vti");
+        run_ok(&[
+            "convert",
+            &xyz,
+            "--q",
+            &q,
+            "--array",
+            "energy",
+            "-o",
+            vti_out.to_str().unwrap(),
+        ]);
+        let img = vti::read_vti(
+            &vti_out,
+            &vti::ArraySelection {
+                name: Some("energy".into()),
+                clamp_negative: false,
+            },
+        )
+        .unwrap();
+        let want: Vec<u32> = s[0]
+            .q
+            .last()
+            .unwrap()
+            .iter()
+            .map(|&v| (v as f32).to_bits())
+            .collect();
+        let got: Vec<u32> = img.volume.data().iter().map(|v| v.to_bits()).collect();
+        assert_eq!(got, want, "[{layout}]");
+        assert_eq!(img.origin, [0.5, -1.0, 0.0]);
+        assert_eq!(
+            img.spacing,
+            [0.25, 0.5, if layout.dim == 3 { 2.0 } else { 1.0 }]
+        );
+        // legacy .vtk
+        let vtk_out = dir.path("out.vtk");
+        run_ok(&[
+            "convert",
+            &xyz,
+            "--q",
+            &q,
+            "--array",
+            "energy",
+            "-o",
+            vtk_out.to_str().unwrap(),
+        ]);
+        let grid = volume::vtk_legacy::read_vtk_legacy(&vtk_out, &["energy"]).unwrap();
+        let got: Vec<u32> = grid.arrays["energy"].iter().map(|v| v.to_bits()).collect();
+        assert_eq!(got, want, "[{layout}] .vtk");
+        seen += 1;
+    }
+    assert_eq!(seen, 24);
+}
+
+#[test]
+fn raw_output_gets_a_detached_nrrd_header() {
+    let dir = Scratch::new("convert_raw");
+    let layout = Layout::default();
+    let (g, s) = identity_grid(layout, [4, 3, 2]);
+    let xyz = dir.write("g.xyz", &grid_bytes(&g, layout));
+    let q = dir.write("s.q", &solution_bytes(&s, layout));
+    let raw = dir.path("d.raw");
+    run_ok(&["convert", &xyz, "--q", &q, "-o", raw.to_str().unwrap()]);
+    let bytes = std::fs::read(&raw).unwrap();
+    let want: Vec<u8> = s[0].q[0]
+        .iter()
+        .flat_map(|&v| (v as f32).to_le_bytes())
+        .collect();
+    assert_eq!(bytes, want);
+    let nhdr = std::fs::read_to_string(dir.path("d.nhdr")).unwrap();
+    for line in [
+        "NRRD0004",
+        "content: density",
+        "type: float",
+        "sizes: 4 3 2",
+        "space directions: (0.25,0,0) (0,0.5,0) (0,0,2.0)",
+        "space origin: (0.5,-1.0,0.0)",
+        "endian: little",
+        "data file: d.raw",
+    ] {
+        assert!(
+            nhdr.lines().any(|l| l == line),
+            "{line:?} missing in\n{nhdr}"
+        );
+    }
+    // and the raw reads back through `volume` as a raw input
+    let out = run_ok(&["info", raw.to_str().unwrap(), "--dims", "4,3,2"]);
+    assert_eq!(value_of(&out.stdout, "format"), "raw");
+}
+
+#[test]
+fn curvilinear_or_non_uniform_grids_need_resample_for_image_data() {
+    let dir = Scratch::new("convert_needs_resample");
+    let out = dir.path("c.vti");
+    let e = run_fails(&[
+        "convert",
+        &combustor("combxyz.bin"),
+        "--q",
+        &combustor("combq.bin"),
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(
+        e.contains("not a uniform lattice") && e.contains("--resample"),
+        "{e}"
+    );
+    let kitchen = concat!(
+        env!("CARGO_MANIFEST_DIR"),
+        "/../../fixtures/data/kitchen.vtk"
+    );
+    let e = run_fails(&[
+        "convert",
+        kitchen,
+        "--array",
+        "c1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(e.contains("--resample"), "{e}");
+    // with --resample both convert
+    run_ok(&[
+        "convert",
+        &combustor("combxyz.bin"),
+        "--q",
+        &combustor("combq.bin"),
+        "--resample",
+        "30,20,20",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let img = vti::read_vti(&out, &vti::ArraySelection::default()).unwrap();
+    assert_eq!(img.volume.dims().tuple(), (30, 20, 20));
+    assert!(img.arrays.contains(&"density".to_string()));
+}
+
+#[test]
+fn fortran_records_iblank_and_blocks_through_the_cli() {
+    let dir = Scratch::new("fortran_blocks");
+    let layout = Layout {
+        endian: Endian::Little,
+        precision: Precision::Double,
+        records: Records::Fortran,
+        iblank: true,
+        dim: 3,
+        multi_block: true,
+    };
+    let (mut g, mut s) = identity_grid(layout, [4, 3, 2]);
+    // a second block beside the first, one node blanked
+    let mut g2 = g[0].clone();
+    g2.x.iter_mut().for_each(|x| *x += 10.0);
+    g2.iblank.as_mut().unwrap()[0] = 0;
+    g.push(g2);
+    s.push(s[0].clone());
+    let xyz = dir.write("g.x", &grid_bytes(&g, layout));
+    let q = dir.write(
+        "s.q",
+        &solution_bytes(
+            &s,
+            Layout {
+                iblank: false,
+                ..layout
+            },
+        ),
+    );
+    let out = run_ok(&["info", &xyz, "--q", &q]);
+    assert_eq!(value_of(&out.stdout, "records"), "fortran");
+    assert_eq!(value_of(&out.stdout, "precision"), "double");
+    assert_eq!(value_of(&out.stdout, "blocks"), "2");
+    assert_eq!(value_of(&out.stdout, "block 1 iblank 0"), "1");
+    assert_eq!(value_of(&out.stdout, "block 0 iblank 0"), "0");
+    // --block 1 converts the second block alone (uniform: no resampling), 0-based
+    let vti_out = dir.path("b1.vti");
+    run_ok(&[
+        "convert",
+        &xyz,
+        "--q",
+        &q,
+        "--block",
+        "1",
+        "-o",
+        vti_out.to_str().unwrap(),
+    ]);
+    let img = vti::read_vti(&vti_out, &vti::ArraySelection::default()).unwrap();
+    assert_eq!(img.origin[0], 10.5);
+    let e = run_fails(&["info", &xyz, "--block", "2"]);
+    assert!(e.contains("--block 2") && e.contains("2 block(s)"), "{e}");
+    // both blocks rendered together, the blanked cell solid
+    let png = dir.path("v.png");
+    let out = run_ok(&[
+        "volume",
+        &xyz,
+        "--q",
+        &q,
+        "--resample",
+        "12,5,3",
+        "--outside",
+        "solid",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(
+        out.stderr.contains("resampled 2 block(s)"),
+        "{}",
+        out.stderr
+    );
+}
+
+#[test]
+fn surplus_is_a_warning_and_bad_files_are_errors_with_offsets() {
+    let dir = Scratch::new("surplus");
+    let layout = Layout::default();
+    let (g, s) = identity_grid(layout, [4, 3, 2]);
+    let mut bytes = grid_bytes(&g, layout);
+    let exact = bytes.len();
+    bytes.extend_from_slice(b"junk");
+    let xyz = dir.write("g.xyz", &bytes);
+    let q = dir.write("s.q", &solution_bytes(&s, layout));
+    let out = run_ok(&["info", &xyz, "--q", &q]);
+    assert!(out.stderr.contains("4 surplus byte(s)"), "{}", out.stderr);
+    assert!(
+        out.stderr.contains(&format!("byte offsets {exact}…")),
+        "{}",
+        out.stderr
+    );
+    // truncated solution
+    let sol = solution_bytes(&s, layout);
+    let cut = dir.write("cut.q", &sol[..sol.len() - 10]);
+    let e = run_fails(&[
+        "info",
+        &xyz,
+        "--q",
+        &cut,
+        "--plot3d-endian",
+        "big",
+        "--plot3d-precision",
+        "single",
+        "--plot3d-records",
+        "none",
+        "--plot3d-dim",
+        "3",
+        "--plot3d-blocks",
+        "whole",
+    ]);
+    assert!(e.contains("byte offset") && e.contains("truncated"), "{e}");
+    let e = run_fails(&["volume", &xyz, "-o", dir.path("x.png").to_str().unwrap()]);
+    assert!(e.contains("--q"), "{e}");
+}
+
+#[test]
+fn unknown_q_variables_are_named() {
+    let e = run_fails(&[
+        "volume",
+        &combustor("combxyz.bin"),
+        "--q",
+        &combustor("combq.bin"),
+        "--array",
+        "vorticity",
+        "-o",
+        "/tmp/never.png",
+    ]);
+    assert!(e.contains("vorticity") && e.contains("momentum-x"), "{e}");
+}
+
+/// Python's `vtk` (the PyPI wheel, installed by `.ci/run`) reads our `.vti` with the same
+/// dimensions, origin, spacing and values.
+#[test]
+#[ignore = "needs python vtk"]
+fn python_vtk_reads_our_vti() {
+    let dir = Scratch::new("python_vtk");
+    let out = dir.path("comb.vti");
+    run_ok(&[
+        "convert",
+        &combustor("combxyz.bin"),
+        "--q",
+        &combustor("combq.bin"),
+        "--resample",
+        "20,15,12",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let ours = vti::read_vti(&out, &vti::ArraySelection::default()).unwrap();
+    let script = format!(
+        "import vtk\nr = vtk.vtkXMLImageDataReader()\nr.SetFileName({path:?})\nr.Update()\n\
+         d = r.GetOutput()\nprint(*d.GetDimensions())\nprint(*d.GetOrigin())\nprint(*d.GetSpacing())\n\
+         a = d.GetPointData().GetArray('density')\n\
+         print(*[repr(a.GetValue(i)) for i in range(a.GetNumberOfTuples())])\n",
+        path = out.display().to_string()
+    );
+    let py = std::process::Command::new("python3")
+        .args(["-c", &script])
+        .output()
+        .expect("python3");
+    assert!(
+        py.status.success(),
+        "{}",
+        String::from_utf8_lossy(&py.stderr)
+    );
+    let text = String::from_utf8(py.stdout).unwrap();
+    let lines: Vec<&str> = text.lines().collect();
+    assert_eq!(lines[0], "20 15 12");
+    let nums = |l: &str| {
+        l.split(' ')
+            .map(|t| t.parse::<f64>().unwrap())
+            .collect::<Vec<_>>()
+    };
+    assert_eq!(nums(lines[1]), ours.origin.to_vec());
+    assert_eq!(nums(lines[2]), ours.spacing.to_vec());
+    let values: Vec<f32> = nums(lines[3]).iter().map(|&v| v as f32).collect();
+    assert_eq!(values, ours.volume.data().to_vec());
+}
