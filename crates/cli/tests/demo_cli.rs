@@ -96,6 +96,7 @@ fn demo_writes_everything_and_its_commands_rerun() {
         "kitchen.png",
         "kitchen.tek",
         "kitchen_screen.png",
+        "combustor.png",
         "onera_grid.csv",
         "onera_fine.csv",
     ] {

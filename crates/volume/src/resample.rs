@@ -9,8 +9,10 @@
 //!
 //! Candidate cells come from a uniform bucket index over the block's bounding box (each cell is
 //! listed in every bucket its bounding box touches, about one bucket per cell), so the work is
-//! proportional to lattice points × cells per bucket, never cells × points; the cell found for
-//! the previous point of a row is tried first.
+//! proportional to lattice points × cells per bucket, never cells × points. Before the index,
+//! a walk from the cell of the previous point of the row (up to [`WALK_STEPS`] neighbours, in
+//! the direction Newton's parametric coordinates point) usually finds the cell in one or two
+//! inversions.
 //!
 //! A point in no cell, or only in blanked cells (a cell is blanked when any of its eight nodes
 //! has IBLANK 0), gets the [`Outside`] value: 0 ("empty", no particles) or +∞ ("solid", the
@@ -456,12 +458,12 @@ fn weights(t: [f64; 3]) -> [f64; 8] {
     ]
 }
 
-/// Invert the trilinear map of the eight corners `q` at `p` by Newton's method; the parametric
-/// coordinates when they lie in the unit cube (within [`INSIDE_TOLERANCE`]), snapped to 0 and 1
-/// within [`SNAP_TOLERANCE`].
-pub fn invert_trilinear(q: &[[f64; 3]; 8], p: [f64; 3]) -> Option<[f64; 3]> {
+/// Newton's method on X(u, v, w) = p for the trilinear map of the eight corners `q`, from the
+/// cell centre: the parametric coordinates (converged, or clearly outside the unit cube after
+/// [`FAR_ITERATIONS`] steps, which is all the cell walk needs); `None` for a singular map.
+fn newton(q: &[[f64; 3]; 8], p: [f64; 3]) -> Option<[f64; 3]> {
     let mut t = [0.5; 3];
-    for _ in 0..NEWTON_MAX_ITERATIONS {
+    for iteration in 0..NEWTON_MAX_ITERATIONS {
         let [u, v, w] = t;
         let (uu, vv, ww) = (1.0 - u, 1.0 - v, 1.0 - w);
         let n = weights(t);
@@ -506,9 +508,12 @@ pub fn invert_trilinear(q: &[[f64; 3]; 8], p: [f64; 3]) -> Option<[f64; 3]> {
                 j[a][2] += dw[c] * q[c][a];
             }
         }
-        let det = j[0][0] * (j[1][1] * j[2][2] - j[1][2] * j[2][1])
-            - j[0][1] * (j[1][0] * j[2][2] - j[1][2] * j[2][0])
-            + j[0][2] * (j[1][0] * j[2][1] - j[1][1] * j[2][0]);
+        let det3 = |m: &[[f64; 3]; 3]| {
+            m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
+                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
+                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0])
+        };
+        let det = det3(&j);
         if det == 0.0 || !det.is_finite() {
             return None;
         }
@@ -518,36 +523,54 @@ pub fn invert_trilinear(q: &[[f64; 3]; 8], p: [f64; 3]) -> Option<[f64; 3]> {
             for a in 0..3 {
                 m[a][col] = f[a];
             }
-            (m[0][0] * (m[1][1] * m[2][2] - m[1][2] * m[2][1])
-                - m[0][1] * (m[1][0] * m[2][2] - m[1][2] * m[2][0])
-                + m[0][2] * (m[1][0] * m[2][1] - m[1][1] * m[2][0]))
-                / det
+            det3(&m) / det
         };
         let delta = [solve(0), solve(1), solve(2)];
         for a in 0..3 {
             t[a] -= delta[a];
         }
-        if t.iter().any(|v| !v.is_finite() || v.abs() > 1e3) {
+        if t.iter().any(|v| !v.is_finite()) {
             return None;
         }
         if delta.iter().all(|d| d.abs() < NEWTON_TOLERANCE) {
             break;
         }
-    }
-    if t.iter()
-        .all(|&v| (-INSIDE_TOLERANCE..=1.0 + INSIDE_TOLERANCE).contains(&v))
-    {
-        for v in t.iter_mut() {
-            if *v < SNAP_TOLERANCE {
-                *v = 0.0;
-            } else if *v > 1.0 - SNAP_TOLERANCE {
-                *v = 1.0;
-            }
+        if iteration + 1 >= FAR_ITERATIONS && t.iter().any(|&v| !(-FAR..=1.0 + FAR).contains(&v)) {
+            break;
         }
-        Some(t)
-    } else {
-        None
     }
+    Some(t)
+}
+
+/// After this many Newton steps a point whose parametric coordinates are beyond [`FAR`]
+/// outside the unit cube is outside the cell (the map is nearly affine at that scale).
+pub const FAR_ITERATIONS: usize = 3;
+/// How far outside [0, 1] counts as clearly outside (in cell units).
+pub const FAR: f64 = 0.5;
+/// Cells visited by the walk from the previous point's cell before falling back to the index.
+pub const WALK_STEPS: usize = 8;
+
+fn inside(t: [f64; 3]) -> bool {
+    t.iter()
+        .all(|&v| (-INSIDE_TOLERANCE..=1.0 + INSIDE_TOLERANCE).contains(&v))
+}
+
+fn snap(mut t: [f64; 3]) -> [f64; 3] {
+    for v in t.iter_mut() {
+        if *v < SNAP_TOLERANCE {
+            *v = 0.0;
+        } else if *v > 1.0 - SNAP_TOLERANCE {
+            *v = 1.0;
+        }
+    }
+    t
+}
+
+/// Invert the trilinear map of the eight corners `q` at `p` by Newton's method; the parametric
+/// coordinates when they lie in the unit cube (within [`INSIDE_TOLERANCE`]), snapped to 0 and 1
+/// within [`SNAP_TOLERANCE`].
+pub fn invert_trilinear(q: &[[f64; 3]; 8], p: [f64; 3]) -> Option<[f64; 3]> {
+    newton(q, p).filter(|&t| inside(t)).map(snap)
 }
 
 enum Found {
@@ -655,6 +678,66 @@ pub fn resample_blocks(
     })
 }
 
+/// Where a point lies relative to one cell: inside (blanked?, value) or the parametric
+/// coordinates that point the walk on.
+enum InCell {
+    Inside(bool, f64),
+    Away([f64; 3]),
+    Unknown,
+}
+
+fn in_cell(cells: &Cells, field: &[f64], c: usize, p: [f64; 3], check_box: bool) -> InCell {
+    let corners = cells.corners(c);
+    if check_box {
+        let (lo, hi) = cells.bounds(&corners);
+        for a in 0..3 {
+            let pad = BOX_PADDING * (hi[a] - lo[a]).abs().max(1.0);
+            if p[a] < lo[a] - pad || p[a] > hi[a] + pad {
+                return InCell::Unknown;
+            }
+        }
+    }
+    let q = corners.map(|m| cells.points[m]);
+    let Some(t) = newton(&q, p) else {
+        return InCell::Unknown;
+    };
+    if !inside(t) {
+        return InCell::Away(t);
+    }
+    let w = weights(snap(t));
+    let value = corners
+        .iter()
+        .zip(w)
+        .map(|(&m, w)| {
+            if w == 0.0 {
+                0.0
+            } else {
+                w * field[cells.original(m)]
+            }
+        })
+        .sum();
+    InCell::Inside(cells.blanked(&corners), value)
+}
+
+/// The neighbouring cell in the direction the parametric coordinates point, if any.
+fn step(cells: &Cells, c: usize, t: [f64; 3]) -> Option<usize> {
+    let n = [cells.nodes[0] - 1, cells.nodes[1] - 1, cells.nodes[2] - 1];
+    let mut idx = [c % n[0], c / n[0] % n[1], c / (n[0] * n[1])];
+    let mut moved = false;
+    for a in 0..3 {
+        if t[a] < 0.0 && idx[a] > 0 {
+            idx[a] -= 1;
+            moved = true;
+        } else if t[a] > 1.0 && idx[a] + 1 < n[a] {
+            idx[a] += 1;
+            moved = true;
+        }
+    }
+    moved.then(|| idx[0] + n[0] * (idx[1] + n[1] * idx[2]))
+}
+
+/// Locate `p`: walk from the previous point's cell (a few steps towards where Newton points),
+/// then, if that fails, every candidate of the bucket index.
 fn locate(
     cells: &Cells,
     index: &CellIndex,
@@ -662,50 +745,35 @@ fn locate(
     p: [f64; 3],
     hint: &mut Option<u32>,
 ) -> Found {
-    let try_cell = |c: u32| -> Option<(bool, f64)> {
-        let corners = cells.corners(c as usize);
-        let (lo, hi) = cells.bounds(&corners);
-        for a in 0..3 {
-            let pad = BOX_PADDING * (hi[a] - lo[a]).abs().max(1.0);
-            if p[a] < lo[a] - pad || p[a] > hi[a] + pad {
-                return None;
+    let mut blanked = false;
+    if let Some(start) = *hint {
+        let mut c = start as usize;
+        for _ in 0..WALK_STEPS {
+            match in_cell(cells, field, c, p, false) {
+                InCell::Inside(false, v) => {
+                    *hint = Some(c as u32);
+                    return Found::Inside(v);
+                }
+                InCell::Inside(true, _) => {
+                    blanked = true;
+                    break;
+                }
+                InCell::Away(t) => match step(cells, c, t) {
+                    Some(next) => c = next,
+                    None => break,
+                },
+                InCell::Unknown => break,
             }
         }
-        let q = corners.map(|m| cells.points[m]);
-        let t = invert_trilinear(&q, p)?;
-        let w = weights(t);
-        let value = corners
-            .iter()
-            .zip(w)
-            .map(|(&m, w)| {
-                if w == 0.0 {
-                    0.0
-                } else {
-                    w * field[cells.original(m)]
-                }
-            })
-            .sum();
-        Some((cells.blanked(&corners), value))
-    };
-    let mut blanked = false;
-    if let Some(h) = *hint
-        && let Some((b, v)) = try_cell(h)
-    {
-        if !b {
-            return Found::Inside(v);
-        }
-        blanked = true;
     }
     for &c in index.candidates(p) {
-        if Some(c) == *hint {
-            continue;
-        }
-        if let Some((b, v)) = try_cell(c) {
-            if !b {
+        match in_cell(cells, field, c as usize, p, true) {
+            InCell::Inside(false, v) => {
                 *hint = Some(c);
                 return Found::Inside(v);
             }
-            blanked = true;
+            InCell::Inside(true, _) => blanked = true,
+            _ => {}
         }
     }
     if blanked {

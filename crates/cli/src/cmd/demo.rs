@@ -32,6 +32,11 @@ const KITCHEN_C1: &[u8] = include_bytes!("../../../../fixtures/data/kitchen_c1_2
 const KITCHEN_SOLID: &[u8] =
     include_bytes!("../../../../fixtures/data/kitchen_solid_vpor0_28x24x17_u8.raw");
 
+/// VTK's PLOT3D combustor grid, 57×33×25, big-endian single precision, whole, no IBLANK.
+const COMBUSTOR_XYZ: &[u8] = include_bytes!("../../../../fixtures/data/combustor/combxyz.bin");
+/// Its Q solution (ρ, ρu, ρv, ρw, e₀).
+const COMBUSTOR_Q: &[u8] = include_bytes!("../../../../fixtures/data/combustor/combq.bin");
+
 /// Arguments of `tunnelvis demo`.
 #[derive(clap::Args, Debug)]
 pub struct DemoArgs {
@@ -140,6 +145,8 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     write_input(dir, "onera_m6_test2308_cp.csv", ONERA_CSV)?;
     write_input(dir, "kitchen_c1_28x24x17_f32le.raw", KITCHEN_C1)?;
     write_input(dir, "kitchen_solid_28x24x17_u8.raw", KITCHEN_SOLID)?;
+    write_input(dir, "combxyz.bin", COMBUSTOR_XYZ)?;
+    write_input(dir, "combq.bin", COMBUSTOR_Q)?;
     let size = args.size.to_string();
 
     // 1. The report's particle system: a smoke plume past a solid sphere (Ch. 3 and 4).
@@ -223,6 +230,31 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         &["view", "kitchen.tek", "-o", "kitchen_screen.png"],
     )?;
 
+    // 2b. A curvilinear PLOT3D CFD block: the combustor's density, resampled onto a lattice.
+    step(
+        dir,
+        "PLOT3D curvilinear grid: VTK's combustor density (57x33x25 nodes), resampled by point location",
+        &[
+            "volume",
+            "combxyz.bin",
+            "--q",
+            "combq.bin",
+            "--array",
+            "density",
+            "--resample",
+            "120,80,95",
+            "--fractional-planes",
+            "--density-scale",
+            "2",
+            "--orientation",
+            "xy",
+            "--zoom",
+            "3",
+            "-o",
+            "combustor.png",
+        ],
+    )?;
+
     // 3. The pressure system (Ch. 2.1-2.2) on the ONERA M6 upper surface.
     step(
         dir,
@@ -256,7 +288,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     )?;
 
     eprintln!(
-        "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/kitchen.png; \
+        "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/kitchen.png, {0}/combustor.png; \
          the grids are {0}/onera_grid.csv and {0}/onera_fine.csv.\n\
          Not built yet (later issues): contour maps and hidden-line meshes of the grids, \
          serial streaming, rotated views.",
