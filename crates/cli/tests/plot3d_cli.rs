@@ -529,3 +529,82 @@ fn python_vtk_reads_our_vti() {
     let values: Vec<f32> = nums(lines[3]).iter().map(|&v| v as f32).collect();
     assert_eq!(values, ours.volume.data().to_vec());
 }
+
+/// A curvilinear legacy STRUCTURED_GRID (refused before) goes through the same resampler.
+#[test]
+fn curvilinear_vtk_structured_grid_is_resampled() {
+    let dir = Scratch::new("vtk_curvilinear");
+    let n = 6;
+    let mut text = format!(
+        "# vtk DataFile Version 3.0\nbent\nASCII\nDATASET STRUCTURED_GRID\nDIMENSIONS {n} {n} {n}\nPOINTS {} float\n",
+        n * n * n
+    );
+    let mut field = Vec::new();
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                let (u, v, w) = (i as f64 / 5.0, j as f64 / 5.0, k as f64 / 5.0);
+                let (x, y, z) = (u + 0.3 * v, v + 0.1 * u * u, w);
+                text.push_str(&format!("{x} {y} {z}\n"));
+                field.push(2.0 + x + y + z); // linear: exact on the affine parts, close elsewhere
+            }
+        }
+    }
+    text.push_str(&format!(
+        "POINT_DATA {}\nSCALARS f float 1\nLOOKUP_TABLE default\n",
+        n * n * n
+    ));
+    for f in &field {
+        text.push_str(&format!("{f}\n"));
+    }
+    let vtk = dir.write("bent.vtk", text.as_bytes());
+    let out = dir.path("bent.vti");
+    let e = run_fails(&["convert", &vtk, "-o", out.to_str().unwrap()]);
+    assert!(e.contains("--resample"), "{e}");
+    run_ok(&[
+        "convert",
+        &vtk,
+        "--resample",
+        "9,9,9",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let img = vti::read_vti(&out, &vti::ArraySelection::default()).unwrap();
+    assert_eq!(img.volume.dims().tuple(), (9, 9, 9));
+    let mut inside = 0;
+    for k in 0..9 {
+        for j in 0..9 {
+            for i in 0..9 {
+                let v = img.volume.get(i, j, k) as f64;
+                if v == 0.0 {
+                    continue; // outside the bent block
+                }
+                inside += 1;
+                let p = [
+                    img.origin[0] + i as f64 * img.spacing[0],
+                    img.origin[1] + j as f64 * img.spacing[1],
+                    img.origin[2] + k as f64 * img.spacing[2],
+                ];
+                // second-order error of trilinear interpolation on cells of size 0.2 with the
+                // 0.1·u² bend: below 0.01
+                assert!(
+                    (v - (2.0 + p[0] + p[1] + p[2])).abs() < 0.01,
+                    "({i},{j},{k}): {v}"
+                );
+            }
+        }
+    }
+    assert!(inside > 300, "{inside}");
+    let png = dir.path("bent.png");
+    run_ok(&[
+        "volume",
+        &vtk,
+        "--resample",
+        "12,12,12",
+        "--outside",
+        "solid",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    run_ok(&["volume", &vtk, "-o", png.to_str().unwrap()]);
+}

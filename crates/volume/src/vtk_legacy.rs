@@ -1,5 +1,7 @@
 //! VTK legacy (`.vtk`) reader for regular grids: `STRUCTURED_POINTS`, `RECTILINEAR_GRID` and
-//! `STRUCTURED_GRID` whose points are in fact rectilinear (the kitchen data set), ASCII or BINARY
+//! `STRUCTURED_GRID` whose points are in fact rectilinear (the kitchen data set), ASCII or BINARY;
+//! a curvilinear `STRUCTURED_GRID` keeps its points ([`LegacyGrid::curvilinear`]) and becomes a
+//! volume by the same resampling as PLOT3D blocks ([`crate::resample`])
 //! (big-endian, as the format requires).
 //!
 //! Attribute sections `POINT_DATA n` / `CELL_DATA n` with `SCALARS name type [ncomp]` (+
@@ -34,12 +36,64 @@ pub struct LegacyGrid {
     pub available: Vec<String>,
     /// The file it came from (named in errors).
     pub path: PathBuf,
+    /// The points (x, y, z per node) of a STRUCTURED_GRID that is curvilinear (not
+    /// rectilinear); `axes` are then the node indices and the grid must be resampled
+    /// ([`LegacyGrid::resampled`]) before it is a volume.
+    pub curvilinear: Option<[Vec<f64>; 3]>,
 }
 
 impl LegacyGrid {
     /// The array `name` as a density volume (checked: ≥ 0 or +∞; negatives read as 0 when
     /// `clamp_negative`).
     pub fn volume(&self, name: &str, clamp_negative: bool) -> Result<Volume, VolumeError> {
+        if self.curvilinear.is_some() {
+            return self.resampled(name, None, crate::resample::Outside::Empty, clamp_negative);
+        }
+        self.node_volume(name, clamp_negative)
+    }
+
+    /// A curvilinear STRUCTURED_GRID's array `name` resampled onto a lattice of `n` points per
+    /// axis (default: about the node count) by [`crate::resample`]; outside points get
+    /// `outside`. A grid that is not curvilinear is returned node for node.
+    pub fn resampled(
+        &self,
+        name: &str,
+        n: Option<[usize; 3]>,
+        outside: crate::resample::Outside,
+        clamp_negative: bool,
+    ) -> Result<Volume, VolumeError> {
+        let Some([x, y, z]) = &self.curvilinear else {
+            return self.node_volume(name, clamp_negative);
+        };
+        let values = self.arrays.get(name).ok_or_else(|| VolumeError::Parse {
+            path: self.path.clone(),
+            location: "POINT_DATA".into(),
+            message: format!("no point array {name:?}; the file has {:?}", self.available),
+        })?;
+        let field: Vec<f64> = values.iter().map(|&v| f64::from(v)).collect();
+        let block = crate::resample::CurvilinearBlock {
+            dims: [self.dims.nx, self.dims.ny, self.dims.nz],
+            x,
+            y,
+            z,
+            iblank: None,
+        };
+        let lattice = match n {
+            Some(n) => crate::resample::lattice_with(&[block], n)?,
+            None => crate::resample::default_lattice(&[block])?,
+        };
+        let mut r = crate::resample::resample(&block, &field, &lattice, outside)?;
+        if clamp_negative {
+            crate::source::clamp_negative(&mut r.values);
+        }
+        for (k, plane) in r.values.chunks_exact(lattice.dims.plane_len()).enumerate() {
+            crate::source::check_plane(&self.path, lattice.dims, k, plane, None)?;
+        }
+        Volume::new(lattice.dims, r.values)
+    }
+
+    /// The array on the nodes, indexed as a lattice.
+    fn node_volume(&self, name: &str, clamp_negative: bool) -> Result<Volume, VolumeError> {
         let mut data = self
             .arrays
             .get(name)
@@ -295,6 +349,7 @@ pub fn parse_vtk_legacy(
     let mut origin = [0.0; 3];
     let mut spacing = [1.0; 3];
     let mut axes: [Option<Vec<f64>>; 3] = [None, None, None];
+    let mut curvilinear: Option<[Vec<f64>; 3]> = None;
     let mut arrays: BTreeMap<String, Vec<f32>> = BTreeMap::new();
     let mut available = Vec::new();
     let mut section: Option<(bool, usize)> = None; // (point data?, count)
@@ -341,10 +396,19 @@ pub fn parse_vtk_legacy(
                 if n != d.len() {
                     return Err(c.err(format!("POINTS {n}, but DIMENSIONS make {}", d.len())));
                 }
-                let line = c.line;
                 let pts = read_values(&mut c, binary, ty, 3 * n, true)?;
-                axes =
-                    rectilinear_axes(&pts, d).map_err(|m| VolumeError::at_line(path, line, m))?;
+                match rectilinear_axes(&pts, d) {
+                    Ok(a) => axes = a,
+                    Err(_) => {
+                        // curvilinear: keep the points, index the axes
+                        let coord = |a: usize| pts.iter().skip(a).step_by(3).copied().collect();
+                        curvilinear = Some([coord(0), coord(1), coord(2)]);
+                        let n = [d.nx, d.ny, d.nz];
+                        for a in 0..3 {
+                            axes[a] = Some((0..n[a]).map(|i| i as f64).collect());
+                        }
+                    }
+                }
             }
             "POINT_DATA" | "CELL_DATA" => {
                 let n: usize = c.number("a count")?;
@@ -480,7 +544,7 @@ pub fn parse_vtk_legacy(
             }
         }
         "RECTILINEAR_GRID" | "STRUCTURED_GRID" => {}
-        other => return Err(c.err(format!("DATASET {other}: only STRUCTURED_POINTS, RECTILINEAR_GRID and (rectilinear) STRUCTURED_GRID are volumes"))),
+        other => return Err(c.err(format!("DATASET {other}: only STRUCTURED_POINTS, RECTILINEAR_GRID and STRUCTURED_GRID are volumes"))),
     }
     let n = [dims.nx, dims.ny, dims.nz];
     let mut out_axes: [Vec<f64>; 3] = [Vec::new(), Vec::new(), Vec::new()];
@@ -521,6 +585,7 @@ pub fn parse_vtk_legacy(
         arrays,
         available,
         path: path.to_path_buf(),
+        curvilinear,
     })
 }
 

@@ -135,14 +135,33 @@ pub fn load_lattice(args: &ConvertArgs) -> anyhow::Result<LatticeValues> {
                 )
             })?;
             let values: Vec<f64> = values.iter().map(|&v| f64::from(v)).collect();
-            let nodes = nodes_from_axes(
-                input,
-                [&grid.axes[0], &grid.axes[1], &grid.axes[2]],
-                values,
-                name,
-            );
+            let nodes = match &grid.curvilinear {
+                Some([x, y, z]) => NodeValues {
+                    grid: Plot3dFile {
+                        path: input.to_path_buf(),
+                        layout: Layout::default(),
+                        surplus: 0,
+                        blocks: vec![GridBlock {
+                            dims: [grid.dims.nx, grid.dims.ny, grid.dims.nz],
+                            x: x.clone(),
+                            y: y.clone(),
+                            z: z.clone(),
+                            iblank: None,
+                        }],
+                    },
+                    selected: vec![0],
+                    fields: vec![values],
+                    name,
+                },
+                None => nodes_from_axes(
+                    input,
+                    [&grid.axes[0], &grid.axes[1], &grid.axes[2]],
+                    values,
+                    name,
+                ),
+            };
             let mut lv = to_lattice(input, &nodes, &args.plot3d, "the grid")?;
-            if args.plot3d.resample.is_none() {
+            if args.plot3d.resample.is_none() && grid.curvilinear.is_none() {
                 // exact samples, not f32 → f64 → f32 (which is exact anyway) of a uniform grid
                 lv.values = grid.arrays[&lv.name].clone();
             }

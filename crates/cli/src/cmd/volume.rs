@@ -417,6 +417,42 @@ fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
         )?);
         return Ok(volume::open::compose(base, &options)?);
     }
+    if volume::open::Format::detect(input) == volume::open::Format::VtkLegacy
+        && (args.plot3d.resample.is_some()
+            || args.plot3d.outside == crate::cmd::plot3d_input::OutsideArg::Solid)
+    {
+        // A curvilinear STRUCTURED_GRID with lattice or outside choices: resample here (volume::open
+        // resamples onto the default lattice with empty outside).
+        let mut keep: Vec<&str> = args.array.iter().map(String::as_str).collect();
+        keep.extend(args.obstacle_array.as_deref());
+        let grid = volume::vtk_legacy::read_vtk_legacy(input, &keep)?;
+        if grid.curvilinear.is_some() {
+            if args.obstacle_array.is_some() {
+                bail!(
+                    "--obstacle-array: not available for a curvilinear STRUCTURED_GRID (use --outside solid)"
+                );
+            }
+            let name = match &args.array {
+                Some(a) => a.clone(),
+                None => grid
+                    .available
+                    .first()
+                    .cloned()
+                    .context("the VTK file has no point SCALARS")?,
+            };
+            let outside = match args.plot3d.outside {
+                crate::cmd::plot3d_input::OutsideArg::Empty => volume::resample::Outside::Empty,
+                crate::cmd::plot3d_input::OutsideArg::Solid => volume::resample::Outside::Solid,
+            };
+            let base: BoxedSource = Box::new(grid.resampled(
+                &name,
+                args.plot3d.resample,
+                outside,
+                args.clamp_negative,
+            )?);
+            return Ok(volume::open::compose(base, &options)?);
+        }
+    }
     Ok(volume::open(input, &options)?)
 }
 
