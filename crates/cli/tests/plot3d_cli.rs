@@ -608,3 +608,69 @@ fn curvilinear_vtk_structured_grid_is_resampled() {
     ]);
     run_ok(&["volume", &vtk, "-o", png.to_str().unwrap()]);
 }
+
+#[test]
+fn function_files_and_grid_csv_convert() {
+    let dir = Scratch::new("function_csv");
+    let layout = Layout {
+        endian: Endian::Little,
+        records: Records::Fortran,
+        ..Layout::default()
+    };
+    let (g, s) = identity_grid(layout, [4, 3, 2]);
+    let xyz = dir.write("g.xyz", &grid_bytes(&g, layout));
+    let functions = vec![volume::plot3d::FunctionBlock {
+        dims: [4, 3, 2],
+        functions: vec![s[0].q[0].clone(), s[0].q[2].clone()],
+    }];
+    let f = dir.write(
+        "v.f",
+        &volume::plot3d::writer::function_bytes(&functions, layout),
+    );
+    let out = dir.path("f1.vti");
+    run_ok(&[
+        "convert",
+        &xyz,
+        "--function",
+        &f,
+        "--array",
+        "1",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    let img = vti::read_vti(&out, &vti::ArraySelection::default()).unwrap();
+    assert_eq!(img.arrays, vec!["function-1".to_string()]);
+    let want: Vec<f32> = s[0].q[2].iter().map(|&v| v as f32).collect();
+    assert_eq!(img.volume.data(), &want[..]);
+    let e = run_fails(&[
+        "convert",
+        &xyz,
+        "--function",
+        &f,
+        "--array",
+        "2",
+        "-o",
+        out.to_str().unwrap(),
+    ]);
+    assert!(e.contains("no function 2"), "{e}");
+    let info = run_ok(&["info", &f]);
+    assert_eq!(value_of(&info.stdout, "format"), "plot3d function");
+    assert_eq!(value_of(&info.stdout, "block 0 functions"), "2");
+
+    // a pressure grid CSV (as `grid` writes it) becomes 2-D image data
+    let csv = dir.write(
+        "p.csv",
+        b"x,y,z\n0,10,1.5\n0.5,10,-2\n1,10,3\n0,12,4\n0.5,12,NaN\n1,12,6\n",
+    );
+    let out = dir.path("p.vti");
+    run_ok(&["convert", &csv, "-o", out.to_str().unwrap()]);
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert!(
+        text.contains("WholeExtent=\"0 2 0 1 0 0\"") && text.contains("Spacing=\"0.5 2.0 1.0\""),
+        "{text}"
+    );
+    assert!(
+        text.contains("Origin=\"0.0 10.0 0.0\"") && text.contains("Name=\"z\""),
+        "{text}"
+    );
+}
