@@ -75,6 +75,7 @@ fn nodes_from_axes(path: &Path, axes: [&[f64]; 3], values: Vec<f64>, name: Strin
             path: path.to_path_buf(),
             layout: Layout::default(),
             surplus: 0,
+            data_end: 0,
             blocks: vec![GridBlock {
                 dims,
                 x,
@@ -141,6 +142,7 @@ pub fn load_lattice(args: &ConvertArgs) -> anyhow::Result<LatticeValues> {
                         path: input.to_path_buf(),
                         layout: Layout::default(),
                         surplus: 0,
+                        data_end: 0,
                         blocks: vec![GridBlock {
                             dims: [grid.dims.nx, grid.dims.ny, grid.dims.nz],
                             x: x.clone(),

@@ -329,6 +329,8 @@ pub struct Plot3dFile<B> {
     pub layout: Layout,
     /// Bytes after the last array (0 for a file that fits exactly).
     pub surplus: u64,
+    /// Byte offset just past the last array (where any surplus starts).
+    pub data_end: u64,
     /// Its blocks.
     pub blocks: Vec<B>,
 }
@@ -350,17 +352,11 @@ impl<B> Plot3dFile<B> {
                 "{}: {} surplus byte(s) after the last array (byte offsets {}…{}) ignored; header and arrays are consistent ({})",
                 self.path.display(),
                 self.surplus,
-                self.file_len() - self.surplus,
-                self.file_len() - 1,
+                self.data_end,
+                self.data_end + self.surplus - 1,
                 self.layout
             )
         })
-    }
-
-    fn file_len(&self) -> u64 {
-        std::fs::metadata(&self.path)
-            .map(|m| m.len())
-            .unwrap_or(self.surplus)
     }
 }
 
@@ -387,6 +383,7 @@ struct Walk {
     iblank: Vec<Option<Vec<i32>>>,
     freestream: Vec<[f64; 4]>,
     surplus: u64,
+    data_end: u64,
 }
 
 /// Read the header: block count and dimensions, checked against the bytes that remain.
@@ -517,6 +514,7 @@ fn walk(
         iblank,
         freestream,
         surplus: c.remaining(),
+        data_end: c.pos(),
     })
 }
 
@@ -706,6 +704,7 @@ pub fn parse_grid(
         path: path.to_path_buf(),
         layout: d.layout,
         surplus: w.surplus,
+        data_end: w.data_end,
         blocks,
     })
 }
@@ -732,6 +731,7 @@ pub fn parse_solution(
         path: path.to_path_buf(),
         layout: d.layout,
         surplus: w.surplus,
+        data_end: w.data_end,
         blocks,
     })
 }
@@ -756,6 +756,7 @@ pub fn parse_function(
         path: path.to_path_buf(),
         layout: d.layout,
         surplus: w.surplus,
+        data_end: w.data_end,
         blocks,
     })
 }

@@ -122,7 +122,15 @@ fn surplus_bytes_are_read_and_named() {
     let f = parse_grid(&bytes, path(), &LayoutHints::default()).unwrap();
     assert_eq!((f.layout, f.surplus), (layout, 7));
     let w = f.surplus_warning().unwrap();
-    assert!(w.contains("7 surplus byte(s)"), "{w}");
+    assert!(
+        w.contains("7 surplus byte(s)")
+            && w.contains(&format!(
+                "byte offsets {}…{}",
+                bytes.len() - 7,
+                bytes.len() - 1
+            )),
+        "{w}"
+    );
 }
 
 #[test]
