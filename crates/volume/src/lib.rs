@@ -17,7 +17,10 @@
 //! | [`open`](mod@open) | [`open::open`](fn@open::open): format detection, density and mask arrays, sentinel, threshold, packing → one [`open::BoxedSource`] |
 //! | [`raw`] | the report's raw file (i fastest), f32/u8/u16, either byte order, streamed |
 //! | [`vtk_legacy`] | VTK legacy STRUCTURED_POINTS / RECTILINEAR_GRID / STRUCTURED_GRID (rectilinear) |
+//! | [`plot3d`] | PLOT3D grid / solution / function files: every layout, detection, Q variables |
+//! | [`resample`] | curvilinear block → regular lattice by Newton inversion of trilinear cells |
 //! | [`vti`] | VTK XML ImageData (.vti): XML scan (`vti::xml`), binary blocks (`vti::blocks`), inline or appended, raw or base64, zlib |
+//! | [`vti_writer`] | write one lattice array as `.vti`, legacy `.vtk` or raw + NRRD `.nhdr` |
 //! | [`samples`] | the one decoder of VTK numeric samples (both byte orders) shared by `vti` and `vtk_legacy` |
 //! | [`synthetic`] | a smoke plume past an obstacle in potential flow, for the demo |
 //! | [`display`] | grey levels, the 4115 [`scene::Scene`], 8/16-bit PNG |
@@ -38,12 +41,15 @@ pub mod model;
 pub mod obstacle;
 pub mod open;
 pub mod particles;
+pub mod plot3d;
 pub mod raw;
 pub mod render;
+pub mod resample;
 pub mod samples;
 pub mod source;
 pub mod synthetic;
 pub mod vti;
+pub mod vti_writer;
 pub mod vtk_legacy;
 
 pub use error::VolumeError;

@@ -1,9 +1,12 @@
 //! One module per subcommand; each exports an `Args` struct (clap) and `run`.
 
 pub mod contour;
+pub mod convert;
 pub mod demo;
 pub mod grid;
+pub mod info;
 pub mod mesh;
+pub mod plot3d_input;
 pub mod refine;
 pub mod send;
 pub mod term;

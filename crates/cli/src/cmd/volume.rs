@@ -156,6 +156,9 @@ pub struct VolumeArgs {
     /// Raster placement on the screen.
     #[arg(long, value_enum, default_value = "centre")]
     pub placement: PlacementArg,
+    /// PLOT3D input (a grid with --q or --function) and resampling flags.
+    #[command(flatten)]
+    pub plot3d: crate::cmd::plot3d_input::Plot3dArgs,
 }
 
 /// Raw sample type.
@@ -303,7 +306,8 @@ fn parse_axis(s: &str) -> Result<ViewAxis, String> {
     Ok(ViewAxis { axis, reversed })
 }
 
-fn sample_type(s: SampleArg) -> SampleType {
+/// The raw sample type of a `--type` choice.
+pub fn sample_type(s: SampleArg) -> SampleType {
     match s {
         SampleArg::F32 => SampleType::F32,
         SampleArg::U8 => SampleType::U8,
@@ -405,6 +409,56 @@ fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
         .input
         .as_ref()
         .context("no input: give a volume file or --synthetic sphere|cylinder|none")?;
+    if args.plot3d.applies_to(input) {
+        if args.obstacle_array.is_some() {
+            bail!(
+                "--obstacle-array: a PLOT3D grid has no named mask arrays; use --outside solid for blanked cells"
+            );
+        }
+        let base: BoxedSource = Box::new(crate::cmd::plot3d_input::load_volume(
+            input,
+            &args.plot3d,
+            args.array.as_deref(),
+            args.clamp_negative,
+        )?);
+        return Ok(volume::open::compose(base, &options)?);
+    }
+    if volume::open::Format::detect(input) == volume::open::Format::VtkLegacy
+        && (args.plot3d.resample.is_some()
+            || args.plot3d.outside == crate::cmd::plot3d_input::OutsideArg::Solid)
+    {
+        // A curvilinear STRUCTURED_GRID with lattice or outside choices: resample here (volume::open
+        // resamples onto the default lattice with empty outside).
+        let mut keep: Vec<&str> = args.array.iter().map(String::as_str).collect();
+        keep.extend(args.obstacle_array.as_deref());
+        let grid = volume::vtk_legacy::read_vtk_legacy(input, &keep)?;
+        if grid.curvilinear.is_some() {
+            if args.obstacle_array.is_some() {
+                bail!(
+                    "--obstacle-array: not available for a curvilinear STRUCTURED_GRID (use --outside solid)"
+                );
+            }
+            let name = match &args.array {
+                Some(a) => a.clone(),
+                None => grid
+                    .available
+                    .first()
+                    .cloned()
+                    .context("the VTK file has no point SCALARS")?,
+            };
+            let outside = match args.plot3d.outside {
+                crate::cmd::plot3d_input::OutsideArg::Empty => volume::resample::Outside::Empty,
+                crate::cmd::plot3d_input::OutsideArg::Solid => volume::resample::Outside::Solid,
+            };
+            let base: BoxedSource = Box::new(grid.resampled(
+                &name,
+                args.plot3d.resample,
+                outside,
+                args.clamp_negative,
+            )?);
+            return Ok(volume::open::compose(base, &options)?);
+        }
+    }
     Ok(volume::open(input, &options)?)
 }
 
