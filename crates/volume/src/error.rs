@@ -135,6 +135,9 @@ pub enum VolumeError {
         /// Screen height.
         screen_h: usize,
     },
+    /// A rotated view, light or phase function that cannot be used (Ch. 5.2).
+    #[error("invalid view: {0}")]
+    InvalidView(String),
 }
 
 impl VolumeError {

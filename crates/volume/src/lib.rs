@@ -13,6 +13,11 @@
 //! | [`particles`] | Eq. 3.1–3.3, the closed form R(N), the exact column monoid [`ColumnSegment`] |
 //! | [`obstacle`] | S → T → facets → β → Torrance–Sparrow, streamed with five rows ([`ObstacleShader`]) |
 //! | [`render`] | the streamed front-to-back renderer over k-planes, parallel over columns |
+//! | [`view`] | Ch. 5.2 viewing geometry: yaw/pitch/roll or a view direction, spacing, the picture grid |
+//! | [`dda`] | the 3-D DDA: cubes a ray crosses and the length inside each |
+//! | [`rotated`] | Ch. 5.2 rotated views, methods `exact` (DDA, fractional plane rule) and `nearest` |
+//! | [`lighting`] | Ch. 5.2 case 2: the light reaching every cube from a separate source, shadows |
+//! | [`phase`] | isotropic and Henyey–Greenstein phase functions for single scattering |
 //! | [`source`] | [`Dims`], [`PlaneSource`], in-memory [`Volume`], mask/threshold obstacles, Ch. 5.1 packing |
 //! | [`raw`] | the report's raw file (i fastest), f32/u8/u16, either byte order, streamed |
 //! | [`vtk_legacy`] | VTK legacy STRUCTURED_POINTS / RECTILINEAR_GRID / STRUCTURED_GRID (rectilinear) |
@@ -30,15 +35,20 @@
 //! assert_eq!(scene.items.len(), 1);
 //! ```
 
+pub mod dda;
 pub mod display;
 pub mod error;
+pub mod lighting;
 pub mod model;
 pub mod obstacle;
 pub mod particles;
+pub mod phase;
 pub mod raw;
 pub mod render;
+pub mod rotated;
 pub mod source;
 pub mod synthetic;
+pub mod view;
 pub mod vti;
 pub mod vtk_legacy;
 

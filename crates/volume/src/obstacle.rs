@@ -59,6 +59,55 @@ pub struct ObstacleShader {
     s_prev: Vec<f64>,
     /// Facet heights (T, or S) of rows i−2, i−1, i (ring, index by row % 3).
     heights: [Vec<f64>; 3],
+    /// Reused buffer for an integer row converted to heights.
+    scratch: Vec<f64>,
+    /// A light apart from the eye (Ch. 5.2 case 2), or `None` for the report's light at the eye.
+    lighting: Option<FacetLighting>,
+}
+
+/// A light source apart from the eye (report Ch. 5.2, case 2) for Torrance–Sparrow: β becomes the
+/// angle between the facet normal and the half vector H = (L + E)/|L + E| (Torrance & Sparrow's
+/// off-specular angle), and facets turned away from the light (n·L ≤ 0) reflect nothing. With
+/// L = E, H = E and β is the Ch. 4 angle.
+///
+/// Both vectors are unit vectors in the display frame (u = display i, v = display j, w = depth
+/// away from the eye), so the eye is E = (0, 0, −1).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct FacetLighting {
+    /// L: unit vector from the surface toward the light, display frame.
+    pub light: DVec3,
+    /// H = (L + E)/|L + E|, display frame.
+    pub half: DVec3,
+}
+
+impl FacetLighting {
+    /// The lighting for a light direction `light` (toward the light, display frame, any length).
+    /// A light exactly behind the volume (L = −E) has no half vector: H is taken as L, so every
+    /// facet the eye sees is turned away from the light and black.
+    pub fn toward(light: DVec3) -> Self {
+        let light = light.normalize_or_zero();
+        let eye = DVec3::new(0.0, 0.0, -1.0);
+        let half = (light + eye).normalize_or(light);
+        Self { light, half }
+    }
+}
+
+/// β of the facet through (i, j, h), (i−2, j, h_up), (i, j−2, h_left) under a separate light:
+/// the angle between the eye-facing normal and H, or `None` when the facet faces away from the
+/// light (n·L ≤ 0) or has an infinite height (A9: no facet).
+pub fn facet_angle_lit(h: f64, h_up: f64, h_left: f64, lighting: &FacetLighting) -> Option<f64> {
+    if !(h.is_finite() && h_up.is_finite() && h_left.is_finite()) {
+        return None;
+    }
+    let a = DVec3::new(-2.0, 0.0, h_up - h);
+    let b = DVec3::new(0.0, -2.0, h_left - h);
+    // a × b has w = 4 > 0 (away from the eye, A7); the facet's outward normal is its negation.
+    let n = -a.cross(b);
+    let len = n.length();
+    if n.dot(lighting.light) <= 0.0 {
+        return None;
+    }
+    Some((n.dot(lighting.half) / len).clamp(-1.0, 1.0).acos())
 }
 
 impl ObstacleShader {
@@ -74,6 +123,16 @@ impl ObstacleShader {
                 vec![f64::INFINITY; width],
                 vec![f64::INFINITY; width],
             ],
+            scratch: Vec::with_capacity(width),
+            lighting: None,
+        }
+    }
+
+    /// A shader lit by a separate source (Ch. 5.2 case 2, [`FacetLighting`]).
+    pub fn with_lighting(width: usize, readings: &ReportReadings, lighting: FacetLighting) -> Self {
+        Self {
+            lighting: Some(lighting),
+            ..Self::new(width, readings)
         }
     }
 
@@ -90,40 +149,50 @@ impl ObstacleShader {
     /// entries.
     pub fn push_row(&mut self, surface: &[u32], gains: &mut [f64]) {
         debug_assert_eq!(surface.len(), self.width);
-        let i = self.rows_seen;
-        let slot = i % 3;
-        let w = self.width;
-        let s = |v: u32| {
+        self.scratch.clear();
+        self.scratch.extend(surface.iter().map(|&v| {
             if v == NO_SURFACE {
                 f64::INFINITY
             } else {
                 v as f64
             }
-        };
+        }));
+        let heights = std::mem::take(&mut self.scratch);
+        self.push_heights(&heights, gains);
+        self.scratch = heights;
+    }
+
+    /// [`Self::push_row`] for real-valued depths S (+∞ = no obstacle): the rotated views of
+    /// Ch. 5.2, whose rays meet the surface at any distance.
+    pub fn push_heights(&mut self, surface: &[f64], gains: &mut [f64]) {
+        debug_assert_eq!(surface.len(), self.width);
+        let i = self.rows_seen;
+        let slot = i % 3;
+        let w = self.width;
         let mut current = std::mem::take(&mut self.heights[slot]);
         match self.readings.facets {
             FacetHeights::Smoothed => {
                 for n in 0..w {
-                    let here = s(surface[n]);
+                    let here = surface[n];
                     current[n] = if i == 0 || n == 0 {
                         f64::INFINITY
                     } else {
-                        0.25 * (self.s_prev[n - 1] + s(surface[n - 1]) + self.s_prev[n] + here)
+                        0.25 * (self.s_prev[n - 1] + surface[n - 1] + self.s_prev[n] + here)
                     };
                 }
                 for (prev, &v) in self.s_prev.iter_mut().zip(surface) {
-                    *prev = s(v);
+                    *prev = v;
                 }
             }
             FacetHeights::Surface => {
                 for (c, &v) in current.iter_mut().zip(surface) {
-                    *c = s(v);
+                    *c = v;
                 }
             }
         }
         let up = &self.heights[(i + 1) % 3]; // row i − 2 (∞ while i < 2)
         for n in 0..w {
-            gains[n] = if surface[n] == NO_SURFACE {
+            gains[n] = if surface[n] == f64::INFINITY {
                 0.0
             } else {
                 let h_up = if i >= 2 { up[n] } else { f64::INFINITY };
@@ -132,7 +201,14 @@ impl ObstacleShader {
                 } else {
                     f64::INFINITY
                 };
-                torrance_sparrow_gain(facet_angle(current[n], h_up, h_left), &self.readings)
+                match &self.lighting {
+                    None => torrance_sparrow_gain(
+                        facet_angle(current[n], h_up, h_left),
+                        &self.readings,
+                    ),
+                    Some(l) => facet_angle_lit(current[n], h_up, h_left, l)
+                        .map_or(0.0, |beta| torrance_sparrow_gain(beta, &self.readings)),
+                }
             };
         }
         self.heights[slot] = current;
