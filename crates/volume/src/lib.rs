@@ -17,6 +17,7 @@
 //! | [`dda`] | the 3-D DDA: cubes a ray crosses and the length inside each |
 //! | [`rotated`] | Ch. 5.2 rotated views, methods `exact` (DDA, fractional plane rule) and `nearest` |
 //! | [`lighting`] | Ch. 5.2 case 2: the light reaching every cube from a separate source, shadows |
+//! | [`sequence`] | Ch. 5.3 time sequences: frames from a directory, glob or numbered pattern, natural order |
 //! | [`phase`] | isotropic and Henyey–Greenstein phase functions for single scattering |
 //! | [`source`] | [`Dims`], [`PlaneSource`], in-memory [`Volume`], mask/threshold obstacles, Ch. 5.1 packing |
 //! | [`raw`] | the report's raw file (i fastest), f32/u8/u16, either byte order, streamed |
@@ -46,6 +47,7 @@ pub mod phase;
 pub mod raw;
 pub mod render;
 pub mod rotated;
+pub mod sequence;
 pub mod source;
 pub mod synthetic;
 pub mod view;

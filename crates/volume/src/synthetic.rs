@@ -47,6 +47,10 @@ pub struct PlumeParams {
     pub diffusivity: f64,
     /// Largest density of the result (planes per cube at a = 1).
     pub peak_density: f32,
+    /// The time axis of Ch. 5.3: the fraction (0, 1] of the full release time that has passed.
+    /// Every particle is traced for that fraction of its steps, so the smoke front advances
+    /// downstream at the stream speed as `advance` grows; 1 is the steady plume.
+    pub advance: f64,
 }
 
 impl Default for PlumeParams {
@@ -60,6 +64,7 @@ impl Default for PlumeParams {
             particles: 28_000,
             diffusivity: 0.06,
             peak_density: 30.0,
+            advance: 1.0,
         }
     }
 }
@@ -138,7 +143,11 @@ fn inside(body: Body, c: [f64; 3], r: f64, p: [f64; 3]) -> bool {
     }
 }
 
-/// Generate the plume volume (densities ≥ 0, body voxels +∞).
+/// Generate the plume volume (densities ≥ 0, body voxels +∞) at time `params.advance`.
+///
+/// Each volume is scaled so its largest density is `peak_density`. The peak sits just past the
+/// nozzles, where the smoke is densest, and is complete after the first few per cent of the
+/// release time, so the frames of a time sequence share one scale from then on.
 pub fn plume(params: &PlumeParams) -> Volume {
     let n = params.size.max(4);
     let dims = Dims {
@@ -164,7 +173,8 @@ pub fn plume(params: &PlumeParams) -> Volume {
     };
     let nozzle_sigma = 0.012 * nf;
     let start_j = 0.06 * nf;
-    let max_steps = (4.0 * nf / dt) as usize;
+    let full_steps = (4.0 * nf / dt) as usize;
+    let max_steps = (full_steps as f64 * params.advance.clamp(0.0, 1.0)).round() as usize;
     // One integer accumulator per worker batch (at most PLUME_BATCHES), summed afterwards:
     // integer sums do not depend on the order, so the volume is the same for any thread count.
     let batch = params.particles.div_ceil(PLUME_BATCHES).max(1);

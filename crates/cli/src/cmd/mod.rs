@@ -6,3 +6,4 @@ pub mod refine;
 pub mod transcript;
 pub mod view;
 pub mod volume;
+pub mod volume_view;

@@ -25,7 +25,7 @@ use volume::synthetic::{Body, PlumeParams};
 use volume::{Dims, vti, vtk_legacy};
 
 /// Arguments of `tunnelvis volume`.
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct VolumeArgs {
     /// Density volume: raw samples (needs --dims), `.vtk` (legacy) or `.vti` (XML ImageData).
     /// Omit it with --synthetic.
@@ -77,6 +77,10 @@ pub struct VolumeArgs {
     /// Seed of the synthetic plume.
     #[arg(long, default_value_t = 1985)]
     pub seed: u64,
+    /// Time of the synthetic plume as a fraction (0, 1] of its full release (Ch. 5.3: the
+    /// smoke advancing; `animate --synthetic` renders frame f of F at (f + 1)/F).
+    #[arg(long, default_value_t = 1.0)]
+    pub advance: f64,
     /// α, reflection coefficient of one plane (report: 0.005).
     #[arg(long, default_value_t = 0.005)]
     pub alpha: f64,
@@ -146,6 +150,9 @@ pub struct VolumeArgs {
     /// Raster placement on the screen.
     #[arg(long, value_enum, default_value = "centre")]
     pub placement: PlacementArg,
+    /// Rotated views and a separate light (report Ch. 5.2).
+    #[command(flatten)]
+    pub chapter5: super::volume_view::ViewFlags,
 }
 
 /// Raw sample type.
@@ -313,14 +320,21 @@ fn extension(p: &Path) -> String {
 }
 
 /// Build the plane source the flags describe (boxed adapters: mask, threshold, packing).
-fn open_source(args: &VolumeArgs) -> anyhow::Result<Box<dyn PlaneSource>> {
-    let base: Box<dyn PlaneSource> = if let Some(body) = args.synthetic {
+pub(crate) fn open_source(args: &VolumeArgs) -> anyhow::Result<Box<dyn PlaneSource>> {
+    let base = open_base(args)?;
+    wrap_source(args, base)
+}
+
+/// The density source alone (file or synthetic), before the obstacle and packing adapters.
+fn open_base(args: &VolumeArgs) -> anyhow::Result<Box<dyn PlaneSource>> {
+    Ok(if let Some(body) = args.synthetic {
         if args.input.is_some() {
             bail!("give either an input file or --synthetic, not both");
         }
         let params = PlumeParams {
             size: args.size,
             seed: args.seed,
+            advance: args.advance,
             body: match body {
                 BodyArg::Sphere => Body::Sphere,
                 BodyArg::Cylinder => Body::Cylinder,
@@ -412,7 +426,27 @@ fn open_source(args: &VolumeArgs) -> anyhow::Result<Box<dyn PlaneSource>> {
                 Box::new(RawReader::open(input, dims, format)?)
             }
         }
-    };
+    })
+}
+
+/// The raw sample format the flags describe.
+pub(crate) fn raw_format(args: &VolumeArgs) -> RawFormat {
+    RawFormat {
+        sample: sample_type(args.sample),
+        endian: match args.endian {
+            EndianArg::Little => Endian::Little,
+            EndianArg::Big => Endian::Big,
+        },
+        obstacle_sentinel: args.sentinel,
+        clamp_negative: args.clamp_negative,
+    }
+}
+
+/// Apply the obstacle mask, threshold and packing flags to a density source.
+pub(crate) fn wrap_source(
+    args: &VolumeArgs,
+    base: Box<dyn PlaneSource>,
+) -> anyhow::Result<Box<dyn PlaneSource>> {
     let with_mask: Box<dyn PlaneSource> = match &args.obstacle {
         Some(mask_path) => {
             let dims = base.dims();
@@ -516,57 +550,145 @@ pub fn scene_options(
 /// Report Ch. 3.2: "RUNLENGTH WRITE is used to paint 50 display units at a time".
 pub const REPORT_UNITS_PER_COMMAND: usize = 50;
 
-/// Run `tunnelvis volume`.
-pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
+/// The file's own voxel spacing for `--spacing file` (VTK legacy: the axis steps, which must be
+/// uniform; `.vti`: its Spacing; the pack factor multiplies it).
+fn file_spacing(args: &VolumeArgs) -> anyhow::Result<glam::DVec3> {
+    let input = args
+        .input
+        .as_ref()
+        .context("--spacing file needs an input file (VTK legacy or .vti)")?;
+    let s = match extension(input).as_str() {
+        "vti" => {
+            let img = vti::read_vti(
+                input,
+                &vti::ArraySelection {
+                    name: args.array.clone(),
+                    clamp_negative: true,
+                },
+            )?;
+            img.spacing
+        }
+        "vtk" => {
+            let grid = vtk_legacy::read_vtk_legacy(input, &[])?;
+            let mut s = [1.0; 3];
+            for (a, axis) in grid.axes.iter().enumerate() {
+                if axis.len() >= 2 {
+                    let step = axis[1] - axis[0];
+                    let uniform = axis
+                        .windows(2)
+                        .all(|w| ((w[1] - w[0]) - step).abs() <= 1e-6 * step.abs().max(1e-30));
+                    if !uniform {
+                        bail!(
+                            "{}: axis {a} is not uniformly spaced; give --spacing SX,SY,SZ",
+                            input.display()
+                        );
+                    }
+                    s[a] = step.abs();
+                }
+            }
+            s
+        }
+        _ => bail!(
+            "{}: --spacing file needs a VTK file; a raw file has no spacing (give SX,SY,SZ)",
+            input.display()
+        ),
+    };
+    Ok(glam::DVec3::from_array(s) * args.pack.max(1) as f64)
+}
+
+/// Render one volume with these flags: the screen image and the summary line. The rotated /
+/// lit renderer (Ch. 5.2) runs when any of its flags is given, else the streamed axis renderer.
+pub(crate) fn render_image(
+    args: &VolumeArgs,
+    mut source: Box<dyn PlaneSource>,
+    progress: bool,
+) -> anyhow::Result<(DisplayImage, String)> {
     let readings = args.readings();
     readings.validate()?;
-    let options = RenderOptions {
-        readings,
-        view: args.view_axis,
-        ..Default::default()
-    };
-    let mut source = open_source(&args)?;
     let dims = source.dims();
     let start = std::time::Instant::now();
-    let rendering = render_with_progress(source.as_mut(), &options)?;
+    let (rendering, rate) = if args.chapter5.active() {
+        let options = args.chapter5.options(readings, || file_spacing(args))?;
+        let (rendering, stats) = super::volume_view::render(source.as_mut(), &options)?;
+        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+        let rate = format!(
+            "{:.1} M samples/s over {} rays",
+            stats.samples as f64 / seconds / 1e6,
+            stats.rays
+        );
+        (rendering, rate)
+    } else {
+        let options = RenderOptions {
+            readings,
+            view: args.view_axis,
+            ..Default::default()
+        };
+        let rendering = if progress {
+            render_with_progress(source.as_mut(), &options)?
+        } else {
+            render_source(source.as_mut(), &options, &mut |_, _| {})?
+        };
+        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+        (rendering, format!("{:.1} Mvoxel/s", dims.len() as f64 / seconds / 1e6))
+    };
     let seconds = start.elapsed().as_secs_f64();
     let image = DisplayImage::from_rendering(&rendering);
-    let placement = match args.placement {
-        PlacementArg::Centre => Placement::Centred,
-        PlacementArg::LowerLeft => Placement::LowerLeft,
-    };
     let solid = rendering
         .surface
         .iter()
         .filter(|&&s| s != volume::obstacle::NO_SURFACE)
         .count();
-    eprintln!(
-        "volume {}×{}×{}: {} display units, {} on an obstacle, rendered in {:.3} s ({:.1} Mvoxel/s)",
+    let summary = format!(
+        "volume {}×{}×{}: {} display units, {} on an obstacle, rendered in {:.3} s ({rate})",
         dims.nx,
         dims.ny,
         dims.nz,
         image.width * image.height,
         solid,
         seconds,
-        dims.len() as f64 / seconds.max(1e-9) / 1e6
     );
-    match extension(&args.output).as_str() {
-        "png" => {
-            if args.screen {
-                let scene = display::to_scene(&image, args.zoom, placement)?;
-                scene.save_png(&args.output)?;
-            } else {
-                if args.bits != 8 && args.bits != 16 {
-                    bail!("--bits {}: PNG grey samples are 8 or 16 bits", args.bits);
-                }
-                let depth = if args.bits == 16 {
-                    BitDepth::Sixteen
-                } else {
-                    BitDepth::Eight
-                };
-                display::write_png(&image, args.zoom, depth, &args.output)?;
-            }
+    Ok((image, summary))
+}
+
+/// Where the flags place the raster on the screen.
+pub(crate) fn placement(args: &VolumeArgs) -> Placement {
+    match args.placement {
+        PlacementArg::Centre => Placement::Centred,
+        PlacementArg::LowerLeft => Placement::LowerLeft,
+    }
+}
+
+/// Write a PNG of `image` as `tunnelvis volume -o X.png` does (viewport or --screen).
+pub(crate) fn write_png_output(
+    args: &VolumeArgs,
+    image: &DisplayImage,
+    path: &Path,
+) -> anyhow::Result<()> {
+    if args.screen {
+        let scene = display::to_scene(image, args.zoom, placement(args))?;
+        scene.save_png(path)?;
+    } else {
+        if args.bits != 8 && args.bits != 16 {
+            bail!("--bits {}: PNG grey samples are 8 or 16 bits", args.bits);
         }
+        let depth = if args.bits == 16 {
+            BitDepth::Sixteen
+        } else {
+            BitDepth::Eight
+        };
+        display::write_png(image, args.zoom, depth, path)?;
+    }
+    Ok(())
+}
+
+/// Run `tunnelvis volume`.
+pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
+    let source = open_source(&args)?;
+    let (image, summary) = render_image(&args, source, true)?;
+    eprintln!("{summary}");
+    let placement = placement(&args);
+    match extension(&args.output).as_str() {
+        "png" => write_png_output(&args, &image, &args.output)?,
         "tek" => {
             let scene = display::to_scene(&image, args.zoom, placement)?;
             for choice in [RunlengthArg::Report, RunlengthArg::Rows, RunlengthArg::Auto] {

@@ -1,0 +1,190 @@
+//! The Chapter 5.2 flags of `tunnelvis volume` and `tunnelvis animate`: rotated views
+//! (`--rotate`, `--view-dir`, `--method`, `--spacing`, `--ray-spacing`, `--oversample`) and a
+//! separate light (`--light`, `--phase`, `--g`). Without any of them the axis-aligned streamed
+//! renderer runs as before.
+
+use anyhow::{Context, bail};
+use clap::ValueEnum;
+use glam::DVec3;
+use volume::model::ReportReadings;
+use volume::phase::PhaseFunction;
+use volume::render::Rendering;
+use volume::rotated::{Light, Method, MarchStats, RotatedOptions, render_rotated_with_stats};
+use volume::source::PlaneSource;
+use volume::view::{Rotation, ViewSetup};
+use volume::Volume;
+
+/// Rotated views and a separate light (report Ch. 5.2).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct ViewFlags {
+    /// Turn the eye about the volume: yaw about j, then pitch about the turned i axis, then roll
+    /// about the view axis, in degrees (`0,0` is the default view along +k).
+    #[arg(long, value_name = "YAW,PITCH[,ROLL]", value_parser = parse_rotation,
+          allow_hyphen_values = true, conflicts_with_all = ["view_axis", "view_dir"])]
+    pub rotate: Option<Rotation>,
+    /// View direction x,y,z pointing from the volume toward the eye (lattice i, j, k axes).
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vector, allow_hyphen_values = true,
+          conflicts_with = "view_axis")]
+    pub view_dir: Option<DVec3>,
+    /// Rotated-view method: `exact` (rays through the lattice, 3-D DDA) or `nearest` (rotate
+    /// cube centres into a view-aligned lattice, then the axis-aligned renderer).
+    #[arg(long, value_enum, default_value = "exact")]
+    pub method: MethodArg,
+    /// Voxel edge lengths SX,SY,SZ (physical units, e.g. metres), or `file` for the VTK file's
+    /// own spacing; default lattice index space (1,1,1).
+    #[arg(long, value_name = "SX,SY,SZ|file")]
+    pub spacing: Option<String>,
+    /// Distance between rays (display units) in cube edges: 1 puts one ray through each cube
+    /// of an axis-aligned view; 0.5 doubles the picture's resolution.
+    #[arg(long, default_value_t = 1.0)]
+    pub ray_spacing: f64,
+    /// `--method nearest`: sub-cubes per axis whose centres are moved (1 = the cube centres).
+    #[arg(long, default_value_t = 1)]
+    pub oversample: usize,
+    /// A light apart from the eye: direction x,y,z from the volume toward the light (lattice
+    /// i, j, k axes). Particles scatter once toward the eye; obstacles cast shadows.
+    #[arg(long, value_name = "X,Y,Z", value_parser = parse_vector, allow_hyphen_values = true)]
+    pub light: Option<DVec3>,
+    /// Phase function of the scattering under --light (default isotropic; `hg` with --g).
+    #[arg(long, value_enum)]
+    pub phase: Option<PhaseArg>,
+    /// Henyey–Greenstein asymmetry g (−1 < g < 1; > 0 forward); implies --phase hg.
+    #[arg(long, allow_hyphen_values = true)]
+    pub g: Option<f64>,
+}
+
+/// Rotated-view method.
+#[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
+pub enum MethodArg {
+    /// 3-D DDA through the original lattice.
+    #[default]
+    Exact,
+    /// Nearest cell of a view-aligned lattice.
+    Nearest,
+}
+
+/// Phase function.
+#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
+pub enum PhaseArg {
+    /// p = 1/4π.
+    Isotropic,
+    /// Henyey–Greenstein (needs --g, default 0).
+    Hg,
+}
+
+fn numbers(s: &str) -> Result<Vec<f64>, String> {
+    s.split(',')
+        .map(|t| t.trim().parse::<f64>())
+        .collect::<Result<Vec<_>, _>>()
+        .map_err(|_| format!("{s:?}: expected comma-separated numbers"))
+        .and_then(|v| {
+            if v.iter().all(|x| x.is_finite()) {
+                Ok(v)
+            } else {
+                Err(format!("{s:?}: numbers must be finite"))
+            }
+        })
+}
+
+fn parse_rotation(s: &str) -> Result<Rotation, String> {
+    let v = numbers(s)?;
+    match v.as_slice() {
+        [yaw, pitch] => Ok(Rotation { yaw: *yaw, pitch: *pitch, roll: 0.0 }),
+        [yaw, pitch, roll] => Ok(Rotation { yaw: *yaw, pitch: *pitch, roll: *roll }),
+        _ => Err(format!("{s:?}: expected YAW,PITCH or YAW,PITCH,ROLL in degrees")),
+    }
+}
+
+fn parse_vector(s: &str) -> Result<DVec3, String> {
+    let v = numbers(s)?;
+    match v.as_slice() {
+        [x, y, z] if (x * x + y * y + z * z) > 0.0 => Ok(DVec3::new(*x, *y, *z)),
+        [_, _, _] => Err(format!("{s:?}: the direction must not be zero")),
+        _ => Err(format!("{s:?}: expected three numbers X,Y,Z")),
+    }
+}
+
+impl ViewFlags {
+    /// True when any Chapter-5.2 flag asks for the rotated / lit renderer.
+    pub fn active(&self) -> bool {
+        self.rotate.is_some()
+            || self.view_dir.is_some()
+            || self.light.is_some()
+            || self.spacing.is_some()
+            || self.method != MethodArg::Exact
+            || self.ray_spacing != 1.0
+            || self.oversample != 1
+    }
+
+    /// The rotated-renderer options for `readings`; `file_spacing` answers `--spacing file`.
+    pub fn options(
+        &self,
+        readings: ReportReadings,
+        file_spacing: impl FnOnce() -> anyhow::Result<DVec3>,
+    ) -> anyhow::Result<RotatedOptions> {
+        let rotation = match (self.rotate, self.view_dir) {
+            (Some(r), _) => r,
+            (None, Some(d)) => Rotation::from_view_dir(d)?,
+            (None, None) => Rotation::default(),
+        };
+        let spacing = match self.spacing.as_deref() {
+            None => DVec3::ONE,
+            Some("file") => file_spacing()?,
+            Some(s) => {
+                let v = numbers(s).map_err(anyhow::Error::msg)?;
+                match v.as_slice() {
+                    [x, y, z] if *x > 0.0 && *y > 0.0 && *z > 0.0 => DVec3::new(*x, *y, *z),
+                    _ => bail!("--spacing {s:?}: expected three positive numbers SX,SY,SZ or `file`"),
+                }
+            }
+        };
+        let phase = match (self.phase, self.g) {
+            (Some(PhaseArg::Isotropic), Some(g)) if g != 0.0 => {
+                bail!("--g {g} needs --phase hg (isotropic scattering has no asymmetry)")
+            }
+            (Some(PhaseArg::Isotropic), _) | (None, None) => PhaseFunction::Isotropic,
+            (Some(PhaseArg::Hg), g) | (None, g @ Some(_)) => {
+                PhaseFunction::HenyeyGreenstein { g: g.unwrap_or(0.0) }
+            }
+        };
+        if (self.phase.is_some() || self.g.is_some()) && self.light.is_none() {
+            bail!("--phase and --g apply to a separate light: give --light X,Y,Z");
+        }
+        phase.validate()?;
+        Ok(RotatedOptions {
+            readings,
+            view: ViewSetup {
+                rotation,
+                spacing,
+                ray_spacing: self.ray_spacing,
+            },
+            method: match self.method {
+                MethodArg::Exact => Method::Exact,
+                MethodArg::Nearest => Method::Nearest,
+            },
+            light: self.light.map(|toward| Light { toward, phase }),
+            oversample: self.oversample,
+            parallel: true,
+        })
+    }
+}
+
+/// Read every plane of `source` into memory (rotated rays need random access).
+pub fn load(source: &mut dyn PlaneSource) -> anyhow::Result<Volume> {
+    let dims = source.dims();
+    let plen = dims.plane_len();
+    let mut data = vec![0.0f32; dims.len()];
+    for (k, plane) in data.chunks_exact_mut(plen).enumerate() {
+        source.read_plane(k, plane)?;
+    }
+    Ok(Volume::new(dims, data)?)
+}
+
+/// Render a rotated / lit view of `source`.
+pub fn render(
+    source: &mut dyn PlaneSource,
+    options: &RotatedOptions,
+) -> anyhow::Result<(Rendering, MarchStats)> {
+    let vol = load(source)?;
+    render_rotated_with_stats(&vol, options).context("rotated view")
+}
