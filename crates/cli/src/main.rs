@@ -4,6 +4,7 @@
 use clap::{Parser, Subcommand};
 
 mod cmd;
+mod movie;
 // Shared by every writer; parts are unused until each command is moved onto it (issue 8).
 #[allow(dead_code)]
 mod output;
@@ -30,6 +31,9 @@ enum Command {
     Refine(cmd::refine::RefineArgs),
     /// Render a particle-density volume with obstacles (report Ch. 3–4) to PNG or .tek.
     Volume(cmd::volume::VolumeArgs),
+    /// Render a time sequence of volumes as a movie (report Ch. 5.3): GIF, APNG, numbered PNGs
+    /// or a .tek stream with a PAGE before each frame.
+    Animate(cmd::animate::AnimateArgs),
     /// Emulate a Tektronix 4115B: decode a .tek stream and save the screen as PNG.
     View(cmd::view::ViewArgs),
     /// List the commands of a .tek stream, one per line.
@@ -43,6 +47,7 @@ fn main() -> std::process::ExitCode {
         Command::Grid(a) => cmd::grid::run(a),
         Command::Refine(a) => cmd::refine::run(a),
         Command::Volume(a) => cmd::volume::run(a),
+        Command::Animate(a) => cmd::animate::run(a),
         Command::View(a) => cmd::view::run(a),
         Command::Transcript(a) => cmd::transcript::run(a),
     };

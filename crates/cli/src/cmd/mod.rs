@@ -1,5 +1,6 @@
 //! One module per subcommand; each exports an `Args` struct (clap) and `run`.
 
+pub mod animate;
 pub mod demo;
 pub mod grid;
 pub mod refine;

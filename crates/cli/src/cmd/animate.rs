@@ -1,0 +1,499 @@
+//! `tunnelvis animate`: a time sequence of volumes as a movie (report Ch. 5.3).
+//!
+//! Frames come from a directory, a glob, a numbered pattern (`f%03d.raw`), a list of files (all
+//! in natural order, `volume::sequence`), a multi-frame raw file (`--dims` of one frame, the
+//! file holding a whole number of frames), or the synthetic plume's time axis (`--synthetic`,
+//! `--frame-count`). Every frame is rendered exactly as `tunnelvis volume` renders it with the
+//! same flags. Outputs:
+//!
+//! * `movie.gif`: 256 grey levels as the global palette (no quantisation), loops forever; the
+//!   delay of frame n is round(100·(n+1)/fps) − round(100·n/fps) centiseconds, so the mean rate
+//!   is exactly `--fps` (GIF delays are whole centiseconds);
+//! * `movie.png`: an APNG (the png crate's writer), delay 1/fps, loops forever;
+//! * `frames/%04d.png`: one PNG per frame, identical to `tunnelvis volume -o X.png`;
+//! * `movie.tek`: each frame's 4115 stream, each beginning with PAGE.
+//!
+//! Frames stream: they are rendered in batches of one per core (in parallel) and written in
+//! order, so memory holds one batch, not the movie. `--frames A..B` renders frames A…B−1 of the
+//! whole sequence (their delays and file numbers those of the whole movie), and
+//! `animate --assemble PART… -o movie` joins such parts, in natural order, into the file the
+//! whole run would have written, byte for byte.
+
+use std::io::Write;
+use std::path::{Path, PathBuf};
+
+use anyhow::{Context, bail};
+use rayon::prelude::*;
+use volume::display::{self, DisplayImage};
+use volume::raw::RawReader;
+use volume::sequence::{self, ByteWindow};
+use volume::source::PlaneSource;
+
+use super::volume::{self as volume_cmd, VolumeArgs};
+use crate::output::{self, Destination, StreamSummary};
+
+/// Arguments of `tunnelvis animate`.
+#[derive(clap::Args, Debug)]
+pub struct AnimateArgs {
+    /// Every flag of `tunnelvis volume`; its INPUT is the first frame source (directory, glob,
+    /// numbered pattern, multi-frame raw file or first of a list) and -o the movie.
+    #[command(flatten)]
+    pub volume: VolumeArgs,
+    /// More frame files (e.g. a shell-expanded glob), or with --assemble more parts.
+    pub more: Vec<PathBuf>,
+    /// Frames per second of a GIF or APNG (the report's movie rate: 16).
+    #[arg(long, default_value_t = 16)]
+    pub fps: u16,
+    /// Render only frames A..B of the sequence (0-based, end exclusive, like Rust ranges;
+    /// `A..` and `..B` too); files and delays keep their place in the whole movie.
+    #[arg(long, value_name = "A..B")]
+    pub frames: Option<String>,
+    /// Join parts written with --frames (GIF, APNG or .tek; given as inputs) into one movie.
+    #[arg(long)]
+    pub assemble: bool,
+    /// Frames of the synthetic plume's time sequence (frame f at advance (f + 1)/F).
+    #[arg(long, default_value_t = 20)]
+    pub frame_count: usize,
+}
+
+/// The movie formats.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum MovieKind {
+    Gif,
+    Apng,
+    Tek,
+    /// Numbered PNG files: (prefix, width, suffix).
+    Pngs((String, usize, String)),
+}
+
+fn movie_kind(path: &Path) -> anyhow::Result<MovieKind> {
+    let text = path.to_string_lossy();
+    if let Some(p) = sequence::numbered_pattern(&text) {
+        if output::extension(path) != "png" {
+            bail!("{}: a numbered frame pattern must end in .png", path.display());
+        }
+        return Ok(MovieKind::Pngs(p));
+    }
+    Ok(match output::extension(path).as_str() {
+        "gif" => MovieKind::Gif,
+        "png" => MovieKind::Apng,
+        "tek" => MovieKind::Tek,
+        other => bail!(
+            "{}: unknown movie type {other:?}; use .gif, .png (APNG), frames/%04d.png or .tek",
+            path.display()
+        ),
+    })
+}
+
+/// Where one frame's densities come from.
+#[derive(Debug, Clone)]
+enum FrameSource {
+    File(PathBuf),
+    /// Frame `index` of a multi-frame raw file of `frame_bytes` per frame.
+    Packed {
+        path: PathBuf,
+        index: usize,
+        frame_bytes: u64,
+    },
+    Synthetic {
+        advance: f64,
+    },
+}
+
+fn list_sources(args: &AnimateArgs) -> anyhow::Result<Vec<FrameSource>> {
+    let v = &args.volume;
+    if v.synthetic.is_some() {
+        if v.input.is_some() || !args.more.is_empty() {
+            bail!("give either frame files or --synthetic, not both");
+        }
+        let n = args.frame_count;
+        if n == 0 {
+            bail!("--frame-count must be at least 1");
+        }
+        return Ok((0..n)
+            .map(|f| FrameSource::Synthetic {
+                advance: (f + 1) as f64 / n as f64,
+            })
+            .collect());
+    }
+    let first = v
+        .input
+        .as_ref()
+        .context("no frames: give a directory, glob, numbered pattern, files or --synthetic")?;
+    let mut files = sequence::list_frames(first)?;
+    if !args.more.is_empty() {
+        for p in &args.more {
+            files.extend(sequence::list_frames(p)?);
+        }
+        sequence::sort_natural(&mut files);
+    }
+    if files.len() == 1 {
+        let path = &files[0];
+        let ext = output::extension(path);
+        if let (Some(dims), false) = (v.dims, ext == "vtk" || ext == "vti") {
+            let frame_bytes = dims.len() as u64 * volume_cmd::raw_format(v).sample.size() as u64;
+            let len = std::fs::metadata(path)
+                .with_context(|| format!("cannot read {}", path.display()))?
+                .len();
+            if frame_bytes > 0 && len > frame_bytes && len % frame_bytes == 0 {
+                return Ok((0..(len / frame_bytes) as usize)
+                    .map(|index| FrameSource::Packed {
+                        path: path.clone(),
+                        index,
+                        frame_bytes,
+                    })
+                    .collect());
+            }
+        }
+    }
+    Ok(files.into_iter().map(FrameSource::File).collect())
+}
+
+/// `A..B`, `A..`, `..B` against `total` frames.
+fn parse_range(text: &str, total: usize) -> anyhow::Result<std::ops::Range<usize>> {
+    let (a, b) = text
+        .split_once("..")
+        .with_context(|| format!("--frames {text:?}: expected A..B (0-based, end exclusive)"))?;
+    let num = |s: &str, default: usize| -> anyhow::Result<usize> {
+        if s.trim().is_empty() {
+            Ok(default)
+        } else {
+            s.trim()
+                .parse()
+                .with_context(|| format!("--frames {text:?}: {s:?} is not a frame number"))
+        }
+    };
+    let (a, b) = (num(a, 0)?, num(b, total)?);
+    if a >= b || b > total {
+        bail!("--frames {text:?}: the sequence has {total} frames (0..{total}); need A < B ≤ {total}");
+    }
+    Ok(a..b)
+}
+
+fn open_frame(args: &VolumeArgs, src: &FrameSource) -> anyhow::Result<(VolumeArgs, Box<dyn PlaneSource>)> {
+    let mut a = args.clone();
+    match src {
+        FrameSource::File(p) => {
+            a.input = Some(p.clone());
+            let s = volume_cmd::open_source(&a)?;
+            Ok((a, s))
+        }
+        FrameSource::Synthetic { advance } => {
+            a.advance = *advance;
+            let s = volume_cmd::open_source(&a)?;
+            Ok((a, s))
+        }
+        FrameSource::Packed {
+            path,
+            index,
+            frame_bytes,
+        } => {
+            a.input = Some(path.clone());
+            let dims = a.dims.context("a multi-frame raw file needs --dims")?;
+            let file = std::fs::File::open(path)
+                .with_context(|| format!("cannot open {}", path.display()))?;
+            let window = ByteWindow::new(
+                std::io::BufReader::new(file),
+                *index as u64 * frame_bytes,
+                *frame_bytes,
+            )
+            .with_context(|| format!("{}: cannot seek to frame {index}", path.display()))?;
+            let raw = RawReader::with_length(
+                window,
+                *frame_bytes,
+                path,
+                dims,
+                volume_cmd::raw_format(&a),
+            )?;
+            let s = volume_cmd::wrap_source(&a, Box::new(raw))?;
+            Ok((a, s))
+        }
+    }
+}
+
+/// GIF delay of frame `n` in centiseconds (module docs).
+pub fn gif_delay(n: usize, fps: u16) -> u16 {
+    let at = |k: usize| (100.0 * k as f64 / f64::from(fps)).round() as u64;
+    (at(n + 1) - at(n)).min(u64::from(u16::MAX)) as u16
+}
+
+/// Grey levels enlarged to `zoom`×`zoom` pixels (the PNG viewport's pixels).
+fn zoomed_levels(image: &DisplayImage, zoom: usize) -> (usize, usize, Vec<u8>) {
+    let zoom = zoom.max(1);
+    let levels = image.levels();
+    let (w, h) = (image.width * zoom, image.height * zoom);
+    let mut out = Vec::with_capacity(w * h);
+    for y in 0..h {
+        let row = &levels[(y / zoom) * image.width..][..image.width];
+        for x in 0..w {
+            out.push(row[x / zoom]);
+        }
+    }
+    (w, h, out)
+}
+
+/// A movie being written frame by frame.
+enum Sink {
+    Gif(Box<gif::Encoder<output::OutputWriter>>),
+    Apng(Box<png::Writer<SharedWriter>>, SharedWriter),
+    Tek(output::OutputWriter, StreamSummary),
+    Pngs,
+}
+
+/// The APNG's output, shared with the png writer so it can be committed after IEND (the png
+/// writer has no `into_inner`).
+#[derive(Clone)]
+struct SharedWriter(std::rc::Rc<std::cell::RefCell<Option<output::OutputWriter>>>);
+
+impl Write for SharedWriter {
+    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
+        match self.0.borrow_mut().as_mut() {
+            Some(w) => w.write(buf),
+            None => Err(std::io::Error::other("the movie is already finished")),
+        }
+    }
+    fn flush(&mut self) -> std::io::Result<()> {
+        match self.0.borrow_mut().as_mut() {
+            Some(w) => w.flush(),
+            None => Ok(()),
+        }
+    }
+}
+
+fn grey_palette() -> Vec<u8> {
+    (0..=255u8).flat_map(|g| [g, g, g]).collect()
+}
+
+struct Movie {
+    kind: MovieKind,
+    sink: Option<Sink>,
+    size: Option<(usize, usize)>,
+    frames: usize,
+    fps: u16,
+    dest: Destination,
+    path: PathBuf,
+}
+
+impl Movie {
+    fn new(path: &Path, kind: MovieKind, frames: usize, fps: u16) -> Self {
+        Self {
+            kind,
+            sink: None,
+            size: None,
+            frames,
+            fps,
+            dest: Destination::from_arg(path),
+            path: path.to_path_buf(),
+        }
+    }
+
+    fn open(&mut self, w: usize, h: usize) -> anyhow::Result<()> {
+        let too_big = || anyhow::anyhow!("{}: a {w}×{h} frame is too large for a GIF", self.path.display());
+        self.sink = Some(match &self.kind {
+            MovieKind::Gif => {
+                let out = self.dest.create()?;
+                let mut e = gif::Encoder::new(
+                    out,
+                    u16::try_from(w).map_err(|_| too_big())?,
+                    u16::try_from(h).map_err(|_| too_big())?,
+                    &grey_palette(),
+                )
+                .with_context(|| format!("cannot write {}", self.path.display()))?;
+                e.set_repeat(gif::Repeat::Infinite)?;
+                Sink::Gif(Box::new(e))
+            }
+            MovieKind::Apng => {
+                let out = SharedWriter(std::rc::Rc::new(std::cell::RefCell::new(Some(
+                    self.dest.create()?,
+                ))));
+                let mut e = png::Encoder::new(out.clone(), w as u32, h as u32);
+                e.set_color(png::ColorType::Grayscale);
+                e.set_depth(png::BitDepth::Eight);
+                e.set_animated(self.frames as u32, 0)?;
+                e.set_frame_delay(1, self.fps)?;
+                Sink::Apng(
+                    Box::new(
+                        e.write_header()
+                            .with_context(|| format!("cannot write {}", self.path.display()))?,
+                    ),
+                    out,
+                )
+            }
+            MovieKind::Tek => Sink::Tek(self.dest.create()?, StreamSummary { bytes: 0, commands: 0 }),
+            MovieKind::Pngs(_) => Sink::Pngs,
+        });
+        self.size = Some((w, h));
+        Ok(())
+    }
+
+    fn push(&mut self, n: usize, args: &VolumeArgs, image: &DisplayImage) -> anyhow::Result<()> {
+        let zoom = args.zoom.max(1);
+        let (w, h) = (image.width * zoom, image.height * zoom);
+        match self.size {
+            None => self.open(w, h)?,
+            Some(s) if s != (w, h) => bail!(
+                "frame {n} is {w}×{h} pixels but the movie's frames are {}×{}: all frames must \
+                 have the same dimensions and view",
+                s.0,
+                s.1
+            ),
+            Some(_) => {}
+        }
+        match self.sink.as_mut() {
+            Some(Sink::Gif(e)) => {
+                let (w, h, px) = zoomed_levels(image, zoom);
+                let frame = gif::Frame {
+                    delay: gif_delay(n, self.fps),
+                    width: w as u16,
+                    height: h as u16,
+                    buffer: std::borrow::Cow::Owned(px),
+                    ..Default::default()
+                };
+                e.write_frame(&frame)?;
+            }
+            Some(Sink::Apng(wr, _)) => {
+                let (_, _, px) = zoomed_levels(image, zoom);
+                wr.write_image_data(&px)?;
+            }
+            Some(Sink::Tek(out, summary)) => {
+                let scene = display::to_scene(image, args.zoom, volume_cmd::placement(args))?;
+                let stats = tek4115::encode_scene(
+                    &scene,
+                    &volume_cmd::scene_options(args.runlength, args.color_coordinates),
+                    &mut *out,
+                )?;
+                summary.bytes += stats.bytes;
+                summary.commands += stats.commands;
+            }
+            Some(Sink::Pngs) => {
+                let MovieKind::Pngs(p) = &self.kind else { unreachable!("sink matches kind") };
+                let path = PathBuf::from(sequence::fill_pattern(p, n));
+                if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(dir)
+                        .with_context(|| format!("cannot create {}", dir.display()))?;
+                }
+                volume_cmd::write_png_output(args, image, &path)?;
+            }
+            None => unreachable!("opened above"),
+        }
+        Ok(())
+    }
+
+    fn finish(self) -> anyhow::Result<Option<StreamSummary>> {
+        match self.sink {
+            Some(Sink::Gif(e)) => {
+                let out = e.into_inner()?;
+                out.finish()?;
+            }
+            Some(Sink::Apng(wr, shared)) => {
+                wr.finish()
+                    .with_context(|| format!("cannot write {}", self.path.display()))?;
+                let out = shared.0.borrow_mut().take();
+                if let Some(out) = out {
+                    out.finish()?;
+                }
+            }
+            Some(Sink::Tek(mut out, summary)) => {
+                out.flush()?;
+                out.finish()?;
+                return Ok(Some(summary));
+            }
+            Some(Sink::Pngs) | None => {}
+        }
+        Ok(None)
+    }
+}
+
+/// Peak resident memory of this process (Linux `VmHWM`), in KiB.
+pub fn peak_memory_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+}
+
+/// Run `tunnelvis animate`.
+pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
+    if args.assemble {
+        return assemble(&args);
+    }
+    if args.fps == 0 {
+        bail!("--fps must be at least 1");
+    }
+    let out_path = args.volume.output.clone();
+    let kind = movie_kind(&out_path)?;
+    let sources = list_sources(&args)?;
+    let total = sources.len();
+    let range = match &args.frames {
+        Some(t) => parse_range(t, total)?,
+        None => 0..total,
+    };
+    let start = std::time::Instant::now();
+    let mut movie = Movie::new(&out_path, kind, range.len(), args.fps);
+    let batch = rayon::current_num_threads().max(1);
+    let indices: Vec<usize> = range.clone().collect();
+    for chunk in indices.chunks(batch) {
+        let rendered: Vec<anyhow::Result<(VolumeArgs, DisplayImage)>> = chunk
+            .par_iter()
+            .map(|&n| {
+                let (a, src) = open_frame(&args.volume, &sources[n])?;
+                let (image, _) = volume_cmd::render_image(&a, src, false)
+                    .with_context(|| format!("frame {n}"))?;
+                Ok((a, image))
+            })
+            .collect();
+        for (&n, r) in chunk.iter().zip(rendered) {
+            let (a, image) = r?;
+            movie.push(n, &a, &image)?;
+        }
+    }
+    let summary = movie.finish()?;
+    let seconds = start.elapsed().as_secs_f64();
+    eprintln!(
+        "animate: {} frames ({}..{} of {total}) in {seconds:.2} s ({:.2} frames/s) → {}{}",
+        range.len(),
+        range.start,
+        range.end,
+        range.len() as f64 / seconds.max(1e-9),
+        out_path.display(),
+        peak_memory_kib()
+            .map(|k| format!("; peak memory {:.1} MiB", k as f64 / 1024.0))
+            .unwrap_or_default()
+    );
+    if let Some(s) = summary {
+        eprintln!("{}", s.line());
+    }
+    Ok(())
+}
+
+/// `--assemble`: join parts into one movie (module docs).
+fn assemble(args: &AnimateArgs) -> anyhow::Result<()> {
+    let out_path = &args.volume.output;
+    let mut parts: Vec<PathBuf> = args.volume.input.iter().cloned().collect();
+    parts.extend(args.more.iter().cloned());
+    if parts.is_empty() {
+        bail!("--assemble needs the parts as inputs");
+    }
+    sequence::sort_natural(&mut parts);
+    let kind = movie_kind(out_path)?;
+    let read = |p: &PathBuf| std::fs::read(p).with_context(|| format!("cannot read {}", p.display()));
+    let blobs: Vec<Vec<u8>> = parts.iter().map(read).collect::<anyhow::Result<_>>()?;
+    let joined = match kind {
+        MovieKind::Gif => crate::movie::join_gif(&parts, &blobs)?,
+        MovieKind::Apng => crate::movie::join_apng(&parts, &blobs)?,
+        MovieKind::Tek => blobs.concat(),
+        MovieKind::Pngs(_) => bail!("--assemble writes one movie (.gif, .png or .tek)"),
+    };
+    output::write_with(&Destination::from_arg(out_path), |w| {
+        w.write_all(&joined)?;
+        Ok(())
+    })?;
+    eprintln!(
+        "animate --assemble: {} parts → {} ({} bytes)",
+        parts.len(),
+        out_path.display(),
+        joined.len()
+    );
+    Ok(())
+}
