@@ -68,7 +68,7 @@ impl Lattice {
                 t_exit = t_exit.min(t1.max(t2));
             }
         }
-        if !(t_enter < t_exit) {
+        if t_enter.partial_cmp(&t_exit) != Some(std::cmp::Ordering::Less) {
             return;
         }
         let mut cell = [0usize; 3];

@@ -10,6 +10,8 @@
 //! 1. the report's Ch. 3–4 picture: a 150³ synthetic smoke plume past a solid sphere, as PNG
 //!    (450×450, 3×3-pixel display units), as a 4115 stream painted with RUNLENGTH WRITE 50 display
 //!    units per command, and that stream decoded by the emulator (checked against the direct render);
+//!    the plume from a turned eye and lit from the side with shadows (Ch. 5.2), and the smoke
+//!    advancing as a looping GIF (Ch. 5.3, `tunnelvis animate`);
 //! 2. the real kitchen CFD volume (pollutant with a solid counter and hood);
 //! 3. the ONERA M6 upper-surface taps gridded by Akima (Ch. 2.1) and refined by splines + Coons
 //!    (Ch. 2.2) to CSV grids;
@@ -56,6 +58,7 @@ enum StepCommand {
     Grid(super::grid::GridArgs),
     Refine(super::refine::RefineArgs),
     Volume(super::volume::VolumeArgs),
+    Animate(super::animate::AnimateArgs),
     View(super::view::ViewArgs),
     Transcript(super::transcript::TranscriptArgs),
 }
@@ -72,6 +75,7 @@ fn step(dir: &Path, what: &str, args: &[&str]) -> anyhow::Result<()> {
         StepCommand::Grid(a) => super::grid::run(a),
         StepCommand::Refine(a) => super::refine::run(a),
         StepCommand::Volume(a) => super::volume::run(a),
+        StepCommand::Animate(a) => super::animate::run(a),
         StepCommand::View(a) => super::view::run(a),
         StepCommand::Transcript(a) => transcript_to_file(a),
     };
@@ -166,6 +170,33 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
             &["volume"],
             &plume[..],
             &["--screen", "-o", "plume_direct_screen.png"],
+        ]
+        .concat(),
+    )?;
+    // Ch. 5.2: the eye turned about the volume, and a separate light casting shadows.
+    step(
+        dir,
+        "Ch. 5.2: the plume seen from yaw 35, pitch 25 (rays through the lattice, 3-D DDA)",
+        &[&["volume"], &plume[..], &["--rotate", "35,25", "-o", "plume_rotated.png"]].concat(),
+    )?;
+    step(
+        dir,
+        "Ch. 5.2: lit from the side (+i, a little toward the eye): the sphere shadows the smoke",
+        &[
+            &["volume"],
+            &plume[..],
+            &["--rotate", "20,10", "--light", "1,0.3,-0.2", "-o", "plume_lit.png"],
+        ]
+        .concat(),
+    )?;
+    // Ch. 5.3: the smoke advancing as a movie.
+    step(
+        dir,
+        "Ch. 5.3: the plume's time axis, 20 frames at 16 frames/s, looping GIF",
+        &[
+            &["animate"],
+            &plume[..],
+            &["--frame-count", "20", "--zoom", "2", "-o", "plume.gif"],
         ]
         .concat(),
     )?;
