@@ -27,7 +27,7 @@ use rayon::prelude::*;
 use volume::display::{self, DisplayImage};
 use volume::raw::RawReader;
 use volume::sequence::{self, ByteWindow};
-use volume::source::PlaneSource;
+use volume::open::BoxedSource;
 
 use super::volume::{self as volume_cmd, VolumeArgs};
 use crate::output::{self, Destination, StreamSummary};
@@ -170,7 +170,7 @@ fn parse_range(text: &str, total: usize) -> anyhow::Result<std::ops::Range<usize
     Ok(a..b)
 }
 
-fn open_frame(args: &VolumeArgs, src: &FrameSource) -> anyhow::Result<(VolumeArgs, Box<dyn PlaneSource>)> {
+fn open_frame(args: &VolumeArgs, src: &FrameSource) -> anyhow::Result<(VolumeArgs, BoxedSource)> {
     let mut a = args.clone();
     match src {
         FrameSource::File(p) => {
@@ -205,7 +205,7 @@ fn open_frame(args: &VolumeArgs, src: &FrameSource) -> anyhow::Result<(VolumeArg
                 dims,
                 volume_cmd::raw_format(&a),
             )?;
-            let s = volume_cmd::wrap_source(&a, Box::new(raw))?;
+            let s = volume::open::compose(Box::new(raw), &volume_cmd::open_options(&a))?;
             Ok((a, s))
         }
     }
@@ -372,7 +372,7 @@ impl Movie {
                     std::fs::create_dir_all(dir)
                         .with_context(|| format!("cannot create {}", dir.display()))?;
                 }
-                volume_cmd::write_png_output(args, image, &path)?;
+                volume_cmd::write_png_output(args, image, &Destination::from_arg(&path))?;
             }
             None => unreachable!("opened above"),
         }
@@ -423,6 +423,17 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     }
     let out_path = args.volume.output.clone();
     let kind = movie_kind(&out_path)?;
+    let frame_ext = match kind {
+        MovieKind::Tek => "tek",
+        MovieKind::Gif | MovieKind::Apng | MovieKind::Pngs(_) => "png",
+    };
+    if !matches!(kind, MovieKind::Pngs(_)) {
+        output::check_output(&out_path, &["gif", "png", "tek"], Some("tek"))?;
+    }
+    volume_cmd::check_flags(&args.volume, frame_ext)?;
+    if frame_ext == "png" && args.volume.screen && !matches!(kind, MovieKind::Pngs(_)) {
+        bail!("--screen applies to frame PNGs (frames/%04d.png), not to a GIF or APNG movie");
+    }
     let sources = list_sources(&args)?;
     let total = sources.len();
     let range = match &args.frames {
