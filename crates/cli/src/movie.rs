@@ -28,7 +28,9 @@ fn gif_parts(name: &str, b: &[u8]) -> anyhow::Result<(usize, usize)> {
     }
     let skip_sub_blocks = |mut p: usize| -> anyhow::Result<usize> {
         loop {
-            let len = *b.get(p).ok_or_else(|| bad(p, "data sub-blocks cut short"))? as usize;
+            let len = *b
+                .get(p)
+                .ok_or_else(|| bad(p, "data sub-blocks cut short"))? as usize;
             p += 1;
             if len == 0 {
                 return Ok(p);
@@ -40,7 +42,9 @@ fn gif_parts(name: &str, b: &[u8]) -> anyhow::Result<(usize, usize)> {
     loop {
         match b.get(pos) {
             Some(0x21) => {
-                let label = *b.get(pos + 1).ok_or_else(|| bad(pos, "extension cut short"))?;
+                let label = *b
+                    .get(pos + 1)
+                    .ok_or_else(|| bad(pos, "extension cut short"))?;
                 if label == 0xF9 && first_frame.is_none() {
                     first_frame = Some(pos);
                 }
@@ -50,7 +54,9 @@ fn gif_parts(name: &str, b: &[u8]) -> anyhow::Result<(usize, usize)> {
                 if first_frame.is_none() {
                     first_frame = Some(pos);
                 }
-                let flags = *b.get(pos + 9).ok_or_else(|| bad(pos, "image descriptor cut short"))?;
+                let flags = *b
+                    .get(pos + 9)
+                    .ok_or_else(|| bad(pos, "image descriptor cut short"))?;
                 pos += 10;
                 if flags & 0x80 != 0 {
                     pos += 3 * (1usize << ((flags & 7) + 1));
@@ -115,7 +121,10 @@ fn png_chunks<'a>(name: &str, b: &'a [u8]) -> anyhow::Result<Vec<([u8; 4], &'a [
         h.update(&kind);
         h.update(data);
         if h.finalize().to_be_bytes() != crc {
-            bail!("{name}: byte offset {pos}: CRC mismatch in chunk {:?}", String::from_utf8_lossy(&kind));
+            bail!(
+                "{name}: byte offset {pos}: CRC mismatch in chunk {:?}",
+                String::from_utf8_lossy(&kind)
+            );
         }
         out.push((kind, data));
         pos += 12 + len;
@@ -156,7 +165,10 @@ pub fn join_apng(names: &[PathBuf], blobs: &[Vec<u8>]) -> anyhow::Result<Vec<u8>
             (_, None) => bail!("{}: IHDR is not the first chunk", name.display()),
             (None, Some(h)) => ihdr = Some(h),
             (Some(a), Some(b)) if a != b => {
-                bail!("{}: its IHDR (size or colour type) differs from the first part's", name.display())
+                bail!(
+                    "{}: its IHDR (size or colour type) differs from the first part's",
+                    name.display()
+                )
             }
             _ => {}
         }
@@ -179,7 +191,10 @@ pub fn join_apng(names: &[PathBuf], blobs: &[Vec<u8>]) -> anyhow::Result<Vec<u8>
             match kind {
                 b"fcTL" | b"fdAT" => {
                     if data.len() < 4 {
-                        bail!("a {} chunk without a sequence number", String::from_utf8_lossy(kind));
+                        bail!(
+                            "a {} chunk without a sequence number",
+                            String::from_utf8_lossy(kind)
+                        );
                     }
                     if kind == b"fcTL" {
                         frames += 1;

@@ -47,14 +47,19 @@ fn frames_come_in_natural_order_and_equal_single_volume_renders() {
     for (n, t) in names.iter().zip(times) {
         std::fs::write(dir.path(&format!("in/{n}")), frame_bytes(t)).unwrap();
     }
-    let view = ["--dims", DIMS, "--rotate", "30,20", "--light", "1,0.5,-1", "--zoom", "2"];
+    let view = [
+        "--dims", DIMS, "--rotate", "30,20", "--light", "1,0.5,-1", "--zoom", "2",
+    ];
     for input in ["in", "in/f*.raw"] {
         let mut args = vec!["animate", input, "-o", "out/%04d.png"];
         args.extend(view);
         ok(&dir, &args);
         for (place, name) in ["f1.raw", "f2.raw", "f3.raw", "f10.raw"].iter().enumerate() {
             let single = format!("single-{place}.png");
-            let mut a = vec!["volume", &*format!("in/{name}"), "-o", &single].iter().map(|s| s.to_string()).collect::<Vec<_>>();
+            let mut a = vec!["volume", &*format!("in/{name}"), "-o", &single]
+                .iter()
+                .map(|s| s.to_string())
+                .collect::<Vec<_>>();
             a.extend(view.iter().map(|s| s.to_string()));
             let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
             ok(&dir, &a);
@@ -92,11 +97,21 @@ fn slices_reassemble_to_the_whole_movie_byte_for_byte() {
     }
     for ext in ["gif", "png", "tek"] {
         let whole = format!("whole.{ext}");
-        ok(&dir, &["animate", "f%d.raw", "--dims", DIMS, "--fps", "16", "-o", &whole]);
+        ok(
+            &dir,
+            &[
+                "animate", "f%d.raw", "--dims", DIMS, "--fps", "16", "-o", &whole,
+            ],
+        );
         let mut parts = Vec::new();
         for range in ["0..3", "3..4", "4.."] {
             let part = format!("part-{}.{ext}", range.replace("..", "-"));
-            ok(&dir, &["animate", "f%d.raw", "--dims", DIMS, "--frames", range, "-o", &part]);
+            ok(
+                &dir,
+                &[
+                    "animate", "f%d.raw", "--dims", DIMS, "--frames", range, "-o", &part,
+                ],
+            );
             parts.push(part);
         }
         let joined = format!("joined.{ext}");
@@ -104,7 +119,11 @@ fn slices_reassemble_to_the_whole_movie_byte_for_byte() {
         args.extend(parts.iter().map(|s| s.as_str()));
         args.extend(["-o", &joined]);
         ok(&dir, &args);
-        assert_eq!(read(&dir, &whole), read(&dir, &joined), "{ext}: parts do not join to the movie");
+        assert_eq!(
+            read(&dir, &whole),
+            read(&dir, &joined),
+            "{ext}: parts do not join to the movie"
+        );
     }
     // the .tek movie has one PAGE (ESC FF) before each frame
     let tek = read(&dir, "whole.tek");
@@ -120,7 +139,10 @@ fn gif_and_apng_carry_the_frame_rate_and_loop_forever() {
     ok(&dir, &["animate", "f%d.raw", "--dims", DIMS, "-o", "m.gif"]);
     let gif = read(&dir, "m.gif");
     // NETSCAPE2.0 loop extension with count 0 (forever)
-    let at = gif.windows(11).position(|w| w == b"NETSCAPE2.0").expect("loop extension");
+    let at = gif
+        .windows(11)
+        .position(|w| w == b"NETSCAPE2.0")
+        .expect("loop extension");
     assert_eq!(&gif[at + 11..at + 16], &[3, 1, 0, 0, 0]);
     // delays at 16 fps: 6.25 cs on average → 6, 7, 6, 6, 6 (round(100·n/16) differences)
     let delays: Vec<u16> = gif
@@ -130,10 +152,19 @@ fn gif_and_apng_carry_the_frame_rate_and_loop_forever() {
         .map(|(i, _)| u16::from_le_bytes([gif[i + 4], gif[i + 5]]))
         .collect();
     assert_eq!(delays, [6, 7, 6, 6, 6]);
-    ok(&dir, &["animate", "f%d.raw", "--dims", DIMS, "--fps", "10", "-o", "m.png"]);
+    ok(
+        &dir,
+        &[
+            "animate", "f%d.raw", "--dims", DIMS, "--fps", "10", "-o", "m.png",
+        ],
+    );
     let png = read(&dir, "m.png");
     let actl = png.windows(4).position(|w| w == b"acTL").expect("acTL");
-    assert_eq!(&png[actl + 4..actl + 12], &[0, 0, 0, 5, 0, 0, 0, 0], "5 frames, loop forever");
+    assert_eq!(
+        &png[actl + 4..actl + 12],
+        &[0, 0, 0, 5, 0, 0, 0, 0],
+        "5 frames, loop forever"
+    );
     let fctl = png.windows(4).position(|w| w == b"fcTL").expect("fcTL");
     assert_eq!(&png[fctl + 24..fctl + 28], &[0, 1, 0, 10], "delay 1/10 s");
 }
@@ -143,8 +174,27 @@ fn chapter_5_flags_on_volume() {
     let dir = Scratch::new("flags");
     let f = dir.write("f.raw", &frame_bytes(0));
     ok(&dir, &["volume", &f, "--dims", DIMS, "-o", "plain.png"]);
-    ok(&dir, &["volume", &f, "--dims", DIMS, "--rotate", "0,0", "-o", "zero.png"]);
-    ok(&dir, &["volume", &f, "--dims", DIMS, "--view-dir", "0,0,-1", "--method", "nearest", "-o", "dir.png"]);
+    ok(
+        &dir,
+        &[
+            "volume", &f, "--dims", DIMS, "--rotate", "0,0", "-o", "zero.png",
+        ],
+    );
+    ok(
+        &dir,
+        &[
+            "volume",
+            &f,
+            "--dims",
+            DIMS,
+            "--view-dir",
+            "0,0,-1",
+            "--method",
+            "nearest",
+            "-o",
+            "dir.png",
+        ],
+    );
     assert_eq!(read(&dir, "plain.png"), read(&dir, "zero.png"));
     assert_eq!(read(&dir, "plain.png"), read(&dir, "dir.png"));
     let bad = |args: &[&str], needle: &str| {
@@ -152,24 +202,90 @@ fn chapter_5_flags_on_volume() {
         assert!(!out.ok, "{args:?} should fail");
         assert!(out.stderr.contains(needle), "{args:?}: {}", out.stderr);
     };
-    bad(&["volume", &f, "--dims", DIMS, "--rotate", "10,0", "--view-axis", "x", "-o", "x.png"], "cannot be used with");
-    bad(&["volume", &f, "--dims", DIMS, "--rotate", "10", "-o", "x.png"], "YAW,PITCH");
-    bad(&["volume", &f, "--dims", DIMS, "--light", "0,0,0", "-o", "x.png"], "must not be zero");
-    bad(&["volume", &f, "--dims", DIMS, "--light", "1,0,0", "--g", "1.5", "-o", "x.png"], "−1 < g < 1");
-    bad(&["volume", &f, "--dims", DIMS, "--g", "0.3", "-o", "x.png"], "--light");
-    bad(&["volume", &f, "--dims", DIMS, "--spacing", "file", "-o", "x.png"], "raw file has no spacing");
-    bad(&["animate", &f, "--dims", DIMS, "--frames", "3..9", "-o", "x.gif"], "has 1 frames");
-    bad(&["animate", &f, "--dims", DIMS, "-o", "x.avi"], "unknown movie type");
+    bad(
+        &[
+            "volume",
+            &f,
+            "--dims",
+            DIMS,
+            "--rotate",
+            "10,0",
+            "--view-axis",
+            "x",
+            "-o",
+            "x.png",
+        ],
+        "cannot be used with",
+    );
+    bad(
+        &[
+            "volume", &f, "--dims", DIMS, "--rotate", "10", "-o", "x.png",
+        ],
+        "YAW,PITCH",
+    );
+    bad(
+        &[
+            "volume", &f, "--dims", DIMS, "--light", "0,0,0", "-o", "x.png",
+        ],
+        "must not be zero",
+    );
+    bad(
+        &[
+            "volume", &f, "--dims", DIMS, "--light", "1,0,0", "--g", "1.5", "-o", "x.png",
+        ],
+        "−1 < g < 1",
+    );
+    bad(
+        &["volume", &f, "--dims", DIMS, "--g", "0.3", "-o", "x.png"],
+        "--light",
+    );
+    bad(
+        &[
+            "volume",
+            &f,
+            "--dims",
+            DIMS,
+            "--spacing",
+            "file",
+            "-o",
+            "x.png",
+        ],
+        "raw file has no spacing",
+    );
+    bad(
+        &[
+            "animate", &f, "--dims", DIMS, "--frames", "3..9", "-o", "x.gif",
+        ],
+        "has 1 frames",
+    );
+    bad(
+        &["animate", &f, "--dims", DIMS, "-o", "x.avi"],
+        "unknown movie type",
+    );
     // parts of different movies do not join
     let g = dir.write("g.raw", &frame_bytes(1));
     ok(&dir, &["animate", &f, "--dims", DIMS, "-o", "a.gif"]);
-    ok(&dir, &["animate", &g, "--dims", DIMS, "--zoom", "2", "-o", "b.gif"]);
-    bad(&["animate", "--assemble", "a.gif", "b.gif", "-o", "ab.gif"], "differs from the first part");
+    ok(
+        &dir,
+        &["animate", &g, "--dims", DIMS, "--zoom", "2", "-o", "b.gif"],
+    );
+    bad(
+        &["animate", "--assemble", "a.gif", "b.gif", "-o", "ab.gif"],
+        "differs from the first part",
+    );
 }
 
 fn peak_mib(stderr: &str) -> f64 {
-    let at = stderr.find("peak memory ").expect("peak memory in the summary") + "peak memory ".len();
-    stderr[at..].split_whitespace().next().unwrap().parse().unwrap()
+    let at = stderr
+        .find("peak memory ")
+        .expect("peak memory in the summary")
+        + "peak memory ".len();
+    stderr[at..]
+        .split_whitespace()
+        .next()
+        .unwrap()
+        .parse()
+        .unwrap()
 }
 
 /// Peak memory of a 150³ synthetic movie: rendering 20 frames must not need more than
@@ -180,14 +296,29 @@ const MEMORY_SLACK_MIB: f64 = 8.0;
 fn peak_memory_does_not_grow_with_the_frame_count() {
     let dir = Scratch::new("memory");
     let run = |frames: &str, out: &str| {
-        let s = ok(&dir, &[
-            "animate", "--synthetic", "sphere", "--size", "150", "--frame-count", "20", "--frames", frames,
-            "-o", out,
-        ]);
+        let s = ok(
+            &dir,
+            &[
+                "animate",
+                "--synthetic",
+                "sphere",
+                "--size",
+                "150",
+                "--frame-count",
+                "20",
+                "--frames",
+                frames,
+                "-o",
+                out,
+            ],
+        );
         eprintln!("{s}");
         peak_mib(&s)
     };
     let few = run("0..4", "few.gif");
     let all = run("0..20", "all.gif");
-    assert!(all <= few + MEMORY_SLACK_MIB, "peak {all} MiB for 20 frames vs {few} MiB for 4");
+    assert!(
+        all <= few + MEMORY_SLACK_MIB,
+        "peak {all} MiB for 20 frames vs {few} MiB for 4"
+    );
 }

@@ -81,7 +81,10 @@ fn bench(c: &mut Criterion) {
             ..Default::default()
         };
         let (_, stats) = render_rotated_with_stats(&vol, &options).unwrap();
-        eprintln!("{label}: {} rays, {} samples per render", stats.rays, stats.samples);
+        eprintln!(
+            "{label}: {} rays, {} samples per render",
+            stats.rays, stats.samples
+        );
         g.throughput(Throughput::Elements(stats.samples));
         g.bench_function(BenchmarkId::new(label, "samples"), |b| {
             b.iter(|| black_box(render_rotated_with_stats(&vol, &options).unwrap()))

@@ -75,7 +75,11 @@ impl Lattice {
         let mut next = [f64::INFINITY; 3];
         for a in 0..3 {
             let x = (o[a] + t_enter * d[a]) / s[a];
-            let c = if d[a] < 0.0 { x.ceil() - 1.0 } else { x.floor() };
+            let c = if d[a] < 0.0 {
+                x.ceil() - 1.0
+            } else {
+                x.floor()
+            };
             cell[a] = c.clamp(0.0, (n[a] - 1) as f64) as usize;
             next[a] = self.boundary(a, cell[a], o[a], d[a], inv[a]);
         }

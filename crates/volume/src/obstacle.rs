@@ -202,10 +202,9 @@ impl ObstacleShader {
                     f64::INFINITY
                 };
                 match &self.lighting {
-                    None => torrance_sparrow_gain(
-                        facet_angle(current[n], h_up, h_left),
-                        &self.readings,
-                    ),
+                    None => {
+                        torrance_sparrow_gain(facet_angle(current[n], h_up, h_left), &self.readings)
+                    }
                     Some(l) => facet_angle_lit(current[n], h_up, h_left, l)
                         .map_or(0.0, |beta| torrance_sparrow_gain(beta, &self.readings)),
                 }

@@ -80,12 +80,22 @@ mod tests {
                     2.0 * std::f64::consts::PI * phase.density(c) * 2.0 / n as f64
                 })
                 .sum();
-            assert!((integral - 1.0).abs() < INTEGRAL_TOLERANCE, "{phase:?}: {integral}");
+            assert!(
+                (integral - 1.0).abs() < INTEGRAL_TOLERANCE,
+                "{phase:?}: {integral}"
+            );
         }
-        assert_eq!(PhaseFunction::HenyeyGreenstein { g: 0.0 }.relative(-1.0), 1.0);
+        assert_eq!(
+            PhaseFunction::HenyeyGreenstein { g: 0.0 }.relative(-1.0),
+            1.0
+        );
         let g = 0.3;
         let back = PhaseFunction::HenyeyGreenstein { g }.relative(-1.0);
         assert!((back - (1.0 - g) / ((1.0 + g) * (1.0 + g))).abs() < 1e-15);
-        assert!(PhaseFunction::HenyeyGreenstein { g: 1.0 }.validate().is_err());
+        assert!(
+            PhaseFunction::HenyeyGreenstein { g: 1.0 }
+                .validate()
+                .is_err()
+        );
     }
 }

@@ -36,6 +36,7 @@
 //! T_in is the report's Iₜ,ₖ₋₁, θ = π gives factor 1, β_H = β, and the picture equals the
 //! Ch. 3–4 render with option A3 (`return_attenuation`) to the f32 rounding of T_in.
 
+use crate::dda::Lattice;
 use crate::error::VolumeError;
 use crate::lighting::LightField;
 use crate::model::{ObstacleLight, PlaneCount, ReportReadings};
@@ -45,7 +46,6 @@ use crate::phase::PhaseFunction;
 use crate::render::{RenderOptions, Rendering, render_volume};
 use crate::source::{Dims, Volume};
 use crate::view::{ViewGrid, ViewSetup};
-use crate::dda::Lattice;
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -354,7 +354,13 @@ fn render_exact(
     let heights: Vec<f64> = rays.iter().map(|r| r.hit / grid.step).collect();
     let surface: Vec<u32> = heights
         .iter()
-        .map(|&h| if h.is_finite() { h.round().max(0.0) as u32 } else { NO_SURFACE })
+        .map(|&h| {
+            if h.is_finite() {
+                h.round().max(0.0) as u32
+            } else {
+                NO_SURFACE
+            }
+        })
         .collect();
     let particles: Vec<f64> = rays.iter().map(|r| readings.source * r.reflected).collect();
     let mut shader = match &light {
@@ -425,7 +431,8 @@ pub fn resample_nearest(volume: &Volume, grid: &ViewGrid, oversample: usize) -> 
                 for ck in 0..m {
                     for cj in 0..m {
                         for ci in 0..m {
-                            let p = DVec3::new(sub(i, ci) * s.x, sub(j, cj) * s.y, sub(k, ck) * s.z);
+                            let p =
+                                DVec3::new(sub(i, ci) * s.x, sub(j, cj) * s.y, sub(k, ck) * s.z);
                             let r = ((p.dot(grid.u) - grid.min.x) * inv_step).floor();
                             let c = ((p.dot(grid.v) - grid.min.y) * inv_step).floor();
                             let w = ((p.dot(grid.w) - grid.min.z) * inv_step).floor();

@@ -147,17 +147,26 @@ pub fn list_frames(input: &Path) -> Result<Vec<PathBuf>, VolumeError> {
         return Ok(files);
     }
     if let Some(pattern) = numbered_pattern(&text) {
-        let first = if Path::new(&fill_pattern(&pattern, 0)).is_file() { 0 } else { 1 };
+        let first = if Path::new(&fill_pattern(&pattern, 0)).is_file() {
+            0
+        } else {
+            1
+        };
         let files: Vec<PathBuf> = (first..)
             .map(|n| PathBuf::from(fill_pattern(&pattern, n)))
             .take_while(|p| p.is_file())
             .collect();
         if files.is_empty() {
-            return Err(not_found("no file matches the numbered pattern (tried frames 0 and 1)"));
+            return Err(not_found(
+                "no file matches the numbered pattern (tried frames 0 and 1)",
+            ));
         }
         return Ok(files);
     }
-    let name = input.file_name().map(|n| n.to_string_lossy().into_owned()).unwrap_or_default();
+    let name = input
+        .file_name()
+        .map(|n| n.to_string_lossy().into_owned())
+        .unwrap_or_default();
     if is_glob(&name) {
         let dir = match input.parent() {
             Some(p) if !p.as_os_str().is_empty() => p.to_path_buf(),
@@ -240,7 +249,10 @@ mod tests {
     fn natural_order() {
         let mut v = vec!["f10.raw", "f2.raw", "f1.raw", "f02.raw", "g.raw", "f.raw"];
         v.sort_by(|a, b| natural_cmp(a, b));
-        assert_eq!(v, ["f.raw", "f1.raw", "f02.raw", "f2.raw", "f10.raw", "g.raw"]);
+        assert_eq!(
+            v,
+            ["f.raw", "f1.raw", "f02.raw", "f2.raw", "f10.raw", "g.raw"]
+        );
         assert_eq!(natural_cmp("a0", "a00"), Ordering::Less);
         assert_eq!(natural_cmp("x9y", "x10y"), Ordering::Less);
     }
@@ -256,7 +268,10 @@ mod tests {
             numbered_pattern("frames/%04d.png"),
             Some(("frames/".to_string(), 4, ".png".to_string()))
         );
-        assert_eq!(fill_pattern(&numbered_pattern("a%03d.b").unwrap(), 7), "a007.b");
+        assert_eq!(
+            fill_pattern(&numbered_pattern("a%03d.b").unwrap(), 7),
+            "a007.b"
+        );
         assert_eq!(numbered_pattern("plain.png"), None);
         assert_eq!(numbered_pattern("100%.png"), None);
     }

@@ -64,21 +64,9 @@ impl Rotation {
         let (sy, cy) = sin_cos_degrees(self.yaw);
         let (sp, cp) = sin_cos_degrees(self.pitch);
         let (sr, cr) = sin_cos_degrees(self.roll);
-        let r_j = DMat3::from_cols(
-            DVec3::new(cy, 0.0, -sy),
-            DVec3::Y,
-            DVec3::new(sy, 0.0, cy),
-        );
-        let r_i = DMat3::from_cols(
-            DVec3::X,
-            DVec3::new(0.0, cp, sp),
-            DVec3::new(0.0, -sp, cp),
-        );
-        let r_k = DMat3::from_cols(
-            DVec3::new(cr, sr, 0.0),
-            DVec3::new(-sr, cr, 0.0),
-            DVec3::Z,
-        );
+        let r_j = DMat3::from_cols(DVec3::new(cy, 0.0, -sy), DVec3::Y, DVec3::new(sy, 0.0, cy));
+        let r_i = DMat3::from_cols(DVec3::X, DVec3::new(0.0, cp, sp), DVec3::new(0.0, -sp, cp));
+        let r_k = DMat3::from_cols(DVec3::new(cr, sr, 0.0), DVec3::new(-sr, cr, 0.0), DVec3::Z);
         r_j * r_i * r_k
     }
 }
@@ -187,7 +175,11 @@ impl ViewGrid {
         }
         let cube_edge = (s.x * s.y * s.z).cbrt();
         // In index space cbrt(1) is 1 exactly; keep it so for any isotropic spacing too.
-        let cube_edge = if s.x == s.y && s.y == s.z { s.x } else { cube_edge };
+        let cube_edge = if s.x == s.y && s.y == s.z {
+            s.x
+        } else {
+            cube_edge
+        };
         let step = setup.ray_spacing * cube_edge;
         let count = |extent: f64| -> Result<usize, VolumeError> {
             let n = (extent / step - EXTENT_SLACK).ceil().max(1.0);
@@ -252,18 +244,33 @@ mod tests {
 
     #[test]
     fn quarter_turns_are_exact_and_follow_the_convention() {
-        let yaw = Rotation { yaw: 90.0, ..Default::default() }.matrix();
+        let yaw = Rotation {
+            yaw: 90.0,
+            ..Default::default()
+        }
+        .matrix();
         assert_eq!(yaw.z_axis, DVec3::X);
         assert_eq!(yaw.x_axis, DVec3::new(0.0, 0.0, -1.0));
-        let pitch = Rotation { pitch: 90.0, ..Default::default() }.matrix();
+        let pitch = Rotation {
+            pitch: 90.0,
+            ..Default::default()
+        }
+        .matrix();
         assert_eq!(pitch.z_axis, DVec3::new(0.0, -1.0, 0.0));
         assert_eq!(pitch.y_axis, DVec3::Z);
-        let roll = Rotation { roll: 90.0, ..Default::default() }.matrix();
+        let roll = Rotation {
+            roll: 90.0,
+            ..Default::default()
+        }
+        .matrix();
         assert_eq!(roll.x_axis, DVec3::Y);
         let g = ViewGrid::new(
             Dims::new(4, 3, 2).unwrap(),
             &ViewSetup {
-                rotation: Rotation { yaw: 90.0, ..Default::default() },
+                rotation: Rotation {
+                    yaw: 90.0,
+                    ..Default::default()
+                },
                 ..Default::default()
             },
         )
@@ -273,13 +280,20 @@ mod tests {
 
     #[test]
     fn view_dir_round_trips() {
-        for d in [DVec3::new(0.0, 0.0, -1.0), DVec3::new(1.0, 2.0, -3.0), DVec3::new(-1.0, 0.5, 2.0)]
-        {
+        for d in [
+            DVec3::new(0.0, 0.0, -1.0),
+            DVec3::new(1.0, 2.0, -3.0),
+            DVec3::new(-1.0, 0.5, 2.0),
+        ] {
             let r = Rotation::from_view_dir(d).unwrap();
             let e = -r.matrix().z_axis;
             assert!((e - d.normalize()).length() < 1e-12, "{d:?} → {e:?}");
         }
         assert!(Rotation::from_view_dir(DVec3::ZERO).is_err());
-        assert!(Rotation::from_view_dir(DVec3::new(0.0, 0.0, -1.0)).unwrap().is_identity());
+        assert!(
+            Rotation::from_view_dir(DVec3::new(0.0, 0.0, -1.0))
+                .unwrap()
+                .is_identity()
+        );
     }
 }

@@ -34,7 +34,12 @@ fn patchwork() -> Volume {
     Volume::new(dims, data).unwrap()
 }
 
-fn rotated(vol: &Volume, readings: ReportReadings, rotation: Rotation, method: Method) -> Rendering {
+fn rotated(
+    vol: &Volume,
+    readings: ReportReadings,
+    rotation: Rotation,
+    method: Method,
+) -> Rendering {
     render_rotated(
         vol,
         &RotatedOptions {
@@ -101,7 +106,11 @@ fn dihedral(rows: usize, cols: usize, v: &[f64]) -> Vec<(usize, usize, Vec<f64>)
     for transpose in [false, true] {
         for flip_r in [false, true] {
             for flip_c in [false, true] {
-                let (nr, nc) = if transpose { (cols, rows) } else { (rows, cols) };
+                let (nr, nc) = if transpose {
+                    (cols, rows)
+                } else {
+                    (rows, cols)
+                };
                 let mut w = vec![0.0; rows * cols];
                 for r in 0..nr {
                     for c in 0..nc {
@@ -140,12 +149,54 @@ fn quarter_turns_equal_the_other_axis_views_up_to_flip_or_transposition() {
     // the stated tolerance of `exact` at 90° is therefore zero.
     let vol = patchwork();
     let turns = [
-        (Rotation { yaw: 90.0, ..Default::default() }, Axis::X, false),
-        (Rotation { yaw: -90.0, ..Default::default() }, Axis::X, true),
-        (Rotation { yaw: 180.0, ..Default::default() }, Axis::Z, true),
-        (Rotation { pitch: 90.0, ..Default::default() }, Axis::Y, true),
-        (Rotation { pitch: -90.0, ..Default::default() }, Axis::Y, false),
-        (Rotation { roll: 90.0, ..Default::default() }, Axis::Z, false),
+        (
+            Rotation {
+                yaw: 90.0,
+                ..Default::default()
+            },
+            Axis::X,
+            false,
+        ),
+        (
+            Rotation {
+                yaw: -90.0,
+                ..Default::default()
+            },
+            Axis::X,
+            true,
+        ),
+        (
+            Rotation {
+                yaw: 180.0,
+                ..Default::default()
+            },
+            Axis::Z,
+            true,
+        ),
+        (
+            Rotation {
+                pitch: 90.0,
+                ..Default::default()
+            },
+            Axis::Y,
+            true,
+        ),
+        (
+            Rotation {
+                pitch: -90.0,
+                ..Default::default()
+            },
+            Axis::Y,
+            false,
+        ),
+        (
+            Rotation {
+                roll: 90.0,
+                ..Default::default()
+            },
+            Axis::Z,
+            false,
+        ),
     ];
     for r in readings_to_try() {
         for (rotation, ax, reversed) in turns {
@@ -181,7 +232,11 @@ fn exact_and_nearest_agree_as_sampling_is_refined() {
         planes: PlaneCount::Fractional,
         ..Default::default()
     };
-    let rotation = Rotation { yaw: 33.0, pitch: 21.0, roll: 10.0 };
+    let rotation = Rotation {
+        yaw: 33.0,
+        pitch: 21.0,
+        roll: 10.0,
+    };
     let mut stats = Vec::new();
     for (ray_spacing, oversample) in [(1.0, 1), (0.5, 2), (0.25, 4)] {
         let options = |method| RotatedOptions {
@@ -206,7 +261,9 @@ fn exact_and_nearest_agree_as_sampling_is_refined() {
             .map(|(x, y)| (x - y).abs())
             .fold(0.0, f64::max);
         let level = exact.intensity.iter().sum::<f64>() / exact.intensity.len() as f64;
-        eprintln!("ray spacing {ray_spacing}, oversample {oversample}: mean |Δ| {mean:.4}, max |Δ| {max:.3}, mean level {level:.3}");
+        eprintln!(
+            "ray spacing {ray_spacing}, oversample {oversample}: mean |Δ| {mean:.4}, max |Δ| {max:.3}, mean level {level:.3}"
+        );
         stats.push((mean, max));
     }
     for w in stats.windows(2) {
@@ -229,7 +286,10 @@ fn separate_light_at_the_eye_is_the_chapter_3_render_with_return_attenuation() {
                 ..Default::default()
             };
             let reference = axis(&vol, r, Axis::Z, false);
-            for phase in [PhaseFunction::Isotropic, PhaseFunction::HenyeyGreenstein { g: 0.0 }] {
+            for phase in [
+                PhaseFunction::Isotropic,
+                PhaseFunction::HenyeyGreenstein { g: 0.0 },
+            ] {
                 for method in [Method::Exact, Method::Nearest] {
                     let got = render_rotated(
                         &vol,
@@ -321,14 +381,26 @@ fn bad_views_are_errors() {
         )
         .is_err()
     };
-    assert!(bad(ViewSetup { ray_spacing: 0.0, ..Default::default() }));
-    assert!(bad(ViewSetup { spacing: DVec3::new(1.0, -1.0, 1.0), ..Default::default() }));
     assert!(bad(ViewSetup {
-        rotation: Rotation { yaw: f64::NAN, ..Default::default() },
+        ray_spacing: 0.0,
+        ..Default::default()
+    }));
+    assert!(bad(ViewSetup {
+        spacing: DVec3::new(1.0, -1.0, 1.0),
+        ..Default::default()
+    }));
+    assert!(bad(ViewSetup {
+        rotation: Rotation {
+            yaw: f64::NAN,
+            ..Default::default()
+        },
         ..Default::default()
     }));
     let zero_light = RotatedOptions {
-        light: Some(Light { toward: DVec3::ZERO, phase: PhaseFunction::Isotropic }),
+        light: Some(Light {
+            toward: DVec3::ZERO,
+            phase: PhaseFunction::Isotropic,
+        }),
         ..Default::default()
     };
     assert!(render_rotated(&vol, &zero_light).is_err());

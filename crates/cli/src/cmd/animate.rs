@@ -25,9 +25,9 @@ use std::path::{Path, PathBuf};
 use anyhow::{Context, bail};
 use rayon::prelude::*;
 use volume::display::{self, DisplayImage};
+use volume::open::BoxedSource;
 use volume::raw::RawReader;
 use volume::sequence::{self, ByteWindow};
-use volume::open::BoxedSource;
 
 use super::volume::{self as volume_cmd, VolumeArgs};
 use crate::output::{self, Destination, StreamSummary};
@@ -70,7 +70,10 @@ fn movie_kind(path: &Path) -> anyhow::Result<MovieKind> {
     let text = path.to_string_lossy();
     if let Some(p) = sequence::numbered_pattern(&text) {
         if output::extension(path) != "png" {
-            bail!("{}: a numbered frame pattern must end in .png", path.display());
+            bail!(
+                "{}: a numbered frame pattern must end in .png",
+                path.display()
+            );
         }
         return Ok(MovieKind::Pngs(p));
     }
@@ -165,7 +168,9 @@ fn parse_range(text: &str, total: usize) -> anyhow::Result<std::ops::Range<usize
     };
     let (a, b) = (num(a, 0)?, num(b, total)?);
     if a >= b || b > total {
-        bail!("--frames {text:?}: the sequence has {total} frames (0..{total}); need A < B ≤ {total}");
+        bail!(
+            "--frames {text:?}: the sequence has {total} frames (0..{total}); need A < B ≤ {total}"
+        );
     }
     Ok(a..b)
 }
@@ -288,7 +293,12 @@ impl Movie {
     }
 
     fn open(&mut self, w: usize, h: usize) -> anyhow::Result<()> {
-        let too_big = || anyhow::anyhow!("{}: a {w}×{h} frame is too large for a GIF", self.path.display());
+        let too_big = || {
+            anyhow::anyhow!(
+                "{}: a {w}×{h} frame is too large for a GIF",
+                self.path.display()
+            )
+        };
         self.sink = Some(match &self.kind {
             MovieKind::Gif => {
                 let out = self.dest.create()?;
@@ -319,7 +329,13 @@ impl Movie {
                     out,
                 )
             }
-            MovieKind::Tek => Sink::Tek(self.dest.create()?, StreamSummary { bytes: 0, commands: 0 }),
+            MovieKind::Tek => Sink::Tek(
+                self.dest.create()?,
+                StreamSummary {
+                    bytes: 0,
+                    commands: 0,
+                },
+            ),
             MovieKind::Pngs(_) => Sink::Pngs,
         });
         self.size = Some((w, h));
@@ -366,7 +382,9 @@ impl Movie {
                 summary.commands += stats.commands;
             }
             Some(Sink::Pngs) => {
-                let MovieKind::Pngs(p) = &self.kind else { unreachable!("sink matches kind") };
+                let MovieKind::Pngs(p) = &self.kind else {
+                    unreachable!("sink matches kind")
+                };
                 let path = PathBuf::from(sequence::fill_pattern(p, n));
                 if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                     std::fs::create_dir_all(dir)
@@ -488,7 +506,8 @@ fn assemble(args: &AnimateArgs) -> anyhow::Result<()> {
     }
     sequence::sort_natural(&mut parts);
     let kind = movie_kind(out_path)?;
-    let read = |p: &PathBuf| std::fs::read(p).with_context(|| format!("cannot read {}", p.display()));
+    let read =
+        |p: &PathBuf| std::fs::read(p).with_context(|| format!("cannot read {}", p.display()));
     let blobs: Vec<Vec<u8>> = parts.iter().map(read).collect::<anyhow::Result<_>>()?;
     let joined = match kind {
         MovieKind::Gif => crate::movie::join_gif(&parts, &blobs)?,

@@ -177,7 +177,12 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     step(
         dir,
         "Ch. 5.2: the plume seen from yaw 35, pitch 25 (rays through the lattice, 3-D DDA)",
-        &[&["volume"], &plume[..], &["--rotate", "35,25", "-o", "plume_rotated.png"]].concat(),
+        &[
+            &["volume"],
+            &plume[..],
+            &["--rotate", "35,25", "-o", "plume_rotated.png"],
+        ]
+        .concat(),
     )?;
     step(
         dir,
@@ -185,7 +190,14 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         &[
             &["volume"],
             &plume[..],
-            &["--rotate", "20,10", "--light", "1,0.3,-0.2", "-o", "plume_lit.png"],
+            &[
+                "--rotate",
+                "20,10",
+                "--light",
+                "1,0.3,-0.2",
+                "-o",
+                "plume_lit.png",
+            ],
         ]
         .concat(),
     )?;

@@ -6,13 +6,13 @@
 use anyhow::{Context, bail};
 use clap::ValueEnum;
 use glam::DVec3;
+use volume::Volume;
 use volume::model::ReportReadings;
 use volume::phase::PhaseFunction;
 use volume::render::Rendering;
-use volume::rotated::{Light, Method, MarchStats, RotatedOptions, render_rotated_with_stats};
+use volume::rotated::{Light, MarchStats, Method, RotatedOptions, render_rotated_with_stats};
 use volume::source::PlaneSource;
 use volume::view::{Rotation, ViewSetup};
-use volume::Volume;
 
 /// Rotated views and a separate light (report Ch. 5.2).
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -89,9 +89,19 @@ fn numbers(s: &str) -> Result<Vec<f64>, String> {
 fn parse_rotation(s: &str) -> Result<Rotation, String> {
     let v = numbers(s)?;
     match v.as_slice() {
-        [yaw, pitch] => Ok(Rotation { yaw: *yaw, pitch: *pitch, roll: 0.0 }),
-        [yaw, pitch, roll] => Ok(Rotation { yaw: *yaw, pitch: *pitch, roll: *roll }),
-        _ => Err(format!("{s:?}: expected YAW,PITCH or YAW,PITCH,ROLL in degrees")),
+        [yaw, pitch] => Ok(Rotation {
+            yaw: *yaw,
+            pitch: *pitch,
+            roll: 0.0,
+        }),
+        [yaw, pitch, roll] => Ok(Rotation {
+            yaw: *yaw,
+            pitch: *pitch,
+            roll: *roll,
+        }),
+        _ => Err(format!(
+            "{s:?}: expected YAW,PITCH or YAW,PITCH,ROLL in degrees"
+        )),
     }
 }
 
@@ -134,7 +144,9 @@ impl ViewFlags {
                 let v = numbers(s).map_err(anyhow::Error::msg)?;
                 match v.as_slice() {
                     [x, y, z] if *x > 0.0 && *y > 0.0 && *z > 0.0 => DVec3::new(*x, *y, *z),
-                    _ => bail!("--spacing {s:?}: expected three positive numbers SX,SY,SZ or `file`"),
+                    _ => {
+                        bail!("--spacing {s:?}: expected three positive numbers SX,SY,SZ or `file`")
+                    }
                 }
             }
         };
@@ -143,9 +155,9 @@ impl ViewFlags {
                 bail!("--g {g} needs --phase hg (isotropic scattering has no asymmetry)")
             }
             (Some(PhaseArg::Isotropic), _) | (None, None) => PhaseFunction::Isotropic,
-            (Some(PhaseArg::Hg), g) | (None, g @ Some(_)) => {
-                PhaseFunction::HenyeyGreenstein { g: g.unwrap_or(0.0) }
-            }
+            (Some(PhaseArg::Hg), g) | (None, g @ Some(_)) => PhaseFunction::HenyeyGreenstein {
+                g: g.unwrap_or(0.0),
+            },
         };
         if (self.phase.is_some() || self.g.is_some()) && self.light.is_none() {
             bail!("--phase and --g apply to a separate light: give --light X,Y,Z");
