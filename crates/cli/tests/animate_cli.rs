@@ -288,17 +288,20 @@ fn peak_mib(stderr: &str) -> f64 {
         .unwrap()
 }
 
-/// Peak memory of a 150³ synthetic movie: rendering 20 frames must not need more than
-/// rendering 4 beyond allocator noise (a whole movie in memory would add 16 × 13.5 MB).
+/// Peak memory of the 150³ × 20 synthetic movie rendered one frame at a time
+/// (`RAYON_NUM_THREADS=1`, so the peaks of concurrent frames cannot coincide by chance): all 20
+/// frames must need no more than the first 3, beyond allocator noise. A movie kept in memory would
+/// add 17 frames of volume (13.5 MB each).
 const MEMORY_SLACK_MIB: f64 = 8.0;
 
 #[test]
 fn peak_memory_does_not_grow_with_the_frame_count() {
     let dir = Scratch::new("memory");
     let run = |frames: &str, out: &str| {
-        let s = ok(
-            &dir,
-            &[
+        let result = std::process::Command::new(env!("CARGO_BIN_EXE_tunnelvis"))
+            .current_dir(&dir.0)
+            .env("RAYON_NUM_THREADS", "1")
+            .args([
                 "animate",
                 "--synthetic",
                 "sphere",
@@ -310,15 +313,18 @@ fn peak_memory_does_not_grow_with_the_frame_count() {
                 frames,
                 "-o",
                 out,
-            ],
-        );
-        eprintln!("{s}");
-        peak_mib(&s)
+            ])
+            .output()
+            .expect("run tunnelvis");
+        let stderr = String::from_utf8_lossy(&result.stderr).into_owned();
+        assert!(result.status.success(), "{stderr}");
+        eprintln!("{stderr}");
+        peak_mib(&stderr)
     };
-    let few = run("0..4", "few.gif");
+    let few = run("0..3", "few.gif");
     let all = run("0..20", "all.gif");
     assert!(
         all <= few + MEMORY_SLACK_MIB,
-        "peak {all} MiB for 20 frames vs {few} MiB for 4"
+        "peak {all} MiB for 20 frames vs {few} MiB for 3"
     );
 }

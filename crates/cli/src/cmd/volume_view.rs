@@ -120,6 +120,8 @@ impl ViewFlags {
         self.rotate.is_some()
             || self.view_dir.is_some()
             || self.light.is_some()
+            || self.phase.is_some()
+            || self.g.is_some()
             || self.spacing.is_some()
             || self.method != MethodArg::Exact
             || self.ray_spacing != 1.0
