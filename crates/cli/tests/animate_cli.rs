@@ -56,12 +56,9 @@ fn frames_come_in_natural_order_and_equal_single_volume_renders() {
         ok(&dir, &args);
         for (place, name) in ["f1.raw", "f2.raw", "f3.raw", "f10.raw"].iter().enumerate() {
             let single = format!("single-{place}.png");
-            let mut a = vec!["volume", &*format!("in/{name}"), "-o", &single]
-                .iter()
-                .map(|s| s.to_string())
-                .collect::<Vec<_>>();
-            a.extend(view.iter().map(|s| s.to_string()));
-            let a: Vec<&str> = a.iter().map(|s| s.as_str()).collect();
+            let input_path = format!("in/{name}");
+            let mut a = vec!["volume", input_path.as_str(), "-o", single.as_str()];
+            a.extend(view);
             ok(&dir, &a);
             assert_eq!(
                 read(&dir, &format!("out/{place:04}.png")),

@@ -172,7 +172,7 @@ mod tests {
         assert_eq!(f.incoming[3 + 4 * 2], 1.0);
         for i in 0..3 {
             assert_eq!(f.incoming[i + 4 * 2], 0.0);
-            assert_eq!(f.incoming[i + 4 * 1], 1.0);
+            assert_eq!(f.incoming[i + 4], 1.0);
         }
     }
 }
