@@ -5,6 +5,7 @@ use clap::{Parser, Subcommand};
 
 mod cmd;
 mod live;
+mod movie;
 mod pressure_input;
 // Shared by every writer; parts are unused until each command is moved onto it (issue 8).
 #[allow(dead_code)]
@@ -43,6 +44,9 @@ enum Command {
     /// Print what a file holds (format, layout, blocks, dimensions, arrays with value ranges) as
     /// `key: value` lines or JSON.
     Info(cmd::info::InfoArgs),
+    /// Render a time sequence of volumes as a movie (report Ch. 5.3): GIF, APNG, numbered PNGs
+    /// or a .tek stream with a PAGE before each frame.
+    Animate(cmd::animate::AnimateArgs),
     /// Emulate a Tektronix 4115B: decode a .tek stream and save the screen as PNG.
     View(cmd::view::ViewArgs),
     /// List the commands of a .tek stream, one per line.
@@ -63,6 +67,7 @@ fn main() -> std::process::ExitCode {
         Command::Refine(a) => cmd::refine::run(a),
         Command::Contour(a) => cmd::contour::run(a),
         Command::Volume(a) => cmd::volume::run(a),
+        Command::Animate(a) => cmd::animate::run(a),
         Command::View(a) => cmd::view::run(a),
         Command::Convert(a) => cmd::convert::run(a),
         Command::Info(a) => cmd::info::run(a),

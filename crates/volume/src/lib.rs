@@ -13,6 +13,12 @@
 //! | [`particles`] | Eq. 3.1–3.3, the closed form R(N), the exact column monoid [`ColumnSegment`] |
 //! | [`obstacle`] | S → T → facets → β → Torrance–Sparrow, streamed with five rows ([`ObstacleShader`]) |
 //! | [`render`] | the streamed front-to-back renderer: driver (`render`), display frame (`render::frame`), column kernel (`render::kernel`) |
+//! | [`view`] | Ch. 5.2 viewing geometry: yaw/pitch/roll or a view direction, spacing, the picture grid |
+//! | [`dda`] | the 3-D DDA: cubes a ray crosses and the length inside each |
+//! | [`rotated`] | Ch. 5.2 rotated views, methods `exact` (DDA, fractional plane rule) and `nearest` |
+//! | [`lighting`] | Ch. 5.2 case 2: the light reaching every cube from a separate source, shadows |
+//! | [`sequence`] | Ch. 5.3 time sequences: frames from a directory, glob or numbered pattern, natural order |
+//! | [`phase`] | isotropic and Henyey–Greenstein phase functions for single scattering |
 //! | [`source`] | [`Dims`], [`PlaneSource`], in-memory [`Volume`], mask/threshold obstacles, Ch. 5.1 packing |
 //! | [`open`](mod@open) | [`open::open`](fn@open::open): format detection, density and mask arrays, sentinel, threshold, packing → one [`open::BoxedSource`] |
 //! | [`raw`] | the report's raw file (i fastest), f32/u8/u16, either byte order, streamed |
@@ -35,19 +41,25 @@
 //! assert_eq!(scene.items.len(), 1);
 //! ```
 
+pub mod dda;
 pub mod display;
 pub mod error;
+pub mod lighting;
 pub mod model;
 pub mod obstacle;
 pub mod open;
 pub mod particles;
+pub mod phase;
 pub mod plot3d;
 pub mod raw;
 pub mod render;
 pub mod resample;
+pub mod rotated;
 pub mod samples;
+pub mod sequence;
 pub mod source;
 pub mod synthetic;
+pub mod view;
 pub mod vti;
 pub mod vti_writer;
 pub mod vtk_legacy;

@@ -10,6 +10,8 @@
 //! 1. the report's Ch. 3–4 picture: a 150³ synthetic smoke plume past a solid sphere, as PNG
 //!    (450×450, 3×3-pixel display units), as a 4115 stream painted with RUNLENGTH WRITE 50 display
 //!    units per command, and that stream decoded by the emulator (checked against the direct render);
+//!    the plume from a turned eye and lit from the side with shadows (Ch. 5.2), and the smoke
+//!    advancing as a looping GIF (Ch. 5.3, `tunnelvis animate`);
 //! 2. the real kitchen CFD volume (pollutant with a solid counter and hood);
 //! 3. the ONERA M6 upper-surface taps gridded by Akima (Ch. 2.1) and refined by splines + Coons
 //!    (Ch. 2.2) to CSV grids;
@@ -66,6 +68,7 @@ enum StepCommand {
     Refine(super::refine::RefineArgs),
     Contour(super::contour::ContourArgs),
     Volume(super::volume::VolumeArgs),
+    Animate(super::animate::AnimateArgs),
     View(super::view::ViewArgs),
     Transcript(super::transcript::TranscriptArgs),
     Mesh(super::mesh::MeshArgs),
@@ -84,6 +87,7 @@ fn step(dir: &Path, what: &str, args: &[&str]) -> anyhow::Result<()> {
         StepCommand::Refine(a) => super::refine::run(a),
         StepCommand::Contour(a) => super::contour::run(a),
         StepCommand::Volume(a) => super::volume::run(a),
+        StepCommand::Animate(a) => super::animate::run(a),
         StepCommand::View(a) => super::view::run(a),
         StepCommand::Transcript(a) => transcript_to_file(a),
         StepCommand::Mesh(a) => super::mesh::run(a),
@@ -224,6 +228,45 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
             &["volume"],
             &plume[..],
             &["--screen", "-o", "plume_direct_screen.png"],
+        ]
+        .concat(),
+    )?;
+    // Ch. 5.2: the eye turned about the volume, and a separate light casting shadows.
+    step(
+        dir,
+        "Ch. 5.2: the plume seen from yaw 35, pitch 25 (rays through the lattice, 3-D DDA)",
+        &[
+            &["volume"],
+            &plume[..],
+            &["--rotate", "35,25", "-o", "plume_rotated.png"],
+        ]
+        .concat(),
+    )?;
+    step(
+        dir,
+        "Ch. 5.2: lit from the side (+i, a little toward the eye): the sphere shadows the smoke",
+        &[
+            &["volume"],
+            &plume[..],
+            &[
+                "--rotate",
+                "20,10",
+                "--light",
+                "1,0.3,-0.2",
+                "-o",
+                "plume_lit.png",
+            ],
+        ]
+        .concat(),
+    )?;
+    // Ch. 5.3: the smoke advancing as a movie.
+    step(
+        dir,
+        "Ch. 5.3: the plume's time axis, 20 frames at 16 frames/s, looping GIF",
+        &[
+            &["animate"],
+            &plume[..],
+            &["--frame-count", "20", "--zoom", "2", "-o", "plume.gif"],
         ]
         .concat(),
     )?;
@@ -446,12 +489,13 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     }
 
     eprintln!(
-        "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/kitchen.png, {0}/combustor.png, {0}/onera_cp.png, \
+        "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/plume_rotated.png, \
+         {0}/plume_lit.png, {0}/plume.gif, {0}/kitchen.png, {0}/combustor.png, {0}/onera_cp.png, \
          {0}/onera_cp.svg, {0}/onera_cp_screen.png; \
          the grids are {0}/onera_grid.csv and {0}/onera_fine.csv.\n\
          Hidden-line meshes: {0}/onera_mesh_above.png and {0}/onera_mesh_below.png (also .svg, \
          .hardware.tek, .software.tek and the emulator's _screen.png).\n\
-         Not built yet (later issues): rotated views.",
+         Not built yet (later issues): MPI scale-out.",
         dir.display()
     );
     Ok(())

@@ -1,5 +1,6 @@
 //! One module per subcommand; each exports an `Args` struct (clap) and `run`.
 
+pub mod animate;
 pub mod contour;
 pub mod convert;
 pub mod demo;
@@ -13,3 +14,4 @@ pub mod term;
 pub mod transcript;
 pub mod view;
 pub mod volume;
+pub mod volume_view;

@@ -19,7 +19,7 @@ use volume::Dims;
 use volume::display::{self, BitDepth, DisplayImage, Placement};
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
 use volume::open::{BoxedSource, MaskSource, OpenOptions};
-use volume::raw::{Endian, SampleType};
+use volume::raw::{Endian, RawFormat, SampleType};
 use volume::render::{Axis, RenderOptions, Rendering, ViewAxis, render_source};
 use volume::source::PlaneSource;
 use volume::synthetic::{Body, PlumeParams};
@@ -27,7 +27,7 @@ use volume::synthetic::{Body, PlumeParams};
 use crate::output::{self, Destination, StreamSummary};
 
 /// Arguments of `tunnelvis volume`.
-#[derive(clap::Args, Debug)]
+#[derive(clap::Args, Debug, Clone)]
 pub struct VolumeArgs {
     /// Density volume: raw samples (needs --dims), `.vtk` (legacy) or `.vti` (XML ImageData).
     /// Omit it with --synthetic.
@@ -84,6 +84,10 @@ pub struct VolumeArgs {
     /// Seed of the synthetic plume.
     #[arg(long, default_value_t = 1985)]
     pub seed: u64,
+    /// Time of the synthetic plume as a fraction (0, 1] of its full release (Ch. 5.3: the
+    /// smoke advancing; `animate --synthetic` renders frame f of F at (f + 1)/F).
+    #[arg(long, default_value_t = 1.0)]
+    pub advance: f64,
     /// α, reflection coefficient of one plane (report: 0.005).
     #[arg(long, default_value_t = 0.005)]
     pub alpha: f64,
@@ -159,6 +163,9 @@ pub struct VolumeArgs {
     /// PLOT3D input (a grid with --q or --function) and resampling flags.
     #[command(flatten)]
     pub plot3d: crate::cmd::plot3d_input::Plot3dArgs,
+    /// Rotated views and a separate light (report Ch. 5.2).
+    #[command(flatten)]
+    pub chapter5: super::volume_view::ViewFlags,
 }
 
 /// Raw sample type.
@@ -352,7 +359,7 @@ impl VolumeArgs {
 }
 
 /// The library's open options for these flags.
-fn open_options(args: &VolumeArgs) -> OpenOptions {
+pub(crate) fn open_options(args: &VolumeArgs) -> OpenOptions {
     OpenOptions {
         format: None,
         dims: args.dims,
@@ -380,7 +387,7 @@ fn open_options(args: &VolumeArgs) -> OpenOptions {
 
 /// Build the plane source the flags describe: `volume::open` for a file, the plume composed
 /// with the same adapters for `--synthetic`.
-fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
+pub(crate) fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
     let options = open_options(args);
     if args.obstacle.is_some() && args.obstacle_array.is_some() {
         bail!("give either --obstacle FILE or --obstacle-array NAME, not both");
@@ -395,6 +402,7 @@ fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
         let params = PlumeParams {
             size: args.size,
             seed: args.seed,
+            advance: args.advance,
             body: match body {
                 BodyArg::Sphere => Body::Sphere,
                 BodyArg::Cylinder => Body::Cylinder,
@@ -523,6 +531,12 @@ fn check_output_and_flags(args: &VolumeArgs) -> anyhow::Result<(String, Destinat
         // `.tek` to a file, standard output or a port
         path => ("tek".to_string(), Destination::for_tek(path, &args.serial)?),
     };
+    check_flags(args, &ext)?;
+    Ok((ext, destination))
+}
+
+/// The flag combinations that depend on the output type (`png` or `tek`).
+pub(crate) fn check_flags(args: &VolumeArgs, ext: &str) -> anyhow::Result<()> {
     if ext == "tek" && args.screen {
         bail!("--screen applies to .png output (a .tek stream always paints the whole screen)");
     }
@@ -532,7 +546,180 @@ fn check_output_and_flags(args: &VolumeArgs) -> anyhow::Result<(String, Destinat
             args.bits
         );
     }
-    Ok((ext, destination))
+    Ok(())
+}
+
+/// The raw sample format of the flags (one frame of a multi-frame raw file in `animate`).
+pub(crate) fn raw_format(args: &VolumeArgs) -> RawFormat {
+    let o = open_options(args);
+    RawFormat {
+        sample: o.sample,
+        endian: o.endian,
+        obstacle_sentinel: o.sentinel,
+        clamp_negative: o.clamp_negative,
+    }
+}
+
+/// The file's own voxel spacing for `--spacing file` (VTK legacy: the axis steps, which must be
+/// uniform; `.vti`: its Spacing), times the pack factor.
+fn file_spacing(args: &VolumeArgs) -> anyhow::Result<glam::DVec3> {
+    let input = args
+        .input
+        .as_ref()
+        .context("--spacing file needs an input file (VTK legacy or .vti)")?;
+    let s = match output::extension(input).as_str() {
+        "vti" => {
+            let img = volume::vti::read_vti(
+                input,
+                &volume::vti::ArraySelection {
+                    name: args.array.clone(),
+                    clamp_negative: true,
+                },
+            )?;
+            img.spacing
+        }
+        "vtk" => {
+            let grid = volume::vtk_legacy::read_vtk_legacy(input, &[])?;
+            let mut s = [1.0; 3];
+            for (a, axis) in grid.axes.iter().enumerate() {
+                if axis.len() >= 2 {
+                    let step = axis[1] - axis[0];
+                    let uniform = axis
+                        .windows(2)
+                        .all(|w| ((w[1] - w[0]) - step).abs() <= SPACING_UNIFORMITY * step.abs());
+                    if !uniform {
+                        bail!(
+                            "{}: axis {a} is not uniformly spaced; give --spacing SX,SY,SZ",
+                            input.display()
+                        );
+                    }
+                    s[a] = step.abs();
+                }
+            }
+            s
+        }
+        _ => bail!(
+            "{}: --spacing file needs a VTK file; a raw file has no spacing (give SX,SY,SZ)",
+            input.display()
+        ),
+    };
+    Ok(glam::DVec3::from_array(s) * args.pack.max(1) as f64)
+}
+
+/// Relative difference of axis steps still read as one spacing (coordinates printed with 6–8
+/// significant digits).
+const SPACING_UNIFORMITY: f64 = 1e-5;
+
+/// The picture's display units (width, height on screen) for these flags, known before the
+/// render: the rotated grid of Ch. 5.2 or the axis view's frame.
+pub(crate) fn picture_size(args: &VolumeArgs, dims: Dims) -> anyhow::Result<(usize, usize)> {
+    let readings = args.readings();
+    let (rows, cols) = if args.chapter5.active() {
+        let options = args.chapter5.options(readings, || file_spacing(args))?;
+        let grid = volume::view::ViewGrid::new(dims, &options.view)?;
+        (grid.rows, grid.cols)
+    } else {
+        let (rows, cols, _) = volume::render::display_shape(dims, args.view_axis);
+        (rows, cols)
+    };
+    Ok(display::display_size(rows, cols, readings.orientation))
+}
+
+/// Fail before the render if the picture cannot be written as `ext` at this zoom.
+pub(crate) fn check_picture(args: &VolumeArgs, dims: Dims, ext: &str) -> anyhow::Result<()> {
+    let (width, height) = picture_size(args, dims)?;
+    if ext == "png" && !args.screen {
+        display::viewport_pixels(width, height, args.zoom)?;
+    } else {
+        display::check_fits_screen(width, height, args.zoom)?;
+    }
+    Ok(())
+}
+
+/// Render one volume with these flags: the screen image and the summary line. The rotated /
+/// lit renderer (Ch. 5.2) runs when any of its flags is given, else the streamed axis renderer.
+pub(crate) fn render_image(
+    args: &VolumeArgs,
+    mut source: BoxedSource,
+    progress: bool,
+) -> anyhow::Result<(DisplayImage, String)> {
+    let readings = args.readings();
+    readings.validate()?;
+    let dims = source.dims();
+    let start = std::time::Instant::now();
+    let (rendering, rate) = if args.chapter5.active() {
+        let options = args.chapter5.options(readings, || file_spacing(args))?;
+        let (rendering, stats) = super::volume_view::render(source.as_mut(), &options)?;
+        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+        let rate = format!(
+            "{:.1} M samples/s over {} rays",
+            stats.samples as f64 / seconds / 1e6,
+            stats.rays
+        );
+        (rendering, rate)
+    } else {
+        let options = RenderOptions {
+            readings,
+            view: args.view_axis,
+            ..Default::default()
+        };
+        let rendering = if progress {
+            render_with_progress(source.as_mut(), &options)?
+        } else {
+            render_source(source.as_mut(), &options, &mut |_, _| {})?
+        };
+        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+        let rate = format!("{:.1} Mvoxel/s", dims.len() as f64 / seconds / 1e6);
+        (rendering, rate)
+    };
+    let seconds = start.elapsed().as_secs_f64();
+    let image = DisplayImage::from_rendering(&rendering);
+    let solid = rendering
+        .surface
+        .iter()
+        .filter(|&&s| s != volume::obstacle::NO_SURFACE)
+        .count();
+    let summary = format!(
+        "volume {}×{}×{}: {} display units, {} on an obstacle, rendered in {:.3} s ({rate})",
+        dims.nx,
+        dims.ny,
+        dims.nz,
+        image.width * image.height,
+        solid,
+        seconds,
+    );
+    Ok((image, summary))
+}
+
+/// Where the flags place the raster on the screen.
+pub(crate) fn placement(args: &VolumeArgs) -> Placement {
+    match args.placement {
+        PlacementArg::Centre => Placement::Centred,
+        PlacementArg::LowerLeft => Placement::LowerLeft,
+    }
+}
+
+/// Write `image` as `tunnelvis volume -o X.png` does (the viewport, or --screen).
+pub(crate) fn write_png_output(
+    args: &VolumeArgs,
+    image: &DisplayImage,
+    destination: &Destination,
+) -> anyhow::Result<()> {
+    if args.screen {
+        let scene = display::to_scene(image, args.zoom, placement(args))?;
+        let rgb = scene.render_rgb();
+        output::write_with(destination, |w| output::encode_png(&rgb, w))?;
+    } else {
+        let depth = if args.bits == 16 {
+            BitDepth::Sixteen
+        } else {
+            BitDepth::Eight
+        };
+        output::write_with(destination, |w| {
+            Ok(display::encode_png(image, args.zoom, depth, w)?)
+        })?;
+    }
+    Ok(())
 }
 
 /// Run `tunnelvis volume`.
@@ -540,59 +727,15 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
     let (ext, destination) = check_output_and_flags(&args)?;
     let readings = args.readings();
     readings.validate()?;
-    let options = RenderOptions {
-        readings,
-        view: args.view_axis,
-        ..Default::default()
-    };
-    let mut source = open_source(&args)?;
+    let source = open_source(&args)?;
     let dims = source.dims();
     // The picture's size is known before the render: fail now, not after it.
-    let (rows, cols, _) = volume::render::display_shape(dims, args.view_axis);
-    let (width, height) = display::display_size(rows, cols, readings.orientation);
-    if ext == "png" && !args.screen {
-        display::viewport_pixels(width, height, args.zoom)?;
-    } else {
-        display::check_fits_screen(width, height, args.zoom)?;
-    }
-    let start = std::time::Instant::now();
-    let rendering = render_with_progress(source.as_mut(), &options)?;
-    let seconds = start.elapsed().as_secs_f64();
-    let image = DisplayImage::from_rendering(&rendering);
-    let placement = match args.placement {
-        PlacementArg::Centre => Placement::Centred,
-        PlacementArg::LowerLeft => Placement::LowerLeft,
-    };
-    let solid = rendering
-        .surface
-        .iter()
-        .filter(|&&s| s != volume::obstacle::NO_SURFACE)
-        .count();
-    eprintln!(
-        "volume {}×{}×{}: {} display units, {} on an obstacle, rendered in {:.3} s ({:.1} Mvoxel/s)",
-        dims.nx,
-        dims.ny,
-        dims.nz,
-        image.width * image.height,
-        solid,
-        seconds,
-        dims.len() as f64 / seconds.max(1e-9) / 1e6
-    );
+    check_picture(&args, dims, &ext)?;
+    let (image, summary) = render_image(&args, source, true)?;
+    eprintln!("{summary}");
+    let placement = placement(&args);
     if ext == "png" {
-        if args.screen {
-            let scene = display::to_scene(&image, args.zoom, placement)?;
-            output::write_with(&destination, |w| output::encode_png(&scene.render_rgb(), w))?;
-        } else {
-            let depth = if args.bits == 16 {
-                BitDepth::Sixteen
-            } else {
-                BitDepth::Eight
-            };
-            output::write_with(&destination, |w| {
-                Ok(display::encode_png(&image, args.zoom, depth, w)?)
-            })?;
-        }
-        return Ok(());
+        return write_png_output(&args, &image, &destination);
     }
     let scene = display::to_scene(&image, args.zoom, placement)?;
     for choice in [RunlengthArg::Report, RunlengthArg::Rows, RunlengthArg::Auto] {
