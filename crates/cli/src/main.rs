@@ -6,10 +6,8 @@ use clap::{Parser, Subcommand};
 mod cmd;
 mod live;
 mod movie;
-mod pressure_input;
-// Shared by every writer; parts are unused until each command is moved onto it (issue 8).
-#[allow(dead_code)]
 mod output;
+mod pressure_input;
 mod serial_args;
 
 /// Wind-tunnel data to pictures: pressure-tap grids and particle-volume renders, written as PNG

@@ -102,6 +102,15 @@ impl Destination {
     pub fn create(&self) -> anyhow::Result<OutputWriter> {
         Ok(match self {
             Self::Stdout => OutputWriter::Stdout(BufWriter::with_capacity(1 << 16, io::stdout())),
+            // A device or pipe named by path (`/dev/null`, `/dev/stdout`, a FIFO) is written
+            // directly: renaming a temporary file over it would replace the device node.
+            Self::File(p) if fs::metadata(p).is_ok_and(|m| !m.is_file() && !m.is_dir()) => {
+                let file = fs::OpenOptions::new()
+                    .write(true)
+                    .open(p)
+                    .with_context(|| format!("cannot open {}", p.display()))?;
+                OutputWriter::Device(BufWriter::with_capacity(1 << 16, file), p.clone())
+            }
             Self::File(p) => OutputWriter::File(AtomicFile::create(p)?),
             Self::Port(s) => OutputWriter::Port(Box::new(PortWriter::open(s)?)),
         })
@@ -217,6 +226,8 @@ pub enum OutputWriter {
     Stdout(BufWriter<io::Stdout>),
     /// An atomic file.
     File(AtomicFile),
+    /// A device or pipe named by path, written in place.
+    Device(BufWriter<File>, PathBuf),
     /// A serial port.
     Port(Box<PortWriter>),
 }
@@ -227,6 +238,9 @@ impl OutputWriter {
         match self {
             Self::Stdout(mut w) => w.flush().context("cannot write to standard output"),
             Self::File(f) => f.commit(),
+            Self::Device(mut w, path) => w
+                .flush()
+                .with_context(|| format!("cannot write {}", path.display())),
             Self::Port(p) => p.finish(),
         }
     }
@@ -245,6 +259,7 @@ impl Write for OutputWriter {
         match self {
             Self::Stdout(w) => w.write(buf),
             Self::File(f) => f.write(buf),
+            Self::Device(w, _) => w.write(buf),
             Self::Port(p) => p.sender.write(buf),
         }
     }
@@ -252,6 +267,7 @@ impl Write for OutputWriter {
         match self {
             Self::Stdout(w) => w.write_all(buf),
             Self::File(f) => f.write_all(buf),
+            Self::Device(w, _) => w.write_all(buf),
             Self::Port(p) => p.sender.write_all(buf),
         }
     }
@@ -259,6 +275,7 @@ impl Write for OutputWriter {
         match self {
             Self::Stdout(w) => w.flush(),
             Self::File(f) => f.flush(),
+            Self::Device(w, _) => w.flush(),
             Self::Port(p) => p.sender.flush(),
         }
     }
@@ -296,11 +313,6 @@ impl AtomicFile {
             temp_path,
             writer: Some(BufWriter::with_capacity(1 << 16, file)),
         })
-    }
-
-    /// The path the file will have once committed.
-    pub fn path(&self) -> &Path {
-        &self.final_path
     }
 
     /// Flush, sync to disk and rename into place.
@@ -544,6 +556,27 @@ mod tests {
             "tek"
         );
         assert!(check_output(Path::new("-"), &["png"], None).is_err());
+    }
+
+    #[test]
+    #[cfg(target_os = "linux")]
+    fn a_device_is_written_in_place_never_replaced() {
+        // /dev/full stays the device (no temporary file renamed over it) and the write fails.
+        let dest = Destination::File(PathBuf::from("/dev/full"));
+        let err = write_with(&dest, |w| {
+            w.write_all(&[0u8; 1 << 17])?;
+            Ok(())
+        })
+        .unwrap_err();
+        assert!(format!("{err:#}").contains("/dev/full"), "{err:#}");
+        let meta = fs::metadata("/dev/full").unwrap();
+        assert!(!meta.is_file(), "/dev/full must still be a device");
+        // /dev/null accepts the bytes
+        write_with(&Destination::File(PathBuf::from("/dev/null")), |w| {
+            w.write_all(b"x")?;
+            Ok(())
+        })
+        .unwrap();
     }
 
     #[test]
