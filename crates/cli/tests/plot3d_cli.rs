@@ -159,6 +159,81 @@ fn combustor_renders_and_a_region_outside_the_grid_is_black() {
     assert!(img.get_pixel(20, 15).0[0] > 0);
 }
 
+/// A pixel region of the combustor picture against grey levels computed here, independently of
+/// the renderer, from the resampled lattice that `convert` writes (float32 LE, i fastest): along
+/// each +z column, N_k = s·D_k/a (fractional planes), R(N) = (1 − (1−α)^{2N})/(2 − α) (Eq. 3.2
+/// in closed form), I_t,k = I_t,k−1·(1 − R(N_k)) from I = 255 (Eq. 3.3), pixel = round(Σ I_r,k).
+#[test]
+fn combustor_pixel_region_matches_the_report_model_computed_by_hand() {
+    let dir = Scratch::new("combustor_region");
+    let png = dir.path("comb.png");
+    let raw = dir.path("comb.raw");
+    let (grid, solution) = (combustor("combxyz.bin"), combustor("combq.bin"));
+    let common = [
+        "--q",
+        &solution[..],
+        "--array",
+        "density",
+        "--resample",
+        "40,30,30",
+    ];
+    let mut render = vec!["volume", &grid[..]];
+    render.extend(common);
+    let png_s = png.to_str().unwrap().to_string();
+    render.extend([
+        "--fractional-planes",
+        "--density-scale",
+        "4",
+        "--zoom",
+        "1",
+        "--orientation",
+        "xy",
+        "-o",
+        &png_s,
+    ]);
+    run_ok(&render);
+    let mut convert = vec!["convert", &grid[..]];
+    convert.extend(common);
+    let raw_s = raw.to_str().unwrap().to_string();
+    convert.extend(["-o", &raw_s]);
+    run_ok(&convert);
+    let bytes = std::fs::read(&raw).unwrap();
+    let (nx, ny, nz) = (40usize, 30usize, 30usize);
+    assert_eq!(bytes.len(), nx * ny * nz * 4);
+    let d = |i: usize, j: usize, k: usize| {
+        let o = 4 * (i + nx * (j + ny * k));
+        f32::from_le_bytes(bytes[o..o + 4].try_into().unwrap())
+    };
+    let img = image::open(&png).unwrap().to_luma8();
+    let (alpha, scale) = (0.005f64, 4.0f64);
+    let mut lit = 0;
+    // a 6×6 block of columns in the middle of the flow
+    for i in 17..23 {
+        for j in 12..18 {
+            let mut transmitted = 255.0f64;
+            let mut reflected = 0.0f64;
+            for k in 0..nz {
+                let n = scale * f64::from(d(i, j, k)) / 1.0;
+                let r = (1.0 - (1.0 - alpha).powf(2.0 * n)) / (2.0 - alpha);
+                reflected += transmitted * r;
+                transmitted -= transmitted * r;
+            }
+            let expect = reflected.clamp(0.0, 255.0).round() as i32;
+            // orientation xy: i to the right, j up
+            let got = i32::from(img.get_pixel(i as u32, (ny - 1 - j) as u32).0[0]);
+            assert!(
+                (got - expect).abs() <= 1,
+                "column ({i}, {j}): picture {got}, computed {expect}"
+            );
+            lit += usize::from(expect > 0);
+        }
+    }
+    assert!(
+        lit > 30,
+        "the region lies in the flow ({lit} of 36 columns lit)"
+    );
+}
+
 fn identity_grid(layout: Layout, dims: [usize; 3]) -> (Vec<GridBlock>, Vec<SolutionBlock>) {
     let n = dims[0] * dims[1] * dims[2];
     let mut x = Vec::new();
