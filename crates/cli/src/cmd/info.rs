@@ -240,34 +240,71 @@ fn dims_lines(info: &mut Info, dims: &[[usize; 3]], blocks: &[usize]) {
     }
 }
 
+/// A PLOT3D solution or function file, as its header lines need it.
+struct ValuesFile<'a> {
+    path: &'a Path,
+    /// `q` or `function`: the key prefix when the file is shown beside its grid.
+    kind: &'a str,
+    dims: &'a [[usize; 3]],
+    layout: &'a plot3d::Layout,
+    surplus: u64,
+}
+
+impl ValuesFile<'_> {
+    /// The lines every values file prints (its name beside a grid, its layout, and its
+    /// dimensions when shown alone), after checking its blocks against the grid's; returns the
+    /// blocks selected by `--block`.
+    fn header_lines(
+        &self,
+        info: &mut Info,
+        args: &Plot3dArgs,
+        grid_dims: Option<&[[usize; 3]]>,
+    ) -> anyhow::Result<Vec<usize>> {
+        if let Some(g) = grid_dims
+            && self.dims != g
+        {
+            bail!(
+                "{} has blocks {:?}, the grid {g:?}: they do not describe the same grid",
+                self.path.display(),
+                self.dims
+            );
+        }
+        let prefix = match grid_dims {
+            None => String::new(),
+            Some(_) => {
+                info.text(
+                    format!("{} file", self.kind),
+                    self.path.display().to_string(),
+                );
+                format!("{} ", self.kind)
+            }
+        };
+        layout_lines(info, &prefix, self.layout, self.surplus, self.dims.len());
+        let blocks = selected(self.dims.len(), args.block, self.path)?;
+        if grid_dims.is_none() {
+            dims_lines(info, self.dims, &blocks);
+        }
+        Ok(blocks)
+    }
+}
+
 fn solution_lines(
     info: &mut Info,
     path: &Path,
     args: &Plot3dArgs,
     grid_dims: Option<&[[usize; 3]]>,
 ) -> anyhow::Result<()> {
-    let with_dims = grid_dims.is_none();
     let sol = plot3d::read_solution(path, &args.plot3d_hints_for_values())?;
     warn_surplus(&sol);
-    if let Some(g) = grid_dims {
-        let dims: Vec<[usize; 3]> = sol.blocks.iter().map(|b| b.dims).collect();
-        if dims != g {
-            bail!(
-                "{} has blocks {dims:?}, the grid {g:?}: they do not describe the same grid",
-                path.display()
-            );
-        }
-    }
-    let prefix = if with_dims { "" } else { "q " };
-    if !with_dims {
-        info.text("q file", path.display().to_string());
-    }
-    layout_lines(info, prefix, &sol.layout, sol.surplus, sol.blocks.len());
-    let blocks = selected(sol.blocks.len(), args.block, path)?;
-    if with_dims {
-        let dims: Vec<[usize; 3]> = sol.blocks.iter().map(|b| b.dims).collect();
-        dims_lines(info, &dims, &blocks);
-    }
+    let dims: Vec<[usize; 3]> = sol.blocks.iter().map(|b| b.dims).collect();
+    let file = ValuesFile {
+        path,
+        kind: "q",
+        dims: &dims,
+        layout: &sol.layout,
+        surplus: sol.surplus,
+    };
+    let blocks = file.header_lines(info, args, grid_dims)?;
     for &b in &blocks {
         let block = &sol.blocks[b];
         for (name, v) in ["mach", "alpha", "reynolds", "time"]
@@ -291,28 +328,17 @@ fn function_lines(
     args: &Plot3dArgs,
     grid_dims: Option<&[[usize; 3]]>,
 ) -> anyhow::Result<()> {
-    let with_dims = grid_dims.is_none();
     let fun = plot3d::read_function(path, &args.plot3d_hints_for_values())?;
     warn_surplus(&fun);
-    if let Some(g) = grid_dims {
-        let dims: Vec<[usize; 3]> = fun.blocks.iter().map(|b| b.dims).collect();
-        if dims != g {
-            bail!(
-                "{} has blocks {dims:?}, the grid {g:?}: they do not describe the same grid",
-                path.display()
-            );
-        }
-    }
-    let prefix = if with_dims { "" } else { "function " };
-    if !with_dims {
-        info.text("function file", path.display().to_string());
-    }
-    layout_lines(info, prefix, &fun.layout, fun.surplus, fun.blocks.len());
-    let blocks = selected(fun.blocks.len(), args.block, path)?;
-    if with_dims {
-        let dims: Vec<[usize; 3]> = fun.blocks.iter().map(|b| b.dims).collect();
-        dims_lines(info, &dims, &blocks);
-    }
+    let dims: Vec<[usize; 3]> = fun.blocks.iter().map(|b| b.dims).collect();
+    let file = ValuesFile {
+        path,
+        kind: "function",
+        dims: &dims,
+        layout: &fun.layout,
+        surplus: fun.surplus,
+    };
+    let blocks = file.header_lines(info, args, grid_dims)?;
     for &b in &blocks {
         let block = &fun.blocks[b];
         info.count(format!("block {b} functions"), block.functions.len());
