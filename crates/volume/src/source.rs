@@ -129,6 +129,23 @@ pub fn clamp_negative(plane: &mut [f32]) {
     }
 }
 
+/// In-memory samples must number exactly nx·ny·nz (the error reads as for a `<memory>` file of
+/// f32 samples).
+fn check_in_memory_len(dims: Dims, data: &[f32]) -> Result<(), VolumeError> {
+    if data.len() == dims.len() {
+        return Ok(());
+    }
+    Err(VolumeError::SizeMismatch {
+        path: PathBuf::from("<memory>"),
+        expected: dims.len() as u64 * 4,
+        actual: data.len() as u64 * 4,
+        nx: dims.nx,
+        ny: dims.ny,
+        nz: dims.nz,
+        sample: "f32",
+    })
+}
+
 /// A whole volume in memory (i fastest), for generated data, VTK files and tests.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Volume {
@@ -139,17 +156,7 @@ pub struct Volume {
 impl Volume {
     /// A volume from its samples; checks the length and that every density is ≥ 0 or +∞.
     pub fn new(dims: Dims, data: Vec<f32>) -> Result<Self, VolumeError> {
-        if data.len() != dims.len() {
-            return Err(VolumeError::SizeMismatch {
-                path: PathBuf::from("<memory>"),
-                expected: dims.len() as u64 * 4,
-                actual: data.len() as u64 * 4,
-                nx: dims.nx,
-                ny: dims.ny,
-                nz: dims.nz,
-                sample: "f32",
-            });
-        }
+        check_in_memory_len(dims, &data)?;
         for (k, plane) in data.chunks_exact(dims.plane_len()).enumerate() {
             check_plane(
                 Path::new("<memory>"),
@@ -222,17 +229,7 @@ pub struct MaskGrid {
 impl MaskGrid {
     /// A mask from its samples; the length must be nx·ny·nz.
     pub fn new(dims: Dims, data: Vec<f32>) -> Result<Self, VolumeError> {
-        if data.len() != dims.len() {
-            return Err(VolumeError::SizeMismatch {
-                path: PathBuf::from("<memory>"),
-                expected: dims.len() as u64 * 4,
-                actual: data.len() as u64 * 4,
-                nx: dims.nx,
-                ny: dims.ny,
-                nz: dims.nz,
-                sample: "f32",
-            });
-        }
+        check_in_memory_len(dims, &data)?;
         Ok(Self { dims, data })
     }
 }
