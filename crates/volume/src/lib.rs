@@ -10,6 +10,7 @@
 //! | module | idea |
 //! |---|---|
 //! | [`model`] | [`ReportReadings`]: the report's parameters and every ambiguity resolved in one place |
+//! | [`bricks`] | the fixed 64-cube depth bricks and the binary-counter fold tree of their runs |
 //! | [`particles`] | Eq. 3.1–3.3, the closed form R(N), the exact column monoid [`ColumnSegment`] |
 //! | [`obstacle`] | S → T → facets → β → Torrance–Sparrow, streamed with five rows ([`ObstacleShader`]) |
 //! | [`render`] | the streamed front-to-back renderer: driver (`render`), display frame (`render::frame`), column kernel (`render::kernel`) |
@@ -41,6 +42,7 @@
 //! assert_eq!(scene.items.len(), 1);
 //! ```
 
+pub mod bricks;
 pub mod dda;
 pub mod display;
 pub mod error;
