@@ -9,9 +9,10 @@
 //! there is no ∞, so a sentinel such as 255 or 65535 marks solid voxels).
 
 use crate::error::VolumeError;
-use crate::source::{Dims, PlaneSource, check_plane};
+use crate::source::{ConcurrentPlanes, Dims, PlaneSource, check_plane};
 use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
+use std::os::unix::fs::FileExt;
 use std::path::{Path, PathBuf};
 
 /// Sample type of a raw file.
@@ -79,6 +80,19 @@ pub struct RawReader<R> {
     bytes: Vec<u8>,
     /// Byte position of `inner` (to skip needless seeks when planes come in order).
     position: u64,
+    /// A second handle on the file for positioned reads from several threads
+    /// ([`ConcurrentPlanes`]); None for other byte sources.
+    positioned: Option<PositionedRaw>,
+}
+
+/// A raw file read by positioned reads (`pread`), so that several threads can each read their
+/// own planes: the [`ConcurrentPlanes`] side of a [`RawReader`] opened on a file.
+pub struct PositionedRaw {
+    file: File,
+    path: PathBuf,
+    dims: Dims,
+    format: RawFormat,
+    plane_bytes: usize,
 }
 
 impl RawReader<BufReader<File>> {
@@ -86,7 +100,16 @@ impl RawReader<BufReader<File>> {
     pub fn open(path: &Path, dims: Dims, format: RawFormat) -> Result<Self, VolumeError> {
         let file = File::open(path).map_err(|e| VolumeError::io(path, e))?;
         let len = file.metadata().map_err(|e| VolumeError::io(path, e))?.len();
-        Self::with_length(BufReader::new(file), len, path, dims, format)
+        let second = file.try_clone().ok();
+        let mut reader = Self::with_length(BufReader::new(file), len, path, dims, format)?;
+        reader.positioned = second.map(|file| PositionedRaw {
+            file,
+            path: path.to_path_buf(),
+            dims,
+            format,
+            plane_bytes: reader.bytes.len(),
+        });
+        Ok(reader)
     }
 }
 
@@ -125,6 +148,7 @@ impl<R: Read + Seek> RawReader<R> {
             format,
             bytes: vec![0; dims.plane_len() * format.sample.size()],
             position: 0,
+            positioned: None,
         })
     }
 
@@ -164,26 +188,110 @@ impl<R: Read + Seek> PlaneSource for RawReader<R> {
             }
         }
         self.position = offset + filled as u64;
-        decode_samples(&self.bytes, self.format, out);
-        if let Some(s) = self.format.obstacle_sentinel {
+        convert_plane(&self.path, self.dims, self.format, k, &self.bytes, out)
+    }
+
+    fn concurrent(&self) -> Option<&dyn ConcurrentPlanes> {
+        self.positioned.as_ref().map(|p| p as &dyn ConcurrentPlanes)
+    }
+}
+
+impl ConcurrentPlanes for PositionedRaw {
+    /// Plane `k` by positioned reads of the second file handle (the same bytes, checks and
+    /// errors as [`PlaneSource::read_plane`]).
+    fn read_plane_at(
+        &self,
+        k: usize,
+        scratch: &mut Vec<u8>,
+        out: &mut [f32],
+    ) -> Result<(), VolumeError> {
+        let file = &self.file;
+        let plane_bytes = self.plane_bytes;
+        scratch.resize(plane_bytes, 0);
+        let offset = k as u64 * plane_bytes as u64;
+        let mut filled = 0;
+        while filled < plane_bytes {
+            match file.read_at(&mut scratch[filled..], offset + filled as u64) {
+                Ok(0) => {
+                    return Err(VolumeError::Truncated {
+                        path: self.path.clone(),
+                        k,
+                        offset,
+                        needed: (plane_bytes - filled) as u64,
+                    });
+                }
+                Ok(n) => filled += n,
+                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+                Err(e) => return Err(VolumeError::io(&self.path, e)),
+            }
+        }
+        convert_plane(&self.path, self.dims, self.format, k, scratch, out)
+    }
+}
+
+/// Bytes of plane `k` → densities: decode, sentinel → +∞, optional clamp, NaN/negative check
+/// naming the voxel and its byte offset. Plain f32 samples are decoded and checked in one pass.
+fn convert_plane(
+    path: &Path,
+    dims: Dims,
+    format: RawFormat,
+    k: usize,
+    bytes: &[u8],
+    out: &mut [f32],
+) -> Result<(), VolumeError> {
+    let size = format.sample.size() as u64;
+    let offset = k as u64 * bytes.len() as u64;
+    let plain = format.sample == SampleType::F32
+        && format.obstacle_sentinel.is_none()
+        && !format.clamp_negative;
+    if plain && decode_f32_checked(bytes, format.endian, out) {
+        return Ok(());
+    }
+    if !plain {
+        decode_samples(bytes, format, out);
+        if let Some(s) = format.obstacle_sentinel {
             for d in out.iter_mut() {
                 if *d == s {
                     *d = f32::INFINITY;
                 }
             }
         }
-        if self.format.clamp_negative {
+        if format.clamp_negative {
             crate::source::clamp_negative(out);
         }
-        check_plane(
-            &self.path,
-            self.dims,
-            k,
-            out,
-            Some((offset, self.format.sample.size() as u64)),
-        )?;
-        Ok(())
     }
+    check_plane(path, dims, k, out, Some((offset, size)))
+}
+
+/// Samples decoded per check of the fused f32 pass (a branch-free fold per chunk vectorises).
+const DECODE_CHUNK: usize = 4096;
+
+/// Decode f32 samples and test D ≥ 0 (false for NaN and negatives; +∞ passes) in the same
+/// pass; true when every sample passes.
+fn decode_f32_checked(bytes: &[u8], endian: Endian, out: &mut [f32]) -> bool {
+    let mut ok = true;
+    for (o, b) in out
+        .chunks_mut(DECODE_CHUNK)
+        .zip(bytes.chunks(DECODE_CHUNK * 4))
+    {
+        ok &= match endian {
+            Endian::Little => o
+                .iter_mut()
+                .zip(b.chunks_exact(4))
+                .fold(true, |ok, (o, b)| {
+                    *o = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
+                    ok & (*o >= 0.0)
+                }),
+            Endian::Big => o
+                .iter_mut()
+                .zip(b.chunks_exact(4))
+                .fold(true, |ok, (o, b)| {
+                    *o = f32::from_be_bytes([b[0], b[1], b[2], b[3]]);
+                    ok & (*o >= 0.0)
+                }),
+        };
+    }
+    ok
 }
 
 /// Convert raw sample bytes into f32 (`out.len()` samples). The reader then maps sentinels to +∞

@@ -63,6 +63,25 @@ pub trait PlaneSource {
     fn dims(&self) -> Dims;
     /// Fill `out` (length nx·ny, i fastest) with plane `k`.
     fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError>;
+    /// The same planes for several threads at once (positioned reads), when the source can
+    /// give them: the renderer then lets every core read and render its own depth bricks
+    /// ([`crate::render::render_source`]). None by default.
+    fn concurrent(&self) -> Option<&dyn ConcurrentPlanes> {
+        None
+    }
+}
+
+/// A plane source that many threads may read at once, each into its own buffers (a file read
+/// with positioned reads). The planes, checks and errors are those of the source's
+/// [`PlaneSource::read_plane`].
+pub trait ConcurrentPlanes: Sync {
+    /// Fill `out` (length nx·ny) with plane `k`; `scratch` is the caller's reused byte buffer.
+    fn read_plane_at(
+        &self,
+        k: usize,
+        scratch: &mut Vec<u8>,
+        out: &mut [f32],
+    ) -> Result<(), VolumeError>;
 }
 
 impl<S: PlaneSource + ?Sized> PlaneSource for &mut S {
@@ -72,6 +91,9 @@ impl<S: PlaneSource + ?Sized> PlaneSource for &mut S {
     fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
         (**self).read_plane(k, out)
     }
+    fn concurrent(&self) -> Option<&dyn ConcurrentPlanes> {
+        (**self).concurrent()
+    }
 }
 
 impl<S: PlaneSource + ?Sized> PlaneSource for Box<S> {
@@ -80,6 +102,9 @@ impl<S: PlaneSource + ?Sized> PlaneSource for Box<S> {
     }
     fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
         (**self).read_plane(k, out)
+    }
+    fn concurrent(&self) -> Option<&dyn ConcurrentPlanes> {
+        (**self).concurrent()
     }
 }
 

@@ -9,10 +9,20 @@
 //!
 //! Memory: the column state (≈ 40 bytes per display unit) plus the planes of one slab. Along ±z
 //! the display is nx × ny, so nothing grows with the number of planes; along ±x (ny × nz) and ±y
-//! (nz × nx) the display, and with it the column state, grows linearly with nz. Threads: the columns of a slab are split into chunks that
-//! run in parallel with rayon; every column sees its cubes in the same order as the serial loop,
-//! so results do not depend on the number of threads (and equal [`column_serial`] bit for bit).
-//! Slabs on separate machines would combine with [`crate::particles::SlabColumn::then`].
+//! (nz × nx) the display, and with it the column state, grows linearly with nz.
+//!
+//! ## Depth bricks
+//! Every column is cut into the runs of the fixed 64-cube bricks of [`crate::bricks`] along its
+//! depth axis (fixed in the lattice: looking along −z the first run is the far, possibly partial
+//! brick). Each run starts from the identity (ΣIᵣ = 0, Iₜ = 1, B = 1) and takes the kernel's
+//! loop; the runs are folded by the binary-counter tree. A column of at most 64 cubes is one
+//! run and equals [`column_serial`] bit for bit; deeper columns equal the serial loop per run
+//! folded by the tree (they differ from one serial loop over the whole column by rounding only).
+//!
+//! Threads: the columns of a slab are split into chunks that run in parallel with rayon, and
+//! nothing depends on where slabs start, so results depend neither on the number of threads nor
+//! on `slab_planes`. Along z whole brick ranges can also be rendered apart and composed
+//! ([`slab`]: one range per core for a raw file in [`render_source`], or per MPI rank).
 //!
 //! ## View axes
 //! The light and eye lie on one axis of the data (Ch. 5.2 without full rotation). Streaming stays
@@ -26,18 +36,21 @@
 
 mod frame;
 mod kernel;
+pub mod slab;
 
 use frame::natural_to_display;
 pub use frame::{Axis, ViewAxis, display_shape};
 
+use crate::bricks::{BRICK_EDGE, TreeFold, brick_of, depth_runs};
 use crate::error::VolumeError;
 use crate::model::{ObstacleLight, ReportReadings};
 use crate::obstacle::NO_SURFACE;
 use crate::obstacle::ObstacleShader;
-use crate::particles::CubeOptics;
+use crate::particles::{ColumnSegment, CubeOptics, SlabColumn};
 use crate::source::{Dims, PlaneSource, Volume};
 use kernel::{ColumnState, FloorKernel, Hit, NO_HIT, step_columns};
 use rayon::prelude::*;
+use std::ops::Range;
 
 /// Everything the renderer needs besides the data.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -139,23 +152,183 @@ fn for_each_column_chunk<W>(
 }
 
 /// Incremental renderer: push planes in [`Renderer::plane_order`], then [`Renderer::finish`].
+///
+/// Every column is cut into the runs of the fixed depth bricks ([`crate::bricks`]): each run is
+/// computed by the kernel from the identity state and the runs are folded by the binary-counter
+/// tree, so the result depends neither on `slab_planes` nor on threads.
 pub struct Renderer {
     dims: Dims,
     options: RenderOptions,
     optics: CubeOptics,
     /// The fast kernel when the readings allow it (floor, saturating table).
     floor: Option<FloorKernel>,
-    /// Column state in "natural" layout (see [`frame::natural_to_display`]).
+    /// Column state in "natural" layout (see [`frame::natural_to_display`]): along z the current
+    /// run's state; along x and y the finished columns (see [`run_column`]).
     reflected: Vec<f64>,
     transmitted: Vec<f64>,
     returned: Vec<f64>,
     hits: Vec<Hit>,
+    /// Planes pushed so far.
     planes_done: usize,
+    /// The view steps (0 = nearest the eye) this renderer covers: the whole depth, or for a view
+    /// along z a range of whole runs ([`slab::render_brick_range`]).
+    steps: Range<usize>,
+    /// Along z: the finished runs, folded so far.
+    fold: ColumnFold,
+    /// Along z: planes of the current run pushed so far.
+    run_planes: usize,
+}
+
+/// The streaming binary-counter fold ([`crate::bricks::TreeFold`]) of whole columns arrays at
+/// once: every column takes the same tree (it depends only on the number of runs), so the
+/// levels are shared and each stack entry is one value per column.
+#[derive(Debug, Default)]
+struct ColumnFold {
+    stack: Vec<(u32, Vec<SlabColumn>)>,
+    spare: Vec<Vec<SlabColumn>>,
+}
+
+impl ColumnFold {
+    /// A buffer of `n` columns to fill with the next run.
+    fn buffer(&mut self, n: usize) -> Vec<SlabColumn> {
+        let mut b = self.spare.pop().unwrap_or_default();
+        b.clear();
+        b.resize(n, SlabColumn::IDENTITY);
+        b
+    }
+
+    /// Push the next run of every column (the binary-counter rule of [`crate::bricks`]).
+    fn push(&mut self, run: Vec<SlabColumn>) {
+        let mut level = 0;
+        let mut value = run;
+        while let Some(&(top, _)) = self.stack.last() {
+            if top != level {
+                break;
+            }
+            let Some((_, mut lower)) = self.stack.pop() else {
+                break;
+            };
+            for (a, &b) in lower.iter_mut().zip(&value) {
+                *a = a.then(b);
+            }
+            self.spare.push(std::mem::replace(&mut value, lower));
+            level += 1;
+        }
+        self.stack.push((level, value));
+    }
+
+    /// The folded columns (`n` identities when no run was pushed).
+    fn finish(mut self, n: usize) -> Vec<SlabColumn> {
+        let Some((_, mut acc)) = self.stack.pop() else {
+            return vec![SlabColumn::IDENTITY; n];
+        };
+        while let Some((_, x)) = self.stack.pop() {
+            for (a, &front) in acc.iter_mut().zip(&x) {
+                *a = front.then(*a);
+            }
+        }
+        acc
+    }
+}
+
+/// A column's state as a [`SlabColumn`]: stopped at an obstacle, the segment is ΣIᵣ with the
+/// Iₜ and B that reached the obstacle; otherwise (ΣIᵣ, Iₜ, B).
+#[inline]
+fn run_column(reflected: f64, transmitted: f64, returned: f64, hit: Hit) -> SlabColumn {
+    if hit.depth == NO_SURFACE {
+        SlabColumn {
+            segment: ColumnSegment {
+                reflected,
+                transmitted,
+                returned,
+            },
+            hit: None,
+        }
+    } else {
+        SlabColumn {
+            segment: ColumnSegment {
+                reflected,
+                transmitted: hit.transmitted,
+                returned: hit.returned,
+            },
+            hit: Some(hit.depth),
+        }
+    }
+}
+
+/// The inverse of [`run_column`]: (ΣIᵣ, Iₜ, B, hit) to store for a finished column.
+#[inline]
+fn column_state(c: SlabColumn) -> (f64, f64, f64, Hit) {
+    let s = c.segment;
+    match c.hit {
+        None => (s.reflected, s.transmitted, s.returned, NO_HIT),
+        Some(depth) => (
+            s.reflected,
+            0.0,
+            s.returned,
+            Hit {
+                depth,
+                transmitted: s.transmitted,
+                returned: s.returned,
+            },
+        ),
+    }
+}
+
+/// The view step one past the end of the run holding `step` along an axis of `extent` cubes.
+fn run_end_step(step: usize, extent: usize, reversed: bool) -> usize {
+    if reversed {
+        extent - brick_of(extent - 1 - step) * BRICK_EDGE
+    } else {
+        ((brick_of(step) + 1) * BRICK_EDGE).min(extent)
+    }
+}
+
+/// Fold one column's cubes (view order, step 0 first, `step0` the absolute step of the first)
+/// run by run with the kernel and the tree: the x view's columns.
+fn fold_single_column(
+    optics: &CubeOptics,
+    floor: Option<&FloorKernel>,
+    return_attenuation: bool,
+    extent: usize,
+    reversed: bool,
+    density: impl Fn(usize) -> f32,
+) -> SlabColumn {
+    let mut tree = TreeFold::new();
+    for run in depth_runs(extent, reversed) {
+        let (mut r, mut t, mut b, mut h) = ([0.0], [1.0], [1.0], [NO_HIT]);
+        let mut columns = ColumnState {
+            reflected: &mut r,
+            transmitted: &mut t,
+            returned: &mut b,
+            hits: &mut h,
+        };
+        for step in run {
+            let d = [density(step)];
+            if return_attenuation {
+                step_columns::<true>(optics, floor, step as u32, &d, &mut columns);
+            } else {
+                step_columns::<false>(optics, floor, step as u32, &d, &mut columns);
+            }
+        }
+        tree.push(run_column(r[0], t[0], b[0], h[0]));
+    }
+    tree.finish()
 }
 
 impl Renderer {
     /// A renderer for a volume of `dims`.
     pub fn new(dims: Dims, options: RenderOptions) -> Result<Self, VolumeError> {
+        let (_, _, depth) = display_shape(dims, options.view);
+        Self::for_steps(dims, options, 0..depth)
+    }
+
+    /// A renderer for the view steps `steps` only (whole runs; views along z).
+    fn for_steps(
+        dims: Dims,
+        options: RenderOptions,
+        steps: Range<usize>,
+    ) -> Result<Self, VolumeError> {
         options.readings.validate()?;
         let (rows, cols, _) = display_shape(dims, options.view);
         let columns = rows * cols;
@@ -170,14 +343,22 @@ impl Renderer {
             returned: vec![1.0; columns],
             hits: vec![NO_HIT; columns],
             planes_done: 0,
+            steps,
+            fold: ColumnFold::default(),
+            run_planes: 0,
         })
     }
 
     /// The order in which planes k must be pushed.
     pub fn plane_order(&self) -> Box<dyn Iterator<Item = usize>> {
         let nz = self.dims.nz;
-        if self.options.view.axis == Axis::Z && self.options.view.reversed {
-            Box::new((0..nz).rev())
+        if self.options.view.axis == Axis::Z {
+            let steps = self.steps.clone();
+            if self.options.view.reversed {
+                Box::new(steps.map(move |s| nz - 1 - s))
+            } else {
+                Box::new(steps)
+            }
         } else {
             Box::new(0..nz)
         }
@@ -195,10 +376,25 @@ impl Renderer {
         }
         match self.options.view.axis {
             Axis::Z => {
-                if self.options.readings.return_attenuation {
-                    self.push_z::<true>(planes)
-                } else {
-                    self.push_z::<false>(planes)
+                let nz = self.dims.nz;
+                let reversed = self.options.view.reversed;
+                let mut rest = planes;
+                while !rest.is_empty() {
+                    let step = self.steps.start + self.planes_done;
+                    let run_end = run_end_step(step, nz, reversed);
+                    let n = (run_end - step).min(rest.len());
+                    let (now, later) = rest.split_at(n);
+                    if self.options.readings.return_attenuation {
+                        self.push_z::<true>(now)
+                    } else {
+                        self.push_z::<false>(now)
+                    }
+                    self.planes_done += n;
+                    self.run_planes += n;
+                    if step + n == run_end {
+                        self.end_run();
+                    }
+                    rest = later;
                 }
             }
             Axis::X => {
@@ -206,24 +402,38 @@ impl Renderer {
                     self.push_x(plane);
                     self.planes_done += 1;
                 }
-                return;
             }
             Axis::Y => {
                 for plane in planes {
                     self.push_y(plane);
                     self.planes_done += 1;
                 }
-                return;
             }
         }
-        self.planes_done += planes.len();
+    }
+
+    /// Along z: fold the current run of every column into the tree and restart from identity.
+    fn end_run(&mut self) {
+        let mut run = self.fold.buffer(self.reflected.len());
+        for ((((out, r), t), b), h) in run
+            .iter_mut()
+            .zip(&mut self.reflected)
+            .zip(&mut self.transmitted)
+            .zip(&mut self.returned)
+            .zip(&mut self.hits)
+        {
+            *out = run_column(*r, *t, *b, *h);
+            (*r, *t, *b, *h) = (0.0, 1.0, 1.0, NO_HIT);
+        }
+        self.fold.push(run);
+        self.run_planes = 0;
     }
 
     /// View along z: every plane gives each column one cube. `RETURN_ATTENUATION` is A3.
     fn push_z<const RETURN_ATTENUATION: bool>(&mut self, planes: &[&[f32]]) {
         let optics = &self.optics;
         let floor = self.floor.as_ref();
-        let depth0 = self.planes_done as u32;
+        let depth0 = (self.steps.start + self.planes_done) as u32;
         let work = |chunk: ColumnChunk<'_>| {
             let start = chunk.index * CHUNK_COLUMNS;
             let mut columns = chunk.columns;
@@ -255,29 +465,24 @@ impl Renderer {
         );
     }
 
-    /// View along x: column (y, z) is row y of plane z, folded along x.
+    /// View along x: column (y, z) is row y of plane z, folded along x run by run (x-bricks).
     fn push_x(&mut self, plane: &[f32]) {
         let Dims { nx, ny, .. } = self.dims;
         let z = self.planes_done;
         let optics = &self.optics;
         let floor = self.floor.as_ref();
-        let readings = self.options.readings;
+        let a3 = self.options.readings.return_attenuation;
         let reversed = self.options.view.reversed;
         let range = z * ny..(z + 1) * ny;
         // one column per chunk: chunk y is the column of row y
         let work = |chunk: ColumnChunk<'_>| {
             let y = chunk.index;
-            let mut columns = chunk.columns;
             let row = &plane[y * nx..(y + 1) * nx];
-            for step in 0..nx {
-                let x = if reversed { nx - 1 - step } else { step };
-                let d = std::slice::from_ref(&row[x]);
-                if readings.return_attenuation {
-                    step_columns::<true>(optics, floor, step as u32, d, &mut columns);
-                } else {
-                    step_columns::<false>(optics, floor, step as u32, d, &mut columns);
-                }
-            }
+            let folded = fold_single_column(optics, floor, a3, nx, reversed, |step| {
+                row[if reversed { nx - 1 - step } else { step }]
+            });
+            let c = chunk.columns;
+            (c.reflected[0], c.transmitted[0], c.returned[0], c.hits[0]) = column_state(folded);
         };
         let refl = &mut self.reflected[range.clone()];
         let trans = &mut self.transmitted[range.clone()];
@@ -286,29 +491,55 @@ impl Renderer {
         for_each_column_chunk(self.options.parallel, 1, (refl, trans, back, hits), work);
     }
 
-    /// View along y: column (x, z) lies in plane z, folded over the rows y.
+    /// View along y: column (x, z) lies in plane z, folded over the rows y run by run (y-bricks).
     fn push_y(&mut self, plane: &[f32]) {
         let Dims { nx, ny, .. } = self.dims;
         let z = self.planes_done;
         let optics = &self.optics;
         let floor = self.floor.as_ref();
-        let readings = self.options.readings;
+        let a3 = self.options.readings.return_attenuation;
         let reversed = self.options.view.reversed;
-        let range = z * nx..(z + 1) * nx;
-        let mut columns = ColumnState {
-            reflected: &mut self.reflected[range.clone()],
-            transmitted: &mut self.transmitted[range.clone()],
-            returned: &mut self.returned[range.clone()],
-            hits: &mut self.hits[range],
-        };
-        for step in 0..ny {
-            let y = if reversed { ny - 1 - step } else { step };
-            let row = &plane[y * nx..(y + 1) * nx];
-            if readings.return_attenuation {
-                step_columns::<true>(optics, floor, step as u32, row, &mut columns);
-            } else {
-                step_columns::<false>(optics, floor, step as u32, row, &mut columns);
+        let mut fold = ColumnFold::default();
+        let (mut r, mut t, mut b, mut h) = (
+            vec![0.0; nx],
+            vec![1.0; nx],
+            vec![1.0; nx],
+            vec![NO_HIT; nx],
+        );
+        for run in depth_runs(ny, reversed) {
+            r.fill(0.0);
+            t.fill(1.0);
+            b.fill(1.0);
+            h.fill(NO_HIT);
+            let mut columns = ColumnState {
+                reflected: &mut r,
+                transmitted: &mut t,
+                returned: &mut b,
+                hits: &mut h,
+            };
+            for step in run {
+                let y = if reversed { ny - 1 - step } else { step };
+                let row = &plane[y * nx..(y + 1) * nx];
+                if a3 {
+                    step_columns::<true>(optics, floor, step as u32, row, &mut columns);
+                } else {
+                    step_columns::<false>(optics, floor, step as u32, row, &mut columns);
+                }
             }
+            let mut out = fold.buffer(nx);
+            for (((o, &r), (&t, &b)), &h) in out.iter_mut().zip(&r).zip(t.iter().zip(&b)).zip(&h) {
+                *o = run_column(r, t, b, h);
+            }
+            fold.push(out);
+        }
+        let range = z * nx..(z + 1) * nx;
+        for (c, col) in range.zip(fold.finish(nx)) {
+            (
+                self.reflected[c],
+                self.transmitted[c],
+                self.returned[c],
+                self.hits[c],
+            ) = column_state(col);
         }
     }
 
@@ -317,57 +548,120 @@ impl Renderer {
         display_shape(self.dims, self.options.view)
     }
 
+    /// Every column's fold so far in natural layout (z: i fastest), as [`SlabColumn`]s: the
+    /// tree over the runs pushed (a partial last run counts as a run).
+    pub fn finish_columns(mut self) -> Vec<SlabColumn> {
+        if self.options.view.axis == Axis::Z {
+            if self.run_planes > 0 {
+                self.end_run();
+            }
+            return self.fold.finish(self.reflected.len());
+        }
+        self.reflected
+            .iter()
+            .zip(&self.transmitted)
+            .zip(&self.returned)
+            .zip(&self.hits)
+            .map(|(((&r, &t), &b), &h)| run_column(r, t, b, h))
+            .collect()
+    }
+
     /// Shade the obstacle surface and produce the view.
     pub fn finish(self) -> Rendering {
-        let (rows, cols, depth) = self.display_shape();
-        let readings = self.options.readings;
-        let n = rows * cols;
-        let mut surface = vec![NO_SURFACE; n];
-        let mut particles = vec![0.0; n];
-        let mut hit_light = vec![0.0; n];
-        for (c, d) in natural_to_display(self.dims, self.options.view).enumerate() {
-            let hit = self.hits[c];
-            surface[d] = hit.depth;
-            particles[d] = readings.source * self.reflected[c];
+        let (dims, options) = (self.dims, self.options);
+        let columns = self.finish_columns();
+        shade(dims, &options, &columns)
+    }
+
+    /// Finish a picture from composed columns (natural layout, as [`Renderer::finish_columns`]
+    /// or [`slab::compose`] give them): obstacle shading and intensity, exactly as
+    /// [`Renderer::finish`] does for the same columns.
+    pub fn finish_from(
+        dims: Dims,
+        options: &RenderOptions,
+        composed: &[SlabColumn],
+    ) -> Result<Rendering, VolumeError> {
+        options.readings.validate()?;
+        let (rows, cols, _) = display_shape(dims, options.view);
+        if composed.len() != rows * cols {
+            return Err(VolumeError::InvalidView(format!(
+                "{} composed columns for a {rows}×{cols} display",
+                composed.len()
+            )));
+        }
+        Ok(shade(dims, options, composed))
+    }
+}
+
+/// Obstacle shading (Ch. 4, five rows held) and display intensity I·(R + G·Iₜ,S−1·B) (A12) of
+/// finished columns in natural layout.
+fn shade(dims: Dims, options: &RenderOptions, columns: &[SlabColumn]) -> Rendering {
+    let (rows, cols, depth) = display_shape(dims, options.view);
+    let readings = options.readings;
+    let n = rows * cols;
+    let mut surface = vec![NO_SURFACE; n];
+    let mut particles = vec![0.0; n];
+    let mut hit_light = vec![0.0; n];
+    for (c, d) in natural_to_display(dims, options.view).enumerate() {
+        let column = columns[c];
+        particles[d] = readings.source * column.segment.reflected;
+        if let Some(depth) = column.hit {
+            surface[d] = depth;
             hit_light[d] = match readings.obstacle_light {
-                ObstacleLight::Transmitted => hit.transmitted,
+                ObstacleLight::Transmitted => column.segment.transmitted,
                 ObstacleLight::Source => 1.0,
-            } * hit.returned;
+            } * column.segment.returned;
         }
-        let mut shader = ObstacleShader::new(cols, &readings);
-        let mut gains = vec![0.0; cols];
-        let mut intensity = particles.clone();
-        for u in 0..rows {
-            let row = u * cols..(u + 1) * cols;
-            shader.push_row(&surface[row.clone()], &mut gains);
-            for ((out, &g), &light) in intensity[row.clone()]
-                .iter_mut()
-                .zip(&gains)
-                .zip(&hit_light[row])
-            {
-                *out += readings.source * g * light;
-            }
+    }
+    let mut shader = ObstacleShader::new(cols, &readings);
+    let mut gains = vec![0.0; cols];
+    let mut intensity = particles.clone();
+    for u in 0..rows {
+        let row = u * cols..(u + 1) * cols;
+        shader.push_row(&surface[row.clone()], &mut gains);
+        for ((out, &g), &light) in intensity[row.clone()]
+            .iter_mut()
+            .zip(&gains)
+            .zip(&hit_light[row])
+        {
+            *out += readings.source * g * light;
         }
-        Rendering {
-            rows,
-            cols,
-            depth,
-            intensity,
-            particles,
-            surface,
-            readings,
-        }
+    }
+    Rendering {
+        rows,
+        cols,
+        depth,
+        intensity,
+        particles,
+        surface,
+        readings,
     }
 }
 
 /// Render any plane source, reading one slab of planes at a time into a reused buffer.
 /// `progress(planes_done, planes_total)` is called after every slab.
+///
+/// A view along z of a source that several threads can read ([`PlaneSource::concurrent`]: a raw
+/// file) with `parallel` set and more than one rayon thread is split by depth bricks: every
+/// thread reads, converts, checks and renders its own bricks ([`slab`]); the result is the same
+/// bit for bit.
 pub fn render_source(
     source: &mut dyn PlaneSource,
     options: &RenderOptions,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Rendering, VolumeError> {
     let dims = source.dims();
+    let workers = rayon::current_num_threads();
+    if options.parallel
+        && options.view.axis == Axis::Z
+        && workers > 1
+        && crate::bricks::bricks_along(dims.nz) > 1
+        && let Some(shared) = source.concurrent()
+    {
+        options.readings.validate()?;
+        let columns = slab::render_concurrent(shared, dims, options, workers, progress)?;
+        return Renderer::finish_from(dims, options, &columns);
+    }
     let mut renderer = Renderer::new(dims, *options)?;
     let slab = options.slab_planes.max(1);
     let plen = dims.plane_len();
@@ -588,6 +882,269 @@ mod tests {
                     assert_eq!(reference.particles[idx], 255.0 * s.segment.reflected);
                     assert_eq!(reference.surface[idx], s.hit.unwrap_or(NO_SURFACE));
                 }
+            }
+        }
+    }
+
+    /// The brick rule's reference for one column given in viewing order: every run (the
+    /// depth bricks, fixed in the lattice) by the literal serial loop, runs folded by the tree.
+    fn reference_column(optics: &CubeOptics, a3: bool, col: &[f32], reversed: bool) -> SlabColumn {
+        let mut tree = TreeFold::new();
+        for run in depth_runs(col.len(), reversed) {
+            let mut part = column_serial(optics, a3, &col[run.clone()]);
+            part.hit = part.hit.map(|h| h + run.start as u32);
+            tree.push(part);
+        }
+        tree.finish()
+    }
+
+    /// The column of display unit (u, w) in viewing order (as `every_axis_matches_explicit_columns`).
+    fn view_column(
+        planes: &[Vec<f32>],
+        dims: Dims,
+        r: &Rendering,
+        view: ViewAxis,
+        u: usize,
+        w: usize,
+    ) -> Vec<f32> {
+        let at = |i: usize, j: usize, k: usize| planes[k][i + dims.nx * j];
+        let uu = if view.reversed { r.rows - 1 - u } else { u };
+        (0..r.depth)
+            .map(|s| {
+                let s = if view.reversed { r.depth - 1 - s } else { s };
+                match view.axis {
+                    Axis::Z => at(uu, w, s),
+                    Axis::X => at(s, uu, w),
+                    Axis::Y => at(w, s, uu),
+                }
+            })
+            .collect()
+    }
+
+    #[test]
+    fn deep_columns_follow_the_brick_rule_on_all_six_axes() {
+        // 150 × 70 × 131: along every axis more than one brick, reversed views start with a
+        // partial brick (150 → 22, 70 → 6, 131 → 3 cubes), obstacles in some runs only.
+        let dims = Dims::new(150, 70, 131).unwrap();
+        let planes = awkward_planes(dims);
+        let mut deep_differs = 0;
+        for a3 in [false, true] {
+            let readings = ReportReadings {
+                return_attenuation: a3,
+                ..Default::default()
+            };
+            let optics = CubeOptics::new(&readings);
+            for axis in [Axis::X, Axis::Y, Axis::Z] {
+                for reversed in [false, true] {
+                    let view = ViewAxis { axis, reversed };
+                    let render = |parallel: bool, slab: usize| {
+                        let mut r = Renderer::new(
+                            dims,
+                            RenderOptions {
+                                readings,
+                                view,
+                                slab_planes: slab,
+                                parallel,
+                            },
+                        )
+                        .unwrap();
+                        let order: Vec<usize> = r.plane_order().collect();
+                        for ks in order.chunks(slab) {
+                            let refs: Vec<&[f32]> =
+                                ks.iter().map(|&k| planes[k].as_slice()).collect();
+                            r.push_planes(&refs);
+                        }
+                        r.finish()
+                    };
+                    let reference = render(false, 1);
+                    for (parallel, slab) in [(true, 16), (true, 7), (false, 64), (true, 200)] {
+                        assert_eq!(render(parallel, slab), reference, "{view:?} a3={a3}");
+                    }
+                    for u in 0..reference.rows {
+                        for w in 0..reference.cols {
+                            let col = view_column(&planes, dims, &reference, view, u, w);
+                            let expect = reference_column(&optics, a3, &col, reversed);
+                            let idx = u * reference.cols + w;
+                            assert_eq!(
+                                reference.particles[idx],
+                                255.0 * expect.segment.reflected,
+                                "{view:?} a3={a3} ({u}, {w})"
+                            );
+                            assert_eq!(reference.surface[idx], expect.hit.unwrap_or(NO_SURFACE));
+                            // against the serial loop over the whole column: rounding only
+                            let whole = column_serial(&optics, a3, &col);
+                            assert_eq!(whole.hit, expect.hit);
+                            let diff = (whole.segment.reflected - expect.segment.reflected).abs();
+                            assert!(diff < 1e-12, "{diff}");
+                            deep_differs += usize::from(diff != 0.0);
+                        }
+                    }
+                }
+            }
+        }
+        // The rule is not the serial loop over the whole column: some columns round differently.
+        assert!(deep_differs > 0);
+    }
+
+    /// A valid volume (no NaN or negatives) deep along z, with obstacles in some bricks.
+    fn deep_clean_volume(dims: Dims) -> Volume {
+        volume(dims, |i, j, k| {
+            let h = ((i * 31 + j * 17 + k * 7) as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 45;
+            if (100..103).contains(&k) && i % 5 == 0 && j > 3 {
+                f32::INFINITY
+            } else if h.is_multiple_of(5) {
+                0.0
+            } else {
+                (h % 3000) as f32 * 0.05
+            }
+        })
+    }
+
+    #[test]
+    fn brick_ranges_compose_to_the_whole_render() {
+        let dims = Dims::new(37, 29, 300).unwrap(); // 5 bricks, the last 44 planes
+        let v = deep_clean_volume(dims);
+        for reversed in [false, true] {
+            for a3 in [false, true] {
+                let options = RenderOptions {
+                    view: ViewAxis {
+                        axis: Axis::Z,
+                        reversed,
+                    },
+                    readings: ReportReadings {
+                        return_attenuation: a3,
+                        ..Default::default()
+                    },
+                    ..Default::default()
+                };
+                let whole = render_volume(&v, &options).unwrap();
+                for cuts in [
+                    vec![0, 5],
+                    vec![0, 2, 5],
+                    vec![0, 1, 3, 4, 5],
+                    vec![0, 3, 5],
+                ] {
+                    let parts: Vec<slab::SlabImage> = cuts
+                        .windows(2)
+                        .map(|w| {
+                            slab::render_brick_range(&mut v.planes(), w[0]..w[1], &options).unwrap()
+                        })
+                        .collect();
+                    // parts in any order
+                    let mut shuffled = parts.clone();
+                    shuffled.reverse();
+                    let composed = slab::compose(&shuffled).unwrap();
+                    let r = Renderer::finish_from(dims, &options, &composed).unwrap();
+                    assert_eq!(r, whole, "reversed={reversed} a3={a3} cuts={cuts:?}");
+                    // a missing part is an error, not a wrong picture
+                    if parts.len() > 1 {
+                        assert!(slab::compose(&parts[1..]).is_err());
+                    }
+                }
+            }
+        }
+        let options = RenderOptions::default();
+        assert!(slab::render_brick_range(&mut v.planes(), 5..6, &options).is_err());
+        let x = RenderOptions {
+            view: ViewAxis {
+                axis: Axis::X,
+                reversed: false,
+            },
+            ..Default::default()
+        };
+        assert!(slab::render_brick_range(&mut v.planes(), 0..1, &x).is_err());
+        assert!(Renderer::finish_from(dims, &options, &[]).is_err());
+    }
+
+    fn scratch_file(name: &str, bytes: &[u8]) -> std::path::PathBuf {
+        let dir = std::env::temp_dir().join(format!("volume-render-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let path = dir.join(name);
+        std::fs::write(&path, bytes).unwrap();
+        path
+    }
+
+    #[test]
+    fn concurrent_raw_reads_render_the_same_bits_and_the_same_first_error() {
+        use crate::raw::{RawFormat, RawReader};
+        let dims = Dims::new(37, 29, 300).unwrap();
+        let v = deep_clean_volume(dims);
+        let bytes: Vec<u8> = v.data().iter().flat_map(|d| d.to_le_bytes()).collect();
+        let path = scratch_file("deep.raw", &bytes);
+        for reversed in [false, true] {
+            let options = RenderOptions {
+                view: ViewAxis {
+                    axis: Axis::Z,
+                    reversed,
+                },
+                ..Default::default()
+            };
+            let serial = render_volume(
+                &v,
+                &RenderOptions {
+                    parallel: false,
+                    slab_planes: 1,
+                    ..options
+                },
+            )
+            .unwrap();
+            let reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
+            let shared = reader.concurrent().unwrap();
+            for workers in [1, 2, 3, 5, 8] {
+                let mut calls = 0;
+                let cols = slab::render_concurrent(shared, dims, &options, workers, &mut |_, _| {
+                    calls += 1
+                })
+                .unwrap();
+                let r = Renderer::finish_from(dims, &options, &cols).unwrap();
+                assert_eq!(r, serial, "workers={workers} reversed={reversed}");
+                assert!(calls > 0);
+            }
+            let mut reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
+            let r = render_source(&mut reader, &options, &mut |_, _| {}).unwrap();
+            assert_eq!(r, serial);
+        }
+        // NaN at (3, 4, 250) and a negative at (1, 2, 40): the front-most bad voxel in viewing
+        // order is named, as by the sequential reader.
+        let mut bad = bytes.clone();
+        let at = |i: usize, j: usize, k: usize| 4 * (i + dims.nx * (j + dims.ny * k));
+        bad[at(3, 4, 250)..at(3, 4, 250) + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+        bad[at(1, 2, 40)..at(1, 2, 40) + 4].copy_from_slice(&(-2.0f32).to_le_bytes());
+        let path = scratch_file("bad.raw", &bad);
+        for reversed in [false, true] {
+            let options = RenderOptions {
+                view: ViewAxis {
+                    axis: Axis::Z,
+                    reversed,
+                },
+                ..Default::default()
+            };
+            let mut sequential = RawReader::open(&path, dims, RawFormat::default()).unwrap();
+            let expect = render_source(
+                &mut sequential,
+                &RenderOptions {
+                    parallel: false,
+                    ..options
+                },
+                &mut |_, _| {},
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(
+                expect.contains(if reversed { "NaN" } else { "negative" }),
+                "{expect}"
+            );
+            let reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
+            for workers in [2, 3, 5] {
+                let err = slab::render_concurrent(
+                    reader.concurrent().unwrap(),
+                    dims,
+                    &options,
+                    workers,
+                    &mut |_, _| {},
+                )
+                .unwrap_err();
+                assert_eq!(err.to_string(), expect);
             }
         }
     }

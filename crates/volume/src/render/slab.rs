@@ -1,0 +1,289 @@
+//! Rendering a range of depth bricks of a view along z, and composing such ranges: the pieces
+//! of distributed rendering (one k-slab per thread or MPI rank) under the brick rule of
+//! [`crate::bricks`].
+//!
+//! Along z the runs of every column are the k-bricks (run 0 is the brick nearest the eye:
+//! brick 0 looking along +z, the last brick along −z). A worker owning the lattice bricks
+//! [b₀, b₁) owns a contiguous range of runs; it computes the maximal fold-tree nodes inside
+//! it ([`FoldTree::nodes_within`]), each as the streaming fold of that node's runs, which is the
+//! node's value in the whole tree. [`compose`] evaluates the tree's root from the nodes of all
+//! workers, so the composed columns are bit for bit those of one [`super::Renderer`] over the
+//! whole depth, and [`super::Renderer::finish_from`] shades them into the same [`Rendering`].
+//!
+//! [`render_source`](super::render_source) uses the same pieces on one machine: when the source
+//! can be read from several threads ([`PlaneSource::concurrent`], a raw file), every core takes a
+//! contiguous range of bricks and reads its own planes with positioned reads, so reading,
+//! conversion, checks and rendering overlap across the cores.
+//!
+//! [`Rendering`]: super::Rendering
+
+use super::{Axis, RenderOptions, Renderer, ViewAxis};
+use crate::bricks::{BRICK_EDGE, FoldNode, FoldTree, bricks_along};
+use crate::error::VolumeError;
+use crate::particles::SlabColumn;
+use crate::source::{ConcurrentPlanes, Dims, PlaneSource};
+use std::collections::HashMap;
+use std::ops::Range;
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The fold-tree nodes of a range of runs of a view along z, each with one [`SlabColumn`] per
+/// column (natural layout: i fastest, `n = i + nx·j`). A column's hit carries the obstacle's
+/// depth S from the eye; its segment is ΣIᵣ in front of it and the Iₜ,S−1 and B that reach it.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlabImage {
+    /// The volume's dimensions.
+    pub dims: Dims,
+    /// The view (along z, either direction).
+    pub view: ViewAxis,
+    /// The runs covered (0 = nearest the eye).
+    pub runs: Range<usize>,
+    /// The maximal tree nodes inside `runs`, front to back, with their columns.
+    pub nodes: Vec<(FoldNode, Vec<SlabColumn>)>,
+}
+
+/// The view steps (0 = nearest the eye) of run `run` of a view along z.
+pub fn run_steps(nz: usize, reversed: bool, run: usize) -> Range<usize> {
+    let bricks = bricks_along(nz);
+    if reversed {
+        let brick = bricks - 1 - run;
+        nz - ((brick + 1) * BRICK_EDGE).min(nz)..nz - brick * BRICK_EDGE
+    } else {
+        run * BRICK_EDGE..((run + 1) * BRICK_EDGE).min(nz)
+    }
+}
+
+/// The runs (0 = nearest the eye) of the lattice k-bricks `k_bricks` in a view along z.
+pub fn runs_of_bricks(nz: usize, reversed: bool, k_bricks: Range<usize>) -> Range<usize> {
+    let bricks = bricks_along(nz);
+    let (b0, b1) = (k_bricks.start.min(bricks), k_bricks.end.min(bricks));
+    if b0 >= b1 {
+        return 0..0;
+    }
+    if reversed {
+        bricks - b1..bricks - b0
+    } else {
+        b0..b1
+    }
+}
+
+fn check_z_view(options: &RenderOptions) -> Result<(), VolumeError> {
+    if options.view.axis != Axis::Z {
+        return Err(VolumeError::InvalidView(format!(
+            "brick ranges are rendered along z only, not along {:?}",
+            options.view.axis
+        )));
+    }
+    Ok(())
+}
+
+/// Render the lattice k-bricks `k_bricks` (brick b holds planes 64·b … 64·b + 63) of a view
+/// along z: every column of every maximal tree node inside their runs. Reads only those
+/// planes, in viewing order, one slab (`options.slab_planes`) at a time.
+pub fn render_brick_range(
+    source: &mut dyn PlaneSource,
+    k_bricks: Range<usize>,
+    options: &RenderOptions,
+) -> Result<SlabImage, VolumeError> {
+    check_z_view(options)?;
+    let dims = source.dims();
+    let runs = runs_of_bricks(dims.nz, options.view.reversed, k_bricks.clone());
+    if runs.is_empty() {
+        return Err(VolumeError::InvalidView(format!(
+            "bricks {}..{}: a volume of {} planes has bricks 0..{}",
+            k_bricks.start,
+            k_bricks.end,
+            dims.nz,
+            bricks_along(dims.nz)
+        )));
+    }
+    let plen = dims.plane_len();
+    let mut buffer = vec![0.0f32; plen * options.slab_planes.max(1)];
+    render_runs(
+        dims,
+        runs,
+        options,
+        &mut |k, out| source.read_plane(k, out),
+        &mut buffer,
+    )
+}
+
+/// Reads plane k into a buffer.
+type ReadPlane<'a> = dyn FnMut(usize, &mut [f32]) -> Result<(), VolumeError> + 'a;
+
+/// The nodes of `runs`, reading plane k into a buffer with `read(k, buffer)`.
+fn render_runs(
+    dims: Dims,
+    runs: Range<usize>,
+    options: &RenderOptions,
+    read: &mut ReadPlane<'_>,
+    buffer: &mut [f32],
+) -> Result<SlabImage, VolumeError> {
+    let tree = FoldTree::new(bricks_along(dims.nz));
+    let reversed = options.view.reversed;
+    let plen = dims.plane_len();
+    let slab = (buffer.len() / plen).max(1);
+    let mut nodes = Vec::new();
+    for node in tree.nodes_within(runs.clone()) {
+        let r = node.range();
+        let steps = run_steps(dims.nz, reversed, r.start).start
+            ..run_steps(dims.nz, reversed, r.end - 1).end;
+        let mut renderer = Renderer::for_steps(dims, *options, steps)?;
+        let order: Vec<usize> = renderer.plane_order().collect();
+        for ks in order.chunks(slab) {
+            for (p, &k) in ks.iter().enumerate() {
+                read(k, &mut buffer[p * plen..(p + 1) * plen])?;
+            }
+            let planes: Vec<&[f32]> = buffer.chunks_exact(plen).take(ks.len()).collect();
+            renderer.push_planes(&planes);
+        }
+        nodes.push((node, renderer.finish_columns()));
+    }
+    Ok(SlabImage {
+        dims,
+        view: options.view,
+        runs,
+        nodes,
+    })
+}
+
+/// Compose the slab images of workers that together cover every run of the view: the fold
+/// tree's root from their nodes, column by column (natural layout), ready for
+/// [`Renderer::finish_from`]. Errors when the parts disagree on dims or view or leave a run out.
+pub fn compose(parts: &[SlabImage]) -> Result<Vec<SlabColumn>, VolumeError> {
+    let Some(first) = parts.first() else {
+        return Err(VolumeError::InvalidView("no slab images to compose".into()));
+    };
+    let (dims, view) = (first.dims, first.view);
+    if let Some(bad) = parts.iter().find(|p| p.dims != dims || p.view != view) {
+        return Err(VolumeError::InvalidView(format!(
+            "slab images of different volumes or views ({:?} {:?} vs {:?} {:?})",
+            dims, view, bad.dims, bad.view
+        )));
+    }
+    let columns = dims.plane_len();
+    let tree = FoldTree::new(bricks_along(dims.nz));
+    let mut known: HashMap<FoldNode, &Vec<SlabColumn>> = HashMap::new();
+    for (node, cols) in parts.iter().flat_map(|p| &p.nodes) {
+        if cols.len() != columns || !tree.contains(*node) {
+            return Err(VolumeError::InvalidView(format!(
+                "slab node {:?} with {} columns does not belong to a {}-run tree of {columns} columns",
+                node.range(),
+                cols.len(),
+                tree.runs()
+            )));
+        }
+        known.insert(*node, cols);
+    }
+    let root = tree
+        .root()
+        .ok_or_else(|| VolumeError::InvalidView("a volume without planes".into()))?;
+    tree.evaluate_node(
+        root,
+        &mut |node| known.get(&node).map(|c| (*c).clone()),
+        &|mut front: Vec<SlabColumn>, back: Vec<SlabColumn>| {
+            for (a, &b) in front.iter_mut().zip(&back) {
+                *a = a.then(b);
+            }
+            front
+        },
+    )
+    .ok_or_else(|| {
+        VolumeError::InvalidView(format!(
+            "the slab images do not cover all {} runs of the view",
+            tree.runs()
+        ))
+    })
+}
+
+/// [`super::render_source`] for a source that several threads can read: the runs are split
+/// into `workers` contiguous ranges of about equal depth; each worker reads its own planes
+/// (positioned reads into its reused buffers), converts and checks them, and renders its
+/// nodes on its own core; the parts are composed. Bit for bit the single-threaded result.
+///
+/// An error in the input is reported as the sequential loop would: the first bad plane in
+/// viewing order (a worker stops when a worker in front of it has failed; the front-most
+/// failure wins).
+pub(super) fn render_concurrent(
+    source: &dyn ConcurrentPlanes,
+    dims: Dims,
+    options: &RenderOptions,
+    workers: usize,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Vec<SlabColumn>, VolumeError> {
+    let runs = bricks_along(dims.nz);
+    let workers = workers.clamp(1, runs);
+    let reversed = options.view.reversed;
+    // Contiguous run ranges, cut where the depth reaches w/workers of the planes.
+    let mut cuts = vec![0];
+    for w in 1..workers {
+        let target = dims.nz * w / workers;
+        let cut = (0..runs)
+            .find(|&r| run_steps(dims.nz, reversed, r).start >= target)
+            .unwrap_or(runs);
+        cuts.push(cut.max(*cuts.last().unwrap_or(&0)));
+    }
+    cuts.push(runs);
+    let inner = RenderOptions {
+        parallel: false,
+        ..*options
+    };
+    let failed = AtomicUsize::new(usize::MAX);
+    let (tx, rx) = std::sync::mpsc::channel::<usize>();
+    let results: Vec<Result<Option<SlabImage>, VolumeError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = cuts
+            .windows(2)
+            .enumerate()
+            .filter(|(_, w)| w[0] < w[1])
+            .map(|(w, range)| {
+                let (tx, failed, inner) = (tx.clone(), &failed, &inner);
+                let runs = range[0]..range[1];
+                scope.spawn(move || {
+                    let plen = dims.plane_len();
+                    let mut buffer = vec![0.0f32; plen * inner.slab_planes.max(1)];
+                    let mut scratch = Vec::new();
+                    let mut read = |k: usize, out: &mut [f32]| {
+                        if failed.load(Ordering::Relaxed) < w {
+                            return Err(VolumeError::InvalidView(String::new()));
+                        }
+                        let r = source.read_plane_at(k, &mut scratch, out);
+                        // The receiver lives until every worker is done.
+                        let _ = tx.send(1);
+                        r
+                    };
+                    match render_runs(dims, runs, inner, &mut read, &mut buffer) {
+                        Ok(image) => Ok(Some(image)),
+                        Err(_) if failed.load(Ordering::Relaxed) < w => Ok(None),
+                        Err(e) => {
+                            failed.fetch_min(w, Ordering::Relaxed);
+                            Err(e)
+                        }
+                    }
+                })
+            })
+            .collect();
+        drop(tx);
+        let mut done = 0;
+        for planes in rx {
+            done += planes;
+            if done % options.slab_planes.max(1) == 0 || done == dims.nz {
+                progress(done, dims.nz);
+            }
+        }
+        handles
+            .into_iter()
+            .map(|h| {
+                h.join().unwrap_or_else(|_| {
+                    Err(VolumeError::InvalidView("a render worker panicked".into()))
+                })
+            })
+            .collect()
+    });
+    let mut parts = Vec::new();
+    for r in results {
+        // In worker order: the first error is the front-most one.
+        if let Some(image) = r? {
+            parts.push(image);
+        }
+    }
+    compose(&parts)
+}
