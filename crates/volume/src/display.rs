@@ -206,9 +206,19 @@ pub fn encode_png(
     let encoder = image::codecs::png::PngEncoder::new(&mut *w);
     match depth {
         BitDepth::Eight => {
-            let img =
-                image::GrayImage::from_fn(pw, ph, |x, y| image::Luma([grey_level(sample(x, y))]));
-            encoder.write_image(img.as_raw(), pw, ph, image::ExtendedColorType::L8)
+            // Grey levels once per display unit, then each row of units repeated `zoom` times.
+            let levels = image.levels();
+            let mut raw = Vec::with_capacity(pw as usize * ph as usize);
+            for row in levels.chunks_exact(image.width.max(1)) {
+                let start = raw.len();
+                for &l in row {
+                    raw.extend(std::iter::repeat_n(l, zoom));
+                }
+                for _ in 1..zoom {
+                    raw.extend_from_within(start..start + row.len() * zoom);
+                }
+            }
+            encoder.write_image(&raw, pw, ph, image::ExtendedColorType::L8)
         }
         BitDepth::Sixteen => {
             // The image crate takes 16-bit samples in native byte order (PNG stores them
@@ -298,6 +308,17 @@ mod tests {
         assert_eq!(back.dimensions(), (6, 4));
         assert_eq!(back.get_pixel(2, 0).0, [128]);
         assert_eq!(back.get_pixel(5, 3).0, [51]);
+        // every pixel is its display unit's grey level (zoom 1 and 3)
+        for zoom in [1usize, 3] {
+            let mut out = Vec::new();
+            encode_png(&img, zoom, BitDepth::Eight, &mut out).unwrap();
+            let back = image::load_from_memory(&out).unwrap().to_luma8();
+            assert_eq!(back.dimensions(), (3 * zoom as u32, 2 * zoom as u32));
+            for (x, y, p) in back.enumerate_pixels() {
+                let unit = (y as usize / zoom) * 3 + x as usize / zoom;
+                assert_eq!(p.0, [grey_level(img.intensity[unit])], "({x}, {y}) zoom {zoom}");
+            }
+        }
         let mut out = Vec::new();
         encode_png(&img, 1, BitDepth::Sixteen, &mut out).unwrap();
         let back = image::load_from_memory(&out).unwrap().to_luma16();

@@ -9,7 +9,7 @@
 //! there is no ∞, so a sentinel such as 255 or 65535 marks solid voxels).
 
 use crate::error::VolumeError;
-use crate::source::{ConcurrentPlanes, Dims, PlaneSource, check_plane};
+use crate::source::{ConcurrentPlanes, Dims, PlaneSource, check_plane, check_plane_part};
 use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
 use std::os::unix::fs::FileExt;
@@ -171,24 +171,20 @@ impl<R: Read + Seek> PlaneSource for RawReader<R> {
                 .map_err(|e| VolumeError::io(&self.path, e))?;
             self.position = offset;
         }
-        let mut filled = 0;
-        while filled < self.bytes.len() {
-            match self.inner.read(&mut self.bytes[filled..]) {
-                Ok(0) => {
-                    return Err(VolumeError::Truncated {
-                        path: self.path.clone(),
-                        k,
-                        offset,
-                        needed: (self.bytes.len() - filled) as u64,
-                    });
-                }
-                Ok(n) => filled += n,
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(e) => return Err(VolumeError::io(&self.path, e)),
-            }
+        let plain = is_plain_f32(self.format) && out.len() * 4 == self.bytes.len();
+        let target: &mut [u8] = if plain {
+            bytemuck::cast_slice_mut(out)
+        } else {
+            &mut self.bytes
+        };
+        let inner = &mut self.inner;
+        fill(&self.path, k, offset, target, |buf, _| inner.read(buf))?;
+        self.position = offset + self.bytes.len() as u64;
+        if plain {
+            finish_plain_f32(&self.path, self.dims, self.format, k, offset, out)
+        } else {
+            convert_plane(&self.path, self.dims, self.format, k, &self.bytes, out)
         }
-        self.position = offset + filled as u64;
-        convert_plane(&self.path, self.dims, self.format, k, &self.bytes, out)
     }
 
     fn concurrent(&self) -> Option<&dyn ConcurrentPlanes> {
@@ -197,40 +193,130 @@ impl<R: Read + Seek> PlaneSource for RawReader<R> {
 }
 
 impl ConcurrentPlanes for PositionedRaw {
-    /// Plane `k` by positioned reads of the second file handle (the same bytes, checks and
-    /// errors as [`PlaneSource::read_plane`]).
-    fn read_plane_at(
+    /// Part of plane `k` by positioned reads of the second file handle (the same bytes, checks
+    /// and errors as [`PlaneSource::read_plane`]).
+    fn read_part_at(
         &self,
         k: usize,
+        first: usize,
         scratch: &mut Vec<u8>,
         out: &mut [f32],
     ) -> Result<(), VolumeError> {
-        let file = &self.file;
-        let plane_bytes = self.plane_bytes;
-        scratch.resize(plane_bytes, 0);
-        let offset = k as u64 * plane_bytes as u64;
-        let mut filled = 0;
-        while filled < plane_bytes {
-            match file.read_at(&mut scratch[filled..], offset + filled as u64) {
-                Ok(0) => {
-                    return Err(VolumeError::Truncated {
-                        path: self.path.clone(),
-                        k,
-                        offset,
-                        needed: (plane_bytes - filled) as u64,
-                    });
-                }
-                Ok(n) => filled += n,
-                Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-                Err(e) => return Err(VolumeError::io(&self.path, e)),
+        let size = self.format.sample.size();
+        let plane_offset = k as u64 * self.plane_bytes as u64;
+        let offset = plane_offset + (first * size) as u64;
+        let n = out.len();
+        if first + n > self.dims.plane_len() {
+            return Err(VolumeError::Truncated {
+                path: self.path.clone(),
+                k,
+                offset,
+                needed: ((first + n - self.dims.plane_len()) * size) as u64,
+            });
+        }
+        let target: &mut [u8] = if is_plain_f32(self.format) {
+            bytemuck::cast_slice_mut(out)
+        } else {
+            scratch.resize(n * size, 0);
+            scratch
+        };
+        fill(&self.path, k, offset, target, |buf, at| {
+            self.file.read_at(buf, offset + at as u64)
+        })?;
+        if is_plain_f32(self.format) {
+            to_native_f32(self.format.endian, out);
+        } else {
+            convert_samples(self.format, scratch, out);
+        }
+        check_plane_part(
+            &self.path,
+            self.dims,
+            k,
+            first,
+            out,
+            Some((plane_offset, size as u64)),
+        )
+    }
+}
+
+/// Fill `target` (plane `k`, starting at byte `offset`) with `read(rest, bytes_so_far)`,
+/// retrying interrupted reads; a short file is [`VolumeError::Truncated`].
+fn fill(
+    path: &Path,
+    k: usize,
+    offset: u64,
+    target: &mut [u8],
+    mut read: impl FnMut(&mut [u8], usize) -> std::io::Result<usize>,
+) -> Result<(), VolumeError> {
+    let mut filled = 0;
+    while filled < target.len() {
+        match read(&mut target[filled..], filled) {
+            Ok(0) => {
+                return Err(VolumeError::Truncated {
+                    path: path.to_path_buf(),
+                    k,
+                    offset,
+                    needed: (target.len() - filled) as u64,
+                });
+            }
+            Ok(n) => filled += n,
+            Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
+            Err(e) => return Err(VolumeError::io(path, e)),
+        }
+    }
+    Ok(())
+}
+
+/// f32 samples without sentinel or clamping: read straight into the f32 plane's bytes.
+fn is_plain_f32(format: RawFormat) -> bool {
+    format.sample == SampleType::F32 && format.obstacle_sentinel.is_none() && !format.clamp_negative
+}
+
+/// A plain f32 plane read as bytes into `out`: put the bytes in the machine's order, then the
+/// NaN/negative check while the plane is still in cache.
+fn finish_plain_f32(
+    path: &Path,
+    dims: Dims,
+    format: RawFormat,
+    k: usize,
+    offset: u64,
+    out: &mut [f32],
+) -> Result<(), VolumeError> {
+    to_native_f32(format.endian, out);
+    check_plane(path, dims, k, out, Some((offset, 4)))
+}
+
+/// f32 samples read as bytes of `endian` order into `out`, put in the machine's order.
+fn to_native_f32(endian: Endian, out: &mut [f32]) {
+    let native = if cfg!(target_endian = "little") {
+        Endian::Little
+    } else {
+        Endian::Big
+    };
+    if endian != native {
+        for d in out.iter_mut() {
+            *d = f32::from_bits(d.to_bits().swap_bytes());
+        }
+    }
+}
+
+/// Decode samples, sentinel → +∞, optional clamp (everything but the check).
+fn convert_samples(format: RawFormat, bytes: &[u8], out: &mut [f32]) {
+    decode_samples(bytes, format, out);
+    if let Some(s) = format.obstacle_sentinel {
+        for d in out.iter_mut() {
+            if *d == s {
+                *d = f32::INFINITY;
             }
         }
-        convert_plane(&self.path, self.dims, self.format, k, scratch, out)
+    }
+    if format.clamp_negative {
+        crate::source::clamp_negative(out);
     }
 }
 
 /// Bytes of plane `k` → densities: decode, sentinel → +∞, optional clamp, NaN/negative check
-/// naming the voxel and its byte offset. Plain f32 samples are decoded and checked in one pass.
+/// naming the voxel and its byte offset.
 fn convert_plane(
     path: &Path,
     dims: Dims,
@@ -241,57 +327,8 @@ fn convert_plane(
 ) -> Result<(), VolumeError> {
     let size = format.sample.size() as u64;
     let offset = k as u64 * bytes.len() as u64;
-    let plain = format.sample == SampleType::F32
-        && format.obstacle_sentinel.is_none()
-        && !format.clamp_negative;
-    if plain && decode_f32_checked(bytes, format.endian, out) {
-        return Ok(());
-    }
-    if !plain {
-        decode_samples(bytes, format, out);
-        if let Some(s) = format.obstacle_sentinel {
-            for d in out.iter_mut() {
-                if *d == s {
-                    *d = f32::INFINITY;
-                }
-            }
-        }
-        if format.clamp_negative {
-            crate::source::clamp_negative(out);
-        }
-    }
+    convert_samples(format, bytes, out);
     check_plane(path, dims, k, out, Some((offset, size)))
-}
-
-/// Samples decoded per check of the fused f32 pass (a branch-free fold per chunk vectorises).
-const DECODE_CHUNK: usize = 4096;
-
-/// Decode f32 samples and test D ≥ 0 (false for NaN and negatives; +∞ passes) in the same
-/// pass; true when every sample passes.
-fn decode_f32_checked(bytes: &[u8], endian: Endian, out: &mut [f32]) -> bool {
-    let mut ok = true;
-    for (o, b) in out
-        .chunks_mut(DECODE_CHUNK)
-        .zip(bytes.chunks(DECODE_CHUNK * 4))
-    {
-        ok &= match endian {
-            Endian::Little => o
-                .iter_mut()
-                .zip(b.chunks_exact(4))
-                .fold(true, |ok, (o, b)| {
-                    *o = f32::from_le_bytes([b[0], b[1], b[2], b[3]]);
-                    ok & (*o >= 0.0)
-                }),
-            Endian::Big => o
-                .iter_mut()
-                .zip(b.chunks_exact(4))
-                .fold(true, |ok, (o, b)| {
-                    *o = f32::from_be_bytes([b[0], b[1], b[2], b[3]]);
-                    ok & (*o >= 0.0)
-                }),
-        };
-    }
-    ok
 }
 
 /// Convert raw sample bytes into f32 (`out.len()` samples). The reader then maps sentinels to +∞

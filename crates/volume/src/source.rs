@@ -72,13 +72,15 @@ pub trait PlaneSource {
 }
 
 /// A plane source that many threads may read at once, each into its own buffers (a file read
-/// with positioned reads). The planes, checks and errors are those of the source's
-/// [`PlaneSource::read_plane`].
+/// with positioned reads), in pieces of planes. The densities and checks are those of the
+/// source's [`PlaneSource::read_plane`]; errors name the same voxel.
 pub trait ConcurrentPlanes: Sync {
-    /// Fill `out` (length nx·ny) with plane `k`; `scratch` is the caller's reused byte buffer.
-    fn read_plane_at(
+    /// Fill `out` with the `out.len()` samples of plane `k` that start at sample `first`
+    /// (natural order, i fastest); `scratch` is the caller's reused byte buffer.
+    fn read_part_at(
         &self,
         k: usize,
+        first: usize,
         scratch: &mut Vec<u8>,
         out: &mut [f32],
     ) -> Result<(), VolumeError>;
@@ -117,6 +119,19 @@ pub fn check_plane(
     plane: &[f32],
     bytes: Option<(u64, u64)>,
 ) -> Result<(), VolumeError> {
+    check_plane_part(path, dims, k, 0, plane, bytes)
+}
+
+/// [`check_plane`] for the samples of plane `k` that start at sample `first` (i fastest): the
+/// error names the voxel within the whole plane and its byte offset from `bytes`' plane offset.
+pub fn check_plane_part(
+    path: &Path,
+    dims: Dims,
+    k: usize,
+    first: usize,
+    plane: &[f32],
+    bytes: Option<(u64, u64)>,
+) -> Result<(), VolumeError> {
     // Fast path: a branch-free (vectorisable) pass per 4096 samples; `d >= 0` is false for NaN
     // and for negatives.
     if plane
@@ -125,11 +140,12 @@ pub fn check_plane(
     {
         return Ok(());
     }
-    let index = plane
+    let local = plane
         .iter()
         .position(|&d| d.is_nan() || d < 0.0)
         .unwrap_or(0);
-    let value = plane[index];
+    let value = plane[local];
+    let index = first + local;
     Err(VolumeError::BadDensity {
         path: path.to_path_buf(),
         i: index % dims.nx,

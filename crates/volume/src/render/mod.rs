@@ -330,12 +330,24 @@ impl Renderer {
         steps: Range<usize>,
     ) -> Result<Self, VolumeError> {
         options.readings.validate()?;
+        let optics = CubeOptics::new(&options.readings);
+        let floor = FloorKernel::new(&optics);
+        Ok(Self::with_optics(dims, options, steps, optics, floor))
+    }
+
+    /// [`Renderer::for_steps`] with the readings' tables already built (validated readings).
+    fn with_optics(
+        dims: Dims,
+        options: RenderOptions,
+        steps: Range<usize>,
+        optics: CubeOptics,
+        floor: Option<FloorKernel>,
+    ) -> Self {
         let (rows, cols, _) = display_shape(dims, options.view);
         let columns = rows * cols;
-        let optics = CubeOptics::new(&options.readings);
-        Ok(Self {
+        Self {
             dims,
-            floor: FloorKernel::new(&optics),
+            floor,
             optics,
             options,
             reflected: vec![0.0; columns],
@@ -346,7 +358,12 @@ impl Renderer {
             steps,
             fold: ColumnFold::default(),
             run_planes: 0,
-        })
+        }
+    }
+
+    /// The readings' tables (for renderers of parts of the same view).
+    fn optics(&self) -> (CubeOptics, Option<FloorKernel>) {
+        (self.optics.clone(), self.floor.clone())
     }
 
     /// The order in which planes k must be pushed.
@@ -659,8 +676,11 @@ pub fn render_source(
         && let Some(shared) = source.concurrent()
     {
         options.readings.validate()?;
-        let columns = slab::render_concurrent(shared, dims, options, workers, progress)?;
-        return Renderer::finish_from(dims, options, &columns);
+        // On an error, fall through to the sequential loop below: it reports exactly the
+        // sequential error (the first bad voxel in viewing order).
+        if let Ok(columns) = slab::render_concurrent(shared, dims, options, workers, progress) {
+            return Renderer::finish_from(dims, options, &columns);
+        }
     }
     let mut renderer = Renderer::new(dims, *options)?;
     let slab = options.slab_planes.max(1);
@@ -1090,11 +1110,16 @@ mod tests {
             .unwrap();
             let reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
             let shared = reader.concurrent().unwrap();
-            for workers in [1, 2, 3, 5, 8] {
+            for (workers, block) in [(1, 4096), (2, 4096), (3, 100), (5, 1), (8, 333)] {
                 let mut calls = 0;
-                let cols = slab::render_concurrent(shared, dims, &options, workers, &mut |_, _| {
-                    calls += 1
-                })
+                let cols = slab::render_concurrent_blocks(
+                    shared,
+                    dims,
+                    &options,
+                    workers,
+                    block,
+                    &mut |_, _| calls += 1,
+                )
                 .unwrap();
                 let r = Renderer::finish_from(dims, &options, &cols).unwrap();
                 assert_eq!(r, serial, "workers={workers} reversed={reversed}");
@@ -1136,16 +1161,18 @@ mod tests {
             );
             let reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
             for workers in [2, 3, 5] {
-                let err = slab::render_concurrent(
+                let concurrent = slab::render_concurrent(
                     reader.concurrent().unwrap(),
                     dims,
                     &options,
                     workers,
                     &mut |_, _| {},
-                )
-                .unwrap_err();
-                assert_eq!(err.to_string(), expect);
+                );
+                assert!(concurrent.is_err());
             }
+            let mut reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
+            let err = render_source(&mut reader, &options, &mut |_, _| {}).unwrap_err();
+            assert_eq!(err.to_string(), expect);
         }
     }
 

@@ -12,8 +12,9 @@
 //!
 //! [`render_source`](super::render_source) uses the same pieces on one machine: when the source
 //! can be read from several threads ([`PlaneSource::concurrent`], a raw file), every core takes a
-//! contiguous range of bricks and reads its own planes with positioned reads, so reading,
-//! conversion, checks and rendering overlap across the cores.
+//! contiguous range of bricks and reads its own planes (block of columns by block, so the data
+//! stays in cache) with positioned reads, so reading, conversion, checks and rendering overlap
+//! across the cores.
 //!
 //! [`Rendering`]: super::Rendering
 
@@ -24,7 +25,7 @@ use crate::particles::SlabColumn;
 use crate::source::{ConcurrentPlanes, Dims, PlaneSource};
 use std::collections::HashMap;
 use std::ops::Range;
-use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// The fold-tree nodes of a range of runs of a view along z, each with one [`SlabColumn`] per
 /// column (natural layout: i fastest, `n = i + nx·j`). A column's hit carries the obstacle's
@@ -195,14 +196,23 @@ pub fn compose(parts: &[SlabImage]) -> Result<Vec<SlabColumn>, VolumeError> {
     })
 }
 
+/// Columns a worker renders together in [`render_concurrent`]: the column state (≈ 40 B each,
+/// 320 KiB) and one slab of 16 planes of their densities (32 KiB per plane) stay in cache while
+/// the worker goes through all planes of a fold-tree node, so the positioned reads land in
+/// cache and the kernel reads them from there (32 KiB reads: 16 384 of them for 512³, against
+/// `cat`'s 4096 of 128 KiB). Measured on 512³ (whole process CPU time, 2-core EPYC): 1024
+/// columns 440 ms, 4096 318 ms, 8192 ≈ 16384 ≈ 300 ms, 65536 375 ms, whole planes 425 ms.
+pub const WORKER_COLUMNS: usize = 8192;
+
 /// [`super::render_source`] for a source that several threads can read: the runs are split
-/// into `workers` contiguous ranges of about equal depth; each worker reads its own planes
-/// (positioned reads into its reused buffers), converts and checks them, and renders its
-/// nodes on its own core; the parts are composed. Bit for bit the single-threaded result.
+/// into `workers` contiguous ranges of about equal depth; each worker computes its fold-tree
+/// nodes one column block ([`WORKER_COLUMNS`]) at a time, reading the block's part of each
+/// plane with positioned reads into its reused buffer (conversion and the NaN/negative check
+/// happen right there, on cached data) and rendering it on its own core. The parts are
+/// composed by the tree: bit for bit the single-threaded result.
 ///
-/// An error in the input is reported as the sequential loop would: the first bad plane in
-/// viewing order (a worker stops when a worker in front of it has failed; the front-most
-/// failure wins).
+/// On any error (bad voxel, I/O) the caller re-reads sequentially so that the error reported
+/// is exactly the sequential one (the first bad voxel in viewing order).
 pub(super) fn render_concurrent(
     source: &dyn ConcurrentPlanes,
     dims: Dims,
@@ -210,9 +220,22 @@ pub(super) fn render_concurrent(
     workers: usize,
     progress: &mut dyn FnMut(usize, usize),
 ) -> Result<Vec<SlabColumn>, VolumeError> {
+    render_concurrent_blocks(source, dims, options, workers, WORKER_COLUMNS, progress)
+}
+
+/// [`render_concurrent`] with `block` columns per block.
+pub(super) fn render_concurrent_blocks(
+    source: &dyn ConcurrentPlanes,
+    dims: Dims,
+    options: &RenderOptions,
+    workers: usize,
+    block: usize,
+    progress: &mut dyn FnMut(usize, usize),
+) -> Result<Vec<SlabColumn>, VolumeError> {
     let runs = bricks_along(dims.nz);
     let workers = workers.clamp(1, runs);
     let reversed = options.view.reversed;
+    let block = block.max(1);
     // Contiguous run ranges, cut where the depth reaches w/workers of the planes.
     let mut cuts = vec![0];
     for w in 1..workers {
@@ -227,46 +250,34 @@ pub(super) fn render_concurrent(
         parallel: false,
         ..*options
     };
-    let failed = AtomicUsize::new(usize::MAX);
+    let failed = AtomicBool::new(false);
     let (tx, rx) = std::sync::mpsc::channel::<usize>();
-    let results: Vec<Result<Option<SlabImage>, VolumeError>> = std::thread::scope(|scope| {
+    let results: Vec<Result<SlabImage, VolumeError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = cuts
             .windows(2)
-            .enumerate()
-            .filter(|(_, w)| w[0] < w[1])
-            .map(|(w, range)| {
+            .filter(|w| w[0] < w[1])
+            .map(|range| {
                 let (tx, failed, inner) = (tx.clone(), &failed, &inner);
                 let runs = range[0]..range[1];
                 scope.spawn(move || {
-                    let plen = dims.plane_len();
-                    let mut buffer = vec![0.0f32; plen * inner.slab_planes.max(1)];
-                    let mut scratch = Vec::new();
-                    let mut read = |k: usize, out: &mut [f32]| {
-                        if failed.load(Ordering::Relaxed) < w {
-                            return Err(VolumeError::InvalidView(String::new()));
-                        }
-                        let r = source.read_plane_at(k, &mut scratch, out);
-                        // The receiver lives until every worker is done.
-                        let _ = tx.send(1);
-                        r
-                    };
-                    match render_runs(dims, runs, inner, &mut read, &mut buffer) {
-                        Ok(image) => Ok(Some(image)),
-                        Err(_) if failed.load(Ordering::Relaxed) < w => Ok(None),
-                        Err(e) => {
-                            failed.fetch_min(w, Ordering::Relaxed);
-                            Err(e)
-                        }
+                    let r = worker(source, dims, runs, inner, block, failed, &tx);
+                    if r.is_err() {
+                        failed.store(true, Ordering::Relaxed);
                     }
+                    r
                 })
             })
             .collect();
         drop(tx);
-        let mut done = 0;
-        for planes in rx {
-            done += planes;
-            if done % options.slab_planes.max(1) == 0 || done == dims.nz {
-                progress(done, dims.nz);
+        let plen = dims.plane_len();
+        let mut voxels = 0;
+        let mut reported = 0;
+        for n in rx {
+            voxels += n;
+            let planes = voxels / plen;
+            if planes >= reported + options.slab_planes.max(1) || planes == dims.nz {
+                reported = planes;
+                progress(planes, dims.nz);
             }
         }
         handles
@@ -278,12 +289,69 @@ pub(super) fn render_concurrent(
             })
             .collect()
     });
-    let mut parts = Vec::new();
-    for r in results {
-        // In worker order: the first error is the front-most one.
-        if let Some(image) = r? {
-            parts.push(image);
-        }
-    }
+    let parts = results.into_iter().collect::<Result<Vec<_>, _>>()?;
     compose(&parts)
+}
+
+/// One worker of [`render_concurrent_blocks`]: the nodes of `runs`, block of columns by block.
+fn worker(
+    source: &dyn ConcurrentPlanes,
+    dims: Dims,
+    runs: Range<usize>,
+    options: &RenderOptions,
+    block: usize,
+    failed: &AtomicBool,
+    progress: &std::sync::mpsc::Sender<usize>,
+) -> Result<SlabImage, VolumeError> {
+    let tree = FoldTree::new(bricks_along(dims.nz));
+    let reversed = options.view.reversed;
+    let plen = dims.plane_len();
+    let slab = options.slab_planes.max(1);
+    let mut buffer = vec![0.0f32; block.min(plen) * slab];
+    let mut scratch = Vec::new();
+    let mut nodes = Vec::new();
+    // The readings' tables, built once (R(N) costs an expm1 per entry).
+    let template = Renderer::for_steps(Dims::new(1, 1, dims.nz)?, *options, 0..0)?;
+    for node in tree.nodes_within(runs.clone()) {
+        let r = node.range();
+        let steps = run_steps(dims.nz, reversed, r.start).start
+            ..run_steps(dims.nz, reversed, r.end - 1).end;
+        let mut columns = Vec::with_capacity(plen);
+        for first in (0..plen).step_by(block) {
+            let len = block.min(plen - first);
+            // A view along z treats every column alone: a block of natural columns renders as
+            // a volume of len × 1 columns (the same bits as inside the whole plane).
+            let part = Dims::new(len, 1, dims.nz)?;
+            let (optics, floor) = template.optics();
+            let mut renderer = Renderer::with_optics(part, *options, steps.clone(), optics, floor);
+            let order: Vec<usize> = renderer.plane_order().collect();
+            for ks in order.chunks(slab) {
+                if failed.load(Ordering::Relaxed) {
+                    return Err(VolumeError::InvalidView(
+                        "stopped: another worker failed".into(),
+                    ));
+                }
+                for (p, &k) in ks.iter().enumerate() {
+                    source.read_part_at(
+                        k,
+                        first,
+                        &mut scratch,
+                        &mut buffer[p * len..(p + 1) * len],
+                    )?;
+                }
+                let planes: Vec<&[f32]> = buffer.chunks_exact(len).take(ks.len()).collect();
+                renderer.push_planes(&planes);
+                // The receiver lives until every worker is done.
+                let _ = progress.send(len * ks.len());
+            }
+            columns.extend(renderer.finish_columns());
+        }
+        nodes.push((node, columns));
+    }
+    Ok(SlabImage {
+        dims,
+        view: options.view,
+        runs,
+        nodes,
+    })
 }
