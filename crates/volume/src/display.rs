@@ -316,7 +316,11 @@ mod tests {
             assert_eq!(back.dimensions(), (3 * zoom as u32, 2 * zoom as u32));
             for (x, y, p) in back.enumerate_pixels() {
                 let unit = (y as usize / zoom) * 3 + x as usize / zoom;
-                assert_eq!(p.0, [grey_level(img.intensity[unit])], "({x}, {y}) zoom {zoom}");
+                assert_eq!(
+                    p.0,
+                    [grey_level(img.intensity[unit])],
+                    "({x}, {y}) zoom {zoom}"
+                );
             }
         }
         let mut out = Vec::new();

@@ -151,6 +151,11 @@ fn render_runs(
 /// tree's root from their nodes, column by column (natural layout), ready for
 /// [`Renderer::finish_from`]. Errors when the parts disagree on dims or view or leave a run out.
 pub fn compose(parts: &[SlabImage]) -> Result<Vec<SlabColumn>, VolumeError> {
+    compose_owned(parts.to_vec())
+}
+
+/// [`compose`] taking the parts (no copy of their columns).
+pub fn compose_owned(parts: Vec<SlabImage>) -> Result<Vec<SlabColumn>, VolumeError> {
     let Some(first) = parts.first() else {
         return Err(VolumeError::InvalidView("no slab images to compose".into()));
     };
@@ -163,9 +168,9 @@ pub fn compose(parts: &[SlabImage]) -> Result<Vec<SlabColumn>, VolumeError> {
     }
     let columns = dims.plane_len();
     let tree = FoldTree::new(bricks_along(dims.nz));
-    let mut known: HashMap<FoldNode, &Vec<SlabColumn>> = HashMap::new();
-    for (node, cols) in parts.iter().flat_map(|p| &p.nodes) {
-        if cols.len() != columns || !tree.contains(*node) {
+    let mut known: HashMap<FoldNode, Vec<SlabColumn>> = HashMap::new();
+    for (node, cols) in parts.into_iter().flat_map(|p| p.nodes) {
+        if cols.len() != columns || !tree.contains(node) {
             return Err(VolumeError::InvalidView(format!(
                 "slab node {:?} with {} columns does not belong to a {}-run tree of {columns} columns",
                 node.range(),
@@ -173,21 +178,23 @@ pub fn compose(parts: &[SlabImage]) -> Result<Vec<SlabColumn>, VolumeError> {
                 tree.runs()
             )));
         }
-        known.insert(*node, cols);
+        known.insert(node, cols);
     }
     let root = tree
         .root()
         .ok_or_else(|| VolumeError::InvalidView("a volume without planes".into()))?;
-    tree.evaluate_node(
-        root,
-        &mut |node| known.get(&node).map(|c| (*c).clone()),
-        &|mut front: Vec<SlabColumn>, back: Vec<SlabColumn>| {
-            for (a, &b) in front.iter_mut().zip(&back) {
-                *a = a.then(b);
-            }
-            front
-        },
-    )
+    // Every node is asked for at most once, so its columns can be moved out.
+    tree.evaluate_node(root, &mut |node| known.remove(&node), &|mut front: Vec<
+        SlabColumn,
+    >,
+                                                                back: Vec<
+        SlabColumn,
+    >| {
+        for (a, &b) in front.iter_mut().zip(&back) {
+            *a = a.then(b);
+        }
+        front
+    })
     .ok_or_else(|| {
         VolumeError::InvalidView(format!(
             "the slab images do not cover all {} runs of the view",
@@ -290,7 +297,7 @@ pub(super) fn render_concurrent_blocks(
             .collect()
     });
     let parts = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-    compose(&parts)
+    compose_owned(parts)
 }
 
 /// One worker of [`render_concurrent_blocks`]: the nodes of `runs`, block of columns by block.
