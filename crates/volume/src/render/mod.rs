@@ -698,7 +698,9 @@ pub fn render_source(
     Ok(renderer.finish())
 }
 
-/// Render an in-memory volume without copying it.
+/// Render an in-memory volume without copying it (plane-major: every slab of planes across all
+/// columns, the columns in parallel chunks; in memory this measured faster than the raw-file
+/// workers' column blocks, see docs/volume.md "Speed").
 pub fn render_volume(volume: &Volume, options: &RenderOptions) -> Result<Rendering, VolumeError> {
     let mut renderer = Renderer::new(volume.dims(), *options)?;
     let order: Vec<usize> = renderer.plane_order().collect();
