@@ -950,6 +950,7 @@ mod tests {
         let dims = Dims::new(150, 70, 131).unwrap();
         let planes = awkward_planes(dims);
         let mut deep_differs = 0;
+        let mut grey_steps = 0;
         for a3 in [false, true] {
             let readings = ReportReadings {
                 return_attenuation: a3,
@@ -999,13 +1000,21 @@ mod tests {
                             let diff = (whole.segment.reflected - expect.segment.reflected).abs();
                             assert!(diff < 1e-12, "{diff}");
                             deep_differs += usize::from(diff != 0.0);
+                            let grey = |r: f64| crate::display::grey_level(255.0 * r) as i32;
+                            let step = (grey(whole.segment.reflected)
+                                - grey(expect.segment.reflected))
+                            .abs();
+                            assert!(step <= 1, "{step} grey levels");
+                            grey_steps += usize::from(step != 0);
                         }
                     }
                 }
             }
         }
-        // The rule is not the serial loop over the whole column: some columns round differently.
+        // The rule is not the serial loop over the whole column: some columns round differently,
+        // by far less than a grey level (a level flips only for values within 10⁻¹⁰ of a half).
         assert!(deep_differs > 0);
+        eprintln!("{deep_differs} columns round differently, {grey_steps} by one grey level");
     }
 
     /// A valid volume (no NaN or negatives) deep along z, with obstacles in some bricks.
