@@ -6,6 +6,7 @@ use clap::{Parser, Subcommand};
 mod cmd;
 mod live;
 mod movie;
+mod mpi;
 mod output;
 mod pressure_input;
 mod serial_args;

@@ -13,6 +13,7 @@
 //! * `.tek`: the per-frame streams each start with PAGE, so the parts concatenate.
 
 use anyhow::{Context, bail};
+use std::io::Write;
 use std::path::PathBuf;
 
 /// Split a GIF into (header through the loop extension, frame blocks), checking its structure.
@@ -76,24 +77,46 @@ fn gif_parts(name: &str, b: &[u8]) -> anyhow::Result<(usize, usize)> {
 /// Join GIF parts (module docs).
 pub fn join_gif(names: &[PathBuf], blobs: &[Vec<u8>]) -> anyhow::Result<Vec<u8>> {
     let mut out = Vec::new();
-    let mut header: Option<&[u8]> = None;
+    let mut join = GifJoin::default();
     for (name, b) in names.iter().zip(blobs) {
-        let label = name.display().to_string();
-        let (start, end) = gif_parts(&label, b)?;
-        match header {
+        join.push(&name.display().to_string(), b, &mut out)?;
+    }
+    join.finish(&mut out)?;
+    Ok(out)
+}
+
+/// The GIF join of [`join_gif`] one part at a time, written as it goes (`animate --mpi`: rank 0
+/// receives the frames in order and never holds more than one).
+#[derive(Debug, Default)]
+pub struct GifJoin {
+    /// The first part's header (through the loop extension), once written.
+    header: Option<Vec<u8>>,
+}
+
+impl GifJoin {
+    /// Append the part `bytes` (named `name` in errors): its header the first time, then its
+    /// frames.
+    pub fn push(&mut self, name: &str, bytes: &[u8], out: &mut impl Write) -> anyhow::Result<()> {
+        let (start, end) = gif_parts(name, bytes)?;
+        match &self.header {
             None => {
-                header = Some(&b[..start]);
-                out.extend_from_slice(&b[..start]);
+                out.write_all(&bytes[..start])?;
+                self.header = Some(bytes[..start].to_vec());
             }
-            Some(h) if h != &b[..start] => bail!(
-                "{label}: its GIF header (size, palette or loop) differs from the first part's"
+            Some(h) if h[..] != bytes[..start] => bail!(
+                "{name}: its GIF header (size, palette or loop) differs from the first part's"
             ),
             Some(_) => {}
         }
-        out.extend_from_slice(&b[start..end]);
+        out.write_all(&bytes[start..end])?;
+        Ok(())
     }
-    out.push(0x3B);
-    Ok(out)
+
+    /// Write the trailer.
+    pub fn finish(self, out: &mut impl Write) -> anyhow::Result<()> {
+        out.write_all(&[0x3B])?;
+        Ok(())
+    }
 }
 
 const PNG_SIGNATURE: [u8; 8] = [0x89, b'P', b'N', b'G', 0x0D, 0x0A, 0x1A, 0x0A];
@@ -173,52 +196,112 @@ pub fn join_apng(names: &[PathBuf], blobs: &[Vec<u8>]) -> anyhow::Result<Vec<u8>
             _ => {}
         }
     }
-    let mut out = PNG_SIGNATURE.to_vec();
-    let first = &parsed[0];
-    for (kind, data) in first.iter().take_while(|c| &c.0 != b"fcTL") {
-        if kind == b"acTL" {
-            let mut d = data.to_vec();
-            d[..4].copy_from_slice(&total_frames.to_be_bytes());
-            put_chunk(&mut out, kind, &d);
-        } else {
-            put_chunk(&mut out, kind, data);
+    let mut out = Vec::new();
+    let mut join = ApngJoin::new(total_frames);
+    for (name, b) in names.iter().zip(blobs) {
+        join.push(&name.display().to_string(), b, &mut out)?;
+    }
+    join.finish(&mut out)?;
+    Ok(out)
+}
+
+/// The APNG join of [`join_apng`] one part at a time, written as it goes, for a movie of
+/// `total_frames` frames known in advance (acTL comes first).
+#[derive(Debug)]
+pub struct ApngJoin {
+    total_frames: u32,
+    /// The first part's IHDR, once written.
+    ihdr: Option<Vec<u8>>,
+    /// Next fcTL/fdAT sequence number.
+    seq: u32,
+    /// Frames (fcTL chunks) written.
+    frames: u32,
+}
+
+impl ApngJoin {
+    /// A join whose acTL will count `total_frames`.
+    pub fn new(total_frames: u32) -> Self {
+        Self {
+            total_frames,
+            ihdr: None,
+            seq: 0,
+            frames: 0,
         }
     }
-    let mut seq = 0u32;
-    let mut frames = 0u32;
-    for chunks in &parsed {
+
+    /// Append the part `bytes` (named `name` in errors): the chunks before its first fcTL the
+    /// first time (acTL's count set to the total), then its frames renumbered.
+    pub fn push(&mut self, name: &str, bytes: &[u8], out: &mut impl Write) -> anyhow::Result<()> {
+        let chunks = png_chunks(name, bytes)?;
+        let mut buf = Vec::new();
+        let h = chunks.first().filter(|c| &c.0 == b"IHDR").map(|c| c.1);
+        match (&self.ihdr, h) {
+            (_, None) => bail!("{name}: IHDR is not the first chunk"),
+            (None, Some(h)) => {
+                self.ihdr = Some(h.to_vec());
+                buf.extend_from_slice(&PNG_SIGNATURE);
+                for (kind, data) in chunks.iter().take_while(|c| &c.0 != b"fcTL") {
+                    if kind == b"acTL" {
+                        if data.len() != 8 {
+                            bail!("{name}: acTL must hold 8 bytes");
+                        }
+                        let mut d = data.to_vec();
+                        d[..4].copy_from_slice(&self.total_frames.to_be_bytes());
+                        put_chunk(&mut buf, kind, &d);
+                    } else {
+                        put_chunk(&mut buf, kind, data);
+                    }
+                }
+            }
+            (Some(a), Some(b)) if a[..] != *b => {
+                bail!("{name}: its IHDR (size or colour type) differs from the first part's")
+            }
+            _ => {}
+        }
         for (kind, data) in chunks.iter().skip_while(|c| &c.0 != b"fcTL") {
             match kind {
                 b"fcTL" | b"fdAT" => {
                     if data.len() < 4 {
                         bail!(
-                            "a {} chunk without a sequence number",
+                            "{name}: a {} chunk without a sequence number",
                             String::from_utf8_lossy(kind)
                         );
                     }
                     if kind == b"fcTL" {
-                        frames += 1;
+                        self.frames += 1;
                     }
                     let mut d = data.to_vec();
-                    d[..4].copy_from_slice(&seq.to_be_bytes());
-                    seq += 1;
-                    put_chunk(&mut out, kind, &d);
+                    d[..4].copy_from_slice(&self.seq.to_be_bytes());
+                    self.seq += 1;
+                    put_chunk(&mut buf, kind, &d);
                 }
-                b"IDAT" if frames == 1 => put_chunk(&mut out, kind, data),
+                b"IDAT" if self.frames == 1 => put_chunk(&mut buf, kind, data),
                 b"IDAT" => {
-                    let mut d = seq.to_be_bytes().to_vec();
+                    let mut d = self.seq.to_be_bytes().to_vec();
                     d.extend_from_slice(data);
-                    seq += 1;
-                    put_chunk(&mut out, b"fdAT", &d);
+                    self.seq += 1;
+                    put_chunk(&mut buf, b"fdAT", &d);
                 }
                 b"IEND" => {}
-                _ => put_chunk(&mut out, kind, data),
+                _ => put_chunk(&mut buf, kind, data),
             }
         }
+        out.write_all(&buf)?;
+        Ok(())
     }
-    if frames != total_frames {
-        bail!("the parts hold {frames} frames but their acTL chunks count {total_frames}");
+
+    /// Check the frame count and write IEND.
+    pub fn finish(self, out: &mut impl Write) -> anyhow::Result<()> {
+        if self.frames != self.total_frames {
+            bail!(
+                "the parts hold {} frames but their acTL chunks count {}",
+                self.frames,
+                self.total_frames
+            );
+        }
+        let mut buf = Vec::new();
+        put_chunk(&mut buf, b"IEND", &[]);
+        out.write_all(&buf)?;
+        Ok(())
     }
-    put_chunk(&mut out, b"IEND", &[]);
-    Ok(out)
 }

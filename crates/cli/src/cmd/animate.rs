@@ -269,6 +269,102 @@ fn grey_palette() -> Vec<u8> {
     (0..=255u8).flat_map(|g| [g, g, g]).collect()
 }
 
+/// The movie's GIF encoder: `w`×`h` pixels, the 256 greys as global palette, looping forever.
+fn gif_encoder<W: Write>(
+    out: W,
+    w: usize,
+    h: usize,
+    path: &Path,
+) -> anyhow::Result<gif::Encoder<W>> {
+    let too_big = || anyhow::anyhow!("{}: a {w}×{h} frame is too large for a GIF", path.display());
+    let mut e = gif::Encoder::new(
+        out,
+        u16::try_from(w).map_err(|_| too_big())?,
+        u16::try_from(h).map_err(|_| too_big())?,
+        &grey_palette(),
+    )
+    .with_context(|| format!("cannot write {}", path.display()))?;
+    e.set_repeat(gif::Repeat::Infinite)?;
+    Ok(e)
+}
+
+/// Frame `n` of the GIF movie (its delay from [`gif_delay`]).
+fn gif_frame(n: usize, fps: u16, image: &DisplayImage, zoom: usize) -> gif::Frame<'static> {
+    let (w, h, px) = zoomed_levels(image, zoom);
+    gif::Frame {
+        delay: gif_delay(n, fps),
+        width: w as u16,
+        height: h as u16,
+        buffer: std::borrow::Cow::Owned(px),
+        ..Default::default()
+    }
+}
+
+/// The movie's APNG writer (header written): 8-bit grey, `frames` frames of delay 1/fps,
+/// looping forever.
+fn apng_writer<W: Write>(
+    out: W,
+    (w, h): (usize, usize),
+    frames: usize,
+    fps: u16,
+    path: &Path,
+) -> anyhow::Result<png::Writer<W>> {
+    let mut e = png::Encoder::new(out, w as u32, h as u32);
+    e.set_color(png::ColorType::Grayscale);
+    e.set_depth(png::BitDepth::Eight);
+    e.set_animated(frames as u32, 0)?;
+    e.set_frame_delay(1, fps)?;
+    e.write_header()
+        .with_context(|| format!("cannot write {}", path.display()))
+}
+
+/// Frame `n` of the movie `out_path` as the one-frame part `animate --frames n..n+1` writes
+/// (GIF, APNG or `.tek`; `movie::GifJoin`/`ApngJoin` or concatenation join such parts into the
+/// whole movie) with its number of `.tek` commands (0 for GIF/APNG); for numbered PNGs the
+/// frame's file is written and `None` returned.
+#[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+pub(crate) fn frame_part(
+    out_path: &Path,
+    n: usize,
+    fps: u16,
+    args: &VolumeArgs,
+    image: &DisplayImage,
+) -> anyhow::Result<Option<(Vec<u8>, u64)>> {
+    let zoom = args.zoom.max(1);
+    let size = (image.width * zoom, image.height * zoom);
+    let mut bytes = Vec::new();
+    let mut commands = 0;
+    match movie_kind(out_path)? {
+        MovieKind::Gif => {
+            let mut e = gif_encoder(&mut bytes, size.0, size.1, out_path)?;
+            e.write_frame(&gif_frame(n, fps, image, zoom))?;
+            e.into_inner()?;
+        }
+        MovieKind::Apng => {
+            let mut wr = apng_writer(&mut bytes, size, 1, fps, out_path)?;
+            wr.write_image_data(&zoomed_levels(image, zoom).2)?;
+            wr.finish()
+                .with_context(|| format!("cannot write {}", out_path.display()))?;
+        }
+        MovieKind::Tek => {
+            let scene = display::to_scene(image, args.zoom, volume_cmd::placement(args))?;
+            commands = tek4115::encode_scene(
+                &scene,
+                &volume_cmd::scene_options(args.runlength, args.color_coordinates),
+                &mut bytes,
+            )?
+            .commands;
+        }
+        kind @ MovieKind::Pngs(_) => {
+            let mut movie = Movie::new(out_path, kind, 1, fps);
+            movie.push(n, args, image)?;
+            movie.finish()?;
+            return Ok(None);
+        }
+    }
+    Ok(Some((bytes, commands)))
+}
+
 struct Movie {
     kind: MovieKind,
     sink: Option<Sink>,
@@ -293,39 +389,25 @@ impl Movie {
     }
 
     fn open(&mut self, w: usize, h: usize) -> anyhow::Result<()> {
-        let too_big = || {
-            anyhow::anyhow!(
-                "{}: a {w}×{h} frame is too large for a GIF",
-                self.path.display()
-            )
-        };
         self.sink = Some(match &self.kind {
-            MovieKind::Gif => {
-                let out = self.dest.create()?;
-                let mut e = gif::Encoder::new(
-                    out,
-                    u16::try_from(w).map_err(|_| too_big())?,
-                    u16::try_from(h).map_err(|_| too_big())?,
-                    &grey_palette(),
-                )
-                .with_context(|| format!("cannot write {}", self.path.display()))?;
-                e.set_repeat(gif::Repeat::Infinite)?;
-                Sink::Gif(Box::new(e))
-            }
+            MovieKind::Gif => Sink::Gif(Box::new(gif_encoder(
+                self.dest.create()?,
+                w,
+                h,
+                &self.path,
+            )?)),
             MovieKind::Apng => {
                 let out = SharedWriter(std::rc::Rc::new(std::cell::RefCell::new(Some(
                     self.dest.create()?,
                 ))));
-                let mut e = png::Encoder::new(out.clone(), w as u32, h as u32);
-                e.set_color(png::ColorType::Grayscale);
-                e.set_depth(png::BitDepth::Eight);
-                e.set_animated(self.frames as u32, 0)?;
-                e.set_frame_delay(1, self.fps)?;
                 Sink::Apng(
-                    Box::new(
-                        e.write_header()
-                            .with_context(|| format!("cannot write {}", self.path.display()))?,
-                    ),
+                    Box::new(apng_writer(
+                        out.clone(),
+                        (w, h),
+                        self.frames,
+                        self.fps,
+                        &self.path,
+                    )?),
                     out,
                 )
             }
@@ -356,17 +438,7 @@ impl Movie {
             Some(_) => {}
         }
         match self.sink.as_mut() {
-            Some(Sink::Gif(e)) => {
-                let (w, h, px) = zoomed_levels(image, zoom);
-                let frame = gif::Frame {
-                    delay: gif_delay(n, self.fps),
-                    width: w as u16,
-                    height: h as u16,
-                    buffer: std::borrow::Cow::Owned(px),
-                    ..Default::default()
-                };
-                e.write_frame(&frame)?;
-            }
+            Some(Sink::Gif(e)) => e.write_frame(&gif_frame(n, self.fps, image, zoom))?,
             Some(Sink::Apng(wr, _)) => {
                 let (_, _, px) = zoomed_levels(image, zoom);
                 wr.write_image_data(&px)?;
@@ -442,15 +514,54 @@ fn movie_output(args: &AnimateArgs) -> anyhow::Result<PathBuf> {
     }
 }
 
-/// Run `tunnelvis animate`.
-pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
-    if args.assemble {
-        return assemble(&args);
+/// What a movie run renders: the checked output, its kind, the frame sources and the range.
+pub(crate) struct MoviePlan {
+    /// The movie's `-o` path.
+    pub out_path: PathBuf,
+    kind: MovieKind,
+    sources: Vec<FrameSource>,
+    /// Frames of the whole sequence.
+    pub total: usize,
+    /// The frames this run renders (`--frames`).
+    pub range: std::ops::Range<usize>,
+}
+
+// used by `animate --mpi` (crate::mpi::frames)
+#[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+impl MoviePlan {
+    /// True when the movie is numbered PNG files (each frame its own file).
+    pub fn numbered_pngs(&self) -> bool {
+        matches!(self.kind, MovieKind::Pngs(_))
     }
+
+    /// True when the movie is a `.tek` stream.
+    pub fn tek(&self) -> bool {
+        self.kind == MovieKind::Tek
+    }
+
+    /// Render frame `n` (of the whole sequence) as `tunnelvis volume` would.
+    pub fn render(&self, args: &AnimateArgs, n: usize) -> anyhow::Result<DisplayImage> {
+        Ok(render_frame(&args.volume, &self.sources[n], n)?.1)
+    }
+}
+
+fn render_frame(
+    args: &VolumeArgs,
+    source: &FrameSource,
+    n: usize,
+) -> anyhow::Result<(VolumeArgs, DisplayImage)> {
+    let (a, src) = open_frame(args, source)?;
+    let (image, _) =
+        volume_cmd::render_image(&a, src, false).with_context(|| format!("frame {n}"))?;
+    Ok((a, image))
+}
+
+/// Check the flags and list the frames (every check `animate` makes before rendering).
+pub(crate) fn plan(args: &AnimateArgs) -> anyhow::Result<MoviePlan> {
     if args.fps == 0 {
         bail!("--fps must be at least 1");
     }
-    let out_path = movie_output(&args)?;
+    let out_path = movie_output(args)?;
     let kind = movie_kind(&out_path)?;
     let frame_ext = match kind {
         MovieKind::Tek => "tek",
@@ -463,12 +574,36 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     if frame_ext == "png" && args.volume.screen && !matches!(kind, MovieKind::Pngs(_)) {
         bail!("--screen applies to frame PNGs (frames/%04d.png), not to a GIF or APNG movie");
     }
-    let sources = list_sources(&args)?;
+    let sources = list_sources(args)?;
     let total = sources.len();
     let range = match &args.frames {
         Some(t) => parse_range(t, total)?,
         None => 0..total,
     };
+    Ok(MoviePlan {
+        out_path,
+        kind,
+        sources,
+        total,
+        range,
+    })
+}
+
+/// Run `tunnelvis animate`.
+pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
+    if args.volume.mpi {
+        return crate::mpi::animate(args);
+    }
+    if args.assemble {
+        return assemble(&args);
+    }
+    let MoviePlan {
+        out_path,
+        kind,
+        sources,
+        total,
+        range,
+    } = plan(&args)?;
     let start = std::time::Instant::now();
     let mut movie = Movie::new(&out_path, kind, range.len(), args.fps);
     let batch = rayon::current_num_threads().max(1);
@@ -476,12 +611,7 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     for chunk in indices.chunks(batch) {
         let rendered: Vec<anyhow::Result<(VolumeArgs, DisplayImage)>> = chunk
             .par_iter()
-            .map(|&n| {
-                let (a, src) = open_frame(&args.volume, &sources[n])?;
-                let (image, _) = volume_cmd::render_image(&a, src, false)
-                    .with_context(|| format!("frame {n}"))?;
-                Ok((a, image))
-            })
+            .map(|&n| render_frame(&args.volume, &sources[n], n))
             .collect();
         for (&n, r) in chunk.iter().zip(rendered) {
             let (a, image) = r?;

@@ -166,6 +166,12 @@ pub struct VolumeArgs {
     /// Rotated views and a separate light (report Ch. 5.2).
     #[command(flatten)]
     pub chapter5: super::volume_view::ViewFlags,
+    /// Run distributed under `mpirun -np N` / `srun` (issue 14, docs/mpi.md): `volume` splits
+    /// the volume into k-slabs of 64-plane bricks over the ranks and composes them (sort-last);
+    /// `animate` renders frame f on rank f mod N. Needs a build with
+    /// `cargo build --release -p tunnelvis --features mpi`.
+    #[arg(long)]
+    pub mpi: bool,
 }
 
 /// Raw sample type.
@@ -522,7 +528,7 @@ pub const MAX_ZOOM: usize = 1024;
 
 /// Check the output path (or `--port`), its extension and the flag combination before any long
 /// work; returns the output type (`png` or `tek`) and where it goes.
-fn check_output_and_flags(args: &VolumeArgs) -> anyhow::Result<(String, Destination)> {
+pub(crate) fn check_output_and_flags(args: &VolumeArgs) -> anyhow::Result<(String, Destination)> {
     let (ext, destination) = match args.output.as_deref() {
         Some(p) if p.as_os_str() != "-" && output::extension(p) != "tek" => (
             output::check_output(p, &["png", "tek"], Some("tek"))?,
@@ -724,6 +730,9 @@ pub(crate) fn write_png_output(
 
 /// Run `tunnelvis volume`.
 pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
+    if args.mpi {
+        return crate::mpi::volume(args);
+    }
     let (ext, destination) = check_output_and_flags(&args)?;
     let readings = args.readings();
     readings.validate()?;
