@@ -680,12 +680,24 @@ pub(crate) fn render_image(
     };
     let seconds = start.elapsed().as_secs_f64();
     let image = DisplayImage::from_rendering(&rendering);
+    let summary = render_summary(dims, &rendering, &image, seconds, &rate);
+    Ok((image, summary))
+}
+
+/// The line `volume` prints after rendering (size, obstacle units, time and rate).
+pub(crate) fn render_summary(
+    dims: Dims,
+    rendering: &Rendering,
+    image: &DisplayImage,
+    seconds: f64,
+    rate: &str,
+) -> String {
     let solid = rendering
         .surface
         .iter()
         .filter(|&&s| s != volume::obstacle::NO_SURFACE)
         .count();
-    let summary = format!(
+    format!(
         "volume {}×{}×{}: {} display units, {} on an obstacle, rendered in {:.3} s ({rate})",
         dims.nx,
         dims.ny,
@@ -693,8 +705,7 @@ pub(crate) fn render_image(
         image.width * image.height,
         solid,
         seconds,
-    );
-    Ok((image, summary))
+    )
 }
 
 /// Where the flags place the raster on the screen.
@@ -742,11 +753,22 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
     check_picture(&args, dims, &ext)?;
     let (image, summary) = render_image(&args, source, true)?;
     eprintln!("{summary}");
-    let placement = placement(&args);
+    write_picture(&args, &ext, &destination, &image)
+}
+
+/// Write the rendered picture as `-o` asks (`png` or `tek`, with the raster statistics and the
+/// stream summary on stderr); shared with `volume --mpi`'s rank 0.
+pub(crate) fn write_picture(
+    args: &VolumeArgs,
+    ext: &str,
+    destination: &Destination,
+    image: &DisplayImage,
+) -> anyhow::Result<()> {
+    let placement = placement(args);
     if ext == "png" {
-        return write_png_output(&args, &image, &destination);
+        return write_png_output(args, image, destination);
     }
-    let scene = display::to_scene(&image, args.zoom, placement)?;
+    let scene = display::to_scene(image, args.zoom, placement)?;
     for choice in [RunlengthArg::Report, RunlengthArg::Rows, RunlengthArg::Auto] {
         let stats = tek4115::encode_scene(
             &scene,
@@ -766,7 +788,7 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         );
     }
     let mut written = None;
-    output::write_with(&destination, |w| {
+    output::write_with(destination, |w| {
         written = Some(tek4115::encode_scene(
             &scene,
             &scene_options(args.runlength, args.color_coordinates),

@@ -73,6 +73,19 @@ impl Ranks {
         out
     }
 
+    /// Swap messages with `partner` (both call it): the lower rank sends first, the higher
+    /// receives first, so two blocking sends never wait for each other.
+    pub fn exchange(&self, partner: usize, tag: i32, bytes: &[u8]) -> Vec<u8> {
+        if self.rank < partner {
+            self.send(partner, tag, bytes);
+            self.receive(partner, tag)
+        } else {
+            let got = self.receive(partner, tag);
+            self.send(partner, tag, bytes);
+            got
+        }
+    }
+
     /// Every rank learns whether every rank succeeded (a collective: all ranks call it at the
     /// same point). A rank's own error is returned as it is; if only others failed, the error
     /// names them (their messages are on their standard error).

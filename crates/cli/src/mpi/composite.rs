@@ -1,8 +1,435 @@
-//! `volume --mpi` (in progress).
+//! `volume --mpi`: sort-last compositing of axis-aligned views over the ranks (issue 14,
+//! deliverable 1; docs/mpi.md).
+//!
+//! * **Decomposition.** The volume's planes are cut into the fixed 64-plane z-bricks of
+//!   `volume::bricks` (B = ⌈NZ/64⌉). Rank r of P owns bricks ⌊rB/P⌋ … ⌊(r+1)B/P⌋ − 1, a
+//!   contiguous k-slab fixed by brick index; ranks beyond the brick count own none, idle while
+//!   the others render, and still own a picture strip. A rank reads only its own planes (raw
+//!   files seek to them; the synthetic plume and VTK/PLOT3D files are built or read whole by
+//!   their readers on every rank).
+//! * **Along ±z** every column crosses every brick: run q of a column is its part in the q-th
+//!   brick from the eye. The runs are combined by the fixed binary-counter tree
+//!   (`volume::bricks::FoldTree` over B runs), the same tree the single-process renderer folds,
+//!   so the picture is bit for bit the same for every rank count. A rank computes the maximal
+//!   complete tree nodes inside its run range (`FoldTree::nodes_within`), each by rendering
+//!   exactly that node's bricks as a sub-volume (whose own tree is the node's subtree).
+//! * **Direct-send by picture strips.** The display's columns are cut into P strips; rank s
+//!   owns strip s. In a pairwise exchange (partner = r XOR d for d = 1 … 2^⌈log₂P⌉ − 1) every
+//!   rank sends each partner that partner's strip of all its nodes (28 bytes per column and
+//!   node: R, T, B as f64 and the hit depth as u32) and receives its own strip of the partner's
+//!   nodes. Each strip owner then evaluates the tree for its strip (`FoldTree::evaluate_node`)
+//!   and sends the composed strip to rank 0 (28 bytes per column).
+//! * **Obstacle shading on rank 0.** Rank 0 shades the obstacle surface on the whole composed
+//!   S map (`Renderer::finish_from`): a facet reads the depths S of the ±2 neighbouring columns
+//!   in both display directions (the report's 5 rows held), so strip-distributed shading would
+//!   need a halo of 2 display rows of S from each neighbouring strip; on one rank it needs none.
+//! * **Along ±x / ±y** a column lies inside one plane, so a k-slab holds whole columns: each
+//!   rank renders its planes' columns completely and rank 0 gathers them (no compositing).
+//! * Rotated views (`--rotate`, `--view-dir`, a separate light) are not distributed: `--mpi`
+//!   with them is an error.
 
-use crate::cmd::volume::VolumeArgs;
+use std::collections::HashMap;
+use std::time::Instant;
+
+use anyhow::{Context, bail};
+use volume::Dims;
+use volume::bricks::{BRICK_EDGE, FoldNode, FoldTree, bricks_along};
+use volume::display::DisplayImage;
+use volume::error::VolumeError;
+use volume::particles::{ColumnSegment, SlabColumn};
+use volume::render::{Axis, RenderOptions, Renderer};
+use volume::source::PlaneSource;
+
+use super::comm::{Ranks, tag};
+use crate::cmd::volume::{self as volume_cmd, VolumeArgs};
+
+/// Bytes of one column on the wire: R, T, B (f64 each) and the hit depth (u32, `u32::MAX` for
+/// none).
+pub const COLUMN_BYTES: usize = 28;
+
+/// The wire form of a hit-free column's depth.
+const NO_HIT_WIRE: u32 = u32::MAX;
+
+/// Append `columns` in the wire form ([`COLUMN_BYTES`] each, little-endian).
+pub fn encode_columns(columns: &[SlabColumn], out: &mut Vec<u8>) {
+    out.reserve(columns.len() * COLUMN_BYTES);
+    for c in columns {
+        out.extend_from_slice(&c.segment.reflected.to_le_bytes());
+        out.extend_from_slice(&c.segment.transmitted.to_le_bytes());
+        out.extend_from_slice(&c.segment.returned.to_le_bytes());
+        out.extend_from_slice(&c.hit.unwrap_or(NO_HIT_WIRE).to_le_bytes());
+    }
+}
+
+/// Read columns in the wire form; `bytes` must hold a whole number of them.
+pub fn decode_columns(bytes: &[u8]) -> anyhow::Result<Vec<SlabColumn>> {
+    if !bytes.len().is_multiple_of(COLUMN_BYTES) {
+        bail!(
+            "a column message of {} bytes is not a whole number of {COLUMN_BYTES}-byte columns",
+            bytes.len()
+        );
+    }
+    Ok(bytes
+        .chunks_exact(COLUMN_BYTES)
+        .map(|c| {
+            let f = |i: usize| {
+                let mut b = [0u8; 8];
+                b.copy_from_slice(&c[i..i + 8]);
+                f64::from_le_bytes(b)
+            };
+            let hit = u32::from_le_bytes([c[24], c[25], c[26], c[27]]);
+            SlabColumn {
+                segment: ColumnSegment {
+                    reflected: f(0),
+                    transmitted: f(8),
+                    returned: f(16),
+                },
+                hit: (hit != NO_HIT_WIRE).then_some(hit),
+            }
+        })
+        .collect())
+}
+
+/// The z-bricks of rank `rank` of `ranks` over `bricks` bricks: ⌊rB/P⌋ … ⌊(r+1)B/P⌋ (balanced,
+/// contiguous, empty for some ranks when P > B).
+pub fn rank_bricks(rank: usize, ranks: usize, bricks: usize) -> std::ops::Range<usize> {
+    rank * bricks / ranks..(rank + 1) * bricks / ranks
+}
+
+/// The run range (0 = front) of the bricks `bricks` of `total` along a view that is `reversed`
+/// (looking along −z the front run is the last brick).
+pub fn bricks_to_runs(
+    bricks: std::ops::Range<usize>,
+    total: usize,
+    reversed: bool,
+) -> std::ops::Range<usize> {
+    if reversed {
+        total - bricks.end..total - bricks.start
+    } else {
+        bricks
+    }
+}
+
+/// Display column strip `strip` of `ranks` over `columns` columns (natural layout).
+pub fn strip(strip: usize, ranks: usize, columns: usize) -> std::ops::Range<usize> {
+    strip * columns / ranks..(strip + 1) * columns / ranks
+}
+
+/// Planes `first …` of a source, seen as a volume of `planes` planes.
+struct PlaneWindow<'a> {
+    inner: &'a mut dyn PlaneSource,
+    first: usize,
+    dims: Dims,
+}
+
+impl PlaneSource for PlaneWindow<'_> {
+    fn dims(&self) -> Dims {
+        self.dims
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        self.inner.read_plane(self.first + k, out)
+    }
+}
+
+/// Render planes `planes` of `source` as a sub-volume and return its columns (natural layout
+/// of the sub-volume, which along ±x/±y is the whole volume's from column planes.start·L).
+fn render_window(
+    source: &mut dyn PlaneSource,
+    options: &RenderOptions,
+    planes: std::ops::Range<usize>,
+) -> Result<Vec<SlabColumn>, VolumeError> {
+    let full = source.dims();
+    let dims = Dims::new(full.nx, full.ny, planes.len())?;
+    let mut window = PlaneWindow {
+        inner: source,
+        first: planes.start,
+        dims,
+    };
+    let mut renderer = Renderer::new(dims, *options)?;
+    let slab = options.slab_planes.max(1);
+    let plen = dims.plane_len();
+    let mut buffer = vec![0.0f32; plen * slab];
+    let order: Vec<usize> = renderer.plane_order().collect();
+    for ks in order.chunks(slab) {
+        for (p, &k) in ks.iter().enumerate() {
+            window.read_plane(k, &mut buffer[p * plen..(p + 1) * plen])?;
+        }
+        let refs: Vec<&[f32]> = buffer.chunks_exact(plen).take(ks.len()).collect();
+        renderer.push_planes(&refs);
+    }
+    Ok(renderer.finish_columns())
+}
+
+/// The planes of the bricks `bricks` along an axis of `nz` planes.
+fn brick_planes(bricks: std::ops::Range<usize>, nz: usize) -> std::ops::Range<usize> {
+    (bricks.start * BRICK_EDGE).min(nz)..(bricks.end * BRICK_EDGE).min(nz)
+}
+
+/// The value of tree node `node` (view along ±z): the node's bricks rendered as a sub-volume,
+/// hit depths moved from the sub-volume's eye to the volume's.
+fn render_node(
+    source: &mut dyn PlaneSource,
+    options: &RenderOptions,
+    node: FoldNode,
+    bricks: usize,
+) -> Result<Vec<SlabColumn>, VolumeError> {
+    let nz = source.dims().nz;
+    let reversed = options.view.reversed;
+    let runs = node.range();
+    let node_bricks = bricks_to_runs(runs, bricks, reversed);
+    let planes = brick_planes(node_bricks, nz);
+    // depth from the eye of the window's first step: +z plane k0; −z plane k1 − 1
+    let offset = if reversed {
+        nz - planes.end
+    } else {
+        planes.start
+    } as u32;
+    let mut columns = render_window(source, options, planes)?;
+    for c in &mut columns {
+        if let Some(h) = c.hit.as_mut() {
+            *h += offset;
+        }
+    }
+    Ok(columns)
+}
+
+/// What one rank did, sent to rank 0 with its composed strip.
+#[derive(Debug, Clone, Copy, Default)]
+struct RankStats {
+    planes_read: u64,
+    nodes: u64,
+    bytes_sent: u64,
+    render_seconds: f64,
+    exchange_seconds: f64,
+}
+
+impl RankStats {
+    const BYTES: usize = 40;
+
+    fn encode(&self, out: &mut Vec<u8>) {
+        out.extend_from_slice(&self.planes_read.to_le_bytes());
+        out.extend_from_slice(&self.nodes.to_le_bytes());
+        out.extend_from_slice(&self.bytes_sent.to_le_bytes());
+        out.extend_from_slice(&self.render_seconds.to_le_bytes());
+        out.extend_from_slice(&self.exchange_seconds.to_le_bytes());
+    }
+
+    fn decode(b: &[u8]) -> anyhow::Result<Self> {
+        let word = |i: usize| -> anyhow::Result<[u8; 8]> {
+            b.get(i * 8..i * 8 + 8)
+                .and_then(|w| w.try_into().ok())
+                .context("a rank's statistics are cut short")
+        };
+        Ok(Self {
+            planes_read: u64::from_le_bytes(word(0)?),
+            nodes: u64::from_le_bytes(word(1)?),
+            bytes_sent: u64::from_le_bytes(word(2)?),
+            render_seconds: f64::from_le_bytes(word(3)?),
+            exchange_seconds: f64::from_le_bytes(word(4)?),
+        })
+    }
+}
+
+/// This rank's part: along ±z its strip of the composed columns, along ±x/±y the columns of its
+/// planes; with its statistics.
+fn rank_part(
+    ranks: &Ranks,
+    source: &mut dyn PlaneSource,
+    options: &RenderOptions,
+) -> anyhow::Result<(Vec<SlabColumn>, RankStats)> {
+    let dims = source.dims();
+    let bricks = bricks_along(dims.nz);
+    let mine = rank_bricks(ranks.rank, ranks.size, bricks);
+    let mut stats = RankStats::default();
+    let start = Instant::now();
+    if options.view.axis != Axis::Z {
+        let planes = brick_planes(mine, dims.nz);
+        stats.planes_read = planes.len() as u64;
+        let columns = if planes.is_empty() {
+            Vec::new()
+        } else {
+            render_window(source, options, planes)?
+        };
+        stats.render_seconds = start.elapsed().as_secs_f64();
+        return Ok((columns, stats));
+    }
+    let tree = FoldTree::new(bricks);
+    let reversed = options.view.reversed;
+    let nodes_of = |r: usize| {
+        tree.nodes_within(bricks_to_runs(
+            rank_bricks(r, ranks.size, bricks),
+            bricks,
+            reversed,
+        ))
+    };
+    let my_nodes = nodes_of(ranks.rank);
+    let mut values = Vec::with_capacity(my_nodes.len());
+    for &node in &my_nodes {
+        values.push(render_node(source, options, node, bricks)?);
+    }
+    stats.nodes = my_nodes.len() as u64;
+    stats.planes_read = brick_planes(mine, dims.nz).len() as u64;
+    stats.render_seconds = start.elapsed().as_secs_f64();
+    let start = Instant::now();
+    let columns = dims.plane_len();
+    let mine_strip = strip(ranks.rank, ranks.size, columns);
+    // my strip of every node, mine and (after the exchange) everyone's
+    let mut known: HashMap<FoldNode, Vec<SlabColumn>> = my_nodes
+        .iter()
+        .zip(&values)
+        .map(|(&n, v)| (n, v[mine_strip.clone()].to_vec()))
+        .collect();
+    for d in 1..ranks.size.next_power_of_two() {
+        let partner = ranks.rank ^ d;
+        if partner >= ranks.size {
+            continue;
+        }
+        let theirs = strip(partner, ranks.size, columns);
+        let mut message = Vec::with_capacity(values.len() * theirs.len() * COLUMN_BYTES);
+        for v in &values {
+            encode_columns(&v[theirs.clone()], &mut message);
+        }
+        stats.bytes_sent += message.len() as u64;
+        let got = decode_columns(&ranks.exchange(partner, tag::STRIP, &message))
+            .with_context(|| format!("strips from rank {partner}"))?;
+        let their_nodes = nodes_of(partner);
+        if got.len() != their_nodes.len() * mine_strip.len() {
+            bail!(
+                "rank {partner} sent {} columns; expected {} nodes × {} columns",
+                got.len(),
+                their_nodes.len(),
+                mine_strip.len()
+            );
+        }
+        for (i, &node) in their_nodes.iter().enumerate() {
+            known.insert(
+                node,
+                got[i * mine_strip.len()..(i + 1) * mine_strip.len()].to_vec(),
+            );
+        }
+    }
+    drop(values);
+    let root = tree.root().context("a volume has at least one brick")?;
+    let composed = tree
+        .evaluate_node(
+            root,
+            &mut |n| known.remove(&n),
+            &|mut front: Vec<SlabColumn>, back: Vec<SlabColumn>| {
+                for (a, &b) in front.iter_mut().zip(&back) {
+                    *a = a.then(b);
+                }
+                front
+            },
+        )
+        .context("the ranks' tree nodes do not cover every brick")?;
+    stats.exchange_seconds = start.elapsed().as_secs_f64();
+    Ok((composed, stats))
+}
 
 /// Run `tunnelvis volume --mpi`.
-pub fn run(_args: VolumeArgs) -> anyhow::Result<()> {
-    anyhow::bail!("volume --mpi: sort-last compositing is not built yet")
+pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
+    if args.chapter5.active() {
+        bail!(
+            "--mpi distributes axis-aligned views (--view-axis x|y|z|-x|-y|-z); rotated views \
+             and a separate light (--rotate, --view-dir, --method, --light, ...) are not distributed yet: \
+             run them without --mpi"
+        );
+    }
+    let ranks = Ranks::init()?;
+    let prepared = (|| {
+        let (ext, destination) = volume_cmd::check_output_and_flags(&args)?;
+        let readings = args.readings();
+        readings.validate()?;
+        let source = volume_cmd::open_source(&args)?;
+        volume_cmd::check_picture(&args, source.dims(), &ext)?;
+        Ok((ext, destination, readings, source))
+    })();
+    let (ext, destination, readings, mut source) = ranks.agree(prepared)?;
+    let dims = source.dims();
+    let options = RenderOptions {
+        readings,
+        view: args.view_axis,
+        ..Default::default()
+    };
+    let start = Instant::now();
+    let (part, stats) =
+        rank_part(&ranks, source.as_mut(), &options).unwrap_or_else(|e| ranks.fail(e));
+    let gather_start = Instant::now();
+    let mut message = Vec::with_capacity(RankStats::BYTES + part.len() * COLUMN_BYTES);
+    stats.encode(&mut message);
+    encode_columns(&part, &mut message);
+    if ranks.rank != 0 {
+        ranks.send(0, tag::GATHER, &message);
+        return ranks.agree(Ok(()));
+    }
+    drop(message);
+    let mut composed = part;
+    let mut all_stats = vec![stats];
+    let mut gathered = 0u64;
+    for r in 1..ranks.size {
+        let got = ranks.receive(r, tag::GATHER);
+        gathered += got.len() as u64;
+        let got = (|| {
+            let s = RankStats::decode(&got)?;
+            let columns = decode_columns(&got[RankStats::BYTES..])?;
+            Ok::<_, anyhow::Error>((s, columns))
+        })()
+        .with_context(|| format!("the part of rank {r}"))
+        .unwrap_or_else(|e| ranks.fail(e));
+        all_stats.push(got.0);
+        composed.extend_from_slice(&got.1);
+    }
+    let gather_seconds = gather_start.elapsed().as_secs_f64();
+    let written = (|| {
+        let rendering = Renderer::finish_from(dims, &options, &composed)?;
+        let seconds = start.elapsed().as_secs_f64();
+        let image = DisplayImage::from_rendering(&rendering);
+        let rate = format!(
+            "{:.1} Mvoxel/s",
+            dims.len() as f64 / seconds.max(1e-9) / 1e6
+        );
+        eprintln!(
+            "{}",
+            volume_cmd::render_summary(dims, &rendering, &image, seconds, &rate)
+        );
+        eprintln!(
+            "{}",
+            mpi_summary(&options, dims, ranks.size, &all_stats, gathered, gather_seconds)
+        );
+        volume_cmd::write_picture(&args, &ext, &destination, &image)
+    })();
+    ranks.agree(written)
+}
+
+/// The `volume --mpi:` line: decomposition, bytes and times of the slowest rank.
+fn mpi_summary(
+    options: &RenderOptions,
+    dims: Dims,
+    ranks: usize,
+    stats: &[RankStats],
+    gathered: u64,
+    gather_seconds: f64,
+) -> String {
+    let max = |f: &dyn Fn(&RankStats) -> f64| stats.iter().map(f).fold(0.0, f64::max);
+    let bricks = bricks_along(dims.nz);
+    let mib = |b: f64| b / (1024.0 * 1024.0);
+    let how = if options.view.axis == Axis::Z {
+        format!(
+            "direct-send by {ranks} strips, ≤ {} tree nodes per rank, ≤ {:.2} MiB sent per rank",
+            max(&|s| s.nodes as f64),
+            mib(max(&|s| s.bytes_sent as f64))
+        )
+    } else {
+        "whole columns per k-slab, gathered".to_string()
+    };
+    format!(
+        "volume --mpi: {ranks} ranks over {bricks} z-bricks of {BRICK_EDGE} planes \
+         (≤ {} planes read per rank); {how}; gather {:.2} MiB to rank 0; slowest rank: \
+         render {:.3} s, exchange + compose {:.3} s; gather {:.3} s",
+        max(&|s| s.planes_read as f64),
+        mib(gathered as f64),
+        max(&|s| s.render_seconds),
+        max(&|s| s.exchange_seconds),
+        gather_seconds
+    )
 }
