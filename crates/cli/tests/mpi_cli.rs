@@ -91,6 +91,10 @@ fn volume_composed_over_ranks_equals_single_process_byte_for_byte() {
             let reference = format!("single-{case}.{ext}");
             let mut args = vec!["volume", "deep.raw", "--dims", DIMS, &axis, "--zoom", "1"];
             args.extend_from_slice(extra);
+            if ext == "png" {
+                // 16-bit greys: a rounding difference in the composition shows
+                args.extend(["--bits", "16"]);
+            }
             let mut a = args.clone();
             a.extend(["-o", &reference]);
             single(&dir, &a);
@@ -122,7 +126,11 @@ fn volume_with_more_ranks_than_columns_of_a_strip() {
     let mut bytes = Vec::new();
     for k in 0..130usize {
         for n in 0..6usize {
-            let d = if n == 4 && k == 70 { f32::INFINITY } else { ((n + k) % 5) as f32 };
+            let d = if n == 4 && k == 70 {
+                f32::INFINITY
+            } else {
+                ((n + k) % 5) as f32
+            };
             bytes.extend_from_slice(&d.to_le_bytes());
         }
     }
@@ -161,7 +169,10 @@ fn animate_frames_over_ranks_equal_single_process_byte_for_byte() {
             let mut a = base.to_vec();
             a.extend(["-o", &name, "--mpi"]);
             let stderr = mpirun(&dir, np, &a);
-            assert!(stderr.contains(&format!("animate --mpi: {np} ranks")), "{stderr}");
+            assert!(
+                stderr.contains(&format!("animate --mpi: {np} ranks")),
+                "{stderr}"
+            );
             if out.contains('%') {
                 for f in 0..7 {
                     let frame = format!("{f:04}.png");
@@ -179,7 +190,11 @@ fn animate_frames_over_ranks_equal_single_process_byte_for_byte() {
             }
             if out.ends_with(".tek") {
                 // the same summary line as the single process
-                let line = |s: &str| s.lines().find(|l| l.starts_with("stream:")).map(str::to_string);
+                let line = |s: &str| {
+                    s.lines()
+                        .find(|l| l.starts_with("stream:"))
+                        .map(str::to_string)
+                };
                 let one = single(&dir, &{
                     let mut a = base.to_vec();
                     a.extend(["-o", "again.tek"]);
@@ -204,7 +219,15 @@ fn mpi_refuses_rotated_views_and_bad_input_on_every_rank() {
     let dir = Scratch::new("refuse");
     for (args, expect) in [
         (
-            vec!["volume", "--synthetic", "sphere", "--size", "16", "--rotate", "10,0,0"],
+            vec![
+                "volume",
+                "--synthetic",
+                "sphere",
+                "--size",
+                "16",
+                "--rotate",
+                "10,0,0",
+            ],
             "rotated views",
         ),
         (

@@ -3,14 +3,25 @@
 
 mod common;
 
-use common::{Scratch, tunnelvis};
+#[cfg(not(feature = "mpi"))]
+use common::Scratch;
+use common::tunnelvis;
 
 #[cfg(not(feature = "mpi"))]
 #[test]
 fn mpi_flag_without_the_feature_says_how_to_rebuild() {
     let dir = Scratch::new("flag");
     for args in [
-        vec!["volume", "--synthetic", "sphere", "--size", "8", "-o", "v.png", "--mpi"],
+        vec![
+            "volume",
+            "--synthetic",
+            "sphere",
+            "--size",
+            "8",
+            "-o",
+            "v.png",
+            "--mpi",
+        ],
         vec![
             "animate",
             "--synthetic",

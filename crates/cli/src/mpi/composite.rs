@@ -11,8 +11,8 @@
 //!   brick from the eye. The runs are combined by the fixed binary-counter tree
 //!   (`volume::bricks::FoldTree` over B runs), the same tree the single-process renderer folds,
 //!   so the picture is bit for bit the same for every rank count. A rank computes the maximal
-//!   complete tree nodes inside its run range (`FoldTree::nodes_within`), each by rendering
-//!   exactly that node's bricks as a sub-volume (whose own tree is the node's subtree).
+//!   complete tree nodes inside its run range (`FoldTree::nodes_within`) with
+//!   `volume::render::slab::render_brick_range`, reading only its planes.
 //! * **Direct-send by picture strips.** The display's columns are cut into P strips; rank s
 //!   owns strip s. In a pairwise exchange (partner = r XOR d for d = 1 … 2^⌈log₂P⌉ − 1) every
 //!   rank sends each partner that partner's strip of all its nodes (28 bytes per column and
@@ -37,7 +37,7 @@ use volume::bricks::{BRICK_EDGE, FoldNode, FoldTree, bricks_along};
 use volume::display::DisplayImage;
 use volume::error::VolumeError;
 use volume::particles::{ColumnSegment, SlabColumn};
-use volume::render::{Axis, RenderOptions, Renderer};
+use volume::render::{Axis, RenderOptions, Renderer, slab};
 use volume::source::PlaneSource;
 
 use super::comm::{Ranks, tag};
@@ -96,20 +96,6 @@ pub fn rank_bricks(rank: usize, ranks: usize, bricks: usize) -> std::ops::Range<
     rank * bricks / ranks..(rank + 1) * bricks / ranks
 }
 
-/// The run range (0 = front) of the bricks `bricks` of `total` along a view that is `reversed`
-/// (looking along −z the front run is the last brick).
-pub fn bricks_to_runs(
-    bricks: std::ops::Range<usize>,
-    total: usize,
-    reversed: bool,
-) -> std::ops::Range<usize> {
-    if reversed {
-        total - bricks.end..total - bricks.start
-    } else {
-        bricks
-    }
-}
-
 /// Display column strip `strip` of `ranks` over `columns` columns (natural layout).
 pub fn strip(strip: usize, ranks: usize, columns: usize) -> std::ops::Range<usize> {
     strip * columns / ranks..(strip + 1) * columns / ranks
@@ -163,34 +149,6 @@ fn render_window(
 /// The planes of the bricks `bricks` along an axis of `nz` planes.
 fn brick_planes(bricks: std::ops::Range<usize>, nz: usize) -> std::ops::Range<usize> {
     (bricks.start * BRICK_EDGE).min(nz)..(bricks.end * BRICK_EDGE).min(nz)
-}
-
-/// The value of tree node `node` (view along ±z): the node's bricks rendered as a sub-volume,
-/// hit depths moved from the sub-volume's eye to the volume's.
-fn render_node(
-    source: &mut dyn PlaneSource,
-    options: &RenderOptions,
-    node: FoldNode,
-    bricks: usize,
-) -> Result<Vec<SlabColumn>, VolumeError> {
-    let nz = source.dims().nz;
-    let reversed = options.view.reversed;
-    let runs = node.range();
-    let node_bricks = bricks_to_runs(runs, bricks, reversed);
-    let planes = brick_planes(node_bricks, nz);
-    // depth from the eye of the window's first step: +z plane k0; −z plane k1 − 1
-    let offset = if reversed {
-        nz - planes.end
-    } else {
-        planes.start
-    } as u32;
-    let mut columns = render_window(source, options, planes)?;
-    for c in &mut columns {
-        if let Some(h) = c.hit.as_mut() {
-            *h += offset;
-        }
-    }
-    Ok(columns)
 }
 
 /// What one rank did, sent to rank 0 with its composed strip.
@@ -256,16 +214,25 @@ fn rank_part(
     let tree = FoldTree::new(bricks);
     let reversed = options.view.reversed;
     let nodes_of = |r: usize| {
-        tree.nodes_within(bricks_to_runs(
-            rank_bricks(r, ranks.size, bricks),
-            bricks,
+        tree.nodes_within(slab::runs_of_bricks(
+            dims.nz,
             reversed,
+            rank_bricks(r, ranks.size, bricks),
         ))
     };
-    let my_nodes = nodes_of(ranks.rank);
-    let mut values = Vec::with_capacity(my_nodes.len());
-    for &node in &my_nodes {
-        values.push(render_node(source, options, node, bricks)?);
+    let (my_nodes, values): (Vec<FoldNode>, Vec<Vec<SlabColumn>>) = if mine.is_empty() {
+        (Vec::new(), Vec::new())
+    } else {
+        slab::render_brick_range(source, mine.clone(), options)?
+            .nodes
+            .into_iter()
+            .unzip()
+    };
+    if my_nodes != nodes_of(ranks.rank) {
+        bail!(
+            "rank {}: the renderer's tree nodes are not the fold tree's",
+            ranks.rank
+        );
     }
     stats.nodes = my_nodes.len() as u64;
     stats.planes_read = brick_planes(mine, dims.nz).len() as u64;
@@ -394,7 +361,14 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         );
         eprintln!(
             "{}",
-            mpi_summary(&options, dims, ranks.size, &all_stats, gathered, gather_seconds)
+            mpi_summary(
+                &options,
+                dims,
+                ranks.size,
+                &all_stats,
+                gathered,
+                gather_seconds
+            )
         );
         volume_cmd::write_picture(&args, &ext, &destination, &image)
     })();
