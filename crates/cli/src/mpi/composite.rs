@@ -407,3 +407,71 @@ fn mpi_summary(
         gather_seconds
     )
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn columns_round_trip_through_the_wire_form() {
+        let columns = vec![
+            SlabColumn::IDENTITY,
+            SlabColumn {
+                segment: ColumnSegment {
+                    reflected: 0.123_456_789_012_345_6,
+                    transmitted: 1e-300,
+                    returned: 0.5,
+                },
+                hit: Some(0),
+            },
+            SlabColumn {
+                segment: ColumnSegment {
+                    reflected: f64::MIN_POSITIVE,
+                    transmitted: 0.999,
+                    returned: 1.0,
+                },
+                hit: Some(4_000_000_000),
+            },
+        ];
+        let mut bytes = Vec::new();
+        encode_columns(&columns, &mut bytes);
+        assert_eq!(bytes.len(), columns.len() * COLUMN_BYTES);
+        assert_eq!(decode_columns(&bytes).unwrap(), columns);
+        assert!(decode_columns(&bytes[1..]).is_err());
+    }
+
+    #[test]
+    fn bricks_and_strips_cover_everything_once_for_every_rank_count() {
+        for bricks in 1..40 {
+            for ranks in 1..20 {
+                let mut next = 0;
+                for r in 0..ranks {
+                    let b = rank_bricks(r, ranks, bricks);
+                    assert_eq!(b.start, next);
+                    assert!(b.len() <= bricks.div_ceil(ranks));
+                    next = b.end;
+                    let s = strip(r, ranks, 1000);
+                    assert!(s.len() <= 1000usize.div_ceil(ranks));
+                }
+                assert_eq!(next, bricks);
+                // the ranks' tree nodes partition the runs, seen from either end
+                let tree = FoldTree::new(bricks);
+                let nz = bricks * BRICK_EDGE - 7;
+                for reversed in [false, true] {
+                    let mut runs: Vec<usize> = (0..ranks)
+                        .flat_map(|r| {
+                            tree.nodes_within(slab::runs_of_bricks(
+                                nz,
+                                reversed,
+                                rank_bricks(r, ranks, bricks),
+                            ))
+                        })
+                        .flat_map(|n| n.range())
+                        .collect();
+                    runs.sort_unstable();
+                    assert_eq!(runs, (0..bricks).collect::<Vec<_>>());
+                }
+            }
+        }
+    }
+}
