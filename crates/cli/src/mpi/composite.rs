@@ -188,6 +188,61 @@ impl RankStats {
     }
 }
 
+/// The message to a strip's owner: strip `strip` of each of a rank's node values, in node
+/// order.
+fn strip_message(values: &[Vec<SlabColumn>], strip: std::ops::Range<usize>) -> Vec<u8> {
+    let mut message = Vec::with_capacity(values.len() * strip.len() * COLUMN_BYTES);
+    for v in values {
+        encode_columns(&v[strip.clone()], &mut message);
+    }
+    message
+}
+
+/// Read a [`strip_message`] of the nodes `nodes` (`strip_len` columns each) into `known`.
+fn read_strip_message(
+    bytes: &[u8],
+    nodes: &[FoldNode],
+    strip_len: usize,
+    known: &mut HashMap<FoldNode, Vec<SlabColumn>>,
+) -> anyhow::Result<()> {
+    let got = decode_columns(bytes)?;
+    if got.len() != nodes.len() * strip_len {
+        bail!(
+            "{} columns; expected {} nodes × {strip_len} columns",
+            got.len(),
+            nodes.len()
+        );
+    }
+    for (node, columns) in nodes.iter().zip(got.chunks_exact(strip_len.max(1))) {
+        known.insert(*node, columns.to_vec());
+    }
+    if strip_len == 0 {
+        for node in nodes {
+            known.insert(*node, Vec::new());
+        }
+    }
+    Ok(())
+}
+
+/// The tree's root for one strip from every rank's node values of that strip.
+fn compose_strip(
+    tree: &FoldTree,
+    mut known: HashMap<FoldNode, Vec<SlabColumn>>,
+) -> anyhow::Result<Vec<SlabColumn>> {
+    let root = tree.root().context("a volume has at least one brick")?;
+    tree.evaluate_node(
+        root,
+        &mut |n| known.remove(&n),
+        &|mut front: Vec<SlabColumn>, back: Vec<SlabColumn>| {
+            for (a, &b) in front.iter_mut().zip(&back) {
+                *a = a.then(b);
+            }
+            front
+        },
+    )
+    .context("the ranks' tree nodes do not cover every brick")
+}
+
 /// This rank's part: along ±z its strip of the composed columns, along ±x/±y the columns of its
 /// planes; with its statistics.
 fn rank_part(
@@ -251,44 +306,14 @@ fn rank_part(
         if partner >= ranks.size {
             continue;
         }
-        let theirs = strip(partner, ranks.size, columns);
-        let mut message = Vec::with_capacity(values.len() * theirs.len() * COLUMN_BYTES);
-        for v in &values {
-            encode_columns(&v[theirs.clone()], &mut message);
-        }
+        let message = strip_message(&values, strip(partner, ranks.size, columns));
         stats.bytes_sent += message.len() as u64;
-        let got = decode_columns(&ranks.exchange(partner, tag::STRIP, &message))
+        let got = ranks.exchange(partner, tag::STRIP, &message);
+        read_strip_message(&got, &nodes_of(partner), mine_strip.len(), &mut known)
             .with_context(|| format!("strips from rank {partner}"))?;
-        let their_nodes = nodes_of(partner);
-        if got.len() != their_nodes.len() * mine_strip.len() {
-            bail!(
-                "rank {partner} sent {} columns; expected {} nodes × {} columns",
-                got.len(),
-                their_nodes.len(),
-                mine_strip.len()
-            );
-        }
-        for (i, &node) in their_nodes.iter().enumerate() {
-            known.insert(
-                node,
-                got[i * mine_strip.len()..(i + 1) * mine_strip.len()].to_vec(),
-            );
-        }
     }
     drop(values);
-    let root = tree.root().context("a volume has at least one brick")?;
-    let composed = tree
-        .evaluate_node(
-            root,
-            &mut |n| known.remove(&n),
-            &|mut front: Vec<SlabColumn>, back: Vec<SlabColumn>| {
-                for (a, &b) in front.iter_mut().zip(&back) {
-                    *a = a.then(b);
-                }
-                front
-            },
-        )
-        .context("the ranks' tree nodes do not cover every brick")?;
+    let composed = compose_strip(&tree, known)?;
     stats.exchange_seconds = start.elapsed().as_secs_f64();
     Ok((composed, stats))
 }
@@ -473,5 +498,112 @@ mod tests {
                 }
             }
         }
+    }
+
+    /// A 37×23×333 volume (6 bricks, the last short) of awkward densities with obstacles in
+    /// several bricks.
+    fn deep_volume() -> volume::source::Volume {
+        let dims = Dims::new(37, 23, 333).unwrap();
+        let data = (0..dims.len())
+            .map(|n| {
+                let (i, j, k) = (n % 37, (n / 37) % 23, n / (37 * 23));
+                let h = (n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40;
+                if (i + 2 * j) % 29 == 3 && k % 70 == 65 || h % 4001 == 0 {
+                    f32::INFINITY
+                } else {
+                    (h % 997) as f32 * 0.0371 + (k % 7) as f32 * 0.3
+                }
+            })
+            .collect();
+        volume::source::Volume::new(dims, data).unwrap()
+    }
+
+    /// `volume --mpi`'s decomposition and exchange run in one process: every rank renders its
+    /// bricks, every strip owner reads the others' strip messages and composes.
+    fn simulate(
+        v: &volume::source::Volume,
+        options: &RenderOptions,
+        ranks: usize,
+    ) -> Vec<SlabColumn> {
+        let dims = v.dims();
+        let bricks = bricks_along(dims.nz);
+        let tree = FoldTree::new(bricks);
+        let parts: Vec<(Vec<FoldNode>, Vec<Vec<SlabColumn>>)> = (0..ranks)
+            .map(|r| {
+                let mine = rank_bricks(r, ranks, bricks);
+                if mine.is_empty() {
+                    return (Vec::new(), Vec::new());
+                }
+                let mut source = v.clone();
+                slab::render_brick_range(&mut source, mine, options)
+                    .unwrap()
+                    .nodes
+                    .into_iter()
+                    .unzip()
+            })
+            .collect();
+        let columns = dims.plane_len();
+        let mut out = Vec::new();
+        for s in 0..ranks {
+            let own = strip(s, ranks, columns);
+            let mut known = HashMap::new();
+            for (nodes, values) in &parts {
+                let message = strip_message(values, own.clone());
+                read_strip_message(&message, nodes, own.len(), &mut known).unwrap();
+            }
+            out.extend(compose_strip(&tree, known).unwrap());
+        }
+        out
+    }
+
+    fn serial_columns(v: &volume::source::Volume, options: &RenderOptions) -> Vec<SlabColumn> {
+        let mut renderer = Renderer::new(v.dims(), *options).unwrap();
+        let order: Vec<usize> = renderer.plane_order().collect();
+        for k in order {
+            renderer.push_planes(&[v.plane(k)]);
+        }
+        renderer.finish_columns()
+    }
+
+    #[test]
+    fn strip_exchange_composes_the_serial_columns_bit_for_bit() {
+        let v = deep_volume();
+        for (reversed, return_attenuation) in [(false, false), (true, true), (true, false)] {
+            let mut options = RenderOptions::default();
+            options.view.reversed = reversed;
+            options.readings.return_attenuation = return_attenuation;
+            let serial = serial_columns(&v, &options);
+            for ranks in [1, 2, 3, 4, 5, 6, 9] {
+                assert!(
+                    simulate(&v, &options, ranks) == serial,
+                    "{ranks} ranks, reversed {reversed}, A3 {return_attenuation}"
+                );
+            }
+        }
+        // The check can fail: folding the same six bricks left to right instead of by the tree
+        // changes some column's bits.
+        let options = RenderOptions::default();
+        let serial = serial_columns(&v, &options);
+        let mut source = v.clone();
+        let leaves = slab::render_brick_range(&mut source, 0..6, &options).unwrap();
+        assert_eq!(leaves.nodes.len(), 1, "one rank owns the whole tree");
+        let per_brick: Vec<Vec<SlabColumn>> = (0..6)
+            .map(|b| {
+                let mut source = v.clone();
+                let part = slab::render_brick_range(&mut source, b..b + 1, &options).unwrap();
+                part.nodes.into_iter().next().unwrap().1
+            })
+            .collect();
+        let left_fold: Vec<SlabColumn> = (0..serial.len())
+            .map(|c| {
+                per_brick
+                    .iter()
+                    .fold(SlabColumn::IDENTITY, |acc, b| acc.then(b[c]))
+            })
+            .collect();
+        assert!(
+            left_fold != serial,
+            "the left fold happens to equal the tree"
+        );
     }
 }
