@@ -1,6 +1,6 @@
 //! The wire end to end (issue 11), on pseudo-terminals and loopback only: `send` → pty →
 //! `term`, XON/XOFF with a small terminal buffer, a receiver killed mid-stream and the resume,
-//! `volume --port`, and the live page in a real headless Chromium (ignored without it).
+//! `volume --port`, `contour --port` (and its resumable failure), and the live page in a real headless Chromium (ignored without it).
 //!
 //! The tests share ptys, CPU and timing, so they run one at a time ([`SERIAL`]).
 
@@ -600,4 +600,217 @@ fn ctrl_c_ends_the_terminal_cleanly_with_its_snapshot() {
     let shot = rgb(&s.0.join("shots/final.png"));
     assert_eq!(shot.dimensions(), (1280, 1024));
     assert!(s.0.join("shots/page-0001.png").is_file());
+}
+
+/// The contour map of the tests below: a smooth field on a grid, 300×300 display units.
+fn contour_grid(dir: &Path) -> (String, Vec<String>) {
+    let mut csv = String::from("x,y,cp\n");
+    for i in 0..21 {
+        for j in 0..17 {
+            let (x, y) = (f64::from(i) / 20.0, f64::from(j) / 16.0);
+            let z = (3.0 * x).sin() * (2.0 * y).cos() + 0.3 * x * y;
+            csv.push_str(&format!("{x},{y},{z}\n"));
+        }
+    }
+    let path = dir.join("field.csv");
+    std::fs::write(&path, csv).unwrap();
+    let args = [
+        "contour",
+        "--size",
+        "300x300",
+        "--isolines",
+        "--title",
+        "Cp",
+    ];
+    let mut v = vec!["contour".to_string(), path.display().to_string()];
+    v.extend(args[1..].iter().map(|s| s.to_string()));
+    (path.display().to_string(), v)
+}
+
+#[test]
+fn contour_sends_to_a_port_while_rendering() {
+    let _g = serial();
+    let s = Scratch::new("contour-port");
+    let (_, args) = contour_grid(&s.0);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let file = tunnelvis(Some(&s.0), &[&args[..], &["-o", "c.tek"]].concat(), None);
+    assert!(file.ok, "{}", file.stderr);
+    let bytes = std::fs::read(s.0.join("c.tek")).unwrap();
+
+    let term = Term::start(
+        &s.0,
+        &["--once", "--drain", "400000", "--snapshots", "shots"],
+    );
+    let o = tunnelvis(
+        Some(&s.0),
+        &[&args[..], &["--port", &term.pty]].concat(),
+        None,
+    );
+    assert!(o.ok, "{}", o.stderr);
+    assert!(
+        o.stderr.contains(&format!("sent: {} bytes", bytes.len())),
+        "{}",
+        o.stderr
+    );
+    // the stream summary line is printed as for a file
+    assert!(
+        o.stderr.contains(&format!("{} bytes", bytes.len())),
+        "{}",
+        o.stderr
+    );
+    let (ok, out, err) = term.wait();
+    assert!(ok, "{err}");
+    assert_eq!(received(&out), (bytes.len() as u64, sha256_hex(&bytes)));
+    let view = view_png(&s.0, &s.0.join("c.tek"), "view.png");
+    assert!(rgb(&s.0.join("shots/final.png")) == rgb(&view));
+
+    // both -o and --port is an error, as is --port with a PNG or SVG output
+    for extra in [
+        &["-o", "x.tek", "--port", "/dev/null"][..],
+        &["-o", "x.png", "--port", "/dev/null"][..],
+    ] {
+        let o = tunnelvis(Some(&s.0), &[&args[..], extra].concat(), None);
+        assert!(!o.ok && o.stderr.contains("--port"), "{}", o.stderr);
+    }
+    let o = tunnelvis(Some(&s.0), &args, None);
+    assert!(!o.ok && o.stderr.contains("--output"), "{}", o.stderr);
+    let o = tunnelvis(
+        Some(&s.0),
+        &[&args[..], &["--port", "/dev/no-such-port"]].concat(),
+        None,
+    );
+    assert!(
+        !o.ok && o.stderr.contains("/dev/no-such-port"),
+        "{}",
+        o.stderr
+    );
+}
+
+#[test]
+fn contour_port_failure_is_resumable_and_the_resume_completes_the_picture() {
+    let _g = serial();
+    let s = Scratch::new("contour-port-resume");
+    let (_, args) = contour_grid(&s.0);
+    let args: Vec<&str> = args.iter().map(String::as_str).collect();
+    let file = tunnelvis(Some(&s.0), &[&args[..], &["-o", "c.tek"]].concat(), None);
+    assert!(file.ok, "{}", file.stderr);
+    let tek = s.0.join("c.tek");
+    let bytes = std::fs::read(&tek).unwrap();
+    // 9600 baud paced: 960 bytes/s, so the stream takes well over the time before the kill
+    assert!(bytes.len() > 12_000, "{} bytes", bytes.len());
+
+    let term1 = Term::start(&s.0, &["--snapshots", "first", "--drain", "400000"]);
+    let sender = Command::new(bin())
+        .current_dir(&s.0)
+        .args(&args)
+        .args([
+            "--port",
+            &term1.pty,
+            "--pace",
+            "--baud",
+            "9600",
+            "--timeout",
+            "20s",
+        ])
+        .stdout(Stdio::piped())
+        .stderr(Stdio::piped())
+        .spawn()
+        .expect("spawn contour");
+    std::thread::sleep(Duration::from_millis(5000));
+    term1.signal(nix::sys::signal::Signal::SIGTERM);
+    let pty1 = term1.pty.clone();
+    let (ok1, out1, err1) = term1.wait();
+    assert!(ok1, "term: {err1}");
+    let out = sender.wait_with_output().expect("contour");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert_eq!(out.status.code(), Some(3), "resumable exit code: {stderr}");
+    let line = stderr
+        .lines()
+        .find(|l| l.starts_with("delivered: "))
+        .unwrap_or_else(|| panic!("no delivered line: {stderr}"));
+    let words: Vec<&str> = line.split_whitespace().collect();
+    let delivered: u64 = words[1].parse().expect("delivered bytes");
+    let commands: usize = words[3].parse().expect("whole commands");
+    assert!(delivered > 0 && delivered < bytes.len() as u64, "{stderr}");
+    // the stream sent is the file's stream: what the terminal got is its prefix
+    assert_eq!(
+        commands,
+        tek4115::resume::whole_commands_before(&bytes, delivered as usize)
+    );
+    let (got, hex) = received(&out1);
+    assert_eq!(got, delivered);
+    assert_eq!(hex, sha256_hex(&bytes[..delivered as usize]));
+    assert!(
+        stderr.contains("with -o FILE.tek instead of --port"),
+        "{stderr}"
+    );
+    let cmd = stderr
+        .lines()
+        .find_map(|l| l.trim().strip_prefix("tunnelvis send FILE.tek "))
+        .unwrap_or_else(|| panic!("no resume command: {stderr}"));
+    assert_eq!(
+        cmd,
+        format!(
+            "--port {pty1} --baud 9600 --flow xonxoff --data-bits 8 --parity none --stop-bits 1 \
+             --pace --timeout 20s --resume-from {delivered}"
+        )
+    );
+
+    // the resume, as printed (FILE.tek = the same command's -o stream), into a fresh terminal
+    let term2 = Term::start(
+        &s.0,
+        &["--once", "--snapshots", "second", "--drain", "400000"],
+    );
+    let mut words: Vec<String> = cmd.split_whitespace().map(String::from).collect();
+    let port_at = words.iter().position(|w| w == "--port").unwrap() + 1;
+    words[port_at] = term2.pty.clone();
+    // unpaced: the test need not wait for 9600 baud
+    words.retain(|w| w != "--pace");
+    let o = Command::new(bin())
+        .arg("send")
+        .arg(&tek)
+        .args(&words)
+        .output()
+        .expect("resume");
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let (ok2, _out2, err2) = term2.wait();
+    assert!(ok2, "term: {err2}");
+    let first = rgb(&s.0.join("first/final.png"));
+    let second = rgb(&s.0.join("second/final.png"));
+    let view = rgb(&view_png(&s.0, &tek, "view.png"));
+    // the resumed part drawn over the first screen: the whole picture (the map's white page is
+    // the background of both)
+    let background = *view.get_pixel(0, 0);
+    let composite = image::RgbImage::from_fn(first.width(), first.height(), |x, y| {
+        let p = *second.get_pixel(x, y);
+        if p != background {
+            p
+        } else {
+            *first.get_pixel(x, y)
+        }
+    });
+    assert!(
+        first != view,
+        "the kill came after the end: nothing resumed"
+    );
+    assert!(
+        composite == view,
+        "resumed picture differs from the whole stream's"
+    );
+}
+
+/// `animate` writes its movie to a file: `--port` is refused with a message saying what to do.
+#[test]
+fn animate_refuses_a_port_and_says_how_to_send_the_movie() {
+    let o = tunnelvis(
+        None,
+        &["animate", "--synthetic", "sphere", "--port", "/dev/null"],
+        None,
+    );
+    assert!(!o.ok, "{}", o.stderr);
+    assert!(
+        o.stderr.contains("-o movie.tek") && o.stderr.contains("tunnelvis send movie.tek --port"),
+        "{}",
+        o.stderr
+    );
 }

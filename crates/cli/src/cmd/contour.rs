@@ -1,8 +1,9 @@
 //! `tunnelvis contour`: planar colour contour maps (report §2.3, issue 9): taps or a grid →
 //! fine grid (`pressure_input`) → classified map with colour bar, axes and optional iso-lines,
 //! tap markers and planform view (`contour` crate) → `.png` (direct render), `.svg` or `.tek`
-//! (4115 stream; `-o -` for standard output). `--map-only` writes just the map area as a
-//! `W × H` PNG. Documentation: `docs/contour.md`.
+//! (4115 stream; `-o -` for standard output, `--port PATH` to send it down a serial line while
+//! rendering). `--map-only` writes just the map area as a `W × H` PNG. Documentation:
+//! `docs/contour.md`.
 
 use std::path::PathBuf;
 
@@ -11,7 +12,7 @@ use contour::{ContourOptions, LevelChoice};
 use scene::palette::Palette;
 use scene::svg::{SvgRasters, write_svg};
 
-use crate::output::{Destination, StreamSummary, check_output, encode_png, write_with};
+use crate::output::{Destination, StreamSummary, check_output, encode_png, extension, write_with};
 use crate::pressure_input::PressureInputArgs;
 
 /// Default refinement factor of taps for contour maps (issue 9 §6).
@@ -24,8 +25,11 @@ pub struct ContourArgs {
     #[command(flatten)]
     pub input: PressureInputArgs,
     /// Output: `.png` (direct render), `.svg` or `.tek` (`-` = .tek on standard output).
-    #[arg(short, long)]
-    pub output: PathBuf,
+    #[arg(short, long, required_unless_present = "port", conflicts_with = "port")]
+    pub output: Option<PathBuf>,
+    /// Send the .tek stream to a serial port instead of -o (send while rendering).
+    #[command(flatten)]
+    pub serial: crate::serial_args::SerialArgs,
     /// Number of colour levels (1..=253).
     #[arg(long, default_value_t = 16)]
     pub levels: usize,
@@ -127,12 +131,19 @@ fn parse_value_range(text: &str) -> anyhow::Result<(f64, f64)> {
 
 /// Run `tunnelvis contour`.
 pub fn run(args: ContourArgs) -> anyhow::Result<()> {
-    let ext = check_output(&args.output, &["png", "svg", "tek"], Some("tek"))?;
+    // `.tek` to a file, standard output or a port; `.png`/`.svg` by extension: checked first.
+    let (ext, dest) = match args.output.as_deref() {
+        Some(p) if p.as_os_str() != "-" && extension(p) != "tek" => (
+            check_output(p, &["png", "svg", "tek"], Some("tek"))?,
+            Destination::from_arg(p),
+        ),
+        output => (
+            "tek".to_string(),
+            Destination::for_tek(output, &args.serial)?,
+        ),
+    };
     if args.map_only && ext != "png" {
-        bail!(
-            "--map-only writes a PNG; {} is not one",
-            Destination::from_arg(&args.output).display()
-        );
+        bail!("--map-only writes a PNG; {} is not one", dest.display());
     }
     if args.map_only && args.planform {
         bail!(
@@ -210,7 +221,6 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
     } else {
         contour::contour_map(&loaded.fine, &opts)?
     };
-    let dest = Destination::from_arg(&args.output);
     match ext.as_str() {
         "png" => {
             let img = map.scene.render_rgb();
