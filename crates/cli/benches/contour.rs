@@ -27,6 +27,7 @@ fn bench(c: &mut Criterion) {
             palette: scene::palette::DIVERGING,
             size: (w, h),
             isolines: false,
+            isoline_labels: false,
             taps: Vec::new(),
             planform: None,
             title: String::new(),

@@ -142,7 +142,27 @@ fn no_data_outside_the_data_and_distinct_colour() {
 
 #[test]
 fn emulator_screen_equals_the_direct_render() {
-    let dir = Scratch::new("emulator");
+    emulator_screen_equals_the_direct_render_with("emulator", &[]);
+}
+
+/// The same with value labels on the iso-lines (rotated stroke text, cut lines).
+#[test]
+fn labelled_isolines_emulator_screen_equals_the_direct_render() {
+    let stderr =
+        emulator_screen_equals_the_direct_render_with("emulator-labels", &["--isoline-labels"]);
+    let labels: usize = stderr
+        .split(" labels → ")
+        .next()
+        .and_then(|s| s.rsplit(", ").next())
+        .and_then(|n| n.parse().ok())
+        .unwrap_or_else(|| panic!("no label count: {stderr}"));
+    assert!(labels >= 5, "{stderr}");
+}
+
+/// Render the ONERA planform map (with `extra` flags) as PNG and as `.tek`, emulate the stream
+/// and compare; the `.tek` run's stderr.
+fn emulator_screen_equals_the_direct_render_with(name: &str, extra: &[&str]) -> String {
+    let dir = Scratch::new(name);
     let (png, tek, screen) = (dir.path("m.png"), dir.path("m.tek"), dir.path("s.png"));
     let base = [
         "contour",
@@ -166,6 +186,7 @@ fn emulator_screen_equals_the_direct_render() {
     .map(String::from);
     let run = |out: &Path| {
         let mut a: Vec<&str> = base.iter().map(String::as_str).collect();
+        a.extend(extra);
         a.extend(["-o", out.to_str().unwrap()]);
         let r = tunnelvis(None, &a, None);
         assert!(r.ok, "{}", r.stderr);
@@ -217,6 +238,7 @@ fn emulator_screen_equals_the_direct_render() {
         pairs.values().all(|q| back.insert(*q)),
         "two colours merged"
     );
+    msg
 }
 
 #[test]
@@ -348,6 +370,10 @@ fn bad_input_names_the_file_line_or_flag() {
         ),
         (vec![g.as_str(), "--planform", "-o", &png], "--planform"),
         (
+            vec![g.as_str(), "--map-only", "--isoline-labels", "-o", &png],
+            "--isoline-labels",
+        ),
+        (
             vec![g.as_str(), "--levels-at", "1,0.5", "-o", &png],
             "--levels-at",
         ),
@@ -405,28 +431,41 @@ fn emulator_indices_equal_the_scene_render_exactly() {
         palette: scene::palette::VIRIDIS,
         size: (500, 480),
         isolines: true,
+        isoline_labels: false,
         taps: cp.points().iter().map(|p| (p.x, p.y)).collect(),
         planform: Some(interp::planform::Planform::fit(&taps).unwrap()),
         title: "Cp".into(),
         x_label: "x".into(),
         y_label: "y".into(),
     };
-    let map = contour::contour_map(&fine, &opts).unwrap();
-    assert!(map.no_data_units() > 0 && map.isoline_count > 10);
-    let mut bytes = Vec::new();
-    tek4115::encode_scene(
-        &map.scene,
-        &tek4115::SceneEncodeOptions::default(),
-        &mut bytes,
-    )
-    .unwrap();
-    let mut emu = tek4115::emulator::Emulator::with_options(tek4115::emulator::EmulatorOptions {
-        strict: true,
-        ..Default::default()
-    });
-    emu.run_stream(&bytes).unwrap();
-    let direct = map.scene.render_indices();
-    let got = emu.screen_indices();
-    let differing = direct.iter().zip(got).filter(|(a, b)| a != b).count();
-    assert_eq!(differing, 0, "{differing} pixels differ in colour index");
+    // plain, and with iso-line labels (turned stroke text, lines cut under it)
+    for labels in [false, true] {
+        let opts = contour::ContourOptions {
+            isoline_labels: labels,
+            ..opts.clone()
+        };
+        let map = contour::contour_map(&fine, &opts).unwrap();
+        assert!(map.no_data_units() > 0 && map.isoline_count > 10);
+        assert_eq!(map.labels.len() > 5, labels, "{} labels", map.labels.len());
+        let mut bytes = Vec::new();
+        tek4115::encode_scene(
+            &map.scene,
+            &tek4115::SceneEncodeOptions::default(),
+            &mut bytes,
+        )
+        .unwrap();
+        let mut emu =
+            tek4115::emulator::Emulator::with_options(tek4115::emulator::EmulatorOptions {
+                strict: true,
+                ..Default::default()
+            });
+        emu.run_stream(&bytes).unwrap();
+        let direct = map.scene.render_indices();
+        let got = emu.screen_indices();
+        let differing = direct.iter().zip(got).filter(|(a, b)| a != b).count();
+        assert_eq!(
+            differing, 0,
+            "labels {labels}: {differing} pixels differ in colour index"
+        );
+    }
 }

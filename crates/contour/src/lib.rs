@@ -10,6 +10,7 @@
 //! * [`levels`]: `L = clamp(⌊(z − lo)/(hi − lo)·K⌋, 0, K−1)` or explicit boundaries;
 //! * [`classify`]: the display-unit → value → level contract;
 //! * [`isolines`]: marching squares and chaining;
+//! * [`labels`]: iso-line value labels placed on straight-ish stretches, without overlaps;
 //! * [`ticks`]: nice axis ticks and number labels;
 //! * [`map`]: the scene (colour map layout, decorations, map-only output).
 //!
@@ -17,6 +18,7 @@
 
 pub mod classify;
 pub mod isolines;
+pub mod labels;
 pub mod levels;
 pub mod map;
 pub mod ticks;

@@ -22,7 +22,6 @@
 
 use interp::Grid;
 use interp::planform::Planform;
-use scene::font::{TEXT_SPACING_PER_HEIGHT, TEXT_WIDTH_PER_HEIGHT};
 use scene::palette::{Palette, no_data_colour};
 use scene::{
     ColorMap, IndexedRaster, LineStyle, MAX_COLORS, Point, Polyline, Primitive, Rgb8, Scene,
@@ -32,6 +31,7 @@ use scene::{
 use crate::ContourError;
 use crate::classify::{MapArea, Unit, classify_values, sample_area, value_range};
 use crate::isolines::isolines;
+use crate::labels::{Rect, cut_line, place_labels, text_width};
 use crate::levels::Levels;
 use crate::ticks::{axis_ticks, decimals_for, format_number};
 
@@ -76,6 +76,9 @@ const TICK_LENGTH: f64 = 6.0;
 const BAR_LABEL_SPACING: f64 = 2.0 * LABEL_HEIGHT;
 /// Half size of a tap marker, pixels.
 const MARKER_HALF: f64 = 3.0;
+/// Cap height of iso-line value labels, pixels (a little smaller than the tick labels, so they
+/// fit between neighbouring lines more often).
+pub const ISOLINE_LABEL_HEIGHT: f64 = 11.0;
 
 /// How the levels are chosen.
 #[derive(Debug, Clone, PartialEq)]
@@ -99,6 +102,8 @@ pub struct ContourOptions {
     pub size: (u32, u32),
     /// Draw iso-lines at the level boundaries.
     pub isolines: bool,
+    /// Label the iso-lines with their values ([`crate::labels`]; implies iso-lines).
+    pub isoline_labels: bool,
     /// Tap positions in grid coordinates to mark (empty: none).
     pub taps: Vec<(f64, f64)>,
     /// Draw on the physical planform.
@@ -124,8 +129,10 @@ pub struct ContourMap {
     pub origin: (u32, u32),
     /// Every unit's classification, row 0 at the top.
     pub units: Vec<Unit>,
-    /// Number of iso-line polylines drawn.
+    /// Number of iso-lines drawn (polylines as traced, before any cut under a label).
     pub isoline_count: usize,
+    /// The iso-line labels placed (empty without `isoline_labels`).
+    pub labels: Vec<crate::labels::IsolineLabel>,
 }
 
 impl ContourMap {
@@ -271,6 +278,7 @@ pub fn map_only(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Contou
         origin: (0, 0),
         units,
         isoline_count: 0,
+        labels: Vec::new(),
     })
 }
 
@@ -296,14 +304,6 @@ fn check_size(size: (u32, u32), max: Option<(u32, u32)>) -> Result<(), ContourEr
         )));
     }
     Ok(())
-}
-
-/// Width in pixels of `n` characters of cell height `h` (stroke font advance).
-fn text_width(n: usize, h: f64) -> f64 {
-    if n == 0 {
-        return 0.0;
-    }
-    n as f64 * h * (TEXT_WIDTH_PER_HEIGHT + TEXT_SPACING_PER_HEIGHT) - h * TEXT_SPACING_PER_HEIGHT
 }
 
 struct Builder {
@@ -365,20 +365,88 @@ pub fn contour_map(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Con
     .ok_or_else(|| ContourError::Options("empty map".into()))?;
     b.items.push(Primitive::Raster(raster));
 
-    // iso-lines at the interior level boundaries
+    // colour-bar geometry and label decimals (the iso-line labels use the bar's)
+    let k = levels.count();
+    let bar_left = left + area.width + BAR_GAP;
+    let (bl, br) = (f64::from(bar_left), f64::from(bar_left + BAR_WIDTH));
+    let level_px = hf / k as f64;
+    let every = (BAR_LABEL_SPACING / level_px).ceil().max(1.0) as usize;
+    let step = match &levels {
+        Levels::Uniform { lo, hi, count } => (hi - lo) / *count as f64,
+        Levels::Explicit(v) => v
+            .windows(2)
+            .map(|w| w[1] - w[0])
+            .fold(f64::INFINITY, f64::min),
+    };
+    let bd = decimals_for(step * every as f64).max(decimals_for(step).min(3));
+
+    // iso-lines at the interior level boundaries, labelled on request
     let bounds = levels.boundaries();
-    let mut isoline_count = 0;
-    if opts.isolines {
+    let mut traced: Vec<(Vec<(f64, f64)>, String)> = Vec::new();
+    if opts.isolines || opts.isoline_labels {
         for &t in &bounds[1..bounds.len() - 1] {
             for line in isolines(fine, t) {
                 let pts: Vec<(f64, f64)> = line.iter().map(|&(x, y)| grid_to_px(x, y)).collect();
-                b.line(&pts);
-                isoline_count += 1;
+                traced.push((pts, format_number(t, bd)));
             }
         }
     }
-    // tap markers
+    let isoline_count = traced.len();
     let ((gx0, gx1), (gy0, gy1)) = grid_range(fine);
+    let labels = if opts.isoline_labels {
+        let allowed: Vec<(f64, f64)> = match planform {
+            None => vec![(lf, bf), (lf + wf, bf), (lf + wf, bf + hf), (lf, bf + hf)],
+            Some(p) => p
+                .outline((gx0, gx1), (gy0, gy1))
+                .iter()
+                .map(|&(x, y)| to_px(x, y))
+                .collect(),
+        };
+        let mut avoid = vec![Rect {
+            x0: bl,
+            y0: bf,
+            x1: br,
+            y1: bf + hf,
+        }];
+        for &(x, y) in &opts.taps {
+            if x >= gx0 && x <= gx1 && y >= gy0 && y <= gy1 {
+                let (px, py) = grid_to_px(x, y);
+                avoid.push(Rect {
+                    x0: px - MARKER_HALF,
+                    y0: py - MARKER_HALF,
+                    x1: px + MARKER_HALF,
+                    y1: py + MARKER_HALF,
+                });
+            }
+        }
+        place_labels(&traced, ISOLINE_LABEL_HEIGHT, &allowed, &avoid)
+    } else {
+        Vec::new()
+    };
+    for (i, (pts, _)) in traced.iter().enumerate() {
+        let gaps: Vec<(f64, f64)> = labels
+            .iter()
+            .filter(|l| l.line == i)
+            .map(|l| l.gap)
+            .collect();
+        if gaps.is_empty() {
+            b.line(pts);
+        } else {
+            for piece in cut_line(pts, &gaps) {
+                b.line(&piece);
+            }
+        }
+    }
+    for l in &labels {
+        b.text(
+            &l.text,
+            l.origin.0,
+            l.origin.1,
+            ISOLINE_LABEL_HEIGHT,
+            l.rotation_degrees,
+        );
+    }
+    // tap markers
     for &(x, y) in &opts.taps {
         if !(x >= gx0 && x <= gx1 && y >= gy0 && y <= gy1) {
             continue;
@@ -451,8 +519,6 @@ pub fn contour_map(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Con
     );
 
     // colour bar: a raster of the levels, bottom = level 0, with its boundaries labelled
-    let k = levels.count();
-    let bar_left = left + area.width + BAR_GAP;
     let bar_h = area.height;
     let bar_px: Vec<u8> = (0..bar_h)
         .flat_map(|row| {
@@ -464,18 +530,7 @@ pub fn contour_map(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Con
     if let Some(bar) = IndexedRaster::new(bar_left, bottom, BAR_WIDTH, bar_h, 1, bar_px) {
         b.items.push(Primitive::Raster(bar));
     }
-    let (bl, br) = (f64::from(bar_left), f64::from(bar_left + BAR_WIDTH));
     b.line(&[(bl, bf), (br, bf), (br, t), (bl, t), (bl, bf)]);
-    let level_px = hf / k as f64;
-    let every = (BAR_LABEL_SPACING / level_px).ceil().max(1.0) as usize;
-    let step = match &levels {
-        Levels::Uniform { lo, hi, count } => (hi - lo) / *count as f64,
-        Levels::Explicit(v) => v
-            .windows(2)
-            .map(|w| w[1] - w[0])
-            .fold(f64::INFINITY, f64::min),
-    };
-    let bd = decimals_for(step * every as f64).max(decimals_for(step).min(3));
     for (i, &v) in bounds.iter().enumerate() {
         if i % every != 0 && i != k {
             continue;
@@ -520,5 +575,6 @@ pub fn contour_map(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Con
         origin: (left, bottom),
         units,
         isoline_count,
+        labels,
     })
 }

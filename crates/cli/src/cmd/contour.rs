@@ -49,6 +49,10 @@ pub struct ContourArgs {
     /// Draw iso-lines (black) at the level boundaries.
     #[arg(long)]
     pub isolines: bool,
+    /// Write each iso-line's value along it (stroke font, on long nearly straight stretches, no
+    /// two labels overlapping); implies --isolines.
+    #[arg(long)]
+    pub isoline_labels: bool,
     /// Mark the taps (input taps only).
     #[arg(long)]
     pub taps: bool,
@@ -150,6 +154,9 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
             "--map-only works in the grid's own coordinates; it cannot be combined with --planform"
         );
     }
+    if args.map_only && args.isoline_labels {
+        bail!("--map-only draws no decorations; it cannot be combined with --isoline-labels");
+    }
     let palette = Palette::by_name(&args.palette).with_context(|| {
         format!(
             "--palette {:?}: no such palette; use one of {}",
@@ -206,7 +213,8 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
         range,
         palette,
         size,
-        isolines: args.isolines,
+        isolines: args.isolines || args.isoline_labels,
+        isoline_labels: args.isoline_labels,
         taps,
         planform,
         title: args
@@ -266,7 +274,7 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
     let k = map.levels.count();
     let b = map.levels.boundaries();
     eprintln!(
-        "tunnelvis contour: {}x{} {} → {}x{} grid (factor {}) → {}x{} display units, {k} levels {}..{}, {} without value, {} iso-lines → {}",
+        "tunnelvis contour: {}x{} {} → {}x{} grid (factor {}) → {}x{} display units, {k} levels {}..{}, {} without value, {} iso-lines{} → {}",
         loaded.coarse.nx(),
         loaded.coarse.ny(),
         match loaded.kind {
@@ -282,6 +290,11 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
         b[k],
         map.no_data_units(),
         map.isoline_count,
+        if args.isoline_labels {
+            format!(", {} labels", map.labels.len())
+        } else {
+            String::new()
+        },
         dest.display()
     );
     Ok(())
