@@ -191,25 +191,31 @@ fn lit(img: &RgbImage) -> Vec<(i64, i64)> {
 fn emulator_screen_equals_the_direct_render() {
     let dir = Scratch::new("emu");
     let input = dir.write("g.csv", SMALL_GRID.as_bytes());
-    for lines in ["hardware", "software"] {
+    // without and with the axes box (edges, tick marks, labels)
+    for (lines, axes) in [
+        ("hardware", false),
+        ("software", false),
+        ("hardware", true),
+        ("software", true),
+    ] {
         let (tek, png, emu) = (dir.path("m.tek"), dir.path("m.png"), dir.path("emu.png"));
         for out in [&tek, &png] {
-            let o = tunnelvis(
-                None,
-                &[
-                    "mesh",
-                    &input,
-                    "-o",
-                    out.to_str().unwrap(),
-                    "--lines",
-                    lines,
-                    "--factor",
-                    "3",
-                    "--elevation",
-                    "-20",
-                ],
-                None,
-            );
+            let mut args = vec![
+                "mesh",
+                &input,
+                "-o",
+                out.to_str().unwrap(),
+                "--lines",
+                lines,
+                "--factor",
+                "3",
+                "--elevation",
+                "-20",
+            ];
+            if axes {
+                args.push("--axes");
+            }
+            let o = tunnelvis(None, &args, None);
             assert!(o.ok, "{}", o.stderr);
         }
         let o = tunnelvis(
@@ -313,6 +319,19 @@ fn bad_input_and_outputs_are_named() {
         None,
     );
     assert!(!o.ok && o.stderr.contains("exaggeration"), "{}", o.stderr);
+    let o = tunnelvis(
+        None,
+        &[
+            "mesh",
+            &input,
+            "-o",
+            dir.path("m.csv").to_str().unwrap(),
+            "--axes",
+        ],
+        None,
+    );
+    assert!(!o.ok && o.stderr.contains("--axes"), "{}", o.stderr);
+    assert!(!dir.path("m.csv").exists());
 }
 
 #[test]

@@ -28,7 +28,9 @@
 //! * lines are labelled longest first (ties in input order), so crowded maps keep the labels of
 //!   their long lines.
 
-use scene::font::{TEXT_SPACING_PER_HEIGHT, TEXT_WIDTH_PER_HEIGHT};
+/// Width in pixels of `n` characters of cap height `h` in the stroke font (re-exported from
+/// [`scene::font::text_width`]).
+pub use scene::font::text_width;
 
 /// Space between the text and the cut line ends, and around the text box for overlap tests,
 /// pixels: more than the ≤ ½-terminal-unit shift of snapping the origin and quantising the size
@@ -210,15 +212,6 @@ pub struct IsolineLabel {
     pub padded_box: [(f64, f64); 4],
     /// Arc-length interval of the line cut out under the text.
     pub gap: (f64, f64),
-}
-
-/// Width in pixels of `n` characters of cap height `h` in the stroke font (boxes plus the gaps
-/// between them, the proportions the 4115 sink sends).
-pub fn text_width(n: usize, h: f64) -> f64 {
-    if n == 0 {
-        return 0.0;
-    }
-    n as f64 * h * (TEXT_WIDTH_PER_HEIGHT + TEXT_SPACING_PER_HEIGHT) - h * TEXT_SPACING_PER_HEIGHT
 }
 
 /// Cumulative arc length at each vertex.

@@ -11,7 +11,7 @@
 //! * [`classify`]: the display-unit → value → level contract;
 //! * [`isolines`]: marching squares and chaining;
 //! * [`labels`]: iso-line value labels placed on straight-ish stretches, without overlaps;
-//! * [`ticks`]: nice axis ticks and number labels;
+//! * [`ticks`]: nice axis ticks and number labels (`scene::ticks`, shared with `mesh`'s axes);
 //! * [`map`]: the scene (colour map layout, decorations, map-only output).
 //!
 //! Choices are collected in `docs/contour.md`.
@@ -21,11 +21,11 @@ pub mod isolines;
 pub mod labels;
 pub mod levels;
 pub mod map;
-pub mod ticks;
 
 pub use classify::{MapArea, Unit};
 pub use levels::Levels;
 pub use map::{ContourMap, ContourOptions, LevelChoice, contour_map, map_only};
+pub use scene::ticks;
 
 /// Why a map cannot be drawn.
 #[derive(Debug, thiserror::Error)]

@@ -13,6 +13,7 @@
 
 use scene::{ColorMap, LineStyle, PixelPath, PixelPoint, Point, Polyline, Primitive, Rgb8, Scene};
 
+use crate::axes::{AXES_MARGIN, AxesOptions, axes_box, bounds_with_box};
 use crate::chain::{chain_pieces, chain_points};
 use crate::error::MeshError;
 use crate::fit::{DEFAULT_MARGIN, Fit};
@@ -67,6 +68,9 @@ pub struct DrawOptions {
     pub background: Rgb8,
     /// Fraction of the canvas left free on each side.
     pub margin: f64,
+    /// The axes box with tick labels ([`crate::axes`]), drawn in [`DrawOptions::line_color`]
+    /// with the same line mechanism; `None` = no box.
+    pub axes: Option<AxesOptions>,
 }
 
 impl Default for DrawOptions {
@@ -80,13 +84,23 @@ impl Default for DrawOptions {
             line_color: Rgb8::new(255, 255, 255),
             background: Rgb8::new(0, 0, 0),
             margin: DEFAULT_MARGIN,
+            axes: None,
         }
     }
 }
 
-/// The fit [`draw_mesh`] uses for `surface` and `opts`.
+/// The fit [`draw_mesh`] uses for `surface` and `opts`: the surface's view bounds, or with
+/// axes the bounds of the surface and the box with [`AXES_MARGIN`] more room for the labels.
 pub fn fit_for(surface: &Surface, opts: &DrawOptions) -> Result<Fit, MeshError> {
-    Fit::new(surface.view_bounds(), opts.width, opts.height, opts.margin)
+    match opts.axes {
+        None => Fit::new(surface.view_bounds(), opts.width, opts.height, opts.margin),
+        Some(_) => Fit::new(
+            bounds_with_box(surface)?,
+            opts.width,
+            opts.height,
+            opts.margin + AXES_MARGIN,
+        ),
+    }
 }
 
 fn palette_index(z: f64, palette_len: usize, range: (f64, f64)) -> u8 {
@@ -126,6 +140,13 @@ pub fn draw_mesh(
             }
         }
     }
+    // the axes' colour: the line colour as one more entry (the palette gives up its last one
+    // when it fills the map)
+    let axes_color = opts.axes.as_ref().map(|_| {
+        entries.truncate(255);
+        entries.push(opts.line_color);
+        (entries.len() - 1) as u8
+    });
     let colors = ColorMap::new(entries).unwrap_or_else(|| {
         ColorMap::new(vec![opts.background, opts.line_color]).expect("two entries")
     });
@@ -215,6 +236,44 @@ pub fn draw_mesh(
             if !path.points.is_empty() {
                 scene.items.push(Primitive::Pixels(path));
             }
+        }
+    }
+    if let (Some(axes), Some(color)) = (&opts.axes, axes_color) {
+        let drawn = axes_box(surface, &fit, axes, color)?;
+        let mut lines: Vec<[(f64, f64); 2]> = drawn.edges.clone();
+        lines.extend(drawn.ticks.iter().map(|t| t.mark));
+        match opts.lines {
+            LineKind::Hardware => {
+                for [a, b] in lines {
+                    scene.items.push(Primitive::Polyline(Polyline {
+                        points: vec![Point::new(a.0, a.1), Point::new(b.0, b.1)],
+                        color,
+                        style: LineStyle(0),
+                    }));
+                }
+            }
+            LineKind::Software => {
+                let (cw, ch) = (i64::from(opts.width), i64::from(opts.height));
+                let mut path = PixelPath::default();
+                for [a, b] in lines {
+                    let r = |p: (f64, f64)| (p.0.round() as i64, p.1.round() as i64);
+                    scene::bresenham(r(a), r(b), |x, y| {
+                        if x >= 0 && y >= 0 && x < cw && y < ch {
+                            path.points.push(PixelPoint {
+                                x: x as u32,
+                                y: y as u32,
+                                color,
+                            });
+                        }
+                    });
+                }
+                if !path.points.is_empty() {
+                    scene.items.push(Primitive::Pixels(path));
+                }
+            }
+        }
+        for l in drawn.labels() {
+            scene.items.push(Primitive::Text(l.clone()));
         }
     }
     Ok(scene)

@@ -119,8 +119,33 @@ pub fn visible_pieces(surface: &Surface) -> Visibility {
     visible_pieces_with(surface, Bucketing::Uniform)
 }
 
-/// [`visible_pieces`] with a choice of candidate search.
-pub fn visible_pieces_with(surface: &Surface, bucketing: Bucketing) -> Visibility {
+/// The visible parts of segments that are not the surface's own (e.g. the edges of an axes
+/// box), given by their end points in view coordinates: for each, the parameter intervals
+/// `(t0, t1)` in [0, 1] not hidden by the surface, by the same exact test as the grid lines
+/// (no vertex is shared, so no own-cell exemption applies).
+pub fn visible_parts(surface: &Surface, segments: &[([f64; 3], [f64; 3])]) -> Vec<Vec<(f64, f64)>> {
+    let (occluders, bins) = prepare(surface, Bucketing::Uniform);
+    let mut nodes = surface.nodes().to_vec();
+    let first = nodes.len();
+    let mut out = Vec::with_capacity(segments.len());
+    for &(a, b) in segments {
+        nodes.truncate(first);
+        nodes.extend([a, b]);
+        let seg = Segment {
+            a: first as NodeId,
+            b: first as NodeId + 1,
+        };
+        let mut hidden = Vec::new();
+        hidden_intervals(&nodes, &occluders, &bins, seg, &mut hidden);
+        let mut pieces = Vec::new();
+        complement(0, &mut hidden, &mut pieces);
+        out.push(pieces.iter().map(|p| (p.t0, p.t1)).collect());
+    }
+    out
+}
+
+/// The occluding triangles (counter-clockwise on screen) and their bins.
+fn prepare(surface: &Surface, bucketing: Bucketing) -> (Vec<Occluder>, BinGrid) {
     let nodes = surface.nodes();
     let occluders: Vec<Occluder> = surface
         .triangles()
@@ -153,6 +178,13 @@ pub fn visible_pieces_with(surface: &Surface, bucketing: Bucketing) -> Visibilit
         Bucketing::Uniform => BinGrid::new(surface.view_bounds(), &boxes),
         Bucketing::AllPairs => BinGrid::single(&boxes),
     };
+    (occluders, bins)
+}
+
+/// [`visible_pieces`] with a choice of candidate search.
+pub fn visible_pieces_with(surface: &Surface, bucketing: Bucketing) -> Visibility {
+    let nodes = surface.nodes();
+    let (occluders, bins) = prepare(surface, bucketing);
     let segments = surface.segments();
     let results: Vec<(Vec<VisiblePiece>, u64)> = segments
         .par_chunks(SEGMENTS_PER_TASK)

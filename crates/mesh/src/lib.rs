@@ -20,8 +20,10 @@
 //!    bucketed in screen space ([`bins`]) so the cost is O(n²) for an n×n grid, not O(n⁴).
 //! 3. [`chain::chain_pieces`]: visible pieces joined into polylines along each grid line.
 //! 4. [`draw`]: a [`scene::Scene`] with hardware lines (polylines) or software lines
-//!    (Bresenham pixels, each with its own colour, as [`scene::pixels::PixelPath`]).
+//!    (Bresenham pixels, each with its own colour, as [`scene::pixels::PixelPath`]), and
+//!    optionally the axes box with tick labels ([`axes`]).
 
+pub mod axes;
 pub mod bins;
 pub mod chain;
 pub mod draw;

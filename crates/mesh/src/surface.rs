@@ -50,6 +50,10 @@ pub struct Surface {
     /// Number of x-direction segments (they come first in `segments`).
     x_segments: usize,
     triangles: Vec<Triangle>,
+    /// The data's bounding box `(lo, hi)` in placed (x, y) and data z, unexaggerated.
+    bounds: (DVec3, DVec3),
+    /// The projection every node went through.
+    projector: Projector,
 }
 
 impl Surface {
@@ -144,6 +148,8 @@ impl Surface {
             segments,
             x_segments,
             triangles,
+            bounds: (lo, hi),
+            projector,
         })
     }
 
@@ -191,6 +197,15 @@ impl Surface {
             b = (b.0.min(p[0]), b.1.min(p[1]), b.2.max(p[0]), b.3.max(p[1]));
         }
         b
+    }
+    /// The data's bounding box `(lo, hi)`: placed x and y of every node, the grid's z range
+    /// (unexaggerated data values).
+    pub fn data_bounds(&self) -> (DVec3, DVec3) {
+        self.bounds
+    }
+    /// The projection of the nodes, for other points of the same scene (e.g. an axes box).
+    pub fn projector(&self) -> &Projector {
+        &self.projector
     }
     /// The depth range `(w_min, w_max)` of every node with a value.
     pub fn depth_range(&self) -> (f64, f64) {

@@ -316,3 +316,75 @@ fn the_onera_m6_upper_surface() {
         assert_clean("onera", &g, &view(az, el, 0.3));
     }
 }
+
+/// The edges of the axes box (`mesh::axes`) go through `hidden::visible_parts`: against the same
+/// oracle and rule, on the twelve edges of the data box, from above, below and in perspective.
+#[test]
+fn axes_box_edges_are_hidden_where_the_oracle_says() {
+    let g = two_bumps(14);
+    for v in [
+        view(30.0, 25.0, 1.0),
+        view(-60.0, 10.0, 1.0),
+        view(30.0, -25.0, 1.0),
+        View {
+            perspective_distance: Some(4.0),
+            ..view(120.0, 30.0, 1.0)
+        },
+    ] {
+        let surface = Surface::new(&g, &v).unwrap();
+        let fit = fit_for(&surface, &DrawOptions::default()).unwrap();
+        let (lo, hi) = surface.data_bounds();
+        let corner = |k: usize| {
+            let x = if k & 1 == 0 { lo.x } else { hi.x };
+            let y = if k & 2 == 0 { lo.y } else { hi.y };
+            let z = if k & 4 == 0 { lo.z } else { hi.z };
+            surface.projector().project(x, y, z).unwrap()
+        };
+        let mut edges = Vec::new();
+        for a in 0..8usize {
+            for bit in 0..3 {
+                if a & 1 << bit == 0 {
+                    edges.push((corner(a), corner(a | 1 << bit)));
+                }
+            }
+        }
+        assert_eq!(edges.len(), 12);
+        let parts = mesh::hidden::visible_parts(&surface, &edges);
+        let nodes = surface.nodes();
+        let tris: Vec<[usize; 3]> = surface
+            .triangles()
+            .iter()
+            .map(|t| t.nodes.map(|n| n as usize))
+            .collect();
+        let (wlo, whi) = surface.depth_range();
+        let depth_slack = DEPTH_SLACK * (whi - wlo).max(f64::MIN_POSITIVE);
+        let (mut hidden, mut violations) = (0, Vec::new());
+        for ((a, b), pieces) in edges.iter().zip(&parts) {
+            let len_px = (b[0] - a[0]).hypot(b[1] - a[1]) * fit.scale;
+            let m = ((len_px / SAMPLE_SPACING_PX).ceil() as usize).max(MIN_SAMPLES);
+            let at = |t: f64| std::array::from_fn::<f64, 3, _>(|k| a[k] + t * (b[k] - a[k]));
+            let verdict: Vec<bool> = (0..=m)
+                .map(|k| oracle_hidden(nodes, &tris, at(k as f64 / m as f64), depth_slack))
+                .collect();
+            let band = ((BAND_PX * m as f64 / len_px.max(1e-12)).ceil() as usize).min(m);
+            for k in 0..=m {
+                let t = k as f64 / m as f64;
+                hidden += usize::from(verdict[k]);
+                let drawn = pieces.iter().any(|&(t0, t1)| t0 <= t && t <= t1);
+                let (l, h) = (k.saturating_sub(band), (k + band).min(m));
+                if drawn == verdict[k] && !verdict[l..=h].iter().any(|&x| x != verdict[k]) {
+                    violations.push(format!(
+                        "{v:?}: t = {t} {}",
+                        if drawn { "drawn" } else { "not drawn" }
+                    ));
+                }
+            }
+        }
+        assert!(
+            violations.is_empty(),
+            "{:#?}",
+            &violations[..violations.len().min(5)]
+        );
+        assert!(hidden > 0, "{v:?}: the surface hides no part of its box");
+    }
+}

@@ -125,6 +125,16 @@ pub const TEXT_WIDTH_PER_HEIGHT: f64 = 39.0 / 59.0;
 /// Inter-character spacing per height, 12/59 from the same command.
 pub const TEXT_SPACING_PER_HEIGHT: f64 = 12.0 / 59.0;
 
+/// Width of `n` characters of cap height `h` laid out by [`layout_text`] with the sinks'
+/// proportions ([`TEXT_WIDTH_PER_HEIGHT`], [`TEXT_SPACING_PER_HEIGHT`]): `n` boxes and the
+/// `n − 1` gaps between them, in the units of `h`.
+pub fn text_width(n: usize, h: f64) -> f64 {
+    if n == 0 {
+        return 0.0;
+    }
+    n as f64 * h * (TEXT_WIDTH_PER_HEIGHT + TEXT_SPACING_PER_HEIGHT) - h * TEXT_SPACING_PER_HEIGHT
+}
+
 /// The size and direction of a run of text, in the units of its origin (terminal units for the
 /// 4115): SET GRAPHTEXT SIZE's width, height and spacing, and SET GRAPHTEXT ROTATION.
 #[derive(Debug, Clone, Copy, PartialEq)]

@@ -23,6 +23,7 @@ pub mod font;
 pub mod palette;
 pub mod pixels;
 pub mod svg;
+pub mod ticks;
 
 pub use pixels::{PixelPath, PixelPoint};
 

@@ -68,6 +68,10 @@ pub struct MeshArgs {
     /// x_planform_m, y_span_m, local_chord_m; the grid's x, y are x/c and η).
     #[arg(long)]
     pub planform: bool,
+    /// Draw the axes box (the data's bounding box, back faces, hidden lines removed) with tick
+    /// labels in data units and axis titles (the x, y and value column names).
+    #[arg(long)]
+    pub axes: bool,
     /// Colour the lines by height (`z`); default one colour (software lines depth-cued).
     #[arg(long, value_enum)]
     pub color_by: Option<ColorByArg>,
@@ -146,6 +150,9 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
             Destination::for_tek(output, &args.serial)?,
         ),
     };
+    if ext == "csv" && args.axes {
+        bail!("--axes draws on a picture (.tek, .png, .svg); a .csv holds only the visible pieces");
+    }
     let (width, height) = parse_size(&args.size)?;
     let palette = scene::palette::Palette::by_name(&args.palette).with_context(|| {
         format!(
@@ -212,11 +219,34 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
         },
         None => Coloring::Single,
     };
+    let axes = args.axes.then(|| {
+        let (x, y) = if planform.is_some() {
+            (
+                crate::pressure_input::PLANFORM_COLUMNS[0].to_string(),
+                crate::pressure_input::PLANFORM_COLUMNS[1].to_string(),
+            )
+        } else {
+            (
+                args.input.taps.x_column.clone(),
+                args.input.taps.y_column.clone(),
+            )
+        };
+        let z = if args.negate {
+            format!("-{}", input.value_name)
+        } else {
+            input.value_name.clone()
+        };
+        mesh::axes::AxesOptions {
+            titles: [x, y, z],
+            ..mesh::axes::AxesOptions::default()
+        }
+    });
     let opts_for = |lines| DrawOptions {
         width,
         height,
         lines,
         coloring: coloring.clone(),
+        axes: axes.clone(),
         ..DrawOptions::default()
     };
     let kind = match args.lines {

@@ -1,4 +1,4 @@
-//! Axis ticks and number labels.
+//! Axis ticks and number labels, for every producer's axes (contour maps, mesh axes boxes).
 //!
 //! Axis ticks are "nice" numbers (1, 2 or 5 × 10ⁿ steps, Heckbert 1990, *Graphics Gems*
 //! "Nice numbers for graph labels") chosen for about [`AXIS_TICKS`] intervals. Numbers are
