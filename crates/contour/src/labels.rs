@@ -55,6 +55,10 @@ pub const CLEAR_MARGIN: f64 = LABEL_PADDING - 1.0;
 /// Edge of the bins of the line-segment index, pixels (a few label heights).
 pub const BIN_SIZE: f64 = 32.0;
 
+/// Bins per side of the segment index at most: 512 × 32 px covers 16 384 px, the largest
+/// canvas any sink draws, and bounds the index's memory whatever the coordinates.
+const MAX_BINS_PER_SIDE: usize = 512;
+
 /// Every line segment, binned on a uniform grid, with its line and arc-length range.
 struct SegmentIndex {
     origin: (f64, f64),
@@ -78,9 +82,9 @@ impl SegmentIndex {
         if x0 > x1 {
             (x0, y0, x1, y1) = (0.0, 0.0, 0.0, 0.0);
         }
-        // at most 4096 bins a side: a scene is at most a few thousand pixels wide
-        let cols = (((x1 - x0) / BIN_SIZE).floor() as usize + 1).min(4096);
-        let rows = (((y1 - y0) / BIN_SIZE).floor() as usize + 1).min(4096);
+        // at most MAX_BINS_PER_SIDE a side (lines far outside any screen share the edge bins)
+        let cols = (((x1 - x0) / BIN_SIZE).floor() as usize + 1).min(MAX_BINS_PER_SIDE);
+        let rows = (((y1 - y0) / BIN_SIZE).floor() as usize + 1).min(MAX_BINS_PER_SIDE);
         let mut index = Self {
             origin: (x0, y0),
             cols,
