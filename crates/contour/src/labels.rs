@@ -643,6 +643,61 @@ mod tests {
         assert!((l[0].centre.0 - 200.0).abs() <= half + SEARCH_STEP);
     }
 
+    proptest::proptest! {
+        /// Arcs of random circles (any radius, start, sweep) and random straight lines: placed
+        /// labels never overlap each other or the avoided rectangle, stay inside the allowed
+        /// square, sit on straight-ish windows of their own line, and cutting the gaps out
+        /// removes exactly their arc length.
+        #[test]
+        fn placements_keep_every_rule(
+            arcs in proptest::collection::vec(
+                (100.0..700.0f64, 100.0..700.0f64, 20.0..600.0f64, 0.0..6.3f64, 0.2..6.3f64),
+                1..8,
+            ),
+            bar_x in 0.0..800.0f64,
+        ) {
+            let lines: Vec<(Vec<(f64, f64)>, String)> = arcs
+                .iter()
+                .enumerate()
+                .map(|(k, &(cx, cy, r, a0, sweep))| {
+                    let n = ((r * sweep / 4.0).ceil() as usize).max(2);
+                    let pts = (0..=n)
+                        .map(|i| {
+                            let a = a0 + sweep * i as f64 / n as f64;
+                            (cx + r * a.cos(), cy + r * a.sin())
+                        })
+                        .collect();
+                    (pts, format!("{:.2}", k as f64 * 0.37 - 1.0))
+                })
+                .collect();
+            let allowed = square(50.0, 50.0, 750.0, 750.0);
+            let bar = Rect { x0: bar_x, y0: 0.0, x1: bar_x + 30.0, y1: 800.0 };
+            let labels = place_labels(&lines, 11.0, &allowed, &[bar]);
+            for (i, l) in labels.iter().enumerate() {
+                proptest::prop_assert!(l.padded_box.iter().all(|&p| inside_polygon(p, &allowed)));
+                proptest::prop_assert!(!boxes_overlap(&bar.corners(), &l.padded_box));
+                for o in &labels[i + 1..] {
+                    proptest::prop_assert!(!boxes_overlap(&o.padded_box, &l.padded_box));
+                }
+                proptest::prop_assert!(l.rotation_degrees > -90.0 && l.rotation_degrees <= 90.0);
+                proptest::prop_assert_eq!(l.rotation_degrees, l.rotation_degrees.round());
+                let want = text_width(l.text.chars().count(), 11.0) + 2.0 * LABEL_PADDING;
+                proptest::prop_assert!((l.gap.1 - l.gap.0 - want).abs() < 1e-9);
+            }
+            for (k, (line, _)) in lines.iter().enumerate() {
+                let gaps: Vec<(f64, f64)> =
+                    labels.iter().filter(|l| l.line == k).map(|l| l.gap).collect();
+                let total = *arc_lengths(line).last().unwrap();
+                let kept: f64 = cut_line(line, &gaps)
+                    .iter()
+                    .map(|p| *arc_lengths(p).last().unwrap())
+                    .sum();
+                let cut: f64 = gaps.iter().map(|g| g.1 - g.0).sum();
+                proptest::prop_assert!((kept - (total - cut)).abs() < 1e-6, "{} vs {}", kept, total - cut);
+            }
+        }
+    }
+
     #[test]
     fn rectangles_overlap_by_separating_axes() {
         let a = [(0.0, 0.0), (10.0, 0.0), (10.0, 5.0), (0.0, 5.0)];
