@@ -508,7 +508,7 @@ mod tests {
             .map(|n| {
                 let (i, j, k) = (n % 37, (n / 37) % 23, n / (37 * 23));
                 let h = (n as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 40;
-                if (i + 2 * j) % 29 == 3 && k % 70 == 65 || h % 4001 == 0 {
+                if (i + 2 * j) % 29 == 3 && k % 70 == 65 || h.is_multiple_of(4001) {
                     f32::INFINITY
                 } else {
                     (h % 997) as f32 * 0.0371 + (k % 7) as f32 * 0.3
