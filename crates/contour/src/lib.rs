@@ -10,20 +10,22 @@
 //! * [`levels`]: `L = clamp(⌊(z − lo)/(hi − lo)·K⌋, 0, K−1)` or explicit boundaries;
 //! * [`classify`]: the display-unit → value → level contract;
 //! * [`isolines`]: marching squares and chaining;
-//! * [`ticks`]: nice axis ticks and number labels;
+//! * [`labels`]: iso-line value labels placed on straight-ish stretches, without overlaps;
+//! * [`ticks`]: nice axis ticks and number labels (`scene::ticks`, shared with `mesh`'s axes);
 //! * [`map`]: the scene (colour map layout, decorations, map-only output).
 //!
 //! Choices are collected in `docs/contour.md`.
 
 pub mod classify;
 pub mod isolines;
+pub mod labels;
 pub mod levels;
 pub mod map;
-pub mod ticks;
 
 pub use classify::{MapArea, Unit};
 pub use levels::Levels;
 pub use map::{ContourMap, ContourOptions, LevelChoice, contour_map, map_only};
+pub use scene::ticks;
 
 /// Why a map cannot be drawn.
 #[derive(Debug, thiserror::Error)]
