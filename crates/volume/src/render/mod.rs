@@ -655,11 +655,16 @@ fn shade(dims: Dims, options: &RenderOptions, columns: &[SlabColumn]) -> Renderi
     }
 }
 
+/// Planes smaller than this are read sequentially even from a concurrent source: their
+/// positioned reads would be too small to pay for themselves (a block is at most one plane).
+pub const MIN_CONCURRENT_COLUMNS: usize = 4096;
+
 /// Render any plane source, reading one slab of planes at a time into a reused buffer.
 /// `progress(planes_done, planes_total)` is called after every slab.
 ///
 /// A view along z of a source that several threads can read ([`PlaneSource::concurrent`]: a raw
-/// file) with `parallel` set and more than one rayon thread is split by depth bricks: every
+/// file), at least two bricks deep and [`MIN_CONCURRENT_COLUMNS`] wide, with `parallel` set and
+/// more than one rayon thread, is split by depth bricks: every
 /// thread reads, converts, checks and renders its own bricks ([`slab`]); the result is the same
 /// bit for bit.
 pub fn render_source(
@@ -673,6 +678,7 @@ pub fn render_source(
         && options.view.axis == Axis::Z
         && workers > 1
         && crate::bricks::bricks_along(dims.nz) > 1
+        && dims.plane_len() >= MIN_CONCURRENT_COLUMNS
         && let Some(shared) = source.concurrent()
     {
         options.readings.validate()?;
@@ -1139,6 +1145,30 @@ mod tests {
             let mut reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
             let r = render_source(&mut reader, &options, &mut |_, _| {}).unwrap();
             assert_eq!(r, serial);
+        }
+        // Wide enough for render_source to take the per-core bricks itself.
+        let wide = Dims::new(64, 64, 130).unwrap();
+        let wv = deep_clean_volume(wide);
+        let wbytes: Vec<u8> = wv.data().iter().flat_map(|d| d.to_le_bytes()).collect();
+        let wpath = scratch_file("wide.raw", &wbytes);
+        for reversed in [false, true] {
+            let options = RenderOptions {
+                view: ViewAxis {
+                    axis: Axis::Z,
+                    reversed,
+                },
+                ..Default::default()
+            };
+            let mut reader = RawReader::open(&wpath, wide, RawFormat::default()).unwrap();
+            let mut calls = 0;
+            let r = render_source(&mut reader, &options, &mut |_, _| calls += 1).unwrap();
+            let serial = RenderOptions {
+                parallel: false,
+                slab_planes: 1,
+                ..options
+            };
+            assert_eq!(r, render_volume(&wv, &serial).unwrap());
+            assert!(calls > 0);
         }
         // NaN at (3, 4, 250) and a negative at (1, 2, 40): the front-most bad voxel in viewing
         // order is named, as by the sequential reader.
