@@ -19,6 +19,8 @@ use glam::DVec3;
 pub struct Crossing {
     /// Voxel index i + nx·(j + ny·k).
     pub voxel: usize,
+    /// The cube's (i, j, k).
+    pub cell: [usize; 3],
     /// Distance along the ray where it enters the cube.
     pub entry: f64,
     /// Length of the ray inside the cube (> 0).
@@ -46,83 +48,11 @@ impl Lattice {
         t_min: f64,
         mut visit: impl FnMut(Crossing) -> bool,
     ) {
-        let n = [self.dims.nx, self.dims.ny, self.dims.nz];
-        let s = self.spacing.to_array();
-        let o = origin.to_array();
-        let d = dir.to_array();
-        let mut t_enter = t_min;
-        let mut t_exit = f64::INFINITY;
-        let mut inv = [0.0f64; 3];
-        for a in 0..3 {
-            let size = n[a] as f64 * s[a];
-            if d[a] == 0.0 {
-                if o[a] < 0.0 || o[a] > size {
-                    return;
-                }
-                inv[a] = f64::INFINITY;
-            } else {
-                inv[a] = 1.0 / d[a];
-                let t1 = (0.0 - o[a]) * inv[a];
-                let t2 = (size - o[a]) * inv[a];
-                t_enter = t_enter.max(t1.min(t2));
-                t_exit = t_exit.min(t1.max(t2));
-            }
-        }
-        if t_enter.partial_cmp(&t_exit) != Some(std::cmp::Ordering::Less) {
-            return;
-        }
-        let mut cell = [0usize; 3];
-        let mut next = [f64::INFINITY; 3];
-        for a in 0..3 {
-            let x = (o[a] + t_enter * d[a]) / s[a];
-            let c = if d[a] < 0.0 {
-                x.ceil() - 1.0
-            } else {
-                x.floor()
-            };
-            cell[a] = c.clamp(0.0, (n[a] - 1) as f64) as usize;
-            next[a] = self.boundary(a, cell[a], o[a], d[a], inv[a]);
-        }
-        let stride = [1, n[0], n[0] * n[1]];
-        let mut voxel = cell[0] + stride[1] * cell[1] + stride[2] * cell[2];
-        let mut t = t_enter;
-        loop {
-            let a = if next[0] <= next[1] {
-                if next[0] <= next[2] { 0 } else { 2 }
-            } else if next[1] <= next[2] {
-                1
-            } else {
-                2
-            };
-            let t_next = next[a].min(t_exit);
-            let length = t_next - t;
-            if length > 0.0
-                && !visit(Crossing {
-                    voxel,
-                    entry: t,
-                    length,
-                })
-            {
+        let mut cursor = RayCursor::new(self, origin, dir, t_min);
+        while let Some(x) = cursor.advance() {
+            if !visit(x) {
                 return;
             }
-            if next[a] >= t_exit {
-                return;
-            }
-            t = t_next;
-            if d[a] > 0.0 {
-                if cell[a] + 1 >= n[a] {
-                    return;
-                }
-                cell[a] += 1;
-                voxel += stride[a];
-            } else {
-                if cell[a] == 0 {
-                    return;
-                }
-                cell[a] -= 1;
-                voxel -= stride[a];
-            }
-            next[a] = self.boundary(a, cell[a], o[a], d[a], inv[a]);
         }
     }
 
@@ -137,6 +67,141 @@ impl Lattice {
         } else {
             f64::INFINITY
         }
+    }
+}
+
+/// One ray's walk through the lattice, a crossing at a time ([`Lattice::march`] is a loop over
+/// it). Several cursors stepped in turn let the processor overlap their independent chains of
+/// boundary distances (the rotated renderer marches a few rays at once this way).
+#[derive(Debug, Clone)]
+pub struct RayCursor {
+    cell: [usize; 3],
+    next: [f64; 3],
+    voxel: usize,
+    t: f64,
+    t_exit: f64,
+    done: bool,
+    // Per axis, fixed for the ray so stepping has no branch on the direction: the cell and
+    // voxel steps (wrapping: −1 is usize::MAX), the cell index past the last one the ray can
+    // reach (n or usize::MAX = −1), the offset of the leaving face (c + 1 or c), spacing,
+    // origin and 1/d.
+    step_cell: [usize; 3],
+    step_voxel: [usize; 3],
+    end: [usize; 3],
+    face: [usize; 3],
+    spacing: [f64; 3],
+    origin: [f64; 3],
+    inv: [f64; 3],
+}
+
+impl RayCursor {
+    /// The walk of the ray `origin + t·dir`, t ≥ `t_min`, through `lattice` (empty if the ray
+    /// misses the box).
+    pub fn new(lattice: &Lattice, origin: DVec3, dir: DVec3, t_min: f64) -> Self {
+        let n = [lattice.dims.nx, lattice.dims.ny, lattice.dims.nz];
+        let s = lattice.spacing.to_array();
+        let o = origin.to_array();
+        let d = dir.to_array();
+        let mut cursor = Self {
+            cell: [0; 3],
+            next: [f64::INFINITY; 3],
+            voxel: 0,
+            t: t_min,
+            t_exit: f64::INFINITY,
+            done: true,
+            step_cell: [0; 3],
+            step_voxel: [0; 3],
+            end: [usize::MAX; 3],
+            face: [0; 3],
+            spacing: s,
+            origin: o,
+            inv: [0.0; 3],
+        };
+        let mut t_enter = t_min;
+        let mut t_exit = f64::INFINITY;
+        let mut inv = [0.0f64; 3];
+        for a in 0..3 {
+            let size = n[a] as f64 * s[a];
+            if d[a] == 0.0 {
+                if o[a] < 0.0 || o[a] > size {
+                    return cursor;
+                }
+                inv[a] = f64::INFINITY;
+            } else {
+                inv[a] = 1.0 / d[a];
+                let t1 = (0.0 - o[a]) * inv[a];
+                let t2 = (size - o[a]) * inv[a];
+                t_enter = t_enter.max(t1.min(t2));
+                t_exit = t_exit.min(t1.max(t2));
+            }
+        }
+        if t_enter.partial_cmp(&t_exit) != Some(std::cmp::Ordering::Less) {
+            return cursor;
+        }
+        let stride = [1, n[0], n[0] * n[1]];
+        for a in 0..3 {
+            let x = (o[a] + t_enter * d[a]) / s[a];
+            let c = if d[a] < 0.0 {
+                x.ceil() - 1.0
+            } else {
+                x.floor()
+            };
+            cursor.cell[a] = c.clamp(0.0, (n[a] - 1) as f64) as usize;
+            cursor.next[a] = lattice.boundary(a, cursor.cell[a], o[a], d[a], inv[a]);
+            if d[a] > 0.0 {
+                cursor.step_cell[a] = 1;
+                cursor.step_voxel[a] = stride[a];
+                cursor.end[a] = n[a];
+                cursor.face[a] = 1;
+            } else if d[a] < 0.0 {
+                cursor.step_cell[a] = usize::MAX;
+                cursor.step_voxel[a] = stride[a].wrapping_neg();
+            }
+        }
+        cursor.voxel = cursor.cell[0] + stride[1] * cursor.cell[1] + stride[2] * cursor.cell[2];
+        cursor.t = t_enter;
+        cursor.t_exit = t_exit;
+        cursor.inv = inv;
+        cursor.done = false;
+        cursor
+    }
+
+    /// The next cube the ray crosses (with a length > 0), or `None` once it has left the box.
+    #[inline(always)]
+    pub fn advance(&mut self) -> Option<Crossing> {
+        while !self.done {
+            let next = self.next;
+            // The axis whose face comes first (ties: the lower axis), without branches.
+            let low = (next[1] < next[0]) as usize;
+            let a = if next[2] < next[low] { 2 } else { low };
+            let t_next = next[a].min(self.t_exit);
+            let crossing = Crossing {
+                voxel: self.voxel,
+                cell: self.cell,
+                entry: self.t,
+                length: t_next - self.t,
+            };
+            if next[a] >= self.t_exit {
+                self.done = true;
+            } else {
+                self.t = t_next;
+                // An axis with d = 0 has next = ∞ and is never chosen (some d ≠ 0 is finite).
+                let c = self.cell[a].wrapping_add(self.step_cell[a]);
+                self.cell[a] = c;
+                if c == self.end[a] {
+                    self.done = true;
+                } else {
+                    self.voxel = self.voxel.wrapping_add(self.step_voxel[a]);
+                    // ((c + 1)·s − o)/d going up, (c·s − o)/d going down, as `boundary`.
+                    self.next[a] = ((c + self.face[a]) as f64 * self.spacing[a] - self.origin[a])
+                        * self.inv[a];
+                }
+            }
+            if crossing.length > 0.0 {
+                return Some(crossing);
+            }
+        }
+        None
     }
 }
 

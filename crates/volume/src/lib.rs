@@ -15,6 +15,7 @@
 //! | [`render`] | the streamed front-to-back renderer: driver (`render`), display frame (`render::frame`), column kernel (`render::kernel`) |
 //! | [`view`] | Ch. 5.2 viewing geometry: yaw/pitch/roll or a view direction, spacing, the picture grid |
 //! | [`dda`] | the 3-D DDA: cubes a ray crosses and the length inside each |
+//! | [`fast_exp`] | branch-free e^x − 1 and e^x for x ≤ 0 (the plane rule of rotated views) |
 //! | [`rotated`] | Ch. 5.2 rotated views, methods `exact` (DDA, fractional plane rule) and `nearest` |
 //! | [`lighting`] | Ch. 5.2 case 2: the light reaching every cube from a separate source, shadows |
 //! | [`sequence`] | Ch. 5.3 time sequences: frames from a directory, glob or numbered pattern, natural order |
@@ -44,6 +45,7 @@
 pub mod dda;
 pub mod display;
 pub mod error;
+pub mod fast_exp;
 pub mod lighting;
 pub mod model;
 pub mod obstacle;

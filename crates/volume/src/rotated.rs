@@ -36,18 +36,50 @@
 //! T_in is the report's Iₜ,ₖ₋₁, θ = π gives factor 1, β_H = β, and the picture equals the
 //! Ch. 3–4 render with option A3 (`return_attenuation`) to the f32 rounding of T_in.
 
-use crate::dda::Lattice;
+use crate::dda::{Crossing, Lattice, RayCursor};
 use crate::error::VolumeError;
+use crate::fast_exp::ExpTable;
 use crate::lighting::LightField;
 use crate::model::{ObstacleLight, PlaneCount, ReportReadings};
 use crate::obstacle::{FacetLighting, NO_SURFACE, ObstacleShader};
-use crate::particles::CubeOptics;
+use crate::particles::{ColumnSegment, CubeOptics, SlabColumn};
 use crate::phase::PhaseFunction;
 use crate::render::{RenderOptions, Rendering, render_volume};
 use crate::source::{Dims, Volume};
 use crate::view::{ViewGrid, ViewSetup};
 use glam::DVec3;
 use rayon::prelude::*;
+
+// Placeholder for `crate::bricks` (the bricks branch's shared commit): the common brick rule.
+const BRICK_EDGE: usize = 64;
+struct TreeFold {
+    stack: Vec<(u32, SlabColumn)>,
+}
+impl TreeFold {
+    fn new() -> Self {
+        Self { stack: Vec::new() }
+    }
+    fn push(&mut self, run: SlabColumn) {
+        let mut top = (0u32, run);
+        while let Some(&(level, below)) = self.stack.last() {
+            if level != top.0 {
+                break;
+            }
+            self.stack.pop();
+            top = (level + 1, below.then(top.1));
+        }
+        self.stack.push(top);
+    }
+    fn finish(mut self) -> SlabColumn {
+        let Some((_, mut acc)) = self.stack.pop() else {
+            return SlabColumn::IDENTITY;
+        };
+        while let Some((_, x)) = self.stack.pop() {
+            acc = x.then(acc);
+        }
+        acc
+    }
+}
 
 /// Which of the report's two methods renders a rotated view.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -113,6 +145,10 @@ pub struct PathOptics {
     log_keep: f64,
     /// 2 − α.
     denominator: f64,
+    /// −1/(2 − α).
+    minus_inv_denominator: f64,
+    /// e^x and e^x − 1 for the off-table path lengths.
+    exp: ExpTable,
 }
 
 impl PathOptics {
@@ -125,6 +161,8 @@ impl PathOptics {
             floor: readings.planes == PlaneCount::Floor,
             log_keep: (-readings.alpha).ln_1p(),
             denominator: 2.0 - readings.alpha,
+            minus_inv_denominator: -1.0 / (2.0 - readings.alpha),
+            exp: ExpTable::new(),
         }
     }
 
@@ -132,7 +170,19 @@ impl PathOptics {
     #[inline]
     pub fn planes(&self, d: f32) -> f64 {
         let x = d as f64 * self.planes_per_density;
-        if self.floor { x as u64 as f64 } else { x }
+        if !self.floor {
+            return x;
+        }
+        // ⌊x⌋ as `x as u64 as f64` gives it (0 for NaN and negatives, 2⁶⁴ above), through the
+        // signed conversions, which are single instructions on x86-64 (the unsigned ones are
+        // sequences); every f64 ≥ 2⁵² is already an integer.
+        if (0.0..TWO_POW_52).contains(&x) {
+            (x as i64) as f64
+        } else if x >= TWO_POW_52 {
+            x.min(TWO_POW_64)
+        } else {
+            0.0
+        }
     }
 
     /// R(N·ℓ) for this optics' ℓ.
@@ -151,6 +201,29 @@ impl PathOptics {
         -(2.0 * planes * self.log_keep).exp_m1() / self.denominator
     }
 
+    /// (R(N·ℓ), (1−α)^{N·ℓ}) for a cube of density `d` holding `planes` = [`Self::planes`]`(d)`
+    /// planes, crossed over `length` cube edges: the rotated march's hot path. At ℓ = 1 both come
+    /// from the report's table ([`CubeOptics`]) exactly; otherwise from [`crate::fast_exp`] with
+    /// a multiplication by −1/(2 − α) for the division: relative error ≤
+    /// [`PATH_RELATIVE_TOLERANCE`] against [`Self::reflectance_over`] and [`Self::back_over`]
+    /// (the closed form through the library's `exp_m1`/`exp`). B is only computed when
+    /// `with_back` (A3 or a separate light).
+    #[inline(always)]
+    pub fn path(&self, d: f32, planes: f64, length: f64, with_back: bool) -> (f64, f64) {
+        if length == 1.0 {
+            let back = if with_back {
+                self.optics.back_transmittance(d)
+            } else {
+                1.0
+            };
+            return (self.optics.reflectance(d), back);
+        }
+        let x = planes * length * self.log_keep;
+        let r = self.exp.exp_m1(2.0 * x) * self.minus_inv_denominator;
+        let back = if with_back { self.exp.exp(x) } else { 1.0 };
+        (r, back)
+    }
+
     /// (1−α)^{N·ℓ} for a path of `length` cube edges.
     #[inline]
     pub fn back_over(&self, d: f32, length: f64) -> f64 {
@@ -160,6 +233,16 @@ impl PathOptics {
         (self.planes(d) * length * self.log_keep).exp()
     }
 }
+
+/// 2⁵²: from here on every f64 is an integer.
+const TWO_POW_52: f64 = 4_503_599_627_370_496.0;
+/// 2⁶⁴: `as u64` saturates to 2⁶⁴ − 1, which rounds to this.
+const TWO_POW_64: f64 = 18_446_744_073_709_551_616.0;
+
+/// Relative error of [`PathOptics::path`] against the closed form: the fast exponential's
+/// [`crate::fast_exp::EXPM1_RELATIVE_TOLERANCE`] plus one rounding of −1/(2 − α) and one of the
+/// product (2⁻⁵³ each), and the library's own error (an ulp), rounded up.
+pub const PATH_RELATIVE_TOLERANCE: f64 = 1.5e-15;
 
 /// One ray's result: the particles' ΣIᵣ/I and, at a solid cube, its distance and the light
 /// there (times the return dimming).
@@ -241,6 +324,198 @@ pub fn render_rotated_with_stats(
     }
 }
 
+/// Rays marched together by one task: a band of this many picture rows. Rays next to each other
+/// along the picture direction closest to the lattice's i axis (contiguous memory) share most of
+/// their cache lines, so a band is marched with that direction innermost (measured at 256³,
+/// bench `rotated`: 16 rows beat 4 and 64).
+const BAND_ROWS: usize = 16;
+
+/// The brick of a cube (common rule: fixed 64³ bricks), packed into one integer.
+#[inline(always)]
+fn brick_of(cell: [usize; 3]) -> u64 {
+    let e = BRICK_EDGE;
+    (cell[0] / e) as u64 | ((cell[1] / e) as u64) << 21 | ((cell[2] / e) as u64) << 42
+}
+
+/// Rays a band task marches at once, one crossing of each in turn: their chains of boundary
+/// distances and column state are independent, so the processor overlaps them (measured at 256³,
+/// bench `rotated`: 4 beat 1, 2 and 8).
+const LANES: usize = 4;
+
+/// What every ray of an `exact` render shares.
+struct ExactContext<'a> {
+    grid: &'a ViewGrid,
+    lattice: Lattice,
+    data: &'a [f32],
+    optics: &'a PathOptics,
+    /// 1/h: lengths in cube edges.
+    inv_edge: f64,
+    return_attenuation: bool,
+    obstacle_source: bool,
+    /// T_in per voxel and the phase factor 4πp(θ), under a separate light.
+    light: Option<(&'a [f32], f64)>,
+    /// March a band column by column (rows innermost) rather than row by row.
+    rows_inner: bool,
+}
+
+/// One ray in flight: its walk through the lattice and the report's loop over its current run.
+struct RayMarch {
+    cursor: RayCursor,
+    /// Where its result goes in the band.
+    slot: usize,
+    fold: TreeFold,
+    run: ColumnSegment,
+    brick: u64,
+    hit: f64,
+    /// Light reaching the solid cube under a separate light (T_in).
+    lit_at_hit: f64,
+    samples: u64,
+}
+
+impl ExactContext<'_> {
+    /// The rays of picture rows `first_row …` whose results fill `out` (whole rows), LANES at a
+    /// time; returns the cubes crossed.
+    fn march_band<const SEPARATE: bool>(&self, first_row: usize, out: &mut [RayResult]) -> u64 {
+        let cols = self.grid.cols.max(1);
+        let n_rows = out.len() / cols;
+        let rows_inner = self.rows_inner;
+        let mut queue = (0..out.len()).map(|q| {
+            if rows_inner {
+                (q % n_rows, q / n_rows)
+            } else {
+                (q / cols, q % cols)
+            }
+        });
+        let start = |(r, c): (usize, usize)| RayMarch {
+            cursor: RayCursor::new(
+                &self.lattice,
+                self.grid.ray_origin(first_row + r, c),
+                self.grid.w,
+                f64::NEG_INFINITY,
+            ),
+            slot: r * cols + c,
+            fold: TreeFold::new(),
+            run: ColumnSegment::IDENTITY,
+            brick: u64::MAX,
+            hit: f64::INFINITY,
+            lit_at_hit: 0.0,
+            samples: 0,
+        };
+        let mut lanes: [Option<RayMarch>; LANES] = std::array::from_fn(|_| queue.next().map(start));
+        let mut samples = 0;
+        loop {
+            let mut active = false;
+            for lane in lanes.iter_mut() {
+                let Some(ray) = lane else {
+                    continue;
+                };
+                active = true;
+                let more = match ray.cursor.advance() {
+                    Some(x) => self.shade::<SEPARATE>(ray, x),
+                    None => false,
+                };
+                if !more {
+                    if let Some(done) = lane.take() {
+                        samples += done.samples;
+                        let slot = done.slot;
+                        out[slot] = self.finish(done);
+                    }
+                    *lane = queue.next().map(start);
+                }
+            }
+            if !active {
+                return samples;
+            }
+        }
+    }
+
+    /// One crossed cube of `ray`: a new run when it enters a new brick, the report's loop step
+    /// (or the single-scattering step under a separate light); false at a solid cube.
+    #[inline(always)]
+    fn shade<const SEPARATE: bool>(&self, ray: &mut RayMarch, x: Crossing) -> bool {
+        ray.samples += 1;
+        let b = brick_of(x.cell);
+        if b != ray.brick {
+            if ray.brick != u64::MAX {
+                ray.fold.push(SlabColumn {
+                    segment: ray.run,
+                    hit: None,
+                });
+            }
+            ray.run = ColumnSegment::IDENTITY;
+            ray.brick = b;
+        }
+        let d = self.data[x.voxel];
+        if d == f32::INFINITY {
+            ray.hit = x.entry;
+            if let (true, Some((field, _))) = (SEPARATE, self.light) {
+                ray.lit_at_hit = field[x.voxel] as f64;
+            }
+            return false;
+        }
+        let planes = self.optics.planes(d);
+        if planes == 0.0 {
+            return true;
+        }
+        let length = x.length * self.inv_edge;
+        let run = &mut ray.run;
+        match (SEPARATE, self.light) {
+            (true, Some((field, phase))) => {
+                let (r, back) = self.optics.path(d, planes, length, true);
+                // Light from the source, not from the eye: the run's T stays 1, so folding runs
+                // gives R₁ + B₁·R₂ (the eye-side dimming by the cubes in front).
+                run.reflected += r * field[x.voxel] as f64 * phase * run.returned;
+                run.returned *= back;
+            }
+            _ => {
+                let (r, back) = self.optics.path(d, planes, length, self.return_attenuation);
+                let ir = r * run.transmitted;
+                run.reflected += ir * run.returned;
+                run.transmitted -= ir;
+                if self.return_attenuation {
+                    run.returned *= back;
+                }
+            }
+        }
+        true
+    }
+
+    /// The ray's result: its runs folded (the last one up to the solid cube, if any).
+    fn finish(&self, ray: RayMarch) -> RayResult {
+        let RayMarch {
+            mut fold,
+            run,
+            brick,
+            hit,
+            lit_at_hit,
+            ..
+        } = ray;
+        if brick != u64::MAX {
+            fold.push(SlabColumn {
+                segment: run,
+                hit: hit.is_finite().then_some(0),
+            });
+        }
+        let column = fold.finish().segment;
+        let incident = if self.obstacle_source {
+            1.0
+        } else if self.light.is_some() {
+            lit_at_hit
+        } else {
+            column.transmitted
+        };
+        RayResult {
+            reflected: column.reflected,
+            hit,
+            surface_light: if hit.is_finite() {
+                incident * column.returned
+            } else {
+                0.0
+            },
+        }
+    }
+}
+
 /// Method (a) over `grid`.
 fn render_exact(
     volume: &Volume,
@@ -272,64 +547,19 @@ fn render_exact(
             Some((field, phase, toward))
         }
     };
-    let a3 = readings.return_attenuation;
-    let obstacle_source = readings.obstacle_light == ObstacleLight::Source;
-    let march_row = |row: usize, out: &mut [RayResult]| -> u64 {
-        let mut samples = 0u64;
-        for (col, result) in out.iter_mut().enumerate() {
-            let origin = grid.ray_origin(row, col);
-            let mut reflected = 0.0f64;
-            let mut transmitted = 1.0f64;
-            let mut returned = 1.0f64;
-            let mut hit = f64::INFINITY;
-            let mut surface_light = 0.0;
-            match &light {
-                None => lattice.march(origin, grid.w, f64::NEG_INFINITY, |x| {
-                    samples += 1;
-                    let d = data[x.voxel];
-                    if d == f32::INFINITY {
-                        hit = x.entry;
-                        surface_light = if obstacle_source { 1.0 } else { transmitted } * returned;
-                        return false;
-                    }
-                    if optics.planes(d) == 0.0 {
-                        return true;
-                    }
-                    let length = x.length * inv_edge;
-                    let ir = optics.reflectance_over(d, length) * transmitted;
-                    reflected += ir * returned;
-                    transmitted -= ir;
-                    if a3 {
-                        returned *= optics.back_over(d, length);
-                    }
-                    true
-                }),
-                Some((field, phase, _)) => lattice.march(origin, grid.w, f64::NEG_INFINITY, |x| {
-                    samples += 1;
-                    let d = data[x.voxel];
-                    let lit = field.incoming[x.voxel] as f64;
-                    if d == f32::INFINITY {
-                        hit = x.entry;
-                        surface_light = if obstacle_source { 1.0 } else { lit } * returned;
-                        return false;
-                    }
-                    if optics.planes(d) == 0.0 {
-                        return true;
-                    }
-                    let length = x.length * inv_edge;
-                    let ir = optics.reflectance_over(d, length) * lit * phase;
-                    reflected += ir * returned;
-                    returned *= optics.back_over(d, length);
-                    true
-                }),
-            }
-            *result = RayResult {
-                reflected,
-                hit,
-                surface_light,
-            };
-        }
-        samples
+    let context = ExactContext {
+        grid,
+        lattice,
+        data,
+        optics: &optics,
+        inv_edge,
+        return_attenuation: readings.return_attenuation,
+        obstacle_source: readings.obstacle_light == ObstacleLight::Source,
+        light: light
+            .as_ref()
+            .map(|(field, phase, _)| (field.incoming.as_slice(), *phase)),
+        // Innermost: the picture direction whose step moves furthest along i (shared lines).
+        rows_inner: grid.u.x.abs() > grid.v.x.abs(),
     };
     let mut rays = vec![
         RayResult {
@@ -339,16 +569,18 @@ fn render_exact(
         };
         rows * cols
     ];
+    let band_len = (BAND_ROWS * cols).max(1);
+    let march = |(b, out): (usize, &mut [RayResult])| -> u64 {
+        if context.light.is_some() {
+            context.march_band::<true>(b * BAND_ROWS, out)
+        } else {
+            context.march_band::<false>(b * BAND_ROWS, out)
+        }
+    };
     let samples: u64 = if options.parallel {
-        rays.par_chunks_mut(cols.max(1))
-            .enumerate()
-            .map(|(r, out)| march_row(r, out))
-            .sum()
+        rays.par_chunks_mut(band_len).enumerate().map(march).sum()
     } else {
-        rays.chunks_mut(cols.max(1))
-            .enumerate()
-            .map(|(r, out)| march_row(r, out))
-            .sum()
+        rays.chunks_mut(band_len).enumerate().map(march).sum()
     };
     let n = rows * cols;
     let heights: Vec<f64> = rays.iter().map(|r| r.hit / grid.step).collect();
@@ -450,4 +682,80 @@ pub fn resample_nearest(volume: &Volume, grid: &ViewGrid, oversample: usize) -> 
         }
     }
     Volume::new(dims, out).unwrap_or_else(|e| unreachable!("sums of valid densities: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn plane_count_is_the_unsigned_floor() {
+        let optics = PathOptics::new(&ReportReadings::default(), 1.0);
+        for d in [
+            0.0f32,
+            -0.0,
+            -3.5,
+            0.5,
+            1.0,
+            2.999,
+            1e15,
+            4.6e15,
+            1e16,
+            1.8e19,
+            1e20,
+            3e38,
+            f32::INFINITY,
+            f32::NAN,
+            f32::MIN_POSITIVE,
+        ] {
+            let want = (d as f64 * optics.planes_per_density) as u64 as f64;
+            assert_eq!(optics.planes(d).to_bits(), want.to_bits(), "D = {d}");
+        }
+    }
+
+    #[test]
+    fn fast_path_optics_are_within_the_stated_tolerance_of_the_closed_form() {
+        for alpha in [0.005, 0.05, 0.5] {
+            for planes in [PlaneCount::Floor, PlaneCount::Fractional] {
+                let readings = ReportReadings {
+                    alpha,
+                    planes,
+                    ..Default::default()
+                };
+                let optics = PathOptics::new(&readings, 1.0);
+                for d in [0.3f32, 1.0, 1.5, 2.0, 7.25, 19.9, 150.0, 3000.0, 1e5, 1e9] {
+                    let n = optics.planes(d);
+                    if n == 0.0 {
+                        continue;
+                    }
+                    for length in [1e-12, 1e-6, 0.01, 0.3, 0.5, 0.999_999, 1.2, 1.732_050_8] {
+                        let (r, b) = optics.path(d, n, length, true);
+                        let (r0, b0) = (
+                            optics.reflectance_over(d, length),
+                            optics.back_over(d, length),
+                        );
+                        let rel = |a: f64, e: f64| if a == e { 0.0 } else { ((a - e) / e).abs() };
+                        assert!(
+                            rel(r, r0) <= PATH_RELATIVE_TOLERANCE,
+                            "R α={alpha} D={d} ℓ={length}: {r} vs {r0}"
+                        );
+                        // B below e^FLUSH_BELOW is flushed to 0
+                        assert!(
+                            rel(b, b0) <= PATH_RELATIVE_TOLERANCE
+                                || (b == 0.0 && b0 < (-50f64).exp()),
+                            "B α={alpha} D={d} ℓ={length}: {b} vs {b0}"
+                        );
+                    }
+                    if planes == PlaneCount::Floor {
+                        assert_eq!(n, (d as f64 * optics.planes_per_density) as u64 as f64);
+                    }
+                    // ℓ = 1: the report's table, bit for bit
+                    assert_eq!(
+                        optics.path(d, n, 1.0, true),
+                        (optics.reflectance_over(d, 1.0), optics.back_over(d, 1.0))
+                    );
+                }
+            }
+        }
+    }
 }
