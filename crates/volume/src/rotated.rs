@@ -11,7 +11,14 @@
 //! real plane count, so a corner clipped by the ray contributes its fraction instead of being
 //! floored away. At ℓ = 1 (every cube of an axis-aligned ray) this is the report's R(N)
 //! exactly. The column loop is the report's: Iᵣ = R·Iₜ, ΣIᵣ += Iᵣ, Iₜ −= Iᵣ, and option A3 dims
-//! the return by (1−α)^{N·ℓ}. The ray stops at its first solid cube; S is the distance from the
+//! the return by (1−α)^{N·ℓ}. **Depth bricks** (the batch's common rule, [`crate::bricks`]): the
+//! ray's cubes are cut into runs, maximal stretches in one 64³ brick; each run starts from the
+//! identity (ΣIᵣ = 0, Iₜ = 1, B = 1) and runs the loop above, and the runs are combined by
+//! [`crate::bricks::TreeFold`] (the binary-counter tree over the run sequence), exactly as the
+//! axis-aligned renderer does, so rotation 0 equals it bit for bit at any depth. Off ℓ = 1 the
+//! closed form is evaluated by [`crate::fast_exp`] (relative error ≤ [`PATH_RELATIVE_TOLERANCE`]
+//! against the library's `exp_m1`; ℓ = 1 and N = 0 take the report's table, exactly).
+//! The ray stops at its first solid cube; S is the distance from the
 //! near plane of the turned box to the point where the ray enters that cube, in display units,
 //! and the surface is shaded by [`ObstacleShader::push_heights`] (T, facets, Torrance–Sparrow of
 //! Ch. 4 on the picture grid).
@@ -24,18 +31,26 @@
 //! ([`crate::render`]) then renders the new lattice along +k. Cells that receive no centre are
 //! empty (the method's known speckle at 45°, which oversampling removes).
 //!
+//! ## Speed
+//! Rays are marched in bands of 16 picture rows (bands in parallel), with the picture
+//! direction that moves furthest along i innermost so neighbouring rays share cache lines, and
+//! 4 rays interleaved a crossing at a time so their dependency chains overlap. The DDA
+//! ([`crate::dda::RayCursor`]) has no branch on the ray's direction.
+//!
 //! ## Separate light (case 2)
 //! With a light direction L, each crossed cube scatters toward the eye
 //! I·T_in·R(N·ℓ)·4πp(θ) where T_in is the light reaching it ([`crate::lighting::LightField`]),
 //! 4πp(θ) the phase function relative to isotropic ([`crate::phase`]), and the result is dimmed
 //! on its way to the eye by B = Π(1−α)^{N·ℓ} over the cubes in front (option A3's rule, always on
-//! under a separate light). A solid cube's surface reflects I·T_in·G(β_H)·B, β_H the angle
+//! under a separate light). The brick rule applies here too: each run sums its cubes'
+//! I·T_in·R·4πp·B_run with T fixed at 1, so runs fold as R₁ + B₁·R₂. A solid cube's surface reflects I·T_in·G(β_H)·B, β_H the angle
 //! between the facet normal and the half vector of L and E, zero for facets turned from the
 //! light ([`crate::obstacle::FacetLighting`]). **Coincidence with Ch. 3:** with L = E, the
 //! isotropic phase function (or g = 0), `ObstacleLight::Transmitted` and an axis-aligned view,
 //! T_in is the report's Iₜ,ₖ₋₁, θ = π gives factor 1, β_H = β, and the picture equals the
 //! Ch. 3–4 render with option A3 (`return_attenuation`) to the f32 rounding of T_in.
 
+use crate::bricks::{BRICK_EDGE, TreeFold};
 use crate::dda::{Crossing, Lattice, RayCursor};
 use crate::error::VolumeError;
 use crate::fast_exp::ExpTable;
@@ -49,37 +64,6 @@ use crate::source::{Dims, Volume};
 use crate::view::{ViewGrid, ViewSetup};
 use glam::DVec3;
 use rayon::prelude::*;
-
-// Placeholder for `crate::bricks` (the bricks branch's shared commit): the common brick rule.
-const BRICK_EDGE: usize = 64;
-struct TreeFold {
-    stack: Vec<(u32, SlabColumn)>,
-}
-impl TreeFold {
-    fn new() -> Self {
-        Self { stack: Vec::new() }
-    }
-    fn push(&mut self, run: SlabColumn) {
-        let mut top = (0u32, run);
-        while let Some(&(level, below)) = self.stack.last() {
-            if level != top.0 {
-                break;
-            }
-            self.stack.pop();
-            top = (level + 1, below.then(top.1));
-        }
-        self.stack.push(top);
-    }
-    fn finish(mut self) -> SlabColumn {
-        let Some((_, mut acc)) = self.stack.pop() else {
-            return SlabColumn::IDENTITY;
-        };
-        while let Some((_, x)) = self.stack.pop() {
-            acc = x.then(acc);
-        }
-        acc
-    }
-}
 
 /// Which of the report's two methods renders a rotated view.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

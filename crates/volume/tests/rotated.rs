@@ -405,3 +405,176 @@ fn bad_views_are_errors() {
     };
     assert!(render_rotated(&vol, &zero_light).is_err());
 }
+
+/// Deeper than one brick on every axis it is viewed along (bricks of 64 cubes: 2 along i,
+/// 1 along j, 3 along k), with obstacles in front of and behind brick boundaries.
+fn deep_patchwork() -> Volume {
+    let (nx, ny, nz) = (70, 6, 150);
+    let dims = Dims::new(nx, ny, nz).unwrap();
+    let data = (0..dims.len())
+        .map(|n| {
+            let (i, j, k) = (n % nx, n / nx % ny, n / (nx * ny));
+            let solid = (j == 2 && (10..20).contains(&i) && k >= 100)
+                || (j == 4 && (30..34).contains(&i) && (60..70).contains(&k))
+                || (k == 20 && i >= 66);
+            if solid {
+                f32::INFINITY
+            } else {
+                ((i * 7 + j * 3 + k * 5) % 13) as f32 * 0.9
+            }
+        })
+        .collect();
+    Volume::new(dims, data).unwrap()
+}
+
+#[test]
+fn deep_volumes_follow_the_brick_rule_like_the_axis_renderer() {
+    use volume::bricks::{BRICK_EDGE, TreeFold};
+    use volume::particles::{CubeOptics, column_serial};
+    let vol = deep_patchwork();
+    let d = vol.dims();
+    for r in readings_to_try() {
+        // rotation 0 = the axis render (which folds k-runs of 64 by the tree), bit for bit
+        let reference = axis(&vol, r, Axis::Z, false);
+        let got = rotated(&vol, r, Rotation::default(), Method::Exact);
+        assert_eq!(got.intensity, reference.intensity, "{r:?}");
+        assert_eq!(got.surface, reference.surface);
+        assert_eq!(got.particles, reference.particles);
+        // yaw 90 looks along +i: runs are x-bricks (64 + 6 cubes)
+        let along_i = axis(&vol, r, Axis::X, false);
+        let turned = rotated(
+            &vol,
+            r,
+            Rotation {
+                yaw: 90.0,
+                ..Default::default()
+            },
+            Method::Exact,
+        );
+        assert!(equal_up_to_symmetry(&turned, &along_i, particles));
+        assert!(equal_up_to_symmetry(&turned, &along_i, depths));
+    }
+    // An independent reference for rotation 0: each column cut into k-runs of BRICK_EDGE, each
+    // run by the report's literal loop, folded by the tree.
+    let r = readings_to_try()[0];
+    let optics = CubeOptics::new(&r);
+    let got = rotated(&vol, r, Rotation::default(), Method::Exact);
+    for i in 0..d.nx {
+        for j in 0..d.ny {
+            let column: Vec<f32> = (0..d.nz)
+                .map(|k| vol.data()[i + d.nx * (j + d.ny * k)])
+                .collect();
+            let mut fold = TreeFold::new();
+            for run in column.chunks(BRICK_EDGE) {
+                let part = column_serial(&optics, false, run);
+                fold.push(part);
+                if part.hit.is_some() {
+                    break;
+                }
+            }
+            let want = r.source * fold.finish().segment.reflected;
+            assert_eq!(got.particles[i * d.ny + j], want, "column ({i}, {j})");
+        }
+    }
+}
+
+/// Oblique rays against a reference march: the DDA's crossings cut into runs per 3-D brick,
+/// each run by the report's loop, folded by the tree. With the renderer's optics
+/// (`PathOptics::path`) the reference is equal bit for bit (so a serial fold over the whole ray,
+/// which rounds differently, would fail); with the closed form through the library's exp_m1 it
+/// is within this bound: `PATH_RELATIVE_TOLERANCE` (1.5e-15) per cube over a few hundred cubes.
+const OBLIQUE_RELATIVE_TOLERANCE: f64 = 1e-12;
+
+#[test]
+fn oblique_rays_fold_their_3d_brick_runs_by_the_tree() {
+    use volume::bricks::{BRICK_EDGE, TreeFold};
+    use volume::dda::Lattice;
+    use volume::particles::{ColumnSegment, SlabColumn};
+    use volume::rotated::PathOptics;
+    use volume::view::ViewGrid;
+    let vol = deep_patchwork();
+    for r in readings_to_try() {
+        let rotation = Rotation {
+            yaw: 35.0,
+            pitch: 20.0,
+            roll: 5.0,
+        };
+        let got = rotated(&vol, r, rotation, Method::Exact);
+        let setup = ViewSetup {
+            rotation,
+            ..Default::default()
+        };
+        let grid = ViewGrid::new(vol.dims(), &setup).unwrap();
+        let lattice = Lattice {
+            dims: vol.dims(),
+            spacing: grid.spacing,
+        };
+        let optics = PathOptics::new(&r, 1.0);
+        let a3 = r.return_attenuation;
+        let mut multi_run_rays = 0;
+        for row in 0..grid.rows {
+            for col in 0..grid.cols {
+                // [renderer's optics, closed form]
+                let mut folds = [TreeFold::new(), TreeFold::new()];
+                let mut runs = [ColumnSegment::IDENTITY; 2];
+                let mut brick = None;
+                let mut hit = false;
+                lattice.march(grid.ray_origin(row, col), grid.w, f64::NEG_INFINITY, |x| {
+                    let b = x.cell.map(|c| c / BRICK_EDGE);
+                    if brick != Some(b) {
+                        if brick.is_some() {
+                            for (fold, run) in folds.iter_mut().zip(&runs) {
+                                fold.push(SlabColumn {
+                                    segment: *run,
+                                    hit: None,
+                                });
+                            }
+                        }
+                        runs = [ColumnSegment::IDENTITY; 2];
+                        brick = Some(b);
+                    }
+                    let d = vol.data()[x.voxel];
+                    if d == f32::INFINITY {
+                        hit = true;
+                        return false;
+                    }
+                    let planes = optics.planes(d);
+                    if planes == 0.0 {
+                        return true;
+                    }
+                    let fast = optics.path(d, planes, x.length, a3);
+                    let closed = (
+                        optics.reflectance_over(d, x.length),
+                        optics.back_over(d, x.length),
+                    );
+                    for (run, (refl, back)) in runs.iter_mut().zip([fast, closed]) {
+                        let ir = refl * run.transmitted;
+                        run.reflected += ir * run.returned;
+                        run.transmitted -= ir;
+                        if a3 {
+                            run.returned *= back;
+                        }
+                    }
+                    true
+                });
+                if brick.is_some() {
+                    for (fold, run) in folds.iter_mut().zip(&runs) {
+                        fold.push(SlabColumn {
+                            segment: *run,
+                            hit: hit.then_some(0),
+                        });
+                    }
+                }
+                multi_run_rays += (folds[0].runs() > 1) as usize;
+                let [fast, closed] = folds.map(|f| r.source * f.finish().segment.reflected);
+                let have = got.particles[row * grid.cols + col];
+                assert_eq!(have, fast, "ray ({row}, {col}) {r:?}");
+                assert!(
+                    (have - closed).abs() <= OBLIQUE_RELATIVE_TOLERANCE * closed.abs(),
+                    "ray ({row}, {col}) {r:?}: {have} vs {closed}"
+                );
+            }
+        }
+        assert!(multi_run_rays > 100, "{multi_run_rays} rays cross bricks");
+    }
+}
