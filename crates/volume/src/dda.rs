@@ -192,8 +192,10 @@ impl RayCursor {
                     self.done = true;
                 } else {
                     self.voxel = self.voxel.wrapping_add(self.step_voxel[a]);
-                    // ((c + 1)·s − o)/d going up, (c·s − o)/d going down, as `boundary`.
-                    self.next[a] = ((c + self.face[a]) as f64 * self.spacing[a] - self.origin[a])
+                    // ((c + 1)·s − o)/d going up, (c·s − o)/d going down, as `boundary` (the signed
+                    // conversion is one instruction and exact for any cell index).
+                    self.next[a] = (((c + self.face[a]) as i64) as f64 * self.spacing[a]
+                        - self.origin[a])
                         * self.inv[a];
                 }
             }

@@ -99,8 +99,8 @@ impl ExpTable {
     #[inline(always)]
     pub fn exp_m1(&self, x: f64) -> f64 {
         let (two_k, s, s_m1, em1) = self.reduce(x);
-        let e = two_k * (s * em1 + s_m1) + (two_k - 1.0);
-        if x.is_nan() { x } else { e }
+        // NaN flows through r and the polynomial (the table index is masked, 2ᵏ is some value).
+        two_k * (s * em1 + s_m1) + (two_k - 1.0)
     }
 
     /// e^x for x ≤ 0 (x > 0 is taken as 0; NaN gives NaN), to [`EXPM1_RELATIVE_TOLERANCE`] for
@@ -109,13 +109,7 @@ impl ExpTable {
     pub fn exp(&self, x: f64) -> f64 {
         let (two_k, s, _, em1) = self.reduce(x);
         let e = two_k * (s * em1 + s);
-        if x.is_nan() {
-            x
-        } else if x < FLUSH_BELOW {
-            0.0
-        } else {
-            e
-        }
+        if x < FLUSH_BELOW { 0.0 } else { e }
     }
 }
 

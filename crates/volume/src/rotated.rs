@@ -33,9 +33,8 @@
 //!
 //! ## Speed
 //! Rays are marched in bands of 16 picture rows (bands in parallel), with the picture
-//! direction that moves furthest along i innermost so neighbouring rays share cache lines, and
-//! 4 rays interleaved a crossing at a time so their dependency chains overlap. The DDA
-//! ([`crate::dda::RayCursor`]) has no branch on the ray's direction.
+//! direction that moves furthest along i innermost so neighbouring rays share cache lines. The
+//! DDA ([`crate::dda::RayCursor`]) has no branch on the ray's direction.
 //!
 //! ## Separate light (case 2)
 //! With a light direction L, each crossed cube scatters toward the eye
@@ -312,7 +311,7 @@ pub fn render_rotated_with_stats(
 /// along the picture direction closest to the lattice's i axis (contiguous memory) share most of
 /// their cache lines, so a band is marched with that direction innermost (measured at 256³,
 /// bench `rotated`: 16 rows beat 4 and 64).
-const BAND_ROWS: usize = 16;
+const BAND_ROWS: usize = 64;
 
 /// The brick of a cube (common rule: fixed 64³ bricks), packed into one integer.
 #[inline(always)]
@@ -320,11 +319,6 @@ fn brick_of(cell: [usize; 3]) -> u64 {
     let e = BRICK_EDGE;
     (cell[0] / e) as u64 | ((cell[1] / e) as u64) << 21 | ((cell[2] / e) as u64) << 42
 }
-
-/// Rays a band task marches at once, one crossing of each in turn: their chains of boundary
-/// distances and column state are independent, so the processor overlaps them (measured at 256³,
-/// bench `rotated`: 4 beat 1, 2 and 8).
-const LANES: usize = 4;
 
 /// What every ray of an `exact` render shares.
 struct ExactContext<'a> {
@@ -342,82 +336,69 @@ struct ExactContext<'a> {
     rows_inner: bool,
 }
 
-/// One ray in flight: its walk through the lattice and the report's loop over its current run.
-struct RayMarch {
-    cursor: RayCursor,
-    /// Where its result goes in the band.
-    slot: usize,
+/// The report's loop state of one ray: the runs folded so far and the current one.
+struct RayState {
     fold: TreeFold,
     run: ColumnSegment,
+    /// Brick of the current run (`u64::MAX` before the first cube).
     brick: u64,
+    /// Distance to the solid cube, or +∞.
     hit: f64,
     /// Light reaching the solid cube under a separate light (T_in).
     lit_at_hit: f64,
-    samples: u64,
 }
 
 impl ExactContext<'_> {
-    /// The rays of picture rows `first_row …` whose results fill `out` (whole rows), LANES at a
-    /// time; returns the cubes crossed.
+    /// The rays of picture rows `first_row …` whose results fill `out` (whole rows), the
+    /// direction closest to i innermost; returns the cubes crossed.
     fn march_band<const SEPARATE: bool>(&self, first_row: usize, out: &mut [RayResult]) -> u64 {
         let cols = self.grid.cols.max(1);
         let n_rows = out.len() / cols;
-        let rows_inner = self.rows_inner;
-        let mut queue = (0..out.len()).map(|q| {
-            if rows_inner {
+        let mut samples = 0;
+        for q in 0..out.len() {
+            let (r, c) = if self.rows_inner {
                 (q % n_rows, q / n_rows)
             } else {
                 (q / cols, q % cols)
-            }
-        });
-        let start = |(r, c): (usize, usize)| RayMarch {
-            cursor: RayCursor::new(
-                &self.lattice,
-                self.grid.ray_origin(first_row + r, c),
-                self.grid.w,
-                f64::NEG_INFINITY,
-            ),
-            slot: r * cols + c,
+            };
+            let (result, crossed) = self.march_ray::<SEPARATE>(first_row + r, c);
+            out[r * cols + c] = result;
+            samples += crossed;
+        }
+        samples
+    }
+
+    /// One ray: its cubes cut into runs per brick, each run from the identity by the report's
+    /// loop (a `SlabColumn`), the runs folded by the binary-counter tree; and the cubes crossed.
+    #[inline(always)]
+    fn march_ray<const SEPARATE: bool>(&self, row: usize, col: usize) -> (RayResult, u64) {
+        let mut cursor = RayCursor::new(
+            &self.lattice,
+            self.grid.ray_origin(row, col),
+            self.grid.w,
+            f64::NEG_INFINITY,
+        );
+        let mut ray = RayState {
             fold: TreeFold::new(),
             run: ColumnSegment::IDENTITY,
             brick: u64::MAX,
             hit: f64::INFINITY,
             lit_at_hit: 0.0,
-            samples: 0,
         };
-        let mut lanes: [Option<RayMarch>; LANES] = std::array::from_fn(|_| queue.next().map(start));
         let mut samples = 0;
-        loop {
-            let mut active = false;
-            for lane in lanes.iter_mut() {
-                let Some(ray) = lane else {
-                    continue;
-                };
-                active = true;
-                let more = match ray.cursor.advance() {
-                    Some(x) => self.shade::<SEPARATE>(ray, x),
-                    None => false,
-                };
-                if !more {
-                    if let Some(done) = lane.take() {
-                        samples += done.samples;
-                        let slot = done.slot;
-                        out[slot] = self.finish(done);
-                    }
-                    *lane = queue.next().map(start);
-                }
-            }
-            if !active {
-                return samples;
+        while let Some(x) = cursor.advance() {
+            samples += 1;
+            if !self.shade::<SEPARATE>(&mut ray, x) {
+                break;
             }
         }
+        (self.finish(ray), samples)
     }
 
-    /// One crossed cube of `ray`: a new run when it enters a new brick, the report's loop step
-    /// (or the single-scattering step under a separate light); false at a solid cube.
+    /// One crossed cube: a new run when it enters a new brick, the report's loop step (or the
+    /// single-scattering step under a separate light); false at a solid cube.
     #[inline(always)]
-    fn shade<const SEPARATE: bool>(&self, ray: &mut RayMarch, x: Crossing) -> bool {
-        ray.samples += 1;
+    fn shade<const SEPARATE: bool>(&self, ray: &mut RayState, x: Crossing) -> bool {
         let b = brick_of(x.cell);
         if b != ray.brick {
             if ray.brick != u64::MAX {
@@ -465,14 +446,13 @@ impl ExactContext<'_> {
     }
 
     /// The ray's result: its runs folded (the last one up to the solid cube, if any).
-    fn finish(&self, ray: RayMarch) -> RayResult {
-        let RayMarch {
+    fn finish(&self, ray: RayState) -> RayResult {
+        let RayState {
             mut fold,
             run,
             brick,
             hit,
             lit_at_hit,
-            ..
         } = ray;
         if brick != u64::MAX {
             fold.push(SlabColumn {
