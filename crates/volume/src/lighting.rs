@@ -19,7 +19,12 @@
 //! Iₜ,ₖ₋₁ of Ch. 3.2 exactly (in f64; it is stored as f32). Off-axis the bilinear step blurs
 //! shadow edges by up to one cube per plane (documented in docs/volume.md).
 //!
-//! Cost: one pass over the volume; memory: one f32 per cube plus two planes.
+//! R(N·ℓ) off ℓ = 1 comes from [`crate::rotated::PathOptics::path`] (the fast exponential,
+//! within [`crate::rotated::PATH_RELATIVE_TOLERANCE`] of the closed form; ℓ = 1 uses the report's
+//! table exactly). An empty cube (N = 0) passes T_in unchanged, exactly as R = 0 does.
+//!
+//! Cost: one pass over the volume, each plane's rows in parallel; memory: one f32 per cube plus
+//! three planes.
 
 use crate::error::VolumeError;
 use crate::model::ReportReadings;
@@ -67,46 +72,69 @@ impl LightField {
         let (nb, nc) = (n[b], n[c]);
         let mut prev = vec![1.0f64; nb * nc];
         let mut cur = vec![0.0f64; nb * nc];
+        // T_in of one plane as stored (f32), for the planes across x or y, whose voxels are not
+        // contiguous: filled in parallel, then copied to their places.
+        let mut plane_in = if a == 2 {
+            Vec::new()
+        } else {
+            vec![0.0f32; nb * nc]
+        };
         // The light travels towards −sign(L'ₐ): the plane nearest the light comes first.
         let order: Box<dyn Iterator<Item = usize>> = if la > 0.0 {
             Box::new((0..n[a]).rev())
         } else {
             Box::new(0..n[a])
         };
-        let mut first = true;
-        for m in order {
-            let plane_in: Vec<f64> = if first {
-                vec![1.0; nb * nc]
-            } else {
-                let sample = |ib: usize, ic: usize| -> f64 {
-                    bilinear(&prev, nb, nc, ib as f64 + off_b, ic as f64 + off_c)
-                };
-                let mut v = vec![0.0; nb * nc];
-                let fill = |(ic, row): (usize, &mut [f64])| {
-                    for (ib, x) in row.iter_mut().enumerate() {
-                        *x = sample(ib, ic);
-                    }
-                };
-                if parallel {
-                    v.par_chunks_mut(nb).enumerate().for_each(fill);
-                } else {
-                    v.chunks_mut(nb).enumerate().for_each(fill);
-                }
-                v
-            };
-            first = false;
-            for ic in 0..nc {
-                for ib in 0..nb {
-                    let p = ib + nb * ic;
+        let plane_len = nb * nc;
+        for (step, m) in order.enumerate() {
+            let first = step == 0;
+            // One row (fixed c) of the plane: T_in from the previous plane (bilinear; 1 on the
+            // first plane), stored, and T_out = T_in − R(N·ℓ)·T_in (0 behind a solid cube).
+            let previous = &prev;
+            let row = |ic: usize, out: &mut [f64], stored: &mut [f32]| {
+                for (ib, (t_out, t_store)) in out.iter_mut().zip(stored.iter_mut()).enumerate() {
+                    let t_in = if first {
+                        1.0
+                    } else {
+                        bilinear(previous, nb, nc, ib as f64 + off_b, ic as f64 + off_c)
+                    };
+                    *t_store = t_in as f32;
                     let voxel = m * stride[a] + ib * stride[b] + ic * stride[c];
-                    let t_in = plane_in[p];
-                    incoming[voxel] = t_in as f32;
                     let d = data[voxel];
-                    cur[p] = if d == f32::INFINITY {
+                    *t_out = if d == f32::INFINITY {
                         0.0
                     } else {
-                        t_in - path.reflectance(d) * t_in
+                        let planes = path.planes(d);
+                        if planes == 0.0 {
+                            t_in
+                        } else {
+                            t_in - path.path(d, planes, path.length(), false).0 * t_in
+                        }
                     };
+                }
+            };
+            let stored: &mut [f32] = if a == 2 {
+                &mut incoming[m * plane_len..(m + 1) * plane_len]
+            } else {
+                &mut plane_in
+            };
+            if parallel {
+                cur.par_chunks_mut(nb)
+                    .zip(stored.par_chunks_mut(nb))
+                    .enumerate()
+                    .for_each(|(ic, (out, st))| row(ic, out, st));
+            } else {
+                cur.chunks_mut(nb)
+                    .zip(stored.chunks_mut(nb))
+                    .enumerate()
+                    .for_each(|(ic, (out, st))| row(ic, out, st));
+            }
+            if a != 2 {
+                for ic in 0..nc {
+                    for ib in 0..nb {
+                        incoming[m * stride[a] + ib * stride[b] + ic * stride[c]] =
+                            plane_in[ib + nb * ic];
+                    }
                 }
             }
             std::mem::swap(&mut prev, &mut cur);

@@ -149,6 +149,11 @@ impl PathOptics {
         }
     }
 
+    /// ℓ of this optics, in cube edges.
+    pub fn length(&self) -> f64 {
+        self.length
+    }
+
     /// N: planes in a cube of density `d` (⌊s·D/a⌋ or s·D/a).
     #[inline]
     pub fn planes(&self, d: f32) -> f64 {
@@ -272,7 +277,8 @@ pub fn render_rotated_with_stats(
                     options.oversample
                 )));
             }
-            let aligned = resample_nearest(volume, &grid, options.oversample);
+            let aligned =
+                resample_nearest_with(volume, &grid, options.oversample, options.parallel);
             match options.light {
                 None => {
                     let r = render_volume(
@@ -598,9 +604,26 @@ fn render_exact(
     ))
 }
 
+/// Output depth planes per task of the parallel nearest-cell scatter.
+const SCATTER_SLAB_PLANES: usize = 8;
+
 /// Method (b): the view-aligned lattice of `grid` (rows × cols × depth, i = row, j = column,
 /// k = depth) holding the densities of `volume` moved to their nearest cell (module docs).
+///
+/// Parallel over slabs of output depth: each task visits, in the serial order (k, j, i and the
+/// sub-cubes), only the source points that can land in its slab (an i-range per source line,
+/// from the line's linear depth with a margin) and keeps those that do, so every cell sums the
+/// same shares in the same order as a serial pass: the result does not depend on threads.
 pub fn resample_nearest(volume: &Volume, grid: &ViewGrid, oversample: usize) -> Volume {
+    resample_nearest_with(volume, grid, oversample, true)
+}
+
+fn resample_nearest_with(
+    volume: &Volume,
+    grid: &ViewGrid,
+    oversample: usize,
+    parallel: bool,
+) -> Volume {
     let src = volume.dims();
     let dims = Dims {
         nx: grid.rows,
@@ -616,34 +639,70 @@ pub fn resample_nearest(volume: &Volume, grid: &ViewGrid, oversample: usize) -> 
     let mut out = vec![0.0f32; dims.len()];
     let data = volume.data();
     let sub = |c: usize, a: usize| c as f64 + (a as f64 + 0.5) / m as f64;
-    for k in 0..src.nz {
-        for j in 0..src.ny {
-            for i in 0..src.nx {
-                let d = data[i + src.nx * (j + src.ny * k)];
-                if d == 0.0 {
-                    continue;
-                }
-                let share = if d == f32::INFINITY { d } else { d * weight };
-                for ck in 0..m {
-                    for cj in 0..m {
-                        for ci in 0..m {
-                            let p =
-                                DVec3::new(sub(i, ci) * s.x, sub(j, cj) * s.y, sub(k, ck) * s.z);
-                            let r = ((p.dot(grid.u) - grid.min.x) * inv_step).floor();
-                            let c = ((p.dot(grid.v) - grid.min.y) * inv_step).floor();
-                            let w = ((p.dot(grid.w) - grid.min.z) * inv_step).floor();
-                            if r < 0.0 || c < 0.0 || w < 0.0 {
-                                continue;
-                            }
-                            let (r, c, w) = (r as usize, c as usize, w as usize);
-                            if r < dims.nx && c < dims.ny && w < dims.nz {
-                                out[r + dims.nx * (c + dims.ny * w)] += share;
+    let plane = dims.nx * dims.ny;
+    // Depth (in cells) of a voxel centre along its source line: base + i·dw; sub-cube points
+    // are within `slack` of it. The margin of 2 cells covers the rounding of both.
+    let dw = s.x * grid.w.x * inv_step;
+    let slack =
+        0.5 * (s.x * grid.w.x.abs() + s.y * grid.w.y.abs() + s.z * grid.w.z.abs()) * inv_step + 2.0;
+    let scatter = |(slab, cells): (usize, &mut [f32])| {
+        let w0 = slab * SCATTER_SLAB_PLANES;
+        let w1 = w0 + cells.len() / plane.max(1);
+        for k in 0..src.nz {
+            for j in 0..src.ny {
+                let centre = DVec3::new(0.5 * s.x, (j as f64 + 0.5) * s.y, (k as f64 + 0.5) * s.z);
+                let base = (centre.dot(grid.w) - grid.min.z) * inv_step;
+                let (lo, hi) = (w0 as f64 - slack, w1 as f64 + slack);
+                let (i0, i1) = if dw == 0.0 {
+                    if base >= lo && base <= hi {
+                        (0, src.nx)
+                    } else {
+                        (0, 0)
+                    }
+                } else {
+                    let (a, b) = ((lo - base) / dw, (hi - base) / dw);
+                    let (a, b) = (a.min(b), a.max(b));
+                    (
+                        a.floor().clamp(0.0, src.nx as f64) as usize,
+                        (b.ceil() + 1.0).clamp(0.0, src.nx as f64) as usize,
+                    )
+                };
+                let row = i0 + src.nx * (j + src.ny * k);
+                for (i, &d) in (i0..i1).zip(&data[row..row + (i1 - i0)]) {
+                    if d == 0.0 {
+                        continue;
+                    }
+                    let share = if d == f32::INFINITY { d } else { d * weight };
+                    for ck in 0..m {
+                        for cj in 0..m {
+                            for ci in 0..m {
+                                let p = DVec3::new(
+                                    sub(i, ci) * s.x,
+                                    sub(j, cj) * s.y,
+                                    sub(k, ck) * s.z,
+                                );
+                                let r = ((p.dot(grid.u) - grid.min.x) * inv_step).floor();
+                                let c = ((p.dot(grid.v) - grid.min.y) * inv_step).floor();
+                                let w = ((p.dot(grid.w) - grid.min.z) * inv_step).floor();
+                                if r < 0.0 || c < 0.0 || w < w0 as f64 || w >= w1 as f64 {
+                                    continue;
+                                }
+                                let (r, c, w) = (r as usize, c as usize, w as usize);
+                                if r < dims.nx && c < dims.ny {
+                                    cells[r + dims.nx * (c + dims.ny * (w - w0))] += share;
+                                }
                             }
                         }
                     }
                 }
             }
         }
+    };
+    let slab_len = (plane * SCATTER_SLAB_PLANES).max(1);
+    if parallel {
+        out.par_chunks_mut(slab_len).enumerate().for_each(scatter);
+    } else {
+        out.chunks_mut(slab_len).enumerate().for_each(scatter);
     }
     Volume::new(dims, out).unwrap_or_else(|e| unreachable!("sums of valid densities: {e}"))
 }
@@ -651,6 +710,96 @@ pub fn resample_nearest(volume: &Volume, grid: &ViewGrid, oversample: usize) -> 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The serial scatter as first written: every source point in order, one output array.
+    fn resample_nearest_serial(volume: &Volume, grid: &ViewGrid, m: usize) -> Vec<f32> {
+        let src = volume.dims();
+        let dims = Dims {
+            nx: grid.rows,
+            ny: grid.cols,
+            nz: grid.depth,
+        };
+        let s = grid.spacing;
+        let volume_ratio = (s.x * s.y * s.z) / (grid.step * grid.step * grid.step);
+        let weight = (volume_ratio * (grid.step / grid.cube_edge) / (m * m * m) as f64) as f32;
+        let inv_step = 1.0 / grid.step;
+        let mut out = vec![0.0f32; dims.len()];
+        let sub = |c: usize, a: usize| c as f64 + (a as f64 + 0.5) / m as f64;
+        for k in 0..src.nz {
+            for j in 0..src.ny {
+                for i in 0..src.nx {
+                    let d = volume.data()[i + src.nx * (j + src.ny * k)];
+                    if d == 0.0 {
+                        continue;
+                    }
+                    let share = if d == f32::INFINITY { d } else { d * weight };
+                    for ck in 0..m {
+                        for cj in 0..m {
+                            for ci in 0..m {
+                                let p = DVec3::new(
+                                    sub(i, ci) * s.x,
+                                    sub(j, cj) * s.y,
+                                    sub(k, ck) * s.z,
+                                );
+                                let r = ((p.dot(grid.u) - grid.min.x) * inv_step).floor();
+                                let c = ((p.dot(grid.v) - grid.min.y) * inv_step).floor();
+                                let w = ((p.dot(grid.w) - grid.min.z) * inv_step).floor();
+                                if r < 0.0 || c < 0.0 || w < 0.0 {
+                                    continue;
+                                }
+                                let (r, c, w) = (r as usize, c as usize, w as usize);
+                                if r < dims.nx && c < dims.ny && w < dims.nz {
+                                    out[r + dims.nx * (c + dims.ny * w)] += share;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn parallel_nearest_scatter_equals_the_serial_pass_bit_for_bit() {
+        let dims = Dims::new(23, 17, 29).unwrap();
+        let data: Vec<f32> = (0..dims.len())
+            .map(|n| match n % 37 {
+                0 => f32::INFINITY,
+                x if x < 9 => 0.0,
+                x => x as f32 * 0.37,
+            })
+            .collect();
+        let vol = Volume::new(dims, data).unwrap();
+        for (yaw, pitch, roll, spacing, ray_spacing, m) in [
+            (33.0, 21.0, 10.0, DVec3::ONE, 1.0, 1),
+            (45.0, 0.0, 0.0, DVec3::ONE, 0.5, 2),
+            (-70.0, 50.0, 0.0, DVec3::new(1.0, 0.5, 2.0), 0.75, 3),
+            (90.0, 0.0, 0.0, DVec3::ONE, 1.0, 1),
+            (0.0, 0.0, 0.0, DVec3::ONE, 1.0, 2),
+        ] {
+            let grid = ViewGrid::new(
+                dims,
+                &ViewSetup {
+                    rotation: crate::view::Rotation { yaw, pitch, roll },
+                    spacing,
+                    ray_spacing,
+                },
+            )
+            .unwrap();
+            let want = resample_nearest_serial(&vol, &grid, m);
+            for parallel in [true, false] {
+                let got = resample_nearest_with(&vol, &grid, m, parallel);
+                assert!(
+                    got.data()
+                        .iter()
+                        .zip(&want)
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "yaw {yaw} pitch {pitch} m {m} parallel {parallel}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn plane_count_is_the_unsigned_floor() {
