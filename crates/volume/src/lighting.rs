@@ -7,7 +7,8 @@
 //! swept in the order the light meets them. The light entering cube p is the light leaving the
 //! previous plane at the point q = p + L'/|L'ₐ| (one plane toward the light), interpolated
 //! bilinearly between the four cube centres around q (points past the lattice's side see the
-//! unobstructed source, 1); the first plane sees 1. The cube then passes
+//! unobstructed source, 1; the weights are the fractional parts of the constant offset, computed
+//! once per sweep); the first plane sees 1. The cube then passes
 //!
 //! ```text
 //! T_out = T_in − R(N·ℓ)·T_in,   ℓ = |L|/|L'ₐ| / h   (path per plane step, in cube edges h)
@@ -23,13 +24,17 @@
 //! within [`crate::rotated::PATH_RELATIVE_TOLERANCE`] of the closed form; ℓ = 1 uses the report's
 //! table exactly). An empty cube (N = 0) passes T_in unchanged, exactly as R = 0 does.
 //!
-//! Cost: one pass over the volume, each plane's rows in parallel; memory: one f32 per cube plus
-//! three planes.
+//! Memory order: planes across z and y are swept in rows along x (contiguous); planes across x
+//! have no contiguous in-plane axis, so the densities are first copied plane-major (a blocked
+//! transpose) and T_in is transposed back at the end.
+//!
+//! Cost: one pass over the volume, each plane's rows in parallel (plus two blocked transposes
+//! across x); memory: one f32 per cube plus two planes (two more f32 per cube across x).
 
 use crate::error::VolumeError;
 use crate::model::ReportReadings;
 use crate::rotated::PathOptics;
-use crate::source::Volume;
+use crate::source::{Dims, Volume};
 use glam::DVec3;
 use rayon::prelude::*;
 
@@ -60,47 +65,69 @@ impl LightField {
         let l = toward_light / len;
         let lattice_dir = l / spacing;
         let a = lattice_dir.abs().max_position();
-        let (b, c) = ((a + 1) % 3, (a + 2) % 3);
         let dims = volume.dims();
+        let (nx, ny) = (dims.nx, dims.ny);
         let n = [dims.nx, dims.ny, dims.nz];
-        let stride = [1, dims.nx, dims.nx * dims.ny];
+        // In-plane axes with b the fastest in memory where possible: planes across z and y
+        // have x rows; planes across x are first gathered into a plane-major copy (a blocked
+        // transpose), since no in-plane axis is contiguous there.
+        let (b, c) = match a {
+            0 => (1, 2),
+            1 => (0, 2),
+            _ => (0, 1),
+        };
         let la = lattice_dir[a];
         let (off_b, off_c) = (lattice_dir[b] / la.abs(), lattice_dir[c] / la.abs());
         let path = PathOptics::new(readings, (1.0 / la.abs()) / cube_edge);
-        let data = volume.data();
-        let mut incoming = vec![0.0f32; dims.len()];
         let (nb, nc) = (n[b], n[c]);
-        let mut prev = vec![1.0f64; nb * nc];
-        let mut cur = vec![0.0f64; nb * nc];
-        // T_in of one plane as stored (f32), for the planes across x or y, whose voxels are not
-        // contiguous: filled in parallel, then copied to their places.
-        let mut plane_in = if a == 2 {
-            Vec::new()
+        let step_in = Bilinear::new(nb, nc, off_b, off_c);
+        let plane = nb * nc;
+        let across_x = a == 0;
+        let gathered;
+        let src: &[f32] = if across_x {
+            gathered = gather_x_planes(volume.data(), dims, parallel);
+            &gathered
         } else {
-            vec![0.0f32; nb * nc]
+            volume.data()
         };
+        // Start of row ic of plane m, in `src` and in `stored` (the same layout).
+        let row_start = |m: usize, ic: usize| {
+            if a == 1 {
+                m * nx + ic * nx * ny
+            } else {
+                m * plane + ic * nb
+            }
+        };
+        // T_in as stored (f32), voxel order (plane-major across x).
+        let mut stored = vec![0.0f32; dims.len()];
+        let mut prev = vec![1.0f64; plane];
+        let mut cur = vec![0.0f64; plane];
         // The light travels towards −sign(L'ₐ): the plane nearest the light comes first.
         let order: Box<dyn Iterator<Item = usize>> = if la > 0.0 {
             Box::new((0..n[a]).rev())
         } else {
             Box::new(0..n[a])
         };
-        let plane_len = nb * nc;
         for (step, m) in order.enumerate() {
             let first = step == 0;
             // One row (fixed c) of the plane: T_in from the previous plane (bilinear; 1 on the
             // first plane), stored, and T_out = T_in − R(N·ℓ)·T_in (0 behind a solid cube).
             let previous = &prev;
-            let row = |ic: usize, out: &mut [f64], stored: &mut [f32]| {
-                for (ib, (t_out, t_store)) in out.iter_mut().zip(stored.iter_mut()).enumerate() {
+            let row = |ic: usize, out: &mut [f64], kept: &mut [f32]| {
+                let start = row_start(m, ic);
+                let densities = &src[start..start + nb];
+                for (ib, ((t_out, t_kept), &d)) in out
+                    .iter_mut()
+                    .zip(kept.iter_mut())
+                    .zip(densities)
+                    .enumerate()
+                {
                     let t_in = if first {
                         1.0
                     } else {
-                        bilinear(previous, nb, nc, ib as f64 + off_b, ic as f64 + off_c)
+                        step_in.at(previous, ib, ic)
                     };
-                    *t_store = t_in as f32;
-                    let voxel = m * stride[a] + ib * stride[b] + ic * stride[c];
-                    let d = data[voxel];
+                    *t_kept = t_in as f32;
                     *t_out = if d == f32::INFINITY {
                         0.0
                     } else {
@@ -113,60 +140,148 @@ impl LightField {
                     };
                 }
             };
-            let stored: &mut [f32] = if a == 2 {
-                &mut incoming[m * plane_len..(m + 1) * plane_len]
+            if a == 1 {
+                // Row ic of plane m (fixed y) lies in the z-slab ic.
+                let slab = nx * ny;
+                let rows = |(ic, (out, s)): (usize, (&mut [f64], &mut [f32]))| {
+                    row(ic, out, &mut s[m * nx..(m + 1) * nx])
+                };
+                if parallel {
+                    cur.par_chunks_mut(nb)
+                        .zip(stored.par_chunks_mut(slab))
+                        .enumerate()
+                        .for_each(rows);
+                } else {
+                    cur.chunks_mut(nb)
+                        .zip(stored.chunks_mut(slab))
+                        .enumerate()
+                        .for_each(rows);
+                }
             } else {
-                &mut plane_in
-            };
-            if parallel {
-                cur.par_chunks_mut(nb)
-                    .zip(stored.par_chunks_mut(nb))
-                    .enumerate()
-                    .for_each(|(ic, (out, st))| row(ic, out, st));
-            } else {
-                cur.chunks_mut(nb)
-                    .zip(stored.chunks_mut(nb))
-                    .enumerate()
-                    .for_each(|(ic, (out, st))| row(ic, out, st));
-            }
-            if a != 2 {
-                for ic in 0..nc {
-                    for ib in 0..nb {
-                        incoming[m * stride[a] + ib * stride[b] + ic * stride[c]] =
-                            plane_in[ib + nb * ic];
-                    }
+                let kept = &mut stored[m * plane..(m + 1) * plane];
+                let rows = |(ic, (out, s)): (usize, (&mut [f64], &mut [f32]))| row(ic, out, s);
+                if parallel {
+                    cur.par_chunks_mut(nb)
+                        .zip(kept.par_chunks_mut(nb))
+                        .enumerate()
+                        .for_each(rows);
+                } else {
+                    cur.chunks_mut(nb)
+                        .zip(kept.chunks_mut(nb))
+                        .enumerate()
+                        .for_each(rows);
                 }
             }
             std::mem::swap(&mut prev, &mut cur);
         }
+        let incoming = if across_x {
+            scatter_x_planes(&stored, dims, parallel)
+        } else {
+            stored
+        };
         Ok(Self { incoming })
     }
 }
 
-/// Bilinear interpolation of `plane` (nb × nc, b fastest) at (x, y) in cube-centre index units;
-/// neighbours outside the plane count as 1 (the unobstructed source). Written as two lerps, so
-/// an integer (x, y) returns the stored value exactly.
-fn bilinear(plane: &[f64], nb: usize, nc: usize, x: f64, y: f64) -> f64 {
-    let (x0, y0) = (x.floor(), y.floor());
-    let (fx, fy) = (x - x0, y - y0);
-    let at = |i: f64, j: f64| -> f64 {
-        if i < 0.0 || j < 0.0 || i >= nb as f64 || j >= nc as f64 {
-            1.0
-        } else {
-            plane[i as usize + nb * j as usize]
+/// Planes (or rows) a transpose block moves at once: 16 f32 are one 64-byte cache line.
+const TRANSPOSE_BLOCK: usize = 16;
+
+/// The volume plane-major across x: out[x·(ny·nz) + y + ny·z] = data[x + nx·(y + ny·z)], a
+/// transpose of the (ny·nz) × nx matrix of rows, in blocks of [`TRANSPOSE_BLOCK`] x-planes.
+fn gather_x_planes(data: &[f32], dims: Dims, parallel: bool) -> Vec<f32> {
+    let (nx, rows) = (dims.nx, dims.ny * dims.nz);
+    let mut out = vec![0.0f32; data.len()];
+    let block = |(bx, chunk): (usize, &mut [f32])| {
+        let x0 = bx * TRANSPOSE_BLOCK;
+        let width = chunk.len() / rows.max(1);
+        for q in 0..rows {
+            for (dx, &v) in data[q * nx + x0..q * nx + x0 + width].iter().enumerate() {
+                chunk[dx * rows + q] = v;
+            }
         }
     };
-    let lerp = |a: f64, b: f64, f: f64| if f == 0.0 { a } else { a + f * (b - a) };
-    let lower = lerp(at(x0, y0), at(x0 + 1.0, y0), fx);
-    let upper = lerp(at(x0, y0 + 1.0), at(x0 + 1.0, y0 + 1.0), fx);
-    lerp(lower, upper, fy)
+    let len = (TRANSPOSE_BLOCK * rows).max(1);
+    if parallel {
+        out.par_chunks_mut(len).enumerate().for_each(block);
+    } else {
+        out.chunks_mut(len).enumerate().for_each(block);
+    }
+    out
+}
+
+/// The inverse of [`gather_x_planes`]: voxel order from plane-major across x.
+fn scatter_x_planes(planes: &[f32], dims: Dims, parallel: bool) -> Vec<f32> {
+    let (nx, rows) = (dims.nx, dims.ny * dims.nz);
+    let mut out = vec![0.0f32; planes.len()];
+    let block = |(bq, chunk): (usize, &mut [f32])| {
+        let q0 = bq * TRANSPOSE_BLOCK;
+        let height = chunk.len() / nx.max(1);
+        for x in 0..nx {
+            for (dq, &v) in planes[x * rows + q0..x * rows + q0 + height]
+                .iter()
+                .enumerate()
+            {
+                chunk[dq * nx + x] = v;
+            }
+        }
+    };
+    let len = (TRANSPOSE_BLOCK * nx).max(1);
+    if parallel {
+        out.par_chunks_mut(len).enumerate().for_each(block);
+    } else {
+        out.chunks_mut(len).enumerate().for_each(block);
+    }
+    out
+}
+
+/// Bilinear interpolation of a plane (nb × nc, b fastest) at (ib + off_b, ic + off_c) for the
+/// constant offsets of one sweep: the integer parts and the weights are computed once (so they
+/// do not depend on ib, ic), neighbours outside the plane count as 1 (the unobstructed source).
+/// Written as two lerps, so an integer offset returns the stored value exactly.
+#[derive(Debug, Clone, Copy)]
+struct Bilinear {
+    nb: isize,
+    nc: isize,
+    /// ⌊off_b⌋, ⌊off_c⌋.
+    shift: (isize, isize),
+    /// off − ⌊off⌋ along b and c.
+    weight: (f64, f64),
+}
+
+impl Bilinear {
+    fn new(nb: usize, nc: usize, off_b: f64, off_c: f64) -> Self {
+        let (fb, fc) = (off_b.floor(), off_c.floor());
+        Self {
+            nb: nb as isize,
+            nc: nc as isize,
+            shift: (fb as isize, fc as isize),
+            weight: (off_b - fb, off_c - fc),
+        }
+    }
+
+    #[inline(always)]
+    fn at(&self, plane: &[f64], ib: usize, ic: usize) -> f64 {
+        let (x0, y0) = (ib as isize + self.shift.0, ic as isize + self.shift.1);
+        let (nb, nc) = (self.nb, self.nc);
+        let get = |i: isize, j: isize| -> f64 {
+            if i < 0 || j < 0 || i >= nb || j >= nc {
+                1.0
+            } else {
+                plane[(i + nb * j) as usize]
+            }
+        };
+        let lerp = |a: f64, b: f64, f: f64| if f == 0.0 { a } else { a + f * (b - a) };
+        let (fx, fy) = self.weight;
+        let lower = lerp(get(x0, y0), get(x0 + 1, y0), fx);
+        let upper = lerp(get(x0, y0 + 1), get(x0 + 1, y0 + 1), fx);
+        lerp(lower, upper, fy)
+    }
 }
 
 #[cfg(test)]
 mod tests {
     use super::*;
     use crate::particles::{CubeOptics, column_serial};
-    use crate::source::Dims;
 
     #[test]
     fn axis_light_is_the_report_column() {
@@ -186,6 +301,56 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn light_along_every_axis_is_the_report_column_along_it() {
+        let dims = Dims::new(5, 4, 3).unwrap();
+        let data: Vec<f32> = (0..dims.len()).map(|x| (x * 7 % 13) as f32 * 3.0).collect();
+        let vol = Volume::new(dims, data.clone()).unwrap();
+        let r = ReportReadings::default();
+        let optics = CubeOptics::new(&r);
+        let n = [5usize, 4, 3];
+        let index = |p: [usize; 3]| p[0] + 5 * (p[1] + 4 * p[2]);
+        for axis in 0..3 {
+            for sign in [1.0, -1.0] {
+                let mut toward = DVec3::ZERO;
+                toward[axis] = sign;
+                for parallel in [false, true] {
+                    let f =
+                        LightField::compute(&vol, DVec3::ONE, 1.0, toward, &r, parallel).unwrap();
+                    for v in 0..dims.len() {
+                        let p = [v % 5, v / 5 % 4, v / 20];
+                        // cubes between p and the light, nearest the light first
+                        let mut col = Vec::new();
+                        let mut q = p;
+                        loop {
+                            if sign > 0.0 {
+                                if q[axis] + 1 == n[axis] {
+                                    break;
+                                }
+                                q[axis] += 1;
+                            } else {
+                                if q[axis] == 0 {
+                                    break;
+                                }
+                                q[axis] -= 1;
+                            }
+                            col.push(data[index(q)]);
+                        }
+                        col.reverse();
+                        let t = column_serial(&optics, false, &col).segment.transmitted;
+                        assert_eq!(f.incoming[v], t as f32, "axis {axis} sign {sign} at {p:?}");
+                    }
+                }
+            }
+        }
+        // the blocked transposes invert each other on a size that is not a block multiple
+        let d = Dims::new(37, 5, 3).unwrap();
+        let v: Vec<f32> = (0..d.len()).map(|x| x as f32).collect();
+        let g = gather_x_planes(&v, d, true);
+        assert_eq!(g[3 * 15 + 2 + 5 * 1], v[3 + 37 * (2 + 5 * 1)]);
+        assert_eq!(scatter_x_planes(&g, d, false), v);
     }
 
     #[test]
