@@ -349,7 +349,9 @@ mod tests {
         let d = Dims::new(37, 5, 3).unwrap();
         let v: Vec<f32> = (0..d.len()).map(|x| x as f32).collect();
         let g = gather_x_planes(&v, d, true);
-        assert_eq!(g[3 * 15 + 2 + 5 * 1], v[3 + 37 * (2 + 5 * 1)]);
+        // x = 3, y = 2, z = 1: plane 3 of 15 (y, z) cells, cell y + 5·z
+        let (x, y, z) = (3, 2, 1);
+        assert_eq!(g[x * 15 + y + 5 * z], v[x + 37 * (y + 5 * z)]);
         assert_eq!(scatter_x_planes(&g, d, false), v);
     }
 

@@ -604,8 +604,17 @@ fn render_exact(
     ))
 }
 
-/// Output depth planes per task of the parallel nearest-cell scatter.
-const SCATTER_SLAB_PLANES: usize = 8;
+/// Output depth planes per task of the parallel nearest-cell scatter: each task also visits the
+/// source points within a margin of ≈ 3–5 cells of its slab, so thicker slabs waste less.
+const SCATTER_SLAB_PLANES: usize = 32;
+
+/// ⌊x⌋ for finite |x| < 2⁶³ through the signed conversion (one instruction; `f64::floor` is a
+/// library call on baseline x86-64): the same value as `x.floor()`.
+#[inline(always)]
+fn floor_finite(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x { t - 1.0 } else { t }
+}
 
 /// Method (b): the view-aligned lattice of `grid` (rows × cols × depth, i = row, j = column,
 /// k = depth) holding the densities of `volume` moved to their nearest cell (module docs).
@@ -681,9 +690,9 @@ fn resample_nearest_with(
                                     sub(j, cj) * s.y,
                                     sub(k, ck) * s.z,
                                 );
-                                let r = ((p.dot(grid.u) - grid.min.x) * inv_step).floor();
-                                let c = ((p.dot(grid.v) - grid.min.y) * inv_step).floor();
-                                let w = ((p.dot(grid.w) - grid.min.z) * inv_step).floor();
+                                let r = floor_finite((p.dot(grid.u) - grid.min.x) * inv_step);
+                                let c = floor_finite((p.dot(grid.v) - grid.min.y) * inv_step);
+                                let w = floor_finite((p.dot(grid.w) - grid.min.z) * inv_step);
                                 if r < 0.0 || c < 0.0 || w < w0 as f64 || w >= w1 as f64 {
                                     continue;
                                 }
