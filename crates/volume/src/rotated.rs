@@ -11,7 +11,14 @@
 //! real plane count, so a corner clipped by the ray contributes its fraction instead of being
 //! floored away. At ℓ = 1 (every cube of an axis-aligned ray) this is the report's R(N)
 //! exactly. The column loop is the report's: Iᵣ = R·Iₜ, ΣIᵣ += Iᵣ, Iₜ −= Iᵣ, and option A3 dims
-//! the return by (1−α)^{N·ℓ}. The ray stops at its first solid cube; S is the distance from the
+//! the return by (1−α)^{N·ℓ}. **Depth bricks** (the batch's common rule, [`crate::bricks`]): the
+//! ray's cubes are cut into runs, maximal stretches in one 64³ brick; each run starts from the
+//! identity (ΣIᵣ = 0, Iₜ = 1, B = 1) and runs the loop above, and the runs are combined by
+//! [`crate::bricks::TreeFold`] (the binary-counter tree over the run sequence), exactly as the
+//! axis-aligned renderer does, so rotation 0 equals it bit for bit at any depth. Off ℓ = 1 the
+//! closed form is evaluated by [`crate::fast_exp`] (relative error ≤ [`PATH_RELATIVE_TOLERANCE`]
+//! against the library's `exp_m1`; ℓ = 1 and N = 0 take the report's table, exactly).
+//! The ray stops at its first solid cube; S is the distance from the
 //! near plane of the turned box to the point where the ray enters that cube, in display units,
 //! and the surface is shaded by [`ObstacleShader::push_heights`] (T, facets, Torrance–Sparrow of
 //! Ch. 4 on the picture grid).
@@ -24,24 +31,32 @@
 //! ([`crate::render`]) then renders the new lattice along +k. Cells that receive no centre are
 //! empty (the method's known speckle at 45°, which oversampling removes).
 //!
+//! ## Speed
+//! Rays are marched in bands of 16 picture rows (bands in parallel), with the picture
+//! direction that moves furthest along i innermost so neighbouring rays share cache lines. The
+//! DDA ([`crate::dda::RayCursor`]) has no branch on the ray's direction.
+//!
 //! ## Separate light (case 2)
 //! With a light direction L, each crossed cube scatters toward the eye
 //! I·T_in·R(N·ℓ)·4πp(θ) where T_in is the light reaching it ([`crate::lighting::LightField`]),
 //! 4πp(θ) the phase function relative to isotropic ([`crate::phase`]), and the result is dimmed
 //! on its way to the eye by B = Π(1−α)^{N·ℓ} over the cubes in front (option A3's rule, always on
-//! under a separate light). A solid cube's surface reflects I·T_in·G(β_H)·B, β_H the angle
+//! under a separate light). The brick rule applies here too: each run sums its cubes'
+//! I·T_in·R·4πp·B_run with T fixed at 1, so runs fold as R₁ + B₁·R₂. A solid cube's surface reflects I·T_in·G(β_H)·B, β_H the angle
 //! between the facet normal and the half vector of L and E, zero for facets turned from the
 //! light ([`crate::obstacle::FacetLighting`]). **Coincidence with Ch. 3:** with L = E, the
 //! isotropic phase function (or g = 0), `ObstacleLight::Transmitted` and an axis-aligned view,
 //! T_in is the report's Iₜ,ₖ₋₁, θ = π gives factor 1, β_H = β, and the picture equals the
 //! Ch. 3–4 render with option A3 (`return_attenuation`) to the f32 rounding of T_in.
 
-use crate::dda::Lattice;
+use crate::bricks::{BRICK_EDGE, TreeFold};
+use crate::dda::{Crossing, Lattice, RayCursor};
 use crate::error::VolumeError;
+use crate::fast_exp::ExpTable;
 use crate::lighting::LightField;
 use crate::model::{ObstacleLight, PlaneCount, ReportReadings};
 use crate::obstacle::{FacetLighting, NO_SURFACE, ObstacleShader};
-use crate::particles::CubeOptics;
+use crate::particles::{ColumnSegment, CubeOptics, SlabColumn};
 use crate::phase::PhaseFunction;
 use crate::render::{RenderOptions, Rendering, render_volume};
 use crate::source::{Dims, Volume};
@@ -113,6 +128,10 @@ pub struct PathOptics {
     log_keep: f64,
     /// 2 − α.
     denominator: f64,
+    /// −1/(2 − α).
+    minus_inv_denominator: f64,
+    /// e^x and e^x − 1 for the off-table path lengths.
+    exp: ExpTable,
 }
 
 impl PathOptics {
@@ -125,14 +144,33 @@ impl PathOptics {
             floor: readings.planes == PlaneCount::Floor,
             log_keep: (-readings.alpha).ln_1p(),
             denominator: 2.0 - readings.alpha,
+            minus_inv_denominator: -1.0 / (2.0 - readings.alpha),
+            exp: ExpTable::new(),
         }
+    }
+
+    /// ℓ of this optics, in cube edges.
+    pub fn length(&self) -> f64 {
+        self.length
     }
 
     /// N: planes in a cube of density `d` (⌊s·D/a⌋ or s·D/a).
     #[inline]
     pub fn planes(&self, d: f32) -> f64 {
         let x = d as f64 * self.planes_per_density;
-        if self.floor { x as u64 as f64 } else { x }
+        if !self.floor {
+            return x;
+        }
+        // ⌊x⌋ as `x as u64 as f64` gives it (0 for NaN and negatives, 2⁶⁴ above), through the
+        // signed conversions, which are single instructions on x86-64 (the unsigned ones are
+        // sequences); every f64 ≥ 2⁵² is already an integer.
+        if (0.0..TWO_POW_52).contains(&x) {
+            (x as i64) as f64
+        } else if x >= TWO_POW_52 {
+            x.min(TWO_POW_64)
+        } else {
+            0.0
+        }
     }
 
     /// R(N·ℓ) for this optics' ℓ.
@@ -151,6 +189,29 @@ impl PathOptics {
         -(2.0 * planes * self.log_keep).exp_m1() / self.denominator
     }
 
+    /// (R(N·ℓ), (1−α)^{N·ℓ}) for a cube of density `d` holding `planes` = [`Self::planes`]`(d)`
+    /// planes, crossed over `length` cube edges: the rotated march's hot path. At ℓ = 1 both come
+    /// from the report's table ([`CubeOptics`]) exactly; otherwise from [`crate::fast_exp`] with
+    /// a multiplication by −1/(2 − α) for the division: relative error ≤
+    /// [`PATH_RELATIVE_TOLERANCE`] against [`Self::reflectance_over`] and [`Self::back_over`]
+    /// (the closed form through the library's `exp_m1`/`exp`). B is only computed when
+    /// `with_back` (A3 or a separate light).
+    #[inline(always)]
+    pub fn path(&self, d: f32, planes: f64, length: f64, with_back: bool) -> (f64, f64) {
+        if length == 1.0 {
+            let back = if with_back {
+                self.optics.back_transmittance(d)
+            } else {
+                1.0
+            };
+            return (self.optics.reflectance(d), back);
+        }
+        let x = planes * length * self.log_keep;
+        let r = self.exp.exp_m1(2.0 * x) * self.minus_inv_denominator;
+        let back = if with_back { self.exp.exp(x) } else { 1.0 };
+        (r, back)
+    }
+
     /// (1−α)^{N·ℓ} for a path of `length` cube edges.
     #[inline]
     pub fn back_over(&self, d: f32, length: f64) -> f64 {
@@ -160,6 +221,16 @@ impl PathOptics {
         (self.planes(d) * length * self.log_keep).exp()
     }
 }
+
+/// 2⁵²: from here on every f64 is an integer.
+const TWO_POW_52: f64 = 4_503_599_627_370_496.0;
+/// 2⁶⁴: `as u64` saturates to 2⁶⁴ − 1, which rounds to this.
+const TWO_POW_64: f64 = 18_446_744_073_709_551_616.0;
+
+/// Relative error of [`PathOptics::path`] against the closed form: the fast exponential's
+/// [`crate::fast_exp::EXPM1_RELATIVE_TOLERANCE`] plus one rounding of −1/(2 − α) and one of the
+/// product (2⁻⁵³ each), and the library's own error (an ulp), rounded up.
+pub const PATH_RELATIVE_TOLERANCE: f64 = 1.5e-15;
 
 /// One ray's result: the particles' ΣIᵣ/I and, at a solid cube, its distance and the light
 /// there (times the return dimming).
@@ -206,7 +277,8 @@ pub fn render_rotated_with_stats(
                     options.oversample
                 )));
             }
-            let aligned = resample_nearest(volume, &grid, options.oversample);
+            let aligned =
+                resample_nearest_with(volume, &grid, options.oversample, options.parallel);
             match options.light {
                 None => {
                     let r = render_volume(
@@ -237,6 +309,179 @@ pub fn render_rotated_with_stats(
                     render_exact(&aligned, &g, &local)
                 }
             }
+        }
+    }
+}
+
+/// Rays marched together by one task: a band of this many picture rows. Rays next to each other
+/// along the picture direction closest to the lattice's i axis (contiguous memory) share most of
+/// their cache lines, so a band is marched with that direction innermost (measured at 256³,
+/// bench `rotated`: 16 rows beat 4 and 64).
+const BAND_ROWS: usize = 64;
+
+/// The brick of a cube (common rule: fixed 64³ bricks), packed into one integer.
+#[inline(always)]
+fn brick_of(cell: [usize; 3]) -> u64 {
+    let e = BRICK_EDGE;
+    (cell[0] / e) as u64 | ((cell[1] / e) as u64) << 21 | ((cell[2] / e) as u64) << 42
+}
+
+/// What every ray of an `exact` render shares.
+struct ExactContext<'a> {
+    grid: &'a ViewGrid,
+    lattice: Lattice,
+    data: &'a [f32],
+    optics: &'a PathOptics,
+    /// 1/h: lengths in cube edges.
+    inv_edge: f64,
+    return_attenuation: bool,
+    obstacle_source: bool,
+    /// T_in per voxel and the phase factor 4πp(θ), under a separate light.
+    light: Option<(&'a [f32], f64)>,
+    /// March a band column by column (rows innermost) rather than row by row.
+    rows_inner: bool,
+}
+
+/// The report's loop state of one ray: the runs folded so far and the current one.
+struct RayState {
+    fold: TreeFold,
+    run: ColumnSegment,
+    /// Brick of the current run (`u64::MAX` before the first cube).
+    brick: u64,
+    /// Distance to the solid cube, or +∞.
+    hit: f64,
+    /// Light reaching the solid cube under a separate light (T_in).
+    lit_at_hit: f64,
+}
+
+impl ExactContext<'_> {
+    /// The rays of picture rows `first_row …` whose results fill `out` (whole rows), the
+    /// direction closest to i innermost; returns the cubes crossed.
+    fn march_band<const SEPARATE: bool>(&self, first_row: usize, out: &mut [RayResult]) -> u64 {
+        let cols = self.grid.cols.max(1);
+        let n_rows = out.len() / cols;
+        let mut samples = 0;
+        for q in 0..out.len() {
+            let (r, c) = if self.rows_inner {
+                (q % n_rows, q / n_rows)
+            } else {
+                (q / cols, q % cols)
+            };
+            let (result, crossed) = self.march_ray::<SEPARATE>(first_row + r, c);
+            out[r * cols + c] = result;
+            samples += crossed;
+        }
+        samples
+    }
+
+    /// One ray: its cubes cut into runs per brick, each run from the identity by the report's
+    /// loop (a `SlabColumn`), the runs folded by the binary-counter tree; and the cubes crossed.
+    #[inline(always)]
+    fn march_ray<const SEPARATE: bool>(&self, row: usize, col: usize) -> (RayResult, u64) {
+        let mut cursor = RayCursor::new(
+            &self.lattice,
+            self.grid.ray_origin(row, col),
+            self.grid.w,
+            f64::NEG_INFINITY,
+        );
+        let mut ray = RayState {
+            fold: TreeFold::new(),
+            run: ColumnSegment::IDENTITY,
+            brick: u64::MAX,
+            hit: f64::INFINITY,
+            lit_at_hit: 0.0,
+        };
+        let mut samples = 0;
+        while let Some(x) = cursor.advance() {
+            samples += 1;
+            if !self.shade::<SEPARATE>(&mut ray, x) {
+                break;
+            }
+        }
+        (self.finish(ray), samples)
+    }
+
+    /// One crossed cube: a new run when it enters a new brick, the report's loop step (or the
+    /// single-scattering step under a separate light); false at a solid cube.
+    #[inline(always)]
+    fn shade<const SEPARATE: bool>(&self, ray: &mut RayState, x: Crossing) -> bool {
+        let b = brick_of(x.cell);
+        if b != ray.brick {
+            if ray.brick != u64::MAX {
+                ray.fold.push(SlabColumn {
+                    segment: ray.run,
+                    hit: None,
+                });
+            }
+            ray.run = ColumnSegment::IDENTITY;
+            ray.brick = b;
+        }
+        let d = self.data[x.voxel];
+        if d == f32::INFINITY {
+            ray.hit = x.entry;
+            if let (true, Some((field, _))) = (SEPARATE, self.light) {
+                ray.lit_at_hit = field[x.voxel] as f64;
+            }
+            return false;
+        }
+        let planes = self.optics.planes(d);
+        if planes == 0.0 {
+            return true;
+        }
+        let length = x.length * self.inv_edge;
+        let run = &mut ray.run;
+        match (SEPARATE, self.light) {
+            (true, Some((field, phase))) => {
+                let (r, back) = self.optics.path(d, planes, length, true);
+                // Light from the source, not from the eye: the run's T stays 1, so folding runs
+                // gives R₁ + B₁·R₂ (the eye-side dimming by the cubes in front).
+                run.reflected += r * field[x.voxel] as f64 * phase * run.returned;
+                run.returned *= back;
+            }
+            _ => {
+                let (r, back) = self.optics.path(d, planes, length, self.return_attenuation);
+                let ir = r * run.transmitted;
+                run.reflected += ir * run.returned;
+                run.transmitted -= ir;
+                if self.return_attenuation {
+                    run.returned *= back;
+                }
+            }
+        }
+        true
+    }
+
+    /// The ray's result: its runs folded (the last one up to the solid cube, if any).
+    fn finish(&self, ray: RayState) -> RayResult {
+        let RayState {
+            mut fold,
+            run,
+            brick,
+            hit,
+            lit_at_hit,
+        } = ray;
+        if brick != u64::MAX {
+            fold.push(SlabColumn {
+                segment: run,
+                hit: hit.is_finite().then_some(0),
+            });
+        }
+        let column = fold.finish().segment;
+        let incident = if self.obstacle_source {
+            1.0
+        } else if self.light.is_some() {
+            lit_at_hit
+        } else {
+            column.transmitted
+        };
+        RayResult {
+            reflected: column.reflected,
+            hit,
+            surface_light: if hit.is_finite() {
+                incident * column.returned
+            } else {
+                0.0
+            },
         }
     }
 }
@@ -272,64 +517,19 @@ fn render_exact(
             Some((field, phase, toward))
         }
     };
-    let a3 = readings.return_attenuation;
-    let obstacle_source = readings.obstacle_light == ObstacleLight::Source;
-    let march_row = |row: usize, out: &mut [RayResult]| -> u64 {
-        let mut samples = 0u64;
-        for (col, result) in out.iter_mut().enumerate() {
-            let origin = grid.ray_origin(row, col);
-            let mut reflected = 0.0f64;
-            let mut transmitted = 1.0f64;
-            let mut returned = 1.0f64;
-            let mut hit = f64::INFINITY;
-            let mut surface_light = 0.0;
-            match &light {
-                None => lattice.march(origin, grid.w, f64::NEG_INFINITY, |x| {
-                    samples += 1;
-                    let d = data[x.voxel];
-                    if d == f32::INFINITY {
-                        hit = x.entry;
-                        surface_light = if obstacle_source { 1.0 } else { transmitted } * returned;
-                        return false;
-                    }
-                    if optics.planes(d) == 0.0 {
-                        return true;
-                    }
-                    let length = x.length * inv_edge;
-                    let ir = optics.reflectance_over(d, length) * transmitted;
-                    reflected += ir * returned;
-                    transmitted -= ir;
-                    if a3 {
-                        returned *= optics.back_over(d, length);
-                    }
-                    true
-                }),
-                Some((field, phase, _)) => lattice.march(origin, grid.w, f64::NEG_INFINITY, |x| {
-                    samples += 1;
-                    let d = data[x.voxel];
-                    let lit = field.incoming[x.voxel] as f64;
-                    if d == f32::INFINITY {
-                        hit = x.entry;
-                        surface_light = if obstacle_source { 1.0 } else { lit } * returned;
-                        return false;
-                    }
-                    if optics.planes(d) == 0.0 {
-                        return true;
-                    }
-                    let length = x.length * inv_edge;
-                    let ir = optics.reflectance_over(d, length) * lit * phase;
-                    reflected += ir * returned;
-                    returned *= optics.back_over(d, length);
-                    true
-                }),
-            }
-            *result = RayResult {
-                reflected,
-                hit,
-                surface_light,
-            };
-        }
-        samples
+    let context = ExactContext {
+        grid,
+        lattice,
+        data,
+        optics: &optics,
+        inv_edge,
+        return_attenuation: readings.return_attenuation,
+        obstacle_source: readings.obstacle_light == ObstacleLight::Source,
+        light: light
+            .as_ref()
+            .map(|(field, phase, _)| (field.incoming.as_slice(), *phase)),
+        // Innermost: the picture direction whose step moves furthest along i (shared lines).
+        rows_inner: grid.u.x.abs() > grid.v.x.abs(),
     };
     let mut rays = vec![
         RayResult {
@@ -339,16 +539,18 @@ fn render_exact(
         };
         rows * cols
     ];
+    let band_len = (BAND_ROWS * cols).max(1);
+    let march = |(b, out): (usize, &mut [RayResult])| -> u64 {
+        if context.light.is_some() {
+            context.march_band::<true>(b * BAND_ROWS, out)
+        } else {
+            context.march_band::<false>(b * BAND_ROWS, out)
+        }
+    };
     let samples: u64 = if options.parallel {
-        rays.par_chunks_mut(cols.max(1))
-            .enumerate()
-            .map(|(r, out)| march_row(r, out))
-            .sum()
+        rays.par_chunks_mut(band_len).enumerate().map(march).sum()
     } else {
-        rays.chunks_mut(cols.max(1))
-            .enumerate()
-            .map(|(r, out)| march_row(r, out))
-            .sum()
+        rays.chunks_mut(band_len).enumerate().map(march).sum()
     };
     let n = rows * cols;
     let heights: Vec<f64> = rays.iter().map(|r| r.hit / grid.step).collect();
@@ -402,9 +604,35 @@ fn render_exact(
     ))
 }
 
+/// Output depth planes per task of the parallel nearest-cell scatter: each task also visits the
+/// source points within a margin of ≈ 3–5 cells of its slab, so thicker slabs waste less.
+const SCATTER_SLAB_PLANES: usize = 32;
+
+/// ⌊x⌋ for finite |x| < 2⁶³ through the signed conversion (one instruction; `f64::floor` is a
+/// library call on baseline x86-64): the same value as `x.floor()`.
+#[inline(always)]
+fn floor_finite(x: f64) -> f64 {
+    let t = x as i64 as f64;
+    if t > x { t - 1.0 } else { t }
+}
+
 /// Method (b): the view-aligned lattice of `grid` (rows × cols × depth, i = row, j = column,
 /// k = depth) holding the densities of `volume` moved to their nearest cell (module docs).
+///
+/// Parallel over slabs of output depth: each task visits, in the serial order (k, j, i and the
+/// sub-cubes), only the source points that can land in its slab (an i-range per source line,
+/// from the line's linear depth with a margin) and keeps those that do, so every cell sums the
+/// same shares in the same order as a serial pass: the result does not depend on threads.
 pub fn resample_nearest(volume: &Volume, grid: &ViewGrid, oversample: usize) -> Volume {
+    resample_nearest_with(volume, grid, oversample, true)
+}
+
+fn resample_nearest_with(
+    volume: &Volume,
+    grid: &ViewGrid,
+    oversample: usize,
+    parallel: bool,
+) -> Volume {
     let src = volume.dims();
     let dims = Dims {
         nx: grid.rows,
@@ -420,34 +648,236 @@ pub fn resample_nearest(volume: &Volume, grid: &ViewGrid, oversample: usize) -> 
     let mut out = vec![0.0f32; dims.len()];
     let data = volume.data();
     let sub = |c: usize, a: usize| c as f64 + (a as f64 + 0.5) / m as f64;
-    for k in 0..src.nz {
-        for j in 0..src.ny {
-            for i in 0..src.nx {
-                let d = data[i + src.nx * (j + src.ny * k)];
-                if d == 0.0 {
-                    continue;
-                }
-                let share = if d == f32::INFINITY { d } else { d * weight };
-                for ck in 0..m {
-                    for cj in 0..m {
-                        for ci in 0..m {
-                            let p =
-                                DVec3::new(sub(i, ci) * s.x, sub(j, cj) * s.y, sub(k, ck) * s.z);
-                            let r = ((p.dot(grid.u) - grid.min.x) * inv_step).floor();
-                            let c = ((p.dot(grid.v) - grid.min.y) * inv_step).floor();
-                            let w = ((p.dot(grid.w) - grid.min.z) * inv_step).floor();
-                            if r < 0.0 || c < 0.0 || w < 0.0 {
-                                continue;
-                            }
-                            let (r, c, w) = (r as usize, c as usize, w as usize);
-                            if r < dims.nx && c < dims.ny && w < dims.nz {
-                                out[r + dims.nx * (c + dims.ny * w)] += share;
+    let plane = dims.nx * dims.ny;
+    // Depth (in cells) of a voxel centre along its source line: base + i·dw; sub-cube points
+    // are within `slack` of it. The margin of 2 cells covers the rounding of both.
+    let dw = s.x * grid.w.x * inv_step;
+    let slack =
+        0.5 * (s.x * grid.w.x.abs() + s.y * grid.w.y.abs() + s.z * grid.w.z.abs()) * inv_step + 2.0;
+    let scatter = |(slab, cells): (usize, &mut [f32])| {
+        let w0 = slab * SCATTER_SLAB_PLANES;
+        let w1 = w0 + cells.len() / plane.max(1);
+        for k in 0..src.nz {
+            for j in 0..src.ny {
+                let centre = DVec3::new(0.5 * s.x, (j as f64 + 0.5) * s.y, (k as f64 + 0.5) * s.z);
+                let base = (centre.dot(grid.w) - grid.min.z) * inv_step;
+                let (lo, hi) = (w0 as f64 - slack, w1 as f64 + slack);
+                let (i0, i1) = if dw == 0.0 {
+                    if base >= lo && base <= hi {
+                        (0, src.nx)
+                    } else {
+                        (0, 0)
+                    }
+                } else {
+                    let (a, b) = ((lo - base) / dw, (hi - base) / dw);
+                    let (a, b) = (a.min(b), a.max(b));
+                    (
+                        a.floor().clamp(0.0, src.nx as f64) as usize,
+                        (b.ceil() + 1.0).clamp(0.0, src.nx as f64) as usize,
+                    )
+                };
+                let row = i0 + src.nx * (j + src.ny * k);
+                for (i, &d) in (i0..i1).zip(&data[row..row + (i1 - i0)]) {
+                    if d == 0.0 {
+                        continue;
+                    }
+                    let share = if d == f32::INFINITY { d } else { d * weight };
+                    for ck in 0..m {
+                        for cj in 0..m {
+                            for ci in 0..m {
+                                let p = DVec3::new(
+                                    sub(i, ci) * s.x,
+                                    sub(j, cj) * s.y,
+                                    sub(k, ck) * s.z,
+                                );
+                                let r = floor_finite((p.dot(grid.u) - grid.min.x) * inv_step);
+                                let c = floor_finite((p.dot(grid.v) - grid.min.y) * inv_step);
+                                let w = floor_finite((p.dot(grid.w) - grid.min.z) * inv_step);
+                                if r < 0.0 || c < 0.0 || w < w0 as f64 || w >= w1 as f64 {
+                                    continue;
+                                }
+                                let (r, c, w) = (r as usize, c as usize, w as usize);
+                                if r < dims.nx && c < dims.ny {
+                                    cells[r + dims.nx * (c + dims.ny * (w - w0))] += share;
+                                }
                             }
                         }
                     }
                 }
             }
         }
+    };
+    let slab_len = (plane * SCATTER_SLAB_PLANES).max(1);
+    if parallel {
+        out.par_chunks_mut(slab_len).enumerate().for_each(scatter);
+    } else {
+        out.chunks_mut(slab_len).enumerate().for_each(scatter);
     }
     Volume::new(dims, out).unwrap_or_else(|e| unreachable!("sums of valid densities: {e}"))
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// The serial scatter as first written: every source point in order, one output array.
+    fn resample_nearest_serial(volume: &Volume, grid: &ViewGrid, m: usize) -> Vec<f32> {
+        let src = volume.dims();
+        let dims = Dims {
+            nx: grid.rows,
+            ny: grid.cols,
+            nz: grid.depth,
+        };
+        let s = grid.spacing;
+        let volume_ratio = (s.x * s.y * s.z) / (grid.step * grid.step * grid.step);
+        let weight = (volume_ratio * (grid.step / grid.cube_edge) / (m * m * m) as f64) as f32;
+        let inv_step = 1.0 / grid.step;
+        let mut out = vec![0.0f32; dims.len()];
+        let sub = |c: usize, a: usize| c as f64 + (a as f64 + 0.5) / m as f64;
+        for k in 0..src.nz {
+            for j in 0..src.ny {
+                for i in 0..src.nx {
+                    let d = volume.data()[i + src.nx * (j + src.ny * k)];
+                    if d == 0.0 {
+                        continue;
+                    }
+                    let share = if d == f32::INFINITY { d } else { d * weight };
+                    for ck in 0..m {
+                        for cj in 0..m {
+                            for ci in 0..m {
+                                let p = DVec3::new(
+                                    sub(i, ci) * s.x,
+                                    sub(j, cj) * s.y,
+                                    sub(k, ck) * s.z,
+                                );
+                                let r = ((p.dot(grid.u) - grid.min.x) * inv_step).floor();
+                                let c = ((p.dot(grid.v) - grid.min.y) * inv_step).floor();
+                                let w = ((p.dot(grid.w) - grid.min.z) * inv_step).floor();
+                                if r < 0.0 || c < 0.0 || w < 0.0 {
+                                    continue;
+                                }
+                                let (r, c, w) = (r as usize, c as usize, w as usize);
+                                if r < dims.nx && c < dims.ny && w < dims.nz {
+                                    out[r + dims.nx * (c + dims.ny * w)] += share;
+                                }
+                            }
+                        }
+                    }
+                }
+            }
+        }
+        out
+    }
+
+    #[test]
+    fn parallel_nearest_scatter_equals_the_serial_pass_bit_for_bit() {
+        let dims = Dims::new(23, 17, 29).unwrap();
+        let data: Vec<f32> = (0..dims.len())
+            .map(|n| match n % 37 {
+                0 => f32::INFINITY,
+                x if x < 9 => 0.0,
+                x => x as f32 * 0.37,
+            })
+            .collect();
+        let vol = Volume::new(dims, data).unwrap();
+        for (yaw, pitch, roll, spacing, ray_spacing, m) in [
+            (33.0, 21.0, 10.0, DVec3::ONE, 1.0, 1),
+            (45.0, 0.0, 0.0, DVec3::ONE, 0.5, 2),
+            (-70.0, 50.0, 0.0, DVec3::new(1.0, 0.5, 2.0), 0.75, 3),
+            (90.0, 0.0, 0.0, DVec3::ONE, 1.0, 1),
+            (0.0, 0.0, 0.0, DVec3::ONE, 1.0, 2),
+        ] {
+            let grid = ViewGrid::new(
+                dims,
+                &ViewSetup {
+                    rotation: crate::view::Rotation { yaw, pitch, roll },
+                    spacing,
+                    ray_spacing,
+                },
+            )
+            .unwrap();
+            let want = resample_nearest_serial(&vol, &grid, m);
+            for parallel in [true, false] {
+                let got = resample_nearest_with(&vol, &grid, m, parallel);
+                assert!(
+                    got.data()
+                        .iter()
+                        .zip(&want)
+                        .all(|(a, b)| a.to_bits() == b.to_bits()),
+                    "yaw {yaw} pitch {pitch} m {m} parallel {parallel}"
+                );
+            }
+        }
+    }
+
+    #[test]
+    fn plane_count_is_the_unsigned_floor() {
+        let optics = PathOptics::new(&ReportReadings::default(), 1.0);
+        for d in [
+            0.0f32,
+            -0.0,
+            -3.5,
+            0.5,
+            1.0,
+            2.999,
+            1e15,
+            4.6e15,
+            1e16,
+            1.8e19,
+            1e20,
+            3e38,
+            f32::INFINITY,
+            f32::NAN,
+            f32::MIN_POSITIVE,
+        ] {
+            let want = (d as f64 * optics.planes_per_density) as u64 as f64;
+            assert_eq!(optics.planes(d).to_bits(), want.to_bits(), "D = {d}");
+        }
+    }
+
+    #[test]
+    fn fast_path_optics_are_within_the_stated_tolerance_of_the_closed_form() {
+        for alpha in [0.005, 0.05, 0.5] {
+            for planes in [PlaneCount::Floor, PlaneCount::Fractional] {
+                let readings = ReportReadings {
+                    alpha,
+                    planes,
+                    ..Default::default()
+                };
+                let optics = PathOptics::new(&readings, 1.0);
+                for d in [0.3f32, 1.0, 1.5, 2.0, 7.25, 19.9, 150.0, 3000.0, 1e5, 1e9] {
+                    let n = optics.planes(d);
+                    if n == 0.0 {
+                        continue;
+                    }
+                    for length in [1e-12, 1e-6, 0.01, 0.3, 0.5, 0.999_999, 1.2, 1.732_050_8] {
+                        let (r, b) = optics.path(d, n, length, true);
+                        let (r0, b0) = (
+                            optics.reflectance_over(d, length),
+                            optics.back_over(d, length),
+                        );
+                        let rel = |a: f64, e: f64| if a == e { 0.0 } else { ((a - e) / e).abs() };
+                        assert!(
+                            rel(r, r0) <= PATH_RELATIVE_TOLERANCE,
+                            "R α={alpha} D={d} ℓ={length}: {r} vs {r0}"
+                        );
+                        // B below e^FLUSH_BELOW is flushed to 0
+                        assert!(
+                            rel(b, b0) <= PATH_RELATIVE_TOLERANCE
+                                || (b == 0.0 && b0 < (-50f64).exp()),
+                            "B α={alpha} D={d} ℓ={length}: {b} vs {b0}"
+                        );
+                    }
+                    if planes == PlaneCount::Floor {
+                        assert_eq!(n, (d as f64 * optics.planes_per_density) as u64 as f64);
+                    }
+                    // ℓ = 1: the report's table, bit for bit
+                    assert_eq!(
+                        optics.path(d, n, 1.0, true),
+                        (optics.reflectance_over(d, 1.0), optics.back_over(d, 1.0))
+                    );
+                }
+            }
+        }
+    }
 }
