@@ -17,7 +17,7 @@
 //! The value column's name travels with the grid ([`PressureInput::value_name`]): the taps'
 //! `--z` column, or a grid file's value column header.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use interp::csv::{Table, grid_from_table, grid_value_column};
@@ -79,13 +79,19 @@ pub struct PressureInput {
 impl PressureInputArgs {
     /// Whether the input is a grid or taps (explicit or detected, module docs).
     pub fn kind(&self) -> anyhow::Result<InputKind> {
+        Ok(self.detect()?.0)
+    }
+
+    /// [`Self::kind`], and the parsed table when detection parsed a grid file (so it is read
+    /// and parsed once, not twice: the whole-process speed of `mesh` on a large grid).
+    fn detect(&self) -> anyhow::Result<(InputKind, Option<Table>)> {
         if let Some(k) = self.input_kind {
-            return Ok(k);
+            return Ok((k, None));
         }
         let text = std::fs::read_to_string(&self.input)
             .with_context(|| format!("reading {}", self.input.display()))?;
         if is_tecplot(&self.input, &text) || !self.taps.filters.is_empty() {
-            return Ok(InputKind::Taps);
+            return Ok((InputKind::Taps, None));
         }
         let table = Table::parse(&text, &self.input.display().to_string())?;
         let has = |n: &str| {
@@ -96,16 +102,16 @@ impl PressureInputArgs {
         };
         Ok(
             if table.header.len() == 3 && has(&self.taps.x_column) && has(&self.taps.y_column) {
-                InputKind::Grid
+                (InputKind::Grid, Some(table))
             } else {
-                InputKind::Taps
+                (InputKind::Taps, None)
             },
         )
     }
 
     /// Load the input and make the fine grid; `default_factor` applies to taps.
     pub fn load(&self, default_factor: usize) -> anyhow::Result<PressureInput> {
-        let kind = self.kind()?;
+        let (kind, parsed) = self.detect()?;
         let factor = self.factor.unwrap_or(match kind {
             InputKind::Taps => default_factor,
             InputKind::Grid => 1,
@@ -119,7 +125,11 @@ impl PressureInputArgs {
                 (g.grid, self.taps.z_column.clone(), Some(g.samples))
             }
             InputKind::Grid => {
-                let (grid, name) = read_grid(&self.input, &self.taps)?;
+                let table = match parsed {
+                    Some(t) => t,
+                    None => Table::read(&self.input)?,
+                };
+                let (grid, name) = read_grid(&table, &self.taps)?;
                 (grid, name, None)
             }
         };
@@ -180,15 +190,15 @@ impl PressureInputArgs {
 /// chord (the ONERA M6 file's names).
 pub const PLANFORM_COLUMNS: [&str; 3] = ["x_planform_m", "y_span_m", "local_chord_m"];
 
-/// A grid CSV with `taps`' x and y column names and its detected value column.
-fn read_grid(path: &Path, taps: &TapOptions) -> anyhow::Result<(Grid, String)> {
-    let table = Table::read(path)?;
-    let z = grid_value_column(&table, &taps.x_column, &taps.y_column)?;
+/// A grid from a parsed grid CSV with `taps`' x and y column names and its detected value
+/// column.
+fn read_grid(table: &Table, taps: &TapOptions) -> anyhow::Result<(Grid, String)> {
+    let z = grid_value_column(table, &taps.x_column, &taps.y_column)?;
     let spec = ColumnSpec {
         z: z.clone(),
         ..taps.spec()
     };
-    let grid = grid_from_table(&table, &spec)
+    let grid = grid_from_table(table, &spec)
         .map_err(|e| anyhow::anyhow!("{e} (a file of scattered points needs --input taps)"))?;
     Ok((grid, z))
 }

@@ -84,6 +84,75 @@ enum Delimiter {
 }
 
 fn split_fields(line: &str, delim: Delimiter, file: &str, line_no: usize) -> Result<Vec<Field>> {
+    if line.is_ascii() && !line.contains('"') {
+        return Ok(split_plain_ascii(line, delim));
+    }
+    split_fields_general(line, delim, file, line_no)
+}
+
+/// [`split_fields_general`] for the common line: ASCII (so a byte index is a character index)
+/// and without quotes (so no field can fail). It walks the bytes in place instead of
+/// collecting the characters and pushing them one by one; the fields, their trimming and their
+/// columns are the same (a unit test compares both on many lines).
+fn split_plain_ascii(line: &str, delim: Delimiter) -> Vec<Field> {
+    let bytes = line.as_bytes();
+    let n = bytes.len();
+    let mut fields = Vec::with_capacity(4);
+    let is_ws = |c: u8| c == b' ' || c == b'\t' || c == b'\r';
+    let mut k = 0;
+    match delim {
+        Delimiter::Whitespace => loop {
+            while k < n && is_ws(bytes[k]) {
+                k += 1;
+            }
+            if k == n {
+                break;
+            }
+            let start = k;
+            while k < n && !is_ws(bytes[k]) {
+                k += 1;
+            }
+            fields.push(Field {
+                text: line[start..k].trim().to_string(),
+                column: start + 1,
+            });
+        },
+        Delimiter::Char(d) => {
+            // an ASCII line holds no non-ASCII delimiter: one field, as the general walk finds
+            let d = u8::try_from(d).ok().filter(u8::is_ascii);
+            loop {
+                while k < n
+                    && (bytes[k] == b' '
+                        || bytes[k] == b'\r'
+                        || (bytes[k] == b'\t' && d != Some(b'\t')))
+                {
+                    k += 1;
+                }
+                let start = k;
+                while k < n && Some(bytes[k]) != d {
+                    k += 1;
+                }
+                fields.push(Field {
+                    text: line[start..k].trim().to_string(),
+                    column: start + 1,
+                });
+                if k >= n {
+                    break;
+                }
+                k += 1; // the delimiter
+            }
+        }
+    }
+    fields
+}
+
+/// Splits one line into fields: any characters, quoted fields with `""` escapes.
+fn split_fields_general(
+    line: &str,
+    delim: Delimiter,
+    file: &str,
+    line_no: usize,
+) -> Result<Vec<Field>> {
     let chars: Vec<char> = line.chars().collect();
     let mut fields = Vec::new();
     let mut k = 0;
@@ -493,7 +562,8 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
             .iter()
             .map(|n| if k == 0 { n.0 } else { n.1 })
             .collect();
-        v.sort_by(f64::total_cmp);
+        // equal under total_cmp means equal bits: an unstable sort gives the same vector
+        v.sort_unstable_by(f64::total_cmp);
         v.dedup();
         v
     };
@@ -510,24 +580,49 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
     // can name n distinct x and n distinct y), so nothing of size nx·ny is allocated before the
     // rows are known to fill it exactly.
     let nx = xs.len();
+    let lattice = nx.checked_mul(ys.len());
+    // Node (i, j) of the lattice of every node: both searches succeed, xs and ys were built
+    // from these very values.
+    let index = |x: f64, y: f64| {
+        (
+            xs.partition_point(|&t| t < x),
+            ys.partition_point(|&t| t < y),
+        )
+    };
+    let duplicate = |x: f64, y: f64, line: usize, first_line: usize| Error::DuplicateNode {
+        file: table.file.clone(),
+        line,
+        first_line,
+        x,
+        y,
+    };
+    if lattice.is_some_and(|l| l <= nodes.len()) {
+        // The lattice is no larger than the file: a dense table of first lines (0 = none yet)
+        // finds the same first duplicate as the map below, without hashing every node.
+        let mut first_line_at = vec![0usize; lattice.unwrap_or(0)];
+        let mut z = vec![f64::NAN; nodes.len()];
+        for &(x, y, v, line) in &nodes {
+            let (i, j) = index(x, y);
+            let slot = &mut first_line_at[j * nx + i];
+            if *slot != 0 {
+                return Err(duplicate(x, y, line, *slot));
+            }
+            *slot = line;
+            z[j * nx + i] = v;
+        }
+        // no duplicate among nodes.len() ≥ nx·ny nodes: exactly the full lattice
+        return Grid::new(xs, ys, z);
+    }
     let mut line_of: HashMap<(usize, usize), usize> = HashMap::with_capacity(nodes.len());
     for &(x, y, _, line) in &nodes {
-        // Both searches succeed: xs and ys were built from these very values.
-        let i = xs.partition_point(|&t| t < x);
-        let j = ys.partition_point(|&t| t < y);
+        let (i, j) = index(x, y);
         if let Some(&first_line) = line_of.get(&(i, j)) {
-            return Err(Error::DuplicateNode {
-                file: table.file.clone(),
-                line,
-                first_line,
-                x,
-                y,
-            });
+            return Err(duplicate(x, y, line, first_line));
         }
         line_of.insert((i, j), line);
     }
     // Distinct nodes: complete exactly when their count is nx·ny (never more).
-    if nx.checked_mul(ys.len()) != Some(nodes.len()) {
+    if lattice != Some(nodes.len()) {
         // Fewer nodes than lattice points, so a missing one is among the first nodes.len() + 1.
         let k = (0..=nodes.len())
             .find(|&k| !line_of.contains_key(&(k % nx, k / nx)))
@@ -571,6 +666,37 @@ pub fn read_grid_csv(path: &Path, spec: &ColumnSpec) -> Result<Grid> {
 mod tests {
     use super::*;
     use crate::samples::RowFilter;
+
+    #[test]
+    fn the_plain_ascii_split_equals_the_general_one() {
+        let pieces = [
+            "", " ", "1", "-2.5e3", "x", " a b ", "\t", "\r", ",", ";", "  ,", "\x0b", "\x0c7",
+            "1e", "nan", "y\t", ",,",
+        ];
+        let mut lines = Vec::new();
+        for a in pieces {
+            for b in pieces {
+                for c in [",", ";", "\t", " ", "  \t"] {
+                    lines.push(format!("{a}{c}{b}"));
+                    lines.push(format!("{a}{c}{b}{c}{a}"));
+                }
+            }
+        }
+        for delim in [
+            Delimiter::Char(','),
+            Delimiter::Char(';'),
+            Delimiter::Char('\t'),
+            Delimiter::Whitespace,
+        ] {
+            for line in &lines {
+                assert_eq!(
+                    split_plain_ascii(line, delim),
+                    split_fields_general(line, delim, "f", 1).unwrap(),
+                    "{line:?}"
+                );
+            }
+        }
+    }
 
     #[test]
     fn bom_comments_blank_lines_and_named_columns() {

@@ -3,6 +3,13 @@
 //! compressed-row layout. A query visits the bins of a segment's bounding box and reports each
 //! overlapping triangle **once** without a visited set: a triangle is reported only from the
 //! first bin (lowest column, then row) of the overlap of its bin range with the query's.
+//!
+//! Each listing carries a copy of its triangle's box and nearest depth in `f32`, rounded
+//! **outward** (boxes grow, the depth rounds up), so the walk rejects most far-away or
+//! wholly-behind triangles from the bin's own contiguous memory, without loading the
+//! triangle's record. The rounding is outward, so a rejected triangle is one the exact `f64`
+//! tests of the caller would reject too: the candidates that reach the caller are a subset
+//! that contains every triangle passing those exact tests, and the result is unchanged.
 
 /// Bins per triangle aimed at: the bin side is the mean triangle bounding-box side, which keeps
 /// a short grid-line segment inside about 2 × 2 bins and a bin at a few triangles; the total
@@ -32,11 +39,41 @@ struct Entry {
     triangle: u32,
     first_col: u16,
     first_row: u16,
+    /// The triangle's box, rounded outward to `f32` (module docs).
+    bounds: [f32; 4],
+    /// The triangle's nearest depth, rounded up to `f32` (+∞ when not given).
+    nearest: f32,
+}
+
+/// The largest `f32` not above `x` (`x` not NaN).
+fn f32_down(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) > x { f.next_down() } else { f }
+}
+
+/// The smallest `f32` not below `x` (`x` not NaN).
+fn f32_up(x: f64) -> f32 {
+    let f = x as f32;
+    if f64::from(f) < x { f.next_up() } else { f }
+}
+
+/// The outward-rounded copy of a box and a nearest depth kept in every listing.
+fn rounded(b: &Bounds, nearest: f64) -> ([f32; 4], f32) {
+    (
+        [f32_down(b.0), f32_down(b.1), f32_up(b.2), f32_up(b.3)],
+        f32_up(nearest),
+    )
 }
 
 impl BinGrid {
     /// Bins over `extent` for triangles with bounding boxes `boxes`.
     pub fn new(extent: Bounds, boxes: &[Bounds]) -> Self {
+        Self::with_nearest_depths(extent, boxes, &vec![f64::INFINITY; boxes.len()])
+    }
+
+    /// [`Self::new`] with each triangle's nearest depth (largest vertex depth), for
+    /// [`Self::for_each_candidate_in_front`]. `nearest` has one entry per box.
+    pub fn with_nearest_depths(extent: Bounds, boxes: &[Bounds], nearest: &[f64]) -> Self {
         let (w, h) = (
             (extent.2 - extent.0).max(0.0),
             (extent.3 - extent.1).max(0.0),
@@ -96,11 +133,14 @@ impl BinGrid {
             for r in r0..=r1 {
                 for c in c0..=c1 {
                     let slot = &mut fill[r * cols + c];
+                    let (bounds, nearest) = rounded(&boxes[t], nearest[t]);
                     // cols, rows ≤ 2^16, so bin indices fit u16
                     grid.items[*slot as usize] = Entry {
                         triangle: t as u32,
                         first_col: c0 as u16,
                         first_row: r0 as u16,
+                        bounds,
+                        nearest,
                     };
                     *slot += 1;
                 }
@@ -111,17 +151,30 @@ impl BinGrid {
 
     /// One bin holding every triangle (all-pairs testing).
     pub fn single(boxes: &[Bounds]) -> Self {
+        Self::single_with_nearest_depths(boxes, &vec![f64::INFINITY; boxes.len()])
+    }
+
+    /// [`Self::single`] with each triangle's nearest depth (as [`Self::with_nearest_depths`]).
+    pub fn single_with_nearest_depths(boxes: &[Bounds], nearest: &[f64]) -> Self {
         Self {
             origin: (0.0, 0.0),
             inv_size: (0.0, 0.0),
             cols: 1,
             rows: 1,
             start: vec![0, boxes.len() as u32],
-            items: (0..boxes.len() as u32)
-                .map(|triangle| Entry {
-                    triangle,
-                    first_col: 0,
-                    first_row: 0,
+            items: boxes
+                .iter()
+                .zip(nearest)
+                .enumerate()
+                .map(|(t, (b, &d))| {
+                    let (bounds, nearest) = rounded(b, d);
+                    Entry {
+                        triangle: t as u32,
+                        first_col: 0,
+                        first_row: 0,
+                        bounds,
+                        nearest,
+                    }
                 })
                 .collect(),
         }
@@ -146,13 +199,31 @@ impl BinGrid {
         )
     }
 
-    /// Calls `f(triangle)` once for every triangle listed in a bin overlapped by `query`.
-    pub fn for_each_candidate(&self, query: &Bounds, mut f: impl FnMut(u32)) {
+    /// Calls `f(triangle)` once for every triangle listed in a bin overlapped by `query`
+    /// whose box may overlap `query` (every triangle whose box does is reported).
+    pub fn for_each_candidate(&self, query: &Bounds, f: impl FnMut(u32)) {
+        self.for_each_candidate_in_front(query, f64::NEG_INFINITY, f);
+    }
+
+    /// [`Self::for_each_candidate`] skipping, too, triangles whose nearest depth is known to be
+    /// at most `depth` (wholly at or behind it): every triangle whose box overlaps `query` and
+    /// whose nearest depth exceeds `depth` is reported, once.
+    pub fn for_each_candidate_in_front(&self, query: &Bounds, depth: f64, mut f: impl FnMut(u32)) {
         let (c0, r0, c1, r1) = self.range(query);
         for r in r0..=r1 {
             for c in c0..=c1 {
                 let b = r * self.cols + c;
                 for e in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
+                    // outward-rounded copies: a rejection here is an exact rejection
+                    let [u0, v0, u1, v1] = e.bounds.map(f64::from);
+                    if u0 > query.2
+                        || u1 < query.0
+                        || v0 > query.3
+                        || v1 < query.1
+                        || f64::from(e.nearest) <= depth
+                    {
+                        continue;
+                    }
                     if (e.first_col as usize).max(c0) == c && (e.first_row as usize).max(r0) == r {
                         f(e.triangle);
                     }
@@ -170,6 +241,25 @@ impl BinGrid {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_f32_copies_round_outward() {
+        for x in [
+            0.1,
+            -0.1,
+            1.0 / 3.0,
+            -7.3e-12,
+            1e300,
+            -1e300,
+            0.0,
+            16_777_217.0,
+        ] {
+            assert!(
+                f64::from(f32_down(x)) <= x && f64::from(f32_up(x)) >= x,
+                "{x}"
+            );
+        }
+    }
 
     #[test]
     fn every_overlapping_box_is_reported_exactly_once() {

@@ -174,9 +174,10 @@ fn prepare(surface: &Surface, bucketing: Bucketing) -> (Vec<Occluder>, BinGrid) 
         })
         .collect();
     let boxes: Vec<Bounds> = occluders.iter().map(|o| o.bounds).collect();
+    let nearest: Vec<f64> = occluders.iter().map(|o| o.max_depth).collect();
     let bins = match bucketing {
-        Bucketing::Uniform => BinGrid::new(surface.view_bounds(), &boxes),
-        Bucketing::AllPairs => BinGrid::single(&boxes),
+        Bucketing::Uniform => BinGrid::with_nearest_depths(surface.view_bounds(), &boxes, &nearest),
+        Bucketing::AllPairs => BinGrid::single_with_nearest_depths(&boxes, &nearest),
     };
     (occluders, bins)
 }
@@ -246,7 +247,8 @@ fn hidden_intervals(
     );
     let nearest_needed = a[2].min(b[2]);
     let mut pairs = 0;
-    bins.for_each_candidate(&query, |t| {
+    // the bins pre-reject by outward-rounded copies of the two tests below (same decisions)
+    bins.for_each_candidate_in_front(&query, nearest_needed, |t| {
         let occ = &occluders[t as usize];
         let bb = occ.bounds;
         // closed boxes: anything outside cannot cover; a triangle wholly at or behind the

@@ -277,25 +277,36 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
         }
         _ => {
             let enc = encode_options(args.color_coordinates);
-            let mut stats = None;
-            write_with(&dest, |w| {
-                stats = Some(tek4115::encode_scene(&scene, &enc, w)?);
-                Ok(())
+            // the same mesh with the other line mechanism, for the comparison of §2.4: drawn
+            // and counted on a second thread while the stream is written (it only yields two
+            // numbers, so the output does not depend on the timing)
+            let other = match kind {
+                LineKind::Hardware => LineKind::Software,
+                LineKind::Software => LineKind::Hardware,
+            };
+            let (written, other_counts) = std::thread::scope(|scope| {
+                let counting = scope.spawn(|| -> anyhow::Result<tek4115::EncodeStats> {
+                    let other_scene = draw(other)?;
+                    Ok(tek4115::encode_scene(&other_scene, &enc, std::io::sink())?)
+                });
+                let mut stats = None;
+                let wrote = write_with(&dest, |w| {
+                    stats = Some(tek4115::encode_scene(&scene, &enc, w)?);
+                    Ok(())
+                });
+                let counted = counting
+                    .join()
+                    .map_err(|_| anyhow::anyhow!("counting the other line mechanism failed"));
+                wrote.map(|()| (stats, counted))
             })?;
-            let written = stats.map(|s| StreamSummary {
+            let written = written.map(|s| StreamSummary {
                 bytes: s.bytes,
                 commands: s.commands,
             });
             if let Some(s) = written {
                 eprintln!("{}", s.line());
             }
-            // the same mesh with the other line mechanism, for the comparison of §2.4
-            let other = match kind {
-                LineKind::Hardware => LineKind::Software,
-                LineKind::Software => LineKind::Hardware,
-            };
-            let other_scene = draw(other)?;
-            let o = tek4115::encode_scene(&other_scene, &enc, std::io::sink())?;
+            let o = other_counts??;
             let other_summary = StreamSummary {
                 bytes: o.bytes,
                 commands: o.commands,
