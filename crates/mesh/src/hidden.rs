@@ -268,12 +268,21 @@ fn hidden_intervals(
         // endpoint come first: there the endpoint's orientation is exactly 0 without a
         // predicate, and a segment leaving the triangle's wedge at that vertex is done after
         // one predicate.
-        let mut edges = [0usize, 1, 2];
         let touches = |e: usize| {
             let (p, q) = (occ.nodes[e], occ.nodes[(e + 1) % 3]);
             [p, q].iter().any(|&n| n == seg.a || n == seg.b)
         };
-        edges.sort_by_key(|&e| !touches(e));
+        // the touching edges first, each group in edge order (a stable partition, no sort call)
+        let mut edges = [0usize; 3];
+        let mut filled = 0;
+        for want in [true, false] {
+            for e in 0..3 {
+                if touches(e) == want {
+                    edges[filled] = e;
+                    filled += 1;
+                }
+            }
+        }
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
         for e in edges {
             let (p, q) = (occ.nodes[e], occ.nodes[(e + 1) % 3]);

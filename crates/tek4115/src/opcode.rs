@@ -112,9 +112,15 @@ pub fn lookup(opcode: &[u8]) -> Option<&'static OpcodeInfo> {
 
 fn info(opcode: &'static [u8]) -> &'static OpcodeInfo {
     // Every opcode passed here is a literal from OPCODES (checked by a test).
+    // (the first byte and the length reject almost every row without a slice comparison: the
+    // encoder asks for every command it emits)
     OPCODES
         .iter()
-        .find(|o| o.opcode == opcode)
+        .find(|o| {
+            o.opcode.len() == opcode.len()
+                && o.opcode.first() == opcode.first()
+                && o.opcode == opcode
+        })
         .unwrap_or(&OPCODES[0])
 }
 
