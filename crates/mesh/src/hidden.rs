@@ -174,9 +174,10 @@ fn prepare(surface: &Surface, bucketing: Bucketing) -> (Vec<Occluder>, BinGrid) 
         })
         .collect();
     let boxes: Vec<Bounds> = occluders.iter().map(|o| o.bounds).collect();
+    let nearest: Vec<f64> = occluders.iter().map(|o| o.max_depth).collect();
     let bins = match bucketing {
-        Bucketing::Uniform => BinGrid::new(surface.view_bounds(), &boxes),
-        Bucketing::AllPairs => BinGrid::single(&boxes),
+        Bucketing::Uniform => BinGrid::with_nearest_depths(surface.view_bounds(), &boxes, &nearest),
+        Bucketing::AllPairs => BinGrid::single_with_nearest_depths(&boxes, &nearest),
     };
     (occluders, bins)
 }
@@ -246,7 +247,8 @@ fn hidden_intervals(
     );
     let nearest_needed = a[2].min(b[2]);
     let mut pairs = 0;
-    bins.for_each_candidate(&query, |t| {
+    // the bins pre-reject by outward-rounded copies of the two tests below (same decisions)
+    bins.for_each_candidate_in_front(&query, nearest_needed, |t| {
         let occ = &occluders[t as usize];
         let bb = occ.bounds;
         // closed boxes: anything outside cannot cover; a triangle wholly at or behind the
@@ -266,12 +268,21 @@ fn hidden_intervals(
         // endpoint come first: there the endpoint's orientation is exactly 0 without a
         // predicate, and a segment leaving the triangle's wedge at that vertex is done after
         // one predicate.
-        let mut edges = [0usize, 1, 2];
         let touches = |e: usize| {
             let (p, q) = (occ.nodes[e], occ.nodes[(e + 1) % 3]);
             [p, q].iter().any(|&n| n == seg.a || n == seg.b)
         };
-        edges.sort_by_key(|&e| !touches(e));
+        // the touching edges first, each group in edge order (a stable partition, no sort call)
+        let mut edges = [0usize; 3];
+        let mut filled = 0;
+        for want in [true, false] {
+            for e in 0..3 {
+                if touches(e) == want {
+                    edges[filled] = e;
+                    filled += 1;
+                }
+            }
+        }
         let (mut lo, mut hi) = (0.0f64, 1.0f64);
         for e in edges {
             let (p, q) = (occ.nodes[e], occ.nodes[(e + 1) % 3]);
