@@ -43,6 +43,7 @@
 //! assert_eq!(scene.items.len(), 1);
 //! ```
 
+pub mod aligned;
 pub mod bricks;
 pub mod dda;
 pub mod display;

@@ -77,7 +77,7 @@ pub struct RawReader<R> {
     path: PathBuf,
     dims: Dims,
     format: RawFormat,
-    bytes: Vec<u8>,
+    bytes: crate::aligned::AlignedBuffer<u8>,
     /// Byte position of `inner` (to skip needless seeks when planes come in order).
     position: u64,
     /// A second handle on the file for positioned reads from several threads
@@ -146,7 +146,7 @@ impl<R: Read + Seek> RawReader<R> {
             path: path.to_path_buf(),
             dims,
             format,
-            bytes: vec![0; dims.plane_len() * format.sample.size()],
+            bytes: crate::aligned::AlignedBuffer::zeroed(dims.plane_len() * format.sample.size()),
             position: 0,
             positioned: None,
         })
@@ -199,7 +199,7 @@ impl ConcurrentPlanes for PositionedRaw {
         &self,
         k: usize,
         first: usize,
-        scratch: &mut Vec<u8>,
+        scratch: &mut crate::aligned::AlignedBuffer<u8>,
         out: &mut [f32],
     ) -> Result<(), VolumeError> {
         let size = self.format.sample.size();
@@ -217,8 +217,8 @@ impl ConcurrentPlanes for PositionedRaw {
         let target: &mut [u8] = if is_plain_f32(self.format) {
             bytemuck::cast_slice_mut(out)
         } else {
-            scratch.resize(n * size, 0);
-            scratch
+            scratch.resize(n * size);
+            &mut scratch[..]
         };
         fill(&self.path, k, offset, target, |buf, at| {
             self.file.read_at(buf, offset + at as u64)
@@ -370,11 +370,7 @@ pub fn read_volume(
     format: RawFormat,
 ) -> Result<crate::source::Volume, VolumeError> {
     let mut reader = RawReader::open(path, dims, format)?;
-    let mut data = vec![0.0f32; dims.len()];
-    for (k, plane) in data.chunks_exact_mut(dims.plane_len()).enumerate() {
-        reader.read_plane(k, plane)?;
-    }
-    crate::source::Volume::new(dims, data)
+    crate::source::Volume::read_from(&mut reader)
 }
 
 #[cfg(test)]

@@ -81,7 +81,7 @@ pub trait ConcurrentPlanes: Sync {
         &self,
         k: usize,
         first: usize,
-        scratch: &mut Vec<u8>,
+        scratch: &mut crate::aligned::AlignedBuffer<u8>,
         out: &mut [f32],
     ) -> Result<(), VolumeError>;
 }
@@ -206,6 +206,30 @@ impl Volume {
                 plane,
                 Some(((k * dims.plane_len() * 4) as u64, 4)),
             )?;
+        }
+        Ok(Self { dims, data })
+    }
+
+    /// Every plane of `source` read into memory (rotated rays need random access). Each
+    /// plane is read into one page-aligned buffer ([`crate::aligned`]: the kernel's copy
+    /// into a large `Vec` at the allocator's 16-byte offset is several times slower) and
+    /// copied on by the C library's `memcpy`, which avoids that aliasing itself.
+    pub fn read_from(source: &mut dyn PlaneSource) -> Result<Self, VolumeError> {
+        let dims = source.dims();
+        let plen = dims.plane_len();
+        let mut data = vec![0.0f32; dims.len()];
+        let mut plane = crate::aligned::AlignedBuffer::<f32>::zeroed(plen);
+        for (k, out) in data.chunks_exact_mut(plen).enumerate() {
+            source.read_plane(k, &mut plane)?;
+            // The same check as [`Volume::new`], on the plane while it is in cache.
+            check_plane(
+                Path::new("<memory>"),
+                dims,
+                k,
+                &plane,
+                Some(((k * plen * 4) as u64, 4)),
+            )?;
+            out.copy_from_slice(&plane);
         }
         Ok(Self { dims, data })
     }

@@ -185,13 +185,7 @@ impl ViewFlags {
 
 /// Read every plane of `source` into memory (rotated rays need random access).
 pub fn load(source: &mut dyn PlaneSource) -> anyhow::Result<Volume> {
-    let dims = source.dims();
-    let plen = dims.plane_len();
-    let mut data = vec![0.0f32; dims.len()];
-    for (k, plane) in data.chunks_exact_mut(plen).enumerate() {
-        source.read_plane(k, plane)?;
-    }
-    Ok(Volume::new(dims, data)?)
+    Ok(Volume::read_from(source)?)
 }
 
 /// Render a rotated / lit view of `source`.

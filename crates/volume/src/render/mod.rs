@@ -691,7 +691,7 @@ pub fn render_source(
     let mut renderer = Renderer::new(dims, *options)?;
     let slab = options.slab_planes.max(1);
     let plen = dims.plane_len();
-    let mut buffer = vec![0.0f32; plen * slab];
+    let mut buffer = crate::aligned::AlignedBuffer::<f32>::zeroed(plen * slab);
     let order: Vec<usize> = renderer.plane_order().collect();
     for ks in order.chunks(slab) {
         for (p, &k) in ks.iter().enumerate() {

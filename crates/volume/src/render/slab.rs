@@ -98,7 +98,8 @@ pub fn render_brick_range(
         )));
     }
     let plen = dims.plane_len();
-    let mut buffer = vec![0.0f32; plen * options.slab_planes.max(1)];
+    let mut buffer =
+        crate::aligned::AlignedBuffer::<f32>::zeroed(plen * options.slab_planes.max(1));
     render_runs(
         dims,
         runs,
@@ -314,8 +315,8 @@ fn worker(
     let reversed = options.view.reversed;
     let plen = dims.plane_len();
     let slab = options.slab_planes.max(1);
-    let mut buffer = vec![0.0f32; block.min(plen) * slab];
-    let mut scratch = Vec::new();
+    let mut buffer = crate::aligned::AlignedBuffer::<f32>::zeroed(block.min(plen) * slab);
+    let mut scratch = crate::aligned::AlignedBuffer::default();
     let mut nodes = Vec::new();
     // The readings' tables, built once (R(N) costs an expm1 per entry).
     let template = Renderer::for_steps(Dims::new(1, 1, dims.nz)?, *options, 0..0)?;
