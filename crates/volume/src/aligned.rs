@@ -51,7 +51,7 @@ impl<T: Zeroable + Copy> AlignedBuffer<T> {
             // Only the address is used, never dereferenced: no `unsafe`.
             let address = self.storage.as_ptr() as usize;
             let skip_bytes = (READ_ALIGNMENT - address % READ_ALIGNMENT) % READ_ALIGNMENT;
-            self.start = if skip_bytes % size == 0 {
+            self.start = if skip_bytes.is_multiple_of(size) {
                 skip_bytes / size
             } else {
                 0

@@ -151,6 +151,54 @@ fn for_each_column_chunk<W>(
     }
 }
 
+/// [`for_each_column_chunk`] over chunks of [`CHUNK_COLUMNS`] columns, each with its
+/// [`ChunkedFold`] slots (`chunk_len` entries per chunk).
+fn for_each_chunk_with_slots<W>(
+    parallel: bool,
+    (refl, trans, back, hits): (&mut [f64], &mut [f64], &mut [f64], &mut [Hit]),
+    slots: &mut [SlabColumn],
+    chunk_len: usize,
+    work: W,
+) where
+    W: Fn(usize, ColumnState<'_>, &mut [SlabColumn]) + Sync + Send,
+{
+    type Parts<'a> = (
+        (
+            ((&'a mut [f64], &'a mut [f64]), &'a mut [f64]),
+            &'a mut [Hit],
+        ),
+        &'a mut [SlabColumn],
+    );
+    let item =
+        |(index, ((((reflected, transmitted), returned), hits), slots)): (usize, Parts<'_>)| {
+            let columns = ColumnState {
+                reflected,
+                transmitted,
+                returned,
+                hits,
+            };
+            work(index, columns, slots)
+        };
+    let c = CHUNK_COLUMNS;
+    if parallel {
+        refl.par_chunks_mut(c)
+            .zip(trans.par_chunks_mut(c))
+            .zip(back.par_chunks_mut(c))
+            .zip(hits.par_chunks_mut(c))
+            .zip(slots.par_chunks_mut(chunk_len))
+            .enumerate()
+            .for_each(item);
+    } else {
+        refl.chunks_mut(c)
+            .zip(trans.chunks_mut(c))
+            .zip(back.chunks_mut(c))
+            .zip(hits.chunks_mut(c))
+            .zip(slots.chunks_mut(chunk_len))
+            .enumerate()
+            .for_each(item);
+    }
+}
+
 /// Incremental renderer: push planes in [`Renderer::plane_order`], then [`Renderer::finish`].
 ///
 /// Every column is cut into the runs of the fixed depth bricks ([`crate::bricks`]): each run is
@@ -173,8 +221,8 @@ pub struct Renderer {
     /// The view steps (0 = nearest the eye) this renderer covers: the whole depth, or for a view
     /// along z a range of whole runs ([`slab::render_brick_range`]).
     steps: Range<usize>,
-    /// Along z: the finished runs, folded so far.
-    fold: ColumnFold,
+    /// Along z: the finished runs, folded so far (chunk by chunk, next to the column state).
+    fold: ChunkedFold,
     /// Along z: planes of the current run pushed so far.
     run_planes: usize,
 }
@@ -228,6 +276,168 @@ impl ColumnFold {
             }
         }
         acc
+    }
+}
+
+/// The streaming binary-counter fold ([`crate::bricks::TreeFold`]) of a view along z, kept
+/// chunk by chunk ([`CHUNK_COLUMNS`] columns) so that a run's end is folded in the same parallel
+/// task that computed the run's last planes, while the chunk's state is in cache (a separate
+/// pass over whole-plane arrays cost about a third of the kernel's time at 512³).
+///
+/// Every column takes the same tree, so the slots' levels are shared. After k runs the stack
+/// holds popcount(k) slots, so ⌊log₂(R + 1)⌋ slots per column suffice for R runs. Chunk c's slot
+/// s of column x is `data[(c·slots + s)·CHUNK_COLUMNS + x]`.
+#[derive(Debug)]
+struct ChunkedFold {
+    /// Level of every stack slot, bottom first.
+    levels: Vec<u32>,
+    /// Slots per chunk.
+    slots: usize,
+    /// Columns.
+    columns: usize,
+    /// The slots (see the type's docs); allocated at the first run's end.
+    data: Vec<SlabColumn>,
+}
+
+/// How one run's end changes the stack: the run, combined with the top `merged` slots, goes to
+/// slot `target` (= stack size − `merged`).
+#[derive(Debug, Clone, Copy)]
+struct FoldStep {
+    target: usize,
+    merged: usize,
+}
+
+impl ChunkedFold {
+    /// The fold of `columns` columns over `runs` runs.
+    fn new(columns: usize, runs: usize) -> Self {
+        let slots = (usize::BITS - (runs + 1).leading_zeros())
+            .saturating_sub(1)
+            .max(1) as usize;
+        Self {
+            levels: Vec::new(),
+            slots,
+            columns,
+            data: Vec::new(),
+        }
+    }
+
+    /// Allocate the slots (identities) if not yet done.
+    fn ensure_storage(&mut self) {
+        if self.data.is_empty() {
+            self.data = vec![SlabColumn::IDENTITY; self.chunks() * self.chunk_len()];
+        }
+    }
+
+    /// Chunk `c`'s slots, `slots · CHUNK_COLUMNS` long.
+    fn chunk_len(&self) -> usize {
+        self.slots * CHUNK_COLUMNS
+    }
+
+    /// The next run's step of the binary counter (and the storage for it).
+    fn next_step(&mut self) -> FoldStep {
+        let mut merged = 0;
+        while merged < self.levels.len()
+            && self.levels[self.levels.len() - 1 - merged] == merged as u32
+        {
+            merged += 1;
+        }
+        let target = self.levels.len() - merged;
+        if target >= self.slots {
+            // More runs than the renderer was made for: regrow (keeps the slots' contents).
+            let old = std::mem::take(&mut self.data);
+            let old_len = self.chunk_len();
+            self.slots = target + 1;
+            self.data = vec![SlabColumn::IDENTITY; self.chunks() * self.chunk_len()];
+            for (new, old) in self
+                .data
+                .chunks_mut(self.slots * CHUNK_COLUMNS)
+                .zip(old.chunks(old_len))
+            {
+                new[..old.len()].copy_from_slice(old);
+            }
+        }
+        self.ensure_storage();
+        self.levels.truncate(target);
+        self.levels.push(merged as u32);
+        FoldStep { target, merged }
+    }
+
+    /// Number of chunks.
+    fn chunks(&self) -> usize {
+        self.columns.div_ceil(CHUNK_COLUMNS)
+    }
+
+    /// Fold column `x`'s run `run` into one chunk's slots by `step` (top slots first: the same
+    /// order of [`SlabColumn::then`] as [`ColumnFold::push`]).
+    #[inline]
+    fn fold_column(slots: &mut [SlabColumn], step: FoldStep, x: usize, run: SlabColumn) {
+        let mut value = run;
+        for s in (step.target..step.target + step.merged).rev() {
+            value = slots[s * CHUNK_COLUMNS + x].then(value);
+        }
+        slots[step.target * CHUNK_COLUMNS + x] = value;
+    }
+
+    /// The folded columns (identities when no run was pushed), as [`ColumnFold::finish`].
+    fn finish(self, parallel: bool) -> Vec<SlabColumn> {
+        let n = self.columns;
+        let depth = self.levels.len();
+        if depth == 0 {
+            return vec![SlabColumn::IDENTITY; n];
+        }
+        let mut out = vec![SlabColumn::IDENTITY; n];
+        let chunk_len = self.chunk_len();
+        let finish_chunk = |(out, slots): (&mut [SlabColumn], &[SlabColumn])| {
+            for (x, o) in out.iter_mut().enumerate() {
+                let mut acc = slots[(depth - 1) * CHUNK_COLUMNS + x];
+                for s in (0..depth - 1).rev() {
+                    acc = slots[s * CHUNK_COLUMNS + x].then(acc);
+                }
+                *o = acc;
+            }
+        };
+        if parallel {
+            out.par_chunks_mut(CHUNK_COLUMNS)
+                .zip(self.data.par_chunks(chunk_len))
+                .for_each(finish_chunk);
+        } else {
+            out.chunks_mut(CHUNK_COLUMNS)
+                .zip(self.data.chunks(chunk_len))
+                .for_each(finish_chunk);
+        }
+        out
+    }
+}
+
+/// Runs (depth bricks) of a view along z that the view steps `steps` cover (1 for other views).
+fn runs_within(dims: Dims, view: ViewAxis, steps: &Range<usize>) -> usize {
+    if view.axis != Axis::Z {
+        return 1;
+    }
+    let mut runs = 0;
+    let mut step = steps.start;
+    while step < steps.end {
+        step = run_end_step(step, dims.nz, view.reversed);
+        runs += 1;
+    }
+    runs
+}
+
+/// Turn a chunk's current run into [`SlabColumn`]s, fold them into its slots and reset the
+/// run to the identity.
+fn end_chunk_run(columns: &mut ColumnState<'_>, slots: &mut [SlabColumn], step: FoldStep) {
+    for x in 0..columns.reflected.len() {
+        let run = run_column(
+            columns.reflected[x],
+            columns.transmitted[x],
+            columns.returned[x],
+            columns.hits[x],
+        );
+        ChunkedFold::fold_column(slots, step, x, run);
+        columns.reflected[x] = 0.0;
+        columns.transmitted[x] = 1.0;
+        columns.returned[x] = 1.0;
+        columns.hits[x] = NO_HIT;
     }
 }
 
@@ -345,6 +555,7 @@ impl Renderer {
     ) -> Self {
         let (rows, cols, _) = display_shape(dims, options.view);
         let columns = rows * cols;
+        let runs = runs_within(dims, options.view, &steps);
         Self {
             dims,
             floor,
@@ -356,7 +567,7 @@ impl Renderer {
             hits: vec![NO_HIT; columns],
             planes_done: 0,
             steps,
-            fold: ColumnFold::default(),
+            fold: ChunkedFold::new(columns, runs),
             run_planes: 0,
         }
     }
@@ -401,16 +612,14 @@ impl Renderer {
                     let run_end = run_end_step(step, nz, reversed);
                     let n = (run_end - step).min(rest.len());
                     let (now, later) = rest.split_at(n);
+                    let end_of_run = step + n == run_end;
                     if self.options.readings.return_attenuation {
-                        self.push_z::<true>(now)
+                        self.push_z::<true>(now, end_of_run)
                     } else {
-                        self.push_z::<false>(now)
+                        self.push_z::<false>(now, end_of_run)
                     }
                     self.planes_done += n;
-                    self.run_planes += n;
-                    if step + n == run_end {
-                        self.end_run();
-                    }
+                    self.run_planes = if end_of_run { 0 } else { self.run_planes + n };
                     rest = later;
                 }
             }
@@ -429,55 +638,67 @@ impl Renderer {
         }
     }
 
-    /// Along z: fold the current run of every column into the tree and restart from identity.
+    /// Along z: fold the current run of every column into the tree and restart from identity
+    /// (a run cut short; a whole run is folded by [`Renderer::push_z`] itself).
     fn end_run(&mut self) {
-        let mut run = self.fold.buffer(self.reflected.len());
-        for ((((out, r), t), b), h) in run
-            .iter_mut()
-            .zip(&mut self.reflected)
-            .zip(&mut self.transmitted)
-            .zip(&mut self.returned)
-            .zip(&mut self.hits)
-        {
-            *out = run_column(*r, *t, *b, *h);
-            (*r, *t, *b, *h) = (0.0, 1.0, 1.0, NO_HIT);
-        }
-        self.fold.push(run);
-        self.run_planes = 0;
-    }
-
-    /// View along z: every plane gives each column one cube. `RETURN_ATTENUATION` is A3.
-    fn push_z<const RETURN_ATTENUATION: bool>(&mut self, planes: &[&[f32]]) {
-        let optics = &self.optics;
-        let floor = self.floor.as_ref();
-        let depth0 = (self.steps.start + self.planes_done) as u32;
-        let work = |chunk: ColumnChunk<'_>| {
-            let start = chunk.index * CHUNK_COLUMNS;
-            let mut columns = chunk.columns;
-            if let (Some(kernel), false) = (floor, RETURN_ATTENUATION) {
-                kernel.step_planes(depth0, planes, start, columns.run());
-                return;
-            }
-            for (p, plane) in planes.iter().enumerate() {
-                let plane = &plane[start..start + columns.reflected.len()];
-                step_columns::<RETURN_ATTENUATION>(
-                    optics,
-                    floor,
-                    depth0 + p as u32,
-                    plane,
-                    &mut columns,
-                );
-            }
-        };
-        for_each_column_chunk(
+        self.fold.ensure_storage();
+        let step = self.fold.next_step();
+        let chunk_len = self.fold.chunk_len();
+        for_each_chunk_with_slots(
             self.options.parallel,
-            CHUNK_COLUMNS,
             (
                 &mut self.reflected,
                 &mut self.transmitted,
                 &mut self.returned,
                 &mut self.hits,
             ),
+            &mut self.fold.data,
+            chunk_len,
+            |_, mut columns, slots| end_chunk_run(&mut columns, slots, step),
+        );
+        self.run_planes = 0;
+    }
+
+    /// View along z: every plane gives each column one cube. `RETURN_ATTENUATION` is A3. When
+    /// `end_of_run`, the planes end the current run: each chunk folds it into the tree and
+    /// restarts from the identity right after its last plane.
+    fn push_z<const RETURN_ATTENUATION: bool>(&mut self, planes: &[&[f32]], end_of_run: bool) {
+        let optics = &self.optics;
+        let floor = self.floor.as_ref();
+        let depth0 = (self.steps.start + self.planes_done) as u32;
+        self.fold.ensure_storage();
+        let step = end_of_run.then(|| self.fold.next_step());
+        let chunk_len = self.fold.chunk_len();
+        let work = |index: usize, mut columns: ColumnState<'_>, slots: &mut [SlabColumn]| {
+            let start = index * CHUNK_COLUMNS;
+            if let (Some(kernel), false) = (floor, RETURN_ATTENUATION) {
+                kernel.step_planes(depth0, planes, start, columns.run());
+            } else {
+                for (p, plane) in planes.iter().enumerate() {
+                    let plane = &plane[start..start + columns.reflected.len()];
+                    step_columns::<RETURN_ATTENUATION>(
+                        optics,
+                        floor,
+                        depth0 + p as u32,
+                        plane,
+                        &mut columns,
+                    );
+                }
+            }
+            if let Some(step) = step {
+                end_chunk_run(&mut columns, slots, step);
+            }
+        };
+        for_each_chunk_with_slots(
+            self.options.parallel,
+            (
+                &mut self.reflected,
+                &mut self.transmitted,
+                &mut self.returned,
+                &mut self.hits,
+            ),
+            &mut self.fold.data,
+            chunk_len,
             work,
         );
     }
@@ -572,7 +793,7 @@ impl Renderer {
             if self.run_planes > 0 {
                 self.end_run();
             }
-            return self.fold.finish(self.reflected.len());
+            return self.fold.finish(self.options.parallel);
         }
         self.reflected
             .iter()
@@ -738,6 +959,56 @@ mod tests {
                 ((i * 7 + j * 13 + k * 5) % 23) as f32 * 0.7
             }
         })
+    }
+
+    /// The chunked fold gives every column exactly the binary-counter tree of
+    /// [`crate::bricks::TreeFold`]: partial last chunk, 1…40 runs, fewer slots than needed
+    /// (regrowth), serial and parallel finish; obstacle hits included.
+    #[test]
+    fn chunked_fold_equals_the_tree_fold_per_column() {
+        use crate::bricks::TreeFold;
+        let columns = 2 * CHUNK_COLUMNS + 37;
+        let run_of = |r: usize, x: usize| {
+            let h = ((r * 7919 + x * 104_729) % 1000) as f64 / 1000.0;
+            SlabColumn {
+                segment: ColumnSegment {
+                    reflected: 0.3 * h,
+                    transmitted: 1.0 - 0.5 * h,
+                    returned: 1.0 - 0.25 * h,
+                },
+                hit: (r + x).is_multiple_of(11).then_some(r as u32),
+            }
+        };
+        for runs in 1..=40 {
+            for planned in [runs, 1] {
+                for parallel in [false, true] {
+                    let mut fold = ChunkedFold::new(columns, planned);
+                    fold.ensure_storage();
+                    for r in 0..runs {
+                        let step = fold.next_step();
+                        let len = fold.chunk_len();
+                        for (c, slots) in fold.data.chunks_mut(len).enumerate() {
+                            for x in 0..CHUNK_COLUMNS.min(columns - c * CHUNK_COLUMNS) {
+                                let run = run_of(r, c * CHUNK_COLUMNS + x);
+                                ChunkedFold::fold_column(slots, step, x, run);
+                            }
+                        }
+                    }
+                    let got = fold.finish(parallel);
+                    for (x, g) in got.iter().enumerate() {
+                        let mut tree = TreeFold::new();
+                        for r in 0..runs {
+                            tree.push(run_of(r, x));
+                        }
+                        assert_eq!(
+                            *g,
+                            tree.finish(),
+                            "runs {runs} planned {planned} column {x}"
+                        );
+                    }
+                }
+            }
+        }
     }
 
     #[test]
