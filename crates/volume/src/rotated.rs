@@ -235,12 +235,36 @@ pub const PATH_RELATIVE_TOLERANCE: f64 = 1.5e-15;
 /// One ray's result: the particles' ΣIᵣ/I and, at a solid cube, its distance and the light
 /// there (times the return dimming).
 #[derive(Debug, Clone, Copy, PartialEq)]
-struct RayResult {
-    reflected: f64,
+pub struct RayResult {
+    /// ΣIᵣ/I of the particles in front of the solid cube (or along the whole ray).
+    pub reflected: f64,
     /// Distance to the first solid cube (physical), or +∞.
-    hit: f64,
+    pub hit: f64,
     /// Light the surface reflects, before G: (Iₜ or T_in or 1)·B.
-    surface_light: f64,
+    pub surface_light: f64,
+}
+
+impl RayResult {
+    /// A ray that crossed nothing.
+    pub const EMPTY: Self = Self {
+        reflected: 0.0,
+        hit: f64::INFINITY,
+        surface_light: 0.0,
+    };
+
+    /// The result of a ray whose runs folded to `column`, with the solid cube at `hit` (+∞:
+    /// none) lit by `incident` (Iₜ, T_in or 1).
+    fn from_column(column: ColumnSegment, hit: f64, incident: f64) -> Self {
+        Self {
+            reflected: column.reflected,
+            hit,
+            surface_light: if hit.is_finite() {
+                incident * column.returned
+            } else {
+                0.0
+            },
+        }
+    }
 }
 
 /// Cubes visited per second of rotated rendering are counted from this (benchmarks and the CLI
@@ -330,7 +354,10 @@ fn brick_of(cell: [usize; 3]) -> u64 {
 struct ExactContext<'a> {
     grid: &'a ViewGrid,
     lattice: Lattice,
+    /// The densities from voxel `voxel_offset` on (the whole lattice, or one z-slab of it).
     data: &'a [f32],
+    /// Voxel index of `data[0]` (0 for the whole lattice).
+    voxel_offset: usize,
     optics: &'a PathOptics,
     /// 1/h: lengths in cube edges.
     inv_edge: f64,
@@ -342,9 +369,29 @@ struct ExactContext<'a> {
     rows_inner: bool,
 }
 
-/// The report's loop state of one ray: the runs folded so far and the current one.
-struct RayState {
-    fold: TreeFold,
+/// Where a ray's finished runs go: folded at once ([`TreeFold`], the serial renderer) or kept
+/// in order (a z-slab's part of the ray, [`march_exact_slab`]).
+trait RunSink {
+    fn push_run(&mut self, run: SlabColumn);
+}
+
+impl RunSink for TreeFold {
+    #[inline(always)]
+    fn push_run(&mut self, run: SlabColumn) {
+        self.push(run);
+    }
+}
+
+impl RunSink for Vec<SlabColumn> {
+    #[inline(always)]
+    fn push_run(&mut self, run: SlabColumn) {
+        self.push(run);
+    }
+}
+
+/// The report's loop state of one ray: the runs finished so far and the current one.
+struct RayState<S: RunSink = TreeFold> {
+    fold: S,
     run: ColumnSegment,
     /// Brick of the current run (`u64::MAX` before the first cube).
     brick: u64,
@@ -394,7 +441,7 @@ impl ExactContext<'_> {
         let mut samples = 0;
         while let Some(x) = cursor.advance() {
             samples += 1;
-            if !self.shade::<SEPARATE>(&mut ray, x) {
+            if !self.shade::<SEPARATE, _>(&mut ray, x) {
                 break;
             }
         }
@@ -404,11 +451,11 @@ impl ExactContext<'_> {
     /// One crossed cube: a new run when it enters a new brick, the report's loop step (or the
     /// single-scattering step under a separate light); false at a solid cube.
     #[inline(always)]
-    fn shade<const SEPARATE: bool>(&self, ray: &mut RayState, x: Crossing) -> bool {
+    fn shade<const SEPARATE: bool, S: RunSink>(&self, ray: &mut RayState<S>, x: Crossing) -> bool {
         let b = brick_of(x.cell);
         if b != ray.brick {
             if ray.brick != u64::MAX {
-                ray.fold.push(SlabColumn {
+                ray.fold.push_run(SlabColumn {
                     segment: ray.run,
                     hit: None,
                 });
@@ -416,7 +463,7 @@ impl ExactContext<'_> {
             ray.run = ColumnSegment::IDENTITY;
             ray.brick = b;
         }
-        let d = self.data[x.voxel];
+        let d = self.data[x.voxel - self.voxel_offset];
         if d == f32::INFINITY {
             ray.hit = x.entry;
             if let (true, Some((field, _))) = (SEPARATE, self.light) {
@@ -474,16 +521,217 @@ impl ExactContext<'_> {
         } else {
             column.transmitted
         };
-        RayResult {
-            reflected: column.reflected,
+        RayResult::from_column(column, hit, incident)
+    }
+
+    /// The part of the ray through `row`, `col` inside the z-slab of planes `planes` (light at
+    /// the eye): the same global cursor as [`Self::march_ray`], crossings outside the slab
+    /// skipped without reading data, stopped when the ray leaves the slab or at a solid cube.
+    fn march_slab_ray(&self, row: usize, col: usize, planes: &std::ops::Range<usize>) -> SlabRay {
+        let mut cursor = RayCursor::new(
+            &self.lattice,
+            self.grid.ray_origin(row, col),
+            self.grid.w,
+            f64::NEG_INFINITY,
+        );
+        let mut ray = RayState {
+            fold: Vec::new(),
+            run: ColumnSegment::IDENTITY,
+            brick: u64::MAX,
+            hit: f64::INFINITY,
+            lit_at_hit: 0.0,
+        };
+        let mut crossings = 0u64;
+        while let Some(x) = cursor.advance() {
+            if !planes.contains(&x.cell[2]) {
+                if ray.brick != u64::MAX {
+                    break; // left the slab (a ray crosses a convex slab once)
+                }
+                continue;
+            }
+            crossings += 1;
+            if !self.shade::<false, _>(&mut ray, x) {
+                break;
+            }
+        }
+        let RayState {
+            mut fold,
+            run,
+            brick,
             hit,
-            surface_light: if hit.is_finite() {
-                incident * column.returned
-            } else {
-                0.0
-            },
+            ..
+        } = ray;
+        if brick != u64::MAX {
+            fold.push(SlabColumn {
+                segment: run,
+                hit: hit.is_finite().then_some(0),
+            });
+        }
+        SlabRay {
+            runs: fold,
+            hit,
+            crossings,
         }
     }
+}
+
+/// One ray's part inside one z-slab of the lattice (`exact`, light at the eye): its runs in the
+/// order the ray crosses them, each from the identity (the last marked `hit` if the ray stops
+/// at a solid cube in the slab), the distance to that cube, and the cubes crossed in the slab.
+/// The runs are a contiguous stretch of the serial renderer's run sequence for the ray: slab
+/// boundaries are brick boundaries, so no run spans two slabs.
+#[derive(Debug, Clone, PartialEq)]
+pub struct SlabRay {
+    /// The runs, front first; empty if the ray misses the slab.
+    pub runs: Vec<SlabColumn>,
+    /// Distance to the solid cube where the ray stops in this slab, or +∞.
+    pub hit: f64,
+    /// Cubes crossed inside the slab (up to and including the solid one).
+    pub crossings: u64,
+}
+
+impl SlabRay {
+    /// The part of a ray that misses the slab (or of any ray in a slab of no planes).
+    pub const MISSED: Self = Self {
+        runs: Vec::new(),
+        hit: f64::INFINITY,
+        crossings: 0,
+    };
+}
+
+/// Compose one ray from its slab parts in the order the ray meets the slabs: the runs pushed in
+/// order into a [`TreeFold`] up to and including the first run that carries a hit (the serial
+/// march stops there), finished as the serial renderer finishes a ray (light at the eye). Also
+/// returns the cubes the serial march crosses: the parts' crossings up to the hit.
+pub fn compose_slab_rays<'a>(
+    parts: impl IntoIterator<Item = &'a SlabRay>,
+    readings: &ReportReadings,
+) -> (RayResult, u64) {
+    let mut fold = TreeFold::new();
+    let mut hit = f64::INFINITY;
+    let mut crossings = 0;
+    'parts: for part in parts {
+        crossings += part.crossings;
+        for run in &part.runs {
+            fold.push(*run);
+            if run.hit.is_some() {
+                hit = part.hit;
+                break 'parts;
+            }
+        }
+    }
+    let column = fold.finish().segment;
+    let incident = if readings.obstacle_light == ObstacleLight::Source {
+        1.0
+    } else {
+        column.transmitted
+    };
+    (RayResult::from_column(column, hit, incident), crossings)
+}
+
+/// Check that `options` ask for what [`march_exact_slab`] renders: `exact`, light at the eye.
+fn check_slab_options(options: &RotatedOptions) -> Result<(), VolumeError> {
+    options.readings.validate()?;
+    if options.method != Method::Exact || options.light.is_some() {
+        return Err(VolumeError::InvalidView(
+            "a z-slab of a rotated view is rendered by `exact` with the light at the eye only"
+                .into(),
+        ));
+    }
+    Ok(())
+}
+
+/// The parts of every ray of the rotated view of a `full`-sized lattice inside the z-slab held
+/// by `slab` (planes `first_plane …` of the lattice, all of i and j), picture order
+/// (`row·cols + col`); `exact` with the light at the eye only. Composing every slab's parts
+/// with [`compose_slab_rays`] gives the serial renderer's ray results bit for bit.
+pub fn march_exact_slab(
+    slab: &Volume,
+    first_plane: usize,
+    full: Dims,
+    options: &RotatedOptions,
+) -> Result<Vec<SlabRay>, VolumeError> {
+    check_slab_options(options)?;
+    let sd = slab.dims();
+    if sd.nx != full.nx || sd.ny != full.ny || first_plane + sd.nz > full.nz {
+        return Err(VolumeError::InvalidView(format!(
+            "a slab of {}×{}×{} from plane {first_plane} does not fit a {}×{}×{} lattice",
+            sd.nx, sd.ny, sd.nz, full.nx, full.ny, full.nz
+        )));
+    }
+    let grid = ViewGrid::new(full, &options.view)?;
+    let readings = options.readings;
+    let optics = PathOptics::new(&readings, 1.0);
+    let context = ExactContext {
+        grid: &grid,
+        lattice: Lattice {
+            dims: full,
+            spacing: grid.spacing,
+        },
+        data: slab.data(),
+        voxel_offset: first_plane * full.plane_len(),
+        optics: &optics,
+        inv_edge: 1.0 / grid.cube_edge,
+        return_attenuation: readings.return_attenuation,
+        obstacle_source: readings.obstacle_light == ObstacleLight::Source,
+        light: None,
+        rows_inner: grid.u.x.abs() > grid.v.x.abs(),
+    };
+    let planes = first_plane..first_plane + sd.nz;
+    let (rows, cols) = (grid.rows, grid.cols);
+    let mut rays = vec![SlabRay::MISSED; rows * cols];
+    let band_len = (BAND_ROWS * cols).max(1);
+    let march = |(b, out): (usize, &mut [SlabRay])| {
+        let n_rows = out.len() / cols.max(1);
+        for q in 0..out.len() {
+            let (r, c) = if context.rows_inner {
+                (q % n_rows, q / n_rows)
+            } else {
+                (q / cols, q % cols)
+            };
+            out[r * cols + c] = context.march_slab_ray(b * BAND_ROWS + r, c, &planes);
+        }
+    };
+    if options.parallel {
+        rays.par_chunks_mut(band_len).enumerate().for_each(march);
+    } else {
+        rays.chunks_mut(band_len).enumerate().for_each(march);
+    }
+    Ok(rays)
+}
+
+/// The serial `exact` ray results of `volume` in picture order (light at the eye), and the
+/// cubes crossed: what [`render_rotated`] shades into its picture.
+pub fn exact_ray_results(
+    volume: &Volume,
+    options: &RotatedOptions,
+) -> Result<(Vec<RayResult>, u64), VolumeError> {
+    check_slab_options(options)?;
+    let grid = ViewGrid::new(volume.dims(), &options.view)?;
+    let (rays, samples, _) = march_exact(volume, &grid, options)?;
+    Ok((rays, samples))
+}
+
+/// The picture of the rotated view of a `dims` lattice from its ray results (picture order,
+/// light at the eye): the obstacle shading on the picture grid and the display intensities,
+/// exactly as [`render_rotated`] makes them. The facets of a pixel read the S of its
+/// neighbouring pixels ([`ObstacleShader::push_heights`]), so all ray results are needed.
+pub fn picture_from_ray_results(
+    rays: &[RayResult],
+    dims: Dims,
+    options: &RotatedOptions,
+) -> Result<Rendering, VolumeError> {
+    check_slab_options(options)?;
+    let grid = ViewGrid::new(dims, &options.view)?;
+    if rays.len() != grid.rows * grid.cols {
+        return Err(VolumeError::InvalidView(format!(
+            "{} ray results for a picture of {}×{}",
+            rays.len(),
+            grid.rows,
+            grid.cols
+        )));
+    }
+    Ok(shade_picture(rays, &grid, options.readings, None))
 }
 
 /// Method (a) over `grid`.
@@ -492,6 +740,24 @@ fn render_exact(
     grid: &ViewGrid,
     options: &RotatedOptions,
 ) -> Result<(Rendering, MarchStats), VolumeError> {
+    let (rays, samples, light_toward) = march_exact(volume, grid, options)?;
+    let rendering = shade_picture(&rays, grid, options.readings, light_toward);
+    Ok((
+        rendering,
+        MarchStats {
+            rays: rays.len() as u64,
+            samples,
+        },
+    ))
+}
+
+/// Method (a)'s rays over `grid`: their results in picture order, the cubes crossed, and the
+/// unit direction toward a separate light.
+fn march_exact(
+    volume: &Volume,
+    grid: &ViewGrid,
+    options: &RotatedOptions,
+) -> Result<(Vec<RayResult>, u64, Option<DVec3>), VolumeError> {
     let readings = options.readings;
     let optics = PathOptics::new(&readings, 1.0);
     let lattice = Lattice {
@@ -521,6 +787,7 @@ fn render_exact(
         grid,
         lattice,
         data,
+        voxel_offset: 0,
         optics: &optics,
         inv_edge,
         return_attenuation: readings.return_attenuation,
@@ -531,14 +798,7 @@ fn render_exact(
         // Innermost: the picture direction whose step moves furthest along i (shared lines).
         rows_inner: grid.u.x.abs() > grid.v.x.abs(),
     };
-    let mut rays = vec![
-        RayResult {
-            reflected: 0.0,
-            hit: f64::INFINITY,
-            surface_light: 0.0
-        };
-        rows * cols
-    ];
+    let mut rays = vec![RayResult::EMPTY; rows * cols];
     let band_len = (BAND_ROWS * cols).max(1);
     let march = |(b, out): (usize, &mut [RayResult])| -> u64 {
         if context.light.is_some() {
@@ -552,6 +812,18 @@ fn render_exact(
     } else {
         rays.chunks_mut(band_len).enumerate().map(march).sum()
     };
+    Ok((rays, samples, light.map(|(_, _, toward)| toward)))
+}
+
+/// The picture from the ray results of `grid` (picture order): obstacle shading on the picture
+/// grid (lit from `light_toward`, a unit direction, or from the eye) and the intensities.
+fn shade_picture(
+    rays: &[RayResult],
+    grid: &ViewGrid,
+    readings: ReportReadings,
+    light_toward: Option<DVec3>,
+) -> Rendering {
+    let (rows, cols) = (grid.rows, grid.cols);
     let n = rows * cols;
     let heights: Vec<f64> = rays.iter().map(|r| r.hit / grid.step).collect();
     let surface: Vec<u32> = heights
@@ -565,12 +837,12 @@ fn render_exact(
         })
         .collect();
     let particles: Vec<f64> = rays.iter().map(|r| readings.source * r.reflected).collect();
-    let mut shader = match &light {
+    let mut shader = match light_toward {
         None => ObstacleShader::new(cols, &readings),
-        Some((_, _, toward)) => ObstacleShader::with_lighting(
+        Some(toward) => ObstacleShader::with_lighting(
             cols,
             &readings,
-            FacetLighting::toward(grid.to_display(*toward)),
+            FacetLighting::toward(grid.to_display(toward)),
         ),
     };
     let mut gains = vec![0.0; cols];
@@ -587,21 +859,15 @@ fn render_exact(
         }
     }
     debug_assert_eq!(intensity.len(), n);
-    Ok((
-        Rendering {
-            rows,
-            cols,
-            depth: grid.depth,
-            intensity,
-            particles,
-            surface,
-            readings,
-        },
-        MarchStats {
-            rays: n as u64,
-            samples,
-        },
-    ))
+    Rendering {
+        rows,
+        cols,
+        depth: grid.depth,
+        intensity,
+        particles,
+        surface,
+        readings,
+    }
 }
 
 /// Output depth planes per task of the parallel nearest-cell scatter: each task also visits the
