@@ -119,6 +119,73 @@ fn volume_composed_over_ranks_equals_single_process_byte_for_byte() {
 }
 
 #[test]
+fn rotated_volume_composed_over_ranks_equals_single_process_byte_for_byte() {
+    let dir = Scratch::new("rotated");
+    dir.write("deep.raw", &deep_volume());
+    // (flags, rank counts): rays toward +k, toward −k (with A3), along a face (w_z = 0) and a
+    // finer ray spacing with anisotropic voxels
+    let cases: [(&[&str], &[usize]); 4] = [
+        (&["--rotate", "30,20"], &[2, 3, 4]),
+        (
+            &["--view-dir", "0.3,-0.2,1", "--return-attenuation"],
+            &[2, 3, 4],
+        ),
+        (&["--view-dir", "1,0,0"], &[3]),
+        (
+            &[
+                "--rotate",
+                "-35,50,10",
+                "--ray-spacing",
+                "0.75",
+                "--spacing",
+                "1,0.5,2",
+                "--obstacle-light",
+                "source",
+            ],
+            &[2, 4],
+        ),
+    ];
+    let summary = |s: &str| {
+        s.lines()
+            .find(|l| l.starts_with("volume 48×40×300:"))
+            .and_then(|l| l.split(", rendered in").next())
+            .map(str::to_string)
+    };
+    for (case, (extra, counts)) in cases.iter().enumerate() {
+        for ext in ["png", "tek"] {
+            let reference = format!("single-{case}.{ext}");
+            let mut args = vec!["volume", "deep.raw", "--dims", DIMS, "--zoom", "1"];
+            args.extend_from_slice(extra);
+            if ext == "png" {
+                args.extend(["--bits", "16"]);
+            }
+            let mut a = args.clone();
+            a.extend(["-o", &reference]);
+            let one = single(&dir, &a);
+            for &np in counts.iter() {
+                let name = format!("mpi{np}-{case}.{ext}");
+                let mut a = args.clone();
+                a.extend(["-o", &name, "--mpi"]);
+                let stderr = mpirun(&dir, np, &a);
+                assert!(
+                    stderr.contains(&format!(
+                        "volume --mpi: {np} ranks over 5 z-bricks of 64 planes"
+                    )) && stderr.contains("rotated exact view"),
+                    "{stderr}"
+                );
+                // the same summary line up to the time
+                assert_eq!(summary(&stderr), summary(&one));
+                assert!(summary(&one).is_some(), "{one}");
+                assert!(
+                    read(&dir, &reference) == read(&dir, &name),
+                    "{extra:?} .{ext}: {np} ranks differ from the single process"
+                );
+            }
+        }
+    }
+}
+
+#[test]
 fn volume_with_more_ranks_than_columns_of_a_strip() {
     // A 3×2×130 volume has 6 columns and 3 bricks: with 8 ranks most strips are empty and
     // most ranks own no brick.
@@ -215,20 +282,29 @@ fn animate_frames_over_ranks_equal_single_process_byte_for_byte() {
 }
 
 #[test]
-fn mpi_refuses_rotated_views_and_bad_input_on_every_rank() {
+fn mpi_refuses_nearest_a_separate_light_and_bad_input_on_every_rank() {
     let dir = Scratch::new("refuse");
+    let sphere = ["volume", "--synthetic", "sphere", "--size", "16"];
+    let with = |extra: &[&'static str]| {
+        let mut a = sphere.to_vec();
+        a.extend_from_slice(extra);
+        a
+    };
     for (args, expect) in [
         (
-            vec![
-                "volume",
-                "--synthetic",
-                "sphere",
-                "--size",
-                "16",
-                "--rotate",
-                "10,0,0",
-            ],
-            "rotated views",
+            with(&["--rotate", "10,0,0", "--method", "nearest"]),
+            "--method nearest (its resampling needs every voxel of the turned lattice on every \
+             rank) is not distributed: run it without --mpi",
+        ),
+        (with(&["--method", "nearest"]), "--method nearest"),
+        (
+            with(&["--rotate", "10,0,0", "--light", "1,0,0"]),
+            "a separate light (--light, --phase, --g: the light field is a sweep through the \
+             whole volume from the light's side) is not distributed: run it without --mpi",
+        ),
+        (
+            with(&["--light", "0,1,0", "--phase", "hg", "--g", "0.3"]),
+            "a separate light",
         ),
         (
             vec!["volume", "missing.raw", "--dims", "4,4,4"],

@@ -568,7 +568,7 @@ pub(crate) fn raw_format(args: &VolumeArgs) -> RawFormat {
 
 /// The file's own voxel spacing for `--spacing file` (VTK legacy: the axis steps, which must be
 /// uniform; `.vti`: its Spacing), times the pack factor.
-fn file_spacing(args: &VolumeArgs) -> anyhow::Result<glam::DVec3> {
+pub(crate) fn file_spacing(args: &VolumeArgs) -> anyhow::Result<glam::DVec3> {
     let input = args
         .input
         .as_ref()

@@ -19,6 +19,8 @@ pub mod tag {
     pub const STRIP: i32 = 2;
     /// A composed strip, to rank 0.
     pub const GATHER: i32 = 3;
+    /// A picture strip of rotated-view ray parts (runs per slab), to the strip's owner.
+    pub const RAY_PARTS: i32 = 4;
 }
 
 /// This process's place in the job.

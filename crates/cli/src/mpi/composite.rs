@@ -25,8 +25,10 @@
 //!   need a halo of 2 display rows of S from each neighbouring strip; on one rank it needs none.
 //! * **Along ±x / ±y** a column lies inside one plane, so a k-slab holds whole columns: each
 //!   rank renders its planes' columns completely and rank 0 gathers them (no compositing).
-//! * Rotated views (`--rotate`, `--view-dir`, a separate light) are not distributed: `--mpi`
-//!   with them is an error.
+//! * Rotated views (`--rotate`, `--view-dir`; method `exact`, light at the eye) go to
+//!   [`super::rotated`] (same z-slabs, each ray's brick runs composed per pixel);
+//!   `--method nearest` and a separate light (`--light`) under `--mpi` are an error
+//!   ([`super::rotated::refusal`]).
 
 use std::collections::HashMap;
 use std::time::Instant;
@@ -101,11 +103,14 @@ pub fn strip(strip: usize, ranks: usize, columns: usize) -> std::ops::Range<usiz
     strip * columns / ranks..(strip + 1) * columns / ranks
 }
 
-/// Planes `first …` of a source, seen as a volume of `planes` planes.
-struct PlaneWindow<'a> {
-    inner: &'a mut dyn PlaneSource,
-    first: usize,
-    dims: Dims,
+/// Planes `first …` of a source, seen as a volume of `dims.nz` planes.
+pub(super) struct PlaneWindow<'a> {
+    /// The whole source.
+    pub(super) inner: &'a mut dyn PlaneSource,
+    /// Its plane that is plane 0 of the window.
+    pub(super) first: usize,
+    /// The window's dimensions.
+    pub(super) dims: Dims,
 }
 
 impl PlaneSource for PlaneWindow<'_> {
@@ -147,7 +152,7 @@ fn render_window(
 }
 
 /// The planes of the bricks `bricks` along an axis of `nz` planes.
-fn brick_planes(bricks: std::ops::Range<usize>, nz: usize) -> std::ops::Range<usize> {
+pub(super) fn brick_planes(bricks: std::ops::Range<usize>, nz: usize) -> std::ops::Range<usize> {
     (bricks.start * BRICK_EDGE).min(nz)..(bricks.end * BRICK_EDGE).min(nz)
 }
 
@@ -321,11 +326,10 @@ fn rank_part(
 /// Run `tunnelvis volume --mpi`.
 pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
     if args.chapter5.active() {
-        bail!(
-            "--mpi distributes axis-aligned views (--view-axis x|y|z|-x|-y|-z); rotated views \
-             and a separate light (--rotate, --view-dir, --method, --light, ...) are not distributed yet: \
-             run them without --mpi"
-        );
+        if let Some(refusal) = super::rotated::refusal(&args) {
+            bail!(refusal);
+        }
+        return super::rotated::run(args);
     }
     let ranks = Ranks::init()?;
     let prepared = (|| {

@@ -5,7 +5,10 @@
 //!   range of 64-plane z-bricks, renders the per-column segments of its bricks, and the ranks
 //!   combine them with the fixed fold tree of `volume::bricks` (direct-send by picture strips);
 //!   rank 0 shades the obstacles on the composed S map and writes the picture, byte for byte
-//!   what the single-process `volume` writes.
+//!   what the single-process `volume` writes. Rotated views by `exact` with the light at the
+//!   eye ([`rotated`]): the same z-slabs; each rank marches every ray through its slab and keeps
+//!   the ray's brick runs there, the strip owners concatenate them in the ray's slab order and
+//!   fold them with the serial renderer's tree. `--method nearest` and `--light` are refused.
 //! * `animate --mpi` ([`frames`]): frame f on rank (f − first) mod N; each rank encodes its own
 //!   frames, rank 0 joins them in order into the GIF/APNG/`.tek` (or every rank writes its own
 //!   numbered PNGs).
@@ -20,6 +23,8 @@ mod comm;
 mod composite;
 #[cfg(feature = "mpi")]
 mod frames;
+#[cfg(feature = "mpi")]
+mod rotated;
 
 use crate::cmd::animate::AnimateArgs;
 use crate::cmd::volume::VolumeArgs;
