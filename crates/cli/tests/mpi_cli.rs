@@ -122,10 +122,10 @@ fn volume_composed_over_ranks_equals_single_process_byte_for_byte() {
 fn rotated_volume_composed_over_ranks_equals_single_process_byte_for_byte() {
     let dir = Scratch::new("rotated");
     dir.write("deep.raw", &deep_volume());
-    // (flags, rank counts): rays toward +k, toward −k (with A3), along a face (w_z = 0) and a
-    // finer ray spacing with anisotropic voxels
+    // (flags, rank counts): rays toward +k (7 ranks: two own no brick), toward −k (with A3),
+    // along a face (w_z = 0) and a finer ray spacing with anisotropic voxels
     let cases: [(&[&str], &[usize]); 4] = [
-        (&["--rotate", "30,20"], &[2, 3, 4]),
+        (&["--rotate", "30,20"], &[2, 3, 4, 7]),
         (
             &["--view-dir", "0.3,-0.2,1", "--return-attenuation"],
             &[2, 3, 4],

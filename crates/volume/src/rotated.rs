@@ -31,6 +31,15 @@
 //! ([`crate::render`]) then renders the new lattice along +k. Cells that receive no centre are
 //! empty (the method's known speckle at 45°, which oversampling removes).
 //!
+//! ## z-slabs (`volume --mpi`)
+//! [`march_exact_slab`] marches every ray with the same global cursor through one z-slab of
+//! whole bricks only (crossings outside it skipped, no data read there) and keeps the ray's runs
+//! in the slab in order ([`SlabRay`]); [`compose_slab_rays`] concatenates a ray's slab parts in
+//! the order the ray meets the slabs, stops after the first run that carries a hit and folds
+//! them with the same [`TreeFold`], so the [`RayResult`]s are the serial ones bit for bit;
+//! [`picture_from_ray_results`] shades them into the picture exactly as [`render_rotated`] does.
+//! `exact` with the light at the eye only.
+//!
 //! ## Speed
 //! Rays are marched in bands of 16 picture rows (bands in parallel), with the picture
 //! direction that moves furthest along i innermost so neighbouring rays share cache lines. The
