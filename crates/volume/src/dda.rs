@@ -166,44 +166,120 @@ impl RayCursor {
         cursor
     }
 
+    /// Move the cursor, without visiting the cubes in between, to the state it reaches when it
+    /// first enters plane `k` across a face between planes (from plane k − 1 when the ray
+    /// moves toward +z, from k + 1 toward −z): bit for bit the state that [`Self::advance`]
+    /// reaches crossing by crossing. The distance of that face comes from the same formula as
+    /// in `advance`; at equal distances the DDA steps x before y before z, so at that moment
+    /// every x and y boundary not beyond the face has been crossed and none beyond it: a
+    /// binary search over the monotone boundary distances finds those cells.
+    ///
+    /// Returns false, leaving the cursor unchanged, when the ray runs parallel to the planes,
+    /// is already at or past plane k, or leaves the box first. `lattice` must be the cursor's.
+    pub fn skip_to_plane(&mut self, lattice: &Lattice, k: usize) -> bool {
+        if self.done || k >= lattice.dims.nz {
+            return false;
+        }
+        let z = self.cell[2];
+        let before = match self.step_cell[2] {
+            1 if z < k => k - 1,
+            usize::MAX if z > k => k + 1,
+            _ => return false,
+        };
+        let boundary = |cursor: &Self, a: usize, c: usize| {
+            (((c + cursor.face[a]) as i64) as f64 * cursor.spacing[a] - cursor.origin[a])
+                * cursor.inv[a]
+        };
+        let t_face = boundary(self, 2, before);
+        // Not before the exit (a NaN distance is no entry either).
+        if t_face.partial_cmp(&self.t_exit) != Some(std::cmp::Ordering::Less) {
+            return false;
+        }
+        let mut cell = self.cell;
+        let mut next = self.next;
+        for a in 0..2 {
+            let step = self.step_cell[a];
+            if step == 0 {
+                continue;
+            }
+            let current = cell[a];
+            // Cells ahead in the ray's direction, the current one included; the last one's
+            // leaving face is at or beyond t_exit > t_face.
+            let ahead = if step == 1 {
+                self.end[a] - current
+            } else {
+                current + 1
+            };
+            let cell_at = |m: usize| current.wrapping_add(step.wrapping_mul(m));
+            // The first m with a leaving face beyond t_face (boundaries do not decrease).
+            let (mut low, mut high) = (0usize, ahead - 1);
+            while low < high {
+                let mid = low + (high - low) / 2;
+                if boundary(self, a, cell_at(mid)) > t_face {
+                    high = mid;
+                } else {
+                    low = mid + 1;
+                }
+            }
+            cell[a] = cell_at(low);
+            next[a] = boundary(self, a, cell[a]);
+        }
+        cell[2] = k;
+        next[2] = boundary(self, 2, k);
+        let (nx, ny) = (lattice.dims.nx, lattice.dims.ny);
+        self.voxel = cell[0] + nx * (cell[1] + ny * cell[2]);
+        self.cell = cell;
+        self.next = next;
+        self.t = t_face;
+        true
+    }
+
     /// The next cube the ray crosses (with a length > 0), or `None` once it has left the box.
     #[inline(always)]
     pub fn advance(&mut self) -> Option<Crossing> {
         while !self.done {
-            let next = self.next;
-            // The axis whose face comes first (ties: the lower axis), without branches.
-            let low = (next[1] < next[0]) as usize;
-            let a = if next[2] < next[low] { 2 } else { low };
-            let t_next = next[a].min(self.t_exit);
-            let crossing = Crossing {
-                voxel: self.voxel,
-                cell: self.cell,
-                entry: self.t,
-                length: t_next - self.t,
-            };
-            if next[a] >= self.t_exit {
-                self.done = true;
-            } else {
-                self.t = t_next;
-                // An axis with d = 0 has next = ∞ and is never chosen (some d ≠ 0 is finite).
-                let c = self.cell[a].wrapping_add(self.step_cell[a]);
-                self.cell[a] = c;
-                if c == self.end[a] {
-                    self.done = true;
-                } else {
-                    self.voxel = self.voxel.wrapping_add(self.step_voxel[a]);
-                    // ((c + 1)·s − o)/d going up, (c·s − o)/d going down, as `boundary` (the signed
-                    // conversion is one instruction and exact for any cell index).
-                    self.next[a] = (((c + self.face[a]) as i64) as f64 * self.spacing[a]
-                        - self.origin[a])
-                        * self.inv[a];
-                }
-            }
+            let crossing = self.step();
             if crossing.length > 0.0 {
                 return Some(crossing);
             }
         }
         None
+    }
+
+    /// One step of the DDA: the crossing of the current cube (its length may be 0 at a tie)
+    /// and the move across its nearest face (or the end of the walk).
+    #[inline(always)]
+    fn step(&mut self) -> Crossing {
+        let next = self.next;
+        // The axis whose face comes first (ties: the lower axis), without branches.
+        let low = (next[1] < next[0]) as usize;
+        let a = if next[2] < next[low] { 2 } else { low };
+        let t_next = next[a].min(self.t_exit);
+        let crossing = Crossing {
+            voxel: self.voxel,
+            cell: self.cell,
+            entry: self.t,
+            length: t_next - self.t,
+        };
+        if next[a] >= self.t_exit {
+            self.done = true;
+        } else {
+            self.t = t_next;
+            // An axis with d = 0 has next = ∞ and is never chosen (some d ≠ 0 is finite).
+            let c = self.cell[a].wrapping_add(self.step_cell[a]);
+            self.cell[a] = c;
+            if c == self.end[a] {
+                self.done = true;
+            } else {
+                self.voxel = self.voxel.wrapping_add(self.step_voxel[a]);
+                // ((c + 1)·s − o)/d going up, (c·s − o)/d going down, as `boundary` (the signed
+                // conversion is one instruction and exact for any cell index).
+                self.next[a] = (((c + self.face[a]) as i64) as f64 * self.spacing[a]
+                    - self.origin[a])
+                    * self.inv[a];
+            }
+        }
+        crossing
     }
 }
 
@@ -229,6 +305,114 @@ mod tests {
 
     /// Sum of the lengths against the chord: each length is a difference of two boundary
     /// distances computed to a few ulps.
+    /// `skip_to_plane` lands in exactly the state that crossing by crossing reaches, for random
+    /// rays (origins on lattice points and planes included, so distances tie), directions with
+    /// zero components, anisotropic spacings and every target plane; and from there both
+    /// cursors give the same crossings.
+    #[test]
+    fn skipping_to_a_plane_equals_advancing_crossing_by_crossing() {
+        let mut seed = 0x2545_F491_4F6C_DD1Du64;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let mut skipped = 0;
+        for case in 0..8000 {
+            let dims = Dims::new(
+                1 + (rand() * 9.0) as usize,
+                1 + (rand() * 9.0) as usize,
+                2 + (rand() * 30.0) as usize,
+            )
+            .unwrap();
+            let spacing = if case % 3 == 0 {
+                DVec3::ONE
+            } else {
+                DVec3::new(0.5 + rand(), 0.5 + rand(), 0.25 + rand())
+            };
+            let lattice = Lattice { dims, spacing };
+            let pick = |r: f64, extent: f64, snap: bool| {
+                let v = -1.0 + (extent + 2.0) * r;
+                if snap { v.round() } else { v }
+            };
+            let snap = case % 2 == 0;
+            let origin = DVec3::new(
+                pick(rand(), dims.nx as f64 * spacing.x, snap),
+                pick(rand(), dims.ny as f64 * spacing.y, snap),
+                -3.0 + 2.0 * rand(),
+            );
+            let component = |r: f64, zero: bool| if zero { 0.0 } else { 2.0 * r - 1.0 };
+            let mut dir = DVec3::new(
+                component(rand(), case % 5 == 1),
+                component(rand(), case % 7 == 2),
+                0.2 + rand(),
+            );
+            if case % 4 == 3 {
+                dir = DVec3::new(1.0, 1.0, 1.0);
+            }
+            let (origin, dir) = if case % 2 == 1 {
+                // toward −z from beyond the far side
+                let far = dims.nz as f64 * spacing.z;
+                (DVec3::new(origin.x, origin.y, far + 3.0 - origin.z), -dir)
+            } else {
+                (origin, dir)
+            };
+            let start = RayCursor::new(&lattice, origin, dir, f64::NEG_INFINITY);
+            for k in 0..dims.nz {
+                let mut jumped = start.clone();
+                let ok = jumped.skip_to_plane(&lattice, k);
+                // Reference: advance until the cursor's cell enters plane k from a neighbour.
+                let mut walked = start.clone();
+                let mut entered = false;
+                if walked.cell[2] != k {
+                    while !walked.done {
+                        walked.step();
+                        if walked.cell[2] == k && !walked.done {
+                            entered = true;
+                            break;
+                        }
+                    }
+                }
+                if !ok {
+                    assert_eq!(
+                        jumped.cell, start.cell,
+                        "case {case} k {k}: a refused skip leaves the cursor"
+                    );
+                    assert!(
+                        !entered,
+                        "case {case} k {k}: refused a skip to a plane the ray enters"
+                    );
+                    continue;
+                }
+                assert!(
+                    entered,
+                    "case {case} k {k}: skipped to a plane the ray never enters"
+                );
+                skipped += 1;
+                assert_eq!(jumped.cell, walked.cell, "case {case} k {k}");
+                assert_eq!(jumped.voxel, walked.voxel, "case {case} k {k}");
+                assert_eq!(jumped.t.to_bits(), walked.t.to_bits(), "case {case} k {k}");
+                for a in 0..3 {
+                    assert_eq!(
+                        jumped.next[a].to_bits(),
+                        walked.next[a].to_bits(),
+                        "case {case} k {k} axis {a}"
+                    );
+                }
+                assert_eq!(jumped.done, walked.done);
+                loop {
+                    let (a, b) = (jumped.advance(), walked.advance());
+                    assert_eq!(a, b, "case {case} k {k}: crossings after the skip");
+                    if a.is_none() {
+                        break;
+                    }
+                }
+            }
+        }
+        assert!(skipped > 5_000, "only {skipped} skips exercised");
+    }
+
     const CHORD_TOLERANCE: f64 = 1e-12;
 
     #[test]

@@ -550,6 +550,17 @@ impl ExactContext<'_> {
             hit: f64::INFINITY,
             lit_at_hit: 0.0,
         };
+        // Jump over the slabs in front (no data there) to where the ray enters this one: the
+        // same cursor state as stepping there (`RayCursor::skip_to_plane`); a ray that starts
+        // inside, runs along the planes or never reaches the slab keeps the plain walk.
+        let entry_plane = if self.grid.w.z > 0.0 {
+            planes.start
+        } else {
+            planes.end.saturating_sub(1)
+        };
+        if !planes.is_empty() {
+            cursor.skip_to_plane(&self.lattice, entry_plane);
+        }
         let mut crossings = 0u64;
         while let Some(x) = cursor.advance() {
             if !planes.contains(&x.cell[2]) {

@@ -7,7 +7,9 @@
 //!   [64·K0, min(64·K1, NZ)) of its bricks K0 … K1 − 1 (raw files seek to them; the synthetic
 //!   plume and VTK/PLOT3D files are built or read whole by their readers, as on the axis path).
 //! * **Marching.** Every rank marches every ray of the picture with the serial renderer's global
-//!   `RayCursor`, skipping (without data) the crossings outside its slab, and stops when the ray
+//!   `RayCursor`, jumped to where the ray enters its slab (`RayCursor::skip_to_plane`: the
+//!   state the walk would reach, bit for bit) and skipping any other crossing outside it
+//!   without data, and stops when the ray
 //!   leaves the slab or hits a solid cube in it (`volume::rotated::march_exact_slab`). A slab
 //!   is convex and its faces are brick faces, so a ray's runs (maximal stretches in one 64³
 //!   brick) inside it are a contiguous stretch of the serial run sequence, with bit-identical
