@@ -495,7 +495,8 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
          the grids are {0}/onera_grid.csv and {0}/onera_fine.csv.\n\
          Hidden-line meshes: {0}/onera_mesh_above.png and {0}/onera_mesh_below.png (also .svg, \
          .hardware.tek, .software.tek and the emulator's _screen.png).\n\
-         Not built yet (later issues): MPI scale-out.",
+         MPI scale-out (not part of the demo): build with --features mpi and run `volume` or \
+         `animate` with --mpi under mpirun (README, docs/mpi.md).",
         dir.display()
     );
     Ok(())
