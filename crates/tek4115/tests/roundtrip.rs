@@ -204,6 +204,40 @@ fn decoded(bytes: &[u8]) -> Vec<Command> {
         .collect()
 }
 
+/// `cmds` encoded (plain options) and decoded again, canonical. A command cut short by the
+/// next ESC decodes as `Unknown` with the parameters read so far; re-encoded as the *last*
+/// command of a stream it would be cut short by the end of the stream instead, which the
+/// decoder rightly reports as a truncated stream. So both streams end the same way: a PAGE
+/// (ESC FF) is encoded after the commands and must come back as the last command.
+fn re_encoded_and_decoded(cmds: &[Command]) -> Vec<Command> {
+    let mut with_end = cmds.to_vec();
+    with_end.push(Command::Page);
+    let mut back = canonical(decoded(&encode(&with_end, EncoderOptions::plain())));
+    assert_eq!(back.pop(), Some(Command::Page), "the closing PAGE");
+    back
+}
+
+/// The minimal stream proptest found: SET BACKGROUND COLOR cut short by ESC (an `Unknown`
+/// without parameters), then SET BACKGROUND INDICES cut short by the end of the stream (an
+/// error, dropped). The `Unknown` re-encodes as the last command: without the closing PAGE of
+/// [`re_encoded_and_decoded`] it would decode as a truncated SET BACKGROUND COLOR.
+#[test]
+fn a_command_cut_short_by_esc_round_trips_at_the_end_of_a_stream() {
+    let bytes = [0x1b, b'T', b'B', 0x1b, b'M', b'B'];
+    let cmds = canonical(
+        decode(&bytes)
+            .into_iter()
+            .filter_map(|r| r.ok())
+            .map(|d| d.command)
+            .collect(),
+    );
+    assert!(matches!(&cmds[..], [Command::Unknown { params, .. }] if params.is_empty()));
+    assert_eq!(re_encoded_and_decoded(&cmds), cmds);
+    // Cut short by the end of the stream, the same bytes are an error, not an `Unknown`.
+    let alone = encode(&cmds, EncoderOptions::plain());
+    assert!(decode(&alone).iter().any(|r| r.is_err()));
+}
+
 fn option_sets() -> [EncoderOptions; 3] {
     let mut always = EncoderOptions::compact();
     always.xy_omission = XyOmission::Always;
@@ -275,8 +309,7 @@ proptest! {
         // errors skip bytes up to the next ESC/GS/US/FS, which never changes the mode or the
         // xy registers, so the commands that did decode form a stream of their own
         let cmds = canonical(decode(&bytes).into_iter().filter_map(|r| r.ok()).map(|d| d.command).collect());
-        let again = encode(&cmds, EncoderOptions::plain());
-        prop_assert_eq!(canonical(decoded(&again)), cmds);
+        prop_assert_eq!(re_encoded_and_decoded(&cmds), cmds);
     }
 
     #[test]
