@@ -130,10 +130,11 @@ impl BinGrid {
         let mut fill = grid.start.clone();
         grid.items = vec![Entry::default(); grid.start[cols * rows] as usize];
         for (t, &(c0, r0, c1, r1)) in ranges.iter().enumerate() {
+            // the same rounded copies go into every bin the triangle is listed in
+            let (bounds, nearest) = rounded(&boxes[t], nearest[t]);
             for r in r0..=r1 {
                 for c in c0..=c1 {
                     let slot = &mut fill[r * cols + c];
-                    let (bounds, nearest) = rounded(&boxes[t], nearest[t]);
                     // cols, rows ≤ 2^16, so bin indices fit u16
                     grid.items[*slot as usize] = Entry {
                         triangle: t as u32,
@@ -149,12 +150,8 @@ impl BinGrid {
         grid
     }
 
-    /// One bin holding every triangle (all-pairs testing).
-    pub fn single(boxes: &[Bounds]) -> Self {
-        Self::single_with_nearest_depths(boxes, &vec![f64::INFINITY; boxes.len()])
-    }
-
-    /// [`Self::single`] with each triangle's nearest depth (as [`Self::with_nearest_depths`]).
+    /// One bin holding every triangle (all-pairs testing), with each triangle's nearest depth
+    /// (as [`Self::with_nearest_depths`]).
     pub fn single_with_nearest_depths(boxes: &[Bounds], nearest: &[f64]) -> Self {
         Self {
             origin: (0.0, 0.0),
