@@ -227,60 +227,8 @@ pub struct Renderer {
     run_planes: usize,
 }
 
-/// The streaming binary-counter fold ([`crate::bricks::TreeFold`]) of whole columns arrays at
-/// once: every column takes the same tree (it depends only on the number of runs), so the
-/// levels are shared and each stack entry is one value per column.
-#[derive(Debug, Default)]
-struct ColumnFold {
-    stack: Vec<(u32, Vec<SlabColumn>)>,
-    spare: Vec<Vec<SlabColumn>>,
-}
-
-impl ColumnFold {
-    /// A buffer of `n` columns to fill with the next run.
-    fn buffer(&mut self, n: usize) -> Vec<SlabColumn> {
-        let mut b = self.spare.pop().unwrap_or_default();
-        b.clear();
-        b.resize(n, SlabColumn::IDENTITY);
-        b
-    }
-
-    /// Push the next run of every column (the binary-counter rule of [`crate::bricks`]).
-    fn push(&mut self, run: Vec<SlabColumn>) {
-        let mut level = 0;
-        let mut value = run;
-        while let Some(&(top, _)) = self.stack.last() {
-            if top != level {
-                break;
-            }
-            let Some((_, mut lower)) = self.stack.pop() else {
-                break;
-            };
-            for (a, &b) in lower.iter_mut().zip(&value) {
-                *a = a.then(b);
-            }
-            self.spare.push(std::mem::replace(&mut value, lower));
-            level += 1;
-        }
-        self.stack.push((level, value));
-    }
-
-    /// The folded columns (`n` identities when no run was pushed).
-    fn finish(mut self, n: usize) -> Vec<SlabColumn> {
-        let Some((_, mut acc)) = self.stack.pop() else {
-            return vec![SlabColumn::IDENTITY; n];
-        };
-        while let Some((_, x)) = self.stack.pop() {
-            for (a, &front) in acc.iter_mut().zip(&x) {
-                *a = front.then(*a);
-            }
-        }
-        acc
-    }
-}
-
-/// The streaming binary-counter fold ([`crate::bricks::TreeFold`]) of a view along z, kept
-/// chunk by chunk ([`CHUNK_COLUMNS`] columns) so that a run's end is folded in the same parallel
+/// The streaming binary-counter fold ([`crate::bricks::TreeFold`]) of whole arrays of columns
+/// (a view along z; along y the columns of one plane), kept chunk by chunk ([`CHUNK_COLUMNS`] columns) so that a run's end is folded in the same parallel
 /// task that computed the run's last planes, while the chunk's state is in cache (a separate
 /// pass over whole-plane arrays cost about a third of the kernel's time at 512³).
 ///
@@ -368,7 +316,7 @@ impl ChunkedFold {
     }
 
     /// Fold column `x`'s run `run` into one chunk's slots by `step` (top slots first: the same
-    /// order of [`SlabColumn::then`] as [`ColumnFold::push`]).
+    /// order of [`SlabColumn::then`] as [`crate::bricks::TreeFold::push`]).
     #[inline]
     fn fold_column(slots: &mut [SlabColumn], step: FoldStep, x: usize, run: SlabColumn) {
         let mut value = run;
@@ -378,7 +326,7 @@ impl ChunkedFold {
         slots[step.target * CHUNK_COLUMNS + x] = value;
     }
 
-    /// The folded columns (identities when no run was pushed), as [`ColumnFold::finish`].
+    /// The folded columns (identities when no run was pushed), as [`crate::bricks::TreeFold::finish`].
     fn finish(self, parallel: bool) -> Vec<SlabColumn> {
         let n = self.columns;
         let depth = self.levels.len();
@@ -737,7 +685,9 @@ impl Renderer {
         let floor = self.floor.as_ref();
         let a3 = self.options.readings.return_attenuation;
         let reversed = self.options.view.reversed;
-        let mut fold = ColumnFold::default();
+        let mut fold = ChunkedFold::new(nx, depth_runs(ny, reversed).count());
+        fold.ensure_storage();
+        // The run state starts at the identity; each run's end folds it and resets it.
         let (mut r, mut t, mut b, mut h) = (
             vec![0.0; nx],
             vec![1.0; nx],
@@ -745,10 +695,6 @@ impl Renderer {
             vec![NO_HIT; nx],
         );
         for run in depth_runs(ny, reversed) {
-            r.fill(0.0);
-            t.fill(1.0);
-            b.fill(1.0);
-            h.fill(NO_HIT);
             let mut columns = ColumnState {
                 reflected: &mut r,
                 transmitted: &mut t,
@@ -764,14 +710,18 @@ impl Renderer {
                     step_columns::<false>(optics, floor, step as u32, row, &mut columns);
                 }
             }
-            let mut out = fold.buffer(nx);
-            for (((o, &r), (&t, &b)), &h) in out.iter_mut().zip(&r).zip(t.iter().zip(&b)).zip(&h) {
-                *o = run_column(r, t, b, h);
-            }
-            fold.push(out);
+            let step = fold.next_step();
+            let chunk_len = fold.chunk_len();
+            for_each_chunk_with_slots(
+                false,
+                (&mut r, &mut t, &mut b, &mut h),
+                &mut fold.data,
+                chunk_len,
+                |_, mut columns, slots| end_chunk_run(&mut columns, slots, step),
+            );
         }
         let range = z * nx..(z + 1) * nx;
-        for (c, col) in range.zip(fold.finish(nx)) {
+        for (c, col) in range.zip(fold.finish(false)) {
             (
                 self.reflected[c],
                 self.transmitted[c],
