@@ -156,23 +156,32 @@ pub(super) fn brick_planes(bricks: std::ops::Range<usize>, nz: usize) -> std::op
     (bricks.start * BRICK_EDGE).min(nz)..(bricks.end * BRICK_EDGE).min(nz)
 }
 
-/// What one rank did, sent to rank 0 with its composed strip.
+/// What one rank did, sent to rank 0 with its composed strip (both `volume --mpi` paths; each
+/// fills the counters that apply to it).
 #[derive(Debug, Clone, Copy, Default)]
-struct RankStats {
-    planes_read: u64,
-    nodes: u64,
-    bytes_sent: u64,
-    render_seconds: f64,
-    exchange_seconds: f64,
+pub(super) struct RankStats {
+    /// Planes of the volume this rank read.
+    pub(super) planes_read: u64,
+    /// Fold-tree nodes this rank rendered (axis-aligned views along z).
+    pub(super) nodes: u64,
+    /// Cubes of the serial march in this rank's composed strip (rotated views).
+    pub(super) samples: u64,
+    /// Bytes this rank sent in the exchange.
+    pub(super) bytes_sent: u64,
+    /// Seconds reading and rendering (or marching).
+    pub(super) render_seconds: f64,
+    /// Seconds of the exchange and the strip's composition.
+    pub(super) exchange_seconds: f64,
 }
 
 impl RankStats {
-    const BYTES: usize = 40;
+    /// Bytes of the wire form.
+    pub(super) const BYTES: usize = 48;
 
     fn encode(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.planes_read.to_le_bytes());
-        out.extend_from_slice(&self.nodes.to_le_bytes());
-        out.extend_from_slice(&self.bytes_sent.to_le_bytes());
+        for w in [self.planes_read, self.nodes, self.samples, self.bytes_sent] {
+            out.extend_from_slice(&w.to_le_bytes());
+        }
         out.extend_from_slice(&self.render_seconds.to_le_bytes());
         out.extend_from_slice(&self.exchange_seconds.to_le_bytes());
     }
@@ -186,11 +195,62 @@ impl RankStats {
         Ok(Self {
             planes_read: u64::from_le_bytes(word(0)?),
             nodes: u64::from_le_bytes(word(1)?),
-            bytes_sent: u64::from_le_bytes(word(2)?),
-            render_seconds: f64::from_le_bytes(word(3)?),
-            exchange_seconds: f64::from_le_bytes(word(4)?),
+            samples: u64::from_le_bytes(word(2)?),
+            bytes_sent: u64::from_le_bytes(word(3)?),
+            render_seconds: f64::from_le_bytes(word(4)?),
+            exchange_seconds: f64::from_le_bytes(word(5)?),
         })
     }
+}
+
+/// Everything rank 0 gathers: the ranks' parts joined in rank order, their statistics, the
+/// bytes received and the seconds the gather took.
+pub(super) struct Gathered<T> {
+    pub(super) parts: Vec<T>,
+    pub(super) stats: Vec<RankStats>,
+    pub(super) bytes: u64,
+    pub(super) seconds: f64,
+}
+
+/// Send this rank's statistics and part to rank 0 (`encode` writes the part's wire form;
+/// `decode(bytes, rank)` reads one, checking what it must). Rank 0 gets [`Gathered`]; every other
+/// rank gets None once its message is sent. A malformed part is fatal for the job.
+pub(super) fn gather_on_rank_0<T: Clone>(
+    ranks: &Ranks,
+    stats: RankStats,
+    part: Vec<T>,
+    item_bytes: usize,
+    encode: impl Fn(&[T], &mut Vec<u8>),
+    decode: impl Fn(&[u8], usize) -> anyhow::Result<Vec<T>>,
+) -> Option<Gathered<T>> {
+    let start = Instant::now();
+    if ranks.rank != 0 {
+        let mut message = Vec::with_capacity(RankStats::BYTES + part.len() * item_bytes);
+        stats.encode(&mut message);
+        encode(&part, &mut message);
+        ranks.send(0, tag::GATHER, &message);
+        return None;
+    }
+    let mut gathered = Gathered {
+        parts: part,
+        stats: vec![stats],
+        bytes: 0,
+        seconds: 0.0,
+    };
+    for r in 1..ranks.size {
+        let got = ranks.receive(r, tag::GATHER);
+        gathered.bytes += got.len() as u64;
+        let (s, part) = (|| {
+            let s = RankStats::decode(&got)?;
+            Ok::<_, anyhow::Error>((s, decode(&got[RankStats::BYTES..], r)?))
+        })()
+        .with_context(|| format!("the part of rank {r}"))
+        .unwrap_or_else(|e| ranks.fail(e));
+        gathered.stats.push(s);
+        gathered.parts.extend_from_slice(&part);
+    }
+    gathered.seconds = start.elapsed().as_secs_f64();
+    Some(gathered)
 }
 
 /// The message to a strip's owner: strip `strip` of each of a rank's node values, in node
@@ -350,34 +410,18 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let (part, stats) =
         rank_part(&ranks, source.as_mut(), &options).unwrap_or_else(|e| ranks.fail(e));
-    let gather_start = Instant::now();
-    let mut message = Vec::with_capacity(RankStats::BYTES + part.len() * COLUMN_BYTES);
-    stats.encode(&mut message);
-    encode_columns(&part, &mut message);
-    if ranks.rank != 0 {
-        ranks.send(0, tag::GATHER, &message);
+    let Some(gathered) = gather_on_rank_0(
+        &ranks,
+        stats,
+        part,
+        COLUMN_BYTES,
+        encode_columns,
+        |bytes, _| decode_columns(bytes),
+    ) else {
         return ranks.agree(Ok(()));
-    }
-    drop(message);
-    let mut composed = part;
-    let mut all_stats = vec![stats];
-    let mut gathered = 0u64;
-    for r in 1..ranks.size {
-        let got = ranks.receive(r, tag::GATHER);
-        gathered += got.len() as u64;
-        let got = (|| {
-            let s = RankStats::decode(&got)?;
-            let columns = decode_columns(&got[RankStats::BYTES..])?;
-            Ok::<_, anyhow::Error>((s, columns))
-        })()
-        .with_context(|| format!("the part of rank {r}"))
-        .unwrap_or_else(|e| ranks.fail(e));
-        all_stats.push(got.0);
-        composed.extend_from_slice(&got.1);
-    }
-    let gather_seconds = gather_start.elapsed().as_secs_f64();
+    };
     let written = (|| {
-        let rendering = Renderer::finish_from(dims, &options, &composed)?;
+        let rendering = Renderer::finish_from(dims, &options, &gathered.parts)?;
         let seconds = start.elapsed().as_secs_f64();
         let image = DisplayImage::from_rendering(&rendering);
         let rate = format!(
@@ -394,9 +438,9 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
                 &options,
                 dims,
                 ranks.size,
-                &all_stats,
-                gathered,
-                gather_seconds
+                &gathered.stats,
+                gathered.bytes,
+                gathered.seconds
             )
         );
         volume_cmd::write_picture(&args, &ext, &destination, &image)

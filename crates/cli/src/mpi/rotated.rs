@@ -42,7 +42,8 @@ use volume::source::PlaneSource;
 
 use super::comm::{Ranks, tag};
 use super::composite::{
-    COLUMN_BYTES, PlaneWindow, brick_planes, decode_columns, encode_columns, rank_bricks, strip,
+    COLUMN_BYTES, PlaneWindow, RankStats, brick_planes, decode_columns, encode_columns,
+    gather_on_rank_0, rank_bricks, strip,
 };
 use crate::cmd::volume::{self as volume_cmd, VolumeArgs};
 use crate::cmd::volume_view::MethodArg;
@@ -189,44 +190,6 @@ pub fn compose_strip_rays(
     Ok((rays, samples))
 }
 
-/// What one rank did, sent to rank 0 with its composed strip.
-#[derive(Debug, Clone, Copy, Default)]
-struct RankStats {
-    planes_read: u64,
-    /// Cubes of the serial march in this rank's composed strip.
-    samples: u64,
-    bytes_sent: u64,
-    render_seconds: f64,
-    exchange_seconds: f64,
-}
-
-impl RankStats {
-    const BYTES: usize = 40;
-
-    fn encode(&self, out: &mut Vec<u8>) {
-        out.extend_from_slice(&self.planes_read.to_le_bytes());
-        out.extend_from_slice(&self.samples.to_le_bytes());
-        out.extend_from_slice(&self.bytes_sent.to_le_bytes());
-        out.extend_from_slice(&self.render_seconds.to_le_bytes());
-        out.extend_from_slice(&self.exchange_seconds.to_le_bytes());
-    }
-
-    fn decode(b: &[u8]) -> anyhow::Result<Self> {
-        let word = |i: usize| -> anyhow::Result<[u8; 8]> {
-            b.get(i * 8..i * 8 + 8)
-                .and_then(|w| w.try_into().ok())
-                .context("a rank's statistics are cut short")
-        };
-        Ok(Self {
-            planes_read: u64::from_le_bytes(word(0)?),
-            samples: u64::from_le_bytes(word(1)?),
-            bytes_sent: u64::from_le_bytes(word(2)?),
-            render_seconds: f64::from_le_bytes(word(3)?),
-            exchange_seconds: f64::from_le_bytes(word(4)?),
-        })
-    }
-}
-
 /// This rank's part: its strip of the composed ray results, with its statistics.
 fn rank_part(
     ranks: &Ranks,
@@ -305,39 +268,22 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
     let start = Instant::now();
     let (part, stats) = rank_part(&ranks, source.as_mut(), &options, pixels, descending)
         .unwrap_or_else(|e| ranks.fail(e));
-    let gather_start = Instant::now();
-    let mut message = Vec::with_capacity(RankStats::BYTES + part.len() * RAY_BYTES);
-    stats.encode(&mut message);
-    encode_rays(&part, &mut message);
-    if ranks.rank != 0 {
-        ranks.send(0, tag::GATHER, &message);
-        return ranks.agree(Ok(()));
-    }
-    drop(message);
-    let mut rays = part;
-    let mut all_stats = vec![stats];
-    let mut gathered = 0u64;
-    for r in 1..ranks.size {
-        let got = ranks.receive(r, tag::GATHER);
-        gathered += got.len() as u64;
-        let got = (|| {
-            let s = RankStats::decode(&got)?;
-            let strip_rays = decode_rays(&got[RankStats::BYTES..])?;
+    let Some(gathered) =
+        gather_on_rank_0(&ranks, stats, part, RAY_BYTES, encode_rays, |bytes, r| {
+            let strip_rays = decode_rays(bytes)?;
             if strip_rays.len() != strip(r, ranks.size, pixels).len() {
                 bail!("{} rays for a strip of the wrong size", strip_rays.len());
             }
-            Ok::<_, anyhow::Error>((s, strip_rays))
-        })()
-        .with_context(|| format!("the part of rank {r}"))
-        .unwrap_or_else(|e| ranks.fail(e));
-        all_stats.push(got.0);
-        rays.extend_from_slice(&got.1);
-    }
-    let gather_seconds = gather_start.elapsed().as_secs_f64();
+            Ok(strip_rays)
+        })
+    else {
+        return ranks.agree(Ok(()));
+    };
+    let rays = gathered.parts;
     let written = (|| {
         let rendering = picture_from_ray_results(&rays, dims, &options)?;
         let seconds = start.elapsed().as_secs_f64().max(1e-9);
-        let samples: u64 = all_stats.iter().map(|s| s.samples).sum();
+        let samples: u64 = gathered.stats.iter().map(|s| s.samples).sum();
         let rate = format!(
             "{:.1} M samples/s over {} rays",
             samples as f64 / seconds / 1e6,
@@ -350,7 +296,13 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         );
         eprintln!(
             "{}",
-            mpi_summary(dims, ranks.size, &all_stats, gathered, gather_seconds)
+            mpi_summary(
+                dims,
+                ranks.size,
+                &gathered.stats,
+                gathered.bytes,
+                gathered.seconds
+            )
         );
         volume_cmd::write_picture(&args, &ext, &destination, &image)
     })();
