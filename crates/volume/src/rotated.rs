@@ -410,23 +410,107 @@ struct RayState<S: RunSink = TreeFold> {
     lit_at_hit: f64,
 }
 
-impl ExactContext<'_> {
-    /// The rays of picture rows `first_row …` whose results fill `out` (whole rows), the
-    /// direction closest to i innermost; returns the cubes crossed.
-    fn march_band<const SEPARATE: bool>(&self, first_row: usize, out: &mut [RayResult]) -> u64 {
+impl<S: RunSink> RayState<S> {
+    /// The state before the ray's first cube, its runs going to `fold`.
+    fn new(fold: S) -> Self {
+        Self {
+            fold,
+            run: ColumnSegment::IDENTITY,
+            brick: u64::MAX,
+            hit: f64::INFINITY,
+            lit_at_hit: 0.0,
+        }
+    }
+
+    /// Push the current run (marked as stopped by the solid cube if the ray hit one) and give
+    /// the sink, the hit distance and the light at the hit.
+    fn close(self) -> (S, f64, f64) {
+        let RayState {
+            mut fold,
+            run,
+            brick,
+            hit,
+            lit_at_hit,
+        } = self;
+        if brick != u64::MAX {
+            fold.push_run(SlabColumn {
+                segment: run,
+                hit: hit.is_finite().then_some(0),
+            });
+        }
+        (fold, hit, lit_at_hit)
+    }
+}
+
+impl<'a> ExactContext<'a> {
+    /// The context of rays over `grid` through `data` (planes from `voxel_offset / plane` on),
+    /// light at the eye unless `light` gives T_in per voxel and the phase factor.
+    fn new(
+        grid: &'a ViewGrid,
+        data: &'a [f32],
+        full: Dims,
+        voxel_offset: usize,
+        optics: &'a PathOptics,
+        readings: &ReportReadings,
+        light: Option<(&'a [f32], f64)>,
+    ) -> Self {
+        Self {
+            grid,
+            lattice: Lattice {
+                dims: full,
+                spacing: grid.spacing,
+            },
+            data,
+            voxel_offset,
+            optics,
+            inv_edge: 1.0 / grid.cube_edge,
+            return_attenuation: readings.return_attenuation,
+            obstacle_source: readings.obstacle_light == ObstacleLight::Source,
+            light,
+            // Innermost: the picture direction whose step moves furthest along i (shared lines).
+            rows_inner: grid.u.x.abs() > grid.v.x.abs(),
+        }
+    }
+
+    /// Calls `f(row, col)` for every pixel of a band of `n` pixels (whole picture rows, rows
+    /// relative to the band), in marching order: the direction closest to i innermost.
+    #[inline(always)]
+    fn for_each_in_band(&self, n: usize, mut f: impl FnMut(usize, usize)) {
         let cols = self.grid.cols.max(1);
-        let n_rows = out.len() / cols;
-        let mut samples = 0;
-        for q in 0..out.len() {
+        let n_rows = n / cols;
+        for q in 0..n {
             let (r, c) = if self.rows_inner {
                 (q % n_rows, q / n_rows)
             } else {
                 (q / cols, q % cols)
             };
+            f(r, c);
+        }
+    }
+
+    /// The walk of the ray of pixel (`row`, `col`) through the whole lattice.
+    #[inline(always)]
+    fn cursor(&self, row: usize, col: usize) -> RayCursor {
+        RayCursor::new(
+            &self.lattice,
+            self.grid.ray_origin(row, col),
+            self.grid.w,
+            f64::NEG_INFINITY,
+        )
+    }
+}
+
+impl ExactContext<'_> {
+    /// The rays of picture rows `first_row …` whose results fill `out` (whole rows), the
+    /// direction closest to i innermost; returns the cubes crossed.
+    fn march_band<const SEPARATE: bool>(&self, first_row: usize, out: &mut [RayResult]) -> u64 {
+        let cols = self.grid.cols.max(1);
+        let mut samples = 0;
+        self.for_each_in_band(out.len(), |r, c| {
             let (result, crossed) = self.march_ray::<SEPARATE>(first_row + r, c);
             out[r * cols + c] = result;
             samples += crossed;
-        }
+        });
         samples
     }
 
@@ -434,19 +518,8 @@ impl ExactContext<'_> {
     /// loop (a `SlabColumn`), the runs folded by the binary-counter tree; and the cubes crossed.
     #[inline(always)]
     fn march_ray<const SEPARATE: bool>(&self, row: usize, col: usize) -> (RayResult, u64) {
-        let mut cursor = RayCursor::new(
-            &self.lattice,
-            self.grid.ray_origin(row, col),
-            self.grid.w,
-            f64::NEG_INFINITY,
-        );
-        let mut ray = RayState {
-            fold: TreeFold::new(),
-            run: ColumnSegment::IDENTITY,
-            brick: u64::MAX,
-            hit: f64::INFINITY,
-            lit_at_hit: 0.0,
-        };
+        let mut cursor = self.cursor(row, col);
+        let mut ray = RayState::new(TreeFold::new());
         let mut samples = 0;
         while let Some(x) = cursor.advance() {
             samples += 1;
@@ -509,19 +582,7 @@ impl ExactContext<'_> {
 
     /// The ray's result: its runs folded (the last one up to the solid cube, if any).
     fn finish(&self, ray: RayState) -> RayResult {
-        let RayState {
-            mut fold,
-            run,
-            brick,
-            hit,
-            lit_at_hit,
-        } = ray;
-        if brick != u64::MAX {
-            fold.push(SlabColumn {
-                segment: run,
-                hit: hit.is_finite().then_some(0),
-            });
-        }
+        let (fold, hit, lit_at_hit) = ray.close();
         let column = fold.finish().segment;
         let incident = if self.obstacle_source {
             1.0
@@ -537,19 +598,8 @@ impl ExactContext<'_> {
     /// the eye): the same global cursor as [`Self::march_ray`], crossings outside the slab
     /// skipped without reading data, stopped when the ray leaves the slab or at a solid cube.
     fn march_slab_ray(&self, row: usize, col: usize, planes: &std::ops::Range<usize>) -> SlabRay {
-        let mut cursor = RayCursor::new(
-            &self.lattice,
-            self.grid.ray_origin(row, col),
-            self.grid.w,
-            f64::NEG_INFINITY,
-        );
-        let mut ray = RayState {
-            fold: Vec::new(),
-            run: ColumnSegment::IDENTITY,
-            brick: u64::MAX,
-            hit: f64::INFINITY,
-            lit_at_hit: 0.0,
-        };
+        let mut cursor = self.cursor(row, col);
+        let mut ray = RayState::new(Vec::new());
         // Jump over the slabs in front (no data there) to where the ray enters this one: the
         // same cursor state as stepping there (`RayCursor::skip_to_plane`); a ray that starts
         // inside, runs along the planes or never reaches the slab keeps the plain walk.
@@ -574,21 +624,9 @@ impl ExactContext<'_> {
                 break;
             }
         }
-        let RayState {
-            mut fold,
-            run,
-            brick,
-            hit,
-            ..
-        } = ray;
-        if brick != u64::MAX {
-            fold.push(SlabColumn {
-                segment: run,
-                hit: hit.is_finite().then_some(0),
-            });
-        }
+        let (runs, hit, _) = ray.close();
         SlabRay {
-            runs: fold,
+            runs,
             hit,
             crossings,
         }
@@ -682,35 +720,23 @@ pub fn march_exact_slab(
     let grid = ViewGrid::new(full, &options.view)?;
     let readings = options.readings;
     let optics = PathOptics::new(&readings, 1.0);
-    let context = ExactContext {
-        grid: &grid,
-        lattice: Lattice {
-            dims: full,
-            spacing: grid.spacing,
-        },
-        data: slab.data(),
-        voxel_offset: first_plane * full.plane_len(),
-        optics: &optics,
-        inv_edge: 1.0 / grid.cube_edge,
-        return_attenuation: readings.return_attenuation,
-        obstacle_source: readings.obstacle_light == ObstacleLight::Source,
-        light: None,
-        rows_inner: grid.u.x.abs() > grid.v.x.abs(),
-    };
+    let context = ExactContext::new(
+        &grid,
+        slab.data(),
+        full,
+        first_plane * full.plane_len(),
+        &optics,
+        &readings,
+        None,
+    );
     let planes = first_plane..first_plane + sd.nz;
     let (rows, cols) = (grid.rows, grid.cols);
     let mut rays = vec![SlabRay::MISSED; rows * cols];
     let band_len = (BAND_ROWS * cols).max(1);
     let march = |(b, out): (usize, &mut [SlabRay])| {
-        let n_rows = out.len() / cols.max(1);
-        for q in 0..out.len() {
-            let (r, c) = if context.rows_inner {
-                (q % n_rows, q / n_rows)
-            } else {
-                (q / cols, q % cols)
-            };
+        context.for_each_in_band(out.len(), |r, c| {
             out[r * cols + c] = context.march_slab_ray(b * BAND_ROWS + r, c, &planes);
-        }
+        });
     };
     if options.parallel {
         rays.par_chunks_mut(band_len).enumerate().for_each(march);
@@ -780,13 +806,8 @@ fn march_exact(
 ) -> Result<(Vec<RayResult>, u64, Option<DVec3>), VolumeError> {
     let readings = options.readings;
     let optics = PathOptics::new(&readings, 1.0);
-    let lattice = Lattice {
-        dims: volume.dims(),
-        spacing: grid.spacing,
-    };
     let data = volume.data();
     let (rows, cols) = (grid.rows, grid.cols);
-    let inv_edge = 1.0 / grid.cube_edge;
     let light = match options.light {
         None => None,
         Some(l) => {
@@ -803,21 +824,17 @@ fn march_exact(
             Some((field, phase, toward))
         }
     };
-    let context = ExactContext {
+    let context = ExactContext::new(
         grid,
-        lattice,
         data,
-        voxel_offset: 0,
-        optics: &optics,
-        inv_edge,
-        return_attenuation: readings.return_attenuation,
-        obstacle_source: readings.obstacle_light == ObstacleLight::Source,
-        light: light
+        volume.dims(),
+        0,
+        &optics,
+        &readings,
+        light
             .as_ref()
             .map(|(field, phase, _)| (field.incoming.as_slice(), *phase)),
-        // Innermost: the picture direction whose step moves furthest along i (shared lines).
-        rows_inner: grid.u.x.abs() > grid.v.x.abs(),
-    };
+    );
     let mut rays = vec![RayResult::EMPTY; rows * cols];
     let band_len = (BAND_ROWS * cols).max(1);
     let march = |(b, out): (usize, &mut [RayResult])| -> u64 {
