@@ -596,10 +596,10 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
         x,
         y,
     };
-    if lattice.is_some_and(|l| l <= nodes.len()) {
+    if let Some(size) = lattice.filter(|&l| l <= nodes.len()) {
         // The lattice is no larger than the file: a dense table of first lines (0 = none yet)
         // finds the same first duplicate as the map below, without hashing every node.
-        let mut first_line_at = vec![0usize; lattice.unwrap_or(0)];
+        let mut first_line_at = vec![0usize; size];
         let mut z = vec![f64::NAN; nodes.len()];
         for &(x, y, v, line) in &nodes {
             let (i, j) = index(x, y);

@@ -183,16 +183,12 @@ impl ViewFlags {
     }
 }
 
-/// Read every plane of `source` into memory (rotated rays need random access).
-pub fn load(source: &mut dyn PlaneSource) -> anyhow::Result<Volume> {
-    Ok(Volume::read_from(source)?)
-}
-
 /// Render a rotated / lit view of `source`.
 pub fn render(
     source: &mut dyn PlaneSource,
     options: &RotatedOptions,
 ) -> anyhow::Result<(Rendering, MarchStats)> {
-    let vol = load(source)?;
+    // rotated rays need random access: every plane in memory
+    let vol = Volume::read_from(source)?;
     render_rotated_with_stats(&vol, options).context("rotated view")
 }
