@@ -273,11 +273,12 @@ fn hidden_intervals(
             [p, q].iter().any(|&n| n == seg.a || n == seg.b)
         };
         // the touching edges first, each group in edge order (a stable partition, no sort call)
+        let touching = [touches(0), touches(1), touches(2)];
         let mut edges = [0usize; 3];
         let mut filled = 0;
         for want in [true, false] {
-            for e in 0..3 {
-                if touches(e) == want {
+            for (e, &t) in touching.iter().enumerate() {
+                if t == want {
                     edges[filled] = e;
                     filled += 1;
                 }
