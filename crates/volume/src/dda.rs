@@ -70,9 +70,39 @@ impl Lattice {
     }
 }
 
-/// One ray's walk through the lattice, a crossing at a time ([`Lattice::march`] is a loop over
-/// it). Several cursors stepped in turn let the processor overlap their independent chains of
-/// boundary distances (the rotated renderer marches a few rays at once this way).
+/// Crossings per [`RayCursor::fill`].
+pub const CROSSING_BATCH: usize = 32;
+
+/// A batch of crossings in columns ([`RayCursor::fill`]): the first `len` entries are valid.
+#[derive(Debug, Clone)]
+pub struct CrossingBatch {
+    /// Valid entries.
+    pub len: usize,
+    /// Voxel index of each crossing ([`Crossing::voxel`]).
+    pub voxel: [usize; CROSSING_BATCH],
+    /// The caller's key of each crossing's cell (e.g. its brick).
+    pub key: [u64; CROSSING_BATCH],
+    /// Entry distance ([`Crossing::entry`]).
+    pub entry: [f64; CROSSING_BATCH],
+    /// Length inside the cube ([`Crossing::length`]).
+    pub length: [f64; CROSSING_BATCH],
+}
+
+impl Default for CrossingBatch {
+    fn default() -> Self {
+        Self {
+            len: 0,
+            voxel: [0; CROSSING_BATCH],
+            key: [0; CROSSING_BATCH],
+            entry: [0.0; CROSSING_BATCH],
+            length: [0.0; CROSSING_BATCH],
+        }
+    }
+}
+
+/// One ray's walk through the lattice, a crossing at a time ([`Self::advance`];
+/// [`Lattice::march`] is a loop over it) or a batch at a time ([`Self::fill`], what the rotated
+/// renderer uses; stepping several cursors in turn was measured no faster).
 #[derive(Debug, Clone)]
 pub struct RayCursor {
     cell: [usize; 3],
@@ -232,6 +262,107 @@ impl RayCursor {
         self.next = next;
         self.t = t_face;
         true
+    }
+
+    /// True once the walk has left the box (or stopped at the last cube of an axis).
+    pub fn is_done(&self) -> bool {
+        self.done
+    }
+
+    /// The next crossings of the walk (lengths > 0), up to [`CROSSING_BATCH`] of them, into
+    /// `batch`, each with `key(cell)` (e.g. its brick) beside it: the crossings
+    /// [`Self::advance`] gives one by one, bit for bit, and the cursor left where they leave
+    /// it. Returns how many; fewer than a full batch only when the walk has ended.
+    ///
+    /// Why a batch: stepping a crossing at a time interleaves the step's chain of comparisons
+    /// with whatever the caller does per crossing (a density load that may miss the cache, an
+    /// exponential), and the processor's window holds only a few crossings of that work. Here
+    /// the walk's state lives in locals (registers) for the whole batch; each axis keeps, beside
+    /// its next boundary, the one after it (from the same formula, so the same bits), so a step
+    /// only selects and the formula for the axis just stepped runs off the comparison chain;
+    /// only that one axis's boundary is computed per step (three per step, vectorised by the
+    /// compiler into shuffles, measured slower); and a zero-length crossing (a tie) is written
+    /// and then overwritten instead of branched over. Measured on the 256³ view of the `rotated`
+    /// bench: 7.4 ns per crossing against 17.7 for `advance` (one core, walk alone). The caller
+    /// then loads all densities, evaluates all exponentials and runs its recurrence.
+    #[inline(always)]
+    pub fn fill(&mut self, batch: &mut CrossingBatch, key: impl Fn([usize; 3]) -> u64) -> usize {
+        let mut m = 0;
+        if self.done {
+            batch.len = 0;
+            return 0;
+        }
+        let [mut c0, mut c1, mut c2] = self.cell;
+        let [mut n0, mut n1, mut n2] = self.next;
+        let [s0, s1, s2] = self.step_cell;
+        let [v0, v1, v2] = self.step_voxel;
+        let [e0, e1, e2] = self.end;
+        let (face, spacing, origin, inv) = (self.face, self.spacing, self.origin, self.inv);
+        let boundary = |a: usize, c: usize| {
+            ((c.wrapping_add(face[a]) as i64) as f64 * spacing[a] - origin[a]) * inv[a]
+        };
+        // The leaving distance of the cube after the current one along each axis (for an axis
+        // with d = 0 a value never used: its next stays ∞ and it is never chosen).
+        let mut f0 = boundary(0, c0.wrapping_add(s0));
+        let mut f1 = boundary(1, c1.wrapping_add(s1));
+        let mut f2 = boundary(2, c2.wrapping_add(s2));
+        let step_cell = self.step_cell;
+        let mut voxel = self.voxel;
+        let mut t = self.t;
+        let t_exit = self.t_exit;
+        let mut done = false;
+        while m < CROSSING_BATCH {
+            // The axis whose face comes first (ties: the lower axis), without branches.
+            let low = n1 < n0;
+            let nearer = if low { n1 } else { n0 };
+            let high = n2 < nearer;
+            let nearest = if high { n2 } else { nearer };
+            let t_next = nearest.min(t_exit);
+            let length = t_next - t;
+            batch.voxel[m] = voxel;
+            batch.key[m] = key([c0, c1, c2]);
+            batch.entry[m] = t;
+            batch.length[m] = length;
+            m += (length > 0.0) as usize;
+            if nearest >= t_exit {
+                done = true;
+                break;
+            }
+            t = t_next;
+            let a = if high { 2 } else { low as usize };
+            let (p0, p1, p2) = (a == 0, a == 1, a == 2);
+            let c = if high {
+                c2
+            } else if low {
+                c1
+            } else {
+                c0
+            };
+            let c = c.wrapping_add(step_cell[a]);
+            c0 = if p0 { c } else { c0 };
+            c1 = if p1 { c } else { c1 };
+            c2 = if p2 { c } else { c2 };
+            let ended = c == [e0, e1, e2][a];
+            n0 = if p0 { f0 } else { n0 };
+            n1 = if p1 { f1 } else { n1 };
+            n2 = if p2 { f2 } else { n2 };
+            let after = boundary(a, c.wrapping_add(step_cell[a]));
+            f0 = if p0 { after } else { f0 };
+            f1 = if p1 { after } else { f1 };
+            f2 = if p2 { after } else { f2 };
+            if ended {
+                done = true;
+                break;
+            }
+            voxel = voxel.wrapping_add([v0, v1, v2][a]);
+        }
+        self.cell = [c0, c1, c2];
+        self.next = [n0, n1, n2];
+        self.voxel = voxel;
+        self.t = t;
+        self.done = done;
+        batch.len = m;
+        m
     }
 
     /// The next cube the ray crosses (with a length > 0), or `None` once it has left the box.
@@ -411,6 +542,159 @@ mod tests {
             }
         }
         assert!(skipped > 5_000, "only {skipped} skips exercised");
+    }
+
+    /// `fill` gives, batch after batch, exactly the crossings `advance` gives one by one (bits
+    /// of every distance, voxels, cells through the key), for random rays through random
+    /// lattices: origins on lattice points and planes (distances tie, zero-length crossings),
+    /// directions with zero components and along an axis, anisotropic spacings, both ways
+    /// along every axis; also after a `skip_to_plane` and when `advance` and `fill` alternate.
+    #[test]
+    fn filling_batches_equals_advancing_crossing_by_crossing() {
+        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
+        let mut rand = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        };
+        let key = |c: [usize; 3]| (c[0] as u64) | (c[1] as u64) << 21 | (c[2] as u64) << 42;
+        let mut total = 0usize;
+        let mut ties = 0usize;
+        for case in 0..6000 {
+            let dims = Dims::new(
+                1 + (rand() * 40.0) as usize,
+                1 + (rand() * 40.0) as usize,
+                1 + (rand() * 40.0) as usize,
+            )
+            .unwrap();
+            let spacing = if case % 3 == 0 {
+                DVec3::ONE
+            } else {
+                DVec3::new(0.5 + rand(), 0.5 + rand(), 0.25 + rand())
+            };
+            let lattice = Lattice { dims, spacing };
+            let size = DVec3::new(
+                dims.nx as f64 * spacing.x,
+                dims.ny as f64 * spacing.y,
+                dims.nz as f64 * spacing.z,
+            );
+            let snap = case % 2 == 0;
+            let pick = |r: f64, extent: f64| {
+                let v = -2.0 + (extent + 4.0) * r;
+                if snap { v.round() } else { v }
+            };
+            let origin = DVec3::new(
+                pick(rand(), size.x),
+                pick(rand(), size.y),
+                pick(rand(), size.z),
+            );
+            let component = |r: f64, zero: bool| if zero { 0.0 } else { 2.0 * r - 1.0 };
+            let mut dir = DVec3::new(
+                component(rand(), case % 5 == 1),
+                component(rand(), case % 7 == 2),
+                component(rand(), case % 11 == 3),
+            );
+            match case % 13 {
+                4 => dir = DVec3::new(1.0, -1.0, 1.0),
+                5 => dir = DVec3::new(0.0, 0.0, -1.0),
+                6 => dir = DVec3::new(0.0, 1.0, 0.0),
+                _ => {}
+            }
+            if dir == DVec3::ZERO {
+                dir = DVec3::X;
+            }
+            let start = RayCursor::new(&lattice, origin, dir, f64::NEG_INFINITY);
+            let mut reference = Vec::new();
+            let mut walked = start.clone();
+            while let Some(x) = walked.advance() {
+                reference.push(x);
+            }
+            // Whole walk in batches.
+            let mut batched = Vec::new();
+            let mut filled = start.clone();
+            let mut batch = CrossingBatch::default();
+            loop {
+                let n = filled.fill(&mut batch, key);
+                assert_eq!(n, batch.len);
+                for i in 0..n {
+                    batched.push((
+                        batch.voxel[i],
+                        batch.key[i],
+                        batch.entry[i],
+                        batch.length[i],
+                    ));
+                }
+                if n < CROSSING_BATCH {
+                    assert!(filled.is_done(), "case {case}: a short batch ends the walk");
+                    break;
+                }
+            }
+            assert!(filled.is_done() && filled.advance().is_none());
+            assert_eq!(batched.len(), reference.len(), "case {case}");
+            for (i, (b, r)) in batched.iter().zip(&reference).enumerate() {
+                assert_eq!(b.0, r.voxel, "case {case} crossing {i}");
+                assert_eq!(b.1, key(r.cell), "case {case} crossing {i}");
+                assert_eq!(b.2.to_bits(), r.entry.to_bits(), "case {case} crossing {i}");
+                assert_eq!(
+                    b.3.to_bits(),
+                    r.length.to_bits(),
+                    "case {case} crossing {i}"
+                );
+            }
+            total += reference.len();
+            ties += usize::from(snap);
+            // Alternating: a few single steps, then a batch, and so on.
+            let mut mixed = start.clone();
+            let mut got = Vec::new();
+            'mixed: loop {
+                for _ in 0..(case % 3) {
+                    match mixed.advance() {
+                        Some(x) => got.push((x.voxel, x.entry.to_bits(), x.length.to_bits())),
+                        None => break 'mixed,
+                    }
+                }
+                let n = mixed.fill(&mut batch, key);
+                for i in 0..n {
+                    got.push((
+                        batch.voxel[i],
+                        batch.entry[i].to_bits(),
+                        batch.length[i].to_bits(),
+                    ));
+                }
+                if mixed.is_done() {
+                    break;
+                }
+            }
+            let want: Vec<_> = reference
+                .iter()
+                .map(|x| (x.voxel, x.entry.to_bits(), x.length.to_bits()))
+                .collect();
+            assert_eq!(got, want, "case {case}: advance and fill alternating");
+            // After a jump to a plane.
+            let k = (rand() * dims.nz as f64) as usize;
+            let mut jumped = start.clone();
+            if jumped.skip_to_plane(&lattice, k) {
+                let mut stepped = jumped.clone();
+                let mut want = Vec::new();
+                while let Some(x) = stepped.advance() {
+                    want.push((x.voxel, x.entry.to_bits(), x.length.to_bits()));
+                }
+                let mut got = Vec::new();
+                while jumped.fill(&mut batch, key) > 0 {
+                    for i in 0..batch.len {
+                        got.push((
+                            batch.voxel[i],
+                            batch.entry[i].to_bits(),
+                            batch.length[i].to_bits(),
+                        ));
+                    }
+                }
+                assert_eq!(got, want, "case {case}: after skip_to_plane({k})");
+            }
+        }
+        assert!(total > 50_000, "only {total} crossings compared");
+        assert!(ties > 2_000);
     }
 
     const CHORD_TOLERANCE: f64 = 1e-12;

@@ -43,7 +43,11 @@
 //! ## Speed
 //! Rays are marched in bands of 16 picture rows (bands in parallel), with the picture
 //! direction that moves furthest along i innermost so neighbouring rays share cache lines. The
-//! DDA ([`crate::dda::RayCursor`]) has no branch on the ray's direction.
+//! DDA ([`crate::dda::RayCursor`]) has no branch on the ray's direction and walks
+//! [`crate::dda::CROSSING_BATCH`] crossings at a time ([`RayCursor::fill`]); per batch the
+//! densities are loaded in one loop, the exponentials of the default case (light at the eye, no
+//! A3) evaluated in another, and the report's loop runs over the batch with the run in
+//! registers: the same operations on the same values as crossing by crossing, so the same bits.
 //!
 //! ## Separate light (case 2)
 //! With a light direction L, each crossed cube scatters toward the eye
@@ -59,7 +63,7 @@
 //! Ch. 3–4 render with option A3 (`return_attenuation`) to the f32 rounding of T_in.
 
 use crate::bricks::{BRICK_EDGE, TreeFold};
-use crate::dda::{Crossing, Lattice, RayCursor};
+use crate::dda::{CROSSING_BATCH, Crossing, CrossingBatch, Lattice, RayCursor};
 use crate::error::VolumeError;
 use crate::fast_exp::ExpTable;
 use crate::lighting::LightField;
@@ -221,6 +225,20 @@ impl PathOptics {
         (r, back)
     }
 
+    /// 2·N·ℓ·ln(1−α) for a cube holding `planes` = [`Self::planes`] planes crossed over `length`
+    /// cube edges: the argument of the exponential in [`Self::path`]'s R off ℓ = 1, the same
+    /// operations in the same order.
+    #[inline(always)]
+    fn exp_argument(&self, planes: f64, length: f64) -> f64 {
+        2.0 * (planes * length * self.log_keep)
+    }
+
+    /// R(N·ℓ) from [`Self::exp_argument`] off ℓ = 1: bit for bit [`Self::path`]'s R there.
+    #[inline(always)]
+    fn reflectance_of_argument(&self, x: f64) -> f64 {
+        self.exp.exp_m1(x) * self.minus_inv_denominator
+    }
+
     /// (1−α)^{N·ℓ} for a path of `length` cube edges.
     #[inline]
     pub fn back_over(&self, d: f32, length: f64) -> f64 {
@@ -348,15 +366,42 @@ pub fn render_rotated_with_stats(
 
 /// Rays marched together by one task: a band of this many picture rows. Rays next to each other
 /// along the picture direction closest to the lattice's i axis (contiguous memory) share most of
-/// their cache lines, so a band is marched with that direction innermost (measured at 256³,
-/// bench `rotated`: 16 rows beat 4 and 64).
-const BAND_ROWS: usize = 64;
+/// their cache lines, so a band is marched with that direction innermost. 16 rows: at 256³
+/// (bench `rotated`) 64-row bands left one of two cores idle at the end (≈ 7 bands for two
+/// workers: 80 M samples/s against 94 M with 16 rows; 8, 24 and 32 rows within noise of 16).
+const BAND_ROWS: usize = 16;
 
 /// The brick of a cube (common rule: fixed 64³ bricks), packed into one integer.
 #[inline(always)]
 fn brick_of(cell: [usize; 3]) -> u64 {
     let e = BRICK_EDGE;
     (cell[0] / e) as u64 | ((cell[1] / e) as u64) << 21 | ((cell[2] / e) as u64) << 42
+}
+
+/// A crossing with its brick ([`brick_of`]) in place of its cell.
+#[derive(Debug, Clone, Copy)]
+struct KeyedCrossing {
+    voxel: usize,
+    brick: u64,
+    entry: f64,
+    length: f64,
+}
+
+trait BatchCrossings {
+    fn crossing(&self, i: usize) -> KeyedCrossing;
+}
+
+impl BatchCrossings for CrossingBatch {
+    /// Crossing `i` of the batch, keyed by [`brick_of`].
+    #[inline(always)]
+    fn crossing(&self, i: usize) -> KeyedCrossing {
+        KeyedCrossing {
+            voxel: self.voxel[i],
+            brick: self.key[i],
+            entry: self.entry[i],
+            length: self.length[i],
+        }
+    }
 }
 
 /// What every ray of an `exact` render shares.
@@ -521,20 +566,126 @@ impl ExactContext<'_> {
         let mut cursor = self.cursor(row, col);
         let mut ray = RayState::new(TreeFold::new());
         let mut samples = 0;
-        while let Some(x) = cursor.advance() {
-            samples += 1;
-            if !self.shade::<SEPARATE, _>(&mut ray, x) {
-                break;
+        if !SEPARATE && !self.return_attenuation {
+            self.march_eye_lit(&mut cursor, &mut ray, &mut samples);
+        } else {
+            let mut batch = CrossingBatch::default();
+            let mut densities = [0f32; CROSSING_BATCH];
+            'ray: while cursor.fill(&mut batch, brick_of) > 0 {
+                let n = batch.len;
+                self.load_densities(&batch, &mut densities);
+                for (i, &d) in densities[..n].iter().enumerate() {
+                    samples += 1;
+                    if !self.shade_density::<SEPARATE, _>(&mut ray, batch.crossing(i), d) {
+                        break 'ray;
+                    }
+                }
             }
         }
         (self.finish(ray), samples)
+    }
+
+    /// The densities of a batch's crossings, in a loop of their own: the loads do not wait
+    /// on one another, so cache misses overlap.
+    #[inline(always)]
+    fn load_densities(&self, batch: &CrossingBatch, densities: &mut [f32; CROSSING_BATCH]) {
+        let n = batch.len;
+        for (d, &v) in densities[..n].iter_mut().zip(&batch.voxel[..n]) {
+            *d = self.data[v - self.voxel_offset];
+        }
+    }
+
+    /// [`Self::march_ray`] with the light at the eye and without A3 (the default), a batch at
+    /// a time: the batch's crossings from [`RayCursor::fill`], then its densities, then the
+    /// exponentials of all its off-table cubes in one loop (independent, so they overlap and
+    /// vectorise instead of each waiting behind the previous cube's), then the report's loop
+    /// over the batch with those R, the run's state in registers. The same operations on the
+    /// same values as [`Self::shade`] cube by cube, so the same bits (a ray that stops at a
+    /// solid cube has walked the rest of its batch, unread). Measured against issuing the next
+    /// batch's loads before this batch's exponentials (software pipelining): no faster.
+    #[inline(always)]
+    fn march_eye_lit(&self, cursor: &mut RayCursor, ray: &mut RayState, samples: &mut u64) {
+        let mut batch = CrossingBatch::default();
+        let mut densities = [0f32; CROSSING_BATCH];
+        let mut planes = [0f64; CROSSING_BATCH];
+        let mut reflect = [0f64; CROSSING_BATCH];
+        // The run and its brick in locals (registers) for the whole ray, back in `ray` at the end.
+        let mut run = ray.run;
+        let mut brick = ray.brick;
+        'ray: while cursor.fill(&mut batch, brick_of) > 0 {
+            let n = batch.len;
+            self.load_densities(&batch, &mut densities);
+            for i in 0..n {
+                planes[i] = self.optics.planes(densities[i]);
+                reflect[i] = self
+                    .optics
+                    .exp_argument(planes[i], batch.length[i] * self.inv_edge);
+            }
+            // All slots (those past n hold stale values and are not read): a fixed trip count
+            // vectorises.
+            for r in reflect.iter_mut() {
+                *r = self.optics.reflectance_of_argument(*r);
+            }
+            for i in 0..n {
+                *samples += 1;
+                let b = batch.key[i];
+                if b != brick {
+                    if brick != u64::MAX {
+                        ray.fold.push_run(SlabColumn {
+                            segment: run,
+                            hit: None,
+                        });
+                    }
+                    run = ColumnSegment::IDENTITY;
+                    brick = b;
+                }
+                let d = densities[i];
+                if d == f32::INFINITY {
+                    ray.hit = batch.entry[i];
+                    break 'ray;
+                }
+                if planes[i] == 0.0 {
+                    continue;
+                }
+                let length = batch.length[i] * self.inv_edge;
+                // ℓ = 1 takes the report's table, as in `PathOptics::path`.
+                let r = if length == 1.0 {
+                    self.optics.optics.reflectance(d)
+                } else {
+                    reflect[i]
+                };
+                let ir = r * run.transmitted;
+                run.reflected += ir * run.returned;
+                run.transmitted -= ir;
+            }
+        }
+        ray.run = run;
+        ray.brick = brick;
     }
 
     /// One crossed cube: a new run when it enters a new brick, the report's loop step (or the
     /// single-scattering step under a separate light); false at a solid cube.
     #[inline(always)]
     fn shade<const SEPARATE: bool, S: RunSink>(&self, ray: &mut RayState<S>, x: Crossing) -> bool {
-        let b = brick_of(x.cell);
+        let d = self.data[x.voxel - self.voxel_offset];
+        let x = KeyedCrossing {
+            voxel: x.voxel,
+            brick: brick_of(x.cell),
+            entry: x.entry,
+            length: x.length,
+        };
+        self.shade_density::<SEPARATE, S>(ray, x, d)
+    }
+
+    /// [`Self::shade`] with the cube's brick and density at hand.
+    #[inline(always)]
+    fn shade_density<const SEPARATE: bool, S: RunSink>(
+        &self,
+        ray: &mut RayState<S>,
+        x: KeyedCrossing,
+        d: f32,
+    ) -> bool {
+        let b = x.brick;
         if b != ray.brick {
             if ray.brick != u64::MAX {
                 ray.fold.push_run(SlabColumn {
@@ -545,7 +696,6 @@ impl ExactContext<'_> {
             ray.run = ColumnSegment::IDENTITY;
             ray.brick = b;
         }
-        let d = self.data[x.voxel - self.voxel_offset];
         if d == f32::INFINITY {
             ray.hit = x.entry;
             if let (true, Some((field, _))) = (SEPARATE, self.light) {
