@@ -427,6 +427,25 @@ mod tests {
         v
     }
 
+    /// Uniform numbers in [0, 1) from a xorshift generator (deterministic test inputs).
+    fn uniform(mut seed: u64) -> impl FnMut() -> f64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            (seed >> 11) as f64 / (1u64 << 53) as f64
+        }
+    }
+
+    /// Unit spacing every third case, else a random anisotropic one.
+    fn test_spacing(case: usize, rand: &mut impl FnMut() -> f64) -> DVec3 {
+        if case.is_multiple_of(3) {
+            DVec3::ONE
+        } else {
+            DVec3::new(0.5 + rand(), 0.5 + rand(), 0.25 + rand())
+        }
+    }
+
     fn cube(n: usize) -> Lattice {
         Lattice {
             dims: Dims::new(n, n, n).unwrap(),
@@ -442,13 +461,7 @@ mod tests {
     /// cursors give the same crossings.
     #[test]
     fn skipping_to_a_plane_equals_advancing_crossing_by_crossing() {
-        let mut seed = 0x2545_F491_4F6C_DD1Du64;
-        let mut rand = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rand = uniform(0x2545_F491_4F6C_DD1D);
         let mut skipped = 0;
         for case in 0..8000 {
             let dims = Dims::new(
@@ -457,11 +470,7 @@ mod tests {
                 2 + (rand() * 30.0) as usize,
             )
             .unwrap();
-            let spacing = if case % 3 == 0 {
-                DVec3::ONE
-            } else {
-                DVec3::new(0.5 + rand(), 0.5 + rand(), 0.25 + rand())
-            };
+            let spacing = test_spacing(case, &mut rand);
             let lattice = Lattice { dims, spacing };
             let pick = |r: f64, extent: f64, snap: bool| {
                 let v = -1.0 + (extent + 2.0) * r;
@@ -551,13 +560,7 @@ mod tests {
     /// along every axis; also after a `skip_to_plane` and when `advance` and `fill` alternate.
     #[test]
     fn filling_batches_equals_advancing_crossing_by_crossing() {
-        let mut seed = 0x9E37_79B9_7F4A_7C15u64;
-        let mut rand = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            (seed >> 11) as f64 / (1u64 << 53) as f64
-        };
+        let mut rand = uniform(0x9E37_79B9_7F4A_7C15);
         let key = |c: [usize; 3]| (c[0] as u64) | (c[1] as u64) << 21 | (c[2] as u64) << 42;
         let mut total = 0usize;
         let mut ties = 0usize;
@@ -568,11 +571,7 @@ mod tests {
                 1 + (rand() * 40.0) as usize,
             )
             .unwrap();
-            let spacing = if case % 3 == 0 {
-                DVec3::ONE
-            } else {
-                DVec3::new(0.5 + rand(), 0.5 + rand(), 0.25 + rand())
-            };
+            let spacing = test_spacing(case, &mut rand);
             let lattice = Lattice { dims, spacing };
             let size = DVec3::new(
                 dims.nx as f64 * spacing.x,
