@@ -286,7 +286,12 @@ impl RayCursor {
     /// bench: 7.4 ns per crossing against 17.7 for `advance` (one core, walk alone). The caller
     /// then loads all densities, evaluates all exponentials and runs its recurrence.
     #[inline(always)]
-    pub fn fill(&mut self, batch: &mut CrossingBatch, key: impl Fn([usize; 3]) -> u64) -> usize {
+    pub fn fill(
+        &mut self,
+        batch: &mut CrossingBatch,
+        key: impl Fn([usize; 3]) -> u64,
+        touch: impl Fn(usize),
+    ) -> usize {
         let mut m = 0;
         if self.done {
             batch.len = 0;
@@ -320,6 +325,7 @@ impl RayCursor {
             let t_next = nearest.min(t_exit);
             let length = t_next - t;
             batch.voxel[m] = voxel;
+            touch(voxel);
             batch.key[m] = key([c0, c1, c2]);
             batch.entry[m] = t;
             batch.length[m] = length;
@@ -614,7 +620,7 @@ mod tests {
             let mut filled = start.clone();
             let mut batch = CrossingBatch::default();
             loop {
-                let n = filled.fill(&mut batch, key);
+                let n = filled.fill(&mut batch, key, |_| ());
                 assert_eq!(n, batch.len);
                 for i in 0..n {
                     batched.push((
@@ -653,7 +659,7 @@ mod tests {
                         None => break 'mixed,
                     }
                 }
-                let n = mixed.fill(&mut batch, key);
+                let n = mixed.fill(&mut batch, key, |_| ());
                 for i in 0..n {
                     got.push((
                         batch.voxel[i],
@@ -680,7 +686,7 @@ mod tests {
                     want.push((x.voxel, x.entry.to_bits(), x.length.to_bits()));
                 }
                 let mut got = Vec::new();
-                while jumped.fill(&mut batch, key) > 0 {
+                while jumped.fill(&mut batch, key, |_| ()) > 0 {
                     for i in 0..batch.len {
                         got.push((
                             batch.voxel[i],

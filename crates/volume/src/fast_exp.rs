@@ -43,6 +43,9 @@ const STEPS_BY_LN2: f64 = STEPS as f64 * std::f64::consts::LOG2_E;
 /// then sits in the low mantissa bits.
 const ROUND_MAGIC: f64 = 6_755_399_441_055_744.0;
 
+/// Offset added to k so that the octave index is found by a logical shift (k ≥ −73 > −BIAS).
+const K_BIAS: usize = 128;
+
 /// e^x − 1 and e^x for x ≤ 0 by table-driven range reduction (module docs); 512 bytes.
 #[derive(Debug, Clone)]
 pub struct ExpTable {
@@ -87,10 +90,13 @@ impl ExpTable {
         let low = 0.5 + r * (1.0 / 6.0);
         let high = (1.0 / 24.0 + r * (1.0 / 120.0)) + r2 * (1.0 / 720.0);
         let em1 = r + r2 * (low + r2 * high);
-        let k = (m + (STEPS / 2) as i64) >> 5;
-        let j = (m - k * STEPS as i64 + (STEPS / 2) as i64) as usize & (STEPS - 1);
-        // k ∈ [−73, 0]: 2ᵏ from its exponent bits (normal range).
-        let two_k = f64::from_bits(((1023 + k) as u64) << 52);
+        // m + 16 = 32k + j with j ∈ [0, 31]: j from the low bits (two's complement), k by a
+        // logical shift of m + 16 + 32·BIAS ≥ 0 (m ≥ −32·73 − 16 after the clamp), so every
+        // step has a packed SSE2 form (SSE2 has no 64-bit arithmetic shift).
+        let biased = (m + (STEPS / 2) as i64 + (STEPS * K_BIAS) as i64) as u64;
+        let j = biased as usize & (STEPS - 1);
+        // k ∈ [−73, 0]: 2ᵏ from its exponent bits (normal range): 1023 + k = biased/32 − BIAS + 1023.
+        let two_k = f64::from_bits(((biased >> 5) + (1023 - K_BIAS) as u64) << 52);
         (two_k, self.scale[j], self.scale_m1[j], em1)
     }
 

@@ -571,7 +571,7 @@ impl ExactContext<'_> {
         } else {
             let mut batch = CrossingBatch::default();
             let mut densities = [0f32; CROSSING_BATCH];
-            'ray: while cursor.fill(&mut batch, brick_of) > 0 {
+            'ray: while cursor.fill(&mut batch, brick_of, |v| self.prefetch(v)) > 0 {
                 let n = batch.len;
                 self.load_densities(&batch, &mut densities);
                 for (i, &d) in densities[..n].iter().enumerate() {
@@ -583,6 +583,19 @@ impl ExactContext<'_> {
             }
         }
         (self.finish(ray), samples)
+    }
+
+    /// Hint the cache line of voxel `v`'s density into the caches (x86-64: `prefetcht0`, a
+    /// safe wrapper; elsewhere nothing): the walk names each voxel a few hundred cycles before
+    /// its load, and a prefetch, unlike a load, does not hold up the instructions behind it.
+    #[inline(always)]
+    fn prefetch(&self, v: usize) {
+        #[cfg(target_arch = "x86_64")]
+        if let Some(d) = self.data.get(v.wrapping_sub(self.voxel_offset)) {
+            safe_arch::prefetch_t0(d);
+        }
+        #[cfg(not(target_arch = "x86_64"))]
+        let _ = v;
     }
 
     /// The densities of a batch's crossings, in a loop of their own: the loads do not wait
@@ -612,7 +625,7 @@ impl ExactContext<'_> {
         // The run and its brick in locals (registers) for the whole ray, back in `ray` at the end.
         let mut run = ray.run;
         let mut brick = ray.brick;
-        'ray: while cursor.fill(&mut batch, brick_of) > 0 {
+        'ray: while cursor.fill(&mut batch, brick_of, |v| self.prefetch(v)) > 0 {
             let n = batch.len;
             self.load_densities(&batch, &mut densities);
             for i in 0..n {
