@@ -48,6 +48,9 @@
 //! densities are loaded in one loop, the exponentials of the default case (light at the eye, no
 //! A3) evaluated in another, and the report's loop runs over the batch with the run in
 //! registers: the same operations on the same values as crossing by crossing, so the same bits.
+//! The walk prefetches each crossed voxel's cache line (a safe wrapper of `prefetcht0`), and
+//! each band's march is dispatched at run time to the widest vector unit ([`pulp`]: AVX2 on
+//! x86-64 when present, the same bits as SSE2 — test `every_vector_unit_marches_the_same_bits`).
 //!
 //! ## Separate light (case 2)
 //! With a light direction L, each crossed cube scatters toward the eye
@@ -404,6 +407,28 @@ impl BatchCrossings for CrossingBatch {
     }
 }
 
+/// One band of an `exact` render, for [`pulp::Arch::dispatch`]: the march compiled for the
+/// widest vector unit found at run time (AVX2 and FMA on x86-64 when present; Rust never fuses
+/// a multiply and an add on its own, so the same bits on every unit).
+struct BandMarch<'c, 'a> {
+    context: &'c ExactContext<'a>,
+    first_row: usize,
+    out: &'c mut [RayResult],
+}
+
+impl pulp::WithSimd for BandMarch<'_, '_> {
+    type Output = u64;
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> u64 {
+        if self.context.light.is_some() {
+            self.context.march_band::<true>(self.first_row, self.out)
+        } else {
+            self.context.march_band::<false>(self.first_row, self.out)
+        }
+    }
+}
+
 /// What every ray of an `exact` render shares.
 struct ExactContext<'a> {
     grid: &'a ViewGrid,
@@ -521,15 +546,21 @@ impl<'a> ExactContext<'a> {
     /// relative to the band), in marching order: the direction closest to i innermost.
     #[inline(always)]
     fn for_each_in_band(&self, n: usize, mut f: impl FnMut(usize, usize)) {
-        let cols = self.grid.cols.max(1);
-        let n_rows = n / cols;
         for q in 0..n {
-            let (r, c) = if self.rows_inner {
-                (q % n_rows, q / n_rows)
-            } else {
-                (q / cols, q % cols)
-            };
+            let (r, c) = self.band_pixel(n, q);
             f(r, c);
+        }
+    }
+
+    /// Pixel `q` (row relative to the band, column) of a band of `n` pixels in marching order.
+    #[inline(always)]
+    fn band_pixel(&self, n: usize, q: usize) -> (usize, usize) {
+        let cols = self.grid.cols.max(1);
+        if self.rows_inner {
+            let n_rows = n / cols;
+            (q % n_rows, q / n_rows)
+        } else {
+            (q / cols, q % cols)
         }
     }
 
@@ -548,14 +579,19 @@ impl<'a> ExactContext<'a> {
 impl ExactContext<'_> {
     /// The rays of picture rows `first_row …` whose results fill `out` (whole rows), the
     /// direction closest to i innermost; returns the cubes crossed.
+    #[inline(always)]
     fn march_band<const SEPARATE: bool>(&self, first_row: usize, out: &mut [RayResult]) -> u64 {
         let cols = self.grid.cols.max(1);
         let mut samples = 0;
-        self.for_each_in_band(out.len(), |r, c| {
+        // A plain loop (no closure), so that the whole march inlines into the vector-unit
+        // dispatch of `BandMarch`.
+        let n = out.len();
+        for q in 0..n {
+            let (r, c) = self.band_pixel(n, q);
             let (result, crossed) = self.march_ray::<SEPARATE>(first_row + r, c);
             out[r * cols + c] = result;
             samples += crossed;
-        });
+        }
         samples
     }
 
@@ -967,6 +1003,16 @@ fn march_exact(
     grid: &ViewGrid,
     options: &RotatedOptions,
 ) -> Result<(Vec<RayResult>, u64, Option<DVec3>), VolumeError> {
+    march_exact_on(pulp::Arch::new(), volume, grid, options)
+}
+
+/// [`march_exact`] on the vector unit `arch` (the tests compare every unit with the scalar one).
+fn march_exact_on(
+    arch: pulp::Arch,
+    volume: &Volume,
+    grid: &ViewGrid,
+    options: &RotatedOptions,
+) -> Result<(Vec<RayResult>, u64, Option<DVec3>), VolumeError> {
     let readings = options.readings;
     let optics = PathOptics::new(&readings, 1.0);
     let data = volume.data();
@@ -1001,11 +1047,11 @@ fn march_exact(
     let mut rays = vec![RayResult::EMPTY; rows * cols];
     let band_len = (BAND_ROWS * cols).max(1);
     let march = |(b, out): (usize, &mut [RayResult])| -> u64 {
-        if context.light.is_some() {
-            context.march_band::<true>(b * BAND_ROWS, out)
-        } else {
-            context.march_band::<false>(b * BAND_ROWS, out)
-        }
+        arch.dispatch(BandMarch {
+            context: &context,
+            first_row: b * BAND_ROWS,
+            out,
+        })
     };
     let samples: u64 = if options.parallel {
         rays.par_chunks_mut(band_len).enumerate().map(march).sum()
@@ -1273,6 +1319,65 @@ mod tests {
                     "yaw {yaw} pitch {pitch} m {m} parallel {parallel}"
                 );
             }
+        }
+    }
+
+    /// The march dispatched to the widest vector unit found (AVX2 and FMA on this machine)
+    /// gives the scalar unit's ray results bit for bit: light at the eye and a separate light,
+    /// a view off every axis, smoke of every plane count, a solid block.
+    #[test]
+    fn every_vector_unit_marches_the_same_bits() {
+        let n = 24;
+        let dims = Dims::new(n, n - 3, n + 5).unwrap();
+        let data: Vec<f32> = (0..dims.len())
+            .map(|idx| {
+                let (i, j, k) = (
+                    idx % dims.nx,
+                    idx / dims.nx % dims.ny,
+                    idx / dims.plane_len(),
+                );
+                if (9..14).contains(&i) && (8..12).contains(&j) && (10..16).contains(&k) {
+                    f32::INFINITY
+                } else {
+                    ((idx as u64).wrapping_mul(0x9E37_79B9_7F4A_7C15) >> 59) as f32 * 0.65
+                }
+            })
+            .collect();
+        let volume = Volume::new(dims, data).unwrap();
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            assert!(matches!(pulp::Arch::new(), pulp::Arch::V3(_)));
+        }
+        for light in [
+            None,
+            Some(Light {
+                toward: DVec3::new(1.0, 0.3, -0.2),
+                phase: PhaseFunction::HenyeyGreenstein { g: 0.4 },
+            }),
+        ] {
+            let options = RotatedOptions {
+                view: ViewSetup {
+                    rotation: crate::view::Rotation {
+                        yaw: 31.0,
+                        pitch: -17.0,
+                        roll: 5.0,
+                    },
+                    ..Default::default()
+                },
+                light,
+                ..Default::default()
+            };
+            let grid = ViewGrid::new(dims, &options.view).unwrap();
+            let (fast, fast_samples, _) =
+                march_exact_on(pulp::Arch::new(), &volume, &grid, &options).unwrap();
+            let (scalar, scalar_samples, _) =
+                march_exact_on(pulp::Arch::Scalar, &volume, &grid, &options).unwrap();
+            assert_eq!(fast_samples, scalar_samples);
+            assert!(fast_samples > 10_000);
+            let bits = |r: &RayResult| [r.reflected, r.hit, r.surface_light].map(f64::to_bits);
+            assert!(fast.iter().map(bits).eq(scalar.iter().map(bits)));
+            assert!(fast.iter().any(|r| r.hit.is_finite()));
         }
     }
 
