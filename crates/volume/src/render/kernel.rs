@@ -214,7 +214,7 @@ impl FloorKernel {
 
     /// True when no cube of the block holds a plane (N = 0 and no obstacle): a cheaper test
     /// than [`Self::plane_counts`], for empty smoke.
-    #[inline]
+    #[inline(always)]
     fn is_clear(&self, block: &[f32]) -> bool {
         match self.scale_f32 {
             Some(1.0) => block.iter().fold(true, |clear, &d| clear & (d < 1.0)),
@@ -227,7 +227,7 @@ impl FloorKernel {
 
     /// Table indices of a block (see [`plane_counts_f32`]): (cubes with N > 0 if `COUNT`, else
     /// a value that is 0 exactly when there are none; any obstacle).
-    #[inline]
+    #[inline(always)]
     fn plane_counts<const SLOTS: usize, const COUNT: bool>(
         &self,
         block: &[f32],
@@ -246,6 +246,9 @@ impl FloorKernel {
     /// are computed first; if none of them holds an obstacle, each column then takes those
     /// planes' updates one after the other in registers, in depth order (the same operations
     /// in the same order as plane by plane, so the same bits), else plane by plane.
+    ///
+    /// Dispatched at run time to the widest vector unit ([`pulp`]: AVX2 + FMA on x86-64 when
+    /// present); Rust never fuses a multiply and an add, so every unit gives the same bits.
     pub(super) fn step_planes(
         &self,
         depth0: u32,
@@ -253,12 +256,29 @@ impl FloorKernel {
         start: usize,
         columns: ColumnRun<'_>,
     ) {
-        match &self.table {
-            PaddedTable::Small(t) => self.step_planes_with(t, depth0, planes, start, columns),
-            PaddedTable::Large(t) => self.step_planes_with(t, depth0, planes, start, columns),
-        }
+        self.step_planes_on(pulp::Arch::new(), depth0, planes, start, columns);
     }
 
+    /// [`Self::step_planes`] on the vector unit `arch` (the tests compare every unit with the
+    /// scalar one).
+    pub(super) fn step_planes_on(
+        &self,
+        arch: pulp::Arch,
+        depth0: u32,
+        planes: &[&[f32]],
+        start: usize,
+        columns: ColumnRun<'_>,
+    ) {
+        arch.dispatch(StepPlanes {
+            kernel: self,
+            depth0,
+            planes,
+            start,
+            columns,
+        });
+    }
+
+    #[inline(always)]
     fn step_planes_with<const SLOTS: usize>(
         &self,
         table: &[f64; SLOTS],
@@ -334,6 +354,35 @@ impl FloorKernel {
     }
 }
 
+/// [`FloorKernel::step_planes`] as a [`pulp::WithSimd`] operation: the whole fused pass
+/// inlines into the function compiled for the vector unit found.
+struct StepPlanes<'k, 'p, 'c> {
+    kernel: &'k FloorKernel,
+    depth0: u32,
+    planes: &'p [&'p [f32]],
+    start: usize,
+    columns: ColumnRun<'c>,
+}
+
+impl pulp::WithSimd for StepPlanes<'_, '_, '_> {
+    type Output = ();
+
+    #[inline(always)]
+    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+        let Self {
+            kernel,
+            depth0,
+            planes,
+            start,
+            columns,
+        } = self;
+        match &kernel.table {
+            PaddedTable::Small(t) => kernel.step_planes_with(t, depth0, planes, start, columns),
+            PaddedTable::Large(t) => kernel.step_planes_with(t, depth0, planes, start, columns),
+        }
+    }
+}
+
 /// Planes whose updates a column takes in registers before its state goes back to memory.
 const FUSED_PLANES: usize = 16;
 /// Columns updated together in the fused loop: four SSE2 registers each of R and Iₜ, enough
@@ -342,7 +391,7 @@ const FUSED_LANES: usize = 8;
 
 /// One plane's update of a block: Iᵣ = R(N)·Iₜ; ΣIᵣ += Iᵣ; Iₜ −= Iᵣ (branch-free, or with a
 /// branch over N = 0 for sparse blocks; the same bits either way).
-#[inline]
+#[inline(always)]
 fn update_plane<const SLOTS: usize>(
     table: &[f64; SLOTS],
     idx: &[u32],
@@ -369,7 +418,7 @@ fn update_plane<const SLOTS: usize>(
 
 /// The updates of the planes `active` (indices into `index`, in depth order) for every column
 /// of the block, column state held in registers across the planes.
-#[inline]
+#[inline(always)]
 fn update_fused<const SLOTS: usize>(
     table: &[f64; SLOTS],
     index: &[[u32; SKIP_BLOCK]; FUSED_PLANES],
@@ -417,7 +466,7 @@ const ROUND_F64: f64 = 4_503_599_627_370_496.0;
 
 /// N = ⌊D·s⌋ clamped to [0, top] (NaN → 0), with obstacle voxels (+∞) given N = 0, for s a
 /// power of two (exact in f32). Returns (cubes with N > 0, any obstacle).
-#[inline]
+#[inline(always)]
 fn plane_counts_f32<const SCALED: bool, const COUNT: bool>(
     block: &[f32],
     scale: f32,
@@ -449,7 +498,7 @@ fn plane_counts_f32<const SCALED: bool, const COUNT: bool>(
 }
 
 /// [`plane_counts_f32`] for any s/a: the product in f64, as in `CubeOptics::plane_count`.
-#[inline]
+#[inline(always)]
 fn plane_counts_f64<const COUNT: bool>(
     block: &[f32],
     scale: f64,
@@ -480,7 +529,7 @@ fn plane_counts_f64<const COUNT: bool>(
 }
 
 /// The first obstacle voxel of each column: remember Iₜ in front of it and stop the column.
-#[inline]
+#[inline(always)]
 fn record_hits(
     depth: u32,
     densities: &[f32],
@@ -506,7 +555,7 @@ fn record_hits(
 }
 
 /// The kernel's scalar loop for short runs (same arithmetic, one column at a time).
-#[inline]
+#[inline(always)]
 fn step_scalar<const SLOTS: usize>(
     scale: f64,
     table: &[f64; SLOTS],
@@ -594,5 +643,83 @@ fn step_columns_general<const RETURN_ATTENUATION: bool>(
             reflected[c] += ir;
         }
         transmitted[c] -= ir;
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::model::ReportReadings;
+
+    /// The fused pass dispatched to the widest vector unit found (AVX2 and FMA on this
+    /// machine) leaves every column's state bit for bit as the scalar unit does: 16 planes of
+    /// smoke of every plane count, empty blocks, NaN, negative densities and obstacles, column
+    /// runs of several lengths (a partial block and the short scalar loop included), both table
+    /// sizes.
+    #[test]
+    fn every_vector_unit_steps_the_same_bits() {
+        #[cfg(target_arch = "x86_64")]
+        if std::arch::is_x86_feature_detected!("avx2") && std::arch::is_x86_feature_detected!("fma")
+        {
+            assert!(matches!(pulp::Arch::new(), pulp::Arch::V3(_)));
+        }
+        let mut seed = 0x0005_DEEC_E66D_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for (alpha, density_scale) in [(0.5, 1.0), (0.005, 1.0), (0.3, 0.37), (0.002, 2.0)] {
+            let readings = ReportReadings {
+                alpha,
+                density_scale,
+                ..ReportReadings::default()
+            };
+            let optics = CubeOptics::new(&readings);
+            let kernel = FloorKernel::new(&optics).expect("the fast kernel applies");
+            for n in [7usize, 31, 32, 129, 1000, 1024] {
+                let planes: Vec<Vec<f32>> = (0..16)
+                    .map(|p| {
+                        (0..n)
+                            .map(|c| match next() % 64 {
+                                0 if p > 3 => f32::INFINITY,
+                                1 => f32::NAN,
+                                2 => -1.0,
+                                3..=20 => 0.0,
+                                _ if (c / 128) % 3 == 2 => 0.0,
+                                h => (h % 32) as f32 * 0.65,
+                            })
+                            .collect()
+                    })
+                    .collect();
+                let plane_refs: Vec<&[f32]> = planes.iter().map(Vec::as_slice).collect();
+                let run = |arch: pulp::Arch| {
+                    let (mut reflected, mut transmitted) = (vec![0.0; n], vec![1.0; n]);
+                    let returned = vec![1.0; n];
+                    let mut hits = vec![NO_HIT; n];
+                    for depth0 in [0u32, 16] {
+                        let columns = ColumnRun {
+                            reflected: &mut reflected,
+                            transmitted: &mut transmitted,
+                            returned: &returned,
+                            hits: &mut hits,
+                        };
+                        kernel.step_planes_on(arch, depth0, &plane_refs, 0, columns);
+                    }
+                    let bits: Vec<u64> = reflected
+                        .iter()
+                        .chain(&transmitted)
+                        .chain(hits.iter().flat_map(|h| [&h.transmitted, &h.returned]))
+                        .map(|x| x.to_bits())
+                        .chain(hits.iter().map(|h| h.depth as u64))
+                        .collect();
+                    bits
+                };
+                let (fast, scalar) = (run(pulp::Arch::new()), run(pulp::Arch::Scalar));
+                assert_eq!(fast, scalar, "α {alpha}, s {density_scale}, {n} columns");
+                assert!(fast.iter().take(n).any(|&b| f64::from_bits(b) > 0.0));
+            }
+        }
     }
 }
