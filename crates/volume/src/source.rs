@@ -110,6 +110,36 @@ impl<S: PlaneSource + ?Sized> PlaneSource for Box<S> {
     }
 }
 
+/// Every plane of `shared` read by all cores (see [`Volume::read_from`]), or None at the first
+/// error of any (the caller then reads sequentially for the exact error).
+fn read_concurrently(shared: &dyn ConcurrentPlanes, dims: Dims) -> Option<Vec<f32>> {
+    use rayon::prelude::*;
+    let plen = dims.plane_len();
+    let mut data = vec![0.0f32; dims.len()];
+    data.par_chunks_mut(plen).enumerate().try_for_each_init(
+        || {
+            (
+                crate::aligned::AlignedBuffer::<f32>::zeroed(plen),
+                crate::aligned::AlignedBuffer::<u8>::zeroed(0),
+            )
+        },
+        |(plane, scratch), (k, out)| {
+            shared.read_part_at(k, 0, scratch, plane).ok()?;
+            check_plane(
+                Path::new("<memory>"),
+                dims,
+                k,
+                plane,
+                Some(((k * plen * 4) as u64, 4)),
+            )
+            .ok()?;
+            out.copy_from_slice(plane);
+            Some(())
+        },
+    )?;
+    Some(data)
+}
+
 /// Reject NaN and negative densities of plane `k`, naming the voxel (i, j, k) and, for files
 /// read sample by sample, its byte offset (`bytes = Some((plane_offset, sample_bytes))`).
 pub fn check_plane(
@@ -214,8 +244,20 @@ impl Volume {
     /// plane is read into one page-aligned buffer ([`crate::aligned`]: the kernel's copy
     /// into a large `Vec` at the allocator's 16-byte offset is several times slower) and
     /// copied on by the C library's `memcpy`, which avoids that aliasing itself.
+    ///
+    /// A source that offers positioned reads ([`PlaneSource::concurrent`], a raw file) is read
+    /// by all cores at once, each plane into a core's own page-aligned buffer; if any plane
+    /// fails there, everything is read again plane by plane, so the error is exactly the one
+    /// the sequential read reports (the first bad plane in order).
     pub fn read_from(source: &mut dyn PlaneSource) -> Result<Self, VolumeError> {
         let dims = source.dims();
+        if rayon::current_num_threads() >= 2
+            && dims.nz >= 2
+            && let Some(shared) = source.concurrent()
+            && let Some(data) = read_concurrently(shared, dims)
+        {
+            return Ok(Self { dims, data });
+        }
         let plen = dims.plane_len();
         let mut data = vec![0.0f32; dims.len()];
         let mut plane = crate::aligned::AlignedBuffer::<f32>::zeroed(plen);
@@ -467,6 +509,68 @@ impl<S: PlaneSource> PlaneSource for Packed<S> {
 
 #[cfg(test)]
 mod tests {
+
+    /// A raw file loads by all cores into exactly the sequential read's data, and a bad file
+    /// fails with exactly the sequential read's error: the first bad plane in order (a NaN
+    /// behind a negative, both planes far apart), and a file cut short.
+    #[test]
+    fn concurrent_loads_equal_the_sequential_read_and_its_first_error() {
+        use crate::raw::{RawFormat, RawReader};
+        let dir = std::env::temp_dir().join(format!("volume-source-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let dims = Dims::new(37, 29, 41).unwrap();
+        let good: Vec<f32> = (0..dims.len()).map(|i| (i % 97) as f32 * 0.25).collect();
+        let write = |name: &str, data: &[f32], cut: usize| {
+            let bytes: Vec<u8> = data.iter().flat_map(|d| d.to_le_bytes()).collect();
+            let path = dir.join(name);
+            std::fs::write(&path, &bytes[..bytes.len() - cut]).unwrap();
+            path
+        };
+        let sequential = |path: &Path| -> Result<Volume, VolumeError> {
+            // One thread: `read_from` takes the plane-by-plane loop.
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(1)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut reader = RawReader::open(path, dims, RawFormat::default())?;
+                Volume::read_from(&mut reader)
+            })
+        };
+        let concurrent = |path: &Path| -> Result<Volume, VolumeError> {
+            let pool = rayon::ThreadPoolBuilder::new()
+                .num_threads(3)
+                .build()
+                .unwrap();
+            pool.install(|| {
+                let mut reader = RawReader::open(path, dims, RawFormat::default())?;
+                assert!(reader.concurrent().is_some());
+                Volume::read_from(&mut reader)
+            })
+        };
+        let path = write("good.raw", &good, 0);
+        let (a, b) = (sequential(&path).unwrap(), concurrent(&path).unwrap());
+        assert_eq!(a.data(), b.data());
+        assert_eq!(a.data(), &good[..]);
+        let mut bad = good.clone();
+        bad[3 + 37 * (4 + 29 * 35)] = f32::NAN;
+        bad[1 + 37 * (2 + 29 * 12)] = -1.0;
+        let path = write("bad.raw", &bad, 0);
+        let (a, b) = (
+            sequential(&path).unwrap_err(),
+            concurrent(&path).unwrap_err(),
+        );
+        assert_eq!(a.to_string(), b.to_string());
+        assert!(b.to_string().contains("negative"), "{b}");
+        let path = write("short.raw", &good, 4 * 100);
+        let (a, b) = (
+            sequential(&path).unwrap_err(),
+            concurrent(&path).unwrap_err(),
+        );
+        assert_eq!(a.to_string(), b.to_string());
+        let _ = std::fs::remove_dir_all(&dir);
+    }
+
     use super::*;
 
     #[test]
