@@ -55,19 +55,16 @@ impl Lattice {
             }
         }
     }
+}
 
-    /// Distance at which the ray leaves cube `c` along axis `a`.
-    #[inline]
-    fn boundary(&self, a: usize, c: usize, o: f64, d: f64, inv: f64) -> f64 {
-        let s = self.spacing[a];
-        if d > 0.0 {
-            ((c + 1) as f64 * s - o) * inv
-        } else if d < 0.0 {
-            (c as f64 * s - o) * inv
-        } else {
-            f64::INFINITY
-        }
-    }
+/// The distance along the ray at which it leaves cube `c` across its face `c + face` (face 1
+/// going up, 0 going down) of an axis with cube edge `spacing`, ray origin `origin` and
+/// 1/direction `inv`: ((c + face)·s − o)/d. Every boundary of [`RayCursor`] comes from this one
+/// formula, so stepping, jumping and batching land on the same bits (the signed conversion is
+/// one instruction and exact for any cell index).
+#[inline(always)]
+fn boundary_distance(c: usize, face: usize, spacing: f64, origin: f64, inv: f64) -> f64 {
+    ((c.wrapping_add(face) as i64) as f64 * spacing - origin) * inv
 }
 
 /// Crossings per [`RayCursor::fill`].
@@ -177,7 +174,6 @@ impl RayCursor {
                 x.floor()
             };
             cursor.cell[a] = c.clamp(0.0, (n[a] - 1) as f64) as usize;
-            cursor.next[a] = lattice.boundary(a, cursor.cell[a], o[a], d[a], inv[a]);
             if d[a] > 0.0 {
                 cursor.step_cell[a] = 1;
                 cursor.step_voxel[a] = stride[a];
@@ -186,6 +182,11 @@ impl RayCursor {
             } else if d[a] < 0.0 {
                 cursor.step_cell[a] = usize::MAX;
                 cursor.step_voxel[a] = stride[a].wrapping_neg();
+            }
+            // An axis the ray runs along (d = 0) is never crossed: its next boundary stays ∞.
+            if d[a] != 0.0 {
+                cursor.next[a] =
+                    boundary_distance(cursor.cell[a], cursor.face[a], s[a], o[a], inv[a]);
             }
         }
         cursor.voxel = cursor.cell[0] + stride[1] * cursor.cell[1] + stride[2] * cursor.cell[2];
@@ -216,11 +217,7 @@ impl RayCursor {
             usize::MAX if z > k => k + 1,
             _ => return false,
         };
-        let boundary = |cursor: &Self, a: usize, c: usize| {
-            (((c + cursor.face[a]) as i64) as f64 * cursor.spacing[a] - cursor.origin[a])
-                * cursor.inv[a]
-        };
-        let t_face = boundary(self, 2, before);
+        let t_face = self.boundary(2, before);
         // Not before the exit (a NaN distance is no entry either).
         if t_face.partial_cmp(&self.t_exit) != Some(std::cmp::Ordering::Less) {
             return false;
@@ -245,17 +242,17 @@ impl RayCursor {
             let (mut low, mut high) = (0usize, ahead - 1);
             while low < high {
                 let mid = low + (high - low) / 2;
-                if boundary(self, a, cell_at(mid)) > t_face {
+                if self.boundary(a, cell_at(mid)) > t_face {
                     high = mid;
                 } else {
                     low = mid + 1;
                 }
             }
             cell[a] = cell_at(low);
-            next[a] = boundary(self, a, cell[a]);
+            next[a] = self.boundary(a, cell[a]);
         }
         cell[2] = k;
-        next[2] = boundary(self, 2, k);
+        next[2] = self.boundary(2, k);
         let (nx, ny) = (lattice.dims.nx, lattice.dims.ny);
         self.voxel = cell[0] + nx * (cell[1] + ny * cell[2]);
         self.cell = cell;
@@ -264,13 +261,26 @@ impl RayCursor {
         true
     }
 
+    /// [`boundary_distance`] of cell `c` along axis `a` of this ray.
+    #[inline(always)]
+    fn boundary(&self, a: usize, c: usize) -> f64 {
+        boundary_distance(
+            c,
+            self.face[a],
+            self.spacing[a],
+            self.origin[a],
+            self.inv[a],
+        )
+    }
+
     /// True once the walk has left the box (or stopped at the last cube of an axis).
     pub fn is_done(&self) -> bool {
         self.done
     }
 
     /// The next crossings of the walk (lengths > 0), up to [`CROSSING_BATCH`] of them, into
-    /// `batch`, each with `key(cell)` (e.g. its brick) beside it: the crossings
+    /// `batch`, each with `key(cell)` (e.g. its brick) beside it and its voxel passed to
+    /// `touch` as soon as it is known (e.g. a prefetch): the crossings
     /// [`Self::advance`] gives one by one, bit for bit, and the cursor left where they leave
     /// it. Returns how many; fewer than a full batch only when the walk has ended.
     ///
@@ -299,19 +309,14 @@ impl RayCursor {
         }
         let [mut c0, mut c1, mut c2] = self.cell;
         let [mut n0, mut n1, mut n2] = self.next;
-        let [s0, s1, s2] = self.step_cell;
-        let [v0, v1, v2] = self.step_voxel;
-        let [e0, e1, e2] = self.end;
+        let (step_cell, step_voxel, end) = (self.step_cell, self.step_voxel, self.end);
         let (face, spacing, origin, inv) = (self.face, self.spacing, self.origin, self.inv);
-        let boundary = |a: usize, c: usize| {
-            ((c.wrapping_add(face[a]) as i64) as f64 * spacing[a] - origin[a]) * inv[a]
-        };
+        let boundary =
+            |a: usize, c: usize| boundary_distance(c, face[a], spacing[a], origin[a], inv[a]);
         // The leaving distance of the cube after the current one along each axis (for an axis
         // with d = 0 a value never used: its next stays ∞ and it is never chosen).
-        let mut f0 = boundary(0, c0.wrapping_add(s0));
-        let mut f1 = boundary(1, c1.wrapping_add(s1));
-        let mut f2 = boundary(2, c2.wrapping_add(s2));
-        let step_cell = self.step_cell;
+        let [mut f0, mut f1, mut f2] =
+            [0, 1, 2].map(|a| boundary(a, self.cell[a].wrapping_add(step_cell[a])));
         let mut voxel = self.voxel;
         let mut t = self.t;
         let t_exit = self.t_exit;
@@ -348,7 +353,7 @@ impl RayCursor {
             c0 = if p0 { c } else { c0 };
             c1 = if p1 { c } else { c1 };
             c2 = if p2 { c } else { c2 };
-            let ended = c == [e0, e1, e2][a];
+            let ended = c == end[a];
             n0 = if p0 { f0 } else { n0 };
             n1 = if p1 { f1 } else { n1 };
             n2 = if p2 { f2 } else { n2 };
@@ -360,7 +365,7 @@ impl RayCursor {
                 done = true;
                 break;
             }
-            voxel = voxel.wrapping_add([v0, v1, v2][a]);
+            voxel = voxel.wrapping_add(step_voxel[a]);
         }
         self.cell = [c0, c1, c2];
         self.next = [n0, n1, n2];
@@ -409,11 +414,7 @@ impl RayCursor {
                 self.done = true;
             } else {
                 self.voxel = self.voxel.wrapping_add(self.step_voxel[a]);
-                // ((c + 1)·s − o)/d going up, (c·s − o)/d going down, as `boundary` (the signed
-                // conversion is one instruction and exact for any cell index).
-                self.next[a] = (((c + self.face[a]) as i64) as f64 * self.spacing[a]
-                    - self.origin[a])
-                    * self.inv[a];
+                self.next[a] = self.boundary(a, c);
             }
         }
         crossing
@@ -459,8 +460,6 @@ mod tests {
         }
     }
 
-    /// Sum of the lengths against the chord: each length is a difference of two boundary
-    /// distances computed to a few ulps.
     /// `skip_to_plane` lands in exactly the state that crossing by crossing reaches, for random
     /// rays (origins on lattice points and planes included, so distances tie), directions with
     /// zero components, anisotropic spacings and every target plane; and from there both
@@ -702,6 +701,8 @@ mod tests {
         assert!(ties > 2_000);
     }
 
+    /// Sum of the lengths against the chord: each length is a difference of two boundary
+    /// distances computed to a few ulps.
     const CHORD_TOLERANCE: f64 = 1e-12;
 
     #[test]

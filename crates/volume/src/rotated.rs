@@ -222,21 +222,26 @@ impl PathOptics {
             };
             return (self.optics.reflectance(d), back);
         }
-        let x = planes * length * self.log_keep;
-        let r = self.exp.exp_m1(2.0 * x) * self.minus_inv_denominator;
+        let x = self.path_exponent(planes, length);
+        let r = self.reflectance_of_argument(2.0 * x);
         let back = if with_back { self.exp.exp(x) } else { 1.0 };
         (r, back)
     }
 
-    /// 2·N·ℓ·ln(1−α) for a cube holding `planes` = [`Self::planes`] planes crossed over `length`
-    /// cube edges: the argument of the exponential in [`Self::path`]'s R off ℓ = 1, the same
-    /// operations in the same order.
+    /// N·ℓ·ln(1−α) for a cube holding `planes` = [`Self::planes`] planes crossed over `length`
+    /// cube edges: ln B, and half the exponent of R.
     #[inline(always)]
-    fn exp_argument(&self, planes: f64, length: f64) -> f64 {
-        2.0 * (planes * length * self.log_keep)
+    fn path_exponent(&self, planes: f64, length: f64) -> f64 {
+        planes * length * self.log_keep
     }
 
-    /// R(N·ℓ) from [`Self::exp_argument`] off ℓ = 1: bit for bit [`Self::path`]'s R there.
+    /// 2·N·ℓ·ln(1−α): the argument of the exponential in [`Self::path`]'s R off ℓ = 1.
+    #[inline(always)]
+    fn exp_argument(&self, planes: f64, length: f64) -> f64 {
+        2.0 * self.path_exponent(planes, length)
+    }
+
+    /// R(N·ℓ) from [`Self::exp_argument`] off ℓ = 1 ([`Self::path`] evaluates R this way).
     #[inline(always)]
     fn reflectance_of_argument(&self, x: f64) -> f64 {
         self.exp.exp_m1(x) * self.minus_inv_denominator
@@ -390,21 +395,42 @@ struct KeyedCrossing {
     length: f64,
 }
 
-trait BatchCrossings {
-    fn crossing(&self, i: usize) -> KeyedCrossing;
-}
-
-impl BatchCrossings for CrossingBatch {
-    /// Crossing `i` of the batch, keyed by [`brick_of`].
+impl KeyedCrossing {
+    /// Crossing `i` of a batch filled with the key [`brick_of`].
     #[inline(always)]
-    fn crossing(&self, i: usize) -> KeyedCrossing {
-        KeyedCrossing {
-            voxel: self.voxel[i],
-            brick: self.key[i],
-            entry: self.entry[i],
-            length: self.length[i],
+    fn of(batch: &CrossingBatch, i: usize) -> Self {
+        Self {
+            voxel: batch.voxel[i],
+            brick: batch.key[i],
+            entry: batch.entry[i],
+            length: batch.length[i],
         }
     }
+}
+
+/// Start a new run when the ray enters brick `b` (the brick rule): the finished run goes to
+/// `fold`, the next one starts from the identity.
+#[inline(always)]
+fn enter_brick<S: RunSink>(fold: &mut S, run: &mut ColumnSegment, brick: &mut u64, b: u64) {
+    if b != *brick {
+        if *brick != u64::MAX {
+            fold.push_run(SlabColumn {
+                segment: *run,
+                hit: None,
+            });
+        }
+        *run = ColumnSegment::IDENTITY;
+        *brick = b;
+    }
+}
+
+/// The report's loop for one cube reflecting R (Eq. 3.2–3.3, A3's dimming B kept in the run):
+/// Iᵣ = R·Iₜ; ΣIᵣ += Iᵣ·B; Iₜ −= Iᵣ.
+#[inline(always)]
+fn reflect_step(run: &mut ColumnSegment, r: f64) {
+    let ir = r * run.transmitted;
+    run.reflected += ir * run.returned;
+    run.transmitted -= ir;
 }
 
 /// One band of an `exact` render, for [`pulp::Arch::dispatch`]: the march compiled for the
@@ -612,7 +638,8 @@ impl ExactContext<'_> {
                 self.load_densities(&batch, &mut densities);
                 for (i, &d) in densities[..n].iter().enumerate() {
                     samples += 1;
-                    if !self.shade_density::<SEPARATE, _>(&mut ray, batch.crossing(i), d) {
+                    if !self.shade_density::<SEPARATE, _>(&mut ray, KeyedCrossing::of(&batch, i), d)
+                    {
                         break 'ray;
                     }
                 }
@@ -677,17 +704,7 @@ impl ExactContext<'_> {
             }
             for i in 0..n {
                 *samples += 1;
-                let b = batch.key[i];
-                if b != brick {
-                    if brick != u64::MAX {
-                        ray.fold.push_run(SlabColumn {
-                            segment: run,
-                            hit: None,
-                        });
-                    }
-                    run = ColumnSegment::IDENTITY;
-                    brick = b;
-                }
+                enter_brick(&mut ray.fold, &mut run, &mut brick, batch.key[i]);
                 let d = densities[i];
                 if d == f32::INFINITY {
                     ray.hit = batch.entry[i];
@@ -703,9 +720,7 @@ impl ExactContext<'_> {
                 } else {
                     reflect[i]
                 };
-                let ir = r * run.transmitted;
-                run.reflected += ir * run.returned;
-                run.transmitted -= ir;
+                reflect_step(&mut run, r);
             }
         }
         ray.run = run;
@@ -734,17 +749,7 @@ impl ExactContext<'_> {
         x: KeyedCrossing,
         d: f32,
     ) -> bool {
-        let b = x.brick;
-        if b != ray.brick {
-            if ray.brick != u64::MAX {
-                ray.fold.push_run(SlabColumn {
-                    segment: ray.run,
-                    hit: None,
-                });
-            }
-            ray.run = ColumnSegment::IDENTITY;
-            ray.brick = b;
-        }
+        enter_brick(&mut ray.fold, &mut ray.run, &mut ray.brick, x.brick);
         if d == f32::INFINITY {
             ray.hit = x.entry;
             if let (true, Some((field, _))) = (SEPARATE, self.light) {
@@ -768,9 +773,7 @@ impl ExactContext<'_> {
             }
             _ => {
                 let (r, back) = self.optics.path(d, planes, length, self.return_attenuation);
-                let ir = r * run.transmitted;
-                run.reflected += ir * run.returned;
-                run.transmitted -= ir;
+                reflect_step(run, r);
                 if self.return_attenuation {
                     run.returned *= back;
                 }

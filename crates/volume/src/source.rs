@@ -111,7 +111,8 @@ impl<S: PlaneSource + ?Sized> PlaneSource for Box<S> {
 }
 
 /// Every plane of `shared` read by all cores (see [`Volume::read_from`]), or None at the first
-/// error of any (the caller then reads sequentially for the exact error).
+/// error of any (the caller then reads sequentially for the exact error). The NaN/negative
+/// check is the one `read_part_at` does ([`ConcurrentPlanes`]: the source's own checks).
 fn read_concurrently(shared: &dyn ConcurrentPlanes, dims: Dims) -> Option<Vec<f32>> {
     use rayon::prelude::*;
     let plen = dims.plane_len();
@@ -125,14 +126,6 @@ fn read_concurrently(shared: &dyn ConcurrentPlanes, dims: Dims) -> Option<Vec<f3
         },
         |(plane, scratch), (k, out)| {
             shared.read_part_at(k, 0, scratch, plane).ok()?;
-            check_plane(
-                Path::new("<memory>"),
-                dims,
-                k,
-                plane,
-                Some(((k * plen * 4) as u64, 4)),
-            )
-            .ok()?;
             out.copy_from_slice(plane);
             Some(())
         },
@@ -509,10 +502,12 @@ impl<S: PlaneSource> PlaneSource for Packed<S> {
 
 #[cfg(test)]
 mod tests {
+    use super::*;
 
     /// A raw file loads by all cores into exactly the sequential read's data, and a bad file
     /// fails with exactly the sequential read's error: the first bad plane in order (a NaN
-    /// behind a negative, both planes far apart), and a file cut short.
+    /// behind a negative, planes far apart), and a file cut short after it was opened (so the
+    /// concurrent reads fail and the plane-by-plane read names the error).
     #[test]
     fn concurrent_loads_equal_the_sequential_read_and_its_first_error() {
         use crate::raw::{RawFormat, RawReader};
@@ -520,58 +515,44 @@ mod tests {
         std::fs::create_dir_all(&dir).unwrap();
         let dims = Dims::new(37, 29, 41).unwrap();
         let good: Vec<f32> = (0..dims.len()).map(|i| (i % 97) as f32 * 0.25).collect();
-        let write = |name: &str, data: &[f32], cut: usize| {
+        // Write `data` as `name`, open it, cut `cut` bytes off its end, and load it on `threads`
+        // threads (one thread: `read_from` takes the plane-by-plane loop).
+        let load = |name: &str, data: &[f32], cut: u64, threads: usize| {
             let bytes: Vec<u8> = data.iter().flat_map(|d| d.to_le_bytes()).collect();
+            // The same path for both thread counts (rewritten each time): errors name the file.
             let path = dir.join(name);
-            std::fs::write(&path, &bytes[..bytes.len() - cut]).unwrap();
-            path
-        };
-        let sequential = |path: &Path| -> Result<Volume, VolumeError> {
-            // One thread: `read_from` takes the plane-by-plane loop.
+            std::fs::write(&path, &bytes).unwrap();
             let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(1)
+                .num_threads(threads)
                 .build()
                 .unwrap();
             pool.install(|| {
-                let mut reader = RawReader::open(path, dims, RawFormat::default())?;
-                Volume::read_from(&mut reader)
-            })
-        };
-        let concurrent = |path: &Path| -> Result<Volume, VolumeError> {
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(3)
-                .build()
-                .unwrap();
-            pool.install(|| {
-                let mut reader = RawReader::open(path, dims, RawFormat::default())?;
+                let mut reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
                 assert!(reader.concurrent().is_some());
+                let file = std::fs::OpenOptions::new().write(true).open(&path).unwrap();
+                file.set_len(bytes.len() as u64 - cut).unwrap();
                 Volume::read_from(&mut reader)
             })
         };
-        let path = write("good.raw", &good, 0);
-        let (a, b) = (sequential(&path).unwrap(), concurrent(&path).unwrap());
-        assert_eq!(a.data(), b.data());
-        assert_eq!(a.data(), &good[..]);
+        let (a, b) = (load("good.raw", &good, 0, 1), load("good.raw", &good, 0, 3));
+        assert_eq!(a.unwrap().data(), &good[..]);
+        assert_eq!(b.unwrap().data(), &good[..]);
         let mut bad = good.clone();
         bad[3 + 37 * (4 + 29 * 35)] = f32::NAN;
         bad[1 + 37 * (2 + 29 * 12)] = -1.0;
-        let path = write("bad.raw", &bad, 0);
+        let (a, b) = (load("bad.raw", &bad, 0, 1), load("bad.raw", &bad, 0, 3));
+        let (a, b) = (a.unwrap_err().to_string(), b.unwrap_err().to_string());
+        assert_eq!(a, b);
+        assert!(b.contains("negative"), "{b}");
         let (a, b) = (
-            sequential(&path).unwrap_err(),
-            concurrent(&path).unwrap_err(),
+            load("short.raw", &good, 400, 1),
+            load("short.raw", &good, 400, 3),
         );
-        assert_eq!(a.to_string(), b.to_string());
-        assert!(b.to_string().contains("negative"), "{b}");
-        let path = write("short.raw", &good, 4 * 100);
-        let (a, b) = (
-            sequential(&path).unwrap_err(),
-            concurrent(&path).unwrap_err(),
-        );
-        assert_eq!(a.to_string(), b.to_string());
+        let (a, b) = (a.unwrap_err().to_string(), b.unwrap_err().to_string());
+        assert_eq!(a, b);
+        assert!(b.contains("truncated: plane k=40"), "{b}");
         let _ = std::fs::remove_dir_all(&dir);
     }
-
-    use super::*;
 
     #[test]
     fn dims_are_checked() {

@@ -122,6 +122,8 @@ pub(super) struct FloorKernel {
     /// give the same N as the f64 product.
     scale_f32: Option<f32>,
     table: PaddedTable,
+    /// The vector unit [`Self::step_planes`] runs on, detected once.
+    arch: pulp::Arch,
 }
 
 impl FloorKernel {
@@ -142,6 +144,7 @@ impl FloorKernel {
             scale,
             scale_f32: exact_power_of_two.then_some(narrow),
             table,
+            arch: pulp::Arch::new(),
         })
     }
 
@@ -256,7 +259,7 @@ impl FloorKernel {
         start: usize,
         columns: ColumnRun<'_>,
     ) {
-        self.step_planes_on(pulp::Arch::new(), depth0, planes, start, columns);
+        self.step_planes_on(self.arch, depth0, planes, start, columns);
     }
 
     /// [`Self::step_planes`] on the vector unit `arch` (the tests compare every unit with the

@@ -228,9 +228,10 @@ pub struct Renderer {
 }
 
 /// The streaming binary-counter fold ([`crate::bricks::TreeFold`]) of whole arrays of columns
-/// (a view along z; along y the columns of one plane), kept chunk by chunk ([`CHUNK_COLUMNS`] columns) so that a run's end is folded in the same parallel
-/// task that computed the run's last planes, while the chunk's state is in cache (a separate
-/// pass over whole-plane arrays cost about a third of the kernel's time at 512³).
+/// (a view along z; along y the columns of one plane), kept chunk by chunk ([`CHUNK_COLUMNS`]
+/// columns) so that a run's end is folded in the same parallel task that computed the run's
+/// last planes, while the chunk's state is in cache (a separate pass over whole-plane arrays
+/// cost about a third of the kernel's time at 512³).
 ///
 /// Every column takes the same tree, so the slots' levels are shared. After k runs the stack
 /// holds popcount(k) slots, so ⌊log₂(R + 1)⌋ slots per column suffice for R runs. Chunk c's slot
@@ -326,7 +327,8 @@ impl ChunkedFold {
         slots[step.target * CHUNK_COLUMNS + x] = value;
     }
 
-    /// The folded columns (identities when no run was pushed), as [`crate::bricks::TreeFold::finish`].
+    /// The folded columns (identities when no run was pushed), as
+    /// [`crate::bricks::TreeFold::finish`].
     fn finish(self, parallel: bool) -> Vec<SlabColumn> {
         let n = self.columns;
         let depth = self.levels.len();
