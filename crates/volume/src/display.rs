@@ -26,6 +26,19 @@ pub struct DisplayImage {
 }
 
 impl DisplayImage {
+    /// [`DisplayImage::from_rendering`] taking the rendering: in the readings' default
+    /// orientation the intensities move over instead of being copied.
+    pub fn from_owned_rendering(r: Rendering) -> Self {
+        match r.readings.orientation {
+            Orientation::IRowsJColumns => Self {
+                width: r.cols,
+                height: r.rows,
+                intensity: r.intensity,
+            },
+            Orientation::IRightJUp => Self::from_rendering(&r),
+        }
+    }
+
     /// Arrange a [`Rendering`] on screen according to its readings' orientation.
     pub fn from_rendering(r: &Rendering) -> Self {
         match r.readings.orientation {

@@ -202,6 +202,28 @@ impl ConcurrentPlanes for PositionedRaw {
         scratch: &mut crate::aligned::AlignedBuffer<u8>,
         out: &mut [f32],
     ) -> Result<(), VolumeError> {
+        self.read_part_unchecked_at(k, first, scratch, out)?;
+        let size = self.format.sample.size() as u64;
+        let plane_offset = k as u64 * self.plane_bytes as u64;
+        check_plane_part(
+            &self.path,
+            self.dims,
+            k,
+            first,
+            out,
+            Some((plane_offset, size)),
+        )
+    }
+
+    /// [`ConcurrentPlanes::read_part_at`] without the NaN/negative check: the bytes read, put in
+    /// machine order or converted.
+    fn read_part_unchecked_at(
+        &self,
+        k: usize,
+        first: usize,
+        scratch: &mut crate::aligned::AlignedBuffer<u8>,
+        out: &mut [f32],
+    ) -> Result<(), VolumeError> {
         let size = self.format.sample.size();
         let plane_offset = k as u64 * self.plane_bytes as u64;
         let offset = plane_offset + (first * size) as u64;
@@ -228,14 +250,7 @@ impl ConcurrentPlanes for PositionedRaw {
         } else {
             convert_samples(self.format, scratch, out);
         }
-        check_plane_part(
-            &self.path,
-            self.dims,
-            k,
-            first,
-            out,
-            Some((plane_offset, size as u64)),
-        )
+        Ok(())
     }
 }
 

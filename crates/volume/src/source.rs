@@ -84,6 +84,20 @@ pub trait ConcurrentPlanes: Sync {
         scratch: &mut crate::aligned::AlignedBuffer<u8>,
         out: &mut [f32],
     ) -> Result<(), VolumeError>;
+
+    /// [`ConcurrentPlanes::read_part_at`] without the NaN/negative check of [`check_plane`],
+    /// for a caller that checks the samples in its own pass over them (the renderer's kernel)
+    /// and reads again with `read_part_at` (or plane by plane) to name a bad voxel. Read and
+    /// format errors are reported as by `read_part_at`. By default it is `read_part_at`.
+    fn read_part_unchecked_at(
+        &self,
+        k: usize,
+        first: usize,
+        scratch: &mut crate::aligned::AlignedBuffer<u8>,
+        out: &mut [f32],
+    ) -> Result<(), VolumeError> {
+        self.read_part_at(k, first, scratch, out)
+    }
 }
 
 impl<S: PlaneSource + ?Sized> PlaneSource for &mut S {

@@ -679,16 +679,16 @@ pub(crate) fn render_image(
         (rendering, rate)
     };
     let seconds = start.elapsed().as_secs_f64();
-    let image = DisplayImage::from_rendering(&rendering);
-    let summary = render_summary(dims, &rendering, &image, seconds, &rate);
-    Ok((image, summary))
+    let units = rendering.rows * rendering.cols;
+    let summary = render_summary(dims, &rendering, units, seconds, &rate);
+    Ok((DisplayImage::from_owned_rendering(rendering), summary))
 }
 
 /// The line `volume` prints after rendering (size, obstacle units, time and rate).
 pub(crate) fn render_summary(
     dims: Dims,
     rendering: &Rendering,
-    image: &DisplayImage,
+    units: usize,
     seconds: f64,
     rate: &str,
 ) -> String {
@@ -699,12 +699,7 @@ pub(crate) fn render_summary(
         .count();
     format!(
         "volume {}×{}×{}: {} display units, {} on an obstacle, rendered in {:.3} s ({rate})",
-        dims.nx,
-        dims.ny,
-        dims.nz,
-        image.width * image.height,
-        solid,
-        seconds,
+        dims.nx, dims.ny, dims.nz, units, solid, seconds,
     )
 }
 

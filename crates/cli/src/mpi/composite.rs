@@ -430,7 +430,13 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         );
         eprintln!(
             "{}",
-            volume_cmd::render_summary(dims, &rendering, &image, seconds, &rate)
+            volume_cmd::render_summary(
+                dims,
+                &rendering,
+                image.width * image.height,
+                seconds,
+                &rate
+            )
         );
         eprintln!(
             "{}",

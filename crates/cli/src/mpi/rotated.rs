@@ -292,7 +292,13 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         let image = DisplayImage::from_rendering(&rendering);
         eprintln!(
             "{}",
-            volume_cmd::render_summary(dims, &rendering, &image, seconds, &rate)
+            volume_cmd::render_summary(
+                dims,
+                &rendering,
+                image.width * image.height,
+                seconds,
+                &rate
+            )
         );
         eprintln!(
             "{}",

@@ -80,27 +80,45 @@ pub(super) fn step_columns<const RETURN_ATTENUATION: bool>(
     }
 }
 
-/// Table slots of the small padded table: enough for α ≥ 0.0046 (α = 0.005 saturates at
-/// N = 3805); 32 KiB, so it stays in L1 beside the column state.
+/// Table slots that hold R(N) before the padding with R(∞) when the table is short (α ≥
+/// 0.0046; α = 0.005 saturates at N = 3805): 32 KiB of the table are touched, so they stay in L1
+/// beside the column state.
 const SMALL_TABLE_SLOTS: usize = 1 << 12;
-/// Table slots of the large padded table: [`crate::particles::MAX_TABLE_PLANES`].
-const LARGE_TABLE_SLOTS: usize = crate::particles::MAX_TABLE_PLANES;
+/// Slots of the padded table: [`crate::particles::MAX_TABLE_PLANES`] = 2¹⁶, so a `u16` index
+/// needs neither a mask nor a bounds check.
+const TABLE_SLOTS: usize = crate::particles::MAX_TABLE_PLANES;
+const _: () = assert!(TABLE_SLOTS == u16::MAX as usize + 1);
 /// Runs shorter than this take the scalar loop (views along x step one column at a time).
 const SHORT_RUN: usize = 32;
 
-/// R(N) for N = 0 … SLOTS − 1, padded past saturation with R(∞): a power-of-two array, so an
-/// index masked with SLOTS − 1 needs no bounds check and the column update vectorises.
-#[derive(Debug, Clone)]
-enum PaddedTable {
-    Small(Box<[f64; SMALL_TABLE_SLOTS]>),
-    Large(Box<[f64; LARGE_TABLE_SLOTS]>),
+/// R(N) for N = 0 … `top`, padded past saturation with R(∞) up to `top`, in a 2¹⁶-slot array
+/// so that any `u16` index is in bounds. The slots past `top` are never read (N is clamped to
+/// `top`); they stay zero pages that are never touched. Shared between the renderers of the
+/// column blocks of one view.
+#[derive(Debug)]
+struct PaddedTable {
+    slots: Box<[f64; TABLE_SLOTS]>,
+    /// The last slot read: [`SMALL_TABLE_SLOTS`] − 1 for a short table, else 2¹⁶ − 1.
+    top: u16,
 }
 
-fn padded<const SLOTS: usize>(table: &[f64]) -> Option<Box<[f64; SLOTS]>> {
-    let last = *table.last()?;
-    let mut out = vec![last; SLOTS];
-    out.get_mut(..table.len())?.copy_from_slice(table);
-    out.into_boxed_slice().try_into().ok()
+impl PaddedTable {
+    fn new(table: &[f64]) -> Option<Self> {
+        let last = *table.last()?;
+        let used = if table.len() <= SMALL_TABLE_SLOTS {
+            SMALL_TABLE_SLOTS
+        } else {
+            TABLE_SLOTS
+        };
+        // Zeroed memory comes from fresh pages; only the `used` slots are written.
+        let mut slots = vec![0.0; TABLE_SLOTS];
+        slots.get_mut(..used)?.fill(last);
+        slots.get_mut(..table.len())?.copy_from_slice(table);
+        Some(Self {
+            slots: slots.into_boxed_slice().try_into().ok()?,
+            top: (used - 1) as u16,
+        })
+    }
 }
 
 /// The kernel for the report's defaults (N = ⌊D·s/a⌋ with the floor, no A3, a saturating
@@ -121,7 +139,7 @@ pub(super) struct FloorKernel {
     /// f32 (or overflows to +∞, which clamps the same way), so four lanes per SSE2 register
     /// give the same N as the f64 product.
     scale_f32: Option<f32>,
-    table: PaddedTable,
+    table: std::sync::Arc<PaddedTable>,
     /// The vector unit [`Self::step_planes`] runs on, detected once.
     arch: pulp::Arch,
 }
@@ -129,11 +147,7 @@ pub(super) struct FloorKernel {
 impl FloorKernel {
     pub(super) fn new(optics: &CubeOptics) -> Option<Self> {
         let (scale, table) = optics.floor_table()?;
-        let table = if table.len() <= SMALL_TABLE_SLOTS {
-            PaddedTable::Small(padded(table)?)
-        } else {
-            PaddedTable::Large(padded(table)?)
-        };
+        let table = std::sync::Arc::new(PaddedTable::new(table)?);
         let narrow = scale as f32;
         let exact_power_of_two = scale.is_finite()
             && narrow.is_normal()
@@ -148,17 +162,8 @@ impl FloorKernel {
         })
     }
 
-    fn step(&self, depth: u32, densities: &[f32], columns: ColumnRun<'_>) {
-        match &self.table {
-            PaddedTable::Small(t) => self.step_with(t, depth, densities, columns),
-            PaddedTable::Large(t) => self.step_with(t, depth, densities, columns),
-        }
-    }
-
-    #[inline]
-    fn step_with<const SLOTS: usize>(
+    fn step(
         &self,
-        table: &[f64; SLOTS],
         depth: u32,
         densities: &[f32],
         ColumnRun {
@@ -175,8 +180,9 @@ impl FloorKernel {
             &returned[..n],
             &mut hits[..n],
         );
+        let table = &self.table;
         if n < SHORT_RUN {
-            return step_scalar(
+            step_scalar(
                 self.scale,
                 table,
                 depth,
@@ -188,8 +194,9 @@ impl FloorKernel {
                     hits,
                 },
             );
+            return;
         }
-        let mut index = [0u32; SKIP_BLOCK];
+        let mut index = [0u16; SKIP_BLOCK];
         for start in (0..n).step_by(SKIP_BLOCK) {
             let end = (start + SKIP_BLOCK).min(n);
             let block = &densities[start..end];
@@ -198,11 +205,13 @@ impl FloorKernel {
                 continue;
             }
             let idx = &mut index[..block.len()];
-            let (occupied, solid) = self.plane_counts::<SLOTS, true>(block, idx);
+            let PlaneCounts {
+                occupied, solid, ..
+            } = self.plane_counts::<true>(block, idx);
             let refl = &mut reflected[start..end];
             let trans = &mut transmitted[start..end];
             let sparse = (occupied as usize) * SPARSE_BLOCK_FRACTION < idx.len();
-            update_plane(table, idx, sparse, refl, trans);
+            update_plane(&table.slots, idx, sparse, refl, trans);
             if solid {
                 record_hits(
                     depth,
@@ -215,28 +224,28 @@ impl FloorKernel {
         }
     }
 
-    /// True when no cube of the block holds a plane (N = 0 and no obstacle): a cheaper test
-    /// than [`Self::plane_counts`], for empty smoke.
+    /// True when no cube of the block holds a plane (N = 0 and no obstacle) and no density is
+    /// NaN or negative: a cheaper test than [`Self::plane_counts`], for empty smoke. (A block
+    /// with a bad density is not clear, so that [`Self::plane_counts`] reports it.)
     #[inline(always)]
     fn is_clear(&self, block: &[f32]) -> bool {
         match self.scale_f32 {
-            Some(1.0) => block.iter().fold(true, |clear, &d| clear & (d < 1.0)),
-            Some(s) => block.iter().fold(true, |clear, &d| clear & (d * s < 1.0)),
-            None => block
+            Some(1.0) => block
                 .iter()
-                .fold(true, |clear, &d| clear & ((d as f64 * self.scale) < 1.0)),
+                .fold(true, |clear, &d| clear & (0.0..1.0).contains(&d)),
+            Some(s) => block
+                .iter()
+                .fold(true, |clear, &d| clear & (d >= 0.0) & (d * s < 1.0)),
+            None => block.iter().fold(true, |clear, &d| {
+                clear & (d >= 0.0) & ((d as f64 * self.scale) < 1.0)
+            }),
         }
     }
 
-    /// Table indices of a block (see [`plane_counts_f32`]): (cubes with N > 0 if `COUNT`, else
-    /// a value that is 0 exactly when there are none; any obstacle).
+    /// Table indices of a block (see [`plane_counts_f32`]).
     #[inline(always)]
-    fn plane_counts<const SLOTS: usize, const COUNT: bool>(
-        &self,
-        block: &[f32],
-        idx: &mut [u32],
-    ) -> (u32, bool) {
-        let top = (SLOTS - 1) as f64;
+    fn plane_counts<const COUNT: bool>(&self, block: &[f32], idx: &mut [u16]) -> PlaneCounts {
+        let top = self.table.top as f64;
         match self.scale_f32 {
             Some(1.0) => plane_counts_f32::<false, COUNT>(block, 1.0, top as f32, idx),
             Some(s) => plane_counts_f32::<true, COUNT>(block, s, top as f32, idx),
@@ -252,14 +261,18 @@ impl FloorKernel {
     ///
     /// Dispatched at run time to the widest vector unit ([`pulp`]: AVX2 + FMA on x86-64 when
     /// present); Rust never fuses a multiply and an add, so every unit gives the same bits.
+    ///
+    /// Returns false when a density of the planes' part is NaN or negative (the check of
+    /// [`crate::source::check_plane`], done in the same pass; the columns' state is then
+    /// meaningless and the caller re-reads to name the voxel).
     pub(super) fn step_planes(
         &self,
         depth0: u32,
         planes: &[&[f32]],
         start: usize,
         columns: ColumnRun<'_>,
-    ) {
-        self.step_planes_on(self.arch, depth0, planes, start, columns);
+    ) -> bool {
+        self.step_planes_on(self.arch, depth0, planes, start, columns)
     }
 
     /// [`Self::step_planes`] on the vector unit `arch` (the tests compare every unit with the
@@ -271,20 +284,19 @@ impl FloorKernel {
         planes: &[&[f32]],
         start: usize,
         columns: ColumnRun<'_>,
-    ) {
+    ) -> bool {
         arch.dispatch(StepPlanes {
             kernel: self,
             depth0,
             planes,
             start,
             columns,
-        });
+        })
     }
 
     #[inline(always)]
-    fn step_planes_with<const SLOTS: usize>(
+    fn step_planes_with(
         &self,
-        table: &[f64; SLOTS],
         depth0: u32,
         planes: &[&[f32]],
         start: usize,
@@ -294,9 +306,11 @@ impl FloorKernel {
             returned,
             hits,
         }: ColumnRun<'_>,
-    ) {
+    ) -> bool {
         let n = reflected.len();
         let (transmitted, returned, hits) = (&mut transmitted[..n], &returned[..n], &mut hits[..n]);
+        let table = &self.table;
+        let mut valid = true;
         if n < SHORT_RUN {
             for (p, plane) in planes.iter().enumerate() {
                 let densities = &plane[start..start + n];
@@ -306,11 +320,11 @@ impl FloorKernel {
                     returned,
                     hits: &mut hits[..],
                 };
-                step_scalar(self.scale, table, depth0 + p as u32, densities, columns);
+                valid &= step_scalar(self.scale, table, depth0 + p as u32, densities, columns);
             }
-            return;
+            return valid;
         }
-        let mut index = [[0u32; SKIP_BLOCK]; FUSED_PLANES];
+        let mut index = [[0u16; SKIP_BLOCK]; FUSED_PLANES];
         for b0 in (0..n).step_by(SKIP_BLOCK) {
             let b1 = (b0 + SKIP_BLOCK).min(n);
             let len = b1 - b0;
@@ -327,8 +341,9 @@ impl FloorKernel {
                     if try_clear && self.is_clear(block) {
                         continue;
                     }
-                    let (occupied, obstacle) =
-                        self.plane_counts::<SLOTS, false>(block, &mut idx[..len]);
+                    let counts = self.plane_counts::<false>(block, &mut idx[..len]);
+                    let (occupied, obstacle) = (counts.occupied, counts.solid);
+                    valid &= counts.valid;
                     try_clear = occupied == 0 && !obstacle;
                     if !try_clear {
                         active[n_active] = q;
@@ -338,11 +353,11 @@ impl FloorKernel {
                 }
                 let active = &active[..n_active];
                 if !solid {
-                    update_fused(table, &index, active, refl, trans);
+                    update_fused(&table.slots, &index, active, refl, trans);
                     continue;
                 }
                 for &q in active {
-                    update_plane(table, &index[q][..len], false, refl, trans);
+                    update_plane(&table.slots, &index[q][..len], false, refl, trans);
                     let depth = depth0 + (g * FUSED_PLANES + q) as u32;
                     record_hits(
                         depth,
@@ -354,6 +369,7 @@ impl FloorKernel {
                 }
             }
         }
+        valid
     }
 }
 
@@ -368,10 +384,10 @@ struct StepPlanes<'k, 'p, 'c> {
 }
 
 impl pulp::WithSimd for StepPlanes<'_, '_, '_> {
-    type Output = ();
+    type Output = bool;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) {
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> bool {
         let Self {
             kernel,
             depth0,
@@ -379,10 +395,7 @@ impl pulp::WithSimd for StepPlanes<'_, '_, '_> {
             start,
             columns,
         } = self;
-        match &kernel.table {
-            PaddedTable::Small(t) => kernel.step_planes_with(t, depth0, planes, start, columns),
-            PaddedTable::Large(t) => kernel.step_planes_with(t, depth0, planes, start, columns),
-        }
+        kernel.step_planes_with(depth0, planes, start, columns)
     }
 }
 
@@ -390,14 +403,14 @@ impl pulp::WithSimd for StepPlanes<'_, '_, '_> {
 const FUSED_PLANES: usize = 16;
 /// Columns updated together in the fused loop: four SSE2 registers each of R and Iₜ, enough
 /// independent chains to hide the multiply–subtract latency of one column.
-const FUSED_LANES: usize = 8;
+const FUSED_LANES: usize = 16;
 
 /// One plane's update of a block: Iᵣ = R(N)·Iₜ; ΣIᵣ += Iᵣ; Iₜ −= Iᵣ (branch-free, or with a
 /// branch over N = 0 for sparse blocks; the same bits either way).
 #[inline(always)]
-fn update_plane<const SLOTS: usize>(
-    table: &[f64; SLOTS],
-    idx: &[u32],
+fn update_plane(
+    table: &[f64; TABLE_SLOTS],
+    idx: &[u16],
     sparse: bool,
     refl: &mut [f64],
     trans: &mut [f64],
@@ -405,14 +418,14 @@ fn update_plane<const SLOTS: usize>(
     if sparse {
         for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx) {
             if i != 0 {
-                let ir = table[i as usize & (SLOTS - 1)] * *t;
+                let ir = table[i as usize] * *t;
                 *r += ir;
                 *t -= ir;
             }
         }
     } else {
         for ((r, t), &i) in refl.iter_mut().zip(trans.iter_mut()).zip(idx) {
-            let ir = table[i as usize & (SLOTS - 1)] * *t;
+            let ir = table[i as usize] * *t;
             *r += ir;
             *t -= ir;
         }
@@ -422,9 +435,9 @@ fn update_plane<const SLOTS: usize>(
 /// The updates of the planes `active` (indices into `index`, in depth order) for every column
 /// of the block, column state held in registers across the planes.
 #[inline(always)]
-fn update_fused<const SLOTS: usize>(
-    table: &[f64; SLOTS],
-    index: &[[u32; SKIP_BLOCK]; FUSED_PLANES],
+fn update_fused(
+    table: &[f64; TABLE_SLOTS],
+    index: &[[u16; SKIP_BLOCK]; FUSED_PLANES],
     active: &[usize],
     refl: &mut [f64],
     trans: &mut [f64],
@@ -441,9 +454,9 @@ fn update_fused<const SLOTS: usize>(
         let mut t: [f64; FUSED_LANES] = trans[c..c + FUSED_LANES].try_into().unwrap_or_default();
         for &q in active {
             let lanes = &index[q & (FUSED_PLANES - 1)];
-            let i: [u32; FUSED_LANES] = lanes[c..c + FUSED_LANES].try_into().unwrap_or_default();
+            let i: [u16; FUSED_LANES] = lanes[c..c + FUSED_LANES].try_into().unwrap_or_default();
             for l in 0..FUSED_LANES {
-                let ir = table[i[l] as usize & (SLOTS - 1)] * t[l];
+                let ir = table[i[l] as usize] * t[l];
                 r[l] += ir;
                 t[l] -= ir;
             }
@@ -467,17 +480,28 @@ const ROUND_F32: f32 = 8_388_608.0;
 /// 2⁵²: the same for f64.
 const ROUND_F64: f64 = 4_503_599_627_370_496.0;
 
+/// What a block's plane-count pass found besides the indices.
+struct PlaneCounts {
+    /// Cubes with N > 0 if counted, else a value that is 0 exactly when there are none.
+    occupied: u32,
+    /// Any obstacle voxel (+∞).
+    solid: bool,
+    /// No density NaN or negative.
+    valid: bool,
+}
+
 /// N = ⌊D·s⌋ clamped to [0, top] (NaN → 0), with obstacle voxels (+∞) given N = 0, for s a
-/// power of two (exact in f32). Returns (cubes with N > 0, any obstacle).
+/// power of two (exact in f32); also whether every density is ≥ 0 (not NaN).
 #[inline(always)]
 fn plane_counts_f32<const SCALED: bool, const COUNT: bool>(
     block: &[f32],
     scale: f32,
     top: f32,
-    idx: &mut [u32],
-) -> (u32, bool) {
+    idx: &mut [u16],
+) -> PlaneCounts {
     let mut occupied = 0u32;
     let mut solid = false;
+    let mut valid = true;
     for (o, &d) in idx.iter_mut().zip(block) {
         let x = if SCALED { d * scale } else { d };
         let x = if x > 0.0 { x } else { 0.0 };
@@ -489,15 +513,21 @@ fn plane_counts_f32<const SCALED: bool, const COUNT: bool>(
         let obstacle = d == f32::INFINITY;
         let i = y.to_bits().wrapping_sub(ROUND_F32.to_bits()) - rounded_up;
         let i = if obstacle { 0 } else { i };
-        *o = i;
+        // i ≤ top < 2¹⁶.
+        *o = i as u16;
         if COUNT {
             occupied += (i != 0) as u32;
         } else {
             occupied |= i;
         }
         solid |= obstacle;
+        valid &= d >= 0.0;
     }
-    (occupied, solid)
+    PlaneCounts {
+        occupied,
+        solid,
+        valid,
+    }
 }
 
 /// [`plane_counts_f32`] for any s/a: the product in f64, as in `CubeOptics::plane_count`.
@@ -506,10 +536,11 @@ fn plane_counts_f64<const COUNT: bool>(
     block: &[f32],
     scale: f64,
     top: f64,
-    idx: &mut [u32],
-) -> (u32, bool) {
+    idx: &mut [u16],
+) -> PlaneCounts {
     let mut occupied = 0u32;
     let mut solid = false;
+    let mut valid = true;
     for (o, &d) in idx.iter_mut().zip(block) {
         let x = d as f64 * scale;
         let x = if x > 0.0 { x } else { 0.0 };
@@ -520,15 +551,21 @@ fn plane_counts_f64<const COUNT: bool>(
         let obstacle = d == f32::INFINITY;
         let i = (y.to_bits().wrapping_sub(ROUND_F64.to_bits()) as u32) - rounded_up;
         let i = if obstacle { 0 } else { i };
-        *o = i;
+        // i ≤ top < 2¹⁶.
+        *o = i as u16;
         if COUNT {
             occupied += (i != 0) as u32;
         } else {
             occupied |= i;
         }
         solid |= obstacle;
+        valid &= d >= 0.0;
     }
-    (occupied, solid)
+    PlaneCounts {
+        occupied,
+        solid,
+        valid,
+    }
 }
 
 /// The first obstacle voxel of each column: remember Iₜ in front of it and stop the column.
@@ -557,11 +594,12 @@ fn record_hits(
     }
 }
 
-/// The kernel's scalar loop for short runs (same arithmetic, one column at a time).
+/// The kernel's scalar loop for short runs (same arithmetic, one column at a time); false when
+/// a density is NaN or negative.
 #[inline(always)]
-fn step_scalar<const SLOTS: usize>(
+fn step_scalar(
     scale: f64,
-    table: &[f64; SLOTS],
+    table: &PaddedTable,
     depth: u32,
     densities: &[f32],
     ColumnRun {
@@ -570,8 +608,9 @@ fn step_scalar<const SLOTS: usize>(
         returned,
         hits,
     }: ColumnRun<'_>,
-) {
-    let top = (SLOTS - 1) as f64;
+) -> bool {
+    let top = table.top as f64;
+    let mut valid = true;
     for ((((&d, r), t), &b), hit) in densities
         .iter()
         .zip(reflected.iter_mut())
@@ -579,6 +618,7 @@ fn step_scalar<const SLOTS: usize>(
         .zip(returned)
         .zip(hits.iter_mut())
     {
+        valid &= d >= 0.0;
         let x = d as f64 * scale;
         #[allow(clippy::neg_cmp_op_on_partial_ord)] // NaN must skip too, like N = 0
         if !(x >= 1.0) {
@@ -595,11 +635,12 @@ fn step_scalar<const SLOTS: usize>(
             }
             continue;
         }
-        let i = if x < top { x as usize } else { SLOTS - 1 };
-        let ir = table[i & (SLOTS - 1)] * *t;
+        let i = if x < top { x as u16 } else { table.top };
+        let ir = table.slots[i as usize] * *t;
         *r += ir;
         *t -= ir;
     }
+    valid
 }
 
 #[inline]
@@ -653,6 +694,67 @@ fn step_columns_general<const RETURN_ATTENUATION: bool>(
 mod tests {
     use super::*;
     use crate::model::ReportReadings;
+
+    /// The fused pass reports every NaN and negative density (−0 is not negative, as in
+    /// `check_plane`), wherever it sits: in the short scalar loop, in a clear block of empty
+    /// smoke, in a dense block, beside an obstacle, in any plane of a group; on every vector
+    /// unit. Valid planes (zeros, smoke, +∞ obstacles) pass.
+    #[test]
+    fn the_fused_pass_finds_every_nan_and_negative() {
+        for alpha in [0.005, 0.3] {
+            let readings = ReportReadings {
+                alpha,
+                ..ReportReadings::default()
+            };
+            let kernel = FloorKernel::new(&CubeOptics::new(&readings)).expect("fast kernel");
+            for n in [7usize, 31, 32, 200, 1000] {
+                for fill in [0.0f32, 0.5, 7.3] {
+                    let base: Vec<Vec<f32>> = (0..20)
+                        .map(|p| {
+                            (0..n)
+                                .map(|c| {
+                                    if (c + p) % 97 == 5 {
+                                        f32::INFINITY
+                                    } else {
+                                        fill
+                                    }
+                                })
+                                .collect()
+                        })
+                        .collect();
+                    let run = |planes: &[Vec<f32>], arch: pulp::Arch| {
+                        let refs: Vec<&[f32]> = planes.iter().map(Vec::as_slice).collect();
+                        let (mut reflected, mut transmitted) = (vec![0.0; n], vec![1.0; n]);
+                        let returned = vec![1.0; n];
+                        let mut hits = vec![NO_HIT; n];
+                        let columns = ColumnRun {
+                            reflected: &mut reflected,
+                            transmitted: &mut transmitted,
+                            returned: &returned,
+                            hits: &mut hits,
+                        };
+                        kernel.step_planes_on(arch, 0, &refs, 0, columns)
+                    };
+                    for arch in [pulp::Arch::new(), pulp::Arch::Scalar] {
+                        assert!(run(&base, arch), "n {n} fill {fill}");
+                        let mut negative_zero = base.clone();
+                        negative_zero[3][n / 2] = -0.0;
+                        assert!(run(&negative_zero, arch));
+                        for bad in [f32::NAN, -1.0, -1e-45, f32::NEG_INFINITY] {
+                            for (p, c) in [(0, 0), (19, n - 1), (7, n / 3), (16, n / 2)] {
+                                let mut planes = base.clone();
+                                planes[p][c] = bad;
+                                assert!(
+                                    !run(&planes, arch),
+                                    "{bad} at plane {p} column {c} of {n}, fill {fill}"
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
 
     /// The fused pass dispatched to the widest vector unit found (AVX2 and FMA on this
     /// machine) leaves every column's state bit for bit as the scalar unit does: 16 planes of

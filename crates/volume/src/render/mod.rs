@@ -51,6 +51,7 @@ use crate::source::{Dims, PlaneSource, Volume};
 use kernel::{ColumnState, FloorKernel, Hit, NO_HIT, step_columns};
 use rayon::prelude::*;
 use std::ops::Range;
+use std::sync::atomic::{AtomicBool, Ordering};
 
 /// Everything the renderer needs besides the data.
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -225,6 +226,8 @@ pub struct Renderer {
     fold: ChunkedFold,
     /// Along z: planes of the current run pushed so far.
     run_planes: usize,
+    /// The fast kernel met a NaN or negative density (see [`Renderer::checks_densities`]).
+    invalid_density: bool,
 }
 
 /// The streaming binary-counter fold ([`crate::bricks::TreeFold`]) of whole arrays of columns
@@ -267,6 +270,16 @@ impl ChunkedFold {
             slots,
             columns,
             data: Vec::new(),
+        }
+    }
+
+    /// The same fold, emptied, for `columns` columns: the slots' storage is kept (a slot is
+    /// always written before it is read, so what it held does not matter).
+    fn restart(&mut self, columns: usize) {
+        self.levels.clear();
+        self.columns = columns;
+        if self.data.len() < self.chunks() * self.chunk_len() {
+            self.data = Vec::new();
         }
     }
 
@@ -329,7 +342,7 @@ impl ChunkedFold {
 
     /// The folded columns (identities when no run was pushed), as
     /// [`crate::bricks::TreeFold::finish`].
-    fn finish(self, parallel: bool) -> Vec<SlabColumn> {
+    fn finish(&self, parallel: bool) -> Vec<SlabColumn> {
         let n = self.columns;
         let depth = self.levels.len();
         if depth == 0 {
@@ -519,12 +532,28 @@ impl Renderer {
             steps,
             fold: ChunkedFold::new(columns, runs),
             run_planes: 0,
+            invalid_density: false,
         }
     }
 
     /// The readings' tables (for renderers of parts of the same view).
     fn optics(&self) -> (CubeOptics, Option<FloorKernel>) {
         (self.optics.clone(), self.floor.clone())
+    }
+
+    /// True when every plane pushed is checked for NaN and negative densities by the kernel's own
+    /// pass (the fast kernel along z), so that a reader may skip its separate check and ask
+    /// [`Renderer::saw_invalid_density`] instead.
+    fn checks_densities(&self) -> bool {
+        self.options.view.axis == Axis::Z
+            && self.floor.is_some()
+            && !self.options.readings.return_attenuation
+    }
+
+    /// A plane pushed so far held a NaN or negative density (meaningful when
+    /// [`Renderer::checks_densities`]; the picture is then meaningless).
+    fn saw_invalid_density(&self) -> bool {
+        self.invalid_density
     }
 
     /// The order in which planes k must be pushed.
@@ -619,10 +648,13 @@ impl Renderer {
         self.fold.ensure_storage();
         let step = end_of_run.then(|| self.fold.next_step());
         let chunk_len = self.fold.chunk_len();
+        let invalid = AtomicBool::new(false);
         let work = |index: usize, mut columns: ColumnState<'_>, slots: &mut [SlabColumn]| {
             let start = index * CHUNK_COLUMNS;
             if let (Some(kernel), false) = (floor, RETURN_ATTENUATION) {
-                kernel.step_planes(depth0, planes, start, columns.run());
+                if !kernel.step_planes(depth0, planes, start, columns.run()) {
+                    invalid.store(true, Ordering::Relaxed);
+                }
             } else {
                 for (p, plane) in planes.iter().enumerate() {
                     let plane = &plane[start..start + columns.reflected.len()];
@@ -651,6 +683,7 @@ impl Renderer {
             chunk_len,
             work,
         );
+        self.invalid_density |= invalid.into_inner();
     }
 
     /// View along x: column (y, z) is row y of plane z, folded along x run by run (x-bricks).
@@ -742,10 +775,7 @@ impl Renderer {
     /// tree over the runs pushed (a partial last run counts as a run).
     pub fn finish_columns(mut self) -> Vec<SlabColumn> {
         if self.options.view.axis == Axis::Z {
-            if self.run_planes > 0 {
-                self.end_run();
-            }
-            return self.fold.finish(self.options.parallel);
+            return self.take_z_columns();
         }
         self.reflected
             .iter()
@@ -756,11 +786,42 @@ impl Renderer {
             .collect()
     }
 
+    /// Along z: [`Renderer::finish_columns`], keeping the renderer's storage for
+    /// [`Renderer::restart_z`].
+    fn take_z_columns(&mut self) -> Vec<SlabColumn> {
+        if self.run_planes > 0 {
+            self.end_run();
+        }
+        self.fold.finish(self.options.parallel)
+    }
+
+    /// Along z: the renderer as new for a volume of `dims` (the same readings, view and steps),
+    /// keeping its allocations: for the column blocks of [`slab::render_concurrent`], which
+    /// would otherwise take fresh pages for every block.
+    fn restart_z(&mut self, dims: Dims) {
+        let columns = dims.plane_len();
+        self.dims = dims;
+        for (state, identity) in [
+            (&mut self.reflected, 0.0),
+            (&mut self.transmitted, 1.0),
+            (&mut self.returned, 1.0),
+        ] {
+            state.clear();
+            state.resize(columns, identity);
+        }
+        self.hits.clear();
+        self.hits.resize(columns, NO_HIT);
+        self.planes_done = 0;
+        self.run_planes = 0;
+        self.invalid_density = false;
+        self.fold.restart(columns);
+    }
+
     /// Shade the obstacle surface and produce the view.
     pub fn finish(self) -> Rendering {
         let (dims, options) = (self.dims, self.options);
         let columns = self.finish_columns();
-        shade(dims, &options, &columns)
+        shade(dims, &options, columns.into_iter())
     }
 
     /// Finish a picture from composed columns (natural layout, as [`Renderer::finish_columns`]
@@ -779,21 +840,43 @@ impl Renderer {
                 composed.len()
             )));
         }
-        Ok(shade(dims, options, composed))
+        Ok(shade(dims, options, composed.iter().copied()))
+    }
+
+    /// [`Renderer::finish_from`] for columns in consecutive blocks (natural layout, block after
+    /// block, as [`slab::render_concurrent`] gives them): the same shading, without first
+    /// copying the blocks into one array.
+    fn finish_from_blocks(
+        dims: Dims,
+        options: &RenderOptions,
+        blocks: &[Vec<SlabColumn>],
+    ) -> Result<Rendering, VolumeError> {
+        options.readings.validate()?;
+        let (rows, cols, _) = display_shape(dims, options.view);
+        let n: usize = blocks.iter().map(Vec::len).sum();
+        if n != rows * cols {
+            return Err(VolumeError::InvalidView(format!(
+                "{n} composed columns for a {rows}×{cols} display"
+            )));
+        }
+        Ok(shade(dims, options, blocks.iter().flatten().copied()))
     }
 }
 
 /// Obstacle shading (Ch. 4, five rows held) and display intensity I·(R + G·Iₜ,S−1·B) (A12) of
 /// finished columns in natural layout.
-fn shade(dims: Dims, options: &RenderOptions, columns: &[SlabColumn]) -> Rendering {
+fn shade(
+    dims: Dims,
+    options: &RenderOptions,
+    columns: impl Iterator<Item = SlabColumn>,
+) -> Rendering {
     let (rows, cols, depth) = display_shape(dims, options.view);
     let readings = options.readings;
     let n = rows * cols;
     let mut surface = vec![NO_SURFACE; n];
     let mut particles = vec![0.0; n];
     let mut hit_light = vec![0.0; n];
-    for (c, d) in natural_to_display(dims, options.view).enumerate() {
-        let column = columns[c];
+    for (column, d) in columns.zip(natural_to_display(dims, options.view)) {
         particles[d] = readings.source * column.segment.reflected;
         if let Some(depth) = column.hit {
             surface[d] = depth;
@@ -836,10 +919,10 @@ pub const MIN_CONCURRENT_COLUMNS: usize = 4096;
 /// `progress(planes_done, planes_total)` is called after every slab.
 ///
 /// A view along z of a source that several threads can read ([`PlaneSource::concurrent`]: a raw
-/// file), at least two bricks deep and [`MIN_CONCURRENT_COLUMNS`] wide, with `parallel` set and
-/// more than one rayon thread, is split by depth bricks: every
-/// thread reads, converts, checks and renders its own bricks ([`slab`]); the result is the same
-/// bit for bit.
+/// file), [`MIN_CONCURRENT_COLUMNS`] wide, with `parallel` set and more than one rayon thread,
+/// is split into blocks of columns: every thread takes the next free block, reads, converts,
+/// checks and renders it through the whole depth ([`slab::WORKER_COLUMNS`]); the result is the
+/// same bit for bit.
 pub fn render_source(
     source: &mut dyn PlaneSource,
     options: &RenderOptions,
@@ -850,15 +933,14 @@ pub fn render_source(
     if options.parallel
         && options.view.axis == Axis::Z
         && workers > 1
-        && crate::bricks::bricks_along(dims.nz) > 1
         && dims.plane_len() >= MIN_CONCURRENT_COLUMNS
         && let Some(shared) = source.concurrent()
     {
         options.readings.validate()?;
         // On an error, fall through to the sequential loop below: it reports exactly the
         // sequential error (the first bad voxel in viewing order).
-        if let Ok(columns) = slab::render_concurrent(shared, dims, options, workers, progress) {
-            return Renderer::finish_from(dims, options, &columns);
+        if let Ok(blocks) = slab::render_concurrent(shared, dims, options, workers, progress) {
+            return Renderer::finish_from_blocks(dims, options, &blocks);
         }
     }
     let mut renderer = Renderer::new(dims, *options)?;
@@ -1361,7 +1443,7 @@ mod tests {
                     &mut |_, _| calls += 1,
                 )
                 .unwrap();
-                let r = Renderer::finish_from(dims, &options, &cols).unwrap();
+                let r = Renderer::finish_from_blocks(dims, &options, &cols).unwrap();
                 assert_eq!(r, serial, "workers={workers} reversed={reversed}");
                 assert!(calls > 0);
             }
@@ -1400,11 +1482,16 @@ mod tests {
         bad[at(3, 4, 250)..at(3, 4, 250) + 4].copy_from_slice(&f32::NAN.to_le_bytes());
         bad[at(1, 2, 40)..at(1, 2, 40) + 4].copy_from_slice(&(-2.0f32).to_le_bytes());
         let path = scratch_file("bad.raw", &bad);
-        for reversed in [false, true] {
+        // Default readings: the kernel's own pass finds the bad voxel; A3: the reader's check.
+        for (reversed, return_attenuation) in [(false, false), (true, false), (false, true)] {
             let options = RenderOptions {
                 view: ViewAxis {
                     axis: Axis::Z,
                     reversed,
+                },
+                readings: crate::model::ReportReadings {
+                    return_attenuation,
+                    ..Default::default()
                 },
                 ..Default::default()
             };

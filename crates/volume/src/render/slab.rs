@@ -10,11 +10,12 @@
 //! workers, so the composed columns are bit for bit those of one [`super::Renderer`] over the
 //! whole depth, and [`super::Renderer::finish_from`] shades them into the same [`Rendering`].
 //!
-//! [`render_source`](super::render_source) uses the same pieces on one machine: when the source
-//! can be read from several threads ([`PlaneSource::concurrent`], a raw file), every core takes a
-//! contiguous range of bricks and reads its own planes (block of columns by block, so the data
-//! stays in cache) with positioned reads, so reading, conversion, checks and rendering overlap
-//! across the cores.
+//! On one machine, [`render_source`](super::render_source) splits a view along z the other way
+//! when the source can be read from several threads ([`PlaneSource::concurrent`], a raw file):
+//! by blocks of columns, each rendered through the whole depth by whichever core is free
+//! ([`WORKER_COLUMNS`]), reading its part of every plane with positioned reads (so the data
+//! stays in cache), so that reading, conversion, checks and rendering overlap across the cores
+//! and nothing needs composing.
 //!
 //! [`Rendering`]: super::Rendering
 
@@ -25,7 +26,7 @@ use crate::particles::SlabColumn;
 use crate::source::{ConcurrentPlanes, Dims, PlaneSource};
 use std::collections::HashMap;
 use std::ops::Range;
-use std::sync::atomic::{AtomicBool, Ordering};
+use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 /// The fold-tree nodes of a range of runs of a view along z, each with one [`SlabColumn`] per
 /// column (natural layout: i fastest, `n = i + nx·j`). A column's hit carries the obstacle's
@@ -206,18 +207,26 @@ pub fn compose_owned(parts: Vec<SlabImage>) -> Result<Vec<SlabColumn>, VolumeErr
 
 /// Columns a worker renders together in [`render_concurrent`]: the column state (≈ 40 B each,
 /// 320 KiB) and one slab of 16 planes of their densities (32 KiB per plane) stay in cache while
-/// the worker goes through all planes of a fold-tree node, so the positioned reads land in
-/// cache and the kernel reads them from there (32 KiB reads: 16 384 of them for 512³, against
-/// `cat`'s 4096 of 128 KiB). Measured on 512³ (whole process CPU time, 2-core EPYC): 1024
-/// columns 440 ms, 4096 318 ms, 8192 ≈ 16384 ≈ 300 ms, 65536 375 ms, whole planes 425 ms.
+/// the worker goes through all planes, so the positioned reads land in cache and the kernel
+/// reads them from there (32 KiB reads: 16 384 of them for 512³, against `cat`'s 4096 of
+/// 128 KiB). Measured on 512³ (whole process CPU time, 2-core EPYC): 1024 columns 440 ms, 4096
+/// 318 ms, 8192 ≈ 16384 ≈ 300 ms, 65536 375 ms, whole planes 425 ms.
 pub const WORKER_COLUMNS: usize = 8192;
 
-/// [`super::render_source`] for a source that several threads can read: the runs are split
-/// into `workers` contiguous ranges of about equal depth; each worker computes its fold-tree
-/// nodes one column block ([`WORKER_COLUMNS`]) at a time, reading the block's part of each
-/// plane with positioned reads into its reused buffer (conversion and the NaN/negative check
-/// happen right there, on cached data) and rendering it on its own core. The parts are
-/// composed by the tree: bit for bit the single-threaded result.
+/// The finished columns of a view along z, block by block in natural order (block b holds
+/// columns `b·block …`): what [`super::Renderer::finish_from_blocks`] shades.
+pub(super) type ColumnBlocks = Vec<Vec<SlabColumn>>;
+
+/// The blocks one worker rendered, each with its number.
+type NumberedBlocks = Vec<(usize, Vec<SlabColumn>)>;
+
+/// [`super::render_source`] for a source that several threads can read: the columns are cut
+/// into blocks of [`WORKER_COLUMNS`]; `workers` threads take the blocks one after the other
+/// (whoever is free takes the next), and each renders its block through the whole depth,
+/// reading the block's part of every plane with positioned reads into its reused buffer
+/// (conversion and the NaN/negative check happen right there, on cached data). A view along z
+/// treats every column alone, so a block renders exactly as inside the whole plane: bit for bit
+/// the single-threaded result, with nothing to compose and one [`SlabColumn`] per column held.
 ///
 /// On any error (bad voxel, I/O) the caller re-reads sequentially so that the error reported
 /// is exactly the sequential one (the first bad voxel in viewing order).
@@ -227,7 +236,7 @@ pub(super) fn render_concurrent(
     options: &RenderOptions,
     workers: usize,
     progress: &mut dyn FnMut(usize, usize),
-) -> Result<Vec<SlabColumn>, VolumeError> {
+) -> Result<ColumnBlocks, VolumeError> {
     render_concurrent_blocks(source, dims, options, workers, WORKER_COLUMNS, progress)
 }
 
@@ -239,36 +248,26 @@ pub(super) fn render_concurrent_blocks(
     workers: usize,
     block: usize,
     progress: &mut dyn FnMut(usize, usize),
-) -> Result<Vec<SlabColumn>, VolumeError> {
-    let runs = bricks_along(dims.nz);
-    let workers = workers.clamp(1, runs);
-    let reversed = options.view.reversed;
-    let block = block.max(1);
-    // Contiguous run ranges, cut where the depth reaches w/workers of the planes.
-    let mut cuts = vec![0];
-    for w in 1..workers {
-        let target = dims.nz * w / workers;
-        let cut = (0..runs)
-            .find(|&r| run_steps(dims.nz, reversed, r).start >= target)
-            .unwrap_or(runs);
-        cuts.push(cut.max(*cuts.last().unwrap_or(&0)));
-    }
-    cuts.push(runs);
+) -> Result<ColumnBlocks, VolumeError> {
+    let plen = dims.plane_len();
+    let block = block.clamp(1, plen.max(1));
+    let blocks = plen.div_ceil(block);
+    let workers = workers.clamp(1, blocks.max(1));
     let inner = RenderOptions {
         parallel: false,
         ..*options
     };
+    // The readings' tables, built once (R(N) costs an expm1 per entry).
+    let template = Renderer::for_steps(Dims::new(1, 1, dims.nz)?, inner, 0..0)?;
+    let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
     let (tx, rx) = std::sync::mpsc::channel::<usize>();
-    let results: Vec<Result<SlabImage, VolumeError>> = std::thread::scope(|scope| {
-        let handles: Vec<_> = cuts
-            .windows(2)
-            .filter(|w| w[0] < w[1])
-            .map(|range| {
-                let (tx, failed, inner) = (tx.clone(), &failed, &inner);
-                let runs = range[0]..range[1];
+    let results: Vec<Result<NumberedBlocks, VolumeError>> = std::thread::scope(|scope| {
+        let handles: Vec<_> = (0..workers)
+            .map(|_| {
+                let (tx, next, failed, template) = (tx.clone(), &next, &failed, &template);
                 scope.spawn(move || {
-                    let r = worker(source, dims, runs, inner, block, failed, &tx);
+                    let r = worker(source, dims, template, block, next, failed, &tx);
                     if r.is_err() {
                         failed.store(true, Ordering::Relaxed);
                     }
@@ -277,7 +276,6 @@ pub(super) fn render_concurrent_blocks(
             })
             .collect();
         drop(tx);
-        let plen = dims.plane_len();
         let mut voxels = 0;
         let mut reported = 0;
         for n in rx {
@@ -297,69 +295,78 @@ pub(super) fn render_concurrent_blocks(
             })
             .collect()
     });
-    let parts = results.into_iter().collect::<Result<Vec<_>, _>>()?;
-    compose_owned(parts)
+    let mut done: NumberedBlocks = Vec::with_capacity(blocks);
+    for r in results {
+        done.extend(r?);
+    }
+    done.sort_unstable_by_key(|&(b, _)| b);
+    if done.len() != blocks || done.iter().enumerate().any(|(i, &(b, _))| i != b) {
+        return Err(VolumeError::InvalidView(
+            "the render workers left a column block out".into(),
+        ));
+    }
+    Ok(done.into_iter().map(|(_, columns)| columns).collect())
 }
 
-/// One worker of [`render_concurrent_blocks`]: the nodes of `runs`, block of columns by block.
+/// One worker of [`render_concurrent_blocks`]: takes the next free block until none is left and
+/// renders it through every plane; returns its blocks with their numbers.
 fn worker(
     source: &dyn ConcurrentPlanes,
     dims: Dims,
-    runs: Range<usize>,
-    options: &RenderOptions,
+    template: &Renderer,
     block: usize,
+    next: &AtomicUsize,
     failed: &AtomicBool,
     progress: &std::sync::mpsc::Sender<usize>,
-) -> Result<SlabImage, VolumeError> {
-    let tree = FoldTree::new(bricks_along(dims.nz));
-    let reversed = options.view.reversed;
+) -> Result<NumberedBlocks, VolumeError> {
     let plen = dims.plane_len();
+    let options = template.options;
     let slab = options.slab_planes.max(1);
     let mut buffer = crate::aligned::AlignedBuffer::<f32>::zeroed(block.min(plen) * slab);
     let mut scratch = crate::aligned::AlignedBuffer::default();
-    let mut nodes = Vec::new();
-    // The readings' tables, built once (R(N) costs an expm1 per entry).
-    let template = Renderer::for_steps(Dims::new(1, 1, dims.nz)?, *options, 0..0)?;
-    for node in tree.nodes_within(runs.clone()) {
-        let r = node.range();
-        let steps = run_steps(dims.nz, reversed, r.start).start
-            ..run_steps(dims.nz, reversed, r.end - 1).end;
-        let mut columns = Vec::with_capacity(plen);
-        for first in (0..plen).step_by(block) {
-            let len = block.min(plen - first);
-            // A view along z treats every column alone: a block of natural columns renders as
-            // a volume of len × 1 columns (the same bits as inside the whole plane).
-            let part = Dims::new(len, 1, dims.nz)?;
-            let (optics, floor) = template.optics();
-            let mut renderer = Renderer::with_optics(part, *options, steps.clone(), optics, floor);
-            let order: Vec<usize> = renderer.plane_order().collect();
-            for ks in order.chunks(slab) {
-                if failed.load(Ordering::Relaxed) {
-                    return Err(VolumeError::InvalidView(
-                        "stopped: another worker failed".into(),
-                    ));
-                }
-                for (p, &k) in ks.iter().enumerate() {
-                    source.read_part_at(
-                        k,
-                        first,
-                        &mut scratch,
-                        &mut buffer[p * len..(p + 1) * len],
-                    )?;
-                }
-                let planes: Vec<&[f32]> = buffer.chunks_exact(len).take(ks.len()).collect();
-                renderer.push_planes(&planes);
-                // The receiver lives until every worker is done.
-                let _ = progress.send(len * ks.len());
-            }
-            columns.extend(renderer.finish_columns());
+    let mut done = Vec::new();
+    let (optics, floor) = template.optics();
+    let whole = Dims::new(block.min(plen), 1, dims.nz)?;
+    let mut renderer = Renderer::with_optics(whole, options, 0..dims.nz, optics, floor);
+    let order: Vec<usize> = renderer.plane_order().collect();
+    loop {
+        let b = next.fetch_add(1, Ordering::Relaxed);
+        let first = b * block;
+        if first >= plen {
+            return Ok(done);
         }
-        nodes.push((node, columns));
+        let len = block.min(plen - first);
+        // A view along z treats every column alone: a block of natural columns renders as a
+        // volume of len × 1 columns (the same bits as inside the whole plane). The renderer
+        // starts afresh for every block, in the same storage.
+        renderer.restart_z(Dims::new(len, 1, dims.nz)?);
+        // The fast kernel checks for NaN and negatives in its own pass over the densities.
+        let kernel_checks = renderer.checks_densities();
+        for ks in order.chunks(slab) {
+            if failed.load(Ordering::Relaxed) {
+                return Err(VolumeError::InvalidView(
+                    "stopped: another worker failed".into(),
+                ));
+            }
+            for (p, &k) in ks.iter().enumerate() {
+                let out = &mut buffer[p * len..(p + 1) * len];
+                if kernel_checks {
+                    source.read_part_unchecked_at(k, first, &mut scratch, out)?;
+                } else {
+                    source.read_part_at(k, first, &mut scratch, out)?;
+                }
+            }
+            let planes: Vec<&[f32]> = buffer.chunks_exact(len).take(ks.len()).collect();
+            renderer.push_planes(&planes);
+            if kernel_checks && renderer.saw_invalid_density() {
+                // The caller reads again plane by plane, which names the first bad voxel.
+                return Err(VolumeError::InvalidView(
+                    "a NaN or negative density in a column block".into(),
+                ));
+            }
+            // The receiver lives until every worker is done.
+            let _ = progress.send(len * ks.len());
+        }
+        done.push((b, renderer.take_z_columns()));
     }
-    Ok(SlabImage {
-        dims,
-        view: options.view,
-        runs,
-        nodes,
-    })
 }
