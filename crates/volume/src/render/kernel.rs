@@ -403,7 +403,7 @@ impl pulp::WithSimd for StepPlanes<'_, '_, '_> {
 const FUSED_PLANES: usize = 16;
 /// Columns updated together in the fused loop: four SSE2 registers each of R and Iₜ, enough
 /// independent chains to hide the multiply–subtract latency of one column.
-const FUSED_LANES: usize = 16;
+const FUSED_LANES: usize = 8;
 
 /// One plane's update of a block: Iᵣ = R(N)·Iₜ; ΣIᵣ += Iᵣ; Iₜ −= Iᵣ (branch-free, or with a
 /// branch over N = 0 for sparse blocks; the same bits either way).
