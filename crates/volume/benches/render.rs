@@ -2,7 +2,7 @@
 //! beside the machine's memory bandwidth measured on the same bytes in the same run
 //! (a sum over the f32 samples, one core and all cores), plus two end-to-end groups:
 //! * `volume_512/render raw file`: `render_source` on a 512³ raw f32 file in the page cache (the
-//!   path of `tunnelvis volume`: per-core brick workers with positioned reads), beside
+//!   path of `tunnelvis volume`: column-block workers with positioned reads), beside
 //!   `read file` (read the same file once into a 128 KiB buffer, as `cat` does);
 //! * `sequence_150`: frames/s of 8 raw 150³ frames rendered as `tunnelvis animate` renders them
 //!   (one frame per core in parallel, each opened, rendered and turned into grey levels), beside

@@ -307,7 +307,7 @@ pub struct SolutionBlock {
     pub dims: [usize; 3],
     /// Free-stream Mach number, angle of attack α (degrees), Reynolds number, time.
     pub freestream: [f64; 4],
-    /// ρ, ρu, ρv, [ρw,] e₀ (4 arrays in 2-D, 5 in 3-D).
+    /// ρ, ρu, ρv, \[ρw,\] e₀ (4 arrays in 2-D, 5 in 3-D).
     pub q: Vec<Vec<f64>>,
 }
 

@@ -1451,7 +1451,7 @@ mod tests {
             let r = render_source(&mut reader, &options, &mut |_, _| {}).unwrap();
             assert_eq!(r, serial);
         }
-        // Wide enough for render_source to take the per-core bricks itself.
+        // Wide enough for render_source to take the column blocks itself.
         let wide = Dims::new(64, 64, 130).unwrap();
         let wv = deep_clean_volume(wide);
         let wbytes: Vec<u8> = wv.data().iter().flat_map(|d| d.to_le_bytes()).collect();
