@@ -214,6 +214,10 @@ pub fn compose_owned(parts: Vec<SlabImage>) -> Result<Vec<SlabColumn>, VolumeErr
 /// core); with column blocks (fb7063d) 8192 and 16384 within noise, 4096 ≈ 8 % slower.
 pub const WORKER_COLUMNS: usize = 8192;
 
+/// Voxels a worker renders between two progress messages (a message wakes the thread that
+/// reports progress: once per slab cost ≈ 1000 wake-ups for 512³).
+const PROGRESS_VOXELS: usize = 1 << 22;
+
 /// The finished columns of a view along z, block by block in natural order (block b holds
 /// columns `b·block …`): what [`super::Renderer::finish_from_blocks`] shades.
 pub(super) type ColumnBlocks = Vec<Vec<SlabColumn>>;
@@ -330,10 +334,14 @@ fn worker(
     let whole = Dims::new(block.min(plen), 1, dims.nz)?;
     let mut renderer = Renderer::with_optics(whole, options, 0..dims.nz, optics, floor);
     let order: Vec<usize> = renderer.plane_order().collect();
+    let mut unreported = 0;
     loop {
         let b = next.fetch_add(1, Ordering::Relaxed);
         let first = b * block;
         if first >= plen {
+            if unreported > 0 {
+                let _ = progress.send(unreported);
+            }
             return Ok(done);
         }
         let len = block.min(plen - first);
@@ -365,8 +373,11 @@ fn worker(
                     "a NaN or negative density in a column block".into(),
                 ));
             }
-            // The receiver lives until every worker is done.
-            let _ = progress.send(len * ks.len());
+            unreported += len * ks.len();
+            if unreported >= PROGRESS_VOXELS {
+                // The receiver lives until every worker is done.
+                let _ = progress.send(std::mem::take(&mut unreported));
+            }
         }
         done.push((b, renderer.take_z_columns()));
     }
