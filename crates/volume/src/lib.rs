@@ -53,6 +53,7 @@ pub mod lighting;
 pub mod model;
 pub mod obstacle;
 pub mod open;
+pub mod pages;
 pub mod particles;
 pub mod phase;
 pub mod plot3d;

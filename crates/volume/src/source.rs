@@ -127,20 +127,26 @@ impl<S: PlaneSource + ?Sized> PlaneSource for Box<S> {
 /// Every plane of `shared` read by all cores (see [`Volume::read_from`]), or None at the first
 /// error of any (the caller then reads sequentially for the exact error). The NaN/negative
 /// check is the one `read_part_at` does ([`ConcurrentPlanes`]: the source's own checks).
-fn read_concurrently(shared: &dyn ConcurrentPlanes, dims: Dims) -> Option<Vec<f32>> {
+fn read_concurrently(shared: &dyn ConcurrentPlanes, dims: Dims) -> Option<crate::pages::Samples> {
     use rayon::prelude::*;
     let plen = dims.plane_len();
-    let mut data = vec![0.0f32; dims.len()];
+    let mut data = crate::pages::Samples::zeroed(dims.len());
+    // In a mapping, plane k starts at k·plen·4 bytes from a page boundary.
+    let direct = data.is_mapped() && (plen * 4).is_multiple_of(crate::aligned::READ_ALIGNMENT);
     data.par_chunks_mut(plen).enumerate().try_for_each_init(
         || {
             (
-                crate::aligned::AlignedBuffer::<f32>::zeroed(plen),
+                crate::aligned::AlignedBuffer::<f32>::zeroed(if direct { 0 } else { plen }),
                 crate::aligned::AlignedBuffer::<u8>::zeroed(0),
             )
         },
         |(plane, scratch), (k, out)| {
-            shared.read_part_at(k, 0, scratch, plane).ok()?;
-            out.copy_from_slice(plane);
+            if direct {
+                shared.read_part_at(k, 0, scratch, out).ok()?;
+            } else {
+                shared.read_part_at(k, 0, scratch, plane).ok()?;
+                out.copy_from_slice(plane);
+            }
             Some(())
         },
     )?;
@@ -228,7 +234,7 @@ fn check_in_memory_len(dims: Dims, data: &[f32]) -> Result<(), VolumeError> {
 #[derive(Debug, Clone, PartialEq)]
 pub struct Volume {
     dims: Dims,
-    data: Vec<f32>,
+    data: crate::pages::Samples,
 }
 
 impl Volume {
@@ -244,18 +250,24 @@ impl Volume {
                 Some(((k * dims.plane_len() * 4) as u64, 4)),
             )?;
         }
-        Ok(Self { dims, data })
+        Ok(Self {
+            dims,
+            data: crate::pages::Samples::Heap(data),
+        })
     }
 
-    /// Every plane of `source` read into memory (rotated rays need random access). Each
-    /// plane is read into one page-aligned buffer ([`crate::aligned`]: the kernel's copy
-    /// into a large `Vec` at the allocator's 16-byte offset is several times slower) and
-    /// copied on by the C library's `memcpy`, which avoids that aliasing itself.
+    /// Every plane of `source` read into memory (rotated rays need random access). A large
+    /// volume is stored in an anonymous mapping with huge pages asked for
+    /// ([`crate::pages`]: 32 page faults instead of 16 384 for 64 MiB). Each plane is read into
+    /// one page-aligned buffer ([`crate::aligned`]: the kernel's copy into a large `Vec` at the
+    /// allocator's 16-byte offset is several times slower) and copied on by the C library's
+    /// `memcpy`, which avoids that aliasing itself.
     ///
     /// A source that offers positioned reads ([`PlaneSource::concurrent`], a raw file) is read
-    /// by all cores at once, each plane into a core's own page-aligned buffer; if any plane
-    /// fails there, everything is read again plane by plane, so the error is exactly the one
-    /// the sequential read reports (the first bad plane in order).
+    /// by all cores at once: straight into the mapping when every plane starts on a page
+    /// boundary, else each plane into a core's own page-aligned buffer; if any plane fails
+    /// there, everything is read again plane by plane, so the error is exactly the one the
+    /// sequential read reports (the first bad plane in order).
     pub fn read_from(source: &mut dyn PlaneSource) -> Result<Self, VolumeError> {
         let dims = source.dims();
         if rayon::current_num_threads() >= 2
@@ -266,7 +278,7 @@ impl Volume {
             return Ok(Self { dims, data });
         }
         let plen = dims.plane_len();
-        let mut data = vec![0.0f32; dims.len()];
+        let mut data = crate::pages::Samples::zeroed(dims.len());
         let mut plane = crate::aligned::AlignedBuffer::<f32>::zeroed(plen);
         for (k, out) in data.chunks_exact_mut(plen).enumerate() {
             source.read_plane(k, &mut plane)?;
@@ -521,50 +533,62 @@ mod tests {
     /// A raw file loads by all cores into exactly the sequential read's data, and a bad file
     /// fails with exactly the sequential read's error: the first bad plane in order (a NaN
     /// behind a negative, planes far apart), and a file cut short after it was opened (so the
-    /// concurrent reads fail and the plane-by-plane read names the error).
+    /// concurrent reads fail and the plane-by-plane read names the error). Three sizes: a small
+    /// volume (an ordinary vector), and two large enough for a huge-page mapping
+    /// ([`crate::pages`]), one whose planes are whole pages (read straight into the mapping),
+    /// one whose planes are not (read through a page-aligned buffer).
     #[test]
     fn concurrent_loads_equal_the_sequential_read_and_its_first_error() {
         use crate::raw::{RawFormat, RawReader};
         let dir = std::env::temp_dir().join(format!("volume-source-{}", std::process::id()));
         std::fs::create_dir_all(&dir).unwrap();
-        let dims = Dims::new(37, 29, 41).unwrap();
-        let good: Vec<f32> = (0..dims.len()).map(|i| (i % 97) as f32 * 0.25).collect();
-        // Write `data` as `name`, open it, cut `cut` bytes off its end, and load it on `threads`
-        // threads (one thread: `read_from` takes the plane-by-plane loop).
-        let load = |name: &str, data: &[f32], cut: u64, threads: usize| {
-            let bytes: Vec<u8> = data.iter().flat_map(|d| d.to_le_bytes()).collect();
-            // The same path for both thread counts (rewritten each time): errors name the file.
-            let path = dir.join(name);
-            std::fs::write(&path, &bytes).unwrap();
-            let pool = rayon::ThreadPoolBuilder::new()
-                .num_threads(threads)
-                .build()
-                .unwrap();
-            pool.install(|| {
-                let mut reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
-                assert!(reader.concurrent().is_some());
-                let file = std::fs::OpenOptions::new().write(true).open(&path).unwrap();
-                file.set_len(bytes.len() as u64 - cut).unwrap();
-                Volume::read_from(&mut reader)
-            })
-        };
-        let (a, b) = (load("good.raw", &good, 0, 1), load("good.raw", &good, 0, 3));
-        assert_eq!(a.unwrap().data(), &good[..]);
-        assert_eq!(b.unwrap().data(), &good[..]);
-        let mut bad = good.clone();
-        bad[3 + 37 * (4 + 29 * 35)] = f32::NAN;
-        bad[1 + 37 * (2 + 29 * 12)] = -1.0;
-        let (a, b) = (load("bad.raw", &bad, 0, 1), load("bad.raw", &bad, 0, 3));
-        let (a, b) = (a.unwrap_err().to_string(), b.unwrap_err().to_string());
-        assert_eq!(a, b);
-        assert!(b.contains("negative"), "{b}");
-        let (a, b) = (
-            load("short.raw", &good, 400, 1),
-            load("short.raw", &good, 400, 3),
-        );
-        let (a, b) = (a.unwrap_err().to_string(), b.unwrap_err().to_string());
-        assert_eq!(a, b);
-        assert!(b.contains("truncated: plane k=40"), "{b}");
+        for (nx, ny, nz) in [(37, 29, 41), (128, 128, 70), (100, 100, 110)] {
+            let dims = Dims::new(nx, ny, nz).unwrap();
+            let mapped = dims.len() * 4 >= crate::pages::MIN_MAPPED_BYTES;
+            assert_eq!(
+                crate::pages::Samples::zeroed(dims.len()).is_mapped(),
+                mapped
+            );
+            let good: Vec<f32> = (0..dims.len()).map(|i| (i % 97) as f32 * 0.25).collect();
+            // Write `data` as `name`, open it, cut `cut` bytes off its end, and load it on
+            // `threads` threads (one thread: `read_from` takes the plane-by-plane loop).
+            let load = |name: &str, data: &[f32], cut: u64, threads: usize| {
+                let bytes: Vec<u8> = data.iter().flat_map(|d| d.to_le_bytes()).collect();
+                // The same path for both thread counts (rewritten each time): errors name it.
+                let path = dir.join(name);
+                std::fs::write(&path, &bytes).unwrap();
+                let pool = rayon::ThreadPoolBuilder::new()
+                    .num_threads(threads)
+                    .build()
+                    .unwrap();
+                pool.install(|| {
+                    let mut reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
+                    assert!(reader.concurrent().is_some());
+                    let file = std::fs::OpenOptions::new().write(true).open(&path).unwrap();
+                    file.set_len(bytes.len() as u64 - cut).unwrap();
+                    Volume::read_from(&mut reader)
+                })
+            };
+            let (a, b) = (load("good.raw", &good, 0, 1), load("good.raw", &good, 0, 3));
+            let (a, b) = (a.unwrap(), b.unwrap());
+            assert_eq!(a.data(), &good[..]);
+            assert_eq!(b.data(), &good[..]);
+            assert_eq!(a, Volume::new(dims, good.clone()).unwrap());
+            let mut bad = good.clone();
+            bad[3 + nx * (4 + ny * 35)] = f32::NAN;
+            bad[1 + nx * (2 + ny * 12)] = -1.0;
+            let (a, b) = (load("bad.raw", &bad, 0, 1), load("bad.raw", &bad, 0, 3));
+            let (a, b) = (a.unwrap_err().to_string(), b.unwrap_err().to_string());
+            assert_eq!(a, b);
+            assert!(b.contains("negative"), "{b}");
+            let (a, b) = (
+                load("short.raw", &good, 400, 1),
+                load("short.raw", &good, 400, 3),
+            );
+            let (a, b) = (a.unwrap_err().to_string(), b.unwrap_err().to_string());
+            assert_eq!(a, b);
+            assert!(b.contains(&format!("truncated: plane k={}", nz - 1)), "{b}");
+        }
         let _ = std::fs::remove_dir_all(&dir);
     }
 
