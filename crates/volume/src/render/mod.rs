@@ -1475,6 +1475,44 @@ mod tests {
             assert_eq!(r, render_volume(&wv, &serial).unwrap());
             assert!(calls > 0);
         }
+        // The same wide file with a negative density in the last plane and a NaN in a middle
+        // one, both in the second column block: render_source's own fallback names the voxel
+        // the sequential reader names (the front-most in viewing order).
+        let mut wbad = wbytes.clone();
+        let wat = |i: usize, j: usize, k: usize| 4 * (i + wide.nx * (j + wide.ny * k));
+        wbad[wat(5, 40, 129)..wat(5, 40, 129) + 4].copy_from_slice(&(-0.5f32).to_le_bytes());
+        wbad[wat(60, 33, 70)..wat(60, 33, 70) + 4].copy_from_slice(&f32::NAN.to_le_bytes());
+        let wbad_path = scratch_file("wide-bad.raw", &wbad);
+        for (reversed, named) in [(false, "NaN"), (true, "negative")] {
+            let options = RenderOptions {
+                view: ViewAxis {
+                    axis: Axis::Z,
+                    reversed,
+                },
+                ..Default::default()
+            };
+            let sequential = RenderOptions {
+                parallel: false,
+                ..options
+            };
+            let mut reader = RawReader::open(&wbad_path, wide, RawFormat::default()).unwrap();
+            let expect = render_source(&mut reader, &sequential, &mut |_, _| {})
+                .unwrap_err()
+                .to_string();
+            assert!(expect.contains(named), "{expect}");
+            let mut reader = RawReader::open(&wbad_path, wide, RawFormat::default()).unwrap();
+            let err = slab::render_concurrent_blocks(
+                reader.concurrent().unwrap(),
+                wide,
+                &options,
+                2,
+                slab::WORKER_COLUMNS.min(2048),
+                &mut |_, _| {},
+            );
+            assert!(err.is_err());
+            let err = render_source(&mut reader, &options, &mut |_, _| {}).unwrap_err();
+            assert_eq!(err.to_string(), expect);
+        }
         // NaN at (3, 4, 250) and a negative at (1, 2, 40): the front-most bad voxel in viewing
         // order is named, as by the sequential reader.
         let mut bad = bytes.clone();
