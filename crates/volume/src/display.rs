@@ -204,6 +204,17 @@ pub fn check_fits_screen(width: usize, height: usize, zoom: usize) -> Result<(),
     }
 }
 
+/// A PNG encoder's error as [`VolumeError::Png`].
+fn png_error(e: png::EncodingError) -> VolumeError {
+    VolumeError::Png(match e {
+        png::EncodingError::IoError(io) => image::ImageError::IoError(io),
+        other => image::ImageError::Encoding(image::error::EncodingError::new(
+            image::ImageFormat::Png.into(),
+            other,
+        )),
+    })
+}
+
 /// Encode the viewport (display units enlarged to `zoom × zoom` pixels) as a grey PNG into `w`
 /// (the caller owns the file: the CLI writes it atomically), surfacing every write error.
 pub fn encode_png(
@@ -216,22 +227,34 @@ pub fn encode_png(
     let (pw, ph) = viewport_pixels(image.width, image.height, zoom)?;
     let sample =
         |x: u32, y: u32| image.intensity[(y as usize / zoom) * image.width + x as usize / zoom];
-    let encoder = image::codecs::png::PngEncoder::new(&mut *w);
     match depth {
         BitDepth::Eight => {
-            // Grey levels once per display unit, then each row of units repeated `zoom` times.
+            // Grey levels once per display unit; each pixel row is built once per row of units
+            // and streamed `zoom` times to the encoder (no whole-image buffer: its fresh pages
+            // cost more than the compression). Fast compression and adaptive filters, as the
+            // image crate's default encoder.
             let levels = image.levels();
-            let mut raw = Vec::with_capacity(pw as usize * ph as usize);
-            for row in levels.chunks_exact(image.width.max(1)) {
-                let start = raw.len();
-                for &l in row {
-                    raw.extend(std::iter::repeat_n(l, zoom));
+            let mut encoder = png::Encoder::new(&mut *w, pw, ph);
+            encoder.set_color(png::ColorType::Grayscale);
+            encoder.set_depth(png::BitDepth::Eight);
+            encoder.set_compression(png::Compression::Fast);
+            encoder.set_filter(png::Filter::Adaptive);
+            let mut writer = encoder.write_header().map_err(png_error)?;
+            let mut stream = writer.stream_writer().map_err(png_error)?;
+            let mut row = Vec::with_capacity(pw as usize);
+            for units in levels.chunks_exact(image.width.max(1)) {
+                row.clear();
+                for &l in units {
+                    row.extend(std::iter::repeat_n(l, zoom));
                 }
-                for _ in 1..zoom {
-                    raw.extend_from_within(start..start + row.len() * zoom);
+                for _ in 0..zoom {
+                    stream
+                        .write_all(&row)
+                        .map_err(|e| VolumeError::Png(image::ImageError::IoError(e)))?;
                 }
             }
-            encoder.write_image(&raw, pw, ph, image::ExtendedColorType::L8)
+            stream.finish().map_err(png_error)?;
+            writer.finish().map_err(png_error)?;
         }
         BitDepth::Sixteen => {
             // The image crate takes 16-bit samples in native byte order (PNG stores them
@@ -248,10 +271,11 @@ pub fn encode_png(
                     ((v * 65535.0).round() as u16).to_ne_bytes()
                 })
                 .collect();
-            encoder.write_image(&bytes, pw, ph, image::ExtendedColorType::L16)
+            image::codecs::png::PngEncoder::new(&mut *w)
+                .write_image(&bytes, pw, ph, image::ExtendedColorType::L16)
+                .map_err(VolumeError::Png)?;
         }
     }
-    .map_err(VolumeError::Png)?;
     w.flush()
         .map_err(|e| VolumeError::Png(image::ImageError::IoError(e)))
 }
