@@ -34,18 +34,25 @@ pub fn display_shape(dims: Dims, view: ViewAxis) -> (usize, usize, usize) {
     }
 }
 
-/// Display-frame index (u·cols + v) of every natural column, in natural order. Natural
-/// column n = a + A·b (a fastest; A = nx, ny, nx along z, x, y) has (u, v) = (a, b) along z
-/// and x, (b, a) along y; u is mirrored when looking along the negative axis.
-pub(super) fn natural_to_display(dims: Dims, view: ViewAxis) -> impl Iterator<Item = usize> {
+/// Display-frame index (u·cols + v) of every natural column from natural column `first` on, in
+/// natural order. Natural column n = a + A·b (a fastest; A = nx, ny, nx along z, x, y) has
+/// (u, v) = (a, b) along z and x, (b, a) along y; u is mirrored when looking along the negative
+/// axis.
+pub(super) fn natural_to_display_from(
+    dims: Dims,
+    view: ViewAxis,
+    first: usize,
+) -> impl Iterator<Item = usize> {
     let Dims { nx, ny, .. } = dims;
     let (rows, cols, _) = display_shape(dims, view);
     let rev = view.reversed;
     let axis = view.axis;
     let fastest = if axis == Axis::X { ny } else { nx };
     let columns = rows * cols;
-    (0..columns / fastest).flat_map(move |b| {
-        (0..fastest).map(move |a| {
+    let (b0, a0) = (first / fastest, first % fastest);
+    (b0..columns / fastest).flat_map(move |b| {
+        let start = if b == b0 { a0 } else { 0 };
+        (start..fastest).map(move |a| {
             let (u, v) = if axis == Axis::Y { (b, a) } else { (a, b) };
             let u = if rev { rows - 1 - u } else { u };
             u * cols + v

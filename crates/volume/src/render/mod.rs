@@ -38,7 +38,7 @@ mod frame;
 mod kernel;
 pub mod slab;
 
-use frame::natural_to_display;
+use frame::natural_to_display_from;
 pub use frame::{Axis, ViewAxis, display_shape};
 
 use crate::bricks::{BRICK_EDGE, TreeFold, brick_of, depth_runs};
@@ -211,7 +211,7 @@ pub struct Renderer {
     optics: CubeOptics,
     /// The fast kernel when the readings allow it (floor, saturating table).
     floor: Option<FloorKernel>,
-    /// Column state in "natural" layout (see [`frame::natural_to_display`]): along z the current
+    /// Column state in "natural" layout (see [`frame::natural_to_display_from`]): along z the current
     /// run's state; along x and y the finished columns (see [`run_column`]).
     reflected: Vec<f64>,
     transmitted: Vec<f64>,
@@ -842,25 +842,6 @@ impl Renderer {
         }
         Ok(shade(dims, options, composed.iter().copied()))
     }
-
-    /// [`Renderer::finish_from`] for columns in consecutive blocks (natural layout, block after
-    /// block, as [`slab::render_concurrent`] gives them): the same shading, without first
-    /// copying the blocks into one array.
-    fn finish_from_blocks(
-        dims: Dims,
-        options: &RenderOptions,
-        blocks: &[Vec<SlabColumn>],
-    ) -> Result<Rendering, VolumeError> {
-        options.readings.validate()?;
-        let (rows, cols, _) = display_shape(dims, options.view);
-        let n: usize = blocks.iter().map(Vec::len).sum();
-        if n != rows * cols {
-            return Err(VolumeError::InvalidView(format!(
-                "{n} composed columns for a {rows}×{cols} display"
-            )));
-        }
-        Ok(shade(dims, options, blocks.iter().flatten().copied()))
-    }
 }
 
 /// Obstacle shading (Ch. 4, five rows held) and display intensity I·(R + G·Iₜ,S−1·B) (A12) of
@@ -870,44 +851,104 @@ fn shade(
     options: &RenderOptions,
     columns: impl Iterator<Item = SlabColumn>,
 ) -> Rendering {
-    let (rows, cols, depth) = display_shape(dims, options.view);
-    let readings = options.readings;
-    let n = rows * cols;
-    let mut surface = vec![NO_SURFACE; n];
-    let mut particles = vec![0.0; n];
-    let mut hit_light = vec![0.0; n];
-    for (column, d) in columns.zip(natural_to_display(dims, options.view)) {
-        particles[d] = readings.source * column.segment.reflected;
-        if let Some(depth) = column.hit {
-            surface[d] = depth;
-            hit_light[d] = match readings.obstacle_light {
-                ObstacleLight::Transmitted => column.segment.transmitted,
-                ObstacleLight::Source => 1.0,
-            } * column.segment.returned;
+    let mut inputs = ShadeInputs::new(dims, options);
+    inputs.put(0, columns);
+    inputs.finish()
+}
+
+/// What obstacle shading and the display intensity need of every finished column, in the
+/// display frame: ΣIᵣ·I, the obstacle depth S and the light reaching the obstacle. Filled from
+/// columns in natural layout, all at once or block by block in any order
+/// ([`slab::render_concurrent`] puts each block in as it is done), then shaded by
+/// [`ShadeInputs::finish`].
+pub(super) struct ShadeInputs {
+    dims: Dims,
+    options: RenderOptions,
+    surface: Vec<u32>,
+    particles: Vec<f64>,
+    hit_light: Vec<f64>,
+    /// Columns put in so far.
+    filled: usize,
+}
+
+impl ShadeInputs {
+    /// Empty inputs (no obstacle, no particle light) for the display of `dims` under `options`.
+    pub(super) fn new(dims: Dims, options: &RenderOptions) -> Self {
+        let (rows, cols, _) = display_shape(dims, options.view);
+        let n = rows * cols;
+        Self {
+            dims,
+            options: *options,
+            surface: vec![NO_SURFACE; n],
+            particles: vec![0.0; n],
+            hit_light: vec![0.0; n],
+            filled: 0,
         }
     }
-    let mut shader = ObstacleShader::new(cols, &readings);
-    let mut gains = vec![0.0; cols];
-    let mut intensity = particles.clone();
-    for u in 0..rows {
-        let row = u * cols..(u + 1) * cols;
-        shader.push_row(&surface[row.clone()], &mut gains);
-        for ((out, &g), &light) in intensity[row.clone()]
-            .iter_mut()
-            .zip(&gains)
-            .zip(&hit_light[row])
-        {
-            *out += readings.source * g * light;
+
+    /// The display columns number.
+    pub(super) fn len(&self) -> usize {
+        self.particles.len()
+    }
+
+    /// Columns put in so far.
+    pub(super) fn filled(&self) -> usize {
+        self.filled
+    }
+
+    /// Put in the finished columns that start at natural column `first` (at most up to the last
+    /// column; each column once).
+    pub(super) fn put(&mut self, first: usize, columns: impl IntoIterator<Item = SlabColumn>) {
+        let readings = self.options.readings;
+        let display = natural_to_display_from(self.dims, self.options.view, first);
+        for (column, d) in columns.into_iter().zip(display) {
+            self.filled += 1;
+            self.particles[d] = readings.source * column.segment.reflected;
+            if let Some(depth) = column.hit {
+                self.surface[d] = depth;
+                self.hit_light[d] = match readings.obstacle_light {
+                    ObstacleLight::Transmitted => column.segment.transmitted,
+                    ObstacleLight::Source => 1.0,
+                } * column.segment.returned;
+            }
         }
     }
-    Rendering {
-        rows,
-        cols,
-        depth,
-        intensity,
-        particles,
-        surface,
-        readings,
+
+    /// Shade the obstacles and add their light: the picture.
+    pub(super) fn finish(self) -> Rendering {
+        let Self {
+            dims,
+            options,
+            surface,
+            particles,
+            hit_light,
+            ..
+        } = self;
+        let (rows, cols, depth) = display_shape(dims, options.view);
+        let readings = options.readings;
+        let mut shader = ObstacleShader::new(cols, &readings);
+        let mut gains = vec![0.0; cols];
+        let mut intensity = particles.clone();
+        for u in 0..rows {
+            let row = u * cols..(u + 1) * cols;
+            shader.push_row(&surface[row.clone()], &mut gains);
+            for ((out, &g), &light) in intensity[row.clone()]
+                .iter_mut()
+                .zip(&gains)
+                .zip(&hit_light[row])
+            {
+                *out += readings.source * g * light;
+            }
+        }
+        Rendering {
+            rows,
+            cols,
+            depth,
+            intensity,
+            particles,
+            surface,
+            readings,
+        }
     }
 }
 
@@ -939,8 +980,8 @@ pub fn render_source(
         options.readings.validate()?;
         // On an error, fall through to the sequential loop below: it reports exactly the
         // sequential error (the first bad voxel in viewing order).
-        if let Ok(blocks) = slab::render_concurrent(shared, dims, options, workers, progress) {
-            return Renderer::finish_from_blocks(dims, options, &blocks);
+        if let Ok(inputs) = slab::render_concurrent(shared, dims, options, workers, progress) {
+            return Ok(inputs.finish());
         }
     }
     let mut renderer = Renderer::new(dims, *options)?;
@@ -1443,7 +1484,7 @@ mod tests {
                     &mut |_, _| calls += 1,
                 )
                 .unwrap();
-                let r = Renderer::finish_from_blocks(dims, &options, &cols).unwrap();
+                let r = cols.finish();
                 assert_eq!(r, serial, "workers={workers} reversed={reversed}");
                 assert!(calls > 0);
             }

@@ -19,7 +19,7 @@
 //!
 //! [`Rendering`]: super::Rendering
 
-use super::{Axis, RenderOptions, Renderer, ViewAxis};
+use super::{Axis, RenderOptions, Renderer, ShadeInputs, ViewAxis};
 use crate::bricks::{BRICK_EDGE, FoldNode, FoldTree, bricks_along};
 use crate::error::VolumeError;
 use crate::particles::SlabColumn;
@@ -218,12 +218,13 @@ pub const WORKER_COLUMNS: usize = 8192;
 /// reports progress: once per slab cost ≈ 1000 wake-ups for 512³).
 const PROGRESS_VOXELS: usize = 1 << 22;
 
-/// The finished columns of a view along z, block by block in natural order (block b holds
-/// columns `b·block …`): what [`super::Renderer::finish_from_blocks`] shades.
-pub(super) type ColumnBlocks = Vec<Vec<SlabColumn>>;
-
-/// The blocks one worker rendered, each with its number.
-type NumberedBlocks = Vec<(usize, Vec<SlabColumn>)>;
+/// What a worker of [`render_concurrent_blocks`] tells the thread that started it.
+enum WorkerNews {
+    /// Voxels rendered since the last news (for progress).
+    Voxels(usize),
+    /// A finished block: its first natural column and its columns.
+    Block(usize, Vec<SlabColumn>),
+}
 
 /// [`super::render_source`] for a source that several threads can read: the columns are cut
 /// into blocks of [`WORKER_COLUMNS`]; `workers` threads take the blocks one after the other
@@ -231,7 +232,8 @@ type NumberedBlocks = Vec<(usize, Vec<SlabColumn>)>;
 /// reading the block's part of every plane with positioned reads into its reused buffer
 /// (conversion and the NaN/negative check happen right there, on cached data). A view along z
 /// treats every column alone, so a block renders exactly as inside the whole plane: bit for bit
-/// the single-threaded result, with nothing to compose and one [`SlabColumn`] per column held.
+/// the single-threaded result, with nothing to compose. Each finished block goes to the calling
+/// thread, which puts it into the shading inputs and frees it while the workers go on.
 ///
 /// On any error (bad voxel, I/O) the caller re-reads sequentially so that the error reported
 /// is exactly the sequential one (the first bad voxel in viewing order).
@@ -241,7 +243,7 @@ pub(super) fn render_concurrent(
     options: &RenderOptions,
     workers: usize,
     progress: &mut dyn FnMut(usize, usize),
-) -> Result<ColumnBlocks, VolumeError> {
+) -> Result<ShadeInputs, VolumeError> {
     render_concurrent_blocks(source, dims, options, workers, WORKER_COLUMNS, progress)
 }
 
@@ -253,7 +255,7 @@ pub(super) fn render_concurrent_blocks(
     workers: usize,
     block: usize,
     progress: &mut dyn FnMut(usize, usize),
-) -> Result<ColumnBlocks, VolumeError> {
+) -> Result<ShadeInputs, VolumeError> {
     let plen = dims.plane_len();
     let block = block.clamp(1, plen.max(1));
     let blocks = plen.div_ceil(block);
@@ -264,10 +266,12 @@ pub(super) fn render_concurrent_blocks(
     };
     // The readings' tables, built once (R(N) costs an expm1 per entry).
     let template = Renderer::for_steps(Dims::new(1, 1, dims.nz)?, inner, 0..0)?;
+    let mut inputs = ShadeInputs::new(dims, options);
     let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
-    let (tx, rx) = std::sync::mpsc::channel::<usize>();
-    let results: Vec<Result<NumberedBlocks, VolumeError>> = std::thread::scope(|scope| {
+    let (tx, rx) = std::sync::mpsc::channel::<WorkerNews>();
+    let mut blocks_in = 0;
+    let results: Vec<Result<(), VolumeError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..workers)
             .map(|_| {
                 let (tx, next, failed, template) = (tx.clone(), &next, &failed, &template);
@@ -283,12 +287,20 @@ pub(super) fn render_concurrent_blocks(
         drop(tx);
         let mut voxels = 0;
         let mut reported = 0;
-        for n in rx {
-            voxels += n;
-            let planes = voxels / plen;
-            if planes >= reported + options.slab_planes.max(1) || planes == dims.nz {
-                reported = planes;
-                progress(planes, dims.nz);
+        for news in rx {
+            match news {
+                WorkerNews::Voxels(n) => {
+                    voxels += n;
+                    let planes = voxels / plen;
+                    if planes >= reported + options.slab_planes.max(1) || planes == dims.nz {
+                        reported = planes;
+                        progress(planes, dims.nz);
+                    }
+                }
+                WorkerNews::Block(first, columns) => {
+                    inputs.put(first, columns);
+                    blocks_in += 1;
+                }
             }
         }
         handles
@@ -300,21 +312,19 @@ pub(super) fn render_concurrent_blocks(
             })
             .collect()
     });
-    let mut done: NumberedBlocks = Vec::with_capacity(blocks);
     for r in results {
-        done.extend(r?);
+        r?;
     }
-    done.sort_unstable_by_key(|&(b, _)| b);
-    if done.len() != blocks || done.iter().enumerate().any(|(i, &(b, _))| i != b) {
+    if blocks_in != blocks || inputs.filled() != inputs.len() {
         return Err(VolumeError::InvalidView(
             "the render workers left a column block out".into(),
         ));
     }
-    Ok(done.into_iter().map(|(_, columns)| columns).collect())
+    Ok(inputs)
 }
 
-/// One worker of [`render_concurrent_blocks`]: takes the next free block until none is left and
-/// renders it through every plane; returns its blocks with their numbers.
+/// One worker of [`render_concurrent_blocks`]: takes the next free block until none is left,
+/// renders it through every plane and sends it on.
 fn worker(
     source: &dyn ConcurrentPlanes,
     dims: Dims,
@@ -322,27 +332,27 @@ fn worker(
     block: usize,
     next: &AtomicUsize,
     failed: &AtomicBool,
-    progress: &std::sync::mpsc::Sender<usize>,
-) -> Result<NumberedBlocks, VolumeError> {
+    news: &std::sync::mpsc::Sender<WorkerNews>,
+) -> Result<(), VolumeError> {
     let plen = dims.plane_len();
     let options = template.options;
     let slab = options.slab_planes.max(1);
     let mut buffer = crate::aligned::AlignedBuffer::<f32>::zeroed(block.min(plen) * slab);
     let mut scratch = crate::aligned::AlignedBuffer::default();
-    let mut done = Vec::new();
     let (optics, floor) = template.optics();
     let whole = Dims::new(block.min(plen), 1, dims.nz)?;
     let mut renderer = Renderer::with_optics(whole, options, 0..dims.nz, optics, floor);
     let order: Vec<usize> = renderer.plane_order().collect();
     let mut unreported = 0;
+    // The receiver lives until every worker is done, so sending cannot fail.
     loop {
         let b = next.fetch_add(1, Ordering::Relaxed);
         let first = b * block;
         if first >= plen {
             if unreported > 0 {
-                let _ = progress.send(unreported);
+                let _ = news.send(WorkerNews::Voxels(unreported));
             }
-            return Ok(done);
+            return Ok(());
         }
         let len = block.min(plen - first);
         // A view along z treats every column alone: a block of natural columns renders as a
@@ -375,10 +385,9 @@ fn worker(
             }
             unreported += len * ks.len();
             if unreported >= PROGRESS_VOXELS {
-                // The receiver lives until every worker is done.
-                let _ = progress.send(std::mem::take(&mut unreported));
+                let _ = news.send(WorkerNews::Voxels(std::mem::take(&mut unreported)));
             }
         }
-        done.push((b, renderer.take_z_columns()));
+        let _ = news.send(WorkerNews::Block(first, renderer.take_z_columns()));
     }
 }
