@@ -59,3 +59,29 @@ pub(super) fn natural_to_display_from(
         })
     })
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// Starting the mapping at any natural column gives the rest of the whole mapping, for
+    /// every view; the whole mapping is a permutation of the display indices.
+    #[test]
+    fn the_mapping_from_any_column_is_the_rest_of_the_whole() {
+        let dims = Dims::new(5, 3, 4).unwrap();
+        for axis in [Axis::X, Axis::Y, Axis::Z] {
+            for reversed in [false, true] {
+                let view = ViewAxis { axis, reversed };
+                let whole: Vec<usize> = natural_to_display_from(dims, view, 0).collect();
+                let (rows, cols, _) = display_shape(dims, view);
+                let mut sorted = whole.clone();
+                sorted.sort_unstable();
+                assert_eq!(sorted, (0..rows * cols).collect::<Vec<_>>());
+                for first in 0..=whole.len() {
+                    let rest: Vec<usize> = natural_to_display_from(dims, view, first).collect();
+                    assert_eq!(rest, whole[first..], "{view:?} from {first}");
+                }
+            }
+        }
+    }
+}
