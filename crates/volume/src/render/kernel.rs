@@ -242,14 +242,17 @@ impl FloorKernel {
         }
     }
 
-    /// Table indices of a block (see [`plane_counts_f32`]).
+    /// Table indices of a block ([`plane_counts_by`] with [`floor_f32`] or [`floor_f64`]).
     #[inline(always)]
     fn plane_counts<const COUNT: bool>(&self, block: &[f32], idx: &mut [u16]) -> PlaneCounts {
         let top = self.table.top as f64;
+        let narrow = top as f32;
         match self.scale_f32 {
-            Some(1.0) => plane_counts_f32::<false, COUNT>(block, 1.0, top as f32, idx),
-            Some(s) => plane_counts_f32::<true, COUNT>(block, s, top as f32, idx),
-            None => plane_counts_f64::<COUNT>(block, self.scale, top, idx),
+            Some(1.0) => {
+                plane_counts_by::<COUNT>(block, idx, |d| floor_f32::<false>(d, 1.0, narrow))
+            }
+            Some(s) => plane_counts_by::<COUNT>(block, idx, |d| floor_f32::<true>(d, s, narrow)),
+            None => plane_counts_by::<COUNT>(block, idx, |d| floor_f64(d, self.scale, top)),
         }
     }
 
@@ -342,13 +345,12 @@ impl FloorKernel {
                         continue;
                     }
                     let counts = self.plane_counts::<false>(block, &mut idx[..len]);
-                    let (occupied, obstacle) = (counts.occupied, counts.solid);
                     valid &= counts.valid;
-                    try_clear = occupied == 0 && !obstacle;
+                    try_clear = counts.occupied == 0 && !counts.solid;
                     if !try_clear {
                         active[n_active] = q;
                         n_active += 1;
-                        solid |= obstacle;
+                        solid |= counts.solid;
                     }
                 }
                 let active = &active[..n_active];
@@ -490,28 +492,20 @@ struct PlaneCounts {
     valid: bool,
 }
 
-/// N = ⌊D·s⌋ clamped to [0, top] (NaN → 0), with obstacle voxels (+∞) given N = 0, for s a
-/// power of two (exact in f32); also whether every density is ≥ 0 (not NaN).
+/// The table indices of a block, N = `floor(D)` (≤ 2¹⁶ − 1) with obstacle voxels (+∞) given
+/// N = 0, and what the pass found ([`PlaneCounts`]; `COUNT`: count the cubes with N > 0).
 #[inline(always)]
-fn plane_counts_f32<const SCALED: bool, const COUNT: bool>(
+fn plane_counts_by<const COUNT: bool>(
     block: &[f32],
-    scale: f32,
-    top: f32,
     idx: &mut [u16],
+    floor: impl Fn(f32) -> u32,
 ) -> PlaneCounts {
     let mut occupied = 0u32;
     let mut solid = false;
     let mut valid = true;
     for (o, &d) in idx.iter_mut().zip(block) {
-        let x = if SCALED { d * scale } else { d };
-        let x = if x > 0.0 { x } else { 0.0 };
-        let x = if x < top { x } else { top };
-        // ⌊x⌋ for 0 ≤ x < 2²³ without a saturating cast (which SSE2 cannot vectorise): x + 2²³
-        // rounds x to the nearest integer in the low mantissa bits; one less if that rounded up.
-        let y = x + ROUND_F32;
-        let rounded_up = (y - ROUND_F32 > x) as u32;
+        let i = floor(d);
         let obstacle = d == f32::INFINITY;
-        let i = y.to_bits().wrapping_sub(ROUND_F32.to_bits()) - rounded_up;
         let i = if obstacle { 0 } else { i };
         // i ≤ top < 2¹⁶.
         *o = i as u16;
@@ -530,42 +524,30 @@ fn plane_counts_f32<const SCALED: bool, const COUNT: bool>(
     }
 }
 
-/// [`plane_counts_f32`] for any s/a: the product in f64, as in `CubeOptics::plane_count`.
+/// N = ⌊D·s⌋ clamped to [0, top] (NaN → 0) for s a power of two (exact in f32; `SCALED`
+/// false: s = 1).
 #[inline(always)]
-fn plane_counts_f64<const COUNT: bool>(
-    block: &[f32],
-    scale: f64,
-    top: f64,
-    idx: &mut [u16],
-) -> PlaneCounts {
-    let mut occupied = 0u32;
-    let mut solid = false;
-    let mut valid = true;
-    for (o, &d) in idx.iter_mut().zip(block) {
-        let x = d as f64 * scale;
-        let x = if x > 0.0 { x } else { 0.0 };
-        let x = if x < top { x } else { top };
-        // ⌊x⌋ as in plane_counts_f32, with 2⁵² (0 ≤ x < 2⁵²).
-        let y = x + ROUND_F64;
-        let rounded_up = (y - ROUND_F64 > x) as u32;
-        let obstacle = d == f32::INFINITY;
-        let i = (y.to_bits().wrapping_sub(ROUND_F64.to_bits()) as u32) - rounded_up;
-        let i = if obstacle { 0 } else { i };
-        // i ≤ top < 2¹⁶.
-        *o = i as u16;
-        if COUNT {
-            occupied += (i != 0) as u32;
-        } else {
-            occupied |= i;
-        }
-        solid |= obstacle;
-        valid &= d >= 0.0;
-    }
-    PlaneCounts {
-        occupied,
-        solid,
-        valid,
-    }
+fn floor_f32<const SCALED: bool>(d: f32, scale: f32, top: f32) -> u32 {
+    let x = if SCALED { d * scale } else { d };
+    let x = if x > 0.0 { x } else { 0.0 };
+    let x = if x < top { x } else { top };
+    // ⌊x⌋ for 0 ≤ x < 2²³ without a saturating cast (which SSE2 cannot vectorise): x + 2²³
+    // rounds x to the nearest integer in the low mantissa bits; one less if that rounded up.
+    let y = x + ROUND_F32;
+    let rounded_up = (y - ROUND_F32 > x) as u32;
+    y.to_bits().wrapping_sub(ROUND_F32.to_bits()) - rounded_up
+}
+
+/// [`floor_f32`] for any s/a: the product in f64, as in `CubeOptics::plane_count`.
+#[inline(always)]
+fn floor_f64(d: f32, scale: f64, top: f64) -> u32 {
+    let x = d as f64 * scale;
+    let x = if x > 0.0 { x } else { 0.0 };
+    let x = if x < top { x } else { top };
+    // ⌊x⌋ as in floor_f32, with 2⁵² (0 ≤ x < 2⁵²).
+    let y = x + ROUND_F64;
+    let rounded_up = (y - ROUND_F64 > x) as u32;
+    (y.to_bits().wrapping_sub(ROUND_F64.to_bits()) as u32) - rounded_up
 }
 
 /// The first obstacle voxel of each column: remember Iₜ in front of it and stop the column.
