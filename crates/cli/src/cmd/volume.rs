@@ -679,8 +679,7 @@ pub(crate) fn render_image(
         (rendering, rate)
     };
     let seconds = start.elapsed().as_secs_f64();
-    let units = rendering.rows * rendering.cols;
-    let summary = render_summary(dims, &rendering, units, seconds, &rate);
+    let summary = render_summary(dims, &rendering, seconds, &rate);
     Ok((DisplayImage::from_owned_rendering(rendering), summary))
 }
 
@@ -688,7 +687,6 @@ pub(crate) fn render_image(
 pub(crate) fn render_summary(
     dims: Dims,
     rendering: &Rendering,
-    units: usize,
     seconds: f64,
     rate: &str,
 ) -> String {
@@ -699,7 +697,12 @@ pub(crate) fn render_summary(
         .count();
     format!(
         "volume {}×{}×{}: {} display units, {} on an obstacle, rendered in {:.3} s ({rate})",
-        dims.nx, dims.ny, dims.nz, units, solid, seconds,
+        dims.nx,
+        dims.ny,
+        dims.nz,
+        rendering.rows * rendering.cols,
+        solid,
+        seconds,
     )
 }
 

@@ -430,13 +430,7 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         );
         eprintln!(
             "{}",
-            volume_cmd::render_summary(
-                dims,
-                &rendering,
-                image.width * image.height,
-                seconds,
-                &rate
-            )
+            volume_cmd::render_summary(dims, &rendering, seconds, &rate)
         );
         eprintln!(
             "{}",

@@ -292,13 +292,7 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         let image = DisplayImage::from_rendering(&rendering);
         eprintln!(
             "{}",
-            volume_cmd::render_summary(
-                dims,
-                &rendering,
-                image.width * image.height,
-                seconds,
-                &rate
-            )
+            volume_cmd::render_summary(dims, &rendering, seconds, &rate)
         );
         eprintln!(
             "{}",
