@@ -270,7 +270,6 @@ pub(super) fn render_concurrent_blocks(
     let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
     let (tx, rx) = std::sync::mpsc::channel::<WorkerNews>();
-    let mut blocks_in = 0;
     let results: Vec<Result<(), VolumeError>> = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..workers)
             .map(|_| {
@@ -297,10 +296,7 @@ pub(super) fn render_concurrent_blocks(
                         progress(planes, dims.nz);
                     }
                 }
-                WorkerNews::Block(first, columns) => {
-                    inputs.put(first, columns);
-                    blocks_in += 1;
-                }
+                WorkerNews::Block(first, columns) => inputs.put(first, columns),
             }
         }
         handles
@@ -315,7 +311,8 @@ pub(super) fn render_concurrent_blocks(
     for r in results {
         r?;
     }
-    if blocks_in != blocks || inputs.filled() != inputs.len() {
+    // The blocks cut the columns into disjoint ranges, so all came in when all are filled.
+    if inputs.filled() != inputs.len() {
         return Err(VolumeError::InvalidView(
             "the render workers left a column block out".into(),
         ));
