@@ -243,10 +243,29 @@ impl FloorKernel {
     }
 
     /// Table indices of a block ([`plane_counts_by`] with [`floor_f32`] or [`floor_f64`]).
+    ///
+    /// Without `COUNT` the block first takes [`plane_counts_plain`], which only notes the
+    /// largest bit pattern; a block whose densities are all finite, ≥ +0 and not −0 (bit
+    /// patterns below that of +∞) is then done, and any other block is counted again by
+    /// [`plane_counts_by`], which sorts obstacles from NaN and negatives.
     #[inline(always)]
     fn plane_counts<const COUNT: bool>(&self, block: &[f32], idx: &mut [u16]) -> PlaneCounts {
         let top = self.table.top as f64;
         let narrow = top as f32;
+        if !COUNT {
+            let (occupied, highest) = match self.scale_f32 {
+                Some(1.0) => plane_counts_plain(block, idx, |d| floor_f32::<false>(d, 1.0, narrow)),
+                Some(s) => plane_counts_plain(block, idx, |d| floor_f32::<true>(d, s, narrow)),
+                None => plane_counts_plain(block, idx, |d| floor_f64(d, self.scale, top)),
+            };
+            if highest < f32::INFINITY.to_bits() {
+                return PlaneCounts {
+                    occupied,
+                    solid: false,
+                    valid: true,
+                };
+            }
+        }
         match self.scale_f32 {
             Some(1.0) => {
                 plane_counts_by::<COUNT>(block, idx, |d| floor_f32::<false>(d, 1.0, narrow))
@@ -524,6 +543,25 @@ fn plane_counts_by<const COUNT: bool>(
     }
 }
 
+/// The table indices of a block as [`plane_counts_by`] gives them when no density is +∞, NaN,
+/// negative or −0, with the OR of the indices (0 exactly when no cube holds a plane) and the
+/// largest bit pattern of the densities as `u32`: every such special density has a pattern ≥
+/// that of +∞ (the sign bit, or an exponent of all ones), every other density one below it. One
+/// unsigned maximum per eight densities replaces the obstacle and validity tests.
+#[inline(always)]
+fn plane_counts_plain(block: &[f32], idx: &mut [u16], floor: impl Fn(f32) -> u32) -> (u32, u32) {
+    let mut occupied = 0u32;
+    let mut highest = 0u32;
+    for (o, &d) in idx.iter_mut().zip(block) {
+        let i = floor(d);
+        // i ≤ top < 2¹⁶.
+        *o = i as u16;
+        occupied |= i;
+        highest = highest.max(d.to_bits());
+    }
+    (occupied, highest)
+}
+
 /// N = ⌊D·s⌋ clamped to [0, top] (NaN → 0) for s a power of two (exact in f32; `SCALED`
 /// false: s = 1).
 #[inline(always)]
@@ -732,6 +770,71 @@ mod tests {
                                 );
                             }
                         }
+                    }
+                }
+            }
+        }
+    }
+
+    /// The plain count pass with its fall-back gives exactly the indices, obstacle flag and
+    /// validity of the exact pass, whatever one density of the block is: every special value
+    /// (+∞, −∞, NaN, −0, negatives down to the smallest subnormal) and the finite values beside
+    /// them (0, the smallest subnormal, the largest f32), at every place, for s/a = 1, a power of
+    /// two and any other factor, with both table sizes.
+    #[test]
+    fn the_plain_count_pass_and_its_fall_back_equal_the_exact_pass() {
+        let specials = [
+            f32::INFINITY,
+            f32::NEG_INFINITY,
+            f32::NAN,
+            -f32::NAN,
+            -0.0,
+            -1e-45,
+            -3.5,
+            0.0,
+            1e-45,
+            f32::MAX,
+            4095.9,
+            65_536.0,
+        ];
+        for (alpha, density_scale) in [(0.5, 1.0), (0.3, 4.0), (0.3, 0.37), (0.002, 1.0)] {
+            let readings = ReportReadings {
+                alpha,
+                density_scale,
+                ..ReportReadings::default()
+            };
+            let kernel = FloorKernel::new(&CubeOptics::new(&readings)).expect("fast kernel");
+            let top = kernel.table.top as f64;
+            let exact = |block: &[f32], idx: &mut [u16]| match kernel.scale_f32 {
+                Some(1.0) => {
+                    plane_counts_by::<false>(block, idx, |d| floor_f32::<false>(d, 1.0, top as f32))
+                }
+                Some(s) => {
+                    plane_counts_by::<false>(block, idx, |d| floor_f32::<true>(d, s, top as f32))
+                }
+                None => plane_counts_by::<false>(block, idx, |d| floor_f64(d, kernel.scale, top)),
+            };
+            for len in [1usize, 9, 128] {
+                for &special in &specials {
+                    for at in [0, len / 2, len - 1] {
+                        let block: Vec<f32> = (0..len)
+                            .map(|c| {
+                                if c == at {
+                                    special
+                                } else {
+                                    (c % 5) as f32 * 0.7
+                                }
+                            })
+                            .collect();
+                        let (mut fast_idx, mut exact_idx) = (vec![7u16; len], vec![9u16; len]);
+                        let fast = kernel.plane_counts::<false>(&block, &mut fast_idx);
+                        let want = exact(&block, &mut exact_idx);
+                        let what =
+                            format!("{special} at {at} of {len}, α {alpha} s {density_scale}");
+                        assert_eq!(fast_idx, exact_idx, "{what}");
+                        assert_eq!(fast.solid, want.solid, "{what}");
+                        assert_eq!(fast.valid, want.valid, "{what}");
+                        assert_eq!(fast.occupied == 0, want.occupied == 0, "{what}");
                     }
                 }
             }
