@@ -2,9 +2,10 @@
 //! half-written:
 //!
 //! - [`AtomicFile`] writes to a temporary file in the destination's folder and renames it into
-//!   place only after every byte was written, flushed and synced ([`AtomicFile::commit`]). A
-//!   kill, a full disk or an error mid-way leaves the previous file untouched (the temporary
-//!   file is removed on drop).
+//!   place only after every byte was written and flushed ([`AtomicFile::commit`]; synced to
+//!   disk first when [`SYNC_ENV`] asks for it, see [`sync_requested`]). A kill, a full disk or
+//!   an error mid-way leaves the previous file untouched (the temporary file is removed on
+//!   drop).
 //! - [`Destination`] is what `-o` names: a path, or `-` for standard output (written directly,
 //!   never renamed: for `tunnelvis … -o - | tunnelvis send -`); or, for `.tek` writers,
 //!   `--port PATH` (send while rendering, through [`wire::Sender`] with the serial flags of
@@ -289,6 +290,24 @@ pub struct AtomicFile {
     writer: Option<BufWriter<File>>,
 }
 
+/// The environment variable that asks [`AtomicFile::commit`] to sync every output to disk
+/// before the rename.
+pub const SYNC_ENV: &str = "TUNNELVIS_FSYNC";
+
+/// Whether outputs are synced to disk before they are renamed into place: only when
+/// [`SYNC_ENV`] is set to anything but `0` or the empty string.
+///
+/// The rename alone makes an output atomic for every failure of the run itself (an error, a
+/// kill, a full disk): the final name shows the previous file or the complete new one, never a
+/// partial one. A sync adds durability across an operating-system crash or power loss, at a
+/// cost of ≈ 10 ms per file on this machine's ext4 (measured on `tunnelvis volume`; 1000
+/// frames of `animate -o frames/%04d.png` would pay it 1000 times), so it is asked for, not
+/// the default (as for `cp` or an image library's save).
+pub fn sync_requested() -> bool {
+    static REQUESTED: std::sync::OnceLock<bool> = std::sync::OnceLock::new();
+    *REQUESTED.get_or_init(|| std::env::var_os(SYNC_ENV).is_some_and(|v| !v.is_empty() && v != "0"))
+}
+
 /// Distinguishes temporary files of one process.
 static TEMP_COUNTER: AtomicU64 = AtomicU64::new(0);
 
@@ -315,7 +334,7 @@ impl AtomicFile {
         })
     }
 
-    /// Flush, sync to disk and rename into place.
+    /// Flush, sync to disk if [`sync_requested`], and rename into place.
     pub fn commit(mut self) -> anyhow::Result<()> {
         let what = || format!("cannot write {}", self.final_path.display());
         let writer = self.writer.take().expect("an AtomicFile is committed once");
@@ -323,7 +342,9 @@ impl AtomicFile {
             .into_inner()
             .map_err(|e| e.into_error())
             .with_context(what)?;
-        file.sync_all().with_context(what)?;
+        if sync_requested() {
+            file.sync_all().with_context(what)?;
+        }
         drop(file);
         fs::rename(&self.temp_path, &self.final_path).with_context(what)?;
         Ok(())

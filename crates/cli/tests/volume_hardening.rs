@@ -236,6 +236,45 @@ fn failed_render_keeps_the_previous_output() {
 }
 
 #[test]
+fn synced_and_unsynced_outputs_are_the_same_file_and_leave_no_temporary() {
+    let dir = Scratch::new("fsync");
+    let render = |name: &str, sync: Option<&str>| {
+        let mut cmd = std::process::Command::new(env!("CARGO_BIN_EXE_tunnelvis"));
+        cmd.current_dir(&dir.0).args([
+            "volume",
+            "--synthetic",
+            "sphere",
+            "--size",
+            "24",
+            "-o",
+            name,
+        ]);
+        cmd.env_remove("TUNNELVIS_FSYNC");
+        if let Some(v) = sync {
+            cmd.env("TUNNELVIS_FSYNC", v);
+        }
+        let out = cmd.output().unwrap();
+        assert!(
+            out.status.success(),
+            "{}",
+            String::from_utf8_lossy(&out.stderr)
+        );
+        std::fs::read(dir.path(name)).unwrap()
+    };
+    let plain = render("plain.png", None);
+    assert_eq!(render("synced.png", Some("1")), plain);
+    assert_eq!(render("zero.png", Some("0")), plain);
+    // Replacing an existing file works in both modes.
+    assert_eq!(render("plain.png", Some("1")), plain);
+    let names: Vec<String> = std::fs::read_dir(&dir.0)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
+    assert_eq!(names.len(), 3, "{names:?}");
+}
+
+#[test]
 fn tek_to_standard_output_equals_the_file_and_prints_the_summary() {
     let dir = Scratch::new("tek_stdout");
     let args = ["--synthetic", "sphere", "--size", "12", "--zoom", "2"];
