@@ -140,6 +140,8 @@ pub(super) struct FloorKernel {
     /// give the same N as the f64 product.
     scale_f32: Option<f32>,
     table: std::sync::Arc<PaddedTable>,
+    /// (R(a), R(b)) for every two plane counts a, b < [`PAIR_COUNTS`] ([`PairTable`]).
+    pairs: std::sync::Arc<PairTable>,
     /// The vector unit [`Self::step_planes`] runs on, detected once.
     arch: pulp::Arch,
 }
@@ -148,6 +150,7 @@ impl FloorKernel {
     pub(super) fn new(optics: &CubeOptics) -> Option<Self> {
         let (scale, table) = optics.floor_table()?;
         let table = std::sync::Arc::new(PaddedTable::new(table)?);
+        let pairs = std::sync::Arc::new(PairTable::new(&table)?);
         let narrow = scale as f32;
         let exact_power_of_two = scale.is_finite()
             && narrow.is_normal()
@@ -158,6 +161,7 @@ impl FloorKernel {
             scale,
             scale_f32: exact_power_of_two.then_some(narrow),
             table,
+            pairs,
             arch: pulp::Arch::new(),
         })
     }
@@ -358,6 +362,8 @@ impl FloorKernel {
                 let mut active = [0usize; FUSED_PLANES];
                 let mut n_active = 0;
                 let mut solid = false;
+                // The OR of every index of the group: below PAIR_COUNTS when all are.
+                let mut counts_or = 0u32;
                 for (q, (plane, idx)) in group.iter().zip(index.iter_mut()).enumerate() {
                     let block = &plane[start + b0..start + b1];
                     if try_clear && self.is_clear(block) {
@@ -370,9 +376,14 @@ impl FloorKernel {
                         active[n_active] = q;
                         n_active += 1;
                         solid |= counts.solid;
+                        counts_or |= counts.occupied;
                     }
                 }
                 let active = &active[..n_active];
+                if !solid && (counts_or as usize) < PAIR_COUNTS {
+                    update_fused_pairs(&self.pairs, &table.slots, &index, active, refl, trans);
+                    continue;
+                }
                 if !solid {
                     update_fused(&table.slots, &index, active, refl, trans);
                     continue;
@@ -478,6 +489,97 @@ fn update_fused(
             let i: [u16; FUSED_LANES] = lanes[c..c + FUSED_LANES].try_into().unwrap_or_default();
             for l in 0..FUSED_LANES {
                 let ir = table[i[l] as usize] * t[l];
+                r[l] += ir;
+                t[l] -= ir;
+            }
+        }
+        refl[c..c + FUSED_LANES].copy_from_slice(&r);
+        trans[c..c + FUSED_LANES].copy_from_slice(&t);
+    }
+    for &q in active {
+        update_plane(
+            table,
+            &index[q][whole..len],
+            false,
+            &mut refl[whole..],
+            &mut trans[whole..],
+        );
+    }
+}
+
+/// Plane counts covered by [`PairTable`]: N < 32, five bits each.
+const PAIR_COUNTS: usize = 32;
+const PAIR_BITS: u32 = PAIR_COUNTS.trailing_zeros();
+
+/// R(N) of two neighbouring columns at once: pair p = a + 32·b holds (R(a), R(b)) for a, b < 32
+/// (16 KiB touched, beside the column state in L1). A group of planes whose plane counts are
+/// all below 32 in a block (thin smoke, or D·s/a < 32 everywhere; the OR of the counts tells)
+/// fetches two columns' R with one 16-byte load at a pair index computed in a vector pass,
+/// instead of two index loads and two table loads: the same R, so the same bits. Measured on
+/// the dense 512³ file (N = 0 … 20): one core in memory 124 → 116 ms, both cores 72 → 65 ms.
+#[derive(Debug)]
+struct PairTable {
+    /// Flat: pair p is `slots[2p]`, `slots[2p + 1]`. 2¹⁶ + 1 slots so that for any `u16`
+    /// index i both i and i + 1 are in bounds without a mask; only the first 2048 are written
+    /// (the rest stay untouched zero pages).
+    slots: Box<[f64; TABLE_SLOTS + 1]>,
+}
+
+impl PairTable {
+    fn new(table: &PaddedTable) -> Option<Self> {
+        let mut slots = vec![0.0; TABLE_SLOTS + 1];
+        for p in 0..PAIR_COUNTS * PAIR_COUNTS {
+            slots[2 * p] = table.slots[p % PAIR_COUNTS];
+            slots[2 * p + 1] = table.slots[p / PAIR_COUNTS];
+        }
+        Some(Self {
+            slots: slots.into_boxed_slice().try_into().ok()?,
+        })
+    }
+}
+
+/// [`update_fused`] for a block whose plane counts are all below [`PAIR_COUNTS`]: per plane a
+/// vector pass turns the `u16` indices of columns 2k and 2k + 1 into one pair index, then each
+/// column pair of the block takes its planes' updates with one [`PairTable`] load per plane.
+#[inline(always)]
+fn update_fused_pairs(
+    pairs: &PairTable,
+    table: &[f64; TABLE_SLOTS],
+    index: &[[u16; SKIP_BLOCK]; FUSED_PLANES],
+    active: &[usize],
+    refl: &mut [f64],
+    trans: &mut [f64],
+) {
+    if active.is_empty() {
+        return;
+    }
+    let len = refl.len();
+    let whole = len - len % FUSED_LANES;
+    let mut pair_index = [[0u16; SKIP_BLOCK / 2]; FUSED_PLANES];
+    for &q in active {
+        let q = q & (FUSED_PLANES - 1);
+        let (counts, out) = (&index[q], &mut pair_index[q]);
+        for (o, two) in out.iter_mut().zip(counts[..whole].chunks_exact(2)) {
+            // Both < 32, so 2p < 2048 (the written slots).
+            *o = (two[0] | (two[1] << PAIR_BITS)) << 1;
+        }
+    }
+    const HALF: usize = FUSED_LANES / 2;
+    for c in (0..whole).step_by(FUSED_LANES) {
+        // The slices are exactly FUSED_LANES long (see update_fused).
+        let mut r: [f64; FUSED_LANES] = refl[c..c + FUSED_LANES].try_into().unwrap_or_default();
+        let mut t: [f64; FUSED_LANES] = trans[c..c + FUSED_LANES].try_into().unwrap_or_default();
+        for &q in active {
+            let lanes = &pair_index[q & (FUSED_PLANES - 1)];
+            let p: [u16; HALF] = lanes[c / 2..c / 2 + HALF].try_into().unwrap_or_default();
+            let mut rr = [0.0; FUSED_LANES];
+            for (k, &p) in p.iter().enumerate() {
+                let (a, b) = (pairs.slots[p as usize], pairs.slots[p as usize + 1]);
+                rr[2 * k] = a;
+                rr[2 * k + 1] = b;
+            }
+            for l in 0..FUSED_LANES {
+                let ir = rr[l] * t[l];
                 r[l] += ir;
                 t[l] -= ir;
             }
@@ -836,6 +938,69 @@ mod tests {
                         assert_eq!(fast.valid, want.valid, "{what}");
                         assert_eq!(fast.occupied == 0, want.occupied == 0, "{what}");
                     }
+                }
+            }
+        }
+    }
+
+    /// The pair-table update gives every column the bits of the one-column update, for plane
+    /// counts below 32 in any mix, any set of active planes (in depth order, with gaps) and
+    /// block lengths with and without a tail of fewer than eight columns; both table sizes.
+    #[test]
+    fn the_pair_table_update_equals_the_one_column_update() {
+        let mut seed = 0x9A1B_5EED_u64;
+        let mut next = move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        };
+        for alpha in [0.5, 0.3, 0.002] {
+            let readings = ReportReadings {
+                alpha,
+                ..ReportReadings::default()
+            };
+            let kernel = FloorKernel::new(&CubeOptics::new(&readings)).expect("fast kernel");
+            for len in [8usize, 9, 15, 16, 64, 127, 128] {
+                for round in 0..8 {
+                    let mut index = [[0u16; SKIP_BLOCK]; FUSED_PLANES];
+                    for row in index.iter_mut() {
+                        for i in row.iter_mut() {
+                            // Mostly thin smoke, some empty cubes, now and then N = 31.
+                            *i = match next() % 8 {
+                                0 => 0,
+                                1 => 31,
+                                _ => (next() % 32) as u16,
+                            };
+                        }
+                    }
+                    let active: Vec<usize> = (0..FUSED_PLANES)
+                        .filter(|_| round == 0 || next() % 3 != 0)
+                        .collect();
+                    let refl0: Vec<f64> = (0..len).map(|c| c as f64 * 1e-3).collect();
+                    let trans0: Vec<f64> = (0..len).map(|c| 1.0 - c as f64 * 1e-3).collect();
+                    let (mut refl_a, mut trans_a) = (refl0.clone(), trans0.clone());
+                    let (mut refl_b, mut trans_b) = (refl0.clone(), trans0.clone());
+                    update_fused(
+                        &kernel.table.slots,
+                        &index,
+                        &active,
+                        &mut refl_a,
+                        &mut trans_a,
+                    );
+                    update_fused_pairs(
+                        &kernel.pairs,
+                        &kernel.table.slots,
+                        &index,
+                        &active,
+                        &mut refl_b,
+                        &mut trans_b,
+                    );
+                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                    let what = format!("α {alpha}, {len} columns, planes {active:?}");
+                    assert_eq!(bits(&refl_a), bits(&refl_b), "ΣIᵣ, {what}");
+                    assert_eq!(bits(&trans_a), bits(&trans_b), "Iₜ, {what}");
+                    assert_ne!(bits(&refl_a), bits(&refl0), "something was updated, {what}");
                 }
             }
         }
