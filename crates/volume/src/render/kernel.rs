@@ -351,6 +351,8 @@ impl FloorKernel {
             return valid;
         }
         let mut index = [[0u16; SKIP_BLOCK]; FUSED_PLANES];
+        // Scratch of update_fused_pairs (each entry read was written for the same group).
+        let mut pair_index = [[0u16; SKIP_BLOCK / 2]; FUSED_PLANES];
         for b0 in (0..n).step_by(SKIP_BLOCK) {
             let b1 = (b0 + SKIP_BLOCK).min(n);
             let len = b1 - b0;
@@ -381,7 +383,15 @@ impl FloorKernel {
                 }
                 let active = &active[..n_active];
                 if !solid && (counts_or as usize) < PAIR_COUNTS {
-                    update_fused_pairs(&self.pairs, &table.slots, &index, active, refl, trans);
+                    update_fused_pairs(
+                        &self.pairs,
+                        &table.slots,
+                        &index,
+                        &mut pair_index,
+                        active,
+                        refl,
+                        trans,
+                    );
                     continue;
                 }
                 if !solid {
@@ -546,6 +556,7 @@ fn update_fused_pairs(
     pairs: &PairTable,
     table: &[f64; TABLE_SLOTS],
     index: &[[u16; SKIP_BLOCK]; FUSED_PLANES],
+    pair_index: &mut [[u16; SKIP_BLOCK / 2]; FUSED_PLANES],
     active: &[usize],
     refl: &mut [f64],
     trans: &mut [f64],
@@ -555,7 +566,6 @@ fn update_fused_pairs(
     }
     let len = refl.len();
     let whole = len - len % FUSED_LANES;
-    let mut pair_index = [[0u16; SKIP_BLOCK / 2]; FUSED_PLANES];
     for &q in active {
         let q = q & (FUSED_PLANES - 1);
         let (counts, out) = (&index[q], &mut pair_index[q]);
@@ -992,6 +1002,7 @@ mod tests {
                         &kernel.pairs,
                         &kernel.table.slots,
                         &index,
+                        &mut [[0u16; SKIP_BLOCK / 2]; FUSED_PLANES],
                         &active,
                         &mut refl_b,
                         &mut trans_b,
