@@ -928,16 +928,19 @@ impl ShadeInputs {
         let readings = options.readings;
         let mut shader = ObstacleShader::new(cols, &readings);
         let mut gains = vec![0.0; cols];
-        let mut intensity = particles.clone();
+        // I = particles + source·G·light, written over the light (its memory is already
+        // touched: no fresh 2 MiB to fault in and copy at the end of a 512² render).
+        let mut intensity = hit_light;
         for u in 0..rows {
             let row = u * cols..(u + 1) * cols;
             shader.push_row(&surface[row.clone()], &mut gains);
-            for ((out, &g), &light) in intensity[row.clone()]
+            for ((out, &g), &p) in intensity[row.clone()]
                 .iter_mut()
                 .zip(&gains)
-                .zip(&hit_light[row])
+                .zip(&particles[row])
             {
-                *out += readings.source * g * light;
+                let light = *out;
+                *out = p + readings.source * g * light;
             }
         }
         Rendering {

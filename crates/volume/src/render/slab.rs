@@ -266,11 +266,10 @@ pub(super) fn render_concurrent_blocks(
     };
     // The readings' tables, built once (R(N) costs an expm1 per entry).
     let template = Renderer::for_steps(Dims::new(1, 1, dims.nz)?, inner, 0..0)?;
-    let mut inputs = ShadeInputs::new(dims, options);
     let next = AtomicUsize::new(0);
     let failed = AtomicBool::new(false);
     let (tx, rx) = std::sync::mpsc::channel::<WorkerNews>();
-    let results: Vec<Result<(), VolumeError>> = std::thread::scope(|scope| {
+    let (results, inputs): (Vec<Result<(), VolumeError>>, _) = std::thread::scope(|scope| {
         let handles: Vec<_> = (0..workers)
             .map(|_| {
                 let (tx, next, failed, template) = (tx.clone(), &next, &failed, &template);
@@ -284,6 +283,8 @@ pub(super) fn render_concurrent_blocks(
             })
             .collect();
         drop(tx);
+        // Made while the workers start (its arrays are written, so paged in, here).
+        let mut inputs = ShadeInputs::new(dims, options);
         let mut voxels = 0;
         let mut reported = 0;
         for news in rx {
@@ -299,14 +300,15 @@ pub(super) fn render_concurrent_blocks(
                 WorkerNews::Block(first, columns) => inputs.put(first, columns),
             }
         }
-        handles
+        let results = handles
             .into_iter()
             .map(|h| {
                 h.join().unwrap_or_else(|_| {
                     Err(VolumeError::InvalidView("a render worker panicked".into()))
                 })
             })
-            .collect()
+            .collect();
+        (results, inputs)
     });
     for r in results {
         r?;
