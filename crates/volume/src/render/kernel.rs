@@ -517,20 +517,23 @@ fn update_fused(
     }
 }
 
-/// Plane counts covered by [`PairTable`]: N < 32, five bits each.
-const PAIR_COUNTS: usize = 32;
+/// Plane counts covered by [`PairTable`]: N < 64, six bits each. Measured against 32 and 128
+/// on the dense 512³ volume scaled to N ≤ 20, ≤ 62 and ≤ 124 (one core, in memory): 32 does
+/// not cover N ≤ 62 (134 ms against 122), 128 covers N ≤ 124 (136 → 120 ms) but is slower on
+/// N ≤ 20 (122–125 ms against 115–118), its rows being further apart in the cache.
+const PAIR_COUNTS: usize = 64;
 const PAIR_BITS: u32 = PAIR_COUNTS.trailing_zeros();
 
-/// R(N) of two neighbouring columns at once: pair p = a + 32·b holds (R(a), R(b)) for a, b < 32
-/// (16 KiB touched, beside the column state in L1). A group of planes whose plane counts are
-/// all below 32 in a block (thin smoke, or D·s/a < 32 everywhere; the OR of the counts tells)
+/// R(N) of two neighbouring columns at once: pair p = a + 64·b holds (R(a), R(b)) for a, b < 64
+/// (64 KiB, of which the pairs of the counts present are touched: 8 KiB for N ≤ 20). A group
+/// of planes whose plane counts are all below 64 in a block (the OR of the counts tells)
 /// fetches two columns' R with one 16-byte load at a pair index computed in a vector pass,
 /// instead of two index loads and two table loads: the same R, so the same bits. Measured on
 /// the dense 512³ file (N = 0 … 20): one core in memory 124 → 116 ms, both cores 72 → 65 ms.
 #[derive(Debug)]
 struct PairTable {
     /// Flat: pair p is `slots[2p]`, `slots[2p + 1]`. 2¹⁶ + 1 slots so that for any `u16`
-    /// index i both i and i + 1 are in bounds without a mask; only the first 2048 are written
+    /// index i both i and i + 1 are in bounds without a mask; only the first 8192 are written
     /// (the rest stay untouched zero pages).
     slots: Box<[f64; TABLE_SLOTS + 1]>,
 }
@@ -570,7 +573,7 @@ fn update_fused_pairs(
         let q = q & (FUSED_PLANES - 1);
         let (counts, out) = (&index[q], &mut pair_index[q]);
         for (o, two) in out.iter_mut().zip(counts[..whole].chunks_exact(2)) {
-            // Both < 32, so 2p < 2048 (the written slots).
+            // Both < 64, so 2p < 8192 (the written slots).
             *o = (two[0] | (two[1] << PAIR_BITS)) << 1;
         }
     }
@@ -954,7 +957,7 @@ mod tests {
     }
 
     /// The pair-table update gives every column the bits of the one-column update, for plane
-    /// counts below 32 in any mix, any set of active planes (in depth order, with gaps) and
+    /// counts below [`PAIR_COUNTS`] in any mix, any set of active planes (in depth order, with gaps) and
     /// block lengths with and without a tail of fewer than eight columns; both table sizes.
     #[test]
     fn the_pair_table_update_equals_the_one_column_update() {
@@ -976,11 +979,13 @@ mod tests {
                     let mut index = [[0u16; SKIP_BLOCK]; FUSED_PLANES];
                     for row in index.iter_mut() {
                         for i in row.iter_mut() {
-                            // Mostly thin smoke, some empty cubes, now and then N = 31.
+                            // Mostly thin smoke, some empty cubes, now and then the
+                            // largest count the pairs cover.
                             *i = match next() % 8 {
                                 0 => 0,
-                                1 => 31,
-                                _ => (next() % 32) as u16,
+                                1 => (PAIR_COUNTS - 1) as u16,
+                                2 => (next() % PAIR_COUNTS as u64) as u16,
+                                _ => (next() % 21) as u16,
                             };
                         }
                     }
