@@ -140,8 +140,11 @@ pub(super) struct FloorKernel {
     /// give the same N as the f64 product.
     scale_f32: Option<f32>,
     table: std::sync::Arc<PaddedTable>,
-    /// (R(a), R(b)) for every two plane counts a, b < [`PAIR_COUNTS`] ([`PairTable`]).
-    pairs: std::sync::Arc<PairTable>,
+    /// (R(a), R(b)) for every two plane counts a, b < [`PAIR_COUNTS`] ([`PairTable`]), made
+    /// when a block first needs it (a small frame of a movie may never need it).
+    pairs: std::sync::Arc<std::sync::OnceLock<PairTable>>,
+    /// The same for a, b < [`WIDE_PAIR_COUNTS`], for blocks with counts of 64 … 127.
+    wide_pairs: std::sync::Arc<std::sync::OnceLock<PairTable>>,
     /// The vector unit [`Self::step_planes`] runs on, detected once.
     arch: pulp::Arch,
 }
@@ -150,7 +153,7 @@ impl FloorKernel {
     pub(super) fn new(optics: &CubeOptics) -> Option<Self> {
         let (scale, table) = optics.floor_table()?;
         let table = std::sync::Arc::new(PaddedTable::new(table)?);
-        let pairs = std::sync::Arc::new(PairTable::new(&table)?);
+        let (pairs, wide_pairs) = Default::default();
         let narrow = scale as f32;
         let exact_power_of_two = scale.is_finite()
             && narrow.is_normal()
@@ -162,6 +165,7 @@ impl FloorKernel {
             scale_f32: exact_power_of_two.then_some(narrow),
             table,
             pairs,
+            wide_pairs,
             arch: pulp::Arch::new(),
         })
     }
@@ -244,6 +248,16 @@ impl FloorKernel {
                 clear & (d >= 0.0) & ((d as f64 * self.scale) < 1.0)
             }),
         }
+    }
+
+    /// The pair table of counts below `counts` held in `slot`, made on first use.
+    #[inline(always)]
+    fn pair_table<'s>(
+        &self,
+        slot: &'s std::sync::OnceLock<PairTable>,
+        counts: usize,
+    ) -> &'s PairTable {
+        slot.get_or_init(|| PairTable::new(&self.table, counts))
     }
 
     /// Table indices of a block ([`plane_counts_by`] with [`floor_f32`] or [`floor_f64`]).
@@ -364,7 +378,7 @@ impl FloorKernel {
                 let mut active = [0usize; FUSED_PLANES];
                 let mut n_active = 0;
                 let mut solid = false;
-                // The OR of every index of the group: below PAIR_COUNTS when all are.
+                // The OR of every index of the group: below 2ᵇ when all are.
                 let mut counts_or = 0u32;
                 for (q, (plane, idx)) in group.iter().zip(index.iter_mut()).enumerate() {
                     let block = &plane[start + b0..start + b1];
@@ -382,9 +396,16 @@ impl FloorKernel {
                     }
                 }
                 let active = &active[..n_active];
-                if !solid && (counts_or as usize) < PAIR_COUNTS {
+                let pairs = if (counts_or as usize) < PAIR_COUNTS {
+                    Some(self.pair_table(&self.pairs, PAIR_COUNTS))
+                } else if (counts_or as usize) < WIDE_PAIR_COUNTS {
+                    Some(self.pair_table(&self.wide_pairs, WIDE_PAIR_COUNTS))
+                } else {
+                    None
+                };
+                if let (false, Some(pairs)) = (solid, pairs) {
                     update_fused_pairs(
-                        &self.pairs,
+                        pairs,
                         &table.slots,
                         &index,
                         &mut pair_index,
@@ -522,7 +543,10 @@ fn update_fused(
 /// not cover N ≤ 62 (134 ms against 122), 128 covers N ≤ 124 (136 → 120 ms) but is slower on
 /// N ≤ 20 (122–125 ms against 115–118), its rows being further apart in the cache.
 const PAIR_COUNTS: usize = 64;
-const PAIR_BITS: u32 = PAIR_COUNTS.trailing_zeros();
+/// Plane counts covered by the wide [`PairTable`] (N < 128; 256 KiB, in L2): the 128-count
+/// table measured above, kept for the blocks that the narrow one does not cover.
+const WIDE_PAIR_COUNTS: usize = 128;
+const _: () = assert!(2 * WIDE_PAIR_COUNTS * WIDE_PAIR_COUNTS <= TABLE_SLOTS);
 
 /// R(N) of two neighbouring columns at once: pair p = a + 64·b holds (R(a), R(b)) for a, b < 64
 /// (64 KiB, of which the pairs of the counts present are touched: 8 KiB for N ≤ 20). A group
@@ -532,22 +556,29 @@ const PAIR_BITS: u32 = PAIR_COUNTS.trailing_zeros();
 /// the dense 512³ file (N = 0 … 20): one core in memory 124 → 116 ms, both cores 72 → 65 ms.
 #[derive(Debug)]
 struct PairTable {
+    /// Counts covered: a, b < 2^`bits`.
+    bits: u32,
     /// Flat: pair p is `slots[2p]`, `slots[2p + 1]`. 2¹⁶ + 1 slots so that for any `u16`
-    /// index i both i and i + 1 are in bounds without a mask; only the first 8192 are written
+    /// index i both i and i + 1 are in bounds without a mask; only the first 2·4ᵇⁱᵗˢ are written
     /// (the rest stay untouched zero pages).
     slots: Box<[f64; TABLE_SLOTS + 1]>,
 }
 
 impl PairTable {
-    fn new(table: &PaddedTable) -> Option<Self> {
-        let mut slots = vec![0.0; TABLE_SLOTS + 1];
-        for p in 0..PAIR_COUNTS * PAIR_COUNTS {
-            slots[2 * p] = table.slots[p % PAIR_COUNTS];
-            slots[2 * p + 1] = table.slots[p / PAIR_COUNTS];
+    /// The pairs of counts below `counts` (a power of two, 2·counts² ≤ 2¹⁶).
+    fn new(table: &PaddedTable, counts: usize) -> Self {
+        let mut slots: Box<[f64; TABLE_SLOTS + 1]> = vec![0.0; TABLE_SLOTS + 1]
+            .into_boxed_slice()
+            .try_into()
+            .unwrap_or_else(|_| unreachable!("the vector has the array's length"));
+        for p in 0..counts * counts {
+            slots[2 * p] = table.slots[p % counts];
+            slots[2 * p + 1] = table.slots[p / counts];
         }
-        Some(Self {
-            slots: slots.into_boxed_slice().try_into().ok()?,
-        })
+        Self {
+            bits: counts.trailing_zeros(),
+            slots,
+        }
     }
 }
 
@@ -573,8 +604,8 @@ fn update_fused_pairs(
         let q = q & (FUSED_PLANES - 1);
         let (counts, out) = (&index[q], &mut pair_index[q]);
         for (o, two) in out.iter_mut().zip(counts[..whole].chunks_exact(2)) {
-            // Both < 64, so 2p < 8192 (the written slots).
-            *o = (two[0] | (two[1] << PAIR_BITS)) << 1;
+            // Both < 2^bits, so 2p < 2·4^bits (the written slots).
+            *o = (two[0] | (two[1] << pairs.bits)) << 1;
         }
     }
     const HALF: usize = FUSED_LANES / 2;
@@ -957,7 +988,8 @@ mod tests {
     }
 
     /// The pair-table update gives every column the bits of the one-column update, for plane
-    /// counts below [`PAIR_COUNTS`] in any mix, any set of active planes (in depth order, with gaps) and
+    /// counts below [`PAIR_COUNTS`] (and [`WIDE_PAIR_COUNTS`], the wide table) in any mix, any
+    /// set of active planes (in depth order, with gaps) and
     /// block lengths with and without a tail of fewer than eight columns; both table sizes.
     #[test]
     fn the_pair_table_update_equals_the_one_column_update() {
@@ -974,49 +1006,59 @@ mod tests {
                 ..ReportReadings::default()
             };
             let kernel = FloorKernel::new(&CubeOptics::new(&readings)).expect("fast kernel");
-            for len in [8usize, 9, 15, 16, 64, 127, 128] {
-                for round in 0..8 {
-                    let mut index = [[0u16; SKIP_BLOCK]; FUSED_PLANES];
-                    for row in index.iter_mut() {
-                        for i in row.iter_mut() {
-                            // Mostly thin smoke, some empty cubes, now and then the
-                            // largest count the pairs cover.
-                            *i = match next() % 8 {
-                                0 => 0,
-                                1 => (PAIR_COUNTS - 1) as u16,
-                                2 => (next() % PAIR_COUNTS as u64) as u16,
-                                _ => (next() % 21) as u16,
-                            };
+            for (pairs, counts) in [
+                (kernel.pair_table(&kernel.pairs, PAIR_COUNTS), PAIR_COUNTS),
+                (
+                    kernel.pair_table(&kernel.wide_pairs, WIDE_PAIR_COUNTS),
+                    WIDE_PAIR_COUNTS,
+                ),
+            ] {
+                for len in [8usize, 9, 15, 16, 64, 127, 128] {
+                    for round in 0..8 {
+                        let mut index = [[0u16; SKIP_BLOCK]; FUSED_PLANES];
+                        for row in index.iter_mut() {
+                            for i in row.iter_mut() {
+                                // Mostly thin smoke, some empty cubes, now and then the
+                                // largest count the pairs cover.
+                                *i = match next() % 8 {
+                                    0 => 0,
+                                    1 => (counts - 1) as u16,
+                                    2 => (next() % counts as u64) as u16,
+                                    _ => (next() % 21) as u16,
+                                };
+                            }
                         }
+                        let active: Vec<usize> = (0..FUSED_PLANES)
+                            .filter(|_| round == 0 || next() % 3 != 0)
+                            .collect();
+                        let refl0: Vec<f64> = (0..len).map(|c| c as f64 * 1e-3).collect();
+                        let trans0: Vec<f64> = (0..len).map(|c| 1.0 - c as f64 * 1e-3).collect();
+                        let (mut refl_a, mut trans_a) = (refl0.clone(), trans0.clone());
+                        let (mut refl_b, mut trans_b) = (refl0.clone(), trans0.clone());
+                        update_fused(
+                            &kernel.table.slots,
+                            &index,
+                            &active,
+                            &mut refl_a,
+                            &mut trans_a,
+                        );
+                        update_fused_pairs(
+                            pairs,
+                            &kernel.table.slots,
+                            &index,
+                            &mut [[0u16; SKIP_BLOCK / 2]; FUSED_PLANES],
+                            &active,
+                            &mut refl_b,
+                            &mut trans_b,
+                        );
+                        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+                        let what = format!(
+                            "α {alpha}, counts < {counts}, {len} columns, planes {active:?}"
+                        );
+                        assert_eq!(bits(&refl_a), bits(&refl_b), "ΣIᵣ, {what}");
+                        assert_eq!(bits(&trans_a), bits(&trans_b), "Iₜ, {what}");
+                        assert_ne!(bits(&refl_a), bits(&refl0), "something was updated, {what}");
                     }
-                    let active: Vec<usize> = (0..FUSED_PLANES)
-                        .filter(|_| round == 0 || next() % 3 != 0)
-                        .collect();
-                    let refl0: Vec<f64> = (0..len).map(|c| c as f64 * 1e-3).collect();
-                    let trans0: Vec<f64> = (0..len).map(|c| 1.0 - c as f64 * 1e-3).collect();
-                    let (mut refl_a, mut trans_a) = (refl0.clone(), trans0.clone());
-                    let (mut refl_b, mut trans_b) = (refl0.clone(), trans0.clone());
-                    update_fused(
-                        &kernel.table.slots,
-                        &index,
-                        &active,
-                        &mut refl_a,
-                        &mut trans_a,
-                    );
-                    update_fused_pairs(
-                        &kernel.pairs,
-                        &kernel.table.slots,
-                        &index,
-                        &mut [[0u16; SKIP_BLOCK / 2]; FUSED_PLANES],
-                        &active,
-                        &mut refl_b,
-                        &mut trans_b,
-                    );
-                    let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
-                    let what = format!("α {alpha}, {len} columns, planes {active:?}");
-                    assert_eq!(bits(&refl_a), bits(&refl_b), "ΣIᵣ, {what}");
-                    assert_eq!(bits(&trans_a), bits(&trans_b), "Iₜ, {what}");
-                    assert_ne!(bits(&refl_a), bits(&refl0), "something was updated, {what}");
                 }
             }
         }
