@@ -540,17 +540,19 @@ fn update_fused(
 
 /// Plane counts covered by [`PairTable`]: N < 64, six bits each. Measured against 32 and 128
 /// on the dense 512³ volume scaled to N ≤ 20, ≤ 62 and ≤ 124 (one core, in memory): 32 does
-/// not cover N ≤ 62 (134 ms against 122), 128 covers N ≤ 124 (136 → 120 ms) but is slower on
-/// N ≤ 20 (122–125 ms against 115–118), its rows being further apart in the cache.
+/// not cover N ≤ 62 (134 ms against 122), 128 covers N ≤ 124 (136 → 120 ms) but was slower on
+/// N ≤ 20 (122–125 ms against 115–118; the cause was not isolated), so it is only the second,
+/// wide table.
 const PAIR_COUNTS: usize = 64;
 /// Plane counts covered by the wide [`PairTable`] (N < 128; 256 KiB, in L2): the 128-count
 /// table measured above, kept for the blocks that the narrow one does not cover.
 const WIDE_PAIR_COUNTS: usize = 128;
 const _: () = assert!(2 * WIDE_PAIR_COUNTS * WIDE_PAIR_COUNTS <= TABLE_SLOTS);
 
-/// R(N) of two neighbouring columns at once: pair p = a + 64·b holds (R(a), R(b)) for a, b < 64
-/// (64 KiB, of which the pairs of the counts present are touched: 8 KiB for N ≤ 20). A group
-/// of planes whose plane counts are all below 64 in a block (the OR of the counts tells)
+/// R(N) of two neighbouring columns at once: pair p = a + 2ᵇ·b holds (R(a), R(b)) for a, b < 2ᵇ
+/// (b = 6: 64 KiB, of which the pairs of the counts present are touched, 8 KiB for N ≤ 20;
+/// b = 7 for the wide table). A group of planes whose plane counts are all below 2ᵇ in a block
+/// (the OR of the counts tells)
 /// fetches two columns' R with one 16-byte load at a pair index computed in a vector pass,
 /// instead of two index loads and two table loads: the same R, so the same bits. Measured on
 /// the dense 512³ file (N = 0 … 20): one core in memory 124 → 116 ms, both cores 72 → 65 ms.
@@ -582,7 +584,7 @@ impl PairTable {
     }
 }
 
-/// [`update_fused`] for a block whose plane counts are all below [`PAIR_COUNTS`]: per plane a
+/// [`update_fused`] for a block whose plane counts are all below 2^`pairs.bits`: per plane a
 /// vector pass turns the `u16` indices of columns 2k and 2k + 1 into one pair index, then each
 /// column pair of the block takes its planes' updates with one [`PairTable`] load per plane.
 #[inline(always)]
