@@ -17,7 +17,15 @@ mod serial_args;
 /// A re-creation of Luan & Martin, "Two Computer Graphics Systems for the Visualization of
 /// Pressure Distributions and Airflow in Wind Tunnel Experimentation" (UVa RM-85-01, 1985).
 #[derive(Parser)]
-#[command(name = "tunnelvis", version, propagate_version = true)]
+#[command(
+    name = "tunnelvis",
+    version,
+    propagate_version = true,
+    after_help = "Every output file is written to a temporary file beside it and renamed into \
+                  place when complete, so a failed run keeps the previous file.\n\
+                  Environment: TUNNELVIS_FSYNC=1 also syncs each output to disk before the \
+                  rename (off by default: it matters only across an OS crash or power loss)."
+)]
 struct Cli {
     #[command(subcommand)]
     command: Command,

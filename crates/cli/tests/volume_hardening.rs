@@ -272,6 +272,12 @@ fn synced_and_unsynced_outputs_are_the_same_file_and_leave_no_temporary() {
         .collect();
     assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
     assert_eq!(names.len(), 3, "{names:?}");
+    // The variable is documented where a user looks.
+    let help = std::process::Command::new(env!("CARGO_BIN_EXE_tunnelvis"))
+        .arg("--help")
+        .output()
+        .unwrap();
+    assert!(String::from_utf8_lossy(&help.stdout).contains("TUNNELVIS_FSYNC=1"));
 }
 
 #[test]
