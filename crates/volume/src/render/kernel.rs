@@ -260,6 +260,20 @@ impl FloorKernel {
         slot.get_or_init(|| PairTable::new(&self.table, counts))
     }
 
+    /// The narrowest pair table that covers a group whose plane counts OR to `counts_or`
+    /// (every count is ≤ the OR), if any does.
+    #[inline(always)]
+    fn pairs_for(&self, counts_or: u32) -> Option<&PairTable> {
+        let counts_or = counts_or as usize;
+        if counts_or < PAIR_COUNTS {
+            Some(self.pair_table(&self.pairs, PAIR_COUNTS))
+        } else if counts_or < WIDE_PAIR_COUNTS {
+            Some(self.pair_table(&self.wide_pairs, WIDE_PAIR_COUNTS))
+        } else {
+            None
+        }
+    }
+
     /// Table indices of a block ([`plane_counts_by`] with [`floor_f32`] or [`floor_f64`]).
     ///
     /// Without `COUNT` the block first takes [`plane_counts_plain`], which only notes the
@@ -396,27 +410,20 @@ impl FloorKernel {
                     }
                 }
                 let active = &active[..n_active];
-                let pairs = if (counts_or as usize) < PAIR_COUNTS {
-                    Some(self.pair_table(&self.pairs, PAIR_COUNTS))
-                } else if (counts_or as usize) < WIDE_PAIR_COUNTS {
-                    Some(self.pair_table(&self.wide_pairs, WIDE_PAIR_COUNTS))
-                } else {
-                    None
-                };
-                if let (false, Some(pairs)) = (solid, pairs) {
-                    update_fused_pairs(
-                        pairs,
-                        &table.slots,
-                        &index,
-                        &mut pair_index,
-                        active,
-                        refl,
-                        trans,
-                    );
-                    continue;
-                }
                 if !solid {
-                    update_fused(&table.slots, &index, active, refl, trans);
+                    if let Some(pairs) = self.pairs_for(counts_or) {
+                        update_fused_pairs(
+                            pairs,
+                            &table.slots,
+                            &index,
+                            &mut pair_index,
+                            active,
+                            refl,
+                            trans,
+                        );
+                    } else {
+                        update_fused(&table.slots, &index, active, refl, trans);
+                    }
                     continue;
                 }
                 for &q in active {
@@ -505,6 +512,25 @@ fn update_fused(
     refl: &mut [f64],
     trans: &mut [f64],
 ) {
+    update_fused_by(table, index, active, refl, trans, |q, c| {
+        let i: [u16; FUSED_LANES] = index[q][c..c + FUSED_LANES].try_into().unwrap_or_default();
+        std::array::from_fn(|l| table[i[l] as usize])
+    });
+}
+
+/// The fused loop of [`update_fused`] and [`update_fused_pairs`]: for each run of
+/// [`FUSED_LANES`] columns starting at c, the planes `active` in depth order take
+/// Iᵣ = R·Iₜ; ΣIᵣ += Iᵣ; Iₜ −= Iᵣ with the R that `lane_r(q, c)` fetches for plane q
+/// (q < [`FUSED_PLANES`]); the last `len % FUSED_LANES` columns take [`update_plane`].
+#[inline(always)]
+fn update_fused_by(
+    table: &[f64; TABLE_SLOTS],
+    index: &[[u16; SKIP_BLOCK]; FUSED_PLANES],
+    active: &[usize],
+    refl: &mut [f64],
+    trans: &mut [f64],
+    lane_r: impl Fn(usize, usize) -> [f64; FUSED_LANES],
+) {
     if active.is_empty() {
         return;
     }
@@ -516,10 +542,9 @@ fn update_fused(
         let mut r: [f64; FUSED_LANES] = refl[c..c + FUSED_LANES].try_into().unwrap_or_default();
         let mut t: [f64; FUSED_LANES] = trans[c..c + FUSED_LANES].try_into().unwrap_or_default();
         for &q in active {
-            let lanes = &index[q & (FUSED_PLANES - 1)];
-            let i: [u16; FUSED_LANES] = lanes[c..c + FUSED_LANES].try_into().unwrap_or_default();
+            let rr = lane_r(q & (FUSED_PLANES - 1), c);
             for l in 0..FUSED_LANES {
-                let ir = table[i[l] as usize] * t[l];
+                let ir = rr[l] * t[l];
                 r[l] += ir;
                 t[l] -= ir;
             }
@@ -597,11 +622,7 @@ fn update_fused_pairs(
     refl: &mut [f64],
     trans: &mut [f64],
 ) {
-    if active.is_empty() {
-        return;
-    }
-    let len = refl.len();
-    let whole = len - len % FUSED_LANES;
+    let whole = refl.len() - refl.len() % FUSED_LANES;
     for &q in active {
         let q = q & (FUSED_PLANES - 1);
         let (counts, out) = (&index[q], &mut pair_index[q]);
@@ -611,37 +632,13 @@ fn update_fused_pairs(
         }
     }
     const HALF: usize = FUSED_LANES / 2;
-    for c in (0..whole).step_by(FUSED_LANES) {
-        // The slices are exactly FUSED_LANES long (see update_fused).
-        let mut r: [f64; FUSED_LANES] = refl[c..c + FUSED_LANES].try_into().unwrap_or_default();
-        let mut t: [f64; FUSED_LANES] = trans[c..c + FUSED_LANES].try_into().unwrap_or_default();
-        for &q in active {
-            let lanes = &pair_index[q & (FUSED_PLANES - 1)];
-            let p: [u16; HALF] = lanes[c / 2..c / 2 + HALF].try_into().unwrap_or_default();
-            let mut rr = [0.0; FUSED_LANES];
-            for (k, &p) in p.iter().enumerate() {
-                let (a, b) = (pairs.slots[p as usize], pairs.slots[p as usize + 1]);
-                rr[2 * k] = a;
-                rr[2 * k + 1] = b;
-            }
-            for l in 0..FUSED_LANES {
-                let ir = rr[l] * t[l];
-                r[l] += ir;
-                t[l] -= ir;
-            }
-        }
-        refl[c..c + FUSED_LANES].copy_from_slice(&r);
-        trans[c..c + FUSED_LANES].copy_from_slice(&t);
-    }
-    for &q in active {
-        update_plane(
-            table,
-            &index[q][whole..len],
-            false,
-            &mut refl[whole..],
-            &mut trans[whole..],
-        );
-    }
+    let pair_index = &*pair_index;
+    update_fused_by(table, index, active, refl, trans, |q, c| {
+        let p: [u16; HALF] = pair_index[q][c / 2..c / 2 + HALF]
+            .try_into()
+            .unwrap_or_default();
+        std::array::from_fn(|l| pairs.slots[p[l / 2] as usize + l % 2])
+    });
 }
 
 /// 2²³: adding it to an f32 in [0, 2²³) leaves the nearest integer in the mantissa.
