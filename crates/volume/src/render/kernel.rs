@@ -284,26 +284,10 @@ impl FloorKernel {
     fn plane_counts<const COUNT: bool>(&self, block: &[f32], idx: &mut [u16]) -> PlaneCounts {
         let top = self.table.top as f64;
         let narrow = top as f32;
-        if !COUNT {
-            let (occupied, highest) = match self.scale_f32 {
-                Some(1.0) => plane_counts_plain(block, idx, |d| floor_f32::<false>(d, 1.0, narrow)),
-                Some(s) => plane_counts_plain(block, idx, |d| floor_f32::<true>(d, s, narrow)),
-                None => plane_counts_plain(block, idx, |d| floor_f64(d, self.scale, top)),
-            };
-            if highest < f32::INFINITY.to_bits() {
-                return PlaneCounts {
-                    occupied,
-                    solid: false,
-                    valid: true,
-                };
-            }
-        }
         match self.scale_f32 {
-            Some(1.0) => {
-                plane_counts_by::<COUNT>(block, idx, |d| floor_f32::<false>(d, 1.0, narrow))
-            }
-            Some(s) => plane_counts_by::<COUNT>(block, idx, |d| floor_f32::<true>(d, s, narrow)),
-            None => plane_counts_by::<COUNT>(block, idx, |d| floor_f64(d, self.scale, top)),
+            Some(1.0) => counts_with::<COUNT>(block, idx, |d| floor_f32::<false>(d, 1.0, narrow)),
+            Some(s) => counts_with::<COUNT>(block, idx, |d| floor_f32::<true>(d, s, narrow)),
+            None => counts_with::<COUNT>(block, idx, |d| floor_f64(d, self.scale, top)),
         }
     }
 
@@ -688,6 +672,28 @@ fn plane_counts_by<const COUNT: bool>(
     }
 }
 
+/// [`FloorKernel::plane_counts`] for one floor: without `COUNT`, [`plane_counts_plain`] first
+/// and [`plane_counts_by`] only for a block with a special density; with `COUNT`, the exact
+/// pass.
+#[inline(always)]
+fn counts_with<const COUNT: bool>(
+    block: &[f32],
+    idx: &mut [u16],
+    floor: impl Fn(f32) -> u32 + Copy,
+) -> PlaneCounts {
+    if !COUNT {
+        let (occupied, highest) = plane_counts_plain(block, idx, floor);
+        if highest < f32::INFINITY.to_bits() {
+            return PlaneCounts {
+                occupied,
+                solid: false,
+                valid: true,
+            };
+        }
+    }
+    plane_counts_by::<COUNT>(block, idx, floor)
+}
+
 /// The table indices of a block as [`plane_counts_by`] gives them when no density is +∞, NaN,
 /// negative or −0, with the OR of the indices (0 exactly when no cube holds a plane) and the
 /// largest bit pattern of the densities as `u32`: every such special density has a pattern ≥
@@ -949,16 +955,6 @@ mod tests {
                 ..ReportReadings::default()
             };
             let kernel = FloorKernel::new(&CubeOptics::new(&readings)).expect("fast kernel");
-            let top = kernel.table.top as f64;
-            let exact = |block: &[f32], idx: &mut [u16]| match kernel.scale_f32 {
-                Some(1.0) => {
-                    plane_counts_by::<false>(block, idx, |d| floor_f32::<false>(d, 1.0, top as f32))
-                }
-                Some(s) => {
-                    plane_counts_by::<false>(block, idx, |d| floor_f32::<true>(d, s, top as f32))
-                }
-                None => plane_counts_by::<false>(block, idx, |d| floor_f64(d, kernel.scale, top)),
-            };
             for len in [1usize, 9, 128] {
                 for &special in &specials {
                     for at in [0, len / 2, len - 1] {
@@ -973,7 +969,8 @@ mod tests {
                             .collect();
                         let (mut fast_idx, mut exact_idx) = (vec![7u16; len], vec![9u16; len]);
                         let fast = kernel.plane_counts::<false>(&block, &mut fast_idx);
-                        let want = exact(&block, &mut exact_idx);
+                        // With COUNT the kernel takes the exact pass alone.
+                        let want = kernel.plane_counts::<true>(&block, &mut exact_idx);
                         let what =
                             format!("{special} at {at} of {len}, α {alpha} s {density_scale}");
                         assert_eq!(fast_idx, exact_idx, "{what}");
