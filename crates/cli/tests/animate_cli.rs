@@ -86,6 +86,60 @@ fn frames_come_in_natural_order_and_equal_single_volume_renders() {
     assert_eq!(read(&dir, "pattern.gif"), read(&dir, "dir.gif"));
 }
 
+/// The synthetic plume's frames (traced on from frame to frame) are the single renders of
+/// `volume --synthetic --advance (f + 1)/F` (traced from the release), byte for byte, for the
+/// whole movie and for a slice that starts in the middle, with an obstacle and a side light.
+#[test]
+fn synthetic_frames_equal_single_renders_at_their_times() {
+    let dir = Scratch::new("synthetic");
+    let frames = 5;
+    let common = [
+        "--synthetic",
+        "cylinder",
+        "--size",
+        "40",
+        "--light",
+        "1,0.5,-1",
+    ];
+    let mut whole = vec!["animate", "--frame-count", "5", "-o", "all/%02d.png"];
+    whole.extend(common);
+    ok(&dir, &whole);
+    let mut slice = vec![
+        "animate",
+        "--frame-count",
+        "5",
+        "--frames",
+        "3..5",
+        "-o",
+        "part/%02d.png",
+    ];
+    slice.extend(common);
+    ok(&dir, &slice);
+    for f in 0..frames {
+        let advance = format!("{}", (f + 1) as f64 / frames as f64);
+        let single = format!("single-{f}.png");
+        let mut a = vec![
+            "volume",
+            "--advance",
+            advance.as_str(),
+            "-o",
+            single.as_str(),
+        ];
+        a.extend(common);
+        ok(&dir, &a);
+        let want = read(&dir, &single);
+        assert_eq!(read(&dir, &format!("all/{f:02}.png")), want, "frame {f}");
+        if f >= 3 {
+            assert_eq!(
+                read(&dir, &format!("part/{f:02}.png")),
+                want,
+                "slice frame {f}"
+            );
+        }
+    }
+    assert_ne!(read(&dir, "all/00.png"), read(&dir, "all/01.png"));
+}
+
 #[test]
 fn slices_reassemble_to_the_whole_movie_byte_for_byte() {
     let dir = Scratch::new("slices");

@@ -152,45 +152,114 @@ pub const MAX_SIZE: usize = 512;
 /// Each volume is scaled so its largest density is `peak_density`. The peak sits just past the
 /// nozzles, where the smoke is densest, and is complete after the first few per cent of the
 /// release time, so the frames of a time sequence share one scale from then on.
+///
+/// For several times of one plume, [`PlumeTracer`] gives the same volumes without tracing the
+/// particles again from the release for each.
 pub fn plume(params: &PlumeParams) -> Volume {
-    let n = params.size.max(4);
-    let dims = Dims {
-        nx: n,
-        ny: n,
-        nz: n,
-    };
-    let nf = n as f64;
-    let centre = [0.5 * (nf - 1.0), 0.5 * (nf - 1.0), 0.5 * (nf - 1.0)];
-    let radius = params.radius * nf;
-    let body = params.body;
-    let kappa = params.diffusivity * nf / 150.0;
-    let dt = 0.5;
-    let walk = (2.0 * kappa * dt).sqrt();
-    let nozzles = params.nozzles.max(1);
-    let span = 3.0 * radius;
-    let nozzle_i = |m: usize| {
-        if nozzles == 1 {
+    PlumeTracer::new(params).advance_to(params.advance)
+}
+
+/// The fixed quantities of one plume (module docs): lattice, body, stream and smoke.
+#[derive(Debug, Clone, Copy)]
+struct PlumeSetup {
+    dims: Dims,
+    /// The lattice edge as f64 (positions beyond `[0, n − 1]` have left the volume).
+    edge: f64,
+    centre: [f64; 3],
+    radius: f64,
+    body: Body,
+    /// Time step of the Runge–Kutta steps (voxels at speed U).
+    dt: f64,
+    /// √(2κ·dt): the random walk per step and axis.
+    walk: f64,
+    /// Steps of the full release time (advance 1): four crossings of the volume.
+    full_steps: usize,
+}
+
+impl PlumeSetup {
+    fn new(params: &PlumeParams) -> Self {
+        let n = params.size.max(4);
+        let nf = n as f64;
+        let kappa = params.diffusivity * nf / 150.0;
+        let dt = 0.5;
+        Self {
+            dims: Dims {
+                nx: n,
+                ny: n,
+                nz: n,
+            },
+            edge: nf,
+            centre: [0.5 * (nf - 1.0), 0.5 * (nf - 1.0), 0.5 * (nf - 1.0)],
+            radius: params.radius * nf,
+            body: params.body,
+            dt,
+            walk: (2.0 * kappa * dt).sqrt(),
+            full_steps: (4.0 * nf / dt) as usize,
+        }
+    }
+
+    /// Steps every particle has taken at time `advance` (clamped to [0, 1]).
+    fn steps_at(&self, advance: f64) -> usize {
+        (self.full_steps as f64 * advance.clamp(0.0, 1.0)).round() as usize
+    }
+}
+
+/// One smoke particle between steps: where it is, its random stream, and whether it is still
+/// inside the volume.
+#[derive(Debug, Clone)]
+struct Particle {
+    position: [f64; 3],
+    rng: SplitMix64,
+    inside: bool,
+}
+
+impl Particle {
+    /// Particle `pidx` at its nozzle, with the Gaussian spread of the release.
+    fn released(params: &PlumeParams, setup: &PlumeSetup, pidx: usize) -> Self {
+        let nf = setup.edge;
+        let nozzles = params.nozzles.max(1);
+        let span = 3.0 * setup.radius;
+        let centre = setup.centre;
+        let m = pidx % nozzles;
+        let nozzle_i = if nozzles == 1 {
             centre[0]
         } else {
             centre[0] - span + 2.0 * span * m as f64 / (nozzles - 1) as f64
-        }
-    };
-    let nozzle_sigma = 0.012 * nf;
-    let start_j = 0.06 * nf;
-    let full_steps = (4.0 * nf / dt) as usize;
-    let max_steps = (full_steps as f64 * params.advance.clamp(0.0, 1.0)).round() as usize;
-    // One integer accumulator per worker batch (at most PLUME_BATCHES), summed afterwards:
-    // integer sums do not depend on the order, so the volume is the same for any thread count.
-    let batch = params.particles.div_ceil(PLUME_BATCHES).max(1);
-    let trace = |acc: &mut Vec<u32>, pidx: usize| {
+        };
+        let nozzle_sigma = 0.012 * nf;
+        let start_j = 0.06 * nf;
         let mut rng = SplitMix64(params.seed ^ (pidx as u64).wrapping_mul(0xA24B_AED4_963E_E407));
-        let m = pidx % nozzles;
-        let mut p = [
-            nozzle_i(m) + nozzle_sigma * rng.normal(),
+        let position = [
+            nozzle_i + nozzle_sigma * rng.normal(),
             start_j,
             centre[2] + nozzle_sigma * rng.normal(),
         ];
-        for _ in 0..max_steps {
+        Self {
+            position,
+            rng,
+            inside: true,
+        }
+    }
+
+    /// `steps` more steps (a second-order Runge–Kutta step of the flow plus the random walk,
+    /// put back on the body's surface if the walk went into it), each depositing the new
+    /// position into `acc`; stops for good when the particle leaves the volume.
+    fn trace(&mut self, setup: &PlumeSetup, steps: usize, acc: &mut [u32]) {
+        let PlumeSetup {
+            dims,
+            edge: nf,
+            centre,
+            radius,
+            body,
+            dt,
+            walk,
+            ..
+        } = *setup;
+        if !self.inside {
+            return;
+        }
+        let mut p = self.position;
+        for _ in 0..steps {
             let v1 = velocity(body, centre, radius, p);
             let mid = [
                 p[0] + 0.5 * dt * v1[0],
@@ -198,6 +267,7 @@ pub fn plume(params: &PlumeParams) -> Volume {
                 p[2] + 0.5 * dt * v1[2],
             ];
             let v2 = velocity(body, centre, radius, mid);
+            let rng = &mut self.rng;
             let mut q = [
                 p[0] + dt * v2[0] + walk * rng.normal(),
                 p[1] + dt * v2[1] + walk * rng.normal(),
@@ -219,42 +289,123 @@ pub fn plume(params: &PlumeParams) -> Volume {
             }
             p = q;
             if p.iter().any(|&c| c < 0.0 || c > nf - 1.0) {
+                self.inside = false;
                 break;
             }
             deposit(acc, dims, p);
         }
-    };
-    let counts: Vec<u32> = (0..params.particles)
-        .into_par_iter()
-        .with_min_len(batch)
-        .fold(
-            || vec![0u32; dims.len()],
-            |mut acc, pidx| {
-                trace(&mut acc, pidx);
-                acc
-            },
-        )
-        .reduce_with(|mut a, b| {
-            for (x, y) in a.iter_mut().zip(&b) {
-                *x = x.wrapping_add(*y);
-            }
-            a
-        })
-        .unwrap_or_else(|| vec![0u32; dims.len()]);
-    let max = counts.iter().copied().max().unwrap_or(0).max(1) as f64;
-    let scale = params.peak_density as f64 / max;
-    let mut data: Vec<f32> = counts.iter().map(|&c| (c as f64 * scale) as f32).collect();
-    for (idx, d) in data.iter_mut().enumerate() {
-        let p = [
-            (idx % n) as f64,
-            (idx / n % n) as f64,
-            (idx / (n * n)) as f64,
-        ];
-        if inside(body, centre, radius, p) {
-            *d = f32::INFINITY;
+        self.position = p;
+    }
+}
+
+/// The plume of [`plume`] traced forward in time, for the frames of a time sequence (Ch. 5.3):
+/// [`PlumeTracer::advance_to`] moves every particle on from where the previous frame left it
+/// and adds only the new deposits, so a movie of F frames traces the particles once instead of
+/// F/2 times on average. Each frame is the volume [`plume`] gives for the same `advance`, bit
+/// for bit: every particle takes the same steps with the same random numbers, and the deposits
+/// are integers, whose sum does not depend on when or in which batch they were added.
+///
+/// Memory: [`PLUME_BATCHES`] integer volumes (one per batch of particles, kept between frames)
+/// and the frame's f32 volume, about 5 × 4 × size³ bytes, plus ≈ 40 bytes per particle.
+#[derive(Debug, Clone)]
+pub struct PlumeTracer {
+    params: PlumeParams,
+    setup: PlumeSetup,
+    /// Steps every particle has taken so far.
+    steps_done: usize,
+    /// The particles, in batches of `batch`, each batch beside its deposits.
+    particles: Vec<Particle>,
+    /// Particles per batch.
+    batch: usize,
+    /// The deposits of each batch of particles so far (fixed-point, [`DEPOSIT_SCALE`]).
+    deposits: Vec<Vec<u32>>,
+}
+
+impl PlumeTracer {
+    /// The plume of `params` at its release (`params.advance` is not used: see
+    /// [`Self::advance_to`]).
+    pub fn new(params: &PlumeParams) -> Self {
+        let setup = PlumeSetup::new(params);
+        let batch = params.particles.div_ceil(PLUME_BATCHES).max(1);
+        let particles: Vec<Particle> = (0..params.particles)
+            .map(|pidx| Particle::released(params, &setup, pidx))
+            .collect();
+        let deposits = vec![vec![0u32; setup.dims.len()]; particles.len().div_ceil(batch)];
+        Self {
+            params: *params,
+            setup,
+            steps_done: 0,
+            particles,
+            batch,
+            deposits,
         }
     }
-    Volume::new(dims, data).unwrap_or_else(|e| unreachable!("generated densities are valid: {e}"))
+
+    /// The volume at time `advance` (the fraction (0, 1] of the release time, as
+    /// [`PlumeParams::advance`]), equal to `plume` with that `advance`. Times should come in
+    /// increasing order; an earlier time than the last starts the plume again from the release.
+    pub fn advance_to(&mut self, advance: f64) -> Volume {
+        let target = self.setup.steps_at(advance);
+        if target < self.steps_done {
+            *self = Self::new(&self.params);
+        }
+        let steps = target - self.steps_done;
+        let setup = self.setup;
+        if steps > 0 {
+            self.particles
+                .par_chunks_mut(self.batch)
+                .zip(self.deposits.par_iter_mut())
+                .for_each(|(particles, acc)| {
+                    for particle in particles {
+                        particle.trace(&setup, steps, acc);
+                    }
+                });
+        }
+        self.steps_done = target;
+        self.volume()
+    }
+
+    /// The deposits so far as densities: the batches' sum, scaled so the largest is
+    /// `peak_density`, with the body voxels +∞.
+    fn volume(&self) -> Volume {
+        let PlumeSetup {
+            dims,
+            centre,
+            radius,
+            body,
+            ..
+        } = self.setup;
+        let n = dims.nx;
+        let count = |idx: usize| {
+            self.deposits
+                .iter()
+                .fold(0u32, |sum, acc| sum.wrapping_add(acc[idx]))
+        };
+        let max = (0..dims.len())
+            .into_par_iter()
+            .map(count)
+            .max()
+            .unwrap_or(0)
+            .max(1) as f64;
+        let scale = self.params.peak_density as f64 / max;
+        let data: Vec<f32> = (0..dims.len())
+            .into_par_iter()
+            .map(|idx| {
+                let p = [
+                    (idx % n) as f64,
+                    (idx / n % n) as f64,
+                    (idx / (n * n)) as f64,
+                ];
+                if inside(body, centre, radius, p) {
+                    f32::INFINITY
+                } else {
+                    (count(idx) as f64 * scale) as f32
+                }
+            })
+            .collect();
+        Volume::new(dims, data)
+            .unwrap_or_else(|e| unreachable!("generated densities are valid: {e}"))
+    }
 }
 
 fn deposit(acc: &mut [u32], dims: Dims, p: [f64; 3]) {
@@ -292,6 +443,37 @@ mod tests {
         assert!((v[1] - 2.0).abs() < 1e-12);
         let v = velocity(Body::Cylinder, c, 2.0, [0.0, 2.0, 0.0]);
         assert!(v.iter().all(|x| x.abs() < 1e-12));
+    }
+
+    /// Frames traced on from the previous one equal the plume traced from the release for the
+    /// same time, bit for bit, for every body: in increasing order (with a repeated time and
+    /// the end), after an earlier time (which starts again), and at time 0 (no smoke).
+    #[test]
+    fn the_tracer_gives_the_plume_of_every_time() {
+        for body in [Body::Sphere, Body::Cylinder, Body::None] {
+            let params = PlumeParams {
+                size: 24,
+                particles: 900,
+                body,
+                ..Default::default()
+            };
+            let mut tracer = PlumeTracer::new(&params);
+            let mut frames = Vec::new();
+            for advance in [0.1, 0.35, 0.35, 0.6, 1.0, 0.2, 0.9, 0.0] {
+                let traced = tracer.advance_to(advance);
+                // From the release straight to this time: `plume` is a fresh tracer.
+                let fresh = plume(&PlumeParams { advance, ..params });
+                assert_eq!(traced, fresh, "{body:?} at {advance}");
+                frames.push(traced);
+            }
+            // The smoke front moves between the first frames (so the frames differ at all).
+            assert_ne!(frames[0], frames[1], "{body:?}");
+            let empty = PlumeTracer::new(&params).advance_to(0.0);
+            assert!(
+                empty.data().iter().all(|&d| d == 0.0 || d == f32::INFINITY),
+                "{body:?}: no smoke at time 0"
+            );
+        }
     }
 
     #[test]

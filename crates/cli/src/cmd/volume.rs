@@ -391,34 +391,50 @@ pub(crate) fn open_options(args: &VolumeArgs) -> OpenOptions {
     }
 }
 
-/// Build the plane source the flags describe: `volume::open` for a file, the plume composed
-/// with the same adapters for `--synthetic`.
-pub(crate) fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
-    let options = open_options(args);
+/// The synthetic plume that `--synthetic`, `--size`, `--seed` and `--advance` describe, after
+/// the checks of the flags that go with it; `None` without `--synthetic`.
+pub(crate) fn synthetic_params(args: &VolumeArgs) -> anyhow::Result<Option<PlumeParams>> {
     if args.obstacle.is_some() && args.obstacle_array.is_some() {
         bail!("give either --obstacle FILE or --obstacle-array NAME, not both");
     }
-    if let Some(body) = args.synthetic {
-        if args.input.is_some() {
-            bail!("give either an input file or --synthetic, not both");
-        }
-        if args.obstacle_array.is_some() {
-            bail!("--obstacle-array: the synthetic plume has no named arrays");
-        }
-        let params = PlumeParams {
-            size: args.size,
-            seed: args.seed,
-            advance: args.advance,
-            body: match body {
-                BodyArg::Sphere => Body::Sphere,
-                BodyArg::Cylinder => Body::Cylinder,
-                BodyArg::None => Body::None,
-            },
-            ..Default::default()
-        };
-        let base: BoxedSource = Box::new(volume::synthetic::plume(&params));
-        return Ok(volume::open::compose(base, &options)?);
+    let Some(body) = args.synthetic else {
+        return Ok(None);
+    };
+    if args.input.is_some() {
+        bail!("give either an input file or --synthetic, not both");
     }
+    if args.obstacle_array.is_some() {
+        bail!("--obstacle-array: the synthetic plume has no named arrays");
+    }
+    Ok(Some(PlumeParams {
+        size: args.size,
+        seed: args.seed,
+        advance: args.advance,
+        body: match body {
+            BodyArg::Sphere => Body::Sphere,
+            BodyArg::Cylinder => Body::Cylinder,
+            BodyArg::None => Body::None,
+        },
+        ..Default::default()
+    }))
+}
+
+/// A generated plume volume composed with the adapters the flags ask for (as a file would be).
+pub(crate) fn open_synthetic(
+    args: &VolumeArgs,
+    plume: volume::Volume,
+) -> anyhow::Result<BoxedSource> {
+    let base: BoxedSource = Box::new(plume);
+    Ok(volume::open::compose(base, &open_options(args))?)
+}
+
+/// Build the plane source the flags describe: `volume::open` for a file, the plume composed
+/// with the same adapters for `--synthetic`.
+pub(crate) fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
+    if let Some(params) = synthetic_params(args)? {
+        return open_synthetic(args, volume::synthetic::plume(&params));
+    }
+    let options = open_options(args);
     let input = args
         .input
         .as_ref()
