@@ -181,6 +181,43 @@ fn slices_reassemble_to_the_whole_movie_byte_for_byte() {
     assert_eq!(tek.windows(2).filter(|w| w == &[0x1B, 0x0C]).count(), 7);
 }
 
+/// The GIF's frames (compressed on the frames' cores) decode to the grey levels of the same
+/// frames written as PNG files, pixel for pixel.
+#[test]
+fn gif_frames_decode_to_the_frame_pngs() {
+    let dir = Scratch::new("gif-decode");
+    for t in 0..5 {
+        std::fs::write(dir.path(&format!("f{t}.raw")), frame_bytes(t)).unwrap();
+    }
+    let common = ["--dims", DIMS, "--zoom", "2", "--rotate", "20,10"];
+    let mut a = vec!["animate", "f%d.raw", "-o", "m.gif"];
+    a.extend(common);
+    ok(&dir, &a);
+    let mut b = vec!["animate", "f%d.raw", "-o", "frames/%02d.png"];
+    b.extend(common);
+    ok(&dir, &b);
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::Indexed);
+    let gif_bytes = read(&dir, "m.gif");
+    let mut decoder = options.read_info(gif_bytes.as_slice()).expect("a GIF");
+    let mut decoded = 0;
+    while let Some(frame) = decoder.read_next_frame().expect("a frame") {
+        let png = image::load_from_memory(&read(&dir, &format!("frames/{decoded:02}.png")))
+            .expect("a PNG")
+            .to_rgb8();
+        assert_eq!(
+            (u32::from(frame.width), u32::from(frame.height)),
+            png.dimensions()
+        );
+        for (index, pixel) in frame.buffer.iter().zip(png.pixels()) {
+            // the palette is the 256 greys in order, so an index is its grey level
+            assert_eq!([*index; 3], pixel.0, "frame {decoded}");
+        }
+        decoded += 1;
+    }
+    assert_eq!(decoded, 5);
+}
+
 #[test]
 fn gif_and_apng_carry_the_frame_rate_and_loop_forever() {
     let dir = Scratch::new("rate");

@@ -248,6 +248,9 @@ fn zoomed_levels(image: &DisplayImage, zoom: usize) -> (usize, usize, Vec<u8>) {
     (w, h, out)
 }
 
+/// A rendered frame: its flags, its picture and, for a GIF, the frame compressed.
+type RenderedFrame = (VolumeArgs, DisplayImage, Option<gif::Frame<'static>>);
+
 /// A movie being written frame by frame.
 enum Sink {
     Gif(Box<gif::Encoder<output::OutputWriter>>),
@@ -297,6 +300,15 @@ fn gif_encoder<W: Write>(
     .with_context(|| format!("cannot write {}", path.display()))?;
     e.set_repeat(gif::Repeat::Infinite)?;
     Ok(e)
+}
+
+/// Frame `n` of the GIF movie LZW-compressed, ready for `write_lzw_pre_encoded_frame`: the
+/// bytes `write_frame` would write for [`gif_frame`], made where the frame was rendered so that
+/// the frames of a batch are compressed in parallel.
+fn encoded_gif_frame(n: usize, fps: u16, image: &DisplayImage, zoom: usize) -> gif::Frame<'static> {
+    let mut frame = gif_frame(n, fps, image, zoom);
+    frame.make_lzw_pre_encoded();
+    frame
 }
 
 /// Frame `n` of the GIF movie (its delay from [`gif_delay`]).
@@ -368,7 +380,7 @@ pub(crate) fn frame_part(
         }
         kind @ MovieKind::Pngs(_) => {
             let mut movie = Movie::new(out_path, kind, 1, fps);
-            movie.push(n, args, image)?;
+            movie.push(n, args, image, None)?;
             movie.finish()?;
             return Ok(None);
         }
@@ -435,7 +447,16 @@ impl Movie {
         Ok(())
     }
 
-    fn push(&mut self, n: usize, args: &VolumeArgs, image: &DisplayImage) -> anyhow::Result<()> {
+    /// Add frame `n`. For a GIF, `encoded` is the frame already compressed
+    /// ([`encoded_gif_frame`], made beside the render on the frame's core); without it the
+    /// frame is compressed here.
+    fn push(
+        &mut self,
+        n: usize,
+        args: &VolumeArgs,
+        image: &DisplayImage,
+        encoded: Option<&gif::Frame<'static>>,
+    ) -> anyhow::Result<()> {
         let zoom = args.zoom.max(1);
         let (w, h) = (image.width * zoom, image.height * zoom);
         match self.size {
@@ -449,7 +470,10 @@ impl Movie {
             Some(_) => {}
         }
         match self.sink.as_mut() {
-            Some(Sink::Gif(e)) => e.write_frame(&gif_frame(n, self.fps, image, zoom))?,
+            Some(Sink::Gif(e)) => match encoded {
+                Some(frame) => e.write_lzw_pre_encoded_frame(frame)?,
+                None => e.write_frame(&gif_frame(n, self.fps, image, zoom))?,
+            },
             Some(Sink::Apng(wr, _)) => {
                 let (_, _, px) = zoomed_levels(image, zoom);
                 wr.write_image_data(&px)?;
@@ -649,14 +673,20 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
             .iter()
             .map(|&n| plan.synthetic_frame(&args, n))
             .collect::<anyhow::Result<_>>()?;
-        let rendered: Vec<anyhow::Result<(VolumeArgs, DisplayImage)>> = chunk
+        // A GIF frame is also compressed on its core (the encoder then only copies it).
+        let gif = plan.kind == MovieKind::Gif;
+        let rendered: Vec<anyhow::Result<RenderedFrame>> = chunk
             .par_iter()
             .zip(plumes)
-            .map(|(&n, plume)| render_frame(&args.volume, &sources[n], n, plume))
+            .map(|(&n, plume)| {
+                let (a, image) = render_frame(&args.volume, &sources[n], n, plume)?;
+                let encoded = gif.then(|| encoded_gif_frame(n, args.fps, &image, a.zoom.max(1)));
+                Ok((a, image, encoded))
+            })
             .collect();
         for (&n, r) in chunk.iter().zip(rendered) {
-            let (a, image) = r?;
-            movie.push(n, &a, &image)?;
+            let (a, image, encoded) = r?;
+            movie.push(n, &a, &image, encoded.as_ref())?;
         }
     }
     let summary = movie.finish()?;
