@@ -305,3 +305,62 @@ impl ApngJoin {
         Ok(())
     }
 }
+
+/// The movie one frame part at a time (the parts `animate::frame_part` makes, in order): a GIF,
+/// an APNG of a known number of frames, or a `.tek` stream, whose parts concatenate. Both
+/// `animate` and `animate --mpi` write their movies through it.
+#[derive(Debug)]
+pub enum MovieJoin {
+    /// A GIF ([`GifJoin`]).
+    Gif(GifJoin),
+    /// An APNG ([`ApngJoin`]).
+    Apng(ApngJoin),
+    /// A `.tek` stream, with its running size and command count.
+    Tek(crate::output::StreamSummary),
+}
+
+impl MovieJoin {
+    /// The join of a movie at `path` (`.gif`, `.png` or, with `tek`, a `.tek` stream) of
+    /// `total_frames` frames.
+    pub fn new(path: &std::path::Path, tek: bool, total_frames: u32) -> Self {
+        match crate::output::extension(path).as_str() {
+            _ if tek => Self::Tek(crate::output::StreamSummary {
+                bytes: 0,
+                commands: 0,
+            }),
+            "gif" => Self::Gif(GifJoin::default()),
+            _ => Self::Apng(ApngJoin::new(total_frames)),
+        }
+    }
+
+    /// Append the part `bytes` (named `name` in errors; `commands`: its `.tek` command count).
+    pub fn push(
+        &mut self,
+        name: &str,
+        bytes: &[u8],
+        commands: u64,
+        out: &mut impl Write,
+    ) -> anyhow::Result<()> {
+        match self {
+            Self::Gif(j) => j.push(name, bytes, out),
+            Self::Apng(j) => j.push(name, bytes, out),
+            Self::Tek(summary) => {
+                summary.bytes += bytes.len() as u64;
+                summary.commands += commands;
+                out.write_all(bytes).map_err(anyhow::Error::from)
+            }
+        }
+    }
+
+    /// End the movie: the GIF trailer or IEND; a `.tek` stream returns its summary.
+    pub fn finish(
+        self,
+        out: &mut impl Write,
+    ) -> anyhow::Result<Option<crate::output::StreamSummary>> {
+        match self {
+            Self::Gif(j) => j.finish(out).map(|()| None),
+            Self::Apng(j) => j.finish(out).map(|()| None),
+            Self::Tek(summary) => Ok(Some(summary)),
+        }
+    }
+}

@@ -13,8 +13,11 @@
 //! * `frames/%04d.png`: one PNG per frame, identical to `tunnelvis volume -o X.png`;
 //! * `movie.tek`: each frame's 4115 stream, each beginning with PAGE.
 //!
-//! Frames stream: they are rendered in batches of one per core (in parallel) and written in
-//! order, so memory holds one batch, not the movie. `--frames A..B` renders frames A…B−1 of the
+//! Frames stream: they are rendered in batches of one per core (in parallel), each encoded on
+//! its core as the one-frame part `--frames n..n+1` would write ([`frame_part`]: the GIF's LZW,
+//! the APNG's deflate, the `.tek` bytes, a numbered PNG written), and the parts are joined in
+//! order by [`crate::movie::MovieJoin`], the join `animate --mpi` uses too. Memory holds one
+//! batch, not the movie. `--frames A..B` renders frames A…B−1 of the
 //! whole sequence (their delays and file numbers those of the whole movie), and
 //! `animate --assemble PART… -o movie` joins such parts, in natural order, into the file the
 //! whole run would have written, byte for byte.
@@ -31,7 +34,8 @@ use volume::sequence::{self, ByteWindow};
 use volume::synthetic::PlumeTracer;
 
 use super::volume::{self as volume_cmd, VolumeArgs};
-use crate::output::{self, Destination, StreamSummary};
+use crate::movie::MovieJoin;
+use crate::output::{self, Destination};
 
 /// Arguments of `tunnelvis animate`.
 #[derive(clap::Args, Debug)]
@@ -248,37 +252,6 @@ fn zoomed_levels(image: &DisplayImage, zoom: usize) -> (usize, usize, Vec<u8>) {
     (w, h, out)
 }
 
-/// A rendered frame: its flags, its picture and, for a GIF, the frame compressed.
-type RenderedFrame = (VolumeArgs, DisplayImage, Option<gif::Frame<'static>>);
-
-/// A movie being written frame by frame.
-enum Sink {
-    Gif(Box<gif::Encoder<output::OutputWriter>>),
-    Apng(Box<png::Writer<SharedWriter>>, SharedWriter),
-    Tek(output::OutputWriter, StreamSummary),
-    Pngs,
-}
-
-/// The APNG's output, shared with the png writer so it can be committed after IEND (the png
-/// writer has no `into_inner`).
-#[derive(Clone)]
-struct SharedWriter(std::rc::Rc<std::cell::RefCell<Option<output::OutputWriter>>>);
-
-impl Write for SharedWriter {
-    fn write(&mut self, buf: &[u8]) -> std::io::Result<usize> {
-        match self.0.borrow_mut().as_mut() {
-            Some(w) => w.write(buf),
-            None => Err(std::io::Error::other("the movie is already finished")),
-        }
-    }
-    fn flush(&mut self) -> std::io::Result<()> {
-        match self.0.borrow_mut().as_mut() {
-            Some(w) => w.flush(),
-            None => Ok(()),
-        }
-    }
-}
-
 fn grey_palette() -> Vec<u8> {
     (0..=255u8).flat_map(|g| [g, g, g]).collect()
 }
@@ -300,15 +273,6 @@ fn gif_encoder<W: Write>(
     .with_context(|| format!("cannot write {}", path.display()))?;
     e.set_repeat(gif::Repeat::Infinite)?;
     Ok(e)
-}
-
-/// Frame `n` of the GIF movie LZW-compressed, ready for `write_lzw_pre_encoded_frame`: the
-/// bytes `write_frame` would write for [`gif_frame`], made where the frame was rendered so that
-/// the frames of a batch are compressed in parallel.
-fn encoded_gif_frame(n: usize, fps: u16, image: &DisplayImage, zoom: usize) -> gif::Frame<'static> {
-    let mut frame = gif_frame(n, fps, image, zoom);
-    frame.make_lzw_pre_encoded();
-    frame
 }
 
 /// Frame `n` of the GIF movie (its delay from [`gif_delay`]).
@@ -342,10 +306,10 @@ fn apng_writer<W: Write>(
 }
 
 /// Frame `n` of the movie `out_path` as the one-frame part `animate --frames n..n+1` writes
-/// (GIF, APNG or `.tek`; `movie::GifJoin`/`ApngJoin` or concatenation join such parts into the
-/// whole movie) with its number of `.tek` commands (0 for GIF/APNG); for numbered PNGs the
-/// frame's file is written and `None` returned.
-#[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+/// (GIF, APNG or `.tek`; [`crate::movie::MovieJoin`] joins such parts into the whole movie) with
+/// its number of `.tek` commands (0 for GIF/APNG); for numbered PNGs the frame's file is written
+/// and `None` returned. Called on the core that rendered the frame, so that the frames of a
+/// batch are compressed in parallel.
 pub(crate) fn frame_part(
     out_path: &Path,
     n: usize,
@@ -378,155 +342,24 @@ pub(crate) fn frame_part(
             )?
             .commands;
         }
-        kind @ MovieKind::Pngs(_) => {
-            let mut movie = Movie::new(out_path, kind, 1, fps);
-            movie.push(n, args, image, None)?;
-            movie.finish()?;
+        MovieKind::Pngs(p) => {
+            let path = PathBuf::from(sequence::fill_pattern(&p, n));
+            if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                std::fs::create_dir_all(dir)
+                    .with_context(|| format!("cannot create {}", dir.display()))?;
+            }
+            volume_cmd::write_png_output(args, image, &Destination::from_arg(&path))?;
             return Ok(None);
         }
     }
     Ok(Some((bytes, commands)))
 }
 
-struct Movie {
-    kind: MovieKind,
-    sink: Option<Sink>,
-    size: Option<(usize, usize)>,
-    frames: usize,
-    fps: u16,
-    dest: Destination,
-    path: PathBuf,
-}
-
-impl Movie {
-    fn new(path: &Path, kind: MovieKind, frames: usize, fps: u16) -> Self {
-        Self {
-            kind,
-            sink: None,
-            size: None,
-            frames,
-            fps,
-            dest: Destination::from_arg(path),
-            path: path.to_path_buf(),
-        }
-    }
-
-    fn open(&mut self, w: usize, h: usize) -> anyhow::Result<()> {
-        self.sink = Some(match &self.kind {
-            MovieKind::Gif => Sink::Gif(Box::new(gif_encoder(
-                self.dest.create()?,
-                w,
-                h,
-                &self.path,
-            )?)),
-            MovieKind::Apng => {
-                let out = SharedWriter(std::rc::Rc::new(std::cell::RefCell::new(Some(
-                    self.dest.create()?,
-                ))));
-                Sink::Apng(
-                    Box::new(apng_writer(
-                        out.clone(),
-                        (w, h),
-                        self.frames,
-                        self.fps,
-                        &self.path,
-                    )?),
-                    out,
-                )
-            }
-            MovieKind::Tek => Sink::Tek(
-                self.dest.create()?,
-                StreamSummary {
-                    bytes: 0,
-                    commands: 0,
-                },
-            ),
-            MovieKind::Pngs(_) => Sink::Pngs,
-        });
-        self.size = Some((w, h));
-        Ok(())
-    }
-
-    /// Add frame `n`. For a GIF, `encoded` is the frame already compressed
-    /// ([`encoded_gif_frame`], made beside the render on the frame's core); without it the
-    /// frame is compressed here.
-    fn push(
-        &mut self,
-        n: usize,
-        args: &VolumeArgs,
-        image: &DisplayImage,
-        encoded: Option<&gif::Frame<'static>>,
-    ) -> anyhow::Result<()> {
-        let zoom = args.zoom.max(1);
-        let (w, h) = (image.width * zoom, image.height * zoom);
-        match self.size {
-            None => self.open(w, h)?,
-            Some(s) if s != (w, h) => bail!(
-                "frame {n} is {w}×{h} pixels but the movie's frames are {}×{}: all frames must \
-                 have the same dimensions and view",
-                s.0,
-                s.1
-            ),
-            Some(_) => {}
-        }
-        match self.sink.as_mut() {
-            Some(Sink::Gif(e)) => match encoded {
-                Some(frame) => e.write_lzw_pre_encoded_frame(frame)?,
-                None => e.write_frame(&gif_frame(n, self.fps, image, zoom))?,
-            },
-            Some(Sink::Apng(wr, _)) => {
-                let (_, _, px) = zoomed_levels(image, zoom);
-                wr.write_image_data(&px)?;
-            }
-            Some(Sink::Tek(out, summary)) => {
-                let scene = display::to_scene(image, args.zoom, volume_cmd::placement(args))?;
-                let stats = tek4115::encode_scene(
-                    &scene,
-                    &volume_cmd::scene_options(args.runlength, args.color_coordinates),
-                    &mut *out,
-                )?;
-                summary.bytes += stats.bytes;
-                summary.commands += stats.commands;
-            }
-            Some(Sink::Pngs) => {
-                let MovieKind::Pngs(p) = &self.kind else {
-                    unreachable!("sink matches kind")
-                };
-                let path = PathBuf::from(sequence::fill_pattern(p, n));
-                if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
-                    std::fs::create_dir_all(dir)
-                        .with_context(|| format!("cannot create {}", dir.display()))?;
-                }
-                volume_cmd::write_png_output(args, image, &Destination::from_arg(&path))?;
-            }
-            None => unreachable!("opened above"),
-        }
-        Ok(())
-    }
-
-    fn finish(self) -> anyhow::Result<Option<StreamSummary>> {
-        match self.sink {
-            Some(Sink::Gif(e)) => {
-                let out = e.into_inner()?;
-                out.finish()?;
-            }
-            Some(Sink::Apng(wr, shared)) => {
-                wr.finish()
-                    .with_context(|| format!("cannot write {}", self.path.display()))?;
-                let out = shared.0.borrow_mut().take();
-                if let Some(out) = out {
-                    out.finish()?;
-                }
-            }
-            Some(Sink::Tek(mut out, summary)) => {
-                out.flush()?;
-                out.finish()?;
-                return Ok(Some(summary));
-            }
-            Some(Sink::Pngs) | None => {}
-        }
-        Ok(None)
-    }
+/// A rendered frame, encoded: its size in pixels and its one-frame part ([`frame_part`]; `None`
+/// for a numbered PNG, already written).
+struct EncodedFrame {
+    pixels: (usize, usize),
+    part: Option<(Vec<u8>, u64)>,
 }
 
 /// Peak resident memory of this process (Linux `VmHWM`), in KiB.
@@ -663,33 +496,66 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     let (out_path, sources, total, range) =
         (&plan.out_path, &plan.sources, plan.total, &plan.range);
     let start = std::time::Instant::now();
-    let mut movie = Movie::new(out_path, plan.kind.clone(), range.len(), args.fps);
+    // The movie file is opened before any frame is rendered (a bad -o fails at once); numbered
+    // PNGs are written frame by frame instead.
+    let mut movie = if plan.numbered_pngs() {
+        None
+    } else {
+        let join = MovieJoin::new(out_path, plan.tek(), range.len() as u32);
+        Some((join, Destination::from_arg(out_path).create()?))
+    };
+    let mut size: Option<(usize, usize)> = None;
     let batch = rayon::current_num_threads().max(1);
     let indices: Vec<usize> = range.clone().collect();
     for chunk in indices.chunks(batch) {
         // The synthetic plume's frames come from the plan's tracer, in order (each moves the
-        // particles on from the last); then the batch renders in parallel.
+        // particles on from the last); then the batch renders and encodes in parallel, each
+        // frame as the one-frame part of `--frames n..n+1`, joined below in order.
         let plumes: Vec<Option<volume::Volume>> = chunk
             .iter()
             .map(|&n| plan.synthetic_frame(&args, n))
             .collect::<anyhow::Result<_>>()?;
-        // A GIF frame is also compressed on its core (the encoder then only copies it).
-        let gif = plan.kind == MovieKind::Gif;
-        let rendered: Vec<anyhow::Result<RenderedFrame>> = chunk
+        let rendered: Vec<anyhow::Result<EncodedFrame>> = chunk
             .par_iter()
             .zip(plumes)
             .map(|(&n, plume)| {
                 let (a, image) = render_frame(&args.volume, &sources[n], n, plume)?;
-                let encoded = gif.then(|| encoded_gif_frame(n, args.fps, &image, a.zoom.max(1)));
-                Ok((a, image, encoded))
+                let zoom = a.zoom.max(1);
+                let pixels = (image.width * zoom, image.height * zoom);
+                let part = frame_part(out_path, n, args.fps, &a, &image)?;
+                Ok(EncodedFrame { pixels, part })
             })
             .collect();
-        for (&n, r) in chunk.iter().zip(rendered) {
-            let (a, image, encoded) = r?;
-            movie.push(n, &a, &image, encoded.as_ref())?;
+        for (&n, frame) in chunk.iter().zip(rendered) {
+            let EncodedFrame { pixels, part } = frame?;
+            let (w, h) = pixels;
+            match size {
+                None => size = Some(pixels),
+                Some(s) if s != pixels => bail!(
+                    "frame {n} is {w}×{h} pixels but the movie's frames are {}×{}: all frames \
+                     must have the same dimensions and view",
+                    s.0,
+                    s.1
+                ),
+                Some(_) => {}
+            }
+            if let (Some((join, out)), Some((bytes, commands))) = (movie.as_mut(), part) {
+                join.push(&format!("frame {n}"), &bytes, commands, out)
+                    .with_context(|| format!("cannot write {}", out_path.display()))?;
+            }
         }
     }
-    let summary = movie.finish()?;
+    let summary = match movie {
+        Some((join, mut out)) => {
+            let summary = join
+                .finish(&mut out)
+                .with_context(|| format!("cannot write {}", out_path.display()))?;
+            out.flush()?;
+            out.finish()?;
+            summary
+        }
+        None => None,
+    };
     let seconds = start.elapsed().as_secs_f64();
     eprintln!(
         "animate: {} frames ({}..{} of {total}) in {seconds:.2} s ({:.2} frames/s) → {}{}",

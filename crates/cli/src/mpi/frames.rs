@@ -7,23 +7,17 @@
 //! their rank directly. For a GIF, APNG or `.tek` movie rank 0 walks the frames in order,
 //! taking its own and receiving the others' from their ranks (a synchronous send: a rank holds
 //! at most one encoded frame, rank 0 one at a time), and joins them with the streaming joins of
-//! `animate --assemble` ([`crate::movie::GifJoin`], [`crate::movie::ApngJoin`], concatenation
-//! for `.tek`): the movie is byte for byte the single-process one.
+//! `animate --assemble` ([`crate::movie::MovieJoin`]: [`crate::movie::GifJoin`],
+//! [`crate::movie::ApngJoin`], concatenation for `.tek`), as the single process does with its
+//! own frames: the movie is byte for byte the single-process one.
 
 use anyhow::Context;
 use std::io::Write;
 
 use super::comm::{Ranks, tag};
 use crate::cmd::animate::{self, AnimateArgs, MoviePlan};
-use crate::movie::{ApngJoin, GifJoin};
-use crate::output::{self, Destination, StreamSummary};
-
-/// The joins of the movie kinds rank 0 writes.
-enum Join {
-    Gif(GifJoin),
-    Apng(ApngJoin),
-    Tek(StreamSummary),
-}
+use crate::movie::MovieJoin;
+use crate::output::Destination;
 
 /// The rank that renders frame `n`.
 pub fn owner(plan: &MoviePlan, n: usize, ranks: usize) -> usize {
@@ -46,14 +40,7 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
         Ok(None)
     };
     let mut out = ranks.agree(opened)?;
-    let mut join = match output::extension(&plan.out_path).as_str() {
-        _ if plan.tek() => Join::Tek(StreamSummary {
-            bytes: 0,
-            commands: 0,
-        }),
-        "gif" => Join::Gif(GifJoin::default()),
-        _ => Join::Apng(ApngJoin::new(plan.range.len() as u32)),
-    };
+    let mut join = MovieJoin::new(&plan.out_path, plan.tek(), plan.range.len() as u32);
     let mut received = 0u64;
     for n in plan.range.clone() {
         let from = owner(&plan, n, ranks.size);
@@ -90,33 +77,17 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
         };
         if let (Some((bytes, commands)), Some(w)) = (part, out.as_mut()) {
             let name = format!("frame {n} (rank {from})");
-            let pushed = match &mut join {
-                Join::Gif(j) => j.push(&name, &bytes, w),
-                Join::Apng(j) => j.push(&name, &bytes, w),
-                Join::Tek(summary) => {
-                    summary.bytes += bytes.len() as u64;
-                    summary.commands += commands;
-                    w.write_all(&bytes).map_err(anyhow::Error::from)
-                }
-            };
-            pushed
+            join.push(&name, &bytes, commands, w)
                 .with_context(|| format!("cannot write {}", plan.out_path.display()))
                 .unwrap_or_else(|e| ranks.fail(e));
         }
     }
     let finished = match out {
-        Some(mut w) => {
-            let ended = match join {
-                Join::Gif(j) => j.finish(&mut w).map(|()| None),
-                Join::Apng(j) => j.finish(&mut w).map(|()| None),
-                Join::Tek(s) => Ok(Some(s)),
-            };
-            ended.and_then(|summary| {
-                w.flush()?;
-                w.finish()?;
-                Ok(summary)
-            })
-        }
+        Some(mut w) => join.finish(&mut w).and_then(|summary| {
+            w.flush()?;
+            w.finish()?;
+            Ok(summary)
+        }),
         None => Ok(None),
     };
     let summary = ranks.agree(finished)?;
