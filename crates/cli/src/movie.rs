@@ -308,7 +308,7 @@ impl ApngJoin {
 
 /// The movie one frame part at a time (the parts `animate::frame_part` makes, in order): a GIF,
 /// an APNG of a known number of frames, or a `.tek` stream, whose parts concatenate. Both
-/// `animate` and `animate --mpi` write their movies through it.
+/// `animate` and `animate --mpi` write their movies through it (`MoviePlan::join` makes it).
 #[derive(Debug)]
 pub enum MovieJoin {
     /// A GIF ([`GifJoin`]).
@@ -320,19 +320,6 @@ pub enum MovieJoin {
 }
 
 impl MovieJoin {
-    /// The join of a movie at `path` (`.gif`, `.png` or, with `tek`, a `.tek` stream) of
-    /// `total_frames` frames.
-    pub fn new(path: &std::path::Path, tek: bool, total_frames: u32) -> Self {
-        match crate::output::extension(path).as_str() {
-            _ if tek => Self::Tek(crate::output::StreamSummary {
-                bytes: 0,
-                commands: 0,
-            }),
-            "gif" => Self::Gif(GifJoin::default()),
-            _ => Self::Apng(ApngJoin::new(total_frames)),
-        }
-    }
-
     /// Append the part `bytes` (named `name` in errors; `commands`: its `.tek` command count).
     pub fn push(
         &mut self,

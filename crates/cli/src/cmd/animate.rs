@@ -31,11 +31,11 @@ use volume::display::{self, DisplayImage};
 use volume::open::BoxedSource;
 use volume::raw::RawReader;
 use volume::sequence::{self, ByteWindow};
-use volume::synthetic::PlumeTracer;
+use volume::synthetic::{PlumeParams, PlumeTracer};
 
 use super::volume::{self as volume_cmd, VolumeArgs};
-use crate::movie::MovieJoin;
-use crate::output::{self, Destination};
+use crate::movie::{ApngJoin, GifJoin, MovieJoin};
+use crate::output::{self, Destination, StreamSummary};
 
 /// Arguments of `tunnelvis animate`.
 #[derive(clap::Args, Debug)]
@@ -392,9 +392,12 @@ pub(crate) struct MoviePlan {
     pub total: usize,
     /// The frames this run renders (`--frames`).
     pub range: std::ops::Range<usize>,
-    /// The synthetic plume traced so far (made at the first synthetic frame): frames asked for
-    /// in increasing order carry its particles on instead of tracing them from the release.
-    tracer: std::sync::Mutex<Option<PlumeTracer>>,
+    /// The synthetic plume of `--synthetic` (checked with the other flags), if the frames are
+    /// its time axis.
+    synthetic: Option<PlumeParams>,
+    /// That plume traced so far (made at the first synthetic frame): frames asked for in
+    /// increasing order carry its particles on instead of tracing them from the release.
+    tracer: std::cell::RefCell<Option<PlumeTracer>>,
 }
 
 // used by `animate --mpi` (crate::mpi::frames)
@@ -405,14 +408,24 @@ impl MoviePlan {
         matches!(self.kind, MovieKind::Pngs(_))
     }
 
-    /// True when the movie is a `.tek` stream.
-    pub fn tek(&self) -> bool {
-        self.kind == MovieKind::Tek
+    /// The join that writes the movie from its frames' parts, in order ([`frame_part`]);
+    /// `None` for numbered PNGs, which each frame writes itself.
+    pub fn join(&self) -> Option<MovieJoin> {
+        let frames = self.range.len() as u32;
+        match self.kind {
+            MovieKind::Gif => Some(MovieJoin::Gif(GifJoin::default())),
+            MovieKind::Apng => Some(MovieJoin::Apng(ApngJoin::new(frames))),
+            MovieKind::Tek => Some(MovieJoin::Tek(StreamSummary {
+                bytes: 0,
+                commands: 0,
+            })),
+            MovieKind::Pngs(_) => None,
+        }
     }
 
     /// Render frame `n` (of the whole sequence) as `tunnelvis volume` would.
     pub fn render(&self, args: &AnimateArgs, n: usize) -> anyhow::Result<DisplayImage> {
-        let plume = self.synthetic_frame(args, n)?;
+        let plume = self.synthetic_frame(n);
         Ok(render_frame(&args.volume, &self.sources[n], n, plume)?.1)
     }
 }
@@ -420,21 +433,15 @@ impl MoviePlan {
 impl MoviePlan {
     /// The plume volume of synthetic frame `n` from the plan's tracer (`None` for a frame
     /// read from a file): the volume `volume --synthetic --advance` gives for its time.
-    fn synthetic_frame(
-        &self,
-        args: &AnimateArgs,
-        n: usize,
-    ) -> anyhow::Result<Option<volume::Volume>> {
-        let FrameSource::Synthetic { advance } = &self.sources[n] else {
-            return Ok(None);
+    fn synthetic_frame(&self, n: usize) -> Option<volume::Volume> {
+        let (FrameSource::Synthetic { advance }, Some(params)) =
+            (&self.sources[n], &self.synthetic)
+        else {
+            return None;
         };
-        let Some(params) = volume_cmd::synthetic_params(&args.volume)? else {
-            return Ok(None);
-        };
-        // A panic while tracing ends the run, so a poisoned tracer is never read again.
-        let mut tracer = self.tracer.lock().unwrap_or_else(|e| e.into_inner());
-        let tracer = tracer.get_or_insert_with(|| PlumeTracer::new(&params));
-        Ok(Some(tracer.advance_to(*advance)))
+        let mut tracer = self.tracer.borrow_mut();
+        let tracer = tracer.get_or_insert_with(|| PlumeTracer::new(params));
+        Some(tracer.advance_to(*advance))
     }
 }
 
@@ -468,6 +475,7 @@ pub(crate) fn plan(args: &AnimateArgs) -> anyhow::Result<MoviePlan> {
     if frame_ext == "png" && args.volume.screen && !matches!(kind, MovieKind::Pngs(_)) {
         bail!("--screen applies to frame PNGs (frames/%04d.png), not to a GIF or APNG movie");
     }
+    let synthetic = volume_cmd::synthetic_params(&args.volume)?;
     let sources = list_sources(args)?;
     let total = sources.len();
     let range = match &args.frames {
@@ -480,7 +488,8 @@ pub(crate) fn plan(args: &AnimateArgs) -> anyhow::Result<MoviePlan> {
         sources,
         total,
         range,
-        tracer: std::sync::Mutex::new(None),
+        synthetic,
+        tracer: std::cell::RefCell::new(None),
     })
 }
 
@@ -498,11 +507,9 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     let start = std::time::Instant::now();
     // The movie file is opened before any frame is rendered (a bad -o fails at once); numbered
     // PNGs are written frame by frame instead.
-    let mut movie = if plan.numbered_pngs() {
-        None
-    } else {
-        let join = MovieJoin::new(out_path, plan.tek(), range.len() as u32);
-        Some((join, Destination::from_arg(out_path).create()?))
+    let mut movie = match plan.join() {
+        Some(join) => Some((join, Destination::from_arg(out_path).create()?)),
+        None => None,
     };
     let mut size: Option<(usize, usize)> = None;
     let batch = rayon::current_num_threads().max(1);
@@ -511,10 +518,8 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
         // The synthetic plume's frames come from the plan's tracer, in order (each moves the
         // particles on from the last); then the batch renders and encodes in parallel, each
         // frame as the one-frame part of `--frames n..n+1`, joined below in order.
-        let plumes: Vec<Option<volume::Volume>> = chunk
-            .iter()
-            .map(|&n| plan.synthetic_frame(&args, n))
-            .collect::<anyhow::Result<_>>()?;
+        let plumes: Vec<Option<volume::Volume>> =
+            chunk.iter().map(|&n| plan.synthetic_frame(n)).collect();
         let rendered: Vec<anyhow::Result<EncodedFrame>> = chunk
             .par_iter()
             .zip(plumes)
@@ -550,7 +555,7 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
             let summary = join
                 .finish(&mut out)
                 .with_context(|| format!("cannot write {}", out_path.display()))?;
-            out.flush()?;
+            // OutputWriter::finish flushes, then renames the file into place.
             out.finish()?;
             summary
         }

@@ -16,7 +16,6 @@ use std::io::Write;
 
 use super::comm::{Ranks, tag};
 use crate::cmd::animate::{self, AnimateArgs, MoviePlan};
-use crate::movie::MovieJoin;
 use crate::output::Destination;
 
 /// The rank that renders frame `n`.
@@ -40,7 +39,7 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
         Ok(None)
     };
     let mut out = ranks.agree(opened)?;
-    let mut join = MovieJoin::new(&plan.out_path, plan.tek(), plan.range.len() as u32);
+    let mut join = plan.join();
     let mut received = 0u64;
     for n in plan.range.clone() {
         let from = owner(&plan, n, ranks.size);
@@ -75,20 +74,21 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
         } else {
             None
         };
-        if let (Some((bytes, commands)), Some(w)) = (part, out.as_mut()) {
+        if let (Some((bytes, commands)), Some(w), Some(join)) = (part, out.as_mut(), join.as_mut())
+        {
             let name = format!("frame {n} (rank {from})");
             join.push(&name, &bytes, commands, w)
                 .with_context(|| format!("cannot write {}", plan.out_path.display()))
                 .unwrap_or_else(|e| ranks.fail(e));
         }
     }
-    let finished = match out {
-        Some(mut w) => join.finish(&mut w).and_then(|summary| {
+    let finished = match (out, join) {
+        (Some(mut w), Some(join)) => join.finish(&mut w).and_then(|summary| {
             w.flush()?;
             w.finish()?;
             Ok(summary)
         }),
-        None => Ok(None),
+        _ => Ok(None),
     };
     let summary = ranks.agree(finished)?;
     ranks.barrier();
