@@ -33,6 +33,11 @@ fn ok(dir: &Scratch, args: &[&str]) -> String {
     out.stderr
 }
 
+/// [`ok`] with `args` followed by the flags `more` that several runs share.
+fn ok_with(dir: &Scratch, args: &[&str], more: &[&str]) -> String {
+    ok(dir, &[args, more].concat())
+}
+
 fn read(dir: &Scratch, name: &str) -> Vec<u8> {
     std::fs::read(dir.path(name)).unwrap_or_else(|e| panic!("{name}: {e}"))
 }
@@ -51,15 +56,11 @@ fn frames_come_in_natural_order_and_equal_single_volume_renders() {
         "--dims", DIMS, "--rotate", "30,20", "--light", "1,0.5,-1", "--zoom", "2",
     ];
     for input in ["in", "in/f*.raw"] {
-        let mut args = vec!["animate", input, "-o", "out/%04d.png"];
-        args.extend(view);
-        ok(&dir, &args);
+        ok_with(&dir, &["animate", input, "-o", "out/%04d.png"], &view);
         for (place, name) in ["f1.raw", "f2.raw", "f3.raw", "f10.raw"].iter().enumerate() {
             let single = format!("single-{place}.png");
             let input_path = format!("in/{name}");
-            let mut a = vec!["volume", input_path.as_str(), "-o", single.as_str()];
-            a.extend(view);
-            ok(&dir, &a);
+            ok_with(&dir, &["volume", &input_path, "-o", &single], &view);
             assert_eq!(
                 read(&dir, &format!("out/{place:04}.png")),
                 read(&dir, &single),
@@ -73,15 +74,13 @@ fn frames_come_in_natural_order_and_equal_single_volume_renders() {
     }
     let packed: Vec<u8> = (0..4).flat_map(frame_bytes).collect();
     std::fs::write(dir.path("all.raw"), packed).unwrap();
-    let mut a = vec!["animate", "seq%03d.raw", "-o", "pattern.gif"];
-    a.extend(view);
-    ok(&dir, &a);
-    let mut b = vec!["animate", "all.raw", "-o", "packed.gif"];
-    b.extend(view);
-    ok(&dir, &b);
-    let mut c = vec!["animate", "in", "-o", "dir.gif"];
-    c.extend(view);
-    ok(&dir, &c);
+    ok_with(
+        &dir,
+        &["animate", "seq%03d.raw", "-o", "pattern.gif"],
+        &view,
+    );
+    ok_with(&dir, &["animate", "all.raw", "-o", "packed.gif"], &view);
+    ok_with(&dir, &["animate", "in", "-o", "dir.gif"], &view);
     assert_eq!(read(&dir, "pattern.gif"), read(&dir, "packed.gif"));
     assert_eq!(read(&dir, "pattern.gif"), read(&dir, "dir.gif"));
 }
@@ -101,32 +100,32 @@ fn synthetic_frames_equal_single_renders_at_their_times() {
         "--light",
         "1,0.5,-1",
     ];
-    let mut whole = vec!["animate", "--frame-count", "5", "-o", "all/%02d.png"];
-    whole.extend(common);
-    ok(&dir, &whole);
-    let mut slice = vec![
-        "animate",
-        "--frame-count",
-        "5",
-        "--frames",
-        "3..5",
-        "-o",
-        "part/%02d.png",
-    ];
-    slice.extend(common);
-    ok(&dir, &slice);
+    ok_with(
+        &dir,
+        &["animate", "--frame-count", "5", "-o", "all/%02d.png"],
+        &common,
+    );
+    ok_with(
+        &dir,
+        &[
+            "animate",
+            "--frame-count",
+            "5",
+            "--frames",
+            "3..5",
+            "-o",
+            "part/%02d.png",
+        ],
+        &common,
+    );
     for f in 0..frames {
         let advance = format!("{}", (f + 1) as f64 / frames as f64);
         let single = format!("single-{f}.png");
-        let mut a = vec![
-            "volume",
-            "--advance",
-            advance.as_str(),
-            "-o",
-            single.as_str(),
-        ];
-        a.extend(common);
-        ok(&dir, &a);
+        ok_with(
+            &dir,
+            &["volume", "--advance", &advance, "-o", &single],
+            &common,
+        );
         let want = read(&dir, &single);
         assert_eq!(read(&dir, &format!("all/{f:02}.png")), want, "frame {f}");
         if f >= 3 {
@@ -190,12 +189,12 @@ fn gif_frames_decode_to_the_frame_pngs() {
         std::fs::write(dir.path(&format!("f{t}.raw")), frame_bytes(t)).unwrap();
     }
     let common = ["--dims", DIMS, "--zoom", "2", "--rotate", "20,10"];
-    let mut a = vec!["animate", "f%d.raw", "-o", "m.gif"];
-    a.extend(common);
-    ok(&dir, &a);
-    let mut b = vec!["animate", "f%d.raw", "-o", "frames/%02d.png"];
-    b.extend(common);
-    ok(&dir, &b);
+    ok_with(&dir, &["animate", "f%d.raw", "-o", "m.gif"], &common);
+    ok_with(
+        &dir,
+        &["animate", "f%d.raw", "-o", "frames/%02d.png"],
+        &common,
+    );
     let mut options = gif::DecodeOptions::new();
     options.set_color_output(gif::ColorOutput::Indexed);
     let gif_bytes = read(&dir, "m.gif");

@@ -866,6 +866,16 @@ mod tests {
     use super::*;
     use crate::model::ReportReadings;
 
+    /// Marsaglia's xorshift64 from `seed` (≠ 0): the tests' reproducible random numbers.
+    fn xorshift(mut seed: u64) -> impl FnMut() -> u64 {
+        move || {
+            seed ^= seed << 13;
+            seed ^= seed >> 7;
+            seed ^= seed << 17;
+            seed
+        }
+    }
+
     /// The fused pass reports every NaN and negative density (−0 is not negative, as in
     /// `check_plane`), wherever it sits: in the short scalar loop, in a clear block of empty
     /// smoke, in a dense block, beside an obstacle, in any plane of a group; on every vector
@@ -989,13 +999,7 @@ mod tests {
     /// block lengths with and without a tail of fewer than eight columns; both table sizes.
     #[test]
     fn the_pair_table_update_equals_the_one_column_update() {
-        let mut seed = 0x9A1B_5EED_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = xorshift(0x9A1B_5EED_u64);
         for alpha in [0.5, 0.3, 0.002] {
             let readings = ReportReadings {
                 alpha,
@@ -1025,7 +1029,7 @@ mod tests {
                             }
                         }
                         let active: Vec<usize> = (0..FUSED_PLANES)
-                            .filter(|_| round == 0 || next() % 3 != 0)
+                            .filter(|_| round == 0 || !next().is_multiple_of(3))
                             .collect();
                         let refl0: Vec<f64> = (0..len).map(|c| c as f64 * 1e-3).collect();
                         let trans0: Vec<f64> = (0..len).map(|c| 1.0 - c as f64 * 1e-3).collect();
@@ -1072,13 +1076,7 @@ mod tests {
         {
             assert!(matches!(pulp::Arch::new(), pulp::Arch::V3(_)));
         }
-        let mut seed = 0x0005_DEEC_E66D_u64;
-        let mut next = move || {
-            seed ^= seed << 13;
-            seed ^= seed >> 7;
-            seed ^= seed << 17;
-            seed
-        };
+        let mut next = xorshift(0x0005_DEEC_E66D_u64);
         for (alpha, density_scale) in [(0.5, 1.0), (0.005, 1.0), (0.3, 0.37), (0.002, 2.0)] {
             let readings = ReportReadings {
                 alpha,
