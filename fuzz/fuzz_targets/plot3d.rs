@@ -4,7 +4,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
-use volume::plot3d::{LayoutHints, parse_function, parse_grid, parse_solution};
+use formats::plot3d::{LayoutHints, parse_function, parse_grid, parse_solution};
 
 fuzz_target!(|bytes: &[u8]| {
     let path = Path::new("<fuzz>");

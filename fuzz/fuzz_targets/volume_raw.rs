@@ -1,4 +1,4 @@
-//! Fuzz the raw volume reader (`volume::raw`): the first four bytes choose the dimensions
+//! Fuzz the raw volume reader (`formats::raw`): the first four bytes choose the dimensions
 //! (1–16 each), the sample type, byte order, sentinel and clamping, and whether the declared
 //! length is the real one (else a file that shrinks under the reader); the rest is the file.
 //! Reading every plane must never panic, and every error must name the file.
@@ -7,8 +7,8 @@
 use libfuzzer_sys::fuzz_target;
 use std::io::Cursor;
 use std::path::Path;
-use volume::raw::{Endian, RawFormat, RawReader, SampleType};
-use volume::{Dims, PlaneSource};
+use formats::raw::{Endian, RawFormat, RawReader, SampleType};
+use formats::{Dims, PlaneSource};
 
 fuzz_target!(|data: &[u8]| {
     let Some((head, body)) = data.split_first_chunk::<4>() else {

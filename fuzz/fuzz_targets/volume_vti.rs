@@ -1,4 +1,4 @@
-//! Fuzz the VTK XML ImageData reader (`volume::vti`): arbitrary bytes must never panic nor
+//! Fuzz the VTK XML ImageData reader (`formats::vti`): arbitrary bytes must never panic nor
 //! allocate beyond what they justify (libFuzzer's -rss_limit_mb catches that); a volume that
 //! parses holds nx·ny·nz valid densities; every error names the file and a byte offset inside
 //! it. Inputs that start with `<` are completed with a valid header half the time, so the
@@ -7,7 +7,7 @@
 
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
-use volume::vti::{ArraySelection, VtiFile};
+use formats::vti::{ArraySelection, VtiFile};
 
 const HEADER: &[u8] = b"<VTKFile type=\"ImageData\" byte_order=\"LittleEndian\" header_type=\"UInt32\" compressor=\"vtkZLibDataCompressor\">\n<ImageData WholeExtent=\"0 2 0 1 0 1\">\n<Piece Extent=\"0 2 0 1 0 1\">\n";
 
@@ -16,7 +16,7 @@ fuzz_target!(|data: &[u8]| {
         Some(b'H') => [HEADER, &data[1..]].concat(),
         _ => data.to_vec(),
     };
-    let check = |e: &volume::VolumeError| {
+    let check = |e: &formats::FormatError| {
         let text = e.to_string();
         assert!(text.starts_with("fuzz.vti: "), "{text}");
         if let Some(rest) = text.strip_prefix("fuzz.vti: byte offset ") {

@@ -1,11 +1,11 @@
-//! Fuzz the VTK legacy reader (`volume::vtk_legacy`): arbitrary bytes after a valid first line
+//! Fuzz the VTK legacy reader (`formats::vtk_legacy`): arbitrary bytes after a valid first line
 //! must never panic; a grid that parses has arrays of exactly nx·ny·nz values and axes of
 //! nx, ny, nz coordinates; every error names the file and a line inside it.
 #![no_main]
 
 use libfuzzer_sys::fuzz_target;
 use std::path::Path;
-use volume::vtk_legacy::parse_vtk_legacy;
+use formats::vtk_legacy::parse_vtk_legacy;
 
 fuzz_target!(|data: &[u8]| {
     let mut file = b"# vtk DataFile Version 3.0\n".to_vec();

@@ -5,10 +5,10 @@
 
 use std::path::PathBuf;
 
-use volume::plot3d::writer::{grid_bytes, solution_bytes};
-use volume::plot3d::{GridBlock, Layout, LayoutHints, Precision, Records, SolutionBlock};
-use volume::raw::Endian;
-use volume::vti;
+use formats::plot3d::writer::{grid_bytes, solution_bytes};
+use formats::plot3d::{GridBlock, Layout, LayoutHints, Precision, Records, SolutionBlock};
+use formats::raw::Endian;
+use formats::vti;
 
 mod common;
 use common::{Scratch, tunnelvis};
@@ -274,7 +274,7 @@ fn identity_grid(layout: Layout, dims: [usize; 3]) -> (Vec<GridBlock>, Vec<Solut
 fn convert_gives_our_readers_the_values_bit_for_bit_in_every_layout() {
     let dir = Scratch::new("convert_layouts");
     let mut seen = 0;
-    for layout in LayoutHints::default().candidates(volume::plot3d::Kind::Grid) {
+    for layout in LayoutHints::default().candidates(formats::plot3d::Kind::Grid) {
         if layout.multi_block || (layout.dim == 2 && layout.iblank) {
             continue; // multi-block and 2-D IBLANK are covered by the library round trips
         }
@@ -340,7 +340,7 @@ fn convert_gives_our_readers_the_values_bit_for_bit_in_every_layout() {
             "-o",
             vtk_out.to_str().unwrap(),
         ]);
-        let grid = volume::vtk_legacy::read_vtk_legacy(&vtk_out, &["energy"]).unwrap();
+        let grid = formats::vtk_legacy::read_vtk_legacy(&vtk_out, &["energy"]).unwrap();
         let got: Vec<u32> = grid.arrays["energy"].iter().map(|v| v.to_bits()).collect();
         assert_eq!(got, want, "[{layout}] .vtk");
         seen += 1;
@@ -694,13 +694,13 @@ fn function_files_and_grid_csv_convert() {
     };
     let (g, s) = identity_grid(layout, [4, 3, 2]);
     let xyz = dir.write("g.xyz", &grid_bytes(&g, layout));
-    let functions = vec![volume::plot3d::FunctionBlock {
+    let functions = vec![formats::plot3d::FunctionBlock {
         dims: [4, 3, 2],
         functions: vec![s[0].q[0].clone(), s[0].q[2].clone()],
     }];
     let f = dir.write(
         "v.f",
-        &volume::plot3d::writer::function_bytes(&functions, layout),
+        &formats::plot3d::writer::function_bytes(&functions, layout),
     );
     let out = dir.path("f1.vti");
     run_ok(&[

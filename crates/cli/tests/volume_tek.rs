@@ -5,11 +5,11 @@
 use std::path::{Path, PathBuf};
 use std::process::Command;
 
+use formats::synthetic::{PlumeParams, plume};
 use tek4115::emulator::{Emulator, render_stream};
 use tek4115::encoder::{ColorCoordinates, RasterEncoding};
 use volume::display::{DisplayImage, Placement, to_scene};
 use volume::render::{RenderOptions, render_volume};
-use volume::synthetic::{PlumeParams, plume};
 
 mod common;
 

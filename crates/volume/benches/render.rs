@@ -12,11 +12,11 @@
 //! (the files go to the temporary directory and are removed at the end).
 
 use criterion::{BenchmarkId, Criterion, Throughput, criterion_group, criterion_main};
+use formats::raw::{RawFormat, RawReader};
 use rayon::prelude::*;
 use std::hint::black_box;
 use std::io::Read;
 use std::path::{Path, PathBuf};
-use volume::raw::{RawFormat, RawReader};
 use volume::render::{RenderOptions, render_source, render_volume};
 use volume::{Dims, Volume};
 
@@ -88,7 +88,7 @@ fn lane_sum(data: &[f32]) -> f32 {
 
 fn bench(c: &mut Criterion) {
     {
-        let plume = volume::synthetic::plume(&volume::synthetic::PlumeParams::default());
+        let plume = formats::synthetic::plume(&formats::synthetic::PlumeParams::default());
         let mut g = c.benchmark_group("plume_150");
         g.sample_size(10);
         g.throughput(Throughput::Elements(plume.dims().len() as u64));

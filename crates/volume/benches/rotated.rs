@@ -18,13 +18,13 @@ use criterion::measurement::WallTime;
 use criterion::{
     BenchmarkGroup, BenchmarkId, Criterion, Throughput, criterion_group, criterion_main,
 };
+use formats::synthetic::{PlumeParams, plume};
 use glam::DVec3;
 use rayon::prelude::*;
 use std::hint::black_box;
 use volume::phase::PhaseFunction;
 use volume::render::{RenderOptions, render_volume};
 use volume::rotated::{Light, Method, RotatedOptions, render_rotated_with_stats};
-use volume::synthetic::{PlumeParams, plume};
 use volume::view::{Rotation, ViewSetup};
 use volume::{Dims, Volume};
 

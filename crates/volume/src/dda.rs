@@ -11,7 +11,7 @@
 //! bit for bit). A ray that only touches an edge or corner (zero length inside) visits nothing
 //! there.
 
-use crate::source::Dims;
+use formats::source::Dims;
 use glam::DVec3;
 
 /// One cube crossed by a ray.

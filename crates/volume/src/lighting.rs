@@ -20,8 +20,8 @@
 //! Iₜ,ₖ₋₁ of Ch. 3.2 exactly (in f64; it is stored as f32). Off-axis the bilinear step blurs
 //! shadow edges by up to one cube per plane (documented in docs/volume.md).
 //!
-//! R(N·ℓ) off ℓ = 1 comes from [`crate::rotated::PathOptics::path`] (the fast exponential,
-//! within [`crate::rotated::PATH_RELATIVE_TOLERANCE`] of the closed form; ℓ = 1 uses the report's
+//! R(N·ℓ) off ℓ = 1 comes from [`crate::particles::PathOptics::path`] (the fast exponential,
+//! within [`crate::particles::PATH_RELATIVE_TOLERANCE`] of the closed form; ℓ = 1 uses the report's
 //! table exactly). An empty cube (N = 0) passes T_in unchanged, exactly as R = 0 does.
 //!
 //! Memory order: planes across z and y are swept in rows along x (contiguous); planes across x
@@ -33,8 +33,8 @@
 
 use crate::error::VolumeError;
 use crate::model::ReportReadings;
-use crate::rotated::PathOptics;
-use crate::source::{Dims, Volume};
+use crate::particles::PathOptics;
+use formats::source::{Dims, Volume};
 use glam::DVec3;
 use rayon::prelude::*;
 

@@ -19,7 +19,7 @@
 //! | A10 | w₂ "cuts off the invisible range" | w₂ for β < β_c, else 0; β_c = π/2 | [`ReportReadings::cutoff`] |
 //! | A11 | σ, w₁, w₂, units of β | radians, σ = 0.35, w₁ = 1, w₂ = σ√(2π) (peak gain 1) | any values |
 //! | A12 | particles and the obstacle | particle terms for k < S, then I_obs with I = Iₜ,S−1, stop | [`ObstacleLight::Source`]: I = the source intensity |
-//! | A14 | file format, sentinel of ∞ | raw f32, +∞ is solid (sentinels configurable in [`crate::raw`]) | u8/u16 with a sentinel |
+//! | A14 | file format, sentinel of ∞ | raw f32, +∞ is solid (sentinels configurable in [`formats::raw`]) | u8/u16 with a sentinel |
 //! | — | which screen direction is i | Ch. 4: "i < 3 … top edge", "j < 3 … left edge": i counts rows from the top, j columns from the left | [`Orientation::IRightJUp`] |
 
 /// How many translucent planes a cube of density D holds (Eq. 3.1, ambiguity A5).

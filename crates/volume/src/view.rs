@@ -22,7 +22,7 @@
 //! exactly and the 90° acceptance tests can compare bit for bit.
 
 use crate::error::VolumeError;
-use crate::source::Dims;
+use formats::source::Dims;
 use glam::{DMat3, DVec3};
 
 /// Turning of the eye about the volume, degrees (module docs for the convention).

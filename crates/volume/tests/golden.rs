@@ -1,10 +1,11 @@
 //! A tiny golden picture: a 32³ analytic volume (a smoke ball in front of a sphere) rendered with
 //! the report's defaults must reproduce `fixtures/volume/ball_sphere_32.png` exactly (grey levels,
-//! zoom 1). Regenerate with `TUNNELVIS_BLESS=1 cargo test -p tunnelvis-volume --test golden` and
-//! look at the picture before committing it.
+//! zoom 1), through the workspace's one golden rule (`testkit::check_luma`). Regenerate with
+//! `TUNNELVIS_BLESS=1 cargo test -p tunnelvis-volume --test golden` and look at the picture
+//! before committing it.
 
 use std::path::PathBuf;
-use volume::display::{BitDepth, DisplayImage, encode_png};
+use volume::display::DisplayImage;
 use volume::render::{RenderOptions, render_volume};
 use volume::{Dims, Volume};
 
@@ -33,24 +34,12 @@ fn ball_and_sphere_match_the_golden_png() {
     let image = DisplayImage::from_rendering(&view);
     let golden =
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/volume/ball_sphere_32.png");
-    if std::env::var_os("TUNNELVIS_BLESS").is_some() {
-        std::fs::create_dir_all(golden.parent().unwrap()).unwrap();
-        let mut png = Vec::new();
-        encode_png(&image, 1, BitDepth::Eight, &mut png).unwrap();
-        std::fs::write(&golden, png).unwrap();
-    }
-    let expected = image::open(&golden)
-        .expect("golden PNG missing: run with TUNNELVIS_BLESS=1")
-        .to_luma8();
-    assert_eq!(expected.dimensions(), (32, 32));
     let levels = image.levels();
-    let differing = expected
-        .as_raw()
-        .iter()
-        .zip(&levels)
-        .filter(|(a, b)| a != b)
-        .count();
-    assert_eq!(differing, 0, "{differing} pixels differ from the golden");
+    let picture =
+        image::GrayImage::from_raw(image.width as u32, image.height as u32, levels.clone())
+            .expect("one grey level per display unit");
+    assert_eq!(picture.dimensions(), (32, 32));
+    testkit::check_luma("ball and sphere", &golden, &picture);
     // the sphere is in the picture and lit at its centre, the ball is visible
     assert!(levels.iter().any(|&l| l > 200));
 }

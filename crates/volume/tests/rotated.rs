@@ -1,12 +1,12 @@
 //! Acceptance tests of issue 12 (report Ch. 5.2): rotated views against the axis-aligned
 //! renderer, exact against nearest, the separate light against Ch. 3, and shadows.
 
+use formats::synthetic::{PlumeParams, plume};
 use glam::DVec3;
 use volume::model::{ObstacleLight, PlaneCount, ReportReadings};
 use volume::phase::PhaseFunction;
 use volume::render::{Axis, RenderOptions, Rendering, ViewAxis, render_volume};
 use volume::rotated::{Light, Method, RotatedOptions, render_rotated};
-use volume::synthetic::{PlumeParams, plume};
 use volume::view::{Rotation, ViewSetup};
 use volume::{Dims, Volume};
 
@@ -225,7 +225,7 @@ fn exact_and_nearest_agree_as_sampling_is_refined() {
     let vol = plume(&PlumeParams {
         size: 24,
         particles: 4000,
-        body: volume::synthetic::Body::None,
+        body: formats::synthetic::Body::None,
         ..Default::default()
     });
     let r = ReportReadings {
@@ -489,8 +489,8 @@ const OBLIQUE_RELATIVE_TOLERANCE: f64 = 1e-12;
 fn oblique_rays_fold_their_3d_brick_runs_by_the_tree() {
     use volume::bricks::{BRICK_EDGE, TreeFold};
     use volume::dda::Lattice;
+    use volume::particles::PathOptics;
     use volume::particles::{ColumnSegment, SlabColumn};
-    use volume::rotated::PathOptics;
     use volume::view::ViewGrid;
     let vol = deep_patchwork();
     for r in readings_to_try() {

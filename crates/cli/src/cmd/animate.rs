@@ -1,7 +1,7 @@
 //! `tunnelvis animate`: a time sequence of volumes as a movie (report Ch. 5.3).
 //!
 //! Frames come from a directory, a glob, a numbered pattern (`f%03d.raw`), a list of files (all
-//! in natural order, `volume::sequence`), a multi-frame raw file (`--dims` of one frame, the
+//! in natural order, `formats::sequence`), a multi-frame raw file (`--dims` of one frame, the
 //! file holding a whole number of frames), or the synthetic plume's time axis (`--synthetic`,
 //! `--frame-count`). Every frame is rendered exactly as `tunnelvis volume` renders it with the
 //! same flags. Outputs:
@@ -26,12 +26,11 @@ use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
+use formats::open::{BoxedSource, Frame};
+use formats::sequence;
+use formats::synthetic::{PlumeParams, PlumeTracer};
 use rayon::prelude::*;
 use volume::display::{self, DisplayImage};
-use volume::open::BoxedSource;
-use volume::raw::RawReader;
-use volume::sequence::{self, ByteWindow};
-use volume::synthetic::{PlumeParams, PlumeTracer};
 
 use super::volume::{self as volume_cmd, VolumeArgs};
 use crate::movie::{ApngJoin, GifJoin, MovieJoin};
@@ -97,13 +96,8 @@ fn movie_kind(path: &Path) -> anyhow::Result<MovieKind> {
 /// Where one frame's densities come from.
 #[derive(Debug, Clone)]
 enum FrameSource {
-    File(PathBuf),
-    /// Frame `index` of a multi-frame raw file of `frame_bytes` per frame.
-    Packed {
-        path: PathBuf,
-        index: usize,
-        frame_bytes: u64,
-    },
+    /// A file, or a frame of a multi-frame raw file.
+    Read(Frame),
     Synthetic {
         advance: f64,
     },
@@ -129,33 +123,12 @@ fn list_sources(args: &AnimateArgs) -> anyhow::Result<Vec<FrameSource>> {
         .input
         .as_ref()
         .context("no frames: give a directory, glob, numbered pattern, files or --synthetic")?;
-    let mut files = sequence::list_frames(first)?;
-    if !args.more.is_empty() {
-        for p in &args.more {
-            files.extend(sequence::list_frames(p)?);
-        }
-        sequence::sort_natural(&mut files);
-    }
-    if files.len() == 1 {
-        let path = &files[0];
-        let ext = output::extension(path);
-        if let (Some(dims), false) = (v.dims, ext == "vtk" || ext == "vti") {
-            let frame_bytes = dims.len() as u64 * volume_cmd::raw_format(v).sample.size() as u64;
-            let len = std::fs::metadata(path)
-                .with_context(|| format!("cannot read {}", path.display()))?
-                .len();
-            if frame_bytes > 0 && len > frame_bytes && len % frame_bytes == 0 {
-                return Ok((0..(len / frame_bytes) as usize)
-                    .map(|index| FrameSource::Packed {
-                        path: path.clone(),
-                        index,
-                        frame_bytes,
-                    })
-                    .collect());
-            }
-        }
-    }
-    Ok(files.into_iter().map(FrameSource::File).collect())
+    Ok(
+        formats::open::list_frames(first, &args.more, &volume_cmd::open_options(v))?
+            .into_iter()
+            .map(FrameSource::Read)
+            .collect(),
+    )
 }
 
 /// `A..B`, `A..`, `..B` against `total` frames.
@@ -186,13 +159,19 @@ fn parse_range(text: &str, total: usize) -> anyhow::Result<std::ops::Range<usize
 fn open_frame(
     args: &VolumeArgs,
     src: &FrameSource,
-    plume: Option<volume::Volume>,
+    plume: Option<formats::Volume>,
 ) -> anyhow::Result<(VolumeArgs, BoxedSource)> {
     let mut a = args.clone();
     match src {
-        FrameSource::File(p) => {
-            a.input = Some(p.clone());
-            let s = volume_cmd::open_source(&a)?;
+        FrameSource::Read(frame) => {
+            a.input = Some(match frame {
+                Frame::File(p) | Frame::Packed { path: p, .. } => p.clone(),
+            });
+            let s = formats::open::open_frame(
+                frame,
+                &volume_cmd::open_options(&a),
+                &mut crate::cmd::plot3d_input::print_notice,
+            )?;
             Ok((a, s))
         }
         FrameSource::Synthetic { advance } => {
@@ -201,31 +180,6 @@ fn open_frame(
                 Some(volume) => volume_cmd::open_synthetic(&a, volume)?,
                 None => volume_cmd::open_source(&a)?,
             };
-            Ok((a, s))
-        }
-        FrameSource::Packed {
-            path,
-            index,
-            frame_bytes,
-        } => {
-            a.input = Some(path.clone());
-            let dims = a.dims.context("a multi-frame raw file needs --dims")?;
-            let file = std::fs::File::open(path)
-                .with_context(|| format!("cannot open {}", path.display()))?;
-            let window = ByteWindow::new(
-                std::io::BufReader::new(file),
-                *index as u64 * frame_bytes,
-                *frame_bytes,
-            )
-            .with_context(|| format!("{}: cannot seek to frame {index}", path.display()))?;
-            let raw = RawReader::with_length(
-                window,
-                *frame_bytes,
-                path,
-                dims,
-                volume_cmd::raw_format(&a),
-            )?;
-            let s = volume::open::compose(Box::new(raw), &volume_cmd::open_options(&a))?;
             Ok((a, s))
         }
     }
@@ -433,7 +387,7 @@ impl MoviePlan {
 impl MoviePlan {
     /// The plume volume of synthetic frame `n` from the plan's tracer (`None` for a frame
     /// read from a file): the volume `volume --synthetic --advance` gives for its time.
-    fn synthetic_frame(&self, n: usize) -> Option<volume::Volume> {
+    fn synthetic_frame(&self, n: usize) -> Option<formats::Volume> {
         let (FrameSource::Synthetic { advance }, Some(params)) =
             (&self.sources[n], &self.synthetic)
         else {
@@ -449,7 +403,7 @@ fn render_frame(
     args: &VolumeArgs,
     source: &FrameSource,
     n: usize,
-    plume: Option<volume::Volume>,
+    plume: Option<formats::Volume>,
 ) -> anyhow::Result<(VolumeArgs, DisplayImage)> {
     let (a, src) = open_frame(args, source, plume)?;
     let (image, _) =
@@ -518,7 +472,7 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
         // The synthetic plume's frames come from the plan's tracer, in order (each moves the
         // particles on from the last); then the batch renders and encodes in parallel, each
         // frame as the one-frame part of `--frames n..n+1`, joined below in order.
-        let plumes: Vec<Option<volume::Volume>> =
+        let plumes: Vec<Option<formats::Volume>> =
             chunk.iter().map(|&n| plan.synthetic_frame(n)).collect();
         let rendered: Vec<anyhow::Result<EncodedFrame>> = chunk
             .par_iter()

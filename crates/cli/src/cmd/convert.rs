@@ -1,5 +1,5 @@
 //! `tunnelvis convert IN -o OUT.vti|OUT.vtk|OUT.raw`: write what we read, so ParaView, VisIt and
-//! 3D Slicer open our lattices (`volume::vti_writer`).
+//! 3D Slicer open our lattices (`formats::vti_writer`).
 //!
 //! Inputs: raw samples (`--dims`, `--type`, `--endian`), VTK legacy `.vtk`, VTK XML `.vti`, a
 //! PLOT3D grid with `--q` or `--function` (one block or all, resampled with `--resample`), and a
@@ -8,17 +8,17 @@
 //! A grid that is not a uniform lattice (curvilinear PLOT3D, non-uniform rectilinear VTK,
 //! non-uniform CSV axes) needs `--resample NX,NY,NZ`: image data has one spacing per axis.
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
+use formats::detect::Format;
+use formats::lattice::{LatticeValues, NodeValues, to_lattice};
+use formats::open::OpenOptions;
+use formats::vti_writer::{self, ImageArray};
+use formats::{Dims, raw::Endian};
 use interp::ColumnSpec;
-use volume::plot3d::{GridBlock, Layout, Plot3dFile};
-use volume::raw::{Endian, RawFormat};
-use volume::resample::Lattice;
-use volume::vti_writer::{self, ImageArray};
-use volume::{Dims, vti, vtk_legacy};
 
-use crate::cmd::plot3d_input::{self, LatticeValues, NodeValues, Plot3dArgs};
+use crate::cmd::plot3d_input::{self, Plot3dArgs, print_notice};
 use crate::cmd::volume::{EndianArg, SampleArg};
 use crate::output::{self, Destination};
 
@@ -53,196 +53,61 @@ pub struct ConvertArgs {
 /// Outputs `convert` writes.
 pub const CONVERT_OUTPUTS: [&str; 3] = ["vti", "vtk", "raw"];
 
-fn nodes_from_axes(path: &Path, axes: [&[f64]; 3], values: Vec<f64>, name: String) -> NodeValues {
-    let dims = [axes[0].len(), axes[1].len(), axes[2].len()];
-    let n = dims[0] * dims[1] * dims[2];
-    let (mut x, mut y, mut z) = (
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-        Vec::with_capacity(n),
-    );
-    for &zk in axes[2] {
-        for &yj in axes[1] {
-            for &xi in axes[0] {
-                x.push(xi);
-                y.push(yj);
-                z.push(zk);
-            }
-        }
-    }
-    NodeValues {
-        grid: Plot3dFile {
-            path: path.to_path_buf(),
-            layout: Layout::default(),
-            surplus: 0,
-            data_end: 0,
-            blocks: vec![GridBlock {
-                dims,
-                x,
-                y,
-                z,
-                iblank: None,
-            }],
+/// The formats crate's open options for these flags.
+fn open_options(args: &ConvertArgs) -> anyhow::Result<OpenOptions> {
+    Ok(OpenOptions {
+        dims: args
+            .dims
+            .map(|[nx, ny, nz]| Dims::new(nx, ny, nz))
+            .transpose()?,
+        sample: crate::cmd::volume::sample_type(args.sample),
+        endian: match args.endian {
+            EndianArg::Little => Endian::Little,
+            EndianArg::Big => Endian::Big,
         },
-        selected: vec![0],
-        fields: vec![values],
-        name,
-    }
-}
-
-/// A lattice from node values: directly when the nodes are uniform, resampled with
-/// --resample, else the documented error.
-fn to_lattice(
-    input: &Path,
-    nodes: &NodeValues,
-    args: &Plot3dArgs,
-    what: &str,
-) -> anyhow::Result<LatticeValues> {
-    if args.resample.is_some() {
-        return plot3d_input::resample_values(nodes, args);
-    }
-    plot3d_input::uniform_lattice(nodes).with_context(|| {
-        format!(
-            "{}: {what} is not a uniform lattice; image data (.vti, .vtk STRUCTURED_POINTS, .raw + .nhdr) has one spacing per axis: pass --resample NX,NY,NZ",
-            input.display()
-        )
+        array: args.array.clone(),
+        plot3d: args.plot3d.options(),
+        resample: args.plot3d.resample_options(),
+        ..OpenOptions::default()
     })
 }
 
-/// Load any supported input as one named array on a regular lattice.
+/// Load any supported input as one named array on a regular lattice: a grid CSV (`x,y,z` as
+/// `grid`/`refine` write) through `interp`, every volume format through
+/// `formats::open::open_lattice`.
 pub fn load_lattice(args: &ConvertArgs) -> anyhow::Result<LatticeValues> {
     let input = &args.input;
-    if args.plot3d.applies_to(input) {
-        let nodes = plot3d_input::load_node_values(input, &args.plot3d, args.array.as_deref())?;
-        return to_lattice(input, &nodes, &args.plot3d, "the curvilinear PLOT3D grid");
+    let options = open_options(args)?;
+    if !options.plot3d.paired() && matches!(output::extension(input).as_str(), "csv" | "txt") {
+        let spec = ColumnSpec {
+            z: args.array.clone().unwrap_or_else(|| "z".into()),
+            ..ColumnSpec::default()
+        };
+        let grid = interp::csv::read_grid_csv(input, &spec)?;
+        let nodes = NodeValues::from_axes(
+            [grid.x(), grid.y(), &[0.0]],
+            grid.values().to_vec(),
+            spec.z.clone(),
+        );
+        return Ok(to_lattice(
+            input,
+            &nodes,
+            &options.resample,
+            "the grid",
+            &mut print_notice,
+        )?);
     }
-    match output::extension(input).as_str() {
-        "vtk" => {
-            let keep: Vec<&str> = args.array.iter().map(String::as_str).collect();
-            let grid = vtk_legacy::read_vtk_legacy(input, &keep)?;
-            let name = match &args.array {
-                Some(a) => a.clone(),
-                None => grid
-                    .available
-                    .first()
-                    .cloned()
-                    .with_context(|| format!("{}: no point SCALARS", input.display()))?,
-            };
-            let values = grid.arrays.get(&name).with_context(|| {
-                format!(
-                    "{}: no point array {name:?}; the file has {:?}",
-                    input.display(),
-                    grid.available
-                )
-            })?;
-            let values: Vec<f64> = values.iter().map(|&v| f64::from(v)).collect();
-            let nodes = match &grid.curvilinear {
-                Some([x, y, z]) => NodeValues {
-                    grid: Plot3dFile {
-                        path: input.to_path_buf(),
-                        layout: Layout::default(),
-                        surplus: 0,
-                        data_end: 0,
-                        blocks: vec![GridBlock {
-                            dims: [grid.dims.nx, grid.dims.ny, grid.dims.nz],
-                            x: x.clone(),
-                            y: y.clone(),
-                            z: z.clone(),
-                            iblank: None,
-                        }],
-                    },
-                    selected: vec![0],
-                    fields: vec![values],
-                    name,
-                },
-                None => nodes_from_axes(
-                    input,
-                    [&grid.axes[0], &grid.axes[1], &grid.axes[2]],
-                    values,
-                    name,
-                ),
-            };
-            let mut lv = to_lattice(input, &nodes, &args.plot3d, "the grid")?;
-            if args.plot3d.resample.is_none() && grid.curvilinear.is_none() {
-                // exact samples, not f32 → f64 → f32 (which is exact anyway) of a uniform grid
-                lv.values = grid.arrays[&lv.name].clone();
-            }
-            Ok(lv)
-        }
-        "vti" => {
-            let img = vti::read_vti(
-                input,
-                &vti::ArraySelection {
-                    name: args.array.clone(),
-                    clamp_negative: false,
-                },
-            )?;
-            let name = match &args.array {
-                Some(a) => a.clone(),
-                None => img
-                    .arrays
-                    .first()
-                    .cloned()
-                    .unwrap_or_else(|| "values".into()),
-            };
-            let dims = img.volume.dims();
-            Ok(LatticeValues {
-                name,
-                lattice: Lattice {
-                    dims,
-                    origin: img.origin,
-                    spacing: img.spacing,
-                },
-                values: img.volume.data().to_vec(),
-            })
-        }
-        "csv" | "txt" => {
-            let spec = ColumnSpec {
-                z: args.array.clone().unwrap_or_else(|| "z".into()),
-                ..ColumnSpec::default()
-            };
-            let grid = interp::csv::read_grid_csv(input, &spec)?;
-            let nodes = nodes_from_axes(
-                input,
-                [grid.x(), grid.y(), &[0.0]],
-                grid.values().to_vec(),
-                spec.z.clone(),
-            );
-            to_lattice(input, &nodes, &args.plot3d, "the grid")
-        }
-        _ => {
-            let [nx, ny, nz] = args.dims.with_context(|| {
-                format!(
-                    "{}: not a .vtk, .vti, PLOT3D or .csv input; a raw volume needs --dims NX,NY,NZ",
-                    input.display()
-                )
-            })?;
-            let dims = Dims::new(nx, ny, nz)?;
-            let format = RawFormat {
-                sample: crate::cmd::volume::sample_type(args.sample),
-                endian: match args.endian {
-                    EndianArg::Little => Endian::Little,
-                    EndianArg::Big => Endian::Big,
-                },
-                obstacle_sentinel: None,
-                clamp_negative: false,
-            };
-            let vol = volume::raw::read_volume(input, dims, format)?;
-            let name = input
-                .file_stem()
-                .map(|s| s.to_string_lossy().into_owned())
-                .unwrap_or_else(|| "values".into());
-            Ok(LatticeValues {
-                name,
-                lattice: Lattice {
-                    dims,
-                    origin: [0.0; 3],
-                    spacing: [1.0; 3],
-                },
-                values: vol.data().to_vec(),
-            })
-        }
+    if options.format_of(input) == Format::Raw && options.dims.is_none() {
+        bail!(
+            "{}: not a .vtk, .vti, PLOT3D or .csv input; a raw volume needs --dims NX,NY,NZ",
+            input.display()
+        );
     }
+    Ok(formats::open::open_lattice(
+        input,
+        &options,
+        &mut print_notice,
+    )?)
 }
 
 /// Run `tunnelvis convert`.

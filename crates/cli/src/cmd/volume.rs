@@ -2,7 +2,7 @@
 //! to PNG (the viewport, 8- or 16-bit grey, or the whole 1280×1024 screen) or to a Tektronix
 //! 4115 stream (`.tek`) painted with RUNLENGTH WRITE.
 //!
-//! Inputs, all opened by `volume::open`: the report's raw format (`--dims`, `--type`,
+//! Inputs, all opened by `formats::open`: the report's raw format (`--dims`, `--type`,
 //! `--endian`; read plane by plane, so memory does not grow with NZ along ±z — along ±x/±y the
 //! picture, and the column state with it, grows with NZ), VTK legacy `.vtk` and VTK XML `.vti`
 //! (read whole), or a synthetic smoke plume (`--synthetic sphere`). Obstacles: +∞ in f32 data, a `--sentinel`
@@ -14,15 +14,15 @@ use std::path::PathBuf;
 
 use anyhow::{Context, bail};
 use clap::ValueEnum;
+use formats::Dims;
+use formats::open::{BoxedSource, MaskSource, OpenOptions};
+use formats::raw::{Endian, SampleType};
+use formats::source::PlaneSource;
+use formats::synthetic::{Body, PlumeParams};
 use indicatif::{ProgressBar, ProgressStyle};
-use volume::Dims;
 use volume::display::{self, BitDepth, DisplayImage, Placement};
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
-use volume::open::{BoxedSource, MaskSource, OpenOptions};
-use volume::raw::{Endian, RawFormat, SampleType};
 use volume::render::{Axis, RenderOptions, Rendering, ViewAxis, render_source};
-use volume::source::PlaneSource;
-use volume::synthetic::{Body, PlumeParams};
 
 use crate::output::{self, Destination, StreamSummary};
 
@@ -288,7 +288,7 @@ fn parse_pack(s: &str) -> Result<usize, String> {
 }
 
 fn parse_size(s: &str) -> Result<usize, String> {
-    let max = volume::synthetic::MAX_SIZE;
+    let max = formats::synthetic::MAX_SIZE;
     match s.parse::<usize>() {
         Ok(n) if (4..=max).contains(&n) => Ok(n),
         _ => Err(format!(
@@ -388,6 +388,8 @@ pub(crate) fn open_options(args: &VolumeArgs) -> OpenOptions {
         solid_value: args.solid_value,
         threshold: args.obstacle_threshold,
         pack: args.pack,
+        plot3d: args.plot3d.options(),
+        resample: args.plot3d.resample_options(),
     }
 }
 
@@ -422,74 +424,28 @@ pub(crate) fn synthetic_params(args: &VolumeArgs) -> anyhow::Result<Option<Plume
 /// A generated plume volume composed with the adapters the flags ask for (as a file would be).
 pub(crate) fn open_synthetic(
     args: &VolumeArgs,
-    plume: volume::Volume,
+    plume: formats::Volume,
 ) -> anyhow::Result<BoxedSource> {
     let base: BoxedSource = Box::new(plume);
-    Ok(volume::open::compose(base, &open_options(args))?)
+    Ok(formats::open::compose(base, &open_options(args))?)
 }
 
-/// Build the plane source the flags describe: `volume::open` for a file, the plume composed
-/// with the same adapters for `--synthetic`.
+/// Build the plane source the flags describe: `formats::open` for a file (every format it
+/// detects, PLOT3D and curvilinear VTK resampled as the flags say), the plume composed with the
+/// same adapters for `--synthetic`.
 pub(crate) fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
     if let Some(params) = synthetic_params(args)? {
-        return open_synthetic(args, volume::synthetic::plume(&params));
+        return open_synthetic(args, formats::synthetic::plume(&params));
     }
-    let options = open_options(args);
     let input = args
         .input
         .as_ref()
         .context("no input: give a volume file or --synthetic sphere|cylinder|none")?;
-    if args.plot3d.applies_to(input) {
-        if args.obstacle_array.is_some() {
-            bail!(
-                "--obstacle-array: a PLOT3D grid has no named mask arrays; use --outside solid for blanked cells"
-            );
-        }
-        let base: BoxedSource = Box::new(crate::cmd::plot3d_input::load_volume(
-            input,
-            &args.plot3d,
-            args.array.as_deref(),
-            args.clamp_negative,
-        )?);
-        return Ok(volume::open::compose(base, &options)?);
-    }
-    if volume::open::Format::detect(input) == volume::open::Format::VtkLegacy
-        && (args.plot3d.resample.is_some()
-            || args.plot3d.outside == crate::cmd::plot3d_input::OutsideArg::Solid)
-    {
-        // A curvilinear STRUCTURED_GRID with lattice or outside choices: resample here (volume::open
-        // resamples onto the default lattice with empty outside).
-        let mut keep: Vec<&str> = args.array.iter().map(String::as_str).collect();
-        keep.extend(args.obstacle_array.as_deref());
-        let grid = volume::vtk_legacy::read_vtk_legacy(input, &keep)?;
-        if grid.curvilinear.is_some() {
-            if args.obstacle_array.is_some() {
-                bail!(
-                    "--obstacle-array: not available for a curvilinear STRUCTURED_GRID (use --outside solid)"
-                );
-            }
-            let name = match &args.array {
-                Some(a) => a.clone(),
-                None => grid
-                    .available
-                    .first()
-                    .cloned()
-                    .context("the VTK file has no point SCALARS")?,
-            };
-            let outside = match args.plot3d.outside {
-                crate::cmd::plot3d_input::OutsideArg::Empty => volume::resample::Outside::Empty,
-                crate::cmd::plot3d_input::OutsideArg::Solid => volume::resample::Outside::Solid,
-            };
-            let base: BoxedSource = Box::new(grid.resampled(
-                &name,
-                args.plot3d.resample,
-                outside,
-                args.clamp_negative,
-            )?);
-            return Ok(volume::open::compose(base, &options)?);
-        }
-    }
-    Ok(volume::open(input, &options)?)
+    Ok(formats::open_with(
+        input,
+        &open_options(args),
+        &mut crate::cmd::plot3d_input::print_notice,
+    )?)
 }
 
 /// Render with a progress bar (drawn only when stderr is a terminal).
@@ -571,17 +527,6 @@ pub(crate) fn check_flags(args: &VolumeArgs, ext: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The raw sample format of the flags (one frame of a multi-frame raw file in `animate`).
-pub(crate) fn raw_format(args: &VolumeArgs) -> RawFormat {
-    let o = open_options(args);
-    RawFormat {
-        sample: o.sample,
-        endian: o.endian,
-        obstacle_sentinel: o.sentinel,
-        clamp_negative: o.clamp_negative,
-    }
-}
-
 /// The file's own voxel spacing for `--spacing file` (VTK legacy: the axis steps, which must be
 /// uniform; `.vti`: its Spacing), times the pack factor.
 pub(crate) fn file_spacing(args: &VolumeArgs) -> anyhow::Result<glam::DVec3> {
@@ -589,48 +534,9 @@ pub(crate) fn file_spacing(args: &VolumeArgs) -> anyhow::Result<glam::DVec3> {
         .input
         .as_ref()
         .context("--spacing file needs an input file (VTK legacy or .vti)")?;
-    let s = match output::extension(input).as_str() {
-        "vti" => {
-            let img = volume::vti::read_vti(
-                input,
-                &volume::vti::ArraySelection {
-                    name: args.array.clone(),
-                    clamp_negative: true,
-                },
-            )?;
-            img.spacing
-        }
-        "vtk" => {
-            let grid = volume::vtk_legacy::read_vtk_legacy(input, &[])?;
-            let mut s = [1.0; 3];
-            for (a, axis) in grid.axes.iter().enumerate() {
-                if axis.len() >= 2 {
-                    let step = axis[1] - axis[0];
-                    let uniform = axis
-                        .windows(2)
-                        .all(|w| ((w[1] - w[0]) - step).abs() <= SPACING_UNIFORMITY * step.abs());
-                    if !uniform {
-                        bail!(
-                            "{}: axis {a} is not uniformly spaced; give --spacing SX,SY,SZ",
-                            input.display()
-                        );
-                    }
-                    s[a] = step.abs();
-                }
-            }
-            s
-        }
-        _ => bail!(
-            "{}: --spacing file needs a VTK file; a raw file has no spacing (give SX,SY,SZ)",
-            input.display()
-        ),
-    };
+    let s = formats::open::file_spacing(input, &open_options(args))?;
     Ok(glam::DVec3::from_array(s) * args.pack.max(1) as f64)
 }
-
-/// Relative difference of axis steps still read as one spacing (coordinates printed with 6–8
-/// significant digits).
-const SPACING_UNIFORMITY: f64 = 1e-5;
 
 /// The picture's display units (width, height on screen) for these flags, known before the
 /// render: the rotated grid of Ch. 5.2 or the axis view's frame.

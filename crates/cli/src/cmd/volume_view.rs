@@ -5,13 +5,13 @@
 
 use anyhow::{Context, bail};
 use clap::ValueEnum;
+use formats::source::PlaneSource;
 use glam::DVec3;
 use volume::Volume;
 use volume::model::ReportReadings;
 use volume::phase::PhaseFunction;
 use volume::render::Rendering;
 use volume::rotated::{Light, MarchStats, Method, RotatedOptions, render_rotated_with_stats};
-use volume::source::PlaneSource;
 use volume::view::{Rotation, ViewSetup};
 
 /// Rotated views and a separate light (report Ch. 5.2).

@@ -34,13 +34,13 @@ use std::collections::HashMap;
 use std::time::Instant;
 
 use anyhow::{Context, bail};
+use formats::source::PlaneSource;
 use volume::Dims;
 use volume::bricks::{BRICK_EDGE, FoldNode, FoldTree, bricks_along};
 use volume::display::DisplayImage;
 use volume::error::VolumeError;
 use volume::particles::{ColumnSegment, SlabColumn};
 use volume::render::{Axis, RenderOptions, Renderer, slab};
-use volume::source::PlaneSource;
 
 use super::comm::{Ranks, tag};
 use crate::cmd::volume::{self as volume_cmd, VolumeArgs};
@@ -117,7 +117,7 @@ impl PlaneSource for PlaneWindow<'_> {
     fn dims(&self) -> Dims {
         self.dims
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), formats::FormatError> {
         self.inner.read_plane(self.first + k, out)
     }
 }
@@ -550,7 +550,7 @@ mod tests {
 
     /// A 37×23×333 volume (6 bricks, the last short) of awkward densities with obstacles in
     /// several bricks.
-    fn deep_volume() -> volume::source::Volume {
+    fn deep_volume() -> formats::source::Volume {
         let dims = Dims::new(37, 23, 333).unwrap();
         let data = (0..dims.len())
             .map(|n| {
@@ -563,13 +563,13 @@ mod tests {
                 }
             })
             .collect();
-        volume::source::Volume::new(dims, data).unwrap()
+        formats::source::Volume::new(dims, data).unwrap()
     }
 
     /// `volume --mpi`'s decomposition and exchange run in one process: every rank renders its
     /// bricks, every strip owner reads the others' strip messages and composes.
     fn simulate(
-        v: &volume::source::Volume,
+        v: &formats::source::Volume,
         options: &RenderOptions,
         ranks: usize,
     ) -> Vec<SlabColumn> {
@@ -604,7 +604,7 @@ mod tests {
         out
     }
 
-    fn serial_columns(v: &volume::source::Volume, options: &RenderOptions) -> Vec<SlabColumn> {
+    fn serial_columns(v: &formats::source::Volume, options: &RenderOptions) -> Vec<SlabColumn> {
         let mut renderer = Renderer::new(v.dims(), *options).unwrap();
         let order: Vec<usize> = renderer.plane_order().collect();
         for k in order {

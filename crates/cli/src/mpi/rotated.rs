@@ -30,6 +30,7 @@
 use std::time::Instant;
 
 use anyhow::{Context, bail};
+use formats::source::PlaneSource;
 use volume::Volume;
 use volume::bricks::bricks_along;
 use volume::display::DisplayImage;
@@ -38,7 +39,6 @@ use volume::rotated::{
     RayResult, RotatedOptions, SlabRay, compose_slab_rays, march_exact_slab,
     picture_from_ray_results,
 };
-use volume::source::PlaneSource;
 
 use super::comm::{Ranks, tag};
 use super::composite::{

@@ -1,6 +1,6 @@
 //! The display frame of a view along one data axis (module docs of [`super`], "View axes").
 
-use crate::source::Dims;
+use formats::source::Dims;
 
 /// A data axis.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]

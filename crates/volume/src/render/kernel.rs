@@ -301,7 +301,7 @@ impl FloorKernel {
     /// present); Rust never fuses a multiply and an add, so every unit gives the same bits.
     ///
     /// Returns false when a density of the planes' part is NaN or negative (the check of
-    /// [`crate::source::check_plane`], done in the same pass; the columns' state is then
+    /// [`formats::source::check_plane`], done in the same pass; the columns' state is then
     /// meaningless and the caller re-reads to name the voxel).
     pub(super) fn step_planes(
         &self,

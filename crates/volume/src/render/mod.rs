@@ -47,7 +47,7 @@ use crate::model::{ObstacleLight, ReportReadings};
 use crate::obstacle::NO_SURFACE;
 use crate::obstacle::ObstacleShader;
 use crate::particles::{ColumnSegment, CubeOptics, SlabColumn};
-use crate::source::{Dims, PlaneSource, Volume};
+use formats::source::{Dims, PlaneSource, Volume};
 use kernel::{ColumnState, FloorKernel, Hit, NO_HIT, step_columns};
 use rayon::prelude::*;
 use std::ops::Range;
@@ -990,7 +990,7 @@ pub fn render_source(
     let mut renderer = Renderer::new(dims, *options)?;
     let slab = options.slab_planes.max(1);
     let plen = dims.plane_len();
-    let mut buffer = crate::aligned::AlignedBuffer::<f32>::zeroed(plen * slab);
+    let mut buffer = formats::aligned::AlignedBuffer::<f32>::zeroed(plen * slab);
     let order: Vec<usize> = renderer.plane_order().collect();
     for ks in order.chunks(slab) {
         for (p, &k) in ks.iter().enumerate() {
@@ -1452,7 +1452,7 @@ mod tests {
 
     #[test]
     fn concurrent_raw_reads_render_the_same_bits_and_the_same_first_error() {
-        use crate::raw::{RawFormat, RawReader};
+        use formats::raw::{RawFormat, RawReader};
         let dims = Dims::new(37, 29, 300).unwrap();
         let v = deep_clean_volume(dims);
         let bytes: Vec<u8> = v.data().iter().flat_map(|d| d.to_le_bytes()).collect();
@@ -1619,7 +1619,7 @@ mod tests {
         fn dims(&self) -> Dims {
             self.dims
         }
-        fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+        fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), formats::FormatError> {
             self.largest_request = self.largest_request.max(out.len());
             for (n, d) in out.iter_mut().enumerate() {
                 *d = if n == 0 && k == self.dims.nz - 1 {

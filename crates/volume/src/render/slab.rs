@@ -23,7 +23,7 @@ use super::{Axis, RenderOptions, Renderer, ShadeInputs, ViewAxis};
 use crate::bricks::{BRICK_EDGE, FoldNode, FoldTree, bricks_along};
 use crate::error::VolumeError;
 use crate::particles::SlabColumn;
-use crate::source::{ConcurrentPlanes, Dims, PlaneSource};
+use formats::source::{ConcurrentPlanes, Dims, PlaneSource};
 use std::collections::HashMap;
 use std::ops::Range;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
@@ -100,12 +100,12 @@ pub fn render_brick_range(
     }
     let plen = dims.plane_len();
     let mut buffer =
-        crate::aligned::AlignedBuffer::<f32>::zeroed(plen * options.slab_planes.max(1));
+        formats::aligned::AlignedBuffer::<f32>::zeroed(plen * options.slab_planes.max(1));
     render_runs(
         dims,
         runs,
         options,
-        &mut |k, out| source.read_plane(k, out),
+        &mut |k, out| Ok(source.read_plane(k, out)?),
         &mut buffer,
     )
 }
@@ -336,8 +336,8 @@ fn worker(
     let plen = dims.plane_len();
     let options = template.options;
     let slab = options.slab_planes.max(1);
-    let mut buffer = crate::aligned::AlignedBuffer::<f32>::zeroed(block.min(plen) * slab);
-    let mut scratch = crate::aligned::AlignedBuffer::default();
+    let mut buffer = formats::aligned::AlignedBuffer::<f32>::zeroed(block.min(plen) * slab);
+    let mut scratch = formats::aligned::AlignedBuffer::default();
     let (optics, floor) = template.optics();
     let whole = Dims::new(block.min(plen), 1, dims.nz)?;
     let mut renderer = Renderer::with_optics(whole, options, 0..dims.nz, optics, floor);

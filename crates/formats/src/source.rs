@@ -2,11 +2,11 @@
 //! Ch. 3.2), the in-memory [`Volume`], and adapters that turn masks or thresholds into the
 //! report's obstacle marker D = +∞ (Ch. 4) or pack blocks of voxels (Ch. 5.1).
 //!
-//! Every renderer in this crate pulls planes through [`PlaneSource::read_plane`] into one
+//! Every renderer of the `volume` crate pulls planes through [`PlaneSource::read_plane`] into one
 //! reused buffer, so the input side never grows with the number of planes (the renderer's column
-//! state is per display unit: see [`crate::render`]).
+//! state is per display unit: see the `volume` crate's `render`).
 
-use crate::error::{BadDensity, VolumeError};
+use crate::error::{BadDensity, FormatError};
 use std::path::{Path, PathBuf};
 
 /// Sample counts along i (fastest), j and k (slowest).
@@ -22,8 +22,8 @@ pub struct Dims {
 
 impl Dims {
     /// Checked dimensions: all positive and nx·ny·nz fits in a `usize`.
-    pub fn new(nx: usize, ny: usize, nz: usize) -> Result<Self, VolumeError> {
-        let bad = |reason| VolumeError::BadDims { nx, ny, nz, reason };
+    pub fn new(nx: usize, ny: usize, nz: usize) -> Result<Self, FormatError> {
+        let bad = |reason| FormatError::BadDims { nx, ny, nz, reason };
         if nx == 0 || ny == 0 || nz == 0 {
             return Err(bad("every dimension must be at least 1"));
         }
@@ -62,10 +62,10 @@ pub trait PlaneSource {
     /// The volume's dimensions.
     fn dims(&self) -> Dims;
     /// Fill `out` (length nx·ny, i fastest) with plane `k`.
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError>;
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError>;
     /// The same planes for several threads at once (positioned reads), when the source can
     /// give them: the renderer then lets every core read and render its own depth bricks
-    /// ([`crate::render::render_source`]). None by default.
+    /// (`volume::render::render_source`). None by default.
     fn concurrent(&self) -> Option<&dyn ConcurrentPlanes> {
         None
     }
@@ -83,7 +83,7 @@ pub trait ConcurrentPlanes: Sync {
         first: usize,
         scratch: &mut crate::aligned::AlignedBuffer<u8>,
         out: &mut [f32],
-    ) -> Result<(), VolumeError>;
+    ) -> Result<(), FormatError>;
 
     /// [`ConcurrentPlanes::read_part_at`] without the NaN/negative check of [`check_plane`],
     /// for a caller that checks the samples in its own pass over them (the renderer's kernel)
@@ -95,7 +95,7 @@ pub trait ConcurrentPlanes: Sync {
         first: usize,
         scratch: &mut crate::aligned::AlignedBuffer<u8>,
         out: &mut [f32],
-    ) -> Result<(), VolumeError> {
+    ) -> Result<(), FormatError> {
         self.read_part_at(k, first, scratch, out)
     }
 }
@@ -104,7 +104,7 @@ impl<S: PlaneSource + ?Sized> PlaneSource for &mut S {
     fn dims(&self) -> Dims {
         (**self).dims()
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
         (**self).read_plane(k, out)
     }
     fn concurrent(&self) -> Option<&dyn ConcurrentPlanes> {
@@ -116,7 +116,7 @@ impl<S: PlaneSource + ?Sized> PlaneSource for Box<S> {
     fn dims(&self) -> Dims {
         (**self).dims()
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
         (**self).read_plane(k, out)
     }
     fn concurrent(&self) -> Option<&dyn ConcurrentPlanes> {
@@ -161,7 +161,7 @@ pub fn check_plane(
     k: usize,
     plane: &[f32],
     bytes: Option<(u64, u64)>,
-) -> Result<(), VolumeError> {
+) -> Result<(), FormatError> {
     check_plane_part(path, dims, k, 0, plane, bytes)
 }
 
@@ -174,7 +174,7 @@ pub fn check_plane_part(
     first: usize,
     plane: &[f32],
     bytes: Option<(u64, u64)>,
-) -> Result<(), VolumeError> {
+) -> Result<(), FormatError> {
     // Fast path: a branch-free (vectorisable) pass per 4096 samples; `d >= 0` is false for NaN
     // and for negatives.
     if plane
@@ -189,7 +189,7 @@ pub fn check_plane_part(
         .unwrap_or(0);
     let value = plane[local];
     let index = first + local;
-    Err(VolumeError::BadDensity {
+    Err(FormatError::BadDensity {
         path: path.to_path_buf(),
         i: index % dims.nx,
         j: index / dims.nx,
@@ -215,11 +215,11 @@ pub fn clamp_negative(plane: &mut [f32]) {
 
 /// In-memory samples must number exactly nx·ny·nz (the error reads as for a `<memory>` file of
 /// f32 samples).
-fn check_in_memory_len(dims: Dims, data: &[f32]) -> Result<(), VolumeError> {
+fn check_in_memory_len(dims: Dims, data: &[f32]) -> Result<(), FormatError> {
     if data.len() == dims.len() {
         return Ok(());
     }
-    Err(VolumeError::SizeMismatch {
+    Err(FormatError::SizeMismatch {
         path: PathBuf::from("<memory>"),
         expected: dims.len() as u64 * 4,
         actual: data.len() as u64 * 4,
@@ -239,7 +239,7 @@ pub struct Volume {
 
 impl Volume {
     /// A volume from its samples; checks the length and that every density is ≥ 0 or +∞.
-    pub fn new(dims: Dims, data: Vec<f32>) -> Result<Self, VolumeError> {
+    pub fn new(dims: Dims, data: Vec<f32>) -> Result<Self, FormatError> {
         check_in_memory_len(dims, &data)?;
         for (k, plane) in data.chunks_exact(dims.plane_len()).enumerate() {
             check_plane(
@@ -268,7 +268,7 @@ impl Volume {
     /// boundary, else each plane into a core's own page-aligned buffer; if any plane fails
     /// there, everything is read again plane by plane, so the error is exactly the one the
     /// sequential read reports (the first bad plane in order).
-    pub fn read_from(source: &mut dyn PlaneSource) -> Result<Self, VolumeError> {
+    pub fn read_from(source: &mut dyn PlaneSource) -> Result<Self, FormatError> {
         let dims = source.dims();
         if rayon::current_num_threads() >= 2
             && dims.nz >= 2
@@ -338,7 +338,7 @@ impl PlaneSource for Volume {
     fn dims(&self) -> Dims {
         self.dims
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
         out.copy_from_slice(self.plane(k));
         Ok(())
     }
@@ -354,7 +354,7 @@ pub struct MaskGrid {
 
 impl MaskGrid {
     /// A mask from its samples; the length must be nx·ny·nz.
-    pub fn new(dims: Dims, data: Vec<f32>) -> Result<Self, VolumeError> {
+    pub fn new(dims: Dims, data: Vec<f32>) -> Result<Self, FormatError> {
         check_in_memory_len(dims, &data)?;
         Ok(Self { dims, data })
     }
@@ -364,7 +364,7 @@ impl PlaneSource for MaskGrid {
     fn dims(&self) -> Dims {
         self.dims
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
         let n = self.dims.plane_len();
         out.copy_from_slice(&self.data[k * n..(k + 1) * n]);
         Ok(())
@@ -381,7 +381,7 @@ impl PlaneSource for VolumePlanes<'_> {
     fn dims(&self) -> Dims {
         self.volume.dims
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
         out.copy_from_slice(self.volume.plane(k));
         Ok(())
     }
@@ -399,9 +399,9 @@ pub struct MaskedObstacles<D, M> {
 impl<D: PlaneSource, M: PlaneSource> MaskedObstacles<D, M> {
     /// Combine; the dimensions must agree. `solid_value`: `None` = solid where the mask is
     /// non-zero; `Some(v)` = solid where the mask equals `v` (e.g. VTK `vpor` = 0).
-    pub fn new(density: D, mask: M, solid_value: Option<f32>) -> Result<Self, VolumeError> {
+    pub fn new(density: D, mask: M, solid_value: Option<f32>) -> Result<Self, FormatError> {
         if density.dims() != mask.dims() {
-            return Err(VolumeError::DimsDiffer {
+            return Err(FormatError::DimsDiffer {
                 what: "density volume and obstacle mask".into(),
                 a: density.dims().tuple(),
                 b: mask.dims().tuple(),
@@ -421,7 +421,7 @@ impl<D: PlaneSource, M: PlaneSource> PlaneSource for MaskedObstacles<D, M> {
     fn dims(&self) -> Dims {
         self.density.dims()
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
         self.density.read_plane(k, out)?;
         self.mask.read_plane(k, &mut self.buffer)?;
         for (d, &m) in out.iter_mut().zip(&self.buffer) {
@@ -454,7 +454,7 @@ impl<S: PlaneSource> PlaneSource for ThresholdObstacles<S> {
     fn dims(&self) -> Dims {
         self.inner.dims()
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
         self.inner.read_plane(k, out)?;
         for d in out.iter_mut() {
             if *d >= self.threshold {
@@ -478,7 +478,7 @@ pub struct Packed<S> {
 
 impl<S: PlaneSource> Packed<S> {
     /// Pack by `factor` ≥ 1 along all three axes.
-    pub fn new(inner: S, factor: usize) -> Result<Self, VolumeError> {
+    pub fn new(inner: S, factor: usize) -> Result<Self, FormatError> {
         let d = inner.dims();
         let factor = factor.max(1);
         let dims = Dims::new(
@@ -500,7 +500,7 @@ impl<S: PlaneSource> PlaneSource for Packed<S> {
     fn dims(&self) -> Dims {
         self.dims
     }
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
         let src = self.inner.dims();
         let p = self.factor;
         self.sums.iter_mut().for_each(|s| *s = 0.0);
@@ -605,7 +605,7 @@ mod tests {
         let mut v = vec![0.0f32; 8];
         v[5] = f32::NAN;
         match Volume::new(d, v.clone()) {
-            Err(VolumeError::BadDensity {
+            Err(FormatError::BadDensity {
                 i,
                 j,
                 k,

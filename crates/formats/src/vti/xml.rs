@@ -4,7 +4,7 @@
 //! byte, including `<`, and the reader must stop scanning there and address them by offset;
 //! every error names the byte offset.
 
-use crate::error::VolumeError;
+use crate::error::FormatError;
 use std::path::PathBuf;
 
 /// An XML start tag: name, attributes, byte range of the tag.
@@ -33,12 +33,12 @@ pub(super) struct Parser<'a> {
 }
 
 impl<'a> Parser<'a> {
-    pub(super) fn err(&self, offset: usize, msg: impl Into<String>) -> VolumeError {
-        VolumeError::at_offset(&self.path, offset, msg)
+    pub(super) fn err(&self, offset: usize, msg: impl Into<String>) -> FormatError {
+        FormatError::at_offset(&self.path, offset, msg)
     }
 
     /// The next tag at or after `pos` (skipping `<?…?>`, comments and text). `None` at the end.
-    pub(super) fn next_tag(&self, mut pos: usize) -> Result<Option<Tag>, VolumeError> {
+    pub(super) fn next_tag(&self, mut pos: usize) -> Result<Option<Tag>, FormatError> {
         let b = self.bytes;
         loop {
             let Some(lt) = find(b, pos, b"<") else {
@@ -56,7 +56,7 @@ impl<'a> Parser<'a> {
         }
     }
 
-    fn parse_tag(&self, lt: usize) -> Result<Tag, VolumeError> {
+    fn parse_tag(&self, lt: usize) -> Result<Tag, FormatError> {
         let b = self.bytes;
         let mut p = lt + 1;
         let closing = b.get(p) == Some(&b'/');

@@ -26,6 +26,7 @@
 //! header, however wrong, makes the reader allocate more than the file holds.
 
 mod cursor;
+pub mod paired;
 pub mod qvars;
 pub mod writer;
 

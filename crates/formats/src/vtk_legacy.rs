@@ -13,7 +13,7 @@
 //! A hand-written tokenizer (not nom: the format switches between text tokens and binary runs
 //! whose length only the preceding header knows); every error names the line.
 
-use crate::error::VolumeError;
+use crate::error::FormatError;
 use crate::samples::{ByteOrder, ScalarType, narrow_density};
 use crate::source::{Dims, Volume};
 use std::collections::BTreeMap;
@@ -45,7 +45,7 @@ pub struct LegacyGrid {
 impl LegacyGrid {
     /// The array `name` as a density volume (checked: ≥ 0 or +∞; negatives read as 0 when
     /// `clamp_negative`).
-    pub fn volume(&self, name: &str, clamp_negative: bool) -> Result<Volume, VolumeError> {
+    pub fn volume(&self, name: &str, clamp_negative: bool) -> Result<Volume, FormatError> {
         if self.curvilinear.is_some() {
             return self.resampled(name, None, crate::resample::Outside::Empty, clamp_negative);
         }
@@ -61,11 +61,11 @@ impl LegacyGrid {
         n: Option<[usize; 3]>,
         outside: crate::resample::Outside,
         clamp_negative: bool,
-    ) -> Result<Volume, VolumeError> {
+    ) -> Result<Volume, FormatError> {
         let Some([x, y, z]) = &self.curvilinear else {
             return self.node_volume(name, clamp_negative);
         };
-        let values = self.arrays.get(name).ok_or_else(|| VolumeError::Parse {
+        let values = self.arrays.get(name).ok_or_else(|| FormatError::Parse {
             path: self.path.clone(),
             location: "POINT_DATA".into(),
             message: format!("no point array {name:?}; the file has {:?}", self.available),
@@ -93,11 +93,11 @@ impl LegacyGrid {
     }
 
     /// The array on the nodes, indexed as a lattice.
-    fn node_volume(&self, name: &str, clamp_negative: bool) -> Result<Volume, VolumeError> {
+    fn node_volume(&self, name: &str, clamp_negative: bool) -> Result<Volume, FormatError> {
         let mut data = self
             .arrays
             .get(name)
-            .ok_or_else(|| VolumeError::Parse {
+            .ok_or_else(|| FormatError::Parse {
                 path: self.path.clone(),
                 location: "POINT_DATA".into(),
                 message: format!("no point array {name:?}; the file has {:?}", self.available),
@@ -115,8 +115,8 @@ impl LegacyGrid {
 
 impl LegacyGrid {
     /// The point array `name` as an obstacle mask (values as read, unchecked).
-    pub fn mask(&self, name: &str) -> Result<crate::source::MaskGrid, VolumeError> {
-        let data = self.arrays.get(name).ok_or_else(|| VolumeError::Parse {
+    pub fn mask(&self, name: &str) -> Result<crate::source::MaskGrid, FormatError> {
+        let data = self.arrays.get(name).ok_or_else(|| FormatError::Parse {
             path: self.path.clone(),
             location: "POINT_DATA".into(),
             message: format!("no point array {name:?}; the file has {:?}", self.available),
@@ -133,8 +133,8 @@ struct Cursor<'a> {
 }
 
 impl<'a> Cursor<'a> {
-    fn err(&self, msg: impl Into<String>) -> VolumeError {
-        VolumeError::at_line(&self.path, self.line, msg)
+    fn err(&self, msg: impl Into<String>) -> FormatError {
+        FormatError::at_line(&self.path, self.line, msg)
     }
 
     fn skip_ws(&mut self) {
@@ -155,19 +155,19 @@ impl<'a> Cursor<'a> {
         (self.pos > s).then(|| std::str::from_utf8(&self.b[s..self.pos]).unwrap_or("\u{fffd}"))
     }
 
-    fn expect_token(&mut self, what: &str) -> Result<&'a str, VolumeError> {
+    fn expect_token(&mut self, what: &str) -> Result<&'a str, FormatError> {
         self.token()
             .ok_or_else(|| self.err(format!("file ends where {what} was expected")))
     }
 
-    fn number<T: std::str::FromStr>(&mut self, what: &str) -> Result<T, VolumeError> {
+    fn number<T: std::str::FromStr>(&mut self, what: &str) -> Result<T, FormatError> {
         let t = self.expect_token(what)?;
         t.parse()
             .map_err(|_| self.err(format!("{t:?} is not {what}")))
     }
 
     /// A VTK data type token.
-    fn data_type(&mut self) -> Result<VtkType, VolumeError> {
+    fn data_type(&mut self) -> Result<VtkType, FormatError> {
         let t = self.expect_token("a data type")?;
         VtkType::parse(t).ok_or_else(|| self.err(format!("{t:?} is not a VTK data type")))
     }
@@ -232,7 +232,7 @@ fn read_values(
     ty: VtkType,
     count: usize,
     keep: bool,
-) -> Result<Vec<f64>, VolumeError> {
+) -> Result<Vec<f64>, FormatError> {
     let mut out = Vec::new();
     if !binary {
         if keep {
@@ -283,13 +283,13 @@ fn narrow_array(
     line: usize,
     name: &str,
     values: Vec<f64>,
-) -> Result<Vec<f32>, VolumeError> {
+) -> Result<Vec<f32>, FormatError> {
     values
         .into_iter()
         .enumerate()
         .map(|(n, v)| {
             narrow_density(v).ok_or_else(|| {
-                VolumeError::at_line(
+                FormatError::at_line(
                     path,
                     line,
                     format!(
@@ -302,8 +302,8 @@ fn narrow_array(
 }
 
 /// Read a legacy `.vtk` file, keeping the point arrays named in `keep`.
-pub fn read_vtk_legacy(path: &Path, keep: &[&str]) -> Result<LegacyGrid, VolumeError> {
-    let bytes = std::fs::read(path).map_err(|e| VolumeError::io(path, e))?;
+pub fn read_vtk_legacy(path: &Path, keep: &[&str]) -> Result<LegacyGrid, FormatError> {
+    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
     parse_vtk_legacy(&bytes, path, keep)
 }
 
@@ -313,7 +313,7 @@ pub fn parse_vtk_legacy(
     bytes: &[u8],
     path: &Path,
     keep: &[&str],
-) -> Result<LegacyGrid, VolumeError> {
+) -> Result<LegacyGrid, FormatError> {
     let mut c = Cursor {
         path: path.to_path_buf(),
         b: bytes,
@@ -322,7 +322,7 @@ pub fn parse_vtk_legacy(
     };
     let head = c.rest_of_line();
     if !head.starts_with("# vtk DataFile") {
-        return Err(VolumeError::at_line(
+        return Err(FormatError::at_line(
             path,
             1,
             format!(

@@ -4,7 +4,7 @@
 //! and the data are separate base64 streams (what VTK writes); one joint stream is also read.
 
 use super::xml::Parser;
-use crate::error::VolumeError;
+use crate::error::FormatError;
 use crate::samples::{ByteOrder, ScalarType};
 use base64::Engine;
 use std::io::Read;
@@ -50,7 +50,7 @@ impl BlockFormat {
 }
 
 /// Base64 without whitespace.
-fn b64(p: &Parser, at: usize, s: &[u8]) -> Result<Vec<u8>, VolumeError> {
+fn b64(p: &Parser, at: usize, s: &[u8]) -> Result<Vec<u8>, FormatError> {
     base64::engine::general_purpose::STANDARD
         .decode(s)
         .map_err(|e| p.err(at, format!("invalid base64: {e}")))
@@ -70,9 +70,9 @@ pub(super) fn decode_raw_block(
     at: usize,
     b: &[u8],
     need: usize,
-) -> Result<Vec<u8>, VolumeError> {
+) -> Result<Vec<u8>, FormatError> {
     let h = f.header_size();
-    let word = |i: usize| -> Result<u64, VolumeError> {
+    let word = |i: usize| -> Result<u64, FormatError> {
         b.get(i * h..(i + 1) * h)
             .map(|s| f.header_word(s))
             .ok_or_else(|| p.err(at, "binary block header is truncated"))
@@ -106,7 +106,7 @@ fn decompress_blocks(
     block: usize,
     last: usize,
     need: usize,
-) -> Result<Vec<u8>, VolumeError> {
+) -> Result<Vec<u8>, FormatError> {
     let total_expected = if sizes.is_empty() {
         0
     } else {
@@ -164,11 +164,11 @@ pub(super) fn decode_base64_block(
     at: usize,
     text: &[u8],
     need: usize,
-) -> Result<Vec<u8>, VolumeError> {
+) -> Result<Vec<u8>, FormatError> {
     let h = f.header_size();
     let chars = |bytes: usize| bytes.div_ceil(3) * 4;
     // Separate streams: decode the header's own base64 first.
-    let separate = || -> Result<Vec<u8>, VolumeError> {
+    let separate = || -> Result<Vec<u8>, FormatError> {
         let first = text.get(..chars(3 * h).min(text.len())).unwrap_or(&[]);
         let words = if f.zlib {
             let head = b64(p, at, first)?;

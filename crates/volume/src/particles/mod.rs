@@ -23,6 +23,9 @@
 //! fold their own part of every column and combine the parts in depth order ([`ColumnSegment`]).
 //! With option A3 the third component B = Π(1−α)^{N_q} dims light on its way back.
 
+mod path;
+pub use path::{PATH_RELATIVE_TOLERANCE, PathOptics};
+
 use crate::model::{PlaneCount, ReportReadings};
 
 /// R(N) = (1 − (1−α)^{2N})/(2 − α), the closed form of Eq. 3.2 over I, for real N ≥ 0.

@@ -3,12 +3,12 @@
 //! run, the floor of the work: trilinear interpolation at lattice points whose cell and
 //! parametric coordinates are found by division on a uniform grid (no search, no Newton).
 //!
-//! `cargo bench -p tunnelvis-volume --features bench --bench resample -- --warm-up-time 1 --measurement-time 3`
+//! `cargo bench -p tunnelvis-formats --features bench --bench resample -- --warm-up-time 1 --measurement-time 3`
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
+use formats::resample::{CurvilinearBlock, Outside, default_lattice, resample};
 use rayon::prelude::*;
 use std::hint::black_box;
-use volume::resample::{CurvilinearBlock, Outside, default_lattice, resample};
 
 const N: usize = 100;
 

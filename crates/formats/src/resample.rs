@@ -19,7 +19,7 @@
 //! report's obstacle marker, Ch. 4). A 2-D block (one node along k) is extruded into one layer
 //! of cells around its plane, so the same code does bilinear inversion.
 
-use crate::error::VolumeError;
+use crate::error::FormatError;
 use crate::source::Dims;
 use rayon::prelude::*;
 
@@ -99,12 +99,12 @@ pub struct Resampled {
 }
 
 impl CurvilinearBlock<'_> {
-    fn check(&self) -> Result<usize, VolumeError> {
+    fn check(&self) -> Result<usize, FormatError> {
         let [ni, nj, nk] = self.dims;
         let d = Dims::new(ni, nj, nk)?;
         let n = d.len();
         if self.x.len() != n || self.y.len() != n || self.z.len() != n {
-            return Err(VolumeError::BadDims {
+            return Err(FormatError::BadDims {
                 nx: ni,
                 ny: nj,
                 nz: nk,
@@ -112,7 +112,7 @@ impl CurvilinearBlock<'_> {
             });
         }
         if self.iblank.is_some_and(|b| b.len() != n) {
-            return Err(VolumeError::BadDims {
+            return Err(FormatError::BadDims {
                 nx: ni,
                 ny: nj,
                 nz: nk,
@@ -120,7 +120,7 @@ impl CurvilinearBlock<'_> {
             });
         }
         if ni < 2 || nj < 2 {
-            return Err(VolumeError::BadDims {
+            return Err(FormatError::BadDims {
                 nx: ni,
                 ny: nj,
                 nz: nk,
@@ -163,13 +163,13 @@ pub fn bounds_of(blocks: &[CurvilinearBlock<'_>]) -> ([f64; 3], [f64; 3]) {
 pub fn lattice_with(
     blocks: &[CurvilinearBlock<'_>],
     n: [usize; 3],
-) -> Result<Lattice, VolumeError> {
+) -> Result<Lattice, FormatError> {
     let (lo, hi) = bounds_of(blocks);
     let dims = Dims::new(n[0], n[1], n[2])?;
     let mut spacing = [1.0; 3];
     for a in 0..3 {
         if !(lo[a].is_finite() && hi[a].is_finite()) {
-            return Err(VolumeError::BadDims {
+            return Err(FormatError::BadDims {
                 nx: n[0],
                 ny: n[1],
                 nz: n[2],
@@ -193,7 +193,7 @@ pub fn lattice_with(
 /// The default lattice: one spacing d on all axes, chosen so that the lattice has about as
 /// many points as the blocks have nodes (Π (extentₐ/d + 1) ≈ nodes, solved by bisection); an
 /// axis along which the grid is flat gets one point.
-pub fn default_lattice(blocks: &[CurvilinearBlock<'_>]) -> Result<Lattice, VolumeError> {
+pub fn default_lattice(blocks: &[CurvilinearBlock<'_>]) -> Result<Lattice, FormatError> {
     let mut nodes = 0.0;
     for b in blocks {
         nodes += b.check()? as f64;
@@ -585,7 +585,7 @@ pub fn resample(
     field: &[f64],
     lattice: &Lattice,
     outside: Outside,
-) -> Result<Resampled, VolumeError> {
+) -> Result<Resampled, FormatError> {
     resample_blocks(&[(*block, field)], lattice, outside)
 }
 
@@ -595,12 +595,12 @@ pub fn resample_blocks(
     blocks: &[(CurvilinearBlock<'_>, &[f64])],
     lattice: &Lattice,
     outside: Outside,
-) -> Result<Resampled, VolumeError> {
+) -> Result<Resampled, FormatError> {
     let mut located = Vec::with_capacity(blocks.len());
     for (block, field) in blocks {
         let n = block.check()?;
         if field.len() != n {
-            return Err(VolumeError::BadDims {
+            return Err(FormatError::BadDims {
                 nx: block.dims[0],
                 ny: block.dims[1],
                 nz: block.dims[2],
@@ -610,7 +610,7 @@ pub fn resample_blocks(
         if block.dims[0] * block.dims[1] * block.dims[2].saturating_sub(1).max(1)
             > u32::MAX as usize
         {
-            return Err(VolumeError::BadDims {
+            return Err(FormatError::BadDims {
                 nx: block.dims[0],
                 ny: block.dims[1],
                 nz: block.dims[2],

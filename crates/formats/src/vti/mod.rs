@@ -17,7 +17,7 @@
 mod blocks;
 mod xml;
 
-use crate::error::VolumeError;
+use crate::error::FormatError;
 use crate::samples::{ByteOrder, ScalarType, narrow_density};
 use crate::source::{Dims, MaskGrid, Volume, check_plane};
 use blocks::{BlockFormat, decode_base64_block, decode_raw_block, strip_ws};
@@ -51,7 +51,7 @@ pub struct ImageData {
 const MAX_EXTENT_INDEX: i64 = 1 << 32;
 
 /// Parse extents "x0 x1 y0 y1 z0 z1".
-fn extent(p: &Parser, tag: &Tag, key: &str) -> Result<[i64; 6], VolumeError> {
+fn extent(p: &Parser, tag: &Tag, key: &str) -> Result<[i64; 6], FormatError> {
     let s = tag
         .attr(key)
         .ok_or_else(|| p.err(tag.start, format!("<{}> has no {key}", tag.name)))?;
@@ -75,7 +75,7 @@ fn extent(p: &Parser, tag: &Tag, key: &str) -> Result<[i64; 6], VolumeError> {
     Ok([v[0], v[1], v[2], v[3], v[4], v[5]])
 }
 
-fn triple(p: &Parser, tag: &Tag, key: &str, default: f64) -> Result<[f64; 3], VolumeError> {
+fn triple(p: &Parser, tag: &Tag, key: &str, default: f64) -> Result<[f64; 3], FormatError> {
     let Some(s) = tag.attr(key) else {
         return Ok([default; 3]);
     };
@@ -129,8 +129,8 @@ pub struct VtiFile<'a> {
 }
 
 /// Read a `.vti` file.
-pub fn read_vti(path: &Path, select: &ArraySelection) -> Result<ImageData, VolumeError> {
-    let bytes = std::fs::read(path).map_err(|e| VolumeError::io(path, e))?;
+pub fn read_vti(path: &Path, select: &ArraySelection) -> Result<ImageData, FormatError> {
+    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
     parse_vti(&bytes, path, select)
 }
 
@@ -139,14 +139,14 @@ pub fn parse_vti(
     bytes: &[u8],
     path: &Path,
     select: &ArraySelection,
-) -> Result<ImageData, VolumeError> {
+) -> Result<ImageData, FormatError> {
     VtiFile::parse(bytes, path)?.image(select)
 }
 
 impl<'a> VtiFile<'a> {
     /// Scan the XML structure of `bytes` (`path` names them in errors). The file must end with
     /// `</VTKFile>`: a file cut short is an error, never a silently smaller volume.
-    pub fn parse(bytes: &'a [u8], path: &Path) -> Result<Self, VolumeError> {
+    pub fn parse(bytes: &'a [u8], path: &Path) -> Result<Self, FormatError> {
         let p = Parser {
             path: path.to_path_buf(),
             bytes,
@@ -231,7 +231,7 @@ impl<'a> VtiFile<'a> {
     /// (each decode is bounded by the bytes of the file), so the volume is allocated only once
     /// data that fill it exist: a small file declaring a huge `WholeExtent` is an error, not
     /// an allocation.
-    pub fn image(&self, select: &ArraySelection) -> Result<ImageData, VolumeError> {
+    pub fn image(&self, select: &ArraySelection) -> Result<ImageData, FormatError> {
         let (dims, mut data) = self.samples(select.name.as_deref())?;
         if select.clamp_negative {
             crate::source::clamp_negative(&mut data);
@@ -249,14 +249,14 @@ impl<'a> VtiFile<'a> {
 
     /// The array `name` as an obstacle mask (values as read, unchecked; cell data on the grid
     /// of cells).
-    pub fn mask(&self, name: &str) -> Result<MaskGrid, VolumeError> {
+    pub fn mask(&self, name: &str) -> Result<MaskGrid, FormatError> {
         let (dims, data) = self.samples(Some(name))?;
         MaskGrid::new(dims, data)
     }
 
     /// The samples of an array (`None` = the `Scalars` attribute, else the first array) on its
     /// grid (points, or cells for `<CellData>`).
-    fn samples(&self, name: Option<&str>) -> Result<(Dims, Vec<f32>), VolumeError> {
+    fn samples(&self, name: Option<&str>) -> Result<(Dims, Vec<f32>), FormatError> {
         let p = &self.p;
         let names = self.array_names();
         let wanted = match (name, &self.point_scalars) {
@@ -356,7 +356,7 @@ impl<'a> VtiFile<'a> {
 }
 
 /// The block layout `<VTKFile>` declares.
-fn block_format(p: &Parser, tag: &Tag) -> Result<BlockFormat, VolumeError> {
+fn block_format(p: &Parser, tag: &Tag) -> Result<BlockFormat, FormatError> {
     if tag.attr("type") != Some("ImageData") {
         return Err(p.err(
             tag.start,
@@ -409,7 +409,7 @@ fn data_array(
     tag: &Tag,
     piece: Option<[i64; 6]>,
     cell: bool,
-) -> Result<(ArrayRef, usize), VolumeError> {
+) -> Result<(ArrayRef, usize), FormatError> {
     let piece = piece.ok_or_else(|| p.err(tag.start, "DataArray outside a Piece"))?;
     let scalar = tag
         .attr("type")
@@ -461,7 +461,7 @@ fn read_array(
     a: &ArrayRef,
     count: usize,
     appended: Option<(usize, bool)>,
-) -> Result<Vec<f64>, VolumeError> {
+) -> Result<Vec<f64>, FormatError> {
     let need = count
         .checked_mul(a.scalar.size())
         .ok_or_else(|| p.err(a.tag_start, "array too large"))?;

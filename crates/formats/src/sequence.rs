@@ -11,7 +11,7 @@
 //! Natural order compares runs of digits by value and everything else byte by byte, so `f2`
 //! comes before `f10` and `f02` ties with `f2` broken by the text.
 
-use crate::error::VolumeError;
+use crate::error::FormatError;
 use std::cmp::Ordering;
 use std::io::{Read, Seek, SeekFrom};
 use std::path::{Path, PathBuf};
@@ -122,18 +122,18 @@ pub fn fill_pattern(pattern: &(String, usize, String), n: usize) -> String {
 }
 
 /// The frame files one input names (module docs); a plain file is one frame.
-pub fn list_frames(input: &Path) -> Result<Vec<PathBuf>, VolumeError> {
+pub fn list_frames(input: &Path) -> Result<Vec<PathBuf>, FormatError> {
     let text = input.to_string_lossy().into_owned();
     let not_found = |what: &str| {
-        VolumeError::io(
+        FormatError::io(
             input,
             std::io::Error::new(std::io::ErrorKind::NotFound, what.to_string()),
         )
     };
     if input.is_dir() {
         let mut files = Vec::new();
-        for entry in std::fs::read_dir(input).map_err(|e| VolumeError::io(input, e))? {
-            let entry = entry.map_err(|e| VolumeError::io(input, e))?;
+        for entry in std::fs::read_dir(input).map_err(|e| FormatError::io(input, e))? {
+            let entry = entry.map_err(|e| FormatError::io(input, e))?;
             let path = entry.path();
             let hidden = entry.file_name().to_string_lossy().starts_with('.');
             if !hidden && path.is_file() {
@@ -173,8 +173,8 @@ pub fn list_frames(input: &Path) -> Result<Vec<PathBuf>, VolumeError> {
             _ => PathBuf::from("."),
         };
         let mut files = Vec::new();
-        for entry in std::fs::read_dir(&dir).map_err(|e| VolumeError::io(&dir, e))? {
-            let entry = entry.map_err(|e| VolumeError::io(&dir, e))?;
+        for entry in std::fs::read_dir(&dir).map_err(|e| FormatError::io(&dir, e))? {
+            let entry = entry.map_err(|e| FormatError::io(&dir, e))?;
             if glob_match(&name, &entry.file_name().to_string_lossy()) && entry.path().is_file() {
                 files.push(entry.path());
             }

@@ -8,7 +8,7 @@
 //! Obstacles: +∞ in f32 data, or any sample equal to the configured sentinel (for u8/u16 data
 //! there is no ∞, so a sentinel such as 255 or 65535 marks solid voxels).
 
-use crate::error::VolumeError;
+use crate::error::FormatError;
 use crate::source::{ConcurrentPlanes, Dims, PlaneSource, check_plane, check_plane_part};
 use std::fs::File;
 use std::io::{BufReader, Read, Seek, SeekFrom};
@@ -97,9 +97,9 @@ pub struct PositionedRaw {
 
 impl RawReader<BufReader<File>> {
     /// Open a file and check its length against `dims` and the sample size.
-    pub fn open(path: &Path, dims: Dims, format: RawFormat) -> Result<Self, VolumeError> {
-        let file = File::open(path).map_err(|e| VolumeError::io(path, e))?;
-        let len = file.metadata().map_err(|e| VolumeError::io(path, e))?.len();
+    pub fn open(path: &Path, dims: Dims, format: RawFormat) -> Result<Self, FormatError> {
+        let file = File::open(path).map_err(|e| FormatError::io(path, e))?;
+        let len = file.metadata().map_err(|e| FormatError::io(path, e))?.len();
         let second = file.try_clone().ok();
         let mut reader = Self::with_length(BufReader::new(file), len, path, dims, format)?;
         reader.positioned = second.map(|file| PositionedRaw {
@@ -121,17 +121,17 @@ impl<R: Read + Seek> RawReader<R> {
         path: &Path,
         dims: Dims,
         format: RawFormat,
-    ) -> Result<Self, VolumeError> {
+    ) -> Result<Self, FormatError> {
         let expected = (dims.len() as u64)
             .checked_mul(format.sample.size() as u64)
-            .ok_or(VolumeError::BadDims {
+            .ok_or(FormatError::BadDims {
                 nx: dims.nx,
                 ny: dims.ny,
                 nz: dims.nz,
                 reason: "the byte count of the samples overflows 64 bits",
             })?;
         if len != expected {
-            return Err(VolumeError::SizeMismatch {
+            return Err(FormatError::SizeMismatch {
                 path: path.to_path_buf(),
                 expected,
                 actual: len,
@@ -163,12 +163,12 @@ impl<R: Read + Seek> PlaneSource for RawReader<R> {
         self.dims
     }
 
-    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), VolumeError> {
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
         let offset = k as u64 * self.bytes.len() as u64;
         if offset != self.position {
             self.inner
                 .seek(SeekFrom::Start(offset))
-                .map_err(|e| VolumeError::io(&self.path, e))?;
+                .map_err(|e| FormatError::io(&self.path, e))?;
             self.position = offset;
         }
         let plain = is_plain_f32(self.format) && out.len() * 4 == self.bytes.len();
@@ -201,7 +201,7 @@ impl ConcurrentPlanes for PositionedRaw {
         first: usize,
         scratch: &mut crate::aligned::AlignedBuffer<u8>,
         out: &mut [f32],
-    ) -> Result<(), VolumeError> {
+    ) -> Result<(), FormatError> {
         self.read_part_unchecked_at(k, first, scratch, out)?;
         let size = self.format.sample.size() as u64;
         let plane_offset = k as u64 * self.plane_bytes as u64;
@@ -223,13 +223,13 @@ impl ConcurrentPlanes for PositionedRaw {
         first: usize,
         scratch: &mut crate::aligned::AlignedBuffer<u8>,
         out: &mut [f32],
-    ) -> Result<(), VolumeError> {
+    ) -> Result<(), FormatError> {
         let size = self.format.sample.size();
         let plane_offset = k as u64 * self.plane_bytes as u64;
         let offset = plane_offset + (first * size) as u64;
         let n = out.len();
         if first + n > self.dims.plane_len() {
-            return Err(VolumeError::Truncated {
+            return Err(FormatError::Truncated {
                 path: self.path.clone(),
                 k,
                 offset,
@@ -255,19 +255,19 @@ impl ConcurrentPlanes for PositionedRaw {
 }
 
 /// Fill `target` (plane `k`, starting at byte `offset`) with `read(rest, bytes_so_far)`,
-/// retrying interrupted reads; a short file is [`VolumeError::Truncated`].
+/// retrying interrupted reads; a short file is [`FormatError::Truncated`].
 fn fill(
     path: &Path,
     k: usize,
     offset: u64,
     target: &mut [u8],
     mut read: impl FnMut(&mut [u8], usize) -> std::io::Result<usize>,
-) -> Result<(), VolumeError> {
+) -> Result<(), FormatError> {
     let mut filled = 0;
     while filled < target.len() {
         match read(&mut target[filled..], filled) {
             Ok(0) => {
-                return Err(VolumeError::Truncated {
+                return Err(FormatError::Truncated {
                     path: path.to_path_buf(),
                     k,
                     offset,
@@ -276,7 +276,7 @@ fn fill(
             }
             Ok(n) => filled += n,
             Err(e) if e.kind() == std::io::ErrorKind::Interrupted => {}
-            Err(e) => return Err(VolumeError::io(path, e)),
+            Err(e) => return Err(FormatError::io(path, e)),
         }
     }
     Ok(())
@@ -296,7 +296,7 @@ fn finish_plain_f32(
     k: usize,
     offset: u64,
     out: &mut [f32],
-) -> Result<(), VolumeError> {
+) -> Result<(), FormatError> {
     to_native_f32(format.endian, out);
     check_plane(path, dims, k, out, Some((offset, 4)))
 }
@@ -339,7 +339,7 @@ fn convert_plane(
     k: usize,
     bytes: &[u8],
     out: &mut [f32],
-) -> Result<(), VolumeError> {
+) -> Result<(), FormatError> {
     let size = format.sample.size() as u64;
     let offset = k as u64 * bytes.len() as u64;
     convert_samples(format, bytes, out);
@@ -383,7 +383,7 @@ pub fn read_volume(
     path: &Path,
     dims: Dims,
     format: RawFormat,
-) -> Result<crate::source::Volume, VolumeError> {
+) -> Result<crate::source::Volume, FormatError> {
     let mut reader = RawReader::open(path, dims, format)?;
     crate::source::Volume::read_from(&mut reader)
 }
@@ -397,7 +397,7 @@ mod tests {
         bytes: Vec<u8>,
         dims: Dims,
         format: RawFormat,
-    ) -> Result<RawReader<Cursor<Vec<u8>>>, VolumeError> {
+    ) -> Result<RawReader<Cursor<Vec<u8>>>, FormatError> {
         let len = bytes.len() as u64;
         RawReader::with_length(Cursor::new(bytes), len, Path::new("t.raw"), dims, format)
     }
@@ -474,7 +474,7 @@ mod tests {
         assert!(
             matches!(
                 e,
-                VolumeError::Truncated {
+                FormatError::Truncated {
                     k: 1,
                     offset: 16,
                     needed: 12,
@@ -512,7 +512,7 @@ mod tests {
             .unwrap()
             .read_plane(0, &mut out)
             .unwrap_err();
-        assert!(matches!(e, VolumeError::BadDensity { i: 1, .. }), "{e}");
+        assert!(matches!(e, FormatError::BadDensity { i: 1, .. }), "{e}");
         let fmt = RawFormat {
             clamp_negative: true,
             ..fmt
