@@ -5,7 +5,6 @@ use clap::{Parser, Subcommand};
 
 mod cmd;
 mod live;
-mod movie;
 mod mpi;
 mod output;
 mod pressure_input;

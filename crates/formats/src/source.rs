@@ -387,6 +387,52 @@ impl PlaneSource for VolumePlanes<'_> {
     }
 }
 
+/// Planes `first … first + nz − 1` of a source, seen as a volume of their own (a z-slab: what
+/// one rank of a distributed render reads).
+pub struct PlaneWindow<'a> {
+    inner: &'a mut dyn PlaneSource,
+    first: usize,
+    dims: Dims,
+}
+
+impl<'a> PlaneWindow<'a> {
+    /// The planes `planes` of `inner` (which must lie inside it).
+    pub fn new(
+        inner: &'a mut dyn PlaneSource,
+        planes: std::ops::Range<usize>,
+    ) -> Result<Self, FormatError> {
+        let full = inner.dims();
+        if planes.end > full.nz {
+            return Err(FormatError::BadDims {
+                nx: full.nx,
+                ny: full.ny,
+                nz: planes.end,
+                reason: "a plane window reaches beyond the volume",
+            });
+        }
+        let dims = Dims::new(full.nx, full.ny, planes.len())?;
+        Ok(Self {
+            inner,
+            first: planes.start,
+            dims,
+        })
+    }
+
+    /// The source's plane that is plane 0 of the window.
+    pub fn first(&self) -> usize {
+        self.first
+    }
+}
+
+impl PlaneSource for PlaneWindow<'_> {
+    fn dims(&self) -> Dims {
+        self.dims
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), FormatError> {
+        self.inner.read_plane(self.first + k, out)
+    }
+}
+
 /// Marks an obstacle (+∞) wherever a second volume, the mask, is non-zero (or equals a given
 /// value), plane by plane (`--obstacle mask.raw`).
 pub struct MaskedObstacles<D, M> {

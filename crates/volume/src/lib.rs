@@ -25,6 +25,7 @@
 //! | [`lighting`] | Ch. 5.2 case 2: the light reaching every cube from a separate source, shadows |
 //! | [`phase`] | isotropic and Henyey–Greenstein phase functions for single scattering |
 //! | [`display`] | grey levels, the 4115 [`scene::Scene`], 8/16-bit PNG |
+//! | [`distributed`] | the picture rendered by the ranks of a job over a [`distributed::Communicator`] (z-slabs, strip exchange, frames round robin), bit for bit the single process's; in-process ranks for tests |
 //! | [`error`] | [`VolumeError`]: a file's error from `formats`, or a bad parameter or picture size |
 //!
 //! ## In one call
@@ -41,6 +42,7 @@
 pub mod bricks;
 pub mod dda;
 pub mod display;
+pub mod distributed;
 pub mod error;
 pub mod fast_exp;
 pub mod lighting;

@@ -33,8 +33,8 @@ use rayon::prelude::*;
 use volume::display::{self, DisplayImage};
 
 use super::volume::{self as volume_cmd, VolumeArgs};
-use crate::movie::{ApngJoin, GifJoin, MovieJoin};
 use crate::output::{self, Destination, StreamSummary};
+use movie::{GreyFrame, MovieJoin, MovieKind};
 
 /// Arguments of `tunnelvis animate`.
 #[derive(clap::Args, Debug)]
@@ -59,38 +59,6 @@ pub struct AnimateArgs {
     /// is traced once, each frame carrying the particles on from the last).
     #[arg(long, default_value_t = 20)]
     pub frame_count: usize,
-}
-
-/// The movie formats.
-#[derive(Debug, Clone, PartialEq, Eq)]
-enum MovieKind {
-    Gif,
-    Apng,
-    Tek,
-    /// Numbered PNG files: (prefix, width, suffix).
-    Pngs((String, usize, String)),
-}
-
-fn movie_kind(path: &Path) -> anyhow::Result<MovieKind> {
-    let text = path.to_string_lossy();
-    if let Some(p) = sequence::numbered_pattern(&text) {
-        if output::extension(path) != "png" {
-            bail!(
-                "{}: a numbered frame pattern must end in .png",
-                path.display()
-            );
-        }
-        return Ok(MovieKind::Pngs(p));
-    }
-    Ok(match output::extension(path).as_str() {
-        "gif" => MovieKind::Gif,
-        "png" => MovieKind::Apng,
-        "tek" => MovieKind::Tek,
-        other => bail!(
-            "{}: unknown movie type {other:?}; use .gif, .png (APNG), frames/%04d.png or .tek",
-            path.display()
-        ),
-    })
 }
 
 /// Where one frame's densities come from.
@@ -185,119 +153,36 @@ fn open_frame(
     }
 }
 
-/// GIF delay of frame `n` in centiseconds (module docs).
-pub fn gif_delay(n: usize, fps: u16) -> u16 {
-    let at = |k: usize| (100.0 * k as f64 / f64::from(fps)).round() as u64;
-    (at(n + 1) - at(n)).min(u64::from(u16::MAX)) as u16
-}
-
-/// Grey levels enlarged to `zoom`×`zoom` pixels (the PNG viewport's pixels).
-fn zoomed_levels(image: &DisplayImage, zoom: usize) -> (usize, usize, Vec<u8>) {
-    let zoom = zoom.max(1);
-    let levels = image.levels();
-    let (w, h) = (image.width * zoom, image.height * zoom);
-    let mut out = Vec::with_capacity(w * h);
-    for y in 0..h {
-        let row = &levels[(y / zoom) * image.width..][..image.width];
-        for x in 0..w {
-            out.push(row[x / zoom]);
-        }
-    }
-    (w, h, out)
-}
-
-fn grey_palette() -> Vec<u8> {
-    (0..=255u8).flat_map(|g| [g, g, g]).collect()
-}
-
-/// The movie's GIF encoder: `w`×`h` pixels, the 256 greys as global palette, looping forever.
-fn gif_encoder<W: Write>(
-    out: W,
-    w: usize,
-    h: usize,
-    path: &Path,
-) -> anyhow::Result<gif::Encoder<W>> {
-    let too_big = || anyhow::anyhow!("{}: a {w}×{h} frame is too large for a GIF", path.display());
-    let mut e = gif::Encoder::new(
-        out,
-        u16::try_from(w).map_err(|_| too_big())?,
-        u16::try_from(h).map_err(|_| too_big())?,
-        &grey_palette(),
-    )
-    .with_context(|| format!("cannot write {}", path.display()))?;
-    e.set_repeat(gif::Repeat::Infinite)?;
-    Ok(e)
-}
-
-/// Frame `n` of the GIF movie (its delay from [`gif_delay`]).
-fn gif_frame(n: usize, fps: u16, image: &DisplayImage, zoom: usize) -> gif::Frame<'static> {
-    let (w, h, px) = zoomed_levels(image, zoom);
-    gif::Frame {
-        delay: gif_delay(n, fps),
-        width: w as u16,
-        height: h as u16,
-        buffer: std::borrow::Cow::Owned(px),
-        ..Default::default()
-    }
-}
-
-/// The movie's APNG writer (header written): 8-bit grey, `frames` frames of delay 1/fps,
-/// looping forever.
-fn apng_writer<W: Write>(
-    out: W,
-    (w, h): (usize, usize),
-    frames: usize,
-    fps: u16,
-    path: &Path,
-) -> anyhow::Result<png::Writer<W>> {
-    let mut e = png::Encoder::new(out, w as u32, h as u32);
-    e.set_color(png::ColorType::Grayscale);
-    e.set_depth(png::BitDepth::Eight);
-    e.set_animated(frames as u32, 0)?;
-    e.set_frame_delay(1, fps)?;
-    e.write_header()
-        .with_context(|| format!("cannot write {}", path.display()))
-}
-
-/// Frame `n` of the movie `out_path` as the one-frame part `animate --frames n..n+1` writes
-/// (GIF, APNG or `.tek`; [`crate::movie::MovieJoin`] joins such parts into the whole movie) with
-/// its number of `.tek` commands (0 for GIF/APNG); for numbered PNGs the frame's file is written
-/// and `None` returned. Called on the core that rendered the frame, so that the frames of a
-/// batch are compressed in parallel.
+/// Frame `n` of the movie `out_path` (of `kind`) as the one-frame part `animate --frames
+/// n..n+1` writes (GIF, APNG or `.tek`; [`MovieJoin`] joins such parts into the whole movie),
+/// with its number of `.tek` commands (0 for GIF/APNG); for numbered PNGs the frame's file is
+/// written and `None` returned. Called on the core that rendered the frame, so that the frames
+/// of a batch are compressed in parallel.
 pub(crate) fn frame_part(
     out_path: &Path,
+    kind: &MovieKind,
     n: usize,
     fps: u16,
     args: &VolumeArgs,
     image: &DisplayImage,
 ) -> anyhow::Result<Option<(Vec<u8>, u64)>> {
-    let zoom = args.zoom.max(1);
-    let size = (image.width * zoom, image.height * zoom);
-    let mut bytes = Vec::new();
-    let mut commands = 0;
-    match movie_kind(out_path)? {
-        MovieKind::Gif => {
-            let mut e = gif_encoder(&mut bytes, size.0, size.1, out_path)?;
-            e.write_frame(&gif_frame(n, fps, image, zoom))?;
-            e.into_inner()?;
-        }
-        MovieKind::Apng => {
-            let mut wr = apng_writer(&mut bytes, size, 1, fps, out_path)?;
-            wr.write_image_data(&zoomed_levels(image, zoom).2)?;
-            wr.finish()
-                .with_context(|| format!("cannot write {}", out_path.display()))?;
-        }
+    let grey = || GreyFrame::zoomed(image.width, image.height, &image.levels(), args.zoom);
+    Ok(Some(match kind {
+        MovieKind::Gif => (movie::gif::gif_part(n, fps, &grey(), out_path)?, 0),
+        MovieKind::Apng => (movie::apng::apng_part(fps, &grey(), out_path)?, 0),
         MovieKind::Tek => {
             let scene = display::to_scene(image, args.zoom, volume_cmd::placement(args))?;
-            commands = tek4115::encode_scene(
+            let mut bytes = Vec::new();
+            let commands = tek4115::encode_scene(
                 &scene,
                 &volume_cmd::scene_options(args.runlength, args.color_coordinates),
                 &mut bytes,
             )?
             .commands;
+            (bytes, commands)
         }
-        MovieKind::Pngs(p) => {
-            let path = PathBuf::from(sequence::fill_pattern(&p, n));
+        MovieKind::Pngs(_) => {
+            let path = kind.frame_path(n).context("a numbered frame's file")?;
             if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
                 std::fs::create_dir_all(dir)
                     .with_context(|| format!("cannot create {}", dir.display()))?;
@@ -305,8 +190,7 @@ pub(crate) fn frame_part(
             volume_cmd::write_png_output(args, image, &Destination::from_arg(&path))?;
             return Ok(None);
         }
-    }
-    Ok(Some((bytes, commands)))
+    }))
 }
 
 /// A rendered frame, encoded: its size in pixels and its one-frame part ([`frame_part`]; `None`
@@ -340,7 +224,8 @@ fn movie_output(args: &AnimateArgs) -> anyhow::Result<PathBuf> {
 pub(crate) struct MoviePlan {
     /// The movie's `-o` path.
     pub out_path: PathBuf,
-    kind: MovieKind,
+    /// What the movie is.
+    pub kind: MovieKind,
     sources: Vec<FrameSource>,
     /// Frames of the whole sequence.
     pub total: usize,
@@ -359,22 +244,13 @@ pub(crate) struct MoviePlan {
 impl MoviePlan {
     /// True when the movie is numbered PNG files (each frame its own file).
     pub fn numbered_pngs(&self) -> bool {
-        matches!(self.kind, MovieKind::Pngs(_))
+        self.kind.numbered_pngs()
     }
 
     /// The join that writes the movie from its frames' parts, in order ([`frame_part`]);
     /// `None` for numbered PNGs, which each frame writes itself.
     pub fn join(&self) -> Option<MovieJoin> {
-        let frames = self.range.len() as u32;
-        match self.kind {
-            MovieKind::Gif => Some(MovieJoin::Gif(GifJoin::default())),
-            MovieKind::Apng => Some(MovieJoin::Apng(ApngJoin::new(frames))),
-            MovieKind::Tek => Some(MovieJoin::Tek(StreamSummary {
-                bytes: 0,
-                commands: 0,
-            })),
-            MovieKind::Pngs(_) => None,
-        }
+        MovieJoin::new(&self.kind, self.range.len() as u32)
     }
 
     /// Render frame `n` (of the whole sequence) as `tunnelvis volume` would.
@@ -417,16 +293,13 @@ pub(crate) fn plan(args: &AnimateArgs) -> anyhow::Result<MoviePlan> {
         bail!("--fps must be at least 1");
     }
     let out_path = movie_output(args)?;
-    let kind = movie_kind(&out_path)?;
-    let frame_ext = match kind {
-        MovieKind::Tek => "tek",
-        MovieKind::Gif | MovieKind::Apng | MovieKind::Pngs(_) => "png",
-    };
-    if !matches!(kind, MovieKind::Pngs(_)) {
+    let kind = MovieKind::of(&out_path)?;
+    let frame_ext = kind.frame_extension();
+    if !kind.numbered_pngs() {
         output::check_output(&out_path, &["gif", "png", "tek"], Some("tek"))?;
     }
     volume_cmd::check_flags(&args.volume, frame_ext)?;
-    if frame_ext == "png" && args.volume.screen && !matches!(kind, MovieKind::Pngs(_)) {
+    if frame_ext == "png" && args.volume.screen && !kind.numbered_pngs() {
         bail!("--screen applies to frame PNGs (frames/%04d.png), not to a GIF or APNG movie");
     }
     let synthetic = volume_cmd::synthetic_params(&args.volume)?;
@@ -481,7 +354,7 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
                 let (a, image) = render_frame(&args.volume, &sources[n], n, plume)?;
                 let zoom = a.zoom.max(1);
                 let pixels = (image.width * zoom, image.height * zoom);
-                let part = frame_part(out_path, n, args.fps, &a, &image)?;
+                let part = frame_part(out_path, &plan.kind, n, args.fps, &a, &image)?;
                 Ok(EncodedFrame { pixels, part })
             })
             .collect();
@@ -528,9 +401,17 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
             .unwrap_or_default()
     );
     if let Some(s) = summary {
-        eprintln!("{}", s.line());
+        eprintln!("{}", tek_summary(s).line());
     }
     Ok(())
+}
+
+/// The `.tek` summary line's numbers of a `.tek` movie's tally.
+pub(crate) fn tek_summary(tally: movie::TekTally) -> StreamSummary {
+    StreamSummary {
+        bytes: tally.bytes,
+        commands: tally.commands,
+    }
 }
 
 /// `--assemble`: join parts into one movie (module docs).
@@ -542,16 +423,11 @@ fn assemble(args: &AnimateArgs) -> anyhow::Result<()> {
         bail!("--assemble needs the parts as inputs");
     }
     sequence::sort_natural(&mut parts);
-    let kind = movie_kind(out_path)?;
+    let kind = MovieKind::of(out_path)?;
     let read =
         |p: &PathBuf| std::fs::read(p).with_context(|| format!("cannot read {}", p.display()));
     let blobs: Vec<Vec<u8>> = parts.iter().map(read).collect::<anyhow::Result<_>>()?;
-    let joined = match kind {
-        MovieKind::Gif => crate::movie::join_gif(&parts, &blobs)?,
-        MovieKind::Apng => crate::movie::join_apng(&parts, &blobs)?,
-        MovieKind::Tek => blobs.concat(),
-        MovieKind::Pngs(_) => bail!("--assemble writes one movie (.gif, .png or .tek)"),
-    };
+    let joined = movie::join::assemble(&kind, &parts, &blobs)?;
     output::write_with(&Destination::from_arg(out_path), |w| {
         w.write_all(&joined)?;
         Ok(())

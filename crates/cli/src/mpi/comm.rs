@@ -1,27 +1,15 @@
-//! The MPI job as tunnelvis uses it: the world communicator, byte messages of any length
-//! between two ranks, agreement on success before communication, and abort on a failure
-//! during it.
+//! The MPI job as tunnelvis uses it: the world communicator as a
+//! [`volume::distributed::Communicator`] (byte messages of any length between two ranks),
+//! agreement on success before communication, and abort on a failure during it.
 
 use anyhow::bail;
 use mpi::topology::{Communicator, SimpleCommunicator};
 use mpi::traits::{CommunicatorCollectives, Destination, Source};
+use volume::distributed::{CommError, Tag};
 
 /// Largest piece of one message: MPI counts are C `int`, so a long byte message goes in pieces
 /// of 1 GiB (well below 2³¹ − 1).
 const MAX_PIECE: usize = 1 << 30;
-
-/// Message tags: one per kind of message, so no message of one phase matches a receive of
-/// another.
-pub mod tag {
-    /// An encoded movie frame (`animate --mpi`), to rank 0.
-    pub const FRAME: i32 = 1;
-    /// A picture strip of fold-tree node values, to the strip's owner.
-    pub const STRIP: i32 = 2;
-    /// A composed strip, to rank 0.
-    pub const GATHER: i32 = 3;
-    /// A picture strip of rotated-view ray parts (runs per slab), to the strip's owner.
-    pub const RAY_PARTS: i32 = 4;
-}
 
 /// This process's place in the job.
 pub struct Ranks {
@@ -49,43 +37,6 @@ impl Ranks {
             rank,
             size,
         })
-    }
-
-    /// Send `bytes` to rank `to`: its length, then the bytes in pieces. Synchronous: it returns
-    /// when `to` has started receiving, so a fast sender never piles messages up at the
-    /// receiver.
-    pub fn send(&self, to: usize, tag: i32, bytes: &[u8]) {
-        let p = self.world.process_at_rank(to as i32);
-        p.synchronous_send_with_tag(&[bytes.len() as u64][..], tag);
-        for piece in bytes.chunks(MAX_PIECE) {
-            p.send_with_tag(piece, tag);
-        }
-    }
-
-    /// Receive what [`Ranks::send`] sent from rank `from` with `tag`.
-    pub fn receive(&self, from: usize, tag: i32) -> Vec<u8> {
-        let p = self.world.process_at_rank(from as i32);
-        let (len, _) = p.receive_vec_with_tag::<u64>(tag);
-        let len = len.first().copied().unwrap_or(0) as usize;
-        let mut out = Vec::with_capacity(len);
-        while out.len() < len {
-            let (piece, _) = p.receive_vec_with_tag::<u8>(tag);
-            out.extend_from_slice(&piece);
-        }
-        out
-    }
-
-    /// Swap messages with `partner` (both call it): the lower rank sends first, the higher
-    /// receives first, so two blocking sends never wait for each other.
-    pub fn exchange(&self, partner: usize, tag: i32, bytes: &[u8]) -> Vec<u8> {
-        if self.rank < partner {
-            self.send(partner, tag, bytes);
-            self.receive(partner, tag)
-        } else {
-            let got = self.receive(partner, tag);
-            self.send(partner, tag, bytes);
-            got
-        }
     }
 
     /// Every rank learns whether every rank succeeded (a collective: all ranks call it at the
@@ -119,5 +70,42 @@ impl Ranks {
             self.rank, self.size
         );
         self.world.abort(1)
+    }
+}
+
+impl volume::distributed::Communicator for Ranks {
+    fn rank(&self) -> usize {
+        self.rank
+    }
+
+    fn size(&self) -> usize {
+        self.size
+    }
+
+    /// Send `bytes` to rank `to`: its length, then the bytes in pieces. Synchronous: it returns
+    /// when `to` has started receiving, so a fast sender never piles messages up at the
+    /// receiver. (A failure of MPI itself aborts the job, so this never returns an error.)
+    fn send(&self, to: usize, tag: Tag, bytes: &[u8]) -> Result<(), CommError> {
+        let p = self.world.process_at_rank(to as i32);
+        let tag = tag.number();
+        p.synchronous_send_with_tag(&[bytes.len() as u64][..], tag);
+        for piece in bytes.chunks(MAX_PIECE) {
+            p.send_with_tag(piece, tag);
+        }
+        Ok(())
+    }
+
+    /// Receive what [`Self::send`] sent from rank `from` with `tag`.
+    fn receive(&self, from: usize, tag: Tag) -> Result<Vec<u8>, CommError> {
+        let p = self.world.process_at_rank(from as i32);
+        let tag = tag.number();
+        let (len, _) = p.receive_vec_with_tag::<u64>(tag);
+        let len = len.first().copied().unwrap_or(0) as usize;
+        let mut out = Vec::with_capacity(len);
+        while out.len() < len {
+            let (piece, _) = p.receive_vec_with_tag::<u8>(tag);
+            out.extend_from_slice(&piece);
+        }
+        Ok(out)
     }
 }

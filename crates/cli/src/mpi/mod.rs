@@ -1,30 +1,25 @@
 //! `--mpi`: `tunnelvis volume` and `tunnelvis animate` distributed over the ranks of an MPI job
-//! (issue 14; docs/mpi.md), through rsmpi over the system's Open MPI.
+//! (docs/mpi.md), through rsmpi over the system's Open MPI. The distributed rendering itself is
+//! `volume::distributed` (tested in-process); this module holds only the rsmpi communicator
+//! ([`comm`]) and the drivers:
 //!
-//! * `volume --mpi` ([`composite`]): sort-last compositing. Rank r reads only its contiguous
-//!   range of 64-plane z-bricks, renders the per-column segments of its bricks, and the ranks
-//!   combine them with the fixed fold tree of `volume::bricks` (direct-send by picture strips);
-//!   rank 0 shades the obstacles on the composed S map and writes the picture, byte for byte
-//!   what the single-process `volume` writes. Rotated views by `exact` with the light at the
-//!   eye ([`rotated`]): the same z-slabs; each rank marches every ray through its slab and keeps
-//!   the ray's brick runs there, the strip owners concatenate them in the ray's slab order and
-//!   fold them with the serial renderer's tree. `--method nearest` and `--light` are refused.
-//! * `animate --mpi` ([`frames`]): frame f on rank (f − first) mod N; each rank encodes its own
-//!   frames, rank 0 joins them in order into the GIF/APNG/`.tek` (or every rank writes its own
-//!   numbered PNGs).
+//! * `volume --mpi` ([`volume`](mod@volume)): sort-last compositing of z-slabs, axis-aligned
+//!   views and rotated views by `exact` with the light at the eye; `--method nearest` and
+//!   `--light` are refused.
+//! * `animate --mpi` ([`animate`](mod@animate)): frame f on rank (f − first) mod N; each rank
+//!   encodes its own frames, rank 0 joins them in order into the GIF/APNG/`.tek` (or every rank
+//!   writes its own numbered PNGs).
 //!
 //! The feature `mpi` of the `tunnelvis` package builds it
 //! (`cargo build --release -p tunnelvis --features mpi`); without it `--mpi` is an error that
 //! says so (`REBUILD_HINT`).
 
 #[cfg(feature = "mpi")]
+mod animate;
+#[cfg(feature = "mpi")]
 mod comm;
 #[cfg(feature = "mpi")]
-mod composite;
-#[cfg(feature = "mpi")]
-mod frames;
-#[cfg(feature = "mpi")]
-mod rotated;
+mod volume;
 
 use crate::cmd::animate::AnimateArgs;
 use crate::cmd::volume::VolumeArgs;
@@ -40,7 +35,7 @@ pub const REBUILD_HINT: &str = "--mpi: this tunnelvis was built without MPI supp
 pub fn volume(args: VolumeArgs) -> anyhow::Result<()> {
     #[cfg(feature = "mpi")]
     {
-        composite::run(args)
+        volume::run(args)
     }
     #[cfg(not(feature = "mpi"))]
     {
@@ -53,7 +48,7 @@ pub fn volume(args: VolumeArgs) -> anyhow::Result<()> {
 pub fn animate(args: AnimateArgs) -> anyhow::Result<()> {
     #[cfg(feature = "mpi")]
     {
-        frames::run(args)
+        animate::run(args)
     }
     #[cfg(not(feature = "mpi"))]
     {

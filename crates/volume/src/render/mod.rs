@@ -496,6 +496,30 @@ impl Renderer {
         Self::for_steps(dims, options, 0..depth)
     }
 
+    /// Push every plane of `source` (whose dimensions are the renderer's) in viewing order, one
+    /// slab of planes at a time through one reused buffer; `progress(planes_done,
+    /// planes_total)` after every slab.
+    pub fn push_source(
+        &mut self,
+        source: &mut dyn PlaneSource,
+        progress: &mut dyn FnMut(usize, usize),
+    ) -> Result<(), VolumeError> {
+        let dims = source.dims();
+        let slab = self.options.slab_planes.max(1);
+        let plen = dims.plane_len();
+        let mut buffer = formats::aligned::AlignedBuffer::<f32>::zeroed(plen * slab);
+        let order: Vec<usize> = self.plane_order().collect();
+        for ks in order.chunks(slab) {
+            for (p, &k) in ks.iter().enumerate() {
+                source.read_plane(k, &mut buffer[p * plen..(p + 1) * plen])?;
+            }
+            let planes: Vec<&[f32]> = buffer.chunks_exact(plen).take(ks.len()).collect();
+            self.push_planes(&planes);
+            progress(self.planes_done(), dims.nz);
+        }
+        Ok(())
+    }
+
     /// A renderer for the view steps `steps` only (whole runs; views along z).
     fn for_steps(
         dims: Dims,
@@ -988,18 +1012,7 @@ pub fn render_source(
         }
     }
     let mut renderer = Renderer::new(dims, *options)?;
-    let slab = options.slab_planes.max(1);
-    let plen = dims.plane_len();
-    let mut buffer = formats::aligned::AlignedBuffer::<f32>::zeroed(plen * slab);
-    let order: Vec<usize> = renderer.plane_order().collect();
-    for ks in order.chunks(slab) {
-        for (p, &k) in ks.iter().enumerate() {
-            source.read_plane(k, &mut buffer[p * plen..(p + 1) * plen])?;
-        }
-        let planes: Vec<&[f32]> = buffer.chunks_exact(plen).take(ks.len()).collect();
-        renderer.push_planes(&planes);
-        progress(renderer.planes_done(), dims.nz);
-    }
+    renderer.push_source(source, progress)?;
     Ok(renderer.finish())
 }
 

@@ -1,0 +1,97 @@
+//! `animate --mpi`: the driver of a movie's frames round robin over the ranks
+//! (`volume::distributed::frames`). Each rank renders its frames in order and encodes each as
+//! the one-frame part `animate --frames f..f+1` would write
+//! ([`crate::cmd::animate::frame_part`]); numbered PNGs are written by their rank directly.
+//! For a GIF, APNG or `.tek` movie rank 0 joins the parts in order with the join the single
+//! process uses (`movie::MovieJoin`): the movie is byte for byte the single-process one.
+
+use anyhow::Context;
+use std::io::Write;
+use volume::distributed::frames::{FramePart, round_robin};
+
+use super::comm::Ranks;
+use crate::cmd::animate::{self, AnimateArgs};
+use crate::output::Destination;
+
+/// Run `tunnelvis animate --mpi`.
+pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
+    if args.assemble {
+        anyhow::bail!("--assemble joins part files on one machine: run it without --mpi");
+    }
+    let ranks = Ranks::init()?;
+    let plan = ranks.agree(animate::plan(&args))?;
+    let start = std::time::Instant::now();
+    let root = ranks.rank == 0;
+    // Rank 0 opens the movie before any frame is rendered (a bad -o fails at once, everywhere).
+    let opened = if root && !plan.numbered_pngs() {
+        Destination::from_arg(&plan.out_path).create().map(Some)
+    } else {
+        Ok(None)
+    };
+    let mut out = ranks.agree(opened)?;
+    let mut join = plan.join();
+    let received = round_robin::<anyhow::Error>(
+        &ranks,
+        plan.range.clone(),
+        !plan.numbered_pngs(),
+        &mut |n| {
+            let image = plan.render(&args, n)?;
+            let part = animate::frame_part(
+                &plan.out_path,
+                &plan.kind,
+                n,
+                args.fps,
+                &args.volume,
+                &image,
+            )?;
+            Ok(part.map(|(bytes, commands)| FramePart { bytes, commands }))
+        },
+        &mut |n, from, part| {
+            if let (Some(w), Some(join)) = (out.as_mut(), join.as_mut()) {
+                let name = format!("frame {n} (rank {from})");
+                join.push(&name, &part.bytes, part.commands, w)
+                    .with_context(|| format!("cannot write {}", plan.out_path.display()))?;
+            }
+            Ok(())
+        },
+    )
+    .unwrap_or_else(|e| ranks.fail(e));
+    let finished = match (out, join) {
+        (Some(mut w), Some(join)) => {
+            join.finish(&mut w)
+                .map_err(anyhow::Error::from)
+                .and_then(|summary| {
+                    w.flush()?;
+                    w.finish()?;
+                    Ok(summary)
+                })
+        }
+        _ => Ok(None),
+    };
+    let summary = ranks.agree(finished)?;
+    ranks.barrier();
+    if root {
+        let seconds = start.elapsed().as_secs_f64();
+        let range = &plan.range;
+        eprintln!(
+            "animate: {} frames ({}..{} of {}) in {seconds:.2} s ({:.2} frames/s) → {}{}",
+            range.len(),
+            range.start,
+            range.end,
+            plan.total,
+            range.len() as f64 / seconds.max(1e-9),
+            plan.out_path.display(),
+            animate::peak_memory_kib()
+                .map(|k| format!("; peak memory {:.1} MiB (rank 0)", k as f64 / 1024.0))
+                .unwrap_or_default()
+        );
+        eprintln!(
+            "animate --mpi: {} ranks, frame f on rank (f − {}) mod {}; rank 0 received {received} bytes",
+            ranks.size, range.start, ranks.size
+        );
+        if let Some(s) = summary {
+            eprintln!("{}", animate::tek_summary(s).line());
+        }
+    }
+    Ok(())
+}
