@@ -4,11 +4,11 @@
 use clap::{Parser, Subcommand};
 
 mod cmd;
+mod flags;
+mod job;
 mod live;
 mod mpi;
 mod output;
-mod pressure_input;
-mod serial_args;
 
 /// Wind-tunnel data to pictures: pressure-tap grids and particle-volume renders, written as PNG
 /// or as Tektronix 4115 command streams (.tek), which `view` and `transcript` read back.

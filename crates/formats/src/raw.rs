@@ -47,15 +47,8 @@ impl SampleType {
     }
 }
 
-/// Byte order of multi-byte samples.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum Endian {
-    /// Least significant byte first.
-    #[default]
-    Little,
-    /// Most significant byte first.
-    Big,
-}
+/// Byte order of multi-byte samples (the one enum of every reader, [`crate::samples::Endian`]).
+pub use crate::samples::Endian;
 
 /// How to read a raw file.
 #[derive(Debug, Clone, Copy, PartialEq, Default)]

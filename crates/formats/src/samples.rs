@@ -30,9 +30,9 @@ pub enum ScalarType {
     F64,
 }
 
-/// Byte order of multi-byte samples.
+/// Byte order of multi-byte samples (raw files, VTK, PLOT3D).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
-pub enum ByteOrder {
+pub enum Endian {
     /// Least significant byte first (VTK XML `LittleEndian`).
     #[default]
     Little,
@@ -89,7 +89,7 @@ impl ScalarType {
 
     /// Decode one sample from the first [`Self::size`] bytes of `bytes` (shorter input decodes
     /// as if padded with zeros, so it never panics; callers pass whole samples).
-    pub fn decode(self, bytes: &[u8], order: ByteOrder) -> f64 {
+    pub fn decode(self, bytes: &[u8], order: Endian) -> f64 {
         let mut a = [0u8; 8];
         let n = self.size().min(bytes.len());
         a[..n].copy_from_slice(&bytes[..n]);
@@ -98,8 +98,8 @@ impl ScalarType {
                 let mut b = [0u8; $n];
                 b.copy_from_slice(&a[..$n]);
                 (match order {
-                    ByteOrder::Little => <$t>::from_le_bytes(b),
-                    ByteOrder::Big => <$t>::from_be_bytes(b),
+                    Endian::Little => <$t>::from_le_bytes(b),
+                    Endian::Big => <$t>::from_be_bytes(b),
                 }) as f64
             }};
         }
@@ -118,7 +118,7 @@ impl ScalarType {
     }
 
     /// Decode every whole sample of `bytes` (a trailing partial sample is ignored).
-    pub fn decode_all(self, bytes: &[u8], order: ByteOrder) -> Vec<f64> {
+    pub fn decode_all(self, bytes: &[u8], order: Endian) -> Vec<f64> {
         bytes
             .chunks_exact(self.size())
             .map(|c| self.decode(c, order))
@@ -145,16 +145,16 @@ mod tests {
     #[test]
     fn both_byte_orders_and_every_type() {
         let b = [0x01, 0x02, 0x03, 0x04, 0x05, 0x06, 0x07, 0x08];
-        assert_eq!(ScalarType::U16.decode(&b, ByteOrder::Little), 0x0201 as f64);
-        assert_eq!(ScalarType::U16.decode(&b, ByteOrder::Big), 0x0102 as f64);
-        assert_eq!(ScalarType::I8.decode(&[0xff], ByteOrder::Big), -1.0);
+        assert_eq!(ScalarType::U16.decode(&b, Endian::Little), 0x0201 as f64);
+        assert_eq!(ScalarType::U16.decode(&b, Endian::Big), 0x0102 as f64);
+        assert_eq!(ScalarType::I8.decode(&[0xff], Endian::Big), -1.0);
         let f = 1.5f32.to_be_bytes();
-        assert_eq!(ScalarType::F32.decode(&f, ByteOrder::Big), 1.5);
+        assert_eq!(ScalarType::F32.decode(&f, Endian::Big), 1.5);
         let d = (-2.25f64).to_le_bytes();
-        assert_eq!(ScalarType::F64.decode(&d, ByteOrder::Little), -2.25);
-        assert_eq!(ScalarType::I32.decode_all(&b, ByteOrder::Big).len(), 2);
+        assert_eq!(ScalarType::F64.decode(&d, Endian::Little), -2.25);
+        assert_eq!(ScalarType::I32.decode_all(&b, Endian::Big).len(), 2);
         // A short slice never panics.
-        assert_eq!(ScalarType::U64.decode(&[1], ByteOrder::Little), 1.0);
+        assert_eq!(ScalarType::U64.decode(&[1], Endian::Little), 1.0);
     }
 
     #[test]

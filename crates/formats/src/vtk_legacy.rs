@@ -14,7 +14,7 @@
 //! whose length only the preceding header knows); every error names the line.
 
 use crate::error::FormatError;
-use crate::samples::{ByteOrder, ScalarType, narrow_density};
+use crate::samples::{Endian, ScalarType, narrow_density};
 use crate::source::{Dims, Volume};
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
@@ -272,7 +272,7 @@ fn read_values(
         VtkType::Bit => (0..count)
             .map(|n| ((data[n / 8] >> (7 - n % 8)) & 1) as f64)
             .collect(),
-        VtkType::Number(s) => s.decode_all(data, ByteOrder::Big),
+        VtkType::Number(s) => s.decode_all(data, Endian::Big),
     })
 }
 

@@ -13,7 +13,8 @@
 //!
 //! Inputs and outputs: [`Samples`] (scattered points, from CSV/whitespace text via [`csv`] or
 //! Tecplot ASCII POINT zones via [`tecplot`]) and [`Grid`] (CSV `x,y,z`, x fastest; see
-//! [`csv::write_grid_csv`] and [`csv::read_grid_csv`]). [`franke`] has Franke's (1979) test
+//! [`csv::write_grid_csv`] and [`csv::read_grid_csv`]); [`pressure_input`] decides whether a
+//! map's input is taps or a grid and makes the fine grid from either. [`franke`] has Franke's (1979) test
 //! functions used by the accuracy tests, benches and `tools/`.
 //!
 //! ```
@@ -49,6 +50,7 @@ pub mod franke;
 pub mod grid;
 mod neighbours;
 pub mod planform;
+pub mod pressure_input;
 pub mod quadratic_spline;
 pub mod samples;
 pub mod scattered;
@@ -59,6 +61,7 @@ pub use bilinear::{BilinearCoefficients, sample, sample_lattice};
 pub use coons::refine;
 pub use error::{Error, Result};
 pub use grid::{Grid, linspace};
+pub use pressure_input::{InputKind, PressureInput, PressureOptions, TapGridding};
 pub use quadratic_spline::QuadraticSpline;
 pub use samples::{ColumnSpec, DuplicatePolicy, RowFilter, Sample, Samples};
 pub use scattered::{is_tecplot, read_scattered};

@@ -12,8 +12,8 @@ use contour::{ContourOptions, LevelChoice};
 use scene::palette::Palette;
 use scene::svg::{SvgRasters, write_svg};
 
+use crate::flags::taps::PressureInputArgs;
 use crate::output::{Destination, StreamSummary, check_output, encode_png, extension, write_with};
-use crate::pressure_input::PressureInputArgs;
 
 /// Default refinement factor of taps for contour maps (issue 9 §6).
 pub const CONTOUR_DEFAULT_FACTOR: usize = 8;
@@ -29,7 +29,7 @@ pub struct ContourArgs {
     pub output: Option<PathBuf>,
     /// Send the .tek stream to a serial port instead of -o (send while rendering).
     #[command(flatten)]
-    pub serial: crate::serial_args::SerialArgs,
+    pub serial: crate::flags::serial::SerialArgs,
     /// Number of colour levels (1..=253).
     #[arg(long, default_value_t = 16)]
     pub levels: usize,
@@ -84,21 +84,6 @@ pub enum RowEncoding {
     Raster,
     /// RUNLENGTH WRITE only (maximal runs, one command per row).
     Runlength,
-}
-
-/// Parses `WxH` with both at least 1.
-fn parse_size(text: &str) -> anyhow::Result<(u32, u32)> {
-    let (w, h) = text
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--size {text:?}: expected WxH, e.g. 450x450"))?;
-    let p = |v: &str| -> anyhow::Result<u32> {
-        v.trim()
-            .parse::<u32>()
-            .ok()
-            .filter(|&n| n >= 1)
-            .with_context(|| format!("--size {text:?}: {v:?} is not a positive whole number"))
-    };
-    Ok((p(w)?, p(h)?))
 }
 
 /// Parses `--levels-at v0,v1,...`.
@@ -173,13 +158,15 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
         None => LevelChoice::Count(args.levels),
     };
     let size = match &args.size {
-        Some(s) => parse_size(s)?,
+        Some(s) => crate::flags::size::parse_size(s, "450x450")?,
         None if args.map_only => contour::map::DEFAULT_MAP_ONLY_SIZE,
         None => contour::map::DEFAULT_MAP_SIZE,
     };
-    let loaded = args.input.load(CONTOUR_DEFAULT_FACTOR)?;
+    let pressure = args.input.options()?;
+    let loaded =
+        interp::pressure_input::load(&args.input.input, &pressure, CONTOUR_DEFAULT_FACTOR)?;
     let planform = if args.planform {
-        let taps = args.input.planform_taps()?;
+        let taps = interp::pressure_input::planform_taps(&args.input.input, &pressure)?;
         Some(interp::planform::Planform::fit(&taps).with_context(|| {
             format!(
                 "--planform: fitting the planform of {}",
@@ -199,8 +186,8 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
     };
     let (x_label, y_label) = if planform.is_some() {
         (
-            crate::pressure_input::PLANFORM_COLUMNS[0].to_string(),
-            crate::pressure_input::PLANFORM_COLUMNS[1].to_string(),
+            interp::pressure_input::PLANFORM_COLUMNS[0].to_string(),
+            interp::pressure_input::PLANFORM_COLUMNS[1].to_string(),
         )
     } else {
         (
@@ -278,8 +265,8 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
         loaded.coarse.nx(),
         loaded.coarse.ny(),
         match loaded.kind {
-            crate::pressure_input::InputKind::Grid => "input grid",
-            crate::pressure_input::InputKind::Taps => "Akima grid of the taps",
+            interp::InputKind::Grid => "input grid",
+            interp::InputKind::Taps => "Akima grid of the taps",
         },
         loaded.fine.nx(),
         loaded.fine.ny(),

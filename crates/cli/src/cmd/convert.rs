@@ -15,12 +15,11 @@ use formats::detect::Format;
 use formats::lattice::{LatticeValues, NodeValues, to_lattice};
 use formats::open::OpenOptions;
 use formats::vti_writer::{self, ImageArray};
-use formats::{Dims, raw::Endian};
 use interp::ColumnSpec;
 
-use crate::cmd::plot3d_input::{self, Plot3dArgs, print_notice};
-use crate::cmd::volume::{EndianArg, SampleArg};
-use crate::output::{self, Destination};
+use crate::flags::plot3d::Plot3dArgs;
+use crate::flags::raw::RawInputArgs;
+use crate::output::{self, Destination, print_notice};
 
 /// Arguments of `tunnelvis convert`.
 #[derive(clap::Args, Debug)]
@@ -36,15 +35,9 @@ pub struct ConvertArgs {
     /// or the value column of a grid CSV (default z).
     #[arg(long)]
     pub array: Option<String>,
-    /// Raw input dimensions NX,NY,NZ.
-    #[arg(long, value_name = "NX,NY,NZ", value_parser = plot3d_input::parse_triple)]
-    pub dims: Option<[usize; 3]>,
-    /// Raw input sample type.
-    #[arg(long = "type", value_enum, default_value = "f32")]
-    pub sample: SampleArg,
-    /// Raw input byte order.
-    #[arg(long, value_enum, default_value = "little")]
-    pub endian: EndianArg,
+    /// Raw samples: dimensions, type and byte order.
+    #[command(flatten)]
+    pub raw: RawInputArgs,
     /// PLOT3D and resampling flags.
     #[command(flatten)]
     pub plot3d: Plot3dArgs,
@@ -54,22 +47,16 @@ pub struct ConvertArgs {
 pub const CONVERT_OUTPUTS: [&str; 3] = ["vti", "vtk", "raw"];
 
 /// The formats crate's open options for these flags.
-fn open_options(args: &ConvertArgs) -> anyhow::Result<OpenOptions> {
-    Ok(OpenOptions {
-        dims: args
-            .dims
-            .map(|[nx, ny, nz]| Dims::new(nx, ny, nz))
-            .transpose()?,
-        sample: crate::cmd::volume::sample_type(args.sample),
-        endian: match args.endian {
-            EndianArg::Little => Endian::Little,
-            EndianArg::Big => Endian::Big,
-        },
+fn open_options(args: &ConvertArgs) -> OpenOptions {
+    OpenOptions {
+        dims: args.raw.dims,
+        sample: args.raw.sample.sample_type(),
+        endian: args.raw.endian.endian(),
         array: args.array.clone(),
         plot3d: args.plot3d.options(),
         resample: args.plot3d.resample_options(),
         ..OpenOptions::default()
-    })
+    }
 }
 
 /// Load any supported input as one named array on a regular lattice: a grid CSV (`x,y,z` as
@@ -77,7 +64,7 @@ fn open_options(args: &ConvertArgs) -> anyhow::Result<OpenOptions> {
 /// `formats::open::open_lattice`.
 pub fn load_lattice(args: &ConvertArgs) -> anyhow::Result<LatticeValues> {
     let input = &args.input;
-    let options = open_options(args)?;
+    let options = open_options(args);
     if !options.plot3d.paired() && matches!(output::extension(input).as_str(), "csv" | "txt") {
         let spec = ColumnSpec {
             z: args.array.clone().unwrap_or_else(|| "z".into()),

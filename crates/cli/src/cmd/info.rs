@@ -7,14 +7,12 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
-use formats::Dims;
 use formats::describe::Info;
 use formats::open::OpenOptions;
-use formats::raw::Endian;
 
-use crate::cmd::plot3d_input::{Plot3dArgs, print_notice};
-use crate::cmd::volume::{EndianArg, SampleArg, sample_type};
-use crate::output::{self, StreamSummary};
+use crate::flags::plot3d::Plot3dArgs;
+use crate::flags::raw::RawInputArgs;
+use crate::output::{self, StreamSummary, print_notice};
 
 /// Arguments of `tunnelvis info`.
 #[derive(clap::Args, Debug)]
@@ -25,15 +23,9 @@ pub struct InfoArgs {
     /// One JSON object instead of `key: value` lines.
     #[arg(long)]
     pub json: bool,
-    /// Raw dimensions NX,NY,NZ.
-    #[arg(long, value_name = "NX,NY,NZ", value_parser = crate::cmd::plot3d_input::parse_triple)]
-    pub dims: Option<[usize; 3]>,
-    /// Raw sample type.
-    #[arg(long = "type", value_enum, default_value = "f32")]
-    pub sample: SampleArg,
-    /// Raw byte order.
-    #[arg(long, value_enum, default_value = "little")]
-    pub endian: EndianArg,
+    /// Raw samples: dimensions, type and byte order.
+    #[command(flatten)]
+    pub raw: RawInputArgs,
     /// PLOT3D flags (--q, --function, --block, layout overrides, --gamma).
     #[command(flatten)]
     pub plot3d: Plot3dArgs,
@@ -118,15 +110,9 @@ pub fn gather(args: &InfoArgs) -> anyhow::Result<Info> {
         "csv" | "txt" | "dat" | "tec" | "plt" | "tsv" => table_lines(&mut info, path)?,
         _ => {
             let options = OpenOptions {
-                dims: args
-                    .dims
-                    .map(|[nx, ny, nz]| Dims::new(nx, ny, nz))
-                    .transpose()?,
-                sample: sample_type(args.sample),
-                endian: match args.endian {
-                    EndianArg::Little => Endian::Little,
-                    EndianArg::Big => Endian::Big,
-                },
+                dims: args.raw.dims,
+                sample: args.raw.sample.sample_type(),
+                endian: args.raw.endian.endian(),
                 plot3d: args.plot3d.options(),
                 ..OpenOptions::default()
             };

@@ -19,8 +19,9 @@ use anyhow::{Context, bail};
 use mesh::draw::{Coloring, DrawOptions, LineKind, draw_mesh};
 use mesh::{Surface, View, visible_pieces};
 
+use crate::flags::taps::PressureInputArgs;
+use crate::flags::tek::ColorCoordinatesArg;
 use crate::output::{Destination, StreamSummary, check_output, extension, write_png, write_with};
-use crate::pressure_input::PressureInputArgs;
 
 /// Output types by extension.
 const OUTPUT_TYPES: [&str; 4] = ["tek", "png", "svg", "csv"];
@@ -41,7 +42,7 @@ pub struct MeshArgs {
     pub output: Option<PathBuf>,
     /// Send the .tek stream to a serial port instead of -o (send while rendering).
     #[command(flatten)]
-    pub serial: crate::serial_args::SerialArgs,
+    pub serial: crate::flags::serial::SerialArgs,
     /// Azimuth θ in degrees (e = (cosφ·cosθ, cosφ·sinθ, sinφ) points toward the viewer).
     #[arg(long, default_value_t = 30.0, allow_negative_numbers = true)]
     pub azimuth: f64,
@@ -100,43 +101,6 @@ pub enum ColorByArg {
     Z,
 }
 
-/// `--color-coordinates`.
-#[derive(clap::ValueEnum, Clone, Copy, Debug, PartialEq, Eq)]
-pub enum ColorCoordinatesArg {
-    /// RGB percent 0–100 (SET COLOR MODE code 1).
-    Percent,
-    /// Machine RGB 0–255 (code 4).
-    Machine,
-}
-
-/// Parses `WxH` with both at least 1.
-fn parse_size(text: &str) -> anyhow::Result<(u32, u32)> {
-    let (w, h) = text
-        .split_once(['x', 'X'])
-        .with_context(|| format!("--size {text:?}: expected WxH, e.g. 1280x1024"))?;
-    let parse = |s: &str, what| -> anyhow::Result<u32> {
-        let v: u32 = s
-            .trim()
-            .parse()
-            .with_context(|| format!("--size {text:?}: {what} {s:?} is not a whole number"))?;
-        if v == 0 || v > 16384 {
-            bail!("--size {text:?}: {what} must be 1..=16384");
-        }
-        Ok(v)
-    };
-    Ok((parse(w, "width")?, parse(h, "height")?))
-}
-
-/// The scene-encoder options for the colour coordinates chosen.
-fn encode_options(coords: ColorCoordinatesArg) -> tek4115::SceneEncodeOptions {
-    let mut o = tek4115::SceneEncodeOptions::default();
-    o.encoder.color_coordinates = match coords {
-        ColorCoordinatesArg::Machine => tek4115::encoder::ColorCoordinates::MachineRgb,
-        ColorCoordinatesArg::Percent => tek4115::encoder::ColorCoordinates::RgbPercent,
-    };
-    o
-}
-
 /// Run `tunnelvis mesh`.
 pub fn run(args: MeshArgs) -> anyhow::Result<()> {
     // `.tek` to a file, standard output or a port; other outputs by extension: checked first.
@@ -153,7 +117,7 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
     if ext == "csv" && args.axes {
         bail!("--axes draws on a picture (.tek, .png, .svg); a .csv holds only the visible pieces");
     }
-    let (width, height) = parse_size(&args.size)?;
+    let (width, height) = crate::flags::size::parse_size(&args.size, "1280x1024")?;
     let palette = scene::palette::Palette::by_name(&args.palette).with_context(|| {
         format!(
             "--palette {:?}: unknown; use one of {}",
@@ -161,7 +125,8 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
             scene::palette::Palette::names()
         )
     })?;
-    let input = args.input.load(TAPS_DEFAULT_FACTOR)?;
+    let pressure = args.input.options()?;
+    let input = interp::pressure_input::load(&args.input.input, &pressure, TAPS_DEFAULT_FACTOR)?;
     let mut grid = input.fine;
     if args.negate {
         let (gx, gy, gz) = grid.into_parts();
@@ -169,7 +134,7 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
     }
     let planform = if args.planform {
         Some(interp::planform::Planform::fit(
-            &args.input.planform_taps()?,
+            &interp::pressure_input::planform_taps(&args.input.input, &pressure)?,
         )?)
     } else {
         None
@@ -222,8 +187,8 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
     let axes = args.axes.then(|| {
         let (x, y) = if planform.is_some() {
             (
-                crate::pressure_input::PLANFORM_COLUMNS[0].to_string(),
-                crate::pressure_input::PLANFORM_COLUMNS[1].to_string(),
+                interp::pressure_input::PLANFORM_COLUMNS[0].to_string(),
+                interp::pressure_input::PLANFORM_COLUMNS[1].to_string(),
             )
         } else {
             (
@@ -276,7 +241,7 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
             write_png(&scene.render_rgb(), path)
         }
         _ => {
-            let enc = encode_options(args.color_coordinates);
+            let enc = args.color_coordinates.encode_options();
             // the same mesh with the other line mechanism, for the comparison of §2.4: drawn
             // and counted on a second thread while the stream is written (it only yields two
             // numbers, so the output does not depend on the timing)

@@ -14,8 +14,8 @@ use std::time::Duration;
 use anyhow::{Context, bail};
 use tek4115::resume::{resume_point, whole_commands_before};
 
+use crate::flags::serial::{SerialArgs, shell_word};
 use crate::output::{LineFailure, progress_bar, sent_line};
-use crate::serial_args::{SerialArgs, shell_word};
 
 /// Arguments of `tunnelvis send`.
 #[derive(clap::Args, Debug)]

@@ -27,8 +27,8 @@ use sha2::{Digest, Sha256};
 use tek4115::emulator::{Emulator, EmulatorOptions};
 use wire::{DrainClock, Flow, FlowSignal, InputBuffer, Line};
 
+use crate::flags::serial::LineArgs;
 use crate::live::{LiveScreen, LiveServer};
-use crate::serial_args::LineArgs;
 
 /// Arguments of `tunnelvis term`.
 #[derive(clap::Args, Debug)]

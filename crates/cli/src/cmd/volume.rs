@@ -12,19 +12,17 @@
 
 use std::path::PathBuf;
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::ValueEnum;
-use formats::Dims;
-use formats::open::{BoxedSource, MaskSource, OpenOptions};
-use formats::raw::{Endian, SampleType};
-use formats::source::PlaneSource;
+use formats::open::{MaskSource, OpenOptions};
 use formats::synthetic::{Body, PlumeParams};
-use indicatif::{ProgressBar, ProgressStyle};
-use volume::display::{self, BitDepth, DisplayImage, Placement};
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
-use volume::render::{Axis, RenderOptions, Rendering, ViewAxis, render_source};
+use volume::render::{Axis, ViewAxis};
 
-use crate::output::{self, Destination, StreamSummary};
+use crate::flags::raw::{RawInputArgs, SampleArg};
+use crate::flags::tek::{ColorCoordinatesArg, PlacementArg, RunlengthArg};
+use crate::job::volume::{MAX_ZOOM, PictureStyle, RotatedView, VolumeJob};
+use crate::output::{self, Destination};
 
 /// Arguments of `tunnelvis volume`.
 #[derive(clap::Args, Debug, Clone)]
@@ -38,17 +36,10 @@ pub struct VolumeArgs {
     pub output: Option<PathBuf>,
     /// Send the .tek stream to a serial port instead of -o (send while rendering).
     #[command(flatten)]
-    pub serial: crate::serial_args::SerialArgs,
-    /// Raw dimensions NX,NY,NZ (i fastest, then j, then k), each 1 … 2³² − 2; the file must hold
-    /// exactly NX·NY·NZ samples.
-    #[arg(long, value_name = "NX,NY,NZ", value_parser = parse_dims)]
-    pub dims: Option<Dims>,
-    /// Raw sample type.
-    #[arg(long = "type", value_enum, default_value = "f32")]
-    pub sample: SampleArg,
-    /// Raw byte order.
-    #[arg(long, value_enum, default_value = "little")]
-    pub endian: EndianArg,
+    pub serial: crate::flags::serial::SerialArgs,
+    /// Raw samples: dimensions, type and byte order.
+    #[command(flatten)]
+    pub raw: RawInputArgs,
     /// A raw sample value that marks an obstacle voxel (besides +∞ in f32 data), e.g. 255 for
     /// u8 data. Raw input only; NaN is rejected (it equals no sample).
     #[arg(long, allow_negative_numbers = true, value_parser = parse_not_nan)]
@@ -100,29 +91,32 @@ pub struct VolumeArgs {
     /// Source intensity in grey levels (report: white, 255).
     #[arg(long, default_value_t = 255.0)]
     pub intensity: f64,
-    /// A5 option: fractional plane counts N = D/a (default: the report's floor).
+    /// Fractional plane counts N = D/a in Eq. 3.1, so a cube with D < a still reflects
+    /// (default: the report's whole planes, N = ⌊D/a⌋).
     #[arg(long)]
     pub fractional_planes: bool,
-    /// A3 option: dim reflected light on its way back through the cubes in front.
+    /// Dim the light each cube reflects on its way back through the cubes in front of it
+    /// (default: the report's plain sum of the reflections).
     #[arg(long)]
     pub return_attenuation: bool,
-    /// A8: facets from the 2×2 averaged T (report) or from S.
+    /// Heights the obstacle facets are cut from: `t`, the 2×2 averages of the surface depths
+    /// (the report's smoothing), or `s`, the depths themselves.
     #[arg(long, value_enum, default_value = "t")]
     pub facets: FacetArg,
-    /// σ of the Torrance–Sparrow facet Gaussian, radians (A11).
+    /// σ of the Torrance–Sparrow facet-slope Gaussian, in radians (the report gives no value).
     #[arg(long, default_value_t = volume::model::DEFAULT_SIGMA)]
     pub sigma: f64,
-    /// w₁ (A11).
+    /// w₁, the weight of the Torrance–Sparrow term: G(β) = w₁·w₂·exp(−β²/2σ²)/(σ√(2π)).
     #[arg(long, default_value_t = 1.0)]
     pub w1: f64,
-    /// w₂ (A11; default σ√(2π), so the peak gain is w₁).
+    /// w₂ of the Torrance–Sparrow term (default σ√(2π), so that the peak gain is w₁).
     #[arg(long)]
     pub w2: Option<f64>,
-    /// β_c in degrees: facets at or beyond it reflect nothing (A10).
+    /// β_c in degrees: facets turned this far or further from the light reflect nothing.
     #[arg(long, default_value_t = 90.0)]
     pub cutoff_degrees: f64,
-    /// A12: the obstacle reflects the light transmitted by the particles in front (report) or
-    /// the source light.
+    /// Light the obstacle surface reflects: `transmitted`, what the particles in front let
+    /// through (the report's reading), or `source`, the source intensity itself.
     #[arg(long, value_enum, default_value = "transmitted")]
     pub obstacle_light: LightArg,
     /// Axis the light and eye look along: z (report), x, y, or -z, -x, -y from the far side.
@@ -162,36 +156,16 @@ pub struct VolumeArgs {
     pub placement: PlacementArg,
     /// PLOT3D input (a grid with --q or --function) and resampling flags.
     #[command(flatten)]
-    pub plot3d: crate::cmd::plot3d_input::Plot3dArgs,
+    pub plot3d: crate::flags::plot3d::Plot3dArgs,
     /// Rotated views and a separate light (report Ch. 5.2).
     #[command(flatten)]
-    pub chapter5: super::volume_view::ViewFlags,
-    /// Run distributed under `mpirun -np N` / `srun` (issue 14, docs/mpi.md): `volume` splits
+    pub chapter5: crate::flags::view::ViewFlags,
+    /// Run distributed under `mpirun -np N` / `srun` (docs/mpi.md): `volume` splits
     /// the volume into k-slabs of 64-plane bricks over the ranks and composes them (sort-last);
     /// `animate` renders frame f on rank f mod N. Needs a build with
     /// `cargo build --release -p tunnelvis --features mpi`.
     #[arg(long)]
     pub mpi: bool,
-}
-
-/// Raw sample type.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum SampleArg {
-    /// 32-bit float.
-    F32,
-    /// Unsigned byte.
-    U8,
-    /// Unsigned 16-bit.
-    U16,
-}
-
-/// Byte order.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum EndianArg {
-    /// Little-endian.
-    Little,
-    /// Big-endian.
-    Big,
 }
 
 /// Synthetic body.
@@ -230,47 +204,6 @@ pub enum OrientationArg {
     Rows,
     /// i right, j up.
     Xy,
-}
-
-/// Raster encoding of the .tek stream.
-#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
-pub enum RunlengthArg {
-    /// 50 display units per RUNLENGTH WRITE.
-    Report,
-    /// One RUNLENGTH WRITE per row, maximal runs.
-    Rows,
-    /// Fewer bytes of RASTER WRITE / RUNLENGTH WRITE per row.
-    Auto,
-}
-
-/// Colour coordinates.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum ColorCoordinatesArg {
-    /// Machine RGB 0–255.
-    Machine,
-    /// RGB percent.
-    Percent,
-}
-
-/// Raster placement.
-#[derive(Debug, Clone, Copy, ValueEnum)]
-pub enum PlacementArg {
-    /// Centred on the screen.
-    Centre,
-    /// Lower-left corner.
-    LowerLeft,
-}
-
-fn parse_dims(s: &str) -> Result<Dims, String> {
-    let v: Vec<usize> = s
-        .split([',', 'x', '×'])
-        .map(|t| t.trim().parse::<usize>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("{s:?}: expected NX,NY,NZ (positive integers)"))?;
-    if v.len() != 3 {
-        return Err(format!("{s:?}: expected three numbers NX,NY,NZ"));
-    }
-    Dims::new(v[0], v[1], v[2]).map_err(|e| e.to_string())
 }
 
 fn parse_zoom(s: &str) -> Result<usize, String> {
@@ -319,15 +252,6 @@ fn parse_axis(s: &str) -> Result<ViewAxis, String> {
     Ok(ViewAxis { axis, reversed })
 }
 
-/// The raw sample type of a `--type` choice.
-pub fn sample_type(s: SampleArg) -> SampleType {
-    match s {
-        SampleArg::F32 => SampleType::F32,
-        SampleArg::U8 => SampleType::U8,
-        SampleArg::U16 => SampleType::U16,
-    }
-}
-
 impl VolumeArgs {
     /// The model parameters these flags select.
     pub fn readings(&self) -> ReportReadings {
@@ -364,23 +288,20 @@ impl VolumeArgs {
     }
 }
 
-/// The library's open options for these flags.
+/// The formats crate's open options for these flags.
 pub(crate) fn open_options(args: &VolumeArgs) -> OpenOptions {
     OpenOptions {
         format: None,
-        dims: args.dims,
-        sample: sample_type(args.sample),
-        endian: match args.endian {
-            EndianArg::Little => Endian::Little,
-            EndianArg::Big => Endian::Big,
-        },
+        dims: args.raw.dims,
+        sample: args.raw.sample.sample_type(),
+        endian: args.raw.endian.endian(),
         array: args.array.clone(),
         sentinel: args.sentinel,
         clamp_negative: args.clamp_negative,
         mask: match (&args.obstacle, &args.obstacle_array) {
             (Some(path), _) => Some(MaskSource::RawFile {
                 path: path.clone(),
-                sample: sample_type(args.obstacle_type),
+                sample: args.obstacle_type.sample_type(),
             }),
             (None, Some(name)) => Some(MaskSource::Array(name.clone())),
             (None, None) => None,
@@ -395,7 +316,7 @@ pub(crate) fn open_options(args: &VolumeArgs) -> OpenOptions {
 
 /// The synthetic plume that `--synthetic`, `--size`, `--seed` and `--advance` describe, after
 /// the checks of the flags that go with it; `None` without `--synthetic`.
-pub(crate) fn synthetic_params(args: &VolumeArgs) -> anyhow::Result<Option<PlumeParams>> {
+fn synthetic_params(args: &VolumeArgs) -> anyhow::Result<Option<PlumeParams>> {
     if args.obstacle.is_some() && args.obstacle_array.is_some() {
         bail!("give either --obstacle FILE or --obstacle-array NAME, not both");
     }
@@ -421,100 +342,57 @@ pub(crate) fn synthetic_params(args: &VolumeArgs) -> anyhow::Result<Option<Plume
     }))
 }
 
-/// A generated plume volume composed with the adapters the flags ask for (as a file would be).
-pub(crate) fn open_synthetic(
-    args: &VolumeArgs,
-    plume: formats::Volume,
-) -> anyhow::Result<BoxedSource> {
-    let base: BoxedSource = Box::new(plume);
-    Ok(formats::open::compose(base, &open_options(args))?)
-}
-
-/// Build the plane source the flags describe: `formats::open` for a file (every format it
-/// detects, PLOT3D and curvilinear VTK resampled as the flags say), the plume composed with the
-/// same adapters for `--synthetic`.
-pub(crate) fn open_source(args: &VolumeArgs) -> anyhow::Result<BoxedSource> {
-    if let Some(params) = synthetic_params(args)? {
-        return open_synthetic(args, formats::synthetic::plume(&params));
+impl VolumeArgs {
+    /// The job these flags describe: the readings validated, the synthetic plume's flags and
+    /// the rotated view's checked (every check of the flags alone, before any file is read).
+    pub fn job(&self) -> anyhow::Result<VolumeJob> {
+        let readings = self.readings();
+        readings.validate()?;
+        let synthetic = synthetic_params(self)?;
+        let rotated = if self.chapter5.active() {
+            Some(RotatedView {
+                options: self.chapter5.options(readings, || Ok(glam::DVec3::ONE))?,
+                spacing_from_file: self.chapter5.spacing.as_deref() == Some("file"),
+            })
+        } else {
+            None
+        };
+        Ok(VolumeJob {
+            input: self.input.clone(),
+            synthetic,
+            open: open_options(self),
+            readings,
+            view_axis: self.view_axis,
+            rotated,
+            style: PictureStyle {
+                zoom: self.zoom,
+                bits: self.bits,
+                screen: self.screen,
+                runlength: self.runlength,
+                color_coordinates: self.color_coordinates,
+                placement: self.placement.placement(),
+            },
+        })
     }
-    let input = args
-        .input
-        .as_ref()
-        .context("no input: give a volume file or --synthetic sphere|cylinder|none")?;
-    Ok(formats::open_with(
-        input,
-        &open_options(args),
-        &mut crate::cmd::plot3d_input::print_notice,
-    )?)
-}
 
-/// Render with a progress bar (drawn only when stderr is a terminal).
-pub fn render_with_progress(
-    source: &mut dyn PlaneSource,
-    options: &RenderOptions,
-) -> anyhow::Result<Rendering> {
-    let total = source.dims().nz as u64;
-    let bar = ProgressBar::new(total);
-    bar.set_style(
-        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} planes ({eta})")
-            .unwrap_or_else(|_| ProgressStyle::default_bar()),
-    );
-    bar.set_message("rendering");
-    let result = render_source(source, options, &mut |done, _| {
-        bar.set_position(done as u64)
-    });
-    bar.finish_and_clear();
-    Ok(result?)
-}
-
-/// The encoder options for a raster encoding choice.
-pub fn scene_options(
-    runlength: RunlengthArg,
-    coords: ColorCoordinatesArg,
-) -> tek4115::SceneEncodeOptions {
-    let mut o = tek4115::SceneEncodeOptions {
-        raster: match runlength {
-            RunlengthArg::Report => tek4115::encoder::RasterEncoding::Runlength {
-                max_runs_per_command: Some(REPORT_UNITS_PER_COMMAND),
-            },
-            RunlengthArg::Rows => tek4115::encoder::RasterEncoding::Runlength {
-                max_runs_per_command: None,
-            },
-            RunlengthArg::Auto => tek4115::encoder::RasterEncoding::Auto,
-        },
-        ..Default::default()
-    };
-    o.encoder.color_coordinates = match coords {
-        ColorCoordinatesArg::Machine => tek4115::encoder::ColorCoordinates::MachineRgb,
-        ColorCoordinatesArg::Percent => tek4115::encoder::ColorCoordinates::RgbPercent,
-    };
-    o
-}
-
-/// Report Ch. 3.2: "RUNLENGTH WRITE is used to paint 50 display units at a time".
-pub const REPORT_UNITS_PER_COMMAND: usize = 50;
-
-/// Largest `--zoom`: a display unit of more pixels than the screen's height cannot be shown
-/// (`.tek`, `--screen`), and the viewport PNG is bounded by [`display::MAX_VIEWPORT_EDGE`].
-pub const MAX_ZOOM: usize = 1024;
-
-/// Check the output path (or `--port`), its extension and the flag combination before any long
-/// work; returns the output type (`png` or `tek`) and where it goes.
-pub(crate) fn check_output_and_flags(args: &VolumeArgs) -> anyhow::Result<(String, Destination)> {
-    let (ext, destination) = match args.output.as_deref() {
-        Some(p) if p.as_os_str() != "-" && output::extension(p) != "tek" => (
-            output::check_output(p, &["png", "tek"], Some("tek"))?,
-            Destination::from_arg(p),
-        ),
-        // `.tek` to a file, standard output or a port
-        path => ("tek".to_string(), Destination::for_tek(path, &args.serial)?),
-    };
-    check_flags(args, &ext)?;
-    Ok((ext, destination))
+    /// The output path (or `--port`), its extension and the flag combination, checked before
+    /// any long work: the output type (`png` or `tek`) and where it goes.
+    pub fn output(&self) -> anyhow::Result<(String, Destination)> {
+        let (ext, destination) = match self.output.as_deref() {
+            Some(p) if p.as_os_str() != "-" && output::extension(p) != "tek" => (
+                output::check_output(p, &["png", "tek"], Some("tek"))?,
+                Destination::from_arg(p),
+            ),
+            // `.tek` to a file, standard output or a port
+            path => ("tek".to_string(), Destination::for_tek(path, &self.serial)?),
+        };
+        check_output_type(self, &ext)?;
+        Ok((ext, destination))
+    }
 }
 
 /// The flag combinations that depend on the output type (`png` or `tek`).
-pub(crate) fn check_flags(args: &VolumeArgs, ext: &str) -> anyhow::Result<()> {
+pub(crate) fn check_output_type(args: &VolumeArgs, ext: &str) -> anyhow::Result<()> {
     if ext == "tek" && args.screen {
         bail!("--screen applies to .png output (a .tek stream always paints the whole screen)");
     }
@@ -527,204 +405,20 @@ pub(crate) fn check_flags(args: &VolumeArgs, ext: &str) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// The file's own voxel spacing for `--spacing file` (VTK legacy: the axis steps, which must be
-/// uniform; `.vti`: its Spacing), times the pack factor.
-pub(crate) fn file_spacing(args: &VolumeArgs) -> anyhow::Result<glam::DVec3> {
-    let input = args
-        .input
-        .as_ref()
-        .context("--spacing file needs an input file (VTK legacy or .vti)")?;
-    let s = formats::open::file_spacing(input, &open_options(args))?;
-    Ok(glam::DVec3::from_array(s) * args.pack.max(1) as f64)
-}
-
-/// The picture's display units (width, height on screen) for these flags, known before the
-/// render: the rotated grid of Ch. 5.2 or the axis view's frame.
-pub(crate) fn picture_size(args: &VolumeArgs, dims: Dims) -> anyhow::Result<(usize, usize)> {
-    let readings = args.readings();
-    let (rows, cols) = if args.chapter5.active() {
-        let options = args.chapter5.options(readings, || file_spacing(args))?;
-        let grid = volume::view::ViewGrid::new(dims, &options.view)?;
-        (grid.rows, grid.cols)
-    } else {
-        let (rows, cols, _) = volume::render::display_shape(dims, args.view_axis);
-        (rows, cols)
-    };
-    Ok(display::display_size(rows, cols, readings.orientation))
-}
-
-/// Fail before the render if the picture cannot be written as `ext` at this zoom.
-pub(crate) fn check_picture(args: &VolumeArgs, dims: Dims, ext: &str) -> anyhow::Result<()> {
-    let (width, height) = picture_size(args, dims)?;
-    if ext == "png" && !args.screen {
-        display::viewport_pixels(width, height, args.zoom)?;
-    } else {
-        display::check_fits_screen(width, height, args.zoom)?;
-    }
-    Ok(())
-}
-
-/// Render one volume with these flags: the screen image and the summary line. The rotated /
-/// lit renderer (Ch. 5.2) runs when any of its flags is given, else the streamed axis renderer.
-pub(crate) fn render_image(
-    args: &VolumeArgs,
-    mut source: BoxedSource,
-    progress: bool,
-) -> anyhow::Result<(DisplayImage, String)> {
-    let readings = args.readings();
-    readings.validate()?;
-    let dims = source.dims();
-    let start = std::time::Instant::now();
-    let (rendering, rate) = if args.chapter5.active() {
-        let options = args.chapter5.options(readings, || file_spacing(args))?;
-        let (rendering, stats) = super::volume_view::render(source.as_mut(), &options)?;
-        let seconds = start.elapsed().as_secs_f64().max(1e-9);
-        let rate = format!(
-            "{:.1} M samples/s over {} rays",
-            stats.samples as f64 / seconds / 1e6,
-            stats.rays
-        );
-        (rendering, rate)
-    } else {
-        let options = RenderOptions {
-            readings,
-            view: args.view_axis,
-            ..Default::default()
-        };
-        let rendering = if progress {
-            render_with_progress(source.as_mut(), &options)?
-        } else {
-            render_source(source.as_mut(), &options, &mut |_, _| {})?
-        };
-        let seconds = start.elapsed().as_secs_f64().max(1e-9);
-        let rate = format!("{:.1} Mvoxel/s", dims.len() as f64 / seconds / 1e6);
-        (rendering, rate)
-    };
-    let seconds = start.elapsed().as_secs_f64();
-    let summary = render_summary(dims, &rendering, seconds, &rate);
-    Ok((DisplayImage::from_owned_rendering(rendering), summary))
-}
-
-/// The line `volume` prints after rendering (size, obstacle units, time and rate).
-pub(crate) fn render_summary(
-    dims: Dims,
-    rendering: &Rendering,
-    seconds: f64,
-    rate: &str,
-) -> String {
-    let solid = rendering
-        .surface
-        .iter()
-        .filter(|&&s| s != volume::obstacle::NO_SURFACE)
-        .count();
-    format!(
-        "volume {}×{}×{}: {} display units, {} on an obstacle, rendered in {:.3} s ({rate})",
-        dims.nx,
-        dims.ny,
-        dims.nz,
-        rendering.rows * rendering.cols,
-        solid,
-        seconds,
-    )
-}
-
-/// Where the flags place the raster on the screen.
-pub(crate) fn placement(args: &VolumeArgs) -> Placement {
-    match args.placement {
-        PlacementArg::Centre => Placement::Centred,
-        PlacementArg::LowerLeft => Placement::LowerLeft,
-    }
-}
-
-/// Write `image` as `tunnelvis volume -o X.png` does (the viewport, or --screen).
-pub(crate) fn write_png_output(
-    args: &VolumeArgs,
-    image: &DisplayImage,
-    destination: &Destination,
-) -> anyhow::Result<()> {
-    if args.screen {
-        let scene = display::to_scene(image, args.zoom, placement(args))?;
-        let rgb = scene.render_rgb();
-        output::write_with(destination, |w| output::encode_png(&rgb, w))?;
-    } else {
-        let depth = if args.bits == 16 {
-            BitDepth::Sixteen
-        } else {
-            BitDepth::Eight
-        };
-        output::write_with(destination, |w| {
-            Ok(display::encode_png(image, args.zoom, depth, w)?)
-        })?;
-    }
-    Ok(())
-}
-
 /// Run `tunnelvis volume`.
 pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
     if args.mpi {
-        return crate::mpi::volume(args);
+        return crate::mpi::volume(
+            args.output()
+                .and_then(|(ext, destination)| Ok((ext, destination, args.job()?))),
+        );
     }
-    let (ext, destination) = check_output_and_flags(&args)?;
-    let readings = args.readings();
-    readings.validate()?;
-    let source = open_source(&args)?;
-    let dims = source.dims();
+    let (ext, destination) = args.output()?;
+    let job = args.job()?;
+    let source = job.open()?;
     // The picture's size is known before the render: fail now, not after it.
-    check_picture(&args, dims, &ext)?;
-    let (image, summary) = render_image(&args, source, true)?;
+    job.check_picture(source.dims(), &ext)?;
+    let (image, summary) = job.render(source, true)?;
     eprintln!("{summary}");
-    write_picture(&args, &ext, &destination, &image)
-}
-
-/// Write the rendered picture as `-o` asks (`png` or `tek`, with the raster statistics and the
-/// stream summary on stderr); shared with `volume --mpi`'s rank 0.
-pub(crate) fn write_picture(
-    args: &VolumeArgs,
-    ext: &str,
-    destination: &Destination,
-    image: &DisplayImage,
-) -> anyhow::Result<()> {
-    let placement = placement(args);
-    if ext == "png" {
-        return write_png_output(args, image, destination);
-    }
-    let scene = display::to_scene(image, args.zoom, placement)?;
-    for choice in [RunlengthArg::Report, RunlengthArg::Rows, RunlengthArg::Auto] {
-        let stats = tek4115::encode_scene(
-            &scene,
-            &scene_options(choice, args.color_coordinates),
-            std::io::sink(),
-        )?;
-        eprintln!(
-            "  raster {:<6} {:>9} bytes, {:>6} raster commands{}",
-            format!("{choice:?}").to_lowercase(),
-            stats.bytes,
-            stats.raster_commands,
-            if choice == args.runlength {
-                "  ← written"
-            } else {
-                ""
-            }
-        );
-    }
-    let mut written = None;
-    output::write_with(destination, |w| {
-        written = Some(tek4115::encode_scene(
-            &scene,
-            &scene_options(args.runlength, args.color_coordinates),
-            w,
-        )?);
-        Ok(())
-    })?;
-    if let Some(stats) = written {
-        eprintln!(
-            "{}",
-            StreamSummary {
-                bytes: stats.bytes,
-                commands: stats.commands,
-            }
-            .line()
-        );
-    }
-    Ok(())
+    job.write_picture(&ext, &destination, &image)
 }

@@ -1,7 +1,8 @@
 //! `animate --mpi`: the driver of a movie's frames round robin over the ranks
 //! (`volume::distributed::frames`). Each rank renders its frames in order and encodes each as
 //! the one-frame part `animate --frames f..f+1` would write
-//! ([`crate::cmd::animate::frame_part`]); numbered PNGs are written by their rank directly.
+//! ([`crate::job::movie::MovieJob::frame_part`]); numbered PNGs are written by their rank
+//! directly.
 //! For a GIF, APNG or `.tek` movie rank 0 joins the parts in order with the join the single
 //! process uses (`movie::MovieJoin`): the movie is byte for byte the single-process one.
 
@@ -10,16 +11,13 @@ use std::io::Write;
 use volume::distributed::frames::{FramePart, round_robin};
 
 use super::comm::Ranks;
-use crate::cmd::animate::{self, AnimateArgs};
+use crate::job::movie::{MovieJob, Tracer, peak_memory_kib, tek_summary};
 use crate::output::Destination;
 
-/// Run `tunnelvis animate --mpi`.
-pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
-    if args.assemble {
-        anyhow::bail!("--assemble joins part files on one machine: run it without --mpi");
-    }
+/// Run `tunnelvis animate --mpi` of the checked movie (its error agreed by the ranks).
+pub fn run(plan: anyhow::Result<MovieJob>) -> anyhow::Result<()> {
     let ranks = Ranks::init()?;
-    let plan = ranks.agree(animate::plan(&args))?;
+    let plan = ranks.agree(plan)?;
     let start = std::time::Instant::now();
     let root = ranks.rank == 0;
     // Rank 0 opens the movie before any frame is rendered (a bad -o fails at once, everywhere).
@@ -30,20 +28,14 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     };
     let mut out = ranks.agree(opened)?;
     let mut join = plan.join();
+    let mut tracer = Tracer::default();
     let received = round_robin::<anyhow::Error>(
         &ranks,
         plan.range.clone(),
         !plan.numbered_pngs(),
         &mut |n| {
-            let image = plan.render(&args, n)?;
-            let part = animate::frame_part(
-                &plan.out_path,
-                &plan.kind,
-                n,
-                args.fps,
-                &args.volume,
-                &image,
-            )?;
+            let image = plan.render(&mut tracer, n)?;
+            let part = plan.frame_part(n, &image)?;
             Ok(part.map(|(bytes, commands)| FramePart { bytes, commands }))
         },
         &mut |n, from, part| {
@@ -78,10 +70,10 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
             range.len(),
             range.start,
             range.end,
-            plan.total,
+            plan.total(),
             range.len() as f64 / seconds.max(1e-9),
             plan.out_path.display(),
-            animate::peak_memory_kib()
+            peak_memory_kib()
                 .map(|k| format!("; peak memory {:.1} MiB (rank 0)", k as f64 / 1024.0))
                 .unwrap_or_default()
         );
@@ -90,7 +82,7 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
             ranks.size, range.start, ranks.size
         );
         if let Some(s) = summary {
-            eprintln!("{}", animate::tek_summary(s).line());
+            eprintln!("{}", tek_summary(s).line());
         }
     }
     Ok(())

@@ -21,8 +21,9 @@ mod comm;
 #[cfg(feature = "mpi")]
 mod volume;
 
-use crate::cmd::animate::AnimateArgs;
-use crate::cmd::volume::VolumeArgs;
+use crate::job::movie::MovieJob;
+use crate::job::volume::VolumeJob;
+use crate::output::Destination;
 
 /// How to get a binary that runs `--mpi` (the error of a default build).
 #[cfg(not(feature = "mpi"))]
@@ -31,28 +32,29 @@ pub const REBUILD_HINT: &str = "--mpi: this tunnelvis was built without MPI supp
      apt-get install libopenmpi-dev openmpi-bin libclang-dev) and run it under \
      `mpirun -np N target/release/tunnelvis ... --mpi` (or `srun` under Slurm)";
 
-/// `tunnelvis volume --mpi`.
-pub fn volume(args: VolumeArgs) -> anyhow::Result<()> {
+/// `tunnelvis volume --mpi` of the checked output and job (their errors are agreed by the
+/// ranks after MPI starts).
+pub fn volume(prepared: anyhow::Result<(String, Destination, VolumeJob)>) -> anyhow::Result<()> {
     #[cfg(feature = "mpi")]
     {
-        volume::run(args)
+        volume::run(prepared)
     }
     #[cfg(not(feature = "mpi"))]
     {
-        let _ = args;
+        let _ = prepared;
         anyhow::bail!(REBUILD_HINT)
     }
 }
 
-/// `tunnelvis animate --mpi`.
-pub fn animate(args: AnimateArgs) -> anyhow::Result<()> {
+/// `tunnelvis animate --mpi` of the checked movie (its error agreed by the ranks).
+pub fn animate(job: anyhow::Result<MovieJob>) -> anyhow::Result<()> {
     #[cfg(feature = "mpi")]
     {
-        animate::run(args)
+        animate::run(job)
     }
     #[cfg(not(feature = "mpi"))]
     {
-        let _ = args;
+        let _ = job;
         anyhow::bail!(REBUILD_HINT)
     }
 }

@@ -7,57 +7,75 @@
 use std::time::Instant;
 
 use anyhow::bail;
+use formats::open::BoxedSource;
 use volume::Dims;
 use volume::bricks::{BRICK_EDGE, bricks_along};
 use volume::display::DisplayImage;
 use volume::distributed::{self, GatherReport};
 use volume::render::{Axis, RenderOptions};
-use volume::rotated::Method;
+use volume::rotated::RotatedOptions;
 
 use super::comm::Ranks;
-use crate::cmd::volume::{self as volume_cmd, VolumeArgs};
-use crate::cmd::volume_view::MethodArg;
+use crate::job::volume::{VolumeJob, render_summary};
 use crate::output::Destination;
-use formats::open::BoxedSource;
-use volume::model::ReportReadings;
 
-/// What every rank does before the render, as the single process does it: the output and the
-/// flags checked, the source opened, the picture's size checked.
-fn prepare(
-    args: &VolumeArgs,
-) -> anyhow::Result<(String, Destination, ReportReadings, BoxedSource)> {
-    let (ext, destination) = volume_cmd::check_output_and_flags(args)?;
-    let readings = args.readings();
-    readings.validate()?;
-    let source = volume_cmd::open_source(args)?;
-    volume_cmd::check_picture(args, source.dims(), &ext)?;
-    Ok((ext, destination, readings, source))
+/// What every rank has before the render: the output, the job, its opened source and, for a
+/// rotated view, its options.
+struct Prepared {
+    ext: String,
+    destination: Destination,
+    job: VolumeJob,
+    source: BoxedSource,
+    rotated: Option<RotatedOptions>,
 }
 
-/// Run `tunnelvis volume --mpi`.
-pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
-    if args.chapter5.active() {
-        let v = &args.chapter5;
-        let method = match v.method {
-            MethodArg::Exact => Method::Exact,
-            MethodArg::Nearest => Method::Nearest,
-        };
-        let separate_light = v.light.is_some() || v.phase.is_some() || v.g.is_some();
-        if let Some(refusal) = distributed::rotated::refusal(method, separate_light) {
+/// Run `tunnelvis volume --mpi` of the checked output and job: what `--mpi` does not distribute
+/// is refused before MPI starts; then every rank opens its source and checks the picture, and
+/// the ranks agree that all succeeded before they render.
+pub fn run(prepared: anyhow::Result<(String, Destination, VolumeJob)>) -> anyhow::Result<()> {
+    if let Ok((_, _, job)) = &prepared
+        && let Some(view) = &job.rotated
+    {
+        let options = &view.options;
+        if let Some(refusal) =
+            distributed::rotated::refusal(options.method, options.light.is_some())
+        {
             bail!(refusal);
         }
-        return run_rotated(args);
     }
     let ranks = Ranks::init()?;
-    let (ext, destination, readings, mut source) = ranks.agree(prepare(&args))?;
-    let dims = source.dims();
+    let prepared = prepared.and_then(|(ext, destination, job)| {
+        let source = job.open()?;
+        job.check_picture(source.dims(), &ext)?;
+        let rotated = job.rotated_options()?;
+        if let Some(options) = &rotated {
+            volume::view::ViewGrid::new(source.dims(), &options.view)?;
+        }
+        Ok(Prepared {
+            ext,
+            destination,
+            job,
+            source,
+            rotated,
+        })
+    });
+    let prepared = ranks.agree(prepared)?;
+    match prepared.rotated {
+        Some(options) => run_rotated(&ranks, prepared, options),
+        None => run_axis(&ranks, prepared),
+    }
+}
+
+/// An axis-aligned view over the ranks.
+fn run_axis(ranks: &Ranks, mut p: Prepared) -> anyhow::Result<()> {
+    let dims = p.source.dims();
     let options = RenderOptions {
-        readings,
-        view: args.view_axis,
+        readings: p.job.readings,
+        view: p.job.view_axis,
         ..Default::default()
     };
     let start = Instant::now();
-    let picture = distributed::render_axis(&ranks, source.as_mut(), &options)
+    let picture = distributed::render_axis(ranks, p.source.as_mut(), &options)
         .unwrap_or_else(|e| ranks.fail(e.into()));
     let Some(picture) = picture else {
         return ranks.agree(Ok(()));
@@ -71,31 +89,22 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         );
         eprintln!(
             "{}",
-            volume_cmd::render_summary(dims, &picture.rendering, seconds, &rate)
+            render_summary(dims, &picture.rendering, seconds, &rate)
         );
         eprintln!(
             "{}",
             axis_summary(&options, dims, ranks.size, &picture.report)
         );
-        volume_cmd::write_picture(&args, &ext, &destination, &image)
+        p.job.write_picture(&p.ext, &p.destination, &image)
     };
     ranks.agree(written)
 }
 
-/// Run `tunnelvis volume --mpi` for a rotated view (the caller has checked the refusal).
-fn run_rotated(args: VolumeArgs) -> anyhow::Result<()> {
-    let ranks = Ranks::init()?;
-    let prepared = prepare(&args).and_then(|(ext, destination, readings, source)| {
-        let options = args
-            .chapter5
-            .options(readings, || volume_cmd::file_spacing(&args))?;
-        volume::view::ViewGrid::new(source.dims(), &options.view)?;
-        Ok((ext, destination, options, source))
-    });
-    let (ext, destination, options, mut source) = ranks.agree(prepared)?;
-    let dims = source.dims();
+/// A rotated view (`exact`, light at the eye) over the ranks.
+fn run_rotated(ranks: &Ranks, mut p: Prepared, options: RotatedOptions) -> anyhow::Result<()> {
+    let dims = p.source.dims();
     let start = Instant::now();
-    let picture = distributed::render_rotated(&ranks, source.as_mut(), &options)
+    let picture = distributed::render_rotated(ranks, p.source.as_mut(), &options)
         .unwrap_or_else(|e| ranks.fail(e.into()));
     let Some(picture) = picture else {
         return ranks.agree(Ok(()));
@@ -110,10 +119,10 @@ fn run_rotated(args: VolumeArgs) -> anyhow::Result<()> {
         let image = DisplayImage::from_rendering(&picture.rendering);
         eprintln!(
             "{}",
-            volume_cmd::render_summary(dims, &picture.rendering, seconds, &rate)
+            render_summary(dims, &picture.rendering, seconds, &rate)
         );
         eprintln!("{}", rotated_summary(dims, ranks.size, &picture.report));
-        volume_cmd::write_picture(&args, &ext, &destination, &image)
+        p.job.write_picture(&p.ext, &p.destination, &image)
     };
     ranks.agree(written)
 }

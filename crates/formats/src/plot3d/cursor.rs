@@ -7,7 +7,7 @@
 //! against the bytes that remain.
 
 use super::{Layout, Plot3dError, Precision, Records};
-use crate::raw::Endian;
+use crate::samples::Endian;
 use std::path::Path;
 
 /// Bytes of a Fortran record marker (the 4-byte length word of gfortran, ifort and f77).

@@ -33,7 +33,7 @@ pub mod writer;
 use cursor::Cursor;
 pub use cursor::MARKER_BYTES;
 
-use crate::raw::Endian;
+use crate::samples::Endian;
 use std::path::{Path, PathBuf};
 
 /// Errors of the PLOT3D readers: each names the file and a byte offset or what was tried.

@@ -2,7 +2,7 @@
 //! readers in [`super`]), for round-trip tests and for exporting blocks.
 
 use super::{FunctionBlock, GridBlock, Layout, Precision, Records, SolutionBlock};
-use crate::raw::Endian;
+use crate::samples::Endian;
 
 /// Appends words and records in one layout.
 struct Out {

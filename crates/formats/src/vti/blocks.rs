@@ -5,7 +5,7 @@
 
 use super::xml::Parser;
 use crate::error::FormatError;
-use crate::samples::{ByteOrder, ScalarType};
+use crate::samples::{Endian, ScalarType};
 use base64::Engine;
 use std::io::Read;
 
@@ -17,7 +17,7 @@ const MAX_DEFLATE_RATIO: usize = 1032;
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub(super) struct BlockFormat {
     /// Byte order of the header words and the samples.
-    pub(super) order: ByteOrder,
+    pub(super) order: Endian,
     /// `header_type="UInt64"` (else UInt32).
     pub(super) header64: bool,
     /// `compressor="vtkZLibDataCompressor"`.
@@ -37,11 +37,11 @@ impl BlockFormat {
         let mut a = [0u8; 8];
         let n = word.size().min(b.len());
         match self.order {
-            ByteOrder::Little => {
+            Endian::Little => {
                 a[..n].copy_from_slice(&b[..n]);
                 u64::from_le_bytes(a)
             }
-            ByteOrder::Big => {
+            Endian::Big => {
                 a[8 - n..].copy_from_slice(&b[..n]);
                 u64::from_be_bytes(a)
             }

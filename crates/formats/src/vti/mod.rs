@@ -18,7 +18,7 @@ mod blocks;
 mod xml;
 
 use crate::error::FormatError;
-use crate::samples::{ByteOrder, ScalarType, narrow_density};
+use crate::samples::{Endian, ScalarType, narrow_density};
 use crate::source::{Dims, MaskGrid, Volume, check_plane};
 use blocks::{BlockFormat, decode_base64_block, decode_raw_block, strip_ws};
 use std::path::Path;
@@ -367,8 +367,8 @@ fn block_format(p: &Parser, tag: &Tag) -> Result<BlockFormat, FormatError> {
         ));
     }
     let order = match tag.attr("byte_order").unwrap_or("LittleEndian") {
-        "LittleEndian" => ByteOrder::Little,
-        "BigEndian" => ByteOrder::Big,
+        "LittleEndian" => Endian::Little,
+        "BigEndian" => Endian::Big,
         o => {
             return Err(p.err(
                 tag.start,

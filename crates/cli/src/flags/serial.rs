@@ -5,10 +5,10 @@
 //! #[arg(short, long, required_unless_present = "port", conflicts_with = "port")]
 //! pub output: Option<PathBuf>,
 //! #[command(flatten)]
-//! pub serial: crate::serial_args::SerialArgs,
+//! pub serial: crate::flags::serial::SerialArgs,
 //! ```
 //!
-//! then `Destination::for_tek(args.output.as_deref(), &args.serial)?` (`output.rs`).
+//! then `Destination::for_tek(args.output.as_deref(), &args.serial)?` (`output::destination`).
 
 use std::path::PathBuf;
 use std::time::Duration;

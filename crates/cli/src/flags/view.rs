@@ -3,15 +3,12 @@
 //! separate light (`--light`, `--phase`, `--g`). Without any of them the axis-aligned streamed
 //! renderer runs as before.
 
-use anyhow::{Context, bail};
+use anyhow::bail;
 use clap::ValueEnum;
-use formats::source::PlaneSource;
 use glam::DVec3;
-use volume::Volume;
 use volume::model::ReportReadings;
 use volume::phase::PhaseFunction;
-use volume::render::Rendering;
-use volume::rotated::{Light, MarchStats, Method, RotatedOptions, render_rotated_with_stats};
+use volume::rotated::{Light, Method, RotatedOptions};
 use volume::view::{Rotation, ViewSetup};
 
 /// Rotated views and a separate light (report Ch. 5.2).
@@ -61,6 +58,16 @@ pub enum MethodArg {
     Exact,
     /// Nearest cell of a view-aligned lattice.
     Nearest,
+}
+
+impl MethodArg {
+    /// The renderer's method.
+    pub fn method(self) -> Method {
+        match self {
+            Self::Exact => Method::Exact,
+            Self::Nearest => Method::Nearest,
+        }
+    }
 }
 
 /// Phase function.
@@ -172,23 +179,10 @@ impl ViewFlags {
                 spacing,
                 ray_spacing: self.ray_spacing,
             },
-            method: match self.method {
-                MethodArg::Exact => Method::Exact,
-                MethodArg::Nearest => Method::Nearest,
-            },
+            method: self.method.method(),
             light: self.light.map(|toward| Light { toward, phase }),
             oversample: self.oversample,
             parallel: true,
         })
     }
-}
-
-/// Render a rotated / lit view of `source`.
-pub fn render(
-    source: &mut dyn PlaneSource,
-    options: &RotatedOptions,
-) -> anyhow::Result<(Rendering, MarchStats)> {
-    // rotated rays need random access: every plane in memory
-    let vol = Volume::read_from(source)?;
-    render_rotated_with_stats(&vol, options).context("rotated view")
 }

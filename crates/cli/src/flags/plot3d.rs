@@ -5,11 +5,13 @@
 use std::path::PathBuf;
 
 use clap::ValueEnum;
+use formats::Dims;
 use formats::lattice::ResampleOptions;
 use formats::plot3d::paired::Plot3dOptions;
 use formats::plot3d::{LayoutHints, Precision, Records, qvars};
-use formats::raw::Endian;
 use formats::resample::Outside;
+
+use super::raw::{EndianArg, parse_dims};
 
 /// PLOT3D flags shared by `volume`, `convert` and `info`.
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -27,8 +29,8 @@ pub struct Plot3dArgs {
     pub block: Option<usize>,
     /// Regular lattice NX,NY,NZ the curvilinear grid is resampled onto (default: about the
     /// grid's node count, equal spacing on every axis).
-    #[arg(long, value_name = "NX,NY,NZ", value_parser = parse_triple)]
-    pub resample: Option<[usize; 3]>,
+    #[arg(long, value_name = "NX,NY,NZ", value_parser = parse_dims)]
+    pub resample: Option<Dims>,
     /// What lattice points outside the grid or in blanked cells (any node IBLANK = 0) become:
     /// `empty` (density 0) or `solid` (an obstacle).
     #[arg(long, value_enum, default_value = "empty")]
@@ -38,7 +40,7 @@ pub struct Plot3dArgs {
     pub gamma: f64,
     /// PLOT3D byte order (default: detected).
     #[arg(long, value_enum)]
-    pub plot3d_endian: Option<EndianChoice>,
+    pub plot3d_endian: Option<EndianArg>,
     /// PLOT3D real size (default: detected).
     #[arg(long, value_enum)]
     pub plot3d_precision: Option<PrecisionChoice>,
@@ -64,15 +66,6 @@ pub enum OutsideArg {
     Empty,
     /// An obstacle.
     Solid,
-}
-
-/// `--plot3d-endian`.
-#[derive(Debug, Clone, Copy, ValueEnum, PartialEq, Eq)]
-pub enum EndianChoice {
-    /// Least significant byte first.
-    Little,
-    /// Most significant byte first.
-    Big,
 }
 
 /// `--plot3d-precision`.
@@ -111,27 +104,11 @@ pub enum BlocksChoice {
     Multi,
 }
 
-/// Parse `NX,NY,NZ`.
-pub fn parse_triple(s: &str) -> Result<[usize; 3], String> {
-    let v: Vec<usize> = s
-        .split([',', 'x', '×'])
-        .map(|t| t.trim().parse::<usize>())
-        .collect::<Result<_, _>>()
-        .map_err(|_| format!("{s:?}: expected NX,NY,NZ (positive integers)"))?;
-    match v.as_slice() {
-        &[a, b, c] if a > 0 && b > 0 && c > 0 => Ok([a, b, c]),
-        _ => Err(format!("{s:?}: expected three positive numbers NX,NY,NZ")),
-    }
-}
-
 impl Plot3dArgs {
     /// The layout hints these flags give.
     pub fn hints(&self) -> LayoutHints {
         LayoutHints {
-            endian: self.plot3d_endian.map(|e| match e {
-                EndianChoice::Little => Endian::Little,
-                EndianChoice::Big => Endian::Big,
-            }),
+            endian: self.plot3d_endian.map(EndianArg::endian),
             precision: self.plot3d_precision.map(|p| match p {
                 PrecisionChoice::Single => Precision::Single,
                 PrecisionChoice::Double => Precision::Double,
@@ -168,17 +145,8 @@ impl Plot3dArgs {
     /// The resampling these flags ask for.
     pub fn resample_options(&self) -> ResampleOptions {
         ResampleOptions {
-            lattice: self.resample,
+            lattice: self.resample.map(|d| [d.nx, d.ny, d.nz]),
             outside: self.outside(),
         }
-    }
-}
-
-/// Print a reader's notice on stderr as the CLI always has: a surplus as a warning, a
-/// resampling's report as it is.
-pub fn print_notice(notice: formats::Notice) {
-    match notice {
-        formats::Notice::Surplus(w) => eprintln!("tunnelvis: warning: {w}"),
-        formats::Notice::Resampled(r) => eprintln!("{r}"),
     }
 }

@@ -1,0 +1,177 @@
+//! [`MovieJob`]: what `tunnelvis animate` renders, as values — the movie (its path and kind),
+//! the frames of the sequence and the range to render, the frame rate, and the [`VolumeJob`]
+//! every frame is rendered with (exactly as `tunnelvis volume` renders it). The single process
+//! (`cmd::animate`) and the MPI driver (`mpi::animate`) both take it; each frame is encoded as
+//! the one-frame part `animate --frames n..n+1` would write ([`MovieJob::frame_part`]) and the
+//! parts are joined by `movie::MovieJoin`.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use formats::open::Frame;
+use formats::synthetic::PlumeTracer;
+use movie::{GreyFrame, MovieJoin, MovieKind};
+use volume::display::{self, DisplayImage};
+
+use super::volume::VolumeJob;
+use crate::output::{Destination, StreamSummary};
+
+/// Where one frame's densities come from.
+#[derive(Debug, Clone)]
+pub enum FrameSource {
+    /// A file, or a frame of a multi-frame raw file.
+    Read(Frame),
+    /// The synthetic plume at this fraction of its full release.
+    Synthetic {
+        /// Time as a fraction (0, 1] of the release.
+        advance: f64,
+    },
+}
+
+/// A movie, as checked values.
+#[derive(Debug, Clone)]
+pub struct MovieJob {
+    /// The movie's `-o` path.
+    pub out_path: PathBuf,
+    /// What the movie is.
+    pub kind: MovieKind,
+    /// Every frame of the sequence, in order.
+    pub frames: Vec<FrameSource>,
+    /// The frames this run renders (`--frames`).
+    pub range: std::ops::Range<usize>,
+    /// Frames per second of a GIF or APNG.
+    pub fps: u16,
+    /// How every frame is rendered.
+    pub volume: VolumeJob,
+}
+
+/// The synthetic plume traced so far (made at the first synthetic frame): frames asked for in
+/// increasing order carry its particles on instead of tracing them from the release.
+#[derive(Default)]
+pub struct Tracer(Option<PlumeTracer>);
+
+// `numbered_pngs` and `render` are the MPI driver's (`crate::mpi::animate`)
+#[cfg_attr(not(feature = "mpi"), allow(dead_code))]
+impl MovieJob {
+    /// Frames of the whole sequence.
+    pub fn total(&self) -> usize {
+        self.frames.len()
+    }
+
+    /// True when the movie is numbered PNG files (each frame its own file).
+    pub fn numbered_pngs(&self) -> bool {
+        self.kind.numbered_pngs()
+    }
+
+    /// The join that writes the movie from its frames' parts, in order ([`Self::frame_part`]);
+    /// `None` for numbered PNGs, which each frame writes itself.
+    pub fn join(&self) -> Option<MovieJoin> {
+        MovieJoin::new(&self.kind, self.range.len() as u32)
+    }
+
+    /// The plume volume of synthetic frame `n` from `tracer` (`None` for a frame read from a
+    /// file): the volume `volume --synthetic --advance` gives for its time.
+    pub fn synthetic_frame(&self, tracer: &mut Tracer, n: usize) -> Option<formats::Volume> {
+        let (FrameSource::Synthetic { advance }, Some(params)) =
+            (&self.frames[n], &self.volume.synthetic)
+        else {
+            return None;
+        };
+        let tracer = tracer.0.get_or_insert_with(|| PlumeTracer::new(params));
+        Some(tracer.advance_to(*advance))
+    }
+
+    /// Render frame `n` (of the whole sequence) as `tunnelvis volume` would; a synthetic frame
+    /// uses `plume` when given (from [`Self::synthetic_frame`]), else traces its volume from the
+    /// release.
+    pub fn render_frame(
+        &self,
+        n: usize,
+        plume: Option<formats::Volume>,
+    ) -> anyhow::Result<DisplayImage> {
+        let (job, source) = match &self.frames[n] {
+            FrameSource::Read(frame) => {
+                let job = self.volume.for_input(match frame {
+                    Frame::File(p) | Frame::Packed { path: p, .. } => p,
+                });
+                let source = job.open_frame(frame)?;
+                (job, source)
+            }
+            FrameSource::Synthetic { advance } => {
+                let job = self.volume.at_advance(*advance);
+                let source = match plume {
+                    Some(volume) => job.open_plume(volume)?,
+                    None => job.open()?,
+                };
+                (job, source)
+            }
+        };
+        let (image, _) = job
+            .render(source, false)
+            .with_context(|| format!("frame {n}"))?;
+        Ok(image)
+    }
+
+    /// Render frame `n` with `tracer` for a synthetic plume.
+    pub fn render(&self, tracer: &mut Tracer, n: usize) -> anyhow::Result<DisplayImage> {
+        let plume = self.synthetic_frame(tracer, n);
+        self.render_frame(n, plume)
+    }
+
+    /// Frame `n` as the one-frame part `animate --frames n..n+1` writes (GIF, APNG or `.tek`;
+    /// [`MovieJoin`] joins such parts into the whole movie), with its number of `.tek` commands
+    /// (0 for GIF/APNG); for numbered PNGs the frame's file is written and `None` returned.
+    /// Called on the core that rendered the frame, so that the frames of a batch are compressed
+    /// in parallel.
+    pub fn frame_part(
+        &self,
+        n: usize,
+        image: &DisplayImage,
+    ) -> anyhow::Result<Option<(Vec<u8>, u64)>> {
+        let style = &self.volume.style;
+        let out_path: &Path = &self.out_path;
+        let grey = || GreyFrame::zoomed(image.width, image.height, &image.levels(), style.zoom);
+        Ok(Some(match &self.kind {
+            MovieKind::Gif => (movie::gif::gif_part(n, self.fps, &grey(), out_path)?, 0),
+            MovieKind::Apng => (movie::apng::apng_part(self.fps, &grey(), out_path)?, 0),
+            MovieKind::Tek => {
+                let scene = display::to_scene(image, style.zoom, style.placement)?;
+                let mut bytes = Vec::new();
+                let commands = tek4115::encode_scene(
+                    &scene,
+                    &self.volume.scene_options(style.runlength),
+                    &mut bytes,
+                )?
+                .commands;
+                (bytes, commands)
+            }
+            MovieKind::Pngs(_) => {
+                let path = self.kind.frame_path(n).context("a numbered frame's file")?;
+                if let Some(dir) = path.parent().filter(|d| !d.as_os_str().is_empty()) {
+                    std::fs::create_dir_all(dir)
+                        .with_context(|| format!("cannot create {}", dir.display()))?;
+                }
+                self.volume
+                    .write_png(image, &Destination::from_arg(&path))?;
+                return Ok(None);
+            }
+        }))
+    }
+}
+
+/// The `.tek` summary line's numbers of a `.tek` movie's tally.
+pub fn tek_summary(tally: movie::TekTally) -> StreamSummary {
+    StreamSummary {
+        bytes: tally.bytes,
+        commands: tally.commands,
+    }
+}
+
+/// Peak resident memory of this process (Linux `VmHWM`), in KiB.
+pub fn peak_memory_kib() -> Option<u64> {
+    let status = std::fs::read_to_string("/proc/self/status").ok()?;
+    status
+        .lines()
+        .find_map(|l| l.strip_prefix("VmHWM:"))
+        .and_then(|v| v.trim().trim_end_matches("kB").trim().parse().ok())
+}

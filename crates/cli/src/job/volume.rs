@@ -1,0 +1,320 @@
+//! [`VolumeJob`]: what `tunnelvis volume` renders and how, as values — where the densities come
+//! from (a file through `formats::open`, or the synthetic plume), the report's readings, the
+//! view (an axis, or a rotated / lit view of Ch. 5.2) and how the picture is drawn (zoom, PNG
+//! depth, screen, `.tek` encoding). `cmd::volume` makes it from the flags; the single process,
+//! each frame of a movie (`job::movie`) and the MPI drivers (`mpi`) all take it.
+
+use std::path::{Path, PathBuf};
+
+use anyhow::Context;
+use formats::open::{BoxedSource, Frame, OpenOptions};
+use formats::synthetic::PlumeParams;
+use formats::{Dims, PlaneSource};
+use indicatif::{ProgressBar, ProgressStyle};
+use volume::display::{self, BitDepth, DisplayImage, Placement};
+use volume::model::ReportReadings;
+use volume::render::{RenderOptions, Rendering, ViewAxis, render_source};
+use volume::rotated::{RotatedOptions, render_rotated_with_stats};
+
+use crate::flags::tek::{ColorCoordinatesArg, RunlengthArg, scene_options};
+use crate::output::{self, Destination, StreamSummary};
+
+/// How the picture is drawn and encoded.
+#[derive(Debug, Clone)]
+pub struct PictureStyle {
+    /// Pixels per display unit.
+    pub zoom: usize,
+    /// PNG bits per grey sample (8 or 16).
+    pub bits: u8,
+    /// A PNG of the whole screen instead of the viewport.
+    pub screen: bool,
+    /// The `.tek` raster painting.
+    pub runlength: RunlengthArg,
+    /// The `.tek` colour coordinates.
+    pub color_coordinates: ColorCoordinatesArg,
+    /// Where the raster sits on the screen.
+    pub placement: Placement,
+}
+
+/// A rotated / lit view (Ch. 5.2): its options, with the voxel spacing read from the input
+/// file when asked (`--spacing file`, resolved for each input).
+#[derive(Debug, Clone)]
+pub struct RotatedView {
+    /// The renderer's options (spacing as given, or to be read from the file).
+    pub options: RotatedOptions,
+    /// `--spacing file`: the input's own voxel size, times the pack factor.
+    pub spacing_from_file: bool,
+}
+
+/// One volume picture, as checked values.
+#[derive(Debug, Clone)]
+pub struct VolumeJob {
+    /// The input file (or a movie frame's); `None` with the synthetic plume.
+    pub input: Option<PathBuf>,
+    /// The synthetic plume (`--synthetic`), instead of a file.
+    pub synthetic: Option<PlumeParams>,
+    /// How the input is opened: format, arrays, masks, packing, resampling.
+    pub open: OpenOptions,
+    /// The report's parameters, validated.
+    pub readings: ReportReadings,
+    /// The axis of the streamed renderer (when no rotated view is asked for).
+    pub view_axis: ViewAxis,
+    /// A rotated / lit view, when asked for.
+    pub rotated: Option<RotatedView>,
+    /// How the picture is drawn.
+    pub style: PictureStyle,
+}
+
+/// Largest `--zoom`: a display unit of more pixels than the screen's height cannot be shown
+/// (`.tek`, `--screen`), and the viewport PNG is bounded by [`display::MAX_VIEWPORT_EDGE`].
+pub const MAX_ZOOM: usize = 1024;
+
+impl VolumeJob {
+    /// The same job for another input file (a frame of a movie).
+    pub fn for_input(&self, input: &Path) -> Self {
+        Self {
+            input: Some(input.to_path_buf()),
+            ..self.clone()
+        }
+    }
+
+    /// The same job for the synthetic plume at another time (a frame of its movie).
+    pub fn at_advance(&self, advance: f64) -> Self {
+        let mut job = self.clone();
+        if let Some(p) = job.synthetic.as_mut() {
+            p.advance = advance;
+        }
+        job
+    }
+
+    /// The plane source: `formats::open` for a file (every format it detects, PLOT3D and
+    /// curvilinear VTK resampled as asked), the plume composed with the same adapters for the
+    /// synthetic plume.
+    pub fn open(&self) -> anyhow::Result<BoxedSource> {
+        if let Some(params) = &self.synthetic {
+            return self.open_plume(formats::synthetic::plume(params));
+        }
+        let input = self
+            .input
+            .as_ref()
+            .context("no input: give a volume file or --synthetic sphere|cylinder|none")?;
+        Ok(formats::open_with(
+            input,
+            &self.open,
+            &mut output::print_notice,
+        )?)
+    }
+
+    /// A generated plume volume composed with the adapters the job asks for (as a file would
+    /// be).
+    pub fn open_plume(&self, plume: formats::Volume) -> anyhow::Result<BoxedSource> {
+        Ok(formats::open::compose(Box::new(plume), &self.open)?)
+    }
+
+    /// One frame of a sequence (a file, or a frame of a multi-frame raw file).
+    pub fn open_frame(&self, frame: &Frame) -> anyhow::Result<BoxedSource> {
+        Ok(formats::open::open_frame(
+            frame,
+            &self.open,
+            &mut output::print_notice,
+        )?)
+    }
+
+    /// The rotated view's options for this job's input (`--spacing file` read from it).
+    pub fn rotated_options(&self) -> anyhow::Result<Option<RotatedOptions>> {
+        let Some(view) = &self.rotated else {
+            return Ok(None);
+        };
+        let mut options = view.options;
+        if view.spacing_from_file {
+            let input = self
+                .input
+                .as_ref()
+                .context("--spacing file needs an input file (VTK legacy or .vti)")?;
+            let s = formats::open::file_spacing(input, &self.open)?;
+            options.view.spacing = glam::DVec3::from_array(s) * self.open.pack.max(1) as f64;
+        }
+        Ok(Some(options))
+    }
+
+    /// The picture's display units (width, height on screen) for a volume of `dims`, known
+    /// before the render: the rotated grid of Ch. 5.2 or the axis view's frame.
+    pub fn picture_size(&self, dims: Dims) -> anyhow::Result<(usize, usize)> {
+        let (rows, cols) = match self.rotated_options()? {
+            Some(options) => {
+                let grid = volume::view::ViewGrid::new(dims, &options.view)?;
+                (grid.rows, grid.cols)
+            }
+            None => {
+                let (rows, cols, _) = volume::render::display_shape(dims, self.view_axis);
+                (rows, cols)
+            }
+        };
+        Ok(display::display_size(rows, cols, self.readings.orientation))
+    }
+
+    /// Fail before the render if the picture cannot be written as `ext` at this zoom.
+    pub fn check_picture(&self, dims: Dims, ext: &str) -> anyhow::Result<()> {
+        let (width, height) = self.picture_size(dims)?;
+        if ext == "png" && !self.style.screen {
+            display::viewport_pixels(width, height, self.style.zoom)?;
+        } else {
+            display::check_fits_screen(width, height, self.style.zoom)?;
+        }
+        Ok(())
+    }
+
+    /// Render one volume: the screen image and the summary line. The rotated / lit renderer
+    /// (Ch. 5.2) runs for a rotated view, else the streamed axis renderer (with a progress bar
+    /// on a terminal when `progress`).
+    pub fn render(
+        &self,
+        mut source: BoxedSource,
+        progress: bool,
+    ) -> anyhow::Result<(DisplayImage, String)> {
+        let dims = source.dims();
+        let start = std::time::Instant::now();
+        let (rendering, rate) = match self.rotated_options()? {
+            Some(options) => {
+                // rotated rays need random access: every plane in memory
+                let vol = formats::Volume::read_from(source.as_mut())?;
+                let (rendering, stats) =
+                    render_rotated_with_stats(&vol, &options).context("rotated view")?;
+                let seconds = start.elapsed().as_secs_f64().max(1e-9);
+                let rate = format!(
+                    "{:.1} M samples/s over {} rays",
+                    stats.samples as f64 / seconds / 1e6,
+                    stats.rays
+                );
+                (rendering, rate)
+            }
+            None => {
+                let options = RenderOptions {
+                    readings: self.readings,
+                    view: self.view_axis,
+                    ..Default::default()
+                };
+                let rendering = if progress {
+                    render_with_progress(source.as_mut(), &options)?
+                } else {
+                    render_source(source.as_mut(), &options, &mut |_, _| {})?
+                };
+                let seconds = start.elapsed().as_secs_f64().max(1e-9);
+                let rate = format!("{:.1} Mvoxel/s", dims.len() as f64 / seconds / 1e6);
+                (rendering, rate)
+            }
+        };
+        let seconds = start.elapsed().as_secs_f64();
+        let summary = render_summary(dims, &rendering, seconds, &rate);
+        Ok((DisplayImage::from_owned_rendering(rendering), summary))
+    }
+
+    /// The scene encoder's options of this job's colour coordinates for a raster choice.
+    pub fn scene_options(&self, raster: RunlengthArg) -> tek4115::SceneEncodeOptions {
+        scene_options(raster.encoding(), self.style.color_coordinates)
+    }
+
+    /// Write `image` as `tunnelvis volume -o X.png` does (the viewport, or the whole screen).
+    pub fn write_png(&self, image: &DisplayImage, destination: &Destination) -> anyhow::Result<()> {
+        if self.style.screen {
+            let scene = display::to_scene(image, self.style.zoom, self.style.placement)?;
+            let rgb = scene.render_rgb();
+            output::write_with(destination, |w| output::encode_png(&rgb, w))
+        } else {
+            let depth = if self.style.bits == 16 {
+                BitDepth::Sixteen
+            } else {
+                BitDepth::Eight
+            };
+            output::write_with(destination, |w| {
+                Ok(display::encode_png(image, self.style.zoom, depth, w)?)
+            })
+        }
+    }
+
+    /// Write the rendered picture as `-o` asks (`png` or `tek`, with the raster statistics and
+    /// the stream summary on stderr).
+    pub fn write_picture(
+        &self,
+        ext: &str,
+        destination: &Destination,
+        image: &DisplayImage,
+    ) -> anyhow::Result<()> {
+        if ext == "png" {
+            return self.write_png(image, destination);
+        }
+        let scene = display::to_scene(image, self.style.zoom, self.style.placement)?;
+        for choice in RunlengthArg::ALL {
+            let stats =
+                tek4115::encode_scene(&scene, &self.scene_options(choice), std::io::sink())?;
+            eprintln!(
+                "  raster {:<6} {:>9} bytes, {:>6} raster commands{}",
+                choice.name(),
+                stats.bytes,
+                stats.raster_commands,
+                if choice == self.style.runlength {
+                    "  ← written"
+                } else {
+                    ""
+                }
+            );
+        }
+        let mut written = None;
+        output::write_with(destination, |w| {
+            written = Some(tek4115::encode_scene(
+                &scene,
+                &self.scene_options(self.style.runlength),
+                w,
+            )?);
+            Ok(())
+        })?;
+        if let Some(stats) = written {
+            eprintln!(
+                "{}",
+                StreamSummary {
+                    bytes: stats.bytes,
+                    commands: stats.commands,
+                }
+                .line()
+            );
+        }
+        Ok(())
+    }
+}
+
+/// Render with a progress bar (drawn only when stderr is a terminal).
+fn render_with_progress(
+    source: &mut dyn PlaneSource,
+    options: &RenderOptions,
+) -> anyhow::Result<Rendering> {
+    let total = source.dims().nz as u64;
+    let bar = ProgressBar::new(total);
+    bar.set_style(
+        ProgressStyle::with_template("{msg} [{bar:40}] {pos}/{len} planes ({eta})")
+            .unwrap_or_else(|_| ProgressStyle::default_bar()),
+    );
+    bar.set_message("rendering");
+    let result = render_source(source, options, &mut |done, _| {
+        bar.set_position(done as u64)
+    });
+    bar.finish_and_clear();
+    Ok(result?)
+}
+
+/// The line `volume` prints after rendering (size, obstacle units, time and rate).
+pub fn render_summary(dims: Dims, rendering: &Rendering, seconds: f64, rate: &str) -> String {
+    let solid = rendering
+        .surface
+        .iter()
+        .filter(|&&s| s != volume::obstacle::NO_SURFACE)
+        .count();
+    format!(
+        "volume {}×{}×{}: {} display units, {} on an obstacle, rendered in {:.3} s ({rate})",
+        dims.nx,
+        dims.ny,
+        dims.nz,
+        rendering.rows * rendering.cols,
+        solid,
+        seconds,
+    )
+}
