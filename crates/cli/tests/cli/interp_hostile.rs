@@ -3,8 +3,7 @@
 //! and column), exits non-zero, prints the operating system's reason once, and leaves any
 //! previous output untouched.
 
-mod common;
-use common::{Scratch, tunnelvis};
+use crate::common::{Scratch, tunnelvis};
 
 /// A small tap file (five taps: a square and its centre).
 const TAPS: &[u8] = b"x,y,z\n0,0,1\n1,0,2\n0,1,3\n1,1,4\n0.4,0.6,0\n";

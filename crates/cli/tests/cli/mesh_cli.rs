@@ -8,8 +8,7 @@ use std::path::Path;
 
 use image::RgbImage;
 
-mod common;
-use common::{Scratch, tunnelvis};
+use crate::common::{Scratch, tunnelvis};
 
 /// A small grid CSV (4 × 3 nodes, a bump) with one missing node.
 const SMALL_GRID: &str = "x,y,z\n0,0,0\n1,0,0.5\n2,0,0.2\n3,0,0\n\

@@ -9,8 +9,6 @@ use volume::model::ReportReadings;
 use volume::render::{RenderOptions, render_volume};
 use volume::{Dims, Volume};
 
-mod common;
-
 fn bin() -> PathBuf {
     PathBuf::from(env!("CARGO_BIN_EXE_tunnelvis"))
 }
@@ -218,7 +216,7 @@ fn kitchen_raw_with_mask_equals_kitchen_vtk_with_vpor() {
     let k = data("kitchen");
     let from_raw = tmp("kitchen_raw.png");
     let from_vtk = tmp("kitchen_vtk.png");
-    let model = [&common::KITCHEN_MODEL[..], &["--zoom", "4"]].concat();
+    let model = [&crate::common::KITCHEN_MODEL[..], &["--zoom", "4"]].concat();
     ok(&[
         &[
             k.join("kitchen_c1_28x24x17_f32le.raw").to_str().unwrap(),

@@ -3,11 +3,9 @@
 //! failed before its fix (a panic, an abort, a wrapped product with exit 0, or a silent
 //! acceptance).
 
-mod common;
+use crate::common::{Scratch, tunnelvis};
 
-use common::{Scratch, tunnelvis};
-
-fn volume(dir: &Scratch, args: &[&str]) -> common::Outcome {
+fn volume(dir: &Scratch, args: &[&str]) -> crate::common::Outcome {
     let mut all = vec!["volume"];
     all.extend_from_slice(args);
     tunnelvis(Some(&dir.0), &all, None)

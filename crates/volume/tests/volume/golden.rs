@@ -1,7 +1,7 @@
 //! A tiny golden picture: a 32³ analytic volume (a smoke ball in front of a sphere) rendered with
 //! the report's defaults must reproduce `fixtures/volume/ball_sphere_32.png` exactly (grey levels,
 //! zoom 1), through the workspace's one golden rule (`testkit::check_luma`). Regenerate with
-//! `TUNNELVIS_BLESS=1 cargo test -p tunnelvis-volume --test golden` and look at the picture
+//! `TUNNELVIS_BLESS=1 cargo test -p tunnelvis-volume --test volume golden::` and look at the picture
 //! before committing it.
 
 use std::path::PathBuf;

@@ -7,8 +7,7 @@ use std::path::Path;
 
 use scene::palette::{DIVERGING, GREY};
 
-mod common;
-use common::{Scratch, tunnelvis};
+use crate::common::{Scratch, tunnelvis};
 
 /// RGB 0–100 colour maps carry 101 levels per component: a 0..255 component read back from the
 /// terminal's map may differ by one level of 255 (`tek4115::color_mode`).

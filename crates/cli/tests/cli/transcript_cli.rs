@@ -11,10 +11,8 @@ fn fixture(name: &str) -> String {
         .to_string()
 }
 
-mod common;
-
 fn run(args: &[&str], stdin: Option<&[u8]>) -> (bool, String, String) {
-    let o = common::tunnelvis(None, &[&["transcript"], args].concat(), stdin);
+    let o = crate::common::tunnelvis(None, &[&["transcript"], args].concat(), stdin);
     (o.ok, o.stdout, o.stderr)
 }
 

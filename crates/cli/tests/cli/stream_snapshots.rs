@@ -15,8 +15,6 @@ use std::process::Command;
 
 use tek4115::{Command as Tek, Xy};
 
-mod common;
-
 /// Screen size of the 4115B in pixels.
 const SCREEN: (u16, u16) = (1280, 1024);
 /// Display units per RUNLENGTH WRITE in the report's scheme (Ch. 3.2).
@@ -376,7 +374,7 @@ fn demo_kitchen_auto() {
             "--obstacle",
             "kitchen_solid_vpor0_28x24x17_u8.raw",
         ][..],
-        &common::KITCHEN_MODEL[..],
+        &crate::common::KITCHEN_MODEL[..],
         &["--zoom", "12", "--runlength", "auto"],
     ]
     .concat();

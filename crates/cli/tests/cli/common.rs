@@ -1,10 +1,60 @@
-//! The small harness shared by the end-to-end CLI tests: run the built `tunnelvis` binary and
-//! keep scratch folders. Each test crate uses only part of it.
+//! The small harness shared by the end-to-end CLI tests: run the built `tunnelvis` binary, keep
+//! scratch folders, find the fixtures, load pictures. Some helpers serve only some modules (and
+//! none the `mpi` ones in a default build).
 #![allow(dead_code)]
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
 use std::process::{Command, Stdio};
+use std::sync::atomic::{AtomicUsize, Ordering};
+
+/// The `tunnelvis` binary under test.
+pub const BIN: &str = env!("CARGO_BIN_EXE_tunnelvis");
+
+/// A committed fixture: `fixtures/REL` of the workspace.
+pub fn fixture(rel: &str) -> PathBuf {
+    Path::new(env!("CARGO_MANIFEST_DIR"))
+        .join("../../fixtures")
+        .join(rel)
+}
+
+/// The committed real data: `fixtures/data/REL`.
+pub fn data(rel: &str) -> PathBuf {
+    fixture("data").join(rel)
+}
+
+/// A file `name` in this process's scratch folder for `group` (a test module), kept until the
+/// temp folder is cleaned; for tests that write a few named files without a [`Scratch`].
+pub fn scratch_file(group: &str, name: &str) -> PathBuf {
+    let dir = std::env::temp_dir().join(format!("tunnelvis-cli-{group}-{}", std::process::id()));
+    std::fs::create_dir_all(&dir).expect("create scratch dir");
+    dir.join(name)
+}
+
+/// An RGB picture read from `path` (any format the image crate reads).
+pub fn rgb(path: &Path) -> image::RgbImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8()
+}
+
+/// A grey picture read from `path`.
+pub fn grey(path: &Path) -> image::GrayImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_luma8()
+}
+
+/// Largest per-channel difference between two same-sized RGB images.
+pub fn max_channel_difference(a: &image::RgbImage, b: &image::RgbImage) -> u8 {
+    assert_eq!(a.dimensions(), b.dimensions(), "image sizes");
+    a.as_raw()
+        .iter()
+        .zip(b.as_raw())
+        .map(|(x, y)| x.abs_diff(*y))
+        .max()
+        .unwrap_or(0)
+}
 
 /// How the demo renders the kitchen CFD volume (`crates/cli/src/cmd/demo.rs`, documented in
 /// `docs/volume.md`): negatives from CFD round-off read as 0, densities × 60 with fractional
@@ -32,7 +82,7 @@ pub struct Outcome {
 /// Run `tunnelvis ARGS` (in `dir` if given), feeding `stdin` if given (else an empty, closed
 /// standard input).
 pub fn tunnelvis(dir: Option<&Path>, args: &[&str], stdin: Option<&[u8]>) -> Outcome {
-    let mut cmd = Command::new(env!("CARGO_BIN_EXE_tunnelvis"));
+    let mut cmd = Command::new(BIN);
     if let Some(d) = dir {
         cmd.current_dir(d);
     }
@@ -60,16 +110,19 @@ pub fn tunnelvis(dir: Option<&Path>, args: &[&str], stdin: Option<&[u8]>) -> Out
     }
 }
 
-/// A scratch folder under the system temp dir, unique per test crate, test and process, removed
-/// on drop.
+/// A scratch folder under the system temp dir, unique per process and folder made (tests of
+/// different modules may use the same name), removed on drop.
 pub struct Scratch(pub PathBuf);
+
+/// Distinguishes the scratch folders of one process.
+static SCRATCH_COUNTER: AtomicUsize = AtomicUsize::new(0);
 
 impl Scratch {
     fn location(test: &str) -> PathBuf {
         std::env::temp_dir().join(format!(
-            "tunnelvis-{}-{}-{test}",
-            env!("CARGO_CRATE_NAME"),
-            std::process::id()
+            "tunnelvis-cli-{}-{}-{test}",
+            std::process::id(),
+            SCRATCH_COUNTER.fetch_add(1, Ordering::Relaxed)
         ))
     }
 

@@ -2,9 +2,7 @@
 //! `animate` (Ch. 5.3): inputs in natural order, frames identical to single renders, slices
 //! reassembled byte for byte, peak memory independent of the frame count.
 
-mod common;
-
-use common::{Scratch, tunnelvis};
+use crate::common::{Scratch, tunnelvis};
 
 /// A 12×10×8 f32 raw frame whose densities depend on `t` (and an obstacle block).
 fn frame_bytes(t: usize) -> Vec<u8> {

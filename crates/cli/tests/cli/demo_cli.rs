@@ -15,11 +15,10 @@ const KITCHEN_ZOOM: u32 = 12;
 /// Kitchen display units looking along −x at 28×24×17 with `--orientation xy`: y right, z up.
 const KITCHEN_UNITS: (u32, u32) = (24, 17);
 
-mod common;
-use common::Scratch;
+use crate::common::Scratch;
 
 fn tunnelvis(dir: Option<&Path>, args: &[&str]) -> (bool, String, String) {
-    let o = common::tunnelvis(dir, args, None);
+    let o = crate::common::tunnelvis(dir, args, None);
     (o.ok, o.stdout, o.stderr)
 }
 

@@ -5,11 +5,9 @@
 //! Needs Open MPI (`mpirun`) and a build with the `mpi` feature:
 //! `cargo test -p tunnelvis --features mpi --test mpi_cli` (`.ci/run` installs Open MPI).
 
-mod common;
-
 use std::process::Command;
 
-use common::{Scratch, tunnelvis};
+use crate::common::{Scratch, tunnelvis};
 
 /// Run `mpirun -np N tunnelvis ARGS` in `dir` (oversubscribed, allowed as root, no ssh: every
 /// rank runs on this machine); returns stderr, panicking on failure.

@@ -4,15 +4,13 @@
 //!
 //! The tests share ptys, CPU and timing, so they run one at a time ([`SERIAL`]).
 
-mod common;
-
 use std::io::{BufRead, BufReader, Read, Write};
 use std::path::{Path, PathBuf};
 use std::process::{Child, Command, Stdio};
 use std::sync::{Arc, Mutex, MutexGuard};
 use std::time::{Duration, Instant};
 
-use common::{Scratch, tunnelvis};
+use crate::common::{Scratch, tunnelvis};
 use sha2::{Digest, Sha256};
 
 static SERIAL: Mutex<()> = Mutex::new(());

@@ -10,8 +10,7 @@ use formats::plot3d::{GridBlock, Layout, LayoutHints, Precision, Records, Soluti
 use formats::raw::Endian;
 use formats::vti;
 
-mod common;
-use common::{Scratch, tunnelvis};
+use crate::common::{Scratch, tunnelvis};
 
 fn combustor(name: &str) -> String {
     PathBuf::from(concat!(
@@ -23,7 +22,7 @@ fn combustor(name: &str) -> String {
     .to_string()
 }
 
-fn run_ok(args: &[&str]) -> common::Outcome {
+fn run_ok(args: &[&str]) -> crate::common::Outcome {
     let out = tunnelvis(None, args, None);
     assert!(out.ok, "tunnelvis {args:?}: {}", out.stderr);
     out

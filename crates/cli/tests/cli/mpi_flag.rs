@@ -1,11 +1,9 @@
 //! `--mpi` in a default build (no `mpi` feature): a clear error that says how to rebuild and run
 //! under mpirun, a non-zero exit, and no output file.
 
-mod common;
-
 #[cfg(not(feature = "mpi"))]
-use common::Scratch;
-use common::tunnelvis;
+use crate::common::Scratch;
+use crate::common::tunnelvis;
 
 #[cfg(not(feature = "mpi"))]
 #[test]

@@ -8,11 +8,10 @@ use image::RgbImage;
 use tek4115::encoder::{Encoder, EncoderOptions};
 use tek4115::{Command as Tek, Xy};
 
-mod common;
-use common::{Outcome, Scratch};
+use crate::common::{Outcome, Scratch};
 
 fn tunnelvis(args: &[&str], stdin: Option<&[u8]>) -> Outcome {
-    common::tunnelvis(None, args, stdin)
+    crate::common::tunnelvis(None, args, stdin)
 }
 
 fn load(path: &Path) -> RgbImage {

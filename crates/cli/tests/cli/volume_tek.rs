@@ -11,8 +11,6 @@ use tek4115::encoder::{ColorCoordinates, RasterEncoding};
 use volume::display::{DisplayImage, Placement, to_scene};
 use volume::render::{RenderOptions, render_volume};
 
-mod common;
-
 /// RGB-percent colour maps carry 101 levels per component: grey g is sent as round(100·g/255)
 /// percent and comes back as round(2.55·p), at most ⌈1.275 + 0.5⌉ − 1 = 1 level away. The colour
 /// *indices* on screen must still be identical.
@@ -172,7 +170,7 @@ fn kitchen_tek_emulates_to_the_screen_png() {
         "--zoom",
         "12",
     ];
-    let common = [&common[..], &common::KITCHEN_MODEL[..]].concat();
+    let common = [&common[..], &crate::common::KITCHEN_MODEL[..]].concat();
     let machine = ["--color-coordinates", "machine"];
     run(&[&common[..], &machine, &["-o", tek.to_str().unwrap()]].concat());
     run(&[&common[..], &["--screen", "-o", png.to_str().unwrap()]].concat());
