@@ -8,9 +8,9 @@ use crate::particles::CubeOptics;
 /// below that density the branch predicts well and skipping beats the branch-free pass.
 const SPARSE_BLOCK_FRACTION: usize = 8;
 /// Columns tested together for "no cube holds a plane" and updated together across the fused
-/// planes (smaller skips more of thin smoke, larger costs less per test). Measured on 512³ and
-/// the plume (bench `render`): 128 beat 64 (same), 256 (−15 %), 512 and 1024 (−20 … −35 %):
-/// 16 planes × 128 columns of table indices (8 KiB) stay in L1 beside the column state.
+/// planes (smaller skips more of thin smoke, larger costs less per test). 128: 16 planes × 128
+/// columns of table indices (8 KiB) stay in L1 beside the column state; 64 was no faster and
+/// wider blocks were slower (bench `render`, log in `benches/README.md`).
 const SKIP_BLOCK: usize = 128;
 
 /// Where a column met its first obstacle voxel, and the light that reached it.
@@ -547,14 +547,13 @@ fn update_fused_by(
     }
 }
 
-/// Plane counts covered by [`PairTable`]: N < 64, six bits each. Measured against 32 and 128
-/// on the dense 512³ volume scaled to N ≤ 20, ≤ 62 and ≤ 124 (one core, in memory): 32 does
-/// not cover N ≤ 62 (134 ms against 122), 128 covers N ≤ 124 (136 → 120 ms) but was slower on
-/// N ≤ 20 (122–125 ms against 115–118; the cause was not isolated), so it is only the second,
-/// wide table.
+/// Plane counts covered by [`PairTable`]: N < 64, six bits each. 32 counts would not cover
+/// denser smoke, and one 128-count table alone was slower on small counts (the cause was not
+/// isolated), so 128 counts are only the second, wide table (bench `render` on the dense
+/// volume scaled to N ≤ 20, ≤ 62 and ≤ 124; log in `benches/README.md`).
 const PAIR_COUNTS: usize = 64;
-/// Plane counts covered by the wide [`PairTable`] (N < 128; 256 KiB, in L2): the 128-count
-/// table measured above, kept for the blocks that the narrow one does not cover.
+/// Plane counts covered by the wide [`PairTable`] (N < 128; 256 KiB, in L2), for the blocks
+/// that the narrow one does not cover.
 const WIDE_PAIR_COUNTS: usize = 128;
 const _: () = assert!(2 * WIDE_PAIR_COUNTS * WIDE_PAIR_COUNTS <= TABLE_SLOTS);
 
@@ -563,8 +562,8 @@ const _: () = assert!(2 * WIDE_PAIR_COUNTS * WIDE_PAIR_COUNTS <= TABLE_SLOTS);
 /// b = 7 for the wide table). A group of planes whose plane counts are all below 2ᵇ in a block
 /// (the OR of the counts tells)
 /// fetches two columns' R with one 16-byte load at a pair index computed in a vector pass,
-/// instead of two index loads and two table loads: the same R, so the same bits. Measured on
-/// the dense 512³ file (N = 0 … 20): one core in memory 124 → 116 ms, both cores 72 → 65 ms.
+/// instead of two index loads and two table loads: the same R, so the same bits, and faster on
+/// dense smoke (bench `render`, `volume_512`; log in `benches/README.md`).
 #[derive(Debug)]
 struct PairTable {
     /// Counts covered: a, b < 2^`bits`.

@@ -208,14 +208,13 @@ pub fn compose_owned(parts: Vec<SlabImage>) -> Result<Vec<SlabColumn>, VolumeErr
 /// Columns in each block that a worker of [`super::render_source`] renders: the column state
 /// (≈ 40 B each, 320 KiB) and one slab of 16 planes of their densities (32 KiB per plane) stay
 /// in cache while the worker goes through all planes, so the positioned reads land in cache and
-/// the kernel reads them from there (32 KiB reads: 16 384 of them for 512³, against `cat`'s 4096
-/// of 128 KiB). Measured on 512³ (whole process CPU time, 2-core EPYC): 1024 columns 440 ms,
-/// 4096 318 ms, 8192 ≈ 16384 ≈ 300 ms, 65536 375 ms, whole planes 425 ms (with depth ranges per
-/// core); with column blocks (fb7063d) 8192 and 16384 within noise, 4096 ≈ 8 % slower.
+/// the kernel reads them from there. Smaller blocks were slower on the 512³ raw file and larger
+/// ones no faster (bench `render`, `volume_512/render raw file`, and the whole-process log in
+/// `benches/README.md`).
 pub const WORKER_COLUMNS: usize = 8192;
 
-/// Voxels a worker renders between two progress messages (a message wakes the thread that
-/// reports progress: once per slab cost ≈ 1000 wake-ups for 512³).
+/// Voxels a worker renders between two progress messages: each message wakes the thread that
+/// reports progress, so they are sent per 4 Mi voxels rather than per slab.
 const PROGRESS_VOXELS: usize = 1 << 22;
 
 /// What a worker of [`render_concurrent_blocks`] tells the thread that started it.
