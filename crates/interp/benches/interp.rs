@@ -1,11 +1,12 @@
-//! Throughput of the Chapter-2 pipeline: Akima gridding of 10⁴ scattered points onto 500×500,
+//! Throughput of the Chapter-2 pipeline: Akima (1978, 1996) and rbf gridding of 10⁴ scattered
+//! points onto 500×500,
 //! refinement of 100×100 by 8, and the whole taps → 450×450 display chain.
 //! Run: `cargo bench -p tunnelvis-interp -- --warm-up-time 1 --measurement-time 3`.
 
 use criterion::{Criterion, Throughput, criterion_group, criterion_main};
 use interp::akima::{AkimaInterpolant, AkimaOptions};
 use interp::franke::{franke, scattered_points};
-use interp::{Grid, Sample, Samples, linspace, refine, sample_lattice};
+use interp::{Grid, RbfInterpolant, RbfOptions, Sample, Samples, linspace, refine, sample_lattice};
 
 fn franke_samples(n: usize) -> Samples {
     Samples::new(
@@ -43,6 +44,16 @@ fn benches(c: &mut Criterion) {
         };
         b.iter(|| {
             AkimaInterpolant::new(&s, opts)
+                .unwrap()
+                .grid(linspace(0.0, 1.0, 500), linspace(0.0, 1.0, 500))
+                .unwrap()
+        })
+    });
+
+    // Issue 30's speed goal: rbf in at most twice akima1996's time (the two run back to back).
+    g.bench_function("rbf_10k_points_to_500x500", |b| {
+        b.iter(|| {
+            RbfInterpolant::new(&s, RbfOptions::default())
                 .unwrap()
                 .grid(linspace(0.0, 1.0, 500), linspace(0.0, 1.0, 500))
                 .unwrap()

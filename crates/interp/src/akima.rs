@@ -117,8 +117,10 @@ pub struct GridReport {
     pub extrapolated_mask: Vec<bool>,
     /// Number of data points after duplicate handling.
     pub data_points: usize,
-    /// Number of triangles.
+    /// Number of triangles (Akima; 0 for [`crate::rbf`]).
     pub triangles: usize,
+    /// Number of patches ([`crate::rbf`]; 0 for Akima).
+    pub patches: usize,
 }
 
 /// First and second partial derivatives at a data point: `[z_x, z_y, z_xx, z_xy, z_yy]`.
@@ -633,6 +635,7 @@ impl AkimaInterpolant {
             extrapolated_mask: mask,
             data_points: self.points.len(),
             triangles: self.triangles.len(),
+            patches: 0,
         };
         Ok((Grid::new(xs, ys, z)?, report))
     }

@@ -77,6 +77,24 @@ impl<'a> NeighbourIndex<'a> {
     /// only points for which `accept` holds.
     pub(crate) fn nearest(&self, p: usize, k: usize, accept: impl Fn(usize) -> bool) -> Vec<usize> {
         let (px, py) = self.pts[p];
+        self.nearest_to(px, py, k, |q| q != p && accept(q))
+            .into_iter()
+            .map(|(_, q)| q)
+            .collect()
+    }
+
+    /// The `k` points nearest to the position `(px, py)` for which `accept` holds, nearest
+    /// first, ties by index, each with its squared distance.
+    pub(crate) fn nearest_to(
+        &self,
+        px: f64,
+        py: f64,
+        k: usize,
+        accept: impl Fn(usize) -> bool,
+    ) -> Vec<(f64, usize)> {
+        if k == 0 {
+            return Vec::new();
+        }
         let ci = (((px - self.x0) / self.cell) as isize).clamp(0, self.nx as isize - 1);
         let cj = (((py - self.y0) / self.cell) as isize).clamp(0, self.ny as isize - 1);
         let mut best: Vec<(f64, usize)> = Vec::with_capacity(k + 1);
@@ -93,7 +111,7 @@ impl<'a> NeighbourIndex<'a> {
                         let b = j as usize * self.nx + i as usize;
                         for &q in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
                             let q = q as usize;
-                            if q == p || !accept(q) {
+                            if !accept(q) {
                                 continue;
                             }
                             let (qx, qy) = self.pts[q];
@@ -118,7 +136,39 @@ impl<'a> NeighbourIndex<'a> {
                 }
             }
         }
-        best.into_iter().map(|(_, q)| q).collect()
+        best
+    }
+
+    /// Every point whose squared distance from `(px, py)` is at most `r2`, in index order.
+    pub(crate) fn within(&self, px: f64, py: f64, r2: f64) -> Vec<usize> {
+        let r = r2.sqrt();
+        let cell_of = |v: f64, o: f64, n: usize| -> usize {
+            let t = ((v - o) / self.cell).floor();
+            if t < 0.0 { 0 } else { (t as usize).min(n - 1) }
+        };
+        let (i0, i1) = (
+            cell_of(px - r, self.x0, self.nx),
+            cell_of(px + r, self.x0, self.nx),
+        );
+        let (j0, j1) = (
+            cell_of(py - r, self.y0, self.ny),
+            cell_of(py + r, self.y0, self.ny),
+        );
+        let mut out = Vec::new();
+        for j in j0..=j1 {
+            for i in i0..=i1 {
+                let b = j * self.nx + i;
+                for &q in &self.items[self.start[b] as usize..self.start[b + 1] as usize] {
+                    let (qx, qy) = self.pts[q as usize];
+                    let (dx, dy) = (qx - px, qy - py);
+                    if dx * dx + dy * dy <= r2 {
+                        out.push(q as usize);
+                    }
+                }
+            }
+        }
+        out.sort_unstable();
+        out
     }
 }
 
@@ -150,6 +200,15 @@ mod tests {
                 .collect();
             all.sort_by(|a, b| a.partial_cmp(b).unwrap());
             assert_eq!(got, all[..6].iter().map(|e| e.1).collect::<Vec<_>>());
+        }
+        // Queries from any position: nearest_to and within against brute force.
+        for (px, py, r) in [(1.5, 0.25, 0.1), (-0.3, 0.6, 0.5), (2.9, -0.1, 0.05)] {
+            let d2 = |q: usize| (pts[q].0 - px).powi(2) + (pts[q].1 - py).powi(2);
+            let brute: Vec<usize> = (0..500).filter(|&q| d2(q) <= r * r).collect();
+            assert_eq!(idx.within(px, py, r * r), brute);
+            let mut all: Vec<(f64, usize)> = (0..500).map(|q| (d2(q), q)).collect();
+            all.sort_by(|a, b| a.partial_cmp(b).unwrap());
+            assert_eq!(idx.nearest_to(px, py, 9, |_| true), all[..9].to_vec());
         }
     }
 }
