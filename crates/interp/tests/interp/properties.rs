@@ -6,6 +6,18 @@ use interp::csv::{Table, grid_from_table, grid_to_csv};
 use interp::tecplot::TecplotData;
 use interp::{ColumnSpec, Grid, QuadraticSpline, RowFilter, Sample, Samples, linspace};
 use proptest::prelude::*;
+use proptest::test_runner::TestCaseError;
+
+/// Whether all the distinct positions of `pts` lie on one line (exact orientation tests).
+fn all_collinear(pts: &[(f64, f64, f64)]) -> bool {
+    let c = |p: &(f64, f64, f64)| robust::Coord { x: p.0, y: p.1 };
+    let a = &pts[0];
+    let Some(b) = pts.iter().find(|p| (p.0, p.1) != (a.0, a.1)) else {
+        return true;
+    };
+    pts.iter()
+        .all(|p| robust::orient2d(c(a), c(b), c(p)) == 0.0)
+}
 
 proptest! {
     #![proptest_config(ProptestConfig::with_cases(256))]
@@ -86,9 +98,11 @@ proptest! {
     #[test]
     fn akima_reproduces_data_and_ignores_order(pts in prop::collection::vec((0.0f64..1.0, 0.0f64..1.0, -5.0f64..5.0), 4..40), rot in 0usize..40) {
         let samples: Vec<Sample> = pts.iter().map(|&(x, y, z)| Sample { x, y, z }).collect();
-        let Ok(a) = AkimaInterpolant::new(&Samples::new(samples.clone()).unwrap(), AkimaOptions { duplicates: interp::DuplicatePolicy::Average, ..Default::default() }) else {
-            return Ok(()); // collinear draws
-        };
+        // Only a draw whose distinct points are all collinear may be refused (decided here,
+        // independently of the code under test); every other error fails the property.
+        prop_assume!(!all_collinear(&pts));
+        let a = AkimaInterpolant::new(&Samples::new(samples.clone()).unwrap(), AkimaOptions { duplicates: interp::DuplicatePolicy::Average, ..Default::default() })
+            .map_err(|e| TestCaseError::fail(format!("a non-collinear draw was refused: {e}")))?;
         for p in a.points() {
             prop_assert_eq!(a.evaluate(p.x, p.y), Evaluation::Inside(p.z));
         }
