@@ -252,3 +252,131 @@ fn errors_name_the_problem() {
     );
     assert!(e.contains("--xrange"), "{e}");
 }
+
+/// Writes Franke's F1 on `n` + 4 scattered points as a tap CSV.
+fn franke_taps(path: &Path, n: usize) -> interp::Samples {
+    let pts = interp::franke::scattered_points(n, 1);
+    let mut text = String::from("x,y,z\n");
+    let mut s = Vec::new();
+    for &(x, y) in &pts {
+        let z = interp::franke::franke(1, x, y);
+        text.push_str(&format!("{x:?},{y:?},{z:?}\n"));
+        s.push(interp::Sample { x, y, z });
+    }
+    std::fs::write(path, text).unwrap();
+    interp::Samples::new(s).unwrap()
+}
+
+/// `grid --method rbf` writes exactly the library's grid (the same bits), names its patches in
+/// the summary, and `--limit` is refused for the Akima methods.
+#[test]
+fn grid_method_rbf_writes_the_library_grid() {
+    let taps = tmp("franke_taps.csv");
+    let samples = franke_taps(&taps, 300);
+    let out = tmp("franke_rbf.csv");
+    let msg = run_ok(
+        bin()
+            .arg("grid")
+            .arg(&taps)
+            .arg("-o")
+            .arg(&out)
+            .args(["--method", "rbf", "--nx", "37", "--ny", "29"]),
+    );
+    let rbf = interp::RbfInterpolant::new(&samples, interp::RbfOptions::default()).unwrap();
+    let (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
+    let (g, report) = rbf
+        .grid(interp::linspace(x0, x1, 37), interp::linspace(y0, y1, 29))
+        .unwrap();
+    assert!(
+        msg.contains(&format!(
+            "304 samples (304 distinct, {} patches)",
+            report.patches
+        )),
+        "{msg}"
+    );
+    assert!(!msg.contains("warning"), "smooth data do not ring: {msg}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(text, interp::csv::grid_to_csv_named(&g, "z"));
+    let limited = tmp("franke_rbf_limited.csv");
+    run_ok(
+        bin()
+            .arg("grid")
+            .arg(&taps)
+            .arg("-o")
+            .arg(&limited)
+            .args(["--method", "rbf", "--limit", "--nx", "37", "--ny", "29"]),
+    );
+    assert_ne!(std::fs::read_to_string(&limited).unwrap(), text);
+    let e = run_err(
+        bin()
+            .arg("grid")
+            .arg(&taps)
+            .arg("-o")
+            .arg(tmp("x.csv"))
+            .arg("--limit"),
+    );
+    assert!(e.contains("--limit applies to --method rbf only"), "{e}");
+}
+
+/// `contour` and `mesh` take `--method rbf` from taps end to end on the real ONERA taps; the
+/// rings between its stations are reported on stderr, and a collinear tap file is a clear error.
+#[test]
+fn contour_and_mesh_from_taps_with_rbf() {
+    let png = tmp("onera_rbf_contour.png");
+    let msg = run_ok(
+        bin()
+            .arg("contour")
+            .arg(real_data("onera_m6_test2308_cp.csv"))
+            .args([
+                "--z",
+                "cp",
+                "--filter",
+                "surface=upper",
+                "--method",
+                "rbf",
+                "-o",
+            ])
+            .arg(&png),
+    );
+    assert!(
+        msg.contains("41x41 rbf grid of the taps → 321x321"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("warning") && msg.contains("ring between widely spaced taps"),
+        "{msg}"
+    );
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (1280, 1024));
+    let mesh = tmp("onera_rbf_mesh.png");
+    run_ok(
+        bin()
+            .arg("mesh")
+            .arg(real_data("onera_m6_test2308_cp.csv"))
+            .args([
+                "--z",
+                "cp",
+                "--filter",
+                "surface=upper",
+                "--method",
+                "rbf",
+                "-o",
+            ])
+            .arg(&mesh),
+    );
+    assert!(std::fs::metadata(&mesh).unwrap().len() > 1000);
+    let line = tmp("collinear.csv");
+    std::fs::write(&line, "x,y,z\n0,0,1\n1,1,2\n2,2,3\n3,3,4\n").unwrap();
+    let e = run_err(
+        bin()
+            .arg("grid")
+            .arg(&line)
+            .arg("-o")
+            .arg(tmp("y.csv"))
+            .args(["--method", "rbf"]),
+    );
+    assert!(
+        e.contains("collinear.csv") && e.contains("collinear"),
+        "{e}"
+    );
+}

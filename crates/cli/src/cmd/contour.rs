@@ -279,7 +279,10 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
         loaded.coarse.ny(),
         match loaded.kind {
             crate::pressure_input::InputKind::Grid => "input grid",
-            crate::pressure_input::InputKind::Taps => "Akima grid of the taps",
+            crate::pressure_input::InputKind::Taps => match args.input.taps.method {
+                crate::cmd::grid::Method::Rbf => "rbf grid of the taps",
+                _ => "Akima grid of the taps",
+            },
         },
         loaded.fine.nx(),
         loaded.fine.ny(),

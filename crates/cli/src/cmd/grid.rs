@@ -1,5 +1,5 @@
 //! `tunnelvis grid`: scattered pressure taps → regular grid with Akima's 1978 method
-//! (report §2.1). Input: CSV/whitespace text with a header, or Tecplot ASCII (`.tec`, `.dat`,
+//! (report §2.1), or Akima 1996, or the partition-of-unity RBF (`--method`). Input: CSV/whitespace text with a header, or Tecplot ASCII (`.tec`, `.dat`,
 //! `.plt`, or any file starting with TITLE/VARIABLES/ZONE). Output: grid CSV `x,y,<z column>`
 //! (the value column keeps its input name, e.g. `cp`), one row per node, x fastest, `NaN` where
 //! there is no value.
@@ -10,7 +10,9 @@ use anyhow::{Context, bail};
 use interp::akima::{AkimaInterpolant, AkimaMethod, AkimaOptions, DEFAULT_NCP};
 use interp::csv::write_grid_csv_named;
 use interp::grid::MAX_NODES;
-use interp::{ColumnSpec, DuplicatePolicy, RowFilter, Samples, linspace};
+use interp::{
+    ColumnSpec, DuplicatePolicy, RbfInterpolant, RbfOptions, RowFilter, Samples, linspace,
+};
 
 use crate::output::{Destination, check_output, write_with};
 
@@ -45,8 +47,8 @@ pub struct TapOptions {
     /// y range `C:D` of the grid (default: the data's bounding box).
     #[arg(long, value_name = "C:D")]
     pub yrange: Option<String>,
-    /// Extrapolate outside the convex hull of the data (Akima's strips and wedges); without it
-    /// such nodes are left empty (`NaN`).
+    /// Extrapolate outside the convex hull of the data (Akima's strips and wedges, or rbf's
+    /// own patches); without it such nodes are left empty (`NaN`).
     #[arg(long)]
     pub extrapolate: bool,
     /// Column (or Tecplot variable) holding x.
@@ -62,10 +64,16 @@ pub struct TapOptions {
     /// hold. Examples: `surface=upper`, `Z/L>=0`, `zone<=4` (Tecplot zone number).
     #[arg(long = "filter", value_name = "EXPR")]
     pub filters: Vec<String>,
-    /// Derivative estimation: `akima1978` (TOMS 526, the report's method) or `akima1996`
-    /// (TOMS 761, cubic precision, needs ≥ 10 points).
+    /// Gridding method: `akima1978` (TOMS 526, the report's method), `akima1996` (TOMS 761,
+    /// cubic precision, needs ≥ 10 points) or `rbf` (local polyharmonic splines blended by a
+    /// smooth partition of unity: C¹, reproduces quadratics, the most accurate on smooth data).
     #[arg(long, value_enum, default_value_t = Method::Akima1978)]
     pub method: Method,
+    /// With `--method rbf`: clamp each local spline to the range of the taps it interpolates,
+    /// so the grid never overshoots the local data (at a shock or a step); costs accuracy where
+    /// the true surface peaks between taps, and smoothness where a clamp acts.
+    #[arg(long)]
+    pub limit: bool,
     /// Neighbours per point for the 1978 derivative estimates (2..=25).
     #[arg(long, default_value_t = DEFAULT_NCP)]
     pub ncp: usize,
@@ -94,13 +102,13 @@ impl TapOptions {
     }
 }
 
-/// Scattered taps gridded onto `nx × ny` nodes with Akima (what `tunnelvis grid` writes).
+/// Scattered taps gridded onto `nx × ny` nodes (what `tunnelvis grid` writes).
 pub struct GriddedTaps {
     /// The samples read (after filters).
     pub samples: Samples,
     /// The grid.
     pub grid: interp::Grid,
-    /// What Akima reported.
+    /// What the gridding reported.
     pub report: interp::GridReport,
 }
 
@@ -143,29 +151,78 @@ pub fn grid_taps(
         None if y1 > y0 => grid_axis(y0, y1, ny, &format!("{shown}: the data's y range"))?,
         None => bail!("{shown}: all samples have y = {y0}; give --yrange"),
     };
-    let options = AkimaOptions {
-        method: match taps.method {
-            Method::Akima1978 => AkimaMethod::Akima1978,
-            Method::Akima1996 => AkimaMethod::Akima1996,
-        },
-        ncp: taps.ncp,
-        extrapolate: taps.extrapolate,
-        duplicates: if taps.merge_duplicates {
-            DuplicatePolicy::Average
-        } else {
-            DuplicatePolicy::Reject
-        },
+    let duplicates = if taps.merge_duplicates {
+        DuplicatePolicy::Average
+    } else {
+        DuplicatePolicy::Reject
     };
-    let akima = AkimaInterpolant::new(&samples, options)
-        .with_context(|| format!("gridding {}", input.display()))?;
-    let (grid, report) = akima
-        .grid(xs, ys)
-        .with_context(|| format!("gridding {}", input.display()))?;
+    if taps.limit && taps.method != Method::Rbf {
+        bail!("--limit applies to --method rbf only");
+    }
+    let gridding = || format!("gridding {}", input.display());
+    let (grid, report) = match taps.method {
+        Method::Akima1978 | Method::Akima1996 => {
+            let options = AkimaOptions {
+                method: if taps.method == Method::Akima1978 {
+                    AkimaMethod::Akima1978
+                } else {
+                    AkimaMethod::Akima1996
+                },
+                ncp: taps.ncp,
+                extrapolate: taps.extrapolate,
+                duplicates,
+            };
+            AkimaInterpolant::new(&samples, options)
+                .with_context(gridding)?
+                .grid(xs, ys)
+                .with_context(gridding)?
+        }
+        Method::Rbf => {
+            let options = RbfOptions {
+                extrapolate: taps.extrapolate,
+                limit: taps.limit,
+                duplicates,
+                ..Default::default()
+            };
+            RbfInterpolant::new(&samples, options)
+                .with_context(gridding)?
+                .grid(xs, ys)
+                .with_context(gridding)?
+        }
+    };
+    if taps.method == Method::Rbf {
+        warn_on_ringing(input, &samples, &grid);
+    }
     Ok(GriddedTaps {
         samples,
         grid,
         report,
     })
+}
+
+/// How far (as a fraction of the taps' value range) an rbf grid may leave that range before a
+/// warning: true peaks between taps stay well inside this; ringing between widely spaced taps
+/// (tap stations) does not (docs/interp.md).
+const RINGING_WARNING: f64 = 0.25;
+
+/// Warns on stderr when the grid leaves the taps' value range by more than [`RINGING_WARNING`].
+fn warn_on_ringing(input: &Path, samples: &Samples, grid: &interp::Grid) {
+    let (lo, hi) = samples
+        .points()
+        .iter()
+        .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+            (a.min(p.z), b.max(p.z))
+        });
+    let Some((glo, ghi)) = grid.z_range() else {
+        return;
+    };
+    let excess = (lo - glo).max(ghi - hi);
+    if excess > RINGING_WARNING * (hi - lo) {
+        eprintln!(
+            "tunnelvis: warning: {}: the rbf grid spans [{glo:.4}, {ghi:.4}] while the taps span [{lo:.4}, {hi:.4}]: the splines ring between widely spaced taps (such as tap stations); --limit bounds each patch to its taps' range, --method akima1978 follows the triangulation",
+            input.display()
+        );
+    }
 }
 
 /// Which Akima variant `--method` selects.
@@ -175,6 +232,8 @@ pub enum Method {
     Akima1978,
     /// Akima 1996 (ACM TOMS Algorithm 761).
     Akima1996,
+    /// Partition of unity of local polyharmonic splines (`interp::rbf`).
+    Rbf,
 }
 
 /// Parses `A:B` with finite `A < B`.
@@ -232,11 +291,14 @@ pub fn run(args: GridArgs) -> anyhow::Result<()> {
     write_with(&destination, |w| {
         Ok(write_grid_csv_named(&grid, &args.taps.z_column, w)?)
     })?;
+    let pieces = match args.taps.method {
+        Method::Rbf => format!("{} patches", report.patches),
+        _ => format!("{} triangles", report.triangles),
+    };
     eprintln!(
-        "tunnelvis grid: {} samples ({} distinct, {} triangles) → {}×{} grid {}: {} nodes inside the data hull, {} extrapolated, {} without value",
+        "tunnelvis grid: {} samples ({} distinct, {pieces}) → {}×{} grid {}: {} nodes inside the data hull, {} extrapolated, {} without value",
         samples.len(),
         report.data_points,
-        report.triangles,
         args.nx,
         args.ny,
         destination.display(),

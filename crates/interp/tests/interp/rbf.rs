@@ -415,3 +415,77 @@ fn extrapolation_is_continuous_and_keeps_planes() {
     let no = RbfInterpolant::new(&samples(&pts, wavy), RbfOptions::default()).unwrap();
     assert_eq!(no.evaluate(-0.1, 0.5), Evaluation::Outside);
 }
+
+/// Shape (issue 30, item 2), on the step data of `shape_and_accuracy.rs` (a 11 × 5 lattice of
+/// taps, 0 left of x = 4.5 and 1 right of it): unlimited rbf rings like Akima does; with the
+/// limiter it stays in the data range [0, 1]; and `refine` of an rbf coarse grid keeps its
+/// guarantee (the refined grid stays within the coarse grid's range), limited or not.
+#[test]
+fn step_data_limiter_and_refine_after_rbf() {
+    let xs: Vec<f64> = (0..11).map(|i| i as f64).collect();
+    let ys = linspace(0.0, 4.0, 5);
+    let step = |x: f64| if x < 4.5 { 0.0 } else { 1.0 };
+    let pts: Vec<(f64, f64)> = ys
+        .iter()
+        .flat_map(|&y| xs.iter().map(move |&x| (x, y)))
+        .collect();
+    let taps = samples(&pts, |x, _| step(x));
+    let fine = |limit: bool| {
+        let rbf = RbfInterpolant::new(
+            &taps,
+            RbfOptions {
+                limit,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let (g, _) = rbf
+            .grid(linspace(0.0, 10.0, 201), linspace(0.0, 4.0, 41))
+            .unwrap();
+        let (coarse, _) = rbf.grid(xs.clone(), ys.clone()).unwrap();
+        (g.z_range().unwrap(), coarse)
+    };
+    let ((lo, hi), coarse) = fine(false);
+    let ((llo, lhi), lcoarse) = fine(true);
+    eprintln!("step data: rbf range [{lo:.4}, {hi:.4}], limited [{llo:.4}, {lhi:.4}]");
+    assert!(
+        lo < -1e-3 || hi > 1.0 + 1e-3,
+        "the unlimited quintic rings at a step"
+    );
+    assert!(llo >= 0.0 && lhi <= 1.0, "[{llo}, {lhi}]");
+    for c in [coarse, lcoarse] {
+        let (clo, chi) = c.z_range().unwrap();
+        let (rlo, rhi) = interp::refine(&c, 20, 10).unwrap().z_range().unwrap();
+        assert!(
+            rlo >= clo - 1e-12 && rhi <= chi + 1e-12,
+            "refine [{rlo}, {rhi}] vs coarse [{clo}, {chi}]"
+        );
+    }
+}
+
+/// The limiter's cost in accuracy on the Franke protocol (printed for `docs/interp.md`; the bound
+/// only says the limited method still beats Clough–Tocher in geometric mean).
+#[test]
+fn limiter_accuracy_on_franke_node_sets() {
+    let axis = linspace(0.0, 1.0, 33);
+    let mut log_sum = 0.0;
+    let mut worst: f64 = 0.0;
+    for (s, (_, pts)) in franke_node_sets().iter().enumerate() {
+        for k in 1..=COUNT {
+            let opts = RbfOptions {
+                limit: true,
+                ..Default::default()
+            };
+            let (g, _) = RbfInterpolant::new(&samples(pts, |x, y| franke(k, x, y)), opts)
+                .unwrap()
+                .grid(axis.clone(), axis.clone())
+                .unwrap();
+            let ratio = rms(&g, k).0 / CLOUGH_TOCHER_RMS[s][k - 1];
+            log_sum += ratio.ln();
+            worst = worst.max(ratio);
+        }
+    }
+    let geo = (log_sum / 12.0).exp();
+    eprintln!("limited: geometric mean {geo:.3}, worst {worst:.3}");
+    assert!(geo < 1.0, "{geo}");
+}
