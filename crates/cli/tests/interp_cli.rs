@@ -267,6 +267,17 @@ fn franke_taps(path: &Path, n: usize) -> interp::Samples {
     interp::Samples::new(s).unwrap()
 }
 
+/// `tunnelvis SUBCOMMAND INPUT -o OUTPUT EXTRA…`.
+fn on(subcommand: &str, input: &Path, output: &Path, extra: &[&str]) -> Command {
+    let mut c = bin();
+    c.arg(subcommand)
+        .arg(input)
+        .arg("-o")
+        .arg(output)
+        .args(extra);
+    c
+}
+
 /// `grid --method rbf` writes exactly the library's grid (the same bits), names its patches in
 /// the summary, and `--limit` is refused for the Akima methods.
 #[test]
@@ -274,18 +285,19 @@ fn grid_method_rbf_writes_the_library_grid() {
     let taps = tmp("franke_taps.csv");
     let samples = franke_taps(&taps, 300);
     let out = tmp("franke_rbf.csv");
-    let msg = run_ok(
-        bin()
-            .arg("grid")
-            .arg(&taps)
-            .arg("-o")
-            .arg(&out)
-            .args(["--method", "rbf", "--nx", "37", "--ny", "29"]),
-    );
+    let size = ["--nx", "37", "--ny", "29"];
+    let msg = run_ok(&mut on(
+        "grid",
+        &taps,
+        &out,
+        &[&size[..], &["--method", "rbf"]].concat(),
+    ));
     let rbf = interp::RbfInterpolant::new(&samples, interp::RbfOptions::default()).unwrap();
-    let (x0, x1, y0, y1) = (0.0, 1.0, 0.0, 1.0);
     let (g, report) = rbf
-        .grid(interp::linspace(x0, x1, 37), interp::linspace(y0, y1, 29))
+        .grid(
+            interp::linspace(0.0, 1.0, 37),
+            interp::linspace(0.0, 1.0, 29),
+        )
         .unwrap();
     assert!(
         msg.contains(&format!(
@@ -298,23 +310,10 @@ fn grid_method_rbf_writes_the_library_grid() {
     let text = std::fs::read_to_string(&out).unwrap();
     assert_eq!(text, interp::csv::grid_to_csv_named(&g, "z"));
     let limited = tmp("franke_rbf_limited.csv");
-    run_ok(
-        bin()
-            .arg("grid")
-            .arg(&taps)
-            .arg("-o")
-            .arg(&limited)
-            .args(["--method", "rbf", "--limit", "--nx", "37", "--ny", "29"]),
-    );
+    let args = [&size[..], &["--method", "rbf", "--limit"]].concat();
+    run_ok(&mut on("grid", &taps, &limited, &args));
     assert_ne!(std::fs::read_to_string(&limited).unwrap(), text);
-    let e = run_err(
-        bin()
-            .arg("grid")
-            .arg(&taps)
-            .arg("-o")
-            .arg(tmp("x.csv"))
-            .arg("--limit"),
-    );
+    let e = run_err(&mut on("grid", &taps, &tmp("x.csv"), &["--limit"]));
     assert!(e.contains("--limit applies to --method rbf only"), "{e}");
 }
 
@@ -322,22 +321,10 @@ fn grid_method_rbf_writes_the_library_grid() {
 /// rings between its stations are reported on stderr, and a collinear tap file is a clear error.
 #[test]
 fn contour_and_mesh_from_taps_with_rbf() {
+    let onera = real_data("onera_m6_test2308_cp.csv");
+    let args = ["--z", "cp", "--filter", "surface=upper", "--method", "rbf"];
     let png = tmp("onera_rbf_contour.png");
-    let msg = run_ok(
-        bin()
-            .arg("contour")
-            .arg(real_data("onera_m6_test2308_cp.csv"))
-            .args([
-                "--z",
-                "cp",
-                "--filter",
-                "surface=upper",
-                "--method",
-                "rbf",
-                "-o",
-            ])
-            .arg(&png),
-    );
+    let msg = run_ok(&mut on("contour", &onera, &png, &args));
     assert!(
         msg.contains("41x41 rbf grid of the taps → 321x321"),
         "{msg}"
@@ -349,32 +336,11 @@ fn contour_and_mesh_from_taps_with_rbf() {
     let img = image::open(&png).unwrap();
     assert_eq!((img.width(), img.height()), (1280, 1024));
     let mesh = tmp("onera_rbf_mesh.png");
-    run_ok(
-        bin()
-            .arg("mesh")
-            .arg(real_data("onera_m6_test2308_cp.csv"))
-            .args([
-                "--z",
-                "cp",
-                "--filter",
-                "surface=upper",
-                "--method",
-                "rbf",
-                "-o",
-            ])
-            .arg(&mesh),
-    );
-    assert!(std::fs::metadata(&mesh).unwrap().len() > 1000);
+    run_ok(&mut on("mesh", &onera, &mesh, &args));
+    assert!(image::open(&mesh).is_ok());
     let line = tmp("collinear.csv");
     std::fs::write(&line, "x,y,z\n0,0,1\n1,1,2\n2,2,3\n3,3,4\n").unwrap();
-    let e = run_err(
-        bin()
-            .arg("grid")
-            .arg(&line)
-            .arg("-o")
-            .arg(tmp("y.csv"))
-            .args(["--method", "rbf"]),
-    );
+    let e = run_err(&mut on("grid", &line, &tmp("y.csv"), &["--method", "rbf"]));
     assert!(
         e.contains("collinear.csv") && e.contains("collinear"),
         "{e}"

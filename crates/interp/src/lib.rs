@@ -11,6 +11,9 @@
 //! 3. [`bilinear`]: the final per-pixel step `Z = C1·X + C2·Y + C3·XY + C4` (report §2.3):
 //!    [`sample`], [`sample_lattice`].
 //!
+//! Beside the report's Akima, [`rbf`] grids scattered data with a partition of unity of local
+//! polyharmonic splines ([`RbfInterpolant`]): smooth (C¹) and more accurate on smooth data.
+//!
 //! Inputs and outputs: [`Samples`] (scattered points, from CSV/whitespace text via [`csv`] or
 //! Tecplot ASCII POINT zones via [`tecplot`]) and [`Grid`] (CSV `x,y,z`, x fastest; see
 //! [`csv::write_grid_csv`] and [`csv::read_grid_csv`]). [`franke`] has Franke's (1979) test

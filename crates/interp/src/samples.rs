@@ -7,6 +7,17 @@
 
 use crate::error::{Error, Result};
 
+/// `((xmin, xmax), (ymin, ymax))` of positions (infinite bounds for none).
+pub(crate) fn bounds(points: impl IntoIterator<Item = (f64, f64)>) -> ((f64, f64), (f64, f64)) {
+    points.into_iter().fold(
+        (
+            (f64::INFINITY, f64::NEG_INFINITY),
+            (f64::INFINITY, f64::NEG_INFINITY),
+        ),
+        |((a, b), (c, d)), (x, y)| ((a.min(x), b.max(x)), (c.min(y), d.max(y))),
+    )
+}
+
 /// One scattered sample.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct Sample {

@@ -137,28 +137,24 @@ impl Householder {
         Some(Self { m, q, vs, taus, r })
     }
 
+    /// `x ← H_k·x`.
+    fn reflect(&self, k: usize, x: &mut [f64]) {
+        let v = &self.vs[k];
+        let dot: f64 = (k..self.m).map(|i| v[i] * x[i]).sum();
+        let f = self.taus[k] * dot;
+        for i in k..self.m {
+            x[i] -= f * v[i];
+        }
+    }
+
     /// `x ← Qᵀx` (apply H₁, then H₂, …).
     fn apply_qt(&self, x: &mut [f64]) {
-        for k in 0..self.q {
-            let v = &self.vs[k];
-            let dot: f64 = (k..self.m).map(|i| v[i] * x[i]).sum();
-            let f = self.taus[k] * dot;
-            for i in k..self.m {
-                x[i] -= f * v[i];
-            }
-        }
+        (0..self.q).for_each(|k| self.reflect(k, x));
     }
 
     /// `x ← Qx` (apply H_q, …, H₁).
     fn apply_q(&self, x: &mut [f64]) {
-        for k in (0..self.q).rev() {
-            let v = &self.vs[k];
-            let dot: f64 = (k..self.m).map(|i| v[i] * x[i]).sum();
-            let f = self.taus[k] * dot;
-            for i in k..self.m {
-                x[i] -= f * v[i];
-            }
-        }
+        (0..self.q).rev().for_each(|k| self.reflect(k, x));
     }
 
     /// `S ← QᵀSQ` for a symmetric `m × m` matrix (row-major), one two-sided reflector at a

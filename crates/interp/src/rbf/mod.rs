@@ -113,18 +113,11 @@ impl RbfInterpolant {
             return Err(Error::TooFewPoints(format!("{n} distinct point(s)")));
         }
         let xy: Vec<(f64, f64)> = points.iter().map(|p| (p.x, p.y)).collect();
-        let hull = ConvexHull::of_sorted(&xy)
-            .ok_or_else(|| Error::TooFewPoints(format!("all {n} distinct points are collinear")))?;
-        let degree = patches::global_degree(&points)
-            .ok_or_else(|| Error::TooFewPoints(format!("all {n} distinct points are collinear")))?;
+        let collinear = || Error::TooFewPoints(format!("all {n} distinct points are collinear"));
+        let hull = ConvexHull::of_sorted(&xy).ok_or_else(collinear)?;
+        let degree = patches::global_degree(&points).ok_or_else(collinear)?;
         let patches = patches::build(&points, options.patch_points, degree);
-        let bbox = xy.iter().fold(
-            (
-                (f64::INFINITY, f64::NEG_INFINITY),
-                (f64::INFINITY, f64::NEG_INFINITY),
-            ),
-            |((a, b), (c, d)), &(x, y)| ((a.min(x), b.max(x)), (c.min(y), d.max(y))),
-        );
+        let bbox = crate::samples::bounds(xy.iter().copied());
         Ok(Self {
             points,
             patches,

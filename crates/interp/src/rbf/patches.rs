@@ -30,7 +30,7 @@
 
 use super::local::{Degree, FitFailure, Kernel, LocalFit, Solved, solve};
 use crate::neighbours::NeighbourIndex;
-use crate::samples::Sample;
+use crate::samples::{Sample, bounds};
 
 /// Default number of nearest points that size a patch (the 20–40; 30 measured best
 /// against cost on Franke's node sets and 10⁴ points, `docs/interp.md`).
@@ -102,18 +102,7 @@ struct Cell {
 
 /// The layout's leaf cells over the points (module docs).
 fn leaf_cells(xy: &[(f64, f64)], index: &NeighbourIndex, k: usize) -> Vec<Cell> {
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for &(x, y) in xy {
-        x0 = x0.min(x);
-        x1 = x1.max(x);
-        y0 = y0.min(y);
-        y1 = y1.max(y);
-    }
+    let ((x0, x1), (y0, y1)) = bounds(xy.iter().copied());
     let mut leaves = Vec::new();
     let mut stack = vec![(
         x0,
@@ -156,18 +145,7 @@ fn leaf_cells(xy: &[(f64, f64)], index: &NeighbourIndex, k: usize) -> Vec<Cell> 
 /// Whether the whole point set is unisolvent for `degree` (checked once, O(n)).
 fn unisolvent(points: &[Sample], degree: Degree) -> bool {
     // The monomials in coordinates centred on the box and scaled by its half-diagonal.
-    let (mut x0, mut x1, mut y0, mut y1) = (
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-        f64::INFINITY,
-        f64::NEG_INFINITY,
-    );
-    for p in points {
-        x0 = x0.min(p.x);
-        x1 = x1.max(p.x);
-        y0 = y0.min(p.y);
-        y1 = y1.max(p.y);
-    }
+    let ((x0, x1), (y0, y1)) = bounds(points.iter().map(|p| (p.x, p.y)));
     let (cx, cy) = (0.5 * (x0 + x1), 0.5 * (y0 + y1));
     let s = 0.5 * (x1 - x0).hypot(y1 - y0);
     if s.is_nan() || s <= 0.0 {
