@@ -23,6 +23,10 @@
 //! coplanar) is an exact sign; rounded numbers are only cut positions. Views from below need
 //! nothing special (the underside is a triangle like any other).
 //!
+//! This module is the rule and the reference ([`Bucketing::Uniform`], [`Bucketing::AllPairs`]);
+//! the default method ([`Bucketing::Silhouettes`], `crate::invisibility`) finds the same pieces
+//! from the silhouette and boundary edges only, and sends ties back here.
+//!
 //! **Complexity.** Building the bins is O(T + B) for T triangles and B bins (B ≤ 4T). Each
 //! segment tests the triangles listed in the bins its bounding box overlaps: O(S·k) in all for
 //! S segments, k the number of triangles near the segment in screen space — for an n×n grid
@@ -72,6 +76,18 @@ pub struct HiddenLineStats {
     pub pairs_tested: u64,
     /// Visible pieces output.
     pub visible_pieces: u64,
+    /// Contour (silhouette and boundary) edges ([`Bucketing::Silhouettes`]; 0 otherwise).
+    pub contour_edges: u64,
+    /// Segment–contour-edge pairs that reached the exact crossing test.
+    pub crossing_tests: u64,
+    /// Segments computed by the per-triangle test because a decision of the silhouette method
+    /// was a tie (a zero sign; `crate::invisibility`).
+    pub tie_segments: u64,
+    /// Nodes whose quantitative invisibility was counted directly (not propagated).
+    pub seeds: u64,
+    /// Segments whose propagated invisibility disagreed with the row's at their end node, and
+    /// were recomputed by the per-triangle test (none expected).
+    pub mismatches: u64,
 }
 
 /// The result: the visible pieces in segment order and the counts.
@@ -85,8 +101,9 @@ pub struct Visibility {
 
 /// A triangle prepared for testing: vertices counter-clockwise on screen, bounds, nearest depth.
 #[derive(Debug, Clone, Copy)]
-struct Occluder {
-    nodes: [NodeId; 3],
+pub(crate) struct Occluder {
+    /// The nodes, counter-clockwise on the screen.
+    pub(crate) nodes: [NodeId; 3],
     bounds: Bounds,
     max_depth: f64,
 }
@@ -102,11 +119,16 @@ fn c3(p: [f64; 3]) -> Coord3D<f64> {
     }
 }
 
-/// How candidate triangles are found.
+/// How the occluders of a segment are found.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub enum Bucketing {
-    /// The uniform screen-space bin grid (module docs): O(S·k).
+    /// Quantitative invisibility over the silhouette and boundary edges
+    /// (`crate::invisibility`), the same pieces as the per-triangle test, output-sensitive; on
+    /// a placed grid ([`Surface::with_positions`]) the per-triangle test with uniform bins.
     #[default]
+    Silhouettes,
+    /// Every segment against the triangles of the uniform screen-space bin grid (module docs):
+    /// O(S·k).
     Uniform,
     /// Every segment against every triangle (one bin): O(S·T), Janssen's cost. The same
     /// predicates in the same order, so the same output bits; the reference for tests and the
@@ -114,9 +136,10 @@ pub enum Bucketing {
     AllPairs,
 }
 
-/// Remove hidden lines from `surface` (module docs).
+/// Remove hidden lines from `surface` (module docs) with the default method
+/// ([`Bucketing::Silhouettes`]).
 pub fn visible_pieces(surface: &Surface) -> Visibility {
-    visible_pieces_with(surface, Bucketing::Uniform)
+    visible_pieces_with(surface, Bucketing::default())
 }
 
 /// The visible parts of segments that are not the surface's own (e.g. the edges of an axes
@@ -124,7 +147,7 @@ pub fn visible_pieces(surface: &Surface) -> Visibility {
 /// `(t0, t1)` in [0, 1] not hidden by the surface, by the same exact test as the grid lines
 /// (no vertex is shared, so no own-cell exemption applies).
 pub fn visible_parts(surface: &Surface, segments: &[([f64; 3], [f64; 3])]) -> Vec<Vec<(f64, f64)>> {
-    let (occluders, bins) = prepare(surface, Bucketing::Uniform);
+    let (occluders, bins) = prepare_occluders(surface, Bucketing::Uniform);
     let mut nodes = surface.nodes().to_vec();
     let first = nodes.len();
     let mut out = Vec::with_capacity(segments.len());
@@ -144,8 +167,12 @@ pub fn visible_parts(surface: &Surface, segments: &[([f64; 3], [f64; 3])]) -> Ve
     out
 }
 
-/// The occluding triangles (counter-clockwise on screen) and their bins.
-fn prepare(surface: &Surface, bucketing: Bucketing) -> (Vec<Occluder>, BinGrid) {
+/// The occluding triangles (counter-clockwise on screen) and their bins (one bin holding all
+/// for [`Bucketing::AllPairs`], the uniform grid otherwise).
+pub(crate) fn prepare_occluders(
+    surface: &Surface,
+    bucketing: Bucketing,
+) -> (Vec<Occluder>, BinGrid) {
     let nodes = surface.nodes();
     let occluders: Vec<Occluder> = surface
         .triangles()
@@ -176,16 +203,25 @@ fn prepare(surface: &Surface, bucketing: Bucketing) -> (Vec<Occluder>, BinGrid) 
     let boxes: Vec<Bounds> = occluders.iter().map(|o| o.bounds).collect();
     let nearest: Vec<f64> = occluders.iter().map(|o| o.max_depth).collect();
     let bins = match bucketing {
-        Bucketing::Uniform => BinGrid::with_nearest_depths(surface.view_bounds(), &boxes, &nearest),
         Bucketing::AllPairs => BinGrid::single_with_nearest_depths(&boxes, &nearest),
+        Bucketing::Uniform | Bucketing::Silhouettes => {
+            BinGrid::with_nearest_depths(surface.view_bounds(), &boxes, &nearest)
+        }
     };
     (occluders, bins)
 }
 
-/// [`visible_pieces`] with a choice of candidate search.
+/// [`visible_pieces`] with a choice of method; all give the same pieces.
 pub fn visible_pieces_with(surface: &Surface, bucketing: Bucketing) -> Visibility {
+    let bucketing = match bucketing {
+        Bucketing::Silhouettes if crate::invisibility::applies(surface) => {
+            return crate::invisibility::visible_pieces(surface);
+        }
+        Bucketing::Silhouettes => Bucketing::Uniform,
+        other => other,
+    };
     let nodes = surface.nodes();
-    let (occluders, bins) = prepare(surface, bucketing);
+    let (occluders, bins) = prepare_occluders(surface, bucketing);
     let segments = surface.segments();
     let results: Vec<(Vec<VisiblePiece>, u64)> = segments
         .par_chunks(SEGMENTS_PER_TASK)
@@ -215,6 +251,7 @@ pub fn visible_pieces_with(surface: &Surface, bucketing: Bucketing) -> Visibilit
         bins: bins.bin_count() as u64,
         pairs_tested,
         visible_pieces: pieces.len() as u64,
+        ..HiddenLineStats::default()
     };
     Visibility { pieces, stats }
 }
@@ -231,7 +268,7 @@ fn edge_orientation(nodes: &[[f64; 3]], p: NodeId, q: NodeId, x: [f64; 3]) -> f6
 
 /// Pushes the parameter intervals of `seg` hidden by each candidate triangle; returns the number
 /// of pairs that reached the predicates.
-fn hidden_intervals(
+pub(crate) fn hidden_intervals(
     nodes: &[[f64; 3]],
     occluders: &[Occluder],
     bins: &BinGrid,
@@ -343,7 +380,7 @@ fn hidden_intervals(
 }
 
 /// [0, 1] minus the union of `hidden`, as pieces of segment `index` appended to `out`.
-fn complement(index: u32, hidden: &mut [(f64, f64)], out: &mut Vec<VisiblePiece>) {
+pub(crate) fn complement(index: u32, hidden: &mut [(f64, f64)], out: &mut Vec<VisiblePiece>) {
     hidden.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
     let mut start = 0.0;
     let mut push = |t0: f64, t1: f64| {

@@ -15,9 +15,13 @@
 //! 1. [`surface::Surface::new`]: project every node once (shared bit-identically), list the
 //!    grid-line segments and the two triangles per cell (diagonal (i, j)–(i+1, j+1); NaN nodes
 //!    remove their cells).
-//! 2. [`hidden::visible_pieces`]: exact segment-versus-triangle occlusion with interval union
-//!    (exact `robust` predicates, closed triangles, strictly behind; no data-set tolerance),
-//!    bucketed in screen space ([`bins`]) so the cost is O(n²) for an n×n grid, not O(n⁴).
+//! 2. [`hidden::visible_pieces`]: exact hidden-line removal. The rule is segment versus
+//!    triangle with interval union ([`hidden`]: exact `robust` predicates, closed triangles,
+//!    strictly behind; no data-set tolerance); the default method computes the same pieces by
+//!    quantitative invisibility over the silhouette and boundary edges ([`invisibility`], binned
+//!    along their length by [`segment_bins`]), so a segment costs the silhouettes near it, not
+//!    the triangles; ties and placed grids go to the per-triangle test over uniform bins
+//!    ([`bins`]).
 //! 3. [`chain::chain_pieces`]: visible pieces joined into polylines along each grid line.
 //! 4. [`draw`]: a [`scene::Scene`] with hardware lines (polylines) or software lines
 //!    (Bresenham pixels, each with its own colour, as [`scene::pixels::PixelPath`]), and
@@ -30,6 +34,8 @@ pub mod draw;
 pub mod error;
 pub mod fit;
 pub mod hidden;
+pub mod invisibility;
+pub mod segment_bins;
 pub mod surface;
 pub mod view;
 

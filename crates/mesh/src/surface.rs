@@ -54,12 +54,22 @@ pub struct Surface {
     bounds: (DVec3, DVec3),
     /// The projection every node went through.
     projector: Projector,
+    /// The smallest spacing of the grid's x and y coordinates when the nodes are the grid's own
+    /// (not placed, [`Surface::new`]); `None` for a placed grid.
+    lattice_spacing: Option<f64>,
 }
 
 impl Surface {
     /// Project `grid` with `view` and build its segments and triangles.
     pub fn new(grid: &Grid, view: &View) -> Result<Self, MeshError> {
-        Self::with_positions(grid, view, |x, y| (x, y))
+        let mut s = Self::with_positions(grid, view, |x, y| (x, y))?;
+        let spacing = |c: &[f64]| {
+            c.windows(2)
+                .map(|w| w[1] - w[0])
+                .fold(f64::INFINITY, f64::min)
+        };
+        s.lattice_spacing = Some(spacing(grid.x()).min(spacing(grid.y())));
+        Ok(s)
     }
 
     /// [`Surface::new`] with every node (x, y) of the grid placed at `place(x, y)` in the
@@ -150,6 +160,7 @@ impl Surface {
             triangles,
             bounds: (lo, hi),
             projector,
+            lattice_spacing: None,
         })
     }
 
@@ -160,6 +171,25 @@ impl Surface {
     /// Nodes along y.
     pub fn ny(&self) -> usize {
         self.ny
+    }
+    /// Whether node `n` (index `j · nx + i`) has a value.
+    pub fn has_value(&self, n: usize) -> bool {
+        !self.view[n][0].is_nan()
+    }
+    /// Whether the surface is the graph of z over the grid's own rectilinear (x, y) lattice
+    /// ([`Surface::new`], not placed) whose smallest spacing exceeds `relative` times the
+    /// largest coordinate (x, y or exaggerated z) of the data box: then it does not pass through
+    /// itself, even after rounding of the projected coordinates.
+    pub fn is_rectilinear_graph(&self, relative: f64) -> bool {
+        let Some(spacing) = self.lattice_spacing else {
+            return false;
+        };
+        let (lo, hi) = self.bounds;
+        let s = self.projector.exaggeration();
+        let magnitude = [lo.x, lo.y, hi.x, hi.y, s * lo.z, s * hi.z]
+            .iter()
+            .fold(0.0f64, |m, v| m.max(v.abs()));
+        spacing.is_finite() && magnitude.is_finite() && spacing > relative * magnitude
     }
     /// View coordinates `[u, v, w]` of node `n` (NaN if it has no value).
     pub fn node(&self, n: NodeId) -> [f64; 3] {

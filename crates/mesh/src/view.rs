@@ -141,6 +141,11 @@ impl Projector {
         &self.basis
     }
 
+    /// The vertical exaggeration s applied to z.
+    pub fn exaggeration(&self) -> f64 {
+        self.exaggeration
+    }
+
     /// View coordinates `[u, v, w]` of the data point (x, y, z) (module docs).
     pub fn project(&self, x: f64, y: f64, z: f64) -> Result<[f64; 3], MeshError> {
         let p = DVec3::new(x, y, self.exaggeration * z);

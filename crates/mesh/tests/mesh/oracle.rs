@@ -15,6 +15,8 @@ use interp::{ColumnSpec, Grid, RowFilter, linspace};
 use mesh::draw::{DrawOptions, fit_for};
 use mesh::{Surface, View, visible_pieces};
 
+use crate::surfaces::{rough, two_bumps, view};
+
 /// Distance between samples along a segment, in pixels of the 1280×1024 fit.
 const SAMPLE_SPACING_PX: f64 = 0.1;
 /// The band around oracle verdict changes where disagreement is not counted (a quarter pixel).
@@ -144,25 +146,6 @@ fn assert_clean(name: &str, grid: &Grid, view: &View) -> Report {
     rep
 }
 
-fn view(az: f64, el: f64, s: f64) -> View {
-    View {
-        azimuth_deg: az,
-        elevation_deg: el,
-        exaggeration: s,
-        perspective_distance: None,
-    }
-}
-
-/// A smooth surface with two bumps (the benchmark's surface too).
-fn two_bumps(n: usize) -> Grid {
-    let x = linspace(-1.0, 1.0, n);
-    Grid::from_fn(x.clone(), x, |x, y| {
-        (-((x - 0.35).powi(2) + (y - 0.2).powi(2)) * 8.0).exp()
-            - 0.7 * (-((x + 0.4).powi(2) + (y + 0.3).powi(2)) * 6.0).exp()
-    })
-    .unwrap()
-}
-
 #[test]
 fn two_bumps_from_several_views_including_below() {
     let g = two_bumps(14);
@@ -244,8 +227,55 @@ fn missing_nodes_remove_their_cells() {
             }
         })
         .collect();
-    let g = Grid::new(x.clone(), x, z).unwrap();
-    assert_clean("holes", &g, &view(30.0, 20.0, 1.0));
+    let g = Grid::new(x.clone(), x, z.clone()).unwrap();
+    let v = view(30.0, 20.0, 1.0);
+    // the oracle takes its triangles from the surface under test: check them against the grid
+    // first, counted here from the z values alone
+    let s = Surface::new(&g, &v).unwrap();
+    let n = 14;
+    let has = |i: usize, j: usize| !z[j * n + i].is_nan();
+    let full_cells = (0..n - 1)
+        .flat_map(|j| (0..n - 1).map(move |i| (i, j)))
+        .filter(|&(i, j)| has(i, j) && has(i + 1, j) && has(i, j + 1) && has(i + 1, j + 1))
+        .count();
+    assert!(full_cells < (n - 1) * (n - 1), "the pattern removes cells");
+    assert_eq!(s.triangles().len(), 2 * full_cells);
+    let pairs = (0..n)
+        .flat_map(|j| (0..n).map(move |i| (i, j)))
+        .map(|(i, j)| {
+            usize::from(i + 1 < n && has(i, j) && has(i + 1, j))
+                + usize::from(j + 1 < n && has(i, j) && has(i, j + 1))
+        })
+        .sum::<usize>();
+    assert_eq!(s.segments().len(), pairs);
+    let valid = |node: u32| !z[node as usize].is_nan();
+    for t in s.triangles() {
+        assert!(
+            t.nodes.iter().all(|&k| valid(k)),
+            "{t:?} touches a missing node"
+        );
+    }
+    for seg in s.segments() {
+        assert!(
+            valid(seg.a) && valid(seg.b),
+            "{seg:?} touches a missing node"
+        );
+    }
+    assert_clean("holes", &g, &v);
+}
+
+/// A rough surface that folds over itself between almost every pair of cells (where gnuplot's
+/// `hidden3d` draws hidden pieces), from above, from below and grazing.
+#[test]
+fn a_rough_surface() {
+    for (seed, az, el) in [(3, 30.0, 25.0), (11, -70.0, 12.0), (5, 150.0, -30.0)] {
+        let g = rough(13, seed);
+        let rep = assert_clean("rough", &g, &view(az, el, 1.0));
+        assert!(
+            rep.hidden_samples * 5 > rep.samples,
+            "{az}/{el}: too little hidden"
+        );
+    }
 }
 
 /// Janssen's defect (report §2.4): a line along a cell's P1–P3 diagonal is never hidden.

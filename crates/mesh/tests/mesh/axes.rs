@@ -21,12 +21,7 @@ fn tilted_plane() -> Grid {
 }
 
 fn two_bumps() -> Grid {
-    let x = linspace(-1.0, 1.0, 25);
-    Grid::from_fn(x.clone(), x, |x, y| {
-        (-((x - 0.35).powi(2) + (y - 0.2).powi(2)) * 8.0).exp()
-            - 0.7 * (-((x + 0.4).powi(2) + (y + 0.3).powi(2)) * 6.0).exp()
-    })
-    .unwrap()
+    crate::surfaces::two_bumps(25)
 }
 
 fn with_axes() -> DrawOptions {
