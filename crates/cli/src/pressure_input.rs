@@ -20,7 +20,7 @@
 use std::path::PathBuf;
 
 use anyhow::{Context, bail};
-use interp::csv::{Table, grid_from_table, grid_value_column};
+use interp::csv::GridText;
 use interp::planform::PlanformTap;
 use interp::{ColumnSpec, Grid, Samples};
 
@@ -82,9 +82,9 @@ impl PressureInputArgs {
         Ok(self.detect()?.0)
     }
 
-    /// [`Self::kind`], and the parsed table when detection parsed a grid file (so it is read
-    /// and parsed once, not twice: the whole-process speed of `mesh` on a large grid).
-    fn detect(&self) -> anyhow::Result<(InputKind, Option<Table>)> {
+    /// [`Self::kind`], and the text when detection read a grid file (so it is read once, not
+    /// twice: the whole-process speed of `mesh` on a large grid).
+    fn detect(&self) -> anyhow::Result<(InputKind, Option<String>)> {
         if let Some(k) = self.input_kind {
             return Ok((k, None));
         }
@@ -93,16 +93,11 @@ impl PressureInputArgs {
         if is_tecplot(&self.input, &text) || !self.taps.filters.is_empty() {
             return Ok((InputKind::Taps, None));
         }
-        let table = Table::parse(&text, &self.input.display().to_string())?;
-        let has = |n: &str| {
-            table
-                .header
-                .iter()
-                .any(|h| h.trim().eq_ignore_ascii_case(n))
-        };
+        let header = GridText::parse(&text, &self.input.display().to_string())?.header;
+        let has = |n: &str| header.iter().any(|h| h.trim().eq_ignore_ascii_case(n));
         Ok(
-            if table.header.len() == 3 && has(&self.taps.x_column) && has(&self.taps.y_column) {
-                (InputKind::Grid, Some(table))
+            if header.len() == 3 && has(&self.taps.x_column) && has(&self.taps.y_column) {
+                (InputKind::Grid, Some(text))
             } else {
                 (InputKind::Taps, None)
             },
@@ -125,10 +120,11 @@ impl PressureInputArgs {
                 (g.grid, self.taps.z_column.clone(), Some(g.samples))
             }
             InputKind::Grid => {
-                let table = match parsed {
+                let text = match parsed {
                     Some(t) => t,
-                    None => Table::read(&self.input)?,
+                    None => interp::csv::read_text(&self.input)?,
                 };
+                let table = GridText::parse(&text, &self.input.display().to_string())?;
                 let (grid, name) = read_grid(&table, &self.taps)?;
                 (grid, name, None)
             }
@@ -192,13 +188,14 @@ pub const PLANFORM_COLUMNS: [&str; 3] = ["x_planform_m", "y_span_m", "local_chor
 
 /// A grid from a parsed grid CSV with `taps`' x and y column names and its detected value
 /// column.
-fn read_grid(table: &Table, taps: &TapOptions) -> anyhow::Result<(Grid, String)> {
-    let z = grid_value_column(table, &taps.x_column, &taps.y_column)?;
+fn read_grid(table: &GridText, taps: &TapOptions) -> anyhow::Result<(Grid, String)> {
+    let z = table.value_column(&taps.x_column, &taps.y_column)?;
     let spec = ColumnSpec {
         z: z.clone(),
         ..taps.spec()
     };
-    let grid = grid_from_table(table, &spec)
+    let grid = table
+        .grid(&spec)
         .map_err(|e| anyhow::anyhow!("{e} (a file of scattered points needs --input taps)"))?;
     Ok((grid, z))
 }

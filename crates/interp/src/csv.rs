@@ -13,12 +13,22 @@
 //! empty/`NaN` (read) where the node has no value. Numbers are written in Rust's shortest
 //! round-trip form, so writing and reading a grid gives back the same bits. Reading accepts the
 //! rows in any order and checks that they form a complete lattice.
+//!
+//! Two readers apply these rules: [`Table`] keeps every row's fields (for taps, filters and
+//! `info`); [`GridText`] reads a grid without them — lines split by the `csv` crate, numbers
+//! parsed by `fast-float2`, chunks of lines on all cores, rows already in lattice order placed
+//! without sorting — with the same values and the same errors (lines with quotes or non-ASCII
+//! text go through the table's own splitter). A repeated column name is found in one pass over
+//! the header (a hash of the case-folded names), so a header of millions of columns costs its
+//! length.
 
 use std::collections::HashMap;
 use std::path::Path;
 
 use crate::error::{Error, Result};
 use crate::grid::Grid;
+use rayon::prelude::*;
+
 use crate::samples::{ColumnSpec, RowFilter, Sample, Samples, parse_number};
 
 /// Reads a whole text file. Errors name the file; bytes that are not UTF-8 are reported at
@@ -247,19 +257,71 @@ fn split_fields_general(
     Ok(fields)
 }
 
-impl Table {
-    /// Parses `text`; `file` names it in errors.
-    pub fn parse(text: &str, file: &str) -> Result<Self> {
+/// The lines of `text` numbered from `first`, without their line break (`\n`, and a `\r`
+/// before it), skipping blank lines and lines whose first non-blank character is `#`.
+fn data_lines(text: &str, first: usize) -> impl Iterator<Item = (usize, &str)> {
+    text.lines()
+        .enumerate()
+        .map(move |(k, l)| (k + first, l))
+        .filter(|(_, l)| {
+            let t = l.trim();
+            !t.is_empty() && !t.starts_with('#')
+        })
+}
+
+/// A column name compared and hashed ignoring ASCII case (as `eq_ignore_ascii_case`).
+#[derive(Clone, Copy)]
+struct Folded<'a>(&'a str);
+
+impl PartialEq for Folded<'_> {
+    fn eq(&self, other: &Self) -> bool {
+        self.0.eq_ignore_ascii_case(other.0)
+    }
+}
+
+impl Eq for Folded<'_> {}
+
+impl std::hash::Hash for Folded<'_> {
+    fn hash<H: std::hash::Hasher>(&self, state: &mut H) {
+        for b in self.0.bytes() {
+            state.write_u8(b.to_ascii_lowercase());
+        }
+        state.write_u8(0xff);
+    }
+}
+
+/// A table's header line, parsed (module docs): the rules shared by [`Table`] and
+/// [`GridText`].
+struct Header<'a> {
+    /// The text after the byte-order mark.
+    text: &'a str,
+    names: Vec<String>,
+    delim: Delimiter,
+    /// Byte offset in `text` of the line after the header line.
+    body: usize,
+    /// Line number of that line.
+    first_body_line: usize,
+    /// The header line itself as a data row, when it is all numbers.
+    data_header: Option<Row>,
+}
+
+impl<'a> Header<'a> {
+    fn parse(text: &'a str, file: &str) -> Result<Self> {
         let text = text.strip_prefix('\u{feff}').unwrap_or(text);
-        let mut lines = text
-            .lines()
-            .enumerate()
-            .map(|(k, l)| (k + 1, l))
-            .filter(|(_, l)| {
-                let t = l.trim();
-                !t.is_empty() && !t.starts_with('#')
-            });
-        let Some((hline, head)) = lines.next() else {
+        // the first line that is neither blank nor a comment, with the offset after it
+        let mut offset = 0;
+        let mut found = None;
+        for (k, raw) in text.split_inclusive('\n').enumerate() {
+            let line = raw.strip_suffix('\n').unwrap_or(raw);
+            let line = line.strip_suffix('\r').unwrap_or(line);
+            offset += raw.len();
+            let t = line.trim();
+            if !t.is_empty() && !t.starts_with('#') {
+                found = Some((k + 1, line));
+                break;
+            }
+        }
+        let Some((hline, head)) = found else {
             return Err(Error::Parse {
                 file: file.into(),
                 line: 1,
@@ -279,30 +341,28 @@ impl Table {
             Delimiter::Whitespace
         };
         let head_fields = split_fields(head, delim, file, hline)?;
-        let mut rows = Vec::new();
         let all_numeric = head_fields.iter().all(|f| parse_number(&f.text).is_some());
-        let header: Vec<String> = if all_numeric {
-            rows.push(Row {
-                line: hline,
-                fields: head_fields.clone(),
-            });
-            (0..head_fields.len())
+        let (names, data_header): (Vec<String>, _) = if all_numeric {
+            let names = (0..head_fields.len())
                 .map(|k| match k {
                     0 => "x".to_string(),
                     1 => "y".to_string(),
                     2 => "z".to_string(),
                     _ => format!("col{}", k + 1),
                 })
-                .collect()
+                .collect();
+            let row = Row {
+                line: hline,
+                fields: head_fields,
+            };
+            (names, Some(row))
         } else {
-            head_fields.iter().map(|f| f.text.clone()).collect()
-        };
-        if !all_numeric {
+            // names seen so far, folded as eq_ignore_ascii_case folds them: one pass, so a
+            // header of millions of columns costs its length, not its length squared
+            let mut seen: HashMap<Folded, usize> = HashMap::with_capacity(head_fields.len());
             for (k, f) in head_fields.iter().enumerate() {
-                if let Some(first) = head_fields[..k]
-                    .iter()
-                    .position(|g| g.text.trim().eq_ignore_ascii_case(f.text.trim()))
-                {
+                let key = Folded(f.text.trim());
+                if let Some(&first) = seen.get(&key) {
                     return Err(Error::Parse {
                         file: file.into(),
                         line: hline,
@@ -316,35 +376,426 @@ impl Table {
                         ),
                     });
                 }
+                seen.insert(key, k);
             }
+            drop(seen);
+            (head_fields.into_iter().map(|f| f.text).collect(), None)
+        };
+        Ok(Self {
+            text,
+            names,
+            delim,
+            body: offset,
+            first_body_line: hline + 1,
+            data_header,
+        })
+    }
+}
+
+/// `fields` of a data line with the fields past the header's `width` removed: empty ones
+/// (trailing delimiters) are dropped, any other is an error (it belongs to no column).
+fn check_width(
+    mut fields: Vec<Field>,
+    width: usize,
+    file: &str,
+    line: usize,
+) -> Result<Vec<Field>> {
+    if fields.len() > width {
+        if let Some(extra) = fields[width..].iter().find(|f| !f.text.is_empty()) {
+            return Err(too_many_fields(
+                file,
+                line,
+                extra.column,
+                fields.len(),
+                width,
+            ));
         }
+        fields.truncate(width);
+    }
+    Ok(fields)
+}
+
+fn too_many_fields(file: &str, line: usize, column: usize, fields: usize, width: usize) -> Error {
+    Error::Parse {
+        file: file.into(),
+        line,
+        column,
+        message: format!("the line has {fields} fields but the header names {width} columns"),
+    }
+}
+
+/// Field `col` of `row`, or the error naming the column and where the line ends.
+fn row_field<'a>(file: &str, header: &[String], row: &'a Row, col: usize) -> Result<&'a Field> {
+    row.fields.get(col).ok_or_else(|| Error::Parse {
+        file: file.into(),
+        line: row.line,
+        column: row
+            .fields
+            .last()
+            .map_or(1, |f| f.column + f.text.chars().count()),
+        message: format!(
+            "missing field {:?} (column {} of {}); the line has {} fields",
+            header[col],
+            col + 1,
+            header.len(),
+            row.fields.len()
+        ),
+    })
+}
+
+/// The number in field `f` (at `line`) of column `name`: finite, or NaN for an empty or `NaN`
+/// field when `allow_missing`.
+fn field_number(
+    file: &str,
+    name: &str,
+    line: usize,
+    f: &Field,
+    allow_missing: bool,
+) -> Result<f64> {
+    number_at(
+        file,
+        name,
+        line,
+        f.column,
+        &f.text,
+        allow_missing,
+        parse_number(&f.text),
+    )
+}
+
+/// [`field_number`] with the parse already made (`parsed`).
+fn number_at(
+    file: &str,
+    name: &str,
+    line: usize,
+    column: usize,
+    text: &str,
+    allow_missing: bool,
+    parsed: Option<f64>,
+) -> Result<f64> {
+    if allow_missing && (text.is_empty() || text.eq_ignore_ascii_case("nan")) {
+        return Ok(f64::NAN);
+    }
+    let err = |message: String| Error::Parse {
+        file: file.into(),
+        line,
+        column,
+        message,
+    };
+    match parsed {
+        Some(v) if v.is_nan() => Err(err(format!("{name} is NaN; a value is required here"))),
+        Some(v) if v.is_infinite() => Err(err(format!("{name} is infinite"))),
+        Some(v) => Ok(v),
+        None => Err(err(format!(
+            "expected a number for {name:?}, found {text:?}"
+        ))),
+    }
+}
+
+/// A number as [`parse_number`] reads it, parsed by `fast-float2` first (the same grammar for
+/// decimal numbers, `inf` and `nan`; anything it refuses, such as Fortran `D` exponents, goes to
+/// [`parse_number`]).
+fn fast_number(text: &[u8]) -> Option<f64> {
+    match fast_float2::parse::<f64, _>(text) {
+        Ok(v) => Some(v),
+        Err(_) => std::str::from_utf8(text).ok().and_then(parse_number),
+    }
+}
+
+/// The whitespace `str::trim` removes, for ASCII text.
+fn is_blank(b: u8) -> bool {
+    matches!(b, b' ' | b'\t' | b'\n' | b'\x0b' | b'\x0c' | b'\r')
+}
+
+fn trim_blank(mut b: &[u8]) -> &[u8] {
+    while let [first, rest @ ..] = b {
+        if !is_blank(*first) {
+            break;
+        }
+        b = rest;
+    }
+    while let [rest @ .., last] = b {
+        if !is_blank(*last) {
+            break;
+        }
+        b = rest;
+    }
+    b
+}
+
+/// A delimited text file's header and text, for reading a grid without building a [`Table`]
+/// of rows: the grid CSV path of the map commands (`tunnelvis mesh`, `contour`), where the
+/// file can be large. The same rules, values and errors as [`Table::parse`] followed by
+/// [`grid_from_table`].
+///
+/// Data lines are split by the `csv` crate (one record per line, no quoting) and numbers
+/// parsed by `fast-float2`; a line with a quote or a non-ASCII byte goes through
+/// [`Table`]'s own field splitter, so quoted fields and their errors are exactly the table's.
+/// Errors name the file, the 1-based line and the 1-based character column of the field.
+pub struct GridText<'a> {
+    /// File name used in error messages.
+    pub file: String,
+    /// Column names (as [`Table::header`]).
+    pub header: Vec<String>,
+    head: Header<'a>,
+}
+
+impl<'a> GridText<'a> {
+    /// Parses the header of `text`; `file` names it in errors.
+    pub fn parse(text: &'a str, file: &str) -> Result<Self> {
+        let mut head = Header::parse(text, file)?;
+        Ok(Self {
+            file: file.into(),
+            header: std::mem::take(&mut head.names),
+            head,
+        })
+    }
+
+    /// The value column besides `x` and `y` (as [`grid_value_column`]).
+    pub fn value_column(&self, x: &str, y: &str) -> Result<String> {
+        value_column_of(&self.file, &self.header, x, y)
+    }
+
+    /// The grid with node columns `spec` (as [`grid_from_table`]).
+    pub fn grid(&self, spec: &ColumnSpec) -> Result<Grid> {
+        let file = self.file.as_str();
+        let header = &self.header;
+        let col = |name: &str| column_of(file, header, name);
+        let cols = [col(&spec.x)?, col(&spec.y)?, col(&spec.z)?];
         let width = header.len();
-        for (line_no, line) in lines {
-            let mut fields = split_fields(line, delim, file, line_no)?;
-            // Fields past the header's: empty ones (trailing delimiters) are dropped, any other
-            // is an error (it belongs to no column).
-            if fields.len() > width {
-                if let Some(extra) = fields[width..].iter().find(|f| !f.text.is_empty()) {
+        let mut nodes = Vec::new();
+        if let Some(first) = &self.head.data_header {
+            nodes.push(self.row_node(&cols, first)?);
+        }
+        let body = &self.head.text[self.head.body..];
+        let first_line = self.head.first_body_line;
+        let delim = match self.head.delim {
+            Delimiter::Char(d) if d.is_ascii() => d as u8,
+            delim => {
+                // runs of whitespace: the table's splitter, line by line
+                for (line_no, line) in data_lines(body, first_line) {
+                    let fields = check_width(
+                        split_fields(line, delim, file, line_no)?,
+                        width,
+                        file,
+                        line_no,
+                    )?;
+                    nodes.push(self.row_node(
+                        &cols,
+                        &Row {
+                            line: line_no,
+                            fields,
+                        },
+                    )?);
+                }
+                return assemble_grid(file, nodes);
+            }
+        };
+        // chunks of whole lines, each with its first line number, read in parallel; the first
+        // error in file order is the one reported
+        let chunks = line_chunks(body, first_line, rayon::current_num_threads());
+        let parts: Vec<Result<Vec<Node>>> = chunks
+            .par_iter()
+            .map(|&(chunk, line)| self.chunk_nodes(&cols, delim, chunk, line))
+            .collect();
+        for part in parts {
+            nodes.extend(part?);
+        }
+        assemble_grid(file, nodes)
+    }
+
+    /// The nodes of `chunk`, whole data lines starting at line `first_line`, split at `delim`
+    /// (module docs of [`GridText`]).
+    fn chunk_nodes(
+        &self,
+        cols: &[usize; 3],
+        delim: u8,
+        chunk: &str,
+        first_line: usize,
+    ) -> Result<Vec<Node>> {
+        let (file, header) = (self.file.as_str(), &self.header);
+        let width = header.len();
+        let mut nodes = Vec::with_capacity(chunk.len() / 24);
+        let skip_tab = delim != b'\t';
+        let bytes = chunk.as_bytes();
+        let mut reader = ::csv::ReaderBuilder::new()
+            .has_headers(false)
+            .flexible(true)
+            .quoting(false)
+            .delimiter(delim)
+            .terminator(::csv::Terminator::Any(b'\n'))
+            .from_reader(bytes);
+        let mut record = ::csv::ByteRecord::new();
+        loop {
+            let more = reader
+                .read_byte_record(&mut record)
+                .map_err(|e| Error::Parse {
+                    file: file.into(),
+                    line: first_line,
+                    column: 1,
+                    message: format!("cannot split the text: {e}"),
+                })?;
+            if !more {
+                break;
+            }
+            let (start, line_no) = record.position().map_or((0, first_line), |p| {
+                (p.byte() as usize, first_line + p.line() as usize - 1)
+            });
+            let all = record.as_slice();
+            if !all.is_ascii() || all.contains(&b'"') {
+                // quotes or non-ASCII text: the table's splitter decides, with its errors
+                let end = chunk[start..].find('\n').map_or(chunk.len(), |k| start + k);
+                let line = chunk[start..end]
+                    .strip_suffix('\r')
+                    .unwrap_or(&chunk[start..end]);
+                let t = line.trim();
+                if t.is_empty() || t.starts_with('#') {
+                    continue;
+                }
+                let fields = split_fields(line, self.head.delim, file, line_no)?;
+                let fields = check_width(fields, width, file, line_no)?;
+                nodes.push(self.row_node(
+                    cols,
+                    &Row {
+                        line: line_no,
+                        fields,
+                    },
+                )?);
+                continue;
+            }
+            // a blank line is one blank field; a comment starts its first field with #
+            let lead = record
+                .get(0)
+                .and_then(|f| f.iter().find(|&&b| !is_blank(b)));
+            if lead == Some(&b'#') || (lead.is_none() && record.len() == 1) {
+                continue;
+            }
+            // a plain ASCII line: fields straight from the record, columns from their offsets
+            let n = record.len();
+            let mut offset = 0;
+            let mut located: [(usize, &[u8]); 3] = [(0, &[]); 3];
+            let mut last = (1, 0);
+            for (k, field) in record.iter().enumerate() {
+                let lead = field
+                    .iter()
+                    .take_while(|&&b| b == b' ' || b == b'\r' || (skip_tab && b == b'\t'))
+                    .count();
+                let text = trim_blank(&field[lead..]);
+                let column = offset + lead + 1;
+                if k >= width && !text.is_empty() {
+                    return Err(too_many_fields(file, line_no, column, n, width));
+                }
+                for (slot, &c) in cols.iter().enumerate() {
+                    if c == k {
+                        located[slot] = (column, text);
+                    }
+                }
+                if k < width {
+                    last = (column, text.len());
+                }
+                offset += field.len() + 1;
+            }
+            let mut v = [0.0; 3];
+            for (slot, &c) in cols.iter().enumerate() {
+                if c >= n.min(width) {
                     return Err(Error::Parse {
                         file: file.into(),
                         line: line_no,
-                        column: extra.column,
+                        column: last.0 + last.1,
                         message: format!(
-                            "the line has {} fields but the header names {width} columns",
-                            fields.len()
+                            "missing field {:?} (column {} of {}); the line has {} fields",
+                            header[c],
+                            c + 1,
+                            width,
+                            n.min(width)
                         ),
                     });
                 }
-                fields.truncate(width);
+                let (column, text) = located[slot];
+                let missing = slot == 2 && (text.is_empty() || text.eq_ignore_ascii_case(b"nan"));
+                v[slot] = match fast_number(text) {
+                    _ if missing => f64::NAN,
+                    Some(x) if x.is_finite() => x,
+                    parsed => {
+                        // ASCII bytes are UTF-8; the table's messages
+                        let text = std::str::from_utf8(text).unwrap_or_default();
+                        number_at(file, &header[c], line_no, column, text, slot == 2, parsed)?
+                    }
+                };
             }
+            nodes.push((v[0], v[1], v[2], line_no));
+        }
+        Ok(nodes)
+    }
+
+    /// The node of a row split by [`Table`]'s splitter.
+    fn row_node(&self, cols: &[usize; 3], row: &Row) -> Result<Node> {
+        let mut v = [0.0; 3];
+        for (k, &c) in cols.iter().enumerate() {
+            let f = row_field(&self.file, &self.header, row, c)?;
+            v[k] = field_number(&self.file, &self.header[c], row.line, f, k == 2)?;
+        }
+        Ok((v[0], v[1], v[2], row.line))
+    }
+}
+
+/// A grid node as read: x, y, z and its line.
+type Node = (f64, f64, f64, usize);
+
+/// Smallest chunk of a grid file read on its own thread.
+const MIN_CHUNK_BYTES: usize = 1 << 20;
+
+/// `text` cut at line breaks into about `parts` chunks of at least [`MIN_CHUNK_BYTES`], each
+/// with the number of its first line (`first` for the first).
+fn line_chunks(text: &str, first: usize, parts: usize) -> Vec<(&str, usize)> {
+    let target = (text.len() / parts.max(1)).max(MIN_CHUNK_BYTES);
+    let mut out = Vec::new();
+    let (mut start, mut line) = (0, first);
+    while start < text.len() {
+        let cut = (start + target).min(text.len());
+        let end = text.as_bytes()[cut..]
+            .iter()
+            .position(|&b| b == b'\n')
+            .map_or(text.len(), |k| cut + k + 1);
+        let chunk = &text[start..end];
+        out.push((chunk, line));
+        line += chunk.bytes().filter(|&b| b == b'\n').count();
+        start = end;
+    }
+    out
+}
+
+/// Index of column `name` in `header` (case-insensitive).
+fn column_of(file: &str, header: &[String], name: &str) -> Result<usize> {
+    header
+        .iter()
+        .position(|h| h.trim().eq_ignore_ascii_case(name.trim()))
+        .ok_or_else(|| Error::MissingColumn {
+            file: file.into(),
+            name: name.into(),
+            available: header.to_vec(),
+        })
+}
+
+impl Table {
+    /// Parses `text`; `file` names it in errors.
+    pub fn parse(text: &str, file: &str) -> Result<Self> {
+        let head = Header::parse(text, file)?;
+        let width = head.names.len();
+        let mut rows = Vec::new();
+        if let Some(first) = head.data_header {
+            rows.push(first);
+        }
+        for (line_no, line) in data_lines(&head.text[head.body..], head.first_body_line) {
+            let fields = split_fields(line, head.delim, file, line_no)?;
             rows.push(Row {
                 line: line_no,
-                fields,
+                fields: check_width(fields, width, file, line_no)?,
             });
         }
         Ok(Self {
             file: file.into(),
-            header,
+            header: head.names,
             rows,
         })
     }
@@ -357,57 +808,16 @@ impl Table {
 
     /// Index of the column `name` (case-insensitive).
     pub fn column(&self, name: &str) -> Result<usize> {
-        self.header
-            .iter()
-            .position(|h| h.trim().eq_ignore_ascii_case(name.trim()))
-            .ok_or_else(|| Error::MissingColumn {
-                file: self.file.clone(),
-                name: name.into(),
-                available: self.header.clone(),
-            })
+        column_of(&self.file, &self.header, name)
     }
 
     fn field<'a>(&self, row: &'a Row, col: usize) -> Result<&'a Field> {
-        row.fields.get(col).ok_or_else(|| Error::Parse {
-            file: self.file.clone(),
-            line: row.line,
-            column: row
-                .fields
-                .last()
-                .map_or(1, |f| f.column + f.text.chars().count()),
-            message: format!(
-                "missing field {:?} (column {} of {}); the line has {} fields",
-                self.header[col],
-                col + 1,
-                self.header.len(),
-                row.fields.len()
-            ),
-        })
+        row_field(&self.file, &self.header, row, col)
     }
 
     fn number(&self, row: &Row, col: usize, allow_missing: bool) -> Result<f64> {
         let f = self.field(row, col)?;
-        if allow_missing && (f.text.is_empty() || f.text.eq_ignore_ascii_case("nan")) {
-            return Ok(f64::NAN);
-        }
-        let err = |message: String| Error::Parse {
-            file: self.file.clone(),
-            line: row.line,
-            column: f.column,
-            message,
-        };
-        match parse_number(&f.text) {
-            Some(v) if v.is_nan() => Err(err(format!(
-                "{} is NaN; a value is required here",
-                self.header[col]
-            ))),
-            Some(v) if v.is_infinite() => Err(err(format!("{} is infinite", self.header[col]))),
-            Some(v) => Ok(v),
-            None => Err(err(format!(
-                "expected a number for {:?}, found {:?}",
-                self.header[col], f.text
-            ))),
-        }
+        field_number(&self.file, &self.header[col], row.line, f, allow_missing)
     }
 
     /// Rows passing every filter.
@@ -515,9 +925,13 @@ pub fn grid_to_csv_named(grid: &Grid, value_name: &str) -> String {
 /// or, when there are several, the one called `z`. This is how a grid written by
 /// [`grid_to_csv_named`] is read back without being told its value name.
 pub fn grid_value_column(table: &Table, x: &str, y: &str) -> Result<String> {
-    let (cx, cy) = (table.column(x)?, table.column(y)?);
-    let others: Vec<&String> = table
-        .header
+    value_column_of(&table.file, &table.header, x, y)
+}
+
+/// [`grid_value_column`] of a header.
+fn value_column_of(file: &str, header: &[String], x: &str, y: &str) -> Result<String> {
+    let (cx, cy) = (column_of(file, header, x)?, column_of(file, header, y)?);
+    let others: Vec<&String> = header
         .iter()
         .enumerate()
         .filter(|&(i, _)| i != cx && i != cy)
@@ -530,7 +944,7 @@ pub fn grid_value_column(table: &Table, x: &str, y: &str) -> Result<String> {
             .find(|h| h.trim().eq_ignore_ascii_case("z"))
             .map(|h| h.trim().to_string())
             .ok_or_else(|| Error::Parse {
-                file: table.file.clone(),
+                file: file.into(),
                 line: 1,
                 column: 1,
                 message: format!(
@@ -557,6 +971,14 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
             row.line,
         ));
     }
+    assemble_grid(&table.file, nodes)
+}
+
+/// The lattice of `nodes` `(x, y, z, line)` (any order; complete, without duplicates).
+fn assemble_grid(file: &str, nodes: Vec<Node>) -> Result<Grid> {
+    if let Some(grid) = lattice_in_order(&nodes) {
+        return Ok(grid);
+    }
     let distinct = |k: usize| {
         let mut v: Vec<f64> = nodes
             .iter()
@@ -570,7 +992,7 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
     let (xs, ys) = (distinct(0), distinct(1));
     if nodes.is_empty() {
         return Err(Error::Parse {
-            file: table.file.clone(),
+            file: file.into(),
             line: 1,
             column: 1,
             message: "the grid file has no nodes".into(),
@@ -590,7 +1012,7 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
         )
     };
     let duplicate = |x: f64, y: f64, line: usize, first_line: usize| Error::DuplicateNode {
-        file: table.file.clone(),
+        file: file.into(),
         line,
         first_line,
         x,
@@ -639,7 +1061,7 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
             .min_by_key(|n| count_x[&n.0.to_bits()].min(count_y[&n.1.to_bits()]))
             .map_or(1, |n| n.3);
         return Err(Error::IncompleteLattice {
-            file: table.file.clone(),
+            file: file.into(),
             line,
             x: xs[k % nx],
             y: ys[(k / nx).min(ys.len() - 1)],
@@ -657,6 +1079,42 @@ pub fn grid_from_table(table: &Table, spec: &ColumnSpec) -> Result<Grid> {
     Grid::new(xs, ys, z)
 }
 
+/// The grid of `nodes` when they are already in lattice order — x strictly increasing along
+/// the first row, every row repeating those x at one y, the rows' y strictly increasing, as
+/// [`write_grid_csv`] writes them — without sorting or searching; `None` otherwise (then the
+/// general assembly decides, with its errors). Such nodes have no duplicate and no gap, so the
+/// grid is the one the general assembly makes.
+fn lattice_in_order(nodes: &[Node]) -> Option<Grid> {
+    let first_y = nodes.first()?.1;
+    let nx = nodes
+        .iter()
+        .take_while(|n| n.1.to_bits() == first_y.to_bits())
+        .count();
+    if !nodes.len().is_multiple_of(nx) {
+        return None;
+    }
+    let xs: Vec<f64> = nodes[..nx].iter().map(|n| n.0).collect();
+    if xs.windows(2).any(|w| w[0] >= w[1]) {
+        return None;
+    }
+    let mut ys = Vec::with_capacity(nodes.len() / nx);
+    for row in nodes.chunks_exact(nx) {
+        let y = row[0].1;
+        if ys.last().is_some_and(|&last| last >= y) {
+            return None;
+        }
+        if row
+            .iter()
+            .zip(&xs)
+            .any(|(n, &x)| n.0.to_bits() != x.to_bits() || n.1.to_bits() != y.to_bits())
+        {
+            return None;
+        }
+        ys.push(y);
+    }
+    Grid::new(xs, ys, nodes.iter().map(|n| n.2).collect()).ok()
+}
+
 /// Reads a grid CSV written by [`write_grid_csv`] or by another program (see the module docs).
 pub fn read_grid_csv(path: &Path, spec: &ColumnSpec) -> Result<Grid> {
     grid_from_table(&Table::read(path)?, spec)
@@ -666,6 +1124,161 @@ pub fn read_grid_csv(path: &Path, spec: &ColumnSpec) -> Result<Grid> {
 mod tests {
     use super::*;
     use crate::samples::RowFilter;
+
+    /// The grid read through [`GridText`] (csv crate, fast-float2) and through a [`Table`].
+    fn both_ways(text: &str) -> (Result<Grid>, Result<Grid>) {
+        let spec = ColumnSpec::default();
+        let table = Table::parse(text, "g.csv").and_then(|t| grid_from_table(&t, &spec));
+        let fast = GridText::parse(text, "g.csv").and_then(|g| g.grid(&spec));
+        (table, fast)
+    }
+
+    #[test]
+    fn grid_text_reads_what_the_table_reads_with_the_same_errors() {
+        let same = |text: &str| {
+            let (t, f) = both_ways(text);
+            match (&t, &f) {
+                (Ok(a), Ok(b)) => {
+                    assert_eq!((a.x(), a.y()), (b.x(), b.y()), "{text:?}");
+                    let bits =
+                        |g: &Grid| g.values().iter().map(|v| v.to_bits()).collect::<Vec<_>>();
+                    assert_eq!(bits(a), bits(b), "{text:?}");
+                }
+                (Err(a), Err(b)) => assert_eq!(a.to_string(), b.to_string(), "{text:?}"),
+                _ => panic!("{text:?}: table {t:?}, fast {f:?}"),
+            }
+            t
+        };
+        for ok in [
+            "x,y,z\n0,0,1\n1,0,2\n0,1,3\n1,1,4\n",
+            "\u{feff}# a grid\n\nx,y,z\r\n 0 , 0 ,1\r\n1,0,\r\n  # c\n0,1,NaN\n1,1,4e-3\n",
+            "x;y;z\n0;0;1\n1;0;2\n0;1;3\n1;1;1.5D2\n",
+            "x\ty\tz\n0\t0\t1\n1\t0\t2\n0\t1\t3\n1\t1\t4\n",
+            "x y z\n0 0 1\n1   0 2\n\t0 1 3\n1 1 4\n",
+            "0,0,1\n1,0,2\n0,1,3\n1,1,4\n",
+            "\"x\",\"y\",\"z\"\n\"0\",0,1\n1,0,2\n0,1,3\n1,1,\"4\"\n",
+            "x,y,z,\n0,0,1,,\n1,0,2\n0,1,3,\n1,1,inf0\n",
+            "x,y,z\n0,0,1\n1,0,2\n0,1,3\n1,1,+.5\n",
+            "x,y,z\n1,1,4\n0,1,3\n1,0,2\n0,0,nan\n",
+            "x,y,zé\n0,0,1\n1,0,2\n0,1,3\n1,1,4\n",
+        ] {
+            let _ = same(ok);
+        }
+        for bad in [
+            "x,y,z\n0,0,1\n1,abc,2\n",
+            "\n# c\nx,y,z\r\n\n0,0,1\r\n  # c\r\n\r\n1,0,x\r\n",
+            "x,y,z\n\n\n0,0,1\n   \n1,0\n",
+            "x,y,z\n0,0,1\n1,NaN,2\n",
+            "x,y,z\n0,0,1\n1,inf,2\n",
+            "x,y,z\n0,0,1\n1,0\n",
+            "x,y,z\n0,0,1\n1,0,2,3\n",
+            "x,y,z\n0,0,1\n0,0,2\n",
+            "x,y,z\n0,0,1\n1,0,2\n0,1,3\n",
+            "x,y,z\n0,0,\"1\n",
+            "x,y,z\n0,0,\"1\"2\n",
+            "x,y,z\n0,0,1\n1,é,2\n",
+            "x,y,z\n",
+            "x,y,q\n0,0,1\n",
+            "# only a comment\n",
+            "x,y,x\n0,0,1\n",
+        ] {
+            assert!(same(bad).is_err(), "{bad:?}");
+        }
+    }
+
+    /// A file of several chunks (read on several threads): the same grid, and an error in a
+    /// late chunk names its own line.
+    #[test]
+    fn a_large_grid_in_chunks_reads_the_same_with_the_same_line_numbers() {
+        let g = Grid::from_fn(
+            linspace_for_test(0.0, 1.0, 400),
+            linspace_for_test(-1.0, 1.0, 300),
+            |x, y| (7.0 * x).sin() * y + 1.0 / 3.0,
+        )
+        .unwrap();
+        let mut text = grid_to_csv(&g);
+        assert!(text.len() > 3 * MIN_CHUNK_BYTES, "{}", text.len());
+        assert!(line_chunks(&text, 2, 4).len() >= 3);
+        let (t, f) = both_ways(&text);
+        assert_eq!(t.unwrap(), f.unwrap());
+        // a comment line early on shifts every later line; then a bad value near the end
+        text.insert_str(6, "# moved\n\n");
+        let at = text.len() - 200;
+        let line_start = text[..at].rfind('\n').unwrap() + 1;
+        text.insert_str(line_start, "0.5,oops,1\n");
+        let want = text[..line_start].matches('\n').count() + 1;
+        let (t, f) = both_ways(&text);
+        let (t, f) = (t.unwrap_err().to_string(), f.unwrap_err().to_string());
+        assert_eq!(t, f);
+        assert!(f.starts_with(&format!("g.csv:{want}:5:")), "{f}");
+    }
+
+    fn linspace_for_test(a: f64, b: f64, n: usize) -> Vec<f64> {
+        (0..n)
+            .map(|k| a + (b - a) * k as f64 / (n - 1) as f64)
+            .collect()
+    }
+
+    /// A header of a million columns is read in one pass (the repeated-name check was
+    /// quadratic: about 5·10¹¹ comparisons), and a repeat among them is still found.
+    #[test]
+    fn a_header_of_a_million_columns_is_read_in_linear_time() {
+        let n = 1_000_000;
+        let mut text: String = (0..n).map(|k| format!("c{k},")).collect();
+        text.push_str("x,y\n");
+        let started = std::time::Instant::now();
+        let head = GridText::parse(&text, "wide.csv").unwrap();
+        assert_eq!(head.header.len(), n + 2);
+        let t = Table::parse(&text, "wide.csv").unwrap();
+        assert_eq!(t.header.len(), n + 2);
+        text.push_str("1,2\n");
+        assert!(Table::parse(&text, "wide.csv").is_ok());
+        let repeated = format!("{}C7\n", &text[..text.find("x,y").unwrap()]);
+        let e = GridText::parse(&repeated, "wide.csv")
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(e.contains("repeats column 8 \"c7\""), "{e}");
+        // generous: linear work is well under a second even on a loaded machine
+        assert!(started.elapsed().as_secs() < 120, "{:?}", started.elapsed());
+    }
+
+    #[test]
+    fn fast_numbers_are_the_table_numbers() {
+        for t in [
+            "0",
+            "-0",
+            "1",
+            "+1",
+            "1.",
+            ".5",
+            "-.5e-3",
+            "1e300",
+            "1e400",
+            "-1e400",
+            "2.5E+10",
+            "1d5",
+            "1D-5",
+            "nan",
+            "NaN",
+            "inf",
+            "-Infinity",
+            "",
+            "1e",
+            "e5",
+            ".",
+            "-",
+            "1..2",
+            "0x10",
+            "1_000",
+            "4.9e-324",
+            "2.2250738585072014e-308",
+            "1 2",
+        ] {
+            let (a, b) = (fast_number(t.as_bytes()), parse_number(t));
+            assert_eq!(a.map(f64::to_bits), b.map(f64::to_bits), "{t:?}");
+        }
+    }
 
     #[test]
     fn the_plain_ascii_split_equals_the_general_one() {
