@@ -14,11 +14,14 @@
 //! so at most [`MAX_LEVELS`] = 253 levels.
 //!
 //! ## Layout of the decorated map (1280 × 1024, the 4115B screen)
-//! The map area's lower-left corner is at pixel ([`MAP_LEFT`], [`MAP_BOTTOM`]); its size is
-//! `--size` (default [`DEFAULT_MAP_SIZE`]), at most [`MAX_DECORATED_MAP_SIZE`]. In the planform
-//! view the area keeps the wing's aspect ratio inside that size (square display units in
-//! physical units). The colour bar stands [`BAR_GAP`] px right of the map, [`BAR_WIDTH`] px wide
-//! and as tall as the map; the title is above the map.
+//! The map area's left edge is at pixel [`MAP_LEFT`]; its size is `--size` (default
+//! [`DEFAULT_MAP_SIZE`]), at most [`MAX_DECORATED_MAP_SIZE`]. In the planform view the area keeps
+//! the wing's aspect ratio inside that size (square display units in physical units). The colour
+//! bar stands [`BAR_GAP`] px right of the map, [`BAR_WIDTH`] px wide and as tall as the map; the
+//! title is above the map. Vertically the drawing — from the x-axis title ([`BELOW_MAP`] px
+//! under the map) to the top of the title ([`ABOVE_MAP`] px over it) — is centred on the page
+//! ([`map_bottom`]), so the page keeps equal empty bands above the title and below the axis
+//! title whatever the map's height.
 
 use interp::Grid;
 use interp::planform::Planform;
@@ -51,8 +54,13 @@ pub const DEFAULT_MAP_SIZE: (u32, u32) = (720, 720);
 pub const DEFAULT_MAP_ONLY_SIZE: (u32, u32) = (450, 450);
 /// Left edge of the map area on the screen.
 pub const MAP_LEFT: u32 = 150;
-/// Bottom edge of the map area on the screen.
+/// Room below the map area for the x axis (its ticks, labels and title) and a margin: the map
+/// is never lower than this ([`map_bottom`] centres it).
 pub const MAP_BOTTOM: u32 = 110;
+/// Height of the drawing below the map area: tick marks, labels and the x-axis title.
+pub const BELOW_MAP: u32 = TICK_LENGTH as u32 + 20 + 2 * LABEL_HEIGHT as u32;
+/// Height of the drawing above the map area: the gap to the title and the title.
+pub const ABOVE_MAP: u32 = TITLE_GAP as u32 + TITLE_HEIGHT as u32;
 /// Gap between the map and the colour bar.
 pub const BAR_GAP: u32 = 50;
 /// Width of the colour bar.
@@ -70,6 +78,8 @@ pub const MAX_DECORATED_MAP_SIZE: (u32, u32) = (
 const LABEL_HEIGHT: f64 = 13.0;
 /// Cell height of the title, pixels.
 const TITLE_HEIGHT: f64 = 22.0;
+/// Gap between the top of the map and the title's baseline, pixels.
+const TITLE_GAP: f64 = 30.0;
 /// Length of tick marks, pixels.
 const TICK_LENGTH: f64 = 6.0;
 /// Smallest distance between two colour-bar labels, pixels.
@@ -329,6 +339,13 @@ impl Builder {
     }
 }
 
+/// The bottom edge of a decorated map `height` px tall: the drawing from the x-axis title to the
+/// top of the title centred on the 1024-px page (module docs).
+pub fn map_bottom(height: u32) -> u32 {
+    let drawing = BELOW_MAP + height + ABOVE_MAP;
+    TEK4115_HEIGHT.saturating_sub(drawing) / 2 + BELOW_MAP
+}
+
 /// The decorated map on a 1280 × 1024 page (module docs).
 pub fn contour_map(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, ContourError> {
     check_size(opts.size, Some(MAX_DECORATED_MAP_SIZE))?;
@@ -337,7 +354,7 @@ pub fn contour_map(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Con
     let values = sample_area(fine, &area, planform);
     let levels = resolve_levels(&values, opts)?;
     let units = classify_values(&values, &levels);
-    let (left, bottom) = (MAP_LEFT, MAP_BOTTOM);
+    let (left, bottom) = (MAP_LEFT, map_bottom(area.height));
     let (lf, bf) = (f64::from(left), f64::from(bottom));
     let (wf, hf) = (f64::from(area.width), f64::from(area.height));
     let to_px = |x: f64, y: f64| {
@@ -549,7 +566,7 @@ pub fn contour_map(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Con
         );
     }
     // title above the map, and a no-data swatch above the bar when some units have no value
-    b.text(&opts.title, lf, t + 30.0, TITLE_HEIGHT, 0.0);
+    b.text(&opts.title, lf, t + TITLE_GAP, TITLE_HEIGHT, 0.0);
     if units.contains(&Unit::NoData) {
         let (sb, st) = (t + 14.0, t + 14.0 + LABEL_HEIGHT);
         b.items.push(Primitive::Panel(scene::Panel {

@@ -113,17 +113,35 @@ fn nan_nodes_and_outside_give_no_data() {
     let mut z: Vec<f64> = (0..25).map(f64::from).collect();
     z[12] = f64::NAN;
     let g = Grid::new(xs, ys, z).unwrap();
+    // the map reaches half a grid beyond the data on the left: x in [−0.5, 1]
     let area = MapArea {
-        width: 20,
+        width: 30,
         height: 20,
-        x_range: (0.0, 1.0),
+        x_range: (-0.5, 1.0),
         y_range: (0.0, 1.0),
     };
     let units = classify_values(
         &sample_area(&g, &area, None),
         &Levels::uniform(0.0, 24.0, 4).unwrap(),
     );
-    assert_eq!(units[10 * 20 + 10], Unit::NoData);
-    assert_eq!(units[0], Unit::Level(3));
-    assert!(units.iter().filter(|u| **u == Unit::NoData).count() >= 4 * 4 * 4);
+    let at = |c: usize, r: usize| units[r * 30 + c];
+    // unit (c, r) shows x = −0.5 + (c + ½)/30·1.5: columns 0..=9 lie left of the grid
+    for r in 0..20 {
+        for c in 0..10 {
+            assert_eq!(at(c, r), Unit::NoData, "outside at ({c}, {r})");
+        }
+        for c in 10..30 {
+            let x = -0.5 + (c as f64 + 0.5) / 30.0 * 1.5;
+            let y = 1.0 - (r as f64 + 0.5) / 20.0;
+            // the missing node (0.5, 0.5) takes its four cells with it
+            let near_nan = (x - 0.5).abs() < 0.25 && (y - 0.5).abs() < 0.25;
+            assert_eq!(
+                at(c, r) == Unit::NoData,
+                near_nan,
+                "({c}, {r}) at ({x}, {y})"
+            );
+        }
+    }
+    // top-left of the data (x ≈ 0, y ≈ 1): z ≈ 20 of 0..24, level 3
+    assert_eq!(at(10, 0), Unit::Level(3));
 }

@@ -6,12 +6,12 @@
 
 use std::collections::HashSet;
 
-use contour::map::{BAR_GAP, ISOLINE_LABEL_HEIGHT, MAP_BOTTOM, MAP_LEFT};
+use contour::map::{BAR_GAP, ISOLINE_LABEL_HEIGHT, MAP_LEFT};
 use contour::{ContourOptions, LevelChoice, contour_map};
 use interp::{Grid, linspace};
 use scene::{Primitive, Scene, TextLabel};
 
-fn options(levels: LevelChoice, range: Option<(f64, f64)>, size: (u32, u32)) -> ContourOptions {
+pub fn options(levels: LevelChoice, range: Option<(f64, f64)>, size: (u32, u32)) -> ContourOptions {
     ContourOptions {
         levels,
         range,
@@ -28,7 +28,7 @@ fn options(levels: LevelChoice, range: Option<(f64, f64)>, size: (u32, u32)) -> 
 }
 
 /// The pixels a label's strokes cover, exactly as `Scene::render_indices` draws them.
-fn label_pixels(t: &TextLabel) -> HashSet<(i64, i64)> {
+pub fn label_pixels(t: &TextLabel) -> HashSet<(i64, i64)> {
     let mut px = HashSet::new();
     let (origin, style) = scene::address::label_text_style(t).expect("label on the screen");
     let origin = (f64::from(origin.0), f64::from(origin.1));
@@ -44,7 +44,7 @@ fn label_pixels(t: &TextLabel) -> HashSet<(i64, i64)> {
     px
 }
 
-fn texts(scene: &Scene) -> Vec<&TextLabel> {
+pub fn texts(scene: &Scene) -> Vec<&TextLabel> {
     scene
         .items
         .iter()
@@ -67,7 +67,8 @@ fn a_ramp_gets_two_labels_on_each_straight_iso_line_at_the_expected_places() {
     assert_eq!(map.isoline_count, 3);
     // 600 px of line per 300 px of LABEL_REPEAT: two labels per line, at 150 and 450 px along
     assert_eq!(map.labels.len(), 6);
-    let (lf, bf) = (f64::from(MAP_LEFT), f64::from(MAP_BOTTOM));
+    let (lf, bf) = (f64::from(map.origin.0), f64::from(map.origin.1));
+    assert_eq!(map.origin.0, MAP_LEFT);
     let mut got: Vec<(String, i64, i64, f64)> = map
         .labels
         .iter()
@@ -176,7 +177,7 @@ fn crowded_labels_never_share_pixels_with_each_other_the_bar_or_other_lines() {
         .collect();
     assert_eq!(labels.len(), map.labels.len());
     let pixels: Vec<HashSet<(i64, i64)>> = labels.iter().map(|t| label_pixels(t)).collect();
-    let (l, b) = (i64::from(MAP_LEFT), i64::from(MAP_BOTTOM));
+    let (l, b) = (i64::from(map.origin.0), i64::from(map.origin.1));
     let bar_left = i64::from(MAP_LEFT + w + BAR_GAP);
     for (i, p) in pixels.iter().enumerate() {
         for q in p {
