@@ -38,6 +38,11 @@ impl Levels {
                 "the range {lo}:{hi} is empty; need finite LO < HI"
             )));
         }
+        if !(hi - lo).is_finite() {
+            return Err(ContourError::Levels(format!(
+                "the range {lo}:{hi} is wider than the largest number (HI − LO overflows); narrow it"
+            )));
+        }
         Ok(Self::Uniform { lo, hi, count })
     }
 

@@ -268,6 +268,7 @@ pub fn map_only(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Contou
         ));
     }
     check_size(opts.size, None)?;
+    check_grid(fine)?;
     let area = map_area(fine, opts.size, None);
     let values = sample_area(fine, &area, None);
     let levels = resolve_levels(&values, opts)?;
@@ -290,6 +291,30 @@ pub fn map_only(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Contou
         isoline_count: 0,
         labels: Vec::new(),
     })
+}
+
+/// The largest magnitude of a grid value the map evaluates: the bilinear form and the level
+/// formula stay finite below it (a sum of four weighted values, a difference of two).
+pub const MAX_VALUE_MAGNITUDE: f64 = 1e300;
+
+/// The grid must span an area, and its values must leave the evaluation finite
+/// ([`MAX_VALUE_MAGNITUDE`]): otherwise a clear error, never a wrong picture.
+fn check_grid(fine: &Grid) -> Result<(), ContourError> {
+    let ((x0, x1), (y0, y1)) = grid_range(fine);
+    if !((x1 - x0).is_finite() && (y1 - y0).is_finite()) || x1 <= x0 || y1 <= y0 {
+        return Err(ContourError::Options(format!(
+            "the grid spans x {x0}…{x1}, y {y0}…{y1}: a map needs at least two nodes in x and in y, and a finite extent"
+        )));
+    }
+    if let Some((lo, hi)) = fine.z_range() {
+        let m = lo.abs().max(hi.abs());
+        if m > MAX_VALUE_MAGNITUDE {
+            return Err(ContourError::Options(format!(
+                "the grid's values reach {m:e}: beyond {MAX_VALUE_MAGNITUDE:e} the map's evaluation would overflow; rescale the data"
+            )));
+        }
+    }
+    Ok(())
 }
 
 fn check_size(size: (u32, u32), max: Option<(u32, u32)>) -> Result<(), ContourError> {
@@ -349,6 +374,7 @@ pub fn map_bottom(height: u32) -> u32 {
 /// The decorated map on a 1280 × 1024 page (module docs).
 pub fn contour_map(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, ContourError> {
     check_size(opts.size, Some(MAX_DECORATED_MAP_SIZE))?;
+    check_grid(fine)?;
     let planform = opts.planform.as_ref();
     let area = map_area(fine, opts.size, planform);
     let values = sample_area(fine, &area, planform);

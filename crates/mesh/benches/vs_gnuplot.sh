@@ -1,23 +1,30 @@
 #!/usr/bin/env bash
 # Whole-process comparison of `tunnelvis mesh` (grid CSV in, .tek out, hardware lines) with
 # gnuplot 5.4's `set hidden3d` (tek410x terminal, output to a file) on the same two-bump grids,
-# measured in one session (docs/mesh.md, "Speed"). Prints wall and CPU (user + sys) seconds and
-# the ratios. Needs gnuplot (gnuplot-nox) and a release build:
-#   cargo build --release -p tunnelvis && crates/mesh/benches/vs_gnuplot.sh 50 200 500
+# alternating the two programs grid by grid in one session (docs/mesh.md, "Speed"). Prints wall
+# and CPU (user + sys) seconds and the ratios, best of REPEAT runs each (default 3). Needs
+# gnuplot (`apt-get install -y gnuplot-nox`) and a release build:
+#   cargo build --release -p tunnelvis && crates/mesh/benches/vs_gnuplot.sh
+# Arguments name the grids: N (an N×N square), NXxNY (e.g. 20000x3), or gNXxNY (x graded:
+# cosine clustering towards the leading edge x = −1, e.g. g400x100); default
+#   50 200 500 1000 20000x3 g400x100
 set -euo pipefail
 BIN=${TUNNELVIS:-target/release/tunnelvis}
 OUT=${OUT:-target/mesh-vs-gnuplot}
+REPEAT=${REPEAT:-3}
 mkdir -p "$OUT"
-sizes=("$@")
-[ ${#sizes[@]} -gt 0 ] || sizes=(50 200 500)
+grids=("$@")
+[ ${#grids[@]} -gt 0 ] || grids=(50 200 500 1000 20000x3 g400x100)
 # the benchmark surface of benches/mesh.rs: two Gaussian bumps on [-1, 1]^2
-gen() { # n format(csv|dat)
-  awk -v n="$1" -v f="$2" 'BEGIN {
+gen() { # nx ny graded(0|1) format(csv|dat)
+  awk -v nx="$1" -v ny="$2" -v g="$3" -v f="$4" 'BEGIN {
+    pi = atan2(0, -1);
     if (f == "csv") print "x,y,z";
-    for (j = 0; j < n; j++) {
-      y = -1 + 2 * j / (n - 1);
-      for (i = 0; i < n; i++) {
-        x = -1 + 2 * i / (n - 1);
+    for (j = 0; j < ny; j++) {
+      y = -1 + 2 * j / (ny - 1);
+      for (i = 0; i < nx; i++) {
+        t = i / (nx - 1);
+        x = g ? -1 + 2 * (1 - cos(t * pi / 2)) : -1 + 2 * t;
         z = exp(-((x - 0.35)^2 + (y - 0.2)^2) * 8) - 0.7 * exp(-((x + 0.4)^2 + (y + 0.3)^2) * 6);
         if (f == "csv") printf "%.17g,%.17g,%.17g\n", x, y, z; else printf "%.17g %.17g %.17g\n", x, y, z;
       }
@@ -33,21 +40,35 @@ measure() {
   t1=$(date +%s.%N)
   echo "$(echo "$t1 - $t0" | bc -l) $(tail -1 "$OUT/time.txt")"
 }
-printf "%6s %12s %12s %12s %12s %9s %9s\n" grid tv_wall_s tv_cpu_s gp_wall_s gp_cpu_s wall_x cpu_x
-for n in "${sizes[@]}"; do
-  gen "$n" csv > "$OUT/g$n.csv"
-  gen "$n" dat > "$OUT/g$n.dat"
-  cat > "$OUT/g$n.gp" <<GP
+# best wall and best CPU of REPEAT runs
+best() {
+  local bw="" bc="" w u s c
+  for _ in $(seq "$REPEAT"); do
+    read -r w u s < <(measure "$@")
+    c=$(echo "$u + $s" | bc -l)
+    if [ -z "$bw" ] || [ "$(echo "$w < $bw" | bc -l)" = 1 ]; then bw=$w; fi
+    if [ -z "$bc" ] || [ "$(echo "$c < $bc" | bc -l)" = 1 ]; then bc=$c; fi
+  done
+  echo "$bw $bc"
+}
+printf "%10s %12s %12s %12s %12s %9s %9s\n" grid tv_wall_s tv_cpu_s gp_wall_s gp_cpu_s wall_x cpu_x
+for spec in "${grids[@]}"; do
+  graded=0
+  name=$spec
+  if [[ $spec == g* ]]; then graded=1; spec=${spec#g}; fi
+  if [[ $spec == *x* ]]; then nx=${spec%x*}; ny=${spec#*x}; else nx=$spec; ny=$spec; fi
+  gen "$nx" "$ny" "$graded" csv > "$OUT/g$name.csv"
+  gen "$nx" "$ny" "$graded" dat > "$OUT/g$name.dat"
+  cat > "$OUT/g$name.gp" <<GP
 set terminal tek410x
-set output '$OUT/gnuplot$n.tek'
+set output '$OUT/gnuplot$name.tek'
 set hidden3d
 set view 65, 60
 unset key
-splot '$OUT/g$n.dat' with lines
+splot '$OUT/g$name.dat' with lines
 GP
-  read -r tw tu ts < <(measure "$BIN" mesh "$OUT/g$n.csv" -o "$OUT/tunnelvis$n.tek")
-  read -r gw gu gs < <(measure gnuplot "$OUT/g$n.gp")
-  tc=$(echo "$tu + $ts" | bc -l); gc=$(echo "$gu + $gs" | bc -l)
-  printf "%6s %12.3f %12.3f %12.3f %12.3f %9.1f %9.1f\n" "${n}²" "$tw" "$tc" "$gw" "$gc" \
+  read -r tw tc < <(best "$BIN" mesh "$OUT/g$name.csv" -o "$OUT/tunnelvis$name.tek")
+  read -r gw gc < <(best gnuplot "$OUT/g$name.gp")
+  printf "%10s %12.3f %12.3f %12.3f %12.3f %9.1f %9.1f\n" "$name" "$tw" "$tc" "$gw" "$gc" \
     "$(echo "$gw / $tw" | bc -l)" "$(echo "$gc / $tc" | bc -l)"
 done

@@ -26,6 +26,20 @@ pub enum MeshError {
     /// The grid has no segment between two nodes with values: nothing to draw.
     #[error("the grid has no two adjacent nodes with values: no mesh line to draw")]
     NoSegments,
+    /// The data's coordinates are too large or too finely spaced for exact predicates.
+    #[error(
+        "the mesh's {what} is {value:e}: exact hidden-line removal needs every coordinate within ±{max:e} (x, y and the exaggerated z) and grid spacings of at least {min:e}; rescale the data or --exaggerate"
+    )]
+    OutOfRange {
+        /// What is out of range (`largest coordinate`, `smallest spacing`).
+        what: &'static str,
+        /// Its value.
+        value: f64,
+        /// The largest magnitude allowed.
+        max: f64,
+        /// The smallest spacing allowed.
+        min: f64,
+    },
     /// A grid is too large for 32-bit node indices.
     #[error("grid of {0} nodes is too large (at most 2^32 − 1)")]
     TooLarge(usize),

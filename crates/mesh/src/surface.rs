@@ -99,6 +99,7 @@ impl Surface {
                 hi = hi.max(DVec3::new(px, py, zhi));
             }
         }
+        check_range(lo, hi, view.exaggeration, place_spacing(&placed, nx, ny))?;
         let projector = Projector::new(view, lo, hi)?;
         let mut coords = Vec::with_capacity(n);
         for (k, &(px, py)) in placed.iter().enumerate() {
@@ -265,6 +266,58 @@ impl Surface {
     }
 }
 
+/// The largest magnitude of a coordinate (x, y, exaggerated z; and so of the view
+/// coordinates, a rotation of them) for which the exact predicates cannot overflow: orient3d
+/// multiplies three differences of coordinates.
+pub const MAX_COORDINATE: f64 = 1e100;
+/// The smallest spacing of grid nodes for which products of differences cannot underflow.
+pub const MIN_SPACING: f64 = 1e-100;
+
+/// The smallest positive spacing between neighbouring placed nodes along the rows and columns.
+fn place_spacing(placed: &[(f64, f64)], nx: usize, ny: usize) -> f64 {
+    let mut min = f64::INFINITY;
+    let mut see = |a: (f64, f64), b: (f64, f64)| {
+        let d = (a.0 - b.0).abs().max((a.1 - b.1).abs());
+        if d > 0.0 {
+            min = min.min(d);
+        }
+    };
+    for j in 0..ny {
+        for i in 0..nx {
+            let k = j * nx + i;
+            if i + 1 < nx {
+                see(placed[k], placed[k + 1]);
+            }
+            if j + 1 < ny {
+                see(placed[k], placed[k + nx]);
+            }
+        }
+    }
+    min
+}
+
+/// The data box `lo..hi` (z unexaggerated) within [`MAX_COORDINATE`] and the spacing at least
+/// [`MIN_SPACING`] (module docs: the predicates are exact only without overflow or underflow).
+fn check_range(lo: DVec3, hi: DVec3, exaggeration: f64, spacing: f64) -> Result<(), MeshError> {
+    let s = exaggeration.abs();
+    let largest = [lo.x, lo.y, hi.x, hi.y, s * lo.z, s * hi.z]
+        .iter()
+        .fold(0.0f64, |m, v| m.max(v.abs()));
+    let err = |what, value| MeshError::OutOfRange {
+        what,
+        value,
+        max: MAX_COORDINATE,
+        min: MIN_SPACING,
+    };
+    if !(largest <= MAX_COORDINATE) {
+        return Err(err("largest coordinate", largest));
+    }
+    if spacing.is_finite() && spacing < MIN_SPACING {
+        return Err(err("smallest spacing", spacing));
+    }
+    Ok(())
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -283,6 +336,31 @@ mod tests {
         assert_eq!(s.triangles().len(), 2);
         assert_eq!(s.triangles()[0].nodes, [0, 1, 4]);
         assert_eq!(s.triangles()[1].nodes, [0, 4, 3]);
+    }
+
+    #[test]
+    fn huge_or_tiny_coordinates_are_errors_not_a_dot() {
+        let g = Grid::new(
+            vec![0.0, 1.0],
+            vec![0.0, 1.0],
+            vec![-1e308, 1e308, 0.0, 1.0],
+        )
+        .unwrap();
+        let e = Surface::new(&g, &View::default()).unwrap_err();
+        assert!(e.to_string().contains("largest coordinate is 1e308"), "{e}");
+        let big = View {
+            exaggeration: 1e99,
+            ..View::default()
+        };
+        let g = Grid::new(vec![0.0, 1.0], vec![0.0, 1.0], vec![0.0, 50.0, 0.0, 1.0]).unwrap();
+        assert!(Surface::new(&g, &big).is_err());
+        let g = Grid::new(vec![0.0, 1e-200], vec![0.0, 1.0], vec![0.0; 4]).unwrap();
+        let e = Surface::new(&g, &View::default()).unwrap_err();
+        assert!(e.to_string().contains("smallest spacing is 1e-200"), "{e}");
+        // the largest allowed still draws
+        let g = Grid::new(vec![0.0, 1.0], vec![0.0, 1.0], vec![-1e99, 1e99, 0.0, 1.0]).unwrap();
+        let s = Surface::new(&g, &View::default()).unwrap();
+        assert!(!crate::visible_pieces(&s).pieces.is_empty());
     }
 
     #[test]
