@@ -638,9 +638,14 @@ impl<'a> GridText<'a> {
             if !more {
                 break;
             }
-            let (start, line_no) = record.position().map_or((0, first_line), |p| {
+            let (mut start, mut line_no) = record.position().map_or((0, first_line), |p| {
                 (p.byte() as usize, first_line + p.line() as usize - 1)
             });
+            // the reader skips empty lines but reports the record where they begin
+            while chunk.as_bytes().get(start) == Some(&b'\n') {
+                start += 1;
+                line_no += 1;
+            }
             let all = record.as_slice();
             if !all.is_ascii() || all.contains(&b'"') {
                 // quotes or non-ASCII text: the table's splitter decides, with its errors
@@ -1168,6 +1173,10 @@ mod tests {
             "x,y,z\n0,0,1\n1,abc,2\n",
             "\n# c\nx,y,z\r\n\n0,0,1\r\n  # c\r\n\r\n1,0,x\r\n",
             "x,y,z\n\n\n0,0,1\n   \n1,0\n",
+            "x,y,z\n0,0,1\n\n\n1,0,x\n",
+            // the tap_header fuzz target's finding: empty lines before a non-ASCII line with
+            // too many fields (the grid reader took the empty line for the record and skipped it)
+            "x,y,z\n0,0,10\n\n11,,,)1,,z\u{feff}& b1!,4\0\0\0,x2\0\0\0\0\00\n",
             "x,y,z\n0,0,1\n1,NaN,2\n",
             "x,y,z\n0,0,1\n1,inf,2\n",
             "x,y,z\n0,0,1\n1,0\n",
@@ -1241,6 +1250,20 @@ mod tests {
         assert!(e.contains("repeats column 8 \"c7\""), "{e}");
         // generous: linear work is well under a second even on a loaded machine
         assert!(started.elapsed().as_secs() < 120, "{:?}", started.elapsed());
+    }
+
+    /// The `tap_header` fuzz target's first finding (a fault of the target's own bound, kept as a
+    /// regression): a whitespace header whose fields are separated by tabs, a space and a bare
+    /// carriage return, with NUL bytes inside names: both readers see the same seven names.
+    #[test]
+    fn a_header_split_at_a_bare_carriage_return() {
+        let text = "# c\n\nx\ty\t:\tx_planform_m\0\0\x01\0\0\t\0a\r\0b\x01\0 \0c\n1\t2\t3\t4\n";
+        let t = Table::parse(text, "f.txt").unwrap();
+        let g = GridText::parse(text, "f.txt").unwrap();
+        assert_eq!(t.header, g.header);
+        assert_eq!(t.header.len(), 7);
+        let (a, b) = both_ways(text);
+        assert_eq!(a.unwrap_err().to_string(), b.unwrap_err().to_string());
     }
 
     #[test]

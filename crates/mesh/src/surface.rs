@@ -309,7 +309,7 @@ fn check_range(lo: DVec3, hi: DVec3, exaggeration: f64, spacing: f64) -> Result<
         max: MAX_COORDINATE,
         min: MIN_SPACING,
     };
-    if !(largest <= MAX_COORDINATE) {
+    if largest.is_nan() || largest > MAX_COORDINATE {
         return Err(err("largest coordinate", largest));
     }
     if spacing.is_finite() && spacing < MIN_SPACING {
