@@ -1176,7 +1176,7 @@ mod tests {
             "x,y,z\n0,0,1\n\n\n1,0,x\n",
             // the tap_header fuzz target's finding: empty lines before a non-ASCII line with
             // too many fields (the grid reader took the empty line for the record and skipped it)
-            "x,y,z\n0,0,10\n\n11,,,)1,,z\u{feff}& b1!,4\0\0\0,x2\0\0\0\0\00\n",
+            "x,y,z\n0,0,10\n\n11,,,)1,,z\u{feff}& b1!,4\0\0\0,x2\0\0\0\0\0\x30\n",
             "x,y,z\n0,0,1\n1,NaN,2\n",
             "x,y,z\n0,0,1\n1,inf,2\n",
             "x,y,z\n0,0,1\n1,0\n",
