@@ -616,6 +616,26 @@ impl<'a> GridText<'a> {
         let (file, header) = (self.file.as_str(), &self.header);
         let width = header.len();
         let mut nodes = Vec::with_capacity(chunk.len() / 24);
+        // the csv reader drops a byte-order mark at the start of its input: a chunk whose first
+        // line starts with one goes through the table's splitter (which keeps it, as a table
+        // does), the rest through the reader
+        let (chunk, first_line) = if chunk.starts_with('\u{feff}') {
+            let end = chunk.find('\n').map_or(chunk.len(), |k| k + 1);
+            for (line_no, line) in data_lines(&chunk[..end], first_line) {
+                let fields = split_fields(line, self.head.delim, file, line_no)?;
+                let fields = check_width(fields, width, file, line_no)?;
+                nodes.push(self.row_node(
+                    cols,
+                    &Row {
+                        line: line_no,
+                        fields,
+                    },
+                )?);
+            }
+            (&chunk[end..], first_line + 1)
+        } else {
+            (chunk, first_line)
+        };
         let skip_tab = delim != b'\t';
         let bytes = chunk.as_bytes();
         let mut reader = ::csv::ReaderBuilder::new()
@@ -1177,6 +1197,8 @@ mod tests {
             // the tap_header fuzz target's finding: empty lines before a non-ASCII line with
             // too many fields (the grid reader took the empty line for the record and skipped it)
             "x,y,z\n0,0,10\n\n11,,,)1,,z\u{feff}& b1!,4\0\0\0,x2\0\0\0\0\0\x30\n",
+            // its second: a data line starting with a byte-order mark (the csv reader dropped it)
+            "# c\n\nx\ty\tz\tx_prm_m\n\u{feff}9\t3\t1\n",
             "x,y,z\n0,0,1\n1,NaN,2\n",
             "x,y,z\n0,0,1\n1,inf,2\n",
             "x,y,z\n0,0,1\n1,0\n",
