@@ -2,7 +2,8 @@
 //! two, read and turned into the fine grid a picture is drawn from.
 //!
 //! * **Taps** (CSV/TSV/whitespace text or Tecplot ASCII, with columns and row filters,
-//!   [`TapGridding`]): gridded by Akima onto `nx × ny` nodes over the data's bounding box or the
+//!   [`TapGridding`]): gridded by Akima (1978 or 1996) or the partition-of-unity RBF
+//!   ([`GriddingMethod`]) onto `nx × ny` nodes over the data's bounding box or the
 //!   ranges given ([`grid_taps`]), then refined by splines + Coons patches (report §2.2)
 //!   `factor` times in each direction (default: the caller's).
 //! * **Grid table** (`x,y,<value>` as `grid`/`refine` write, rows in any order): used as given;
@@ -20,9 +21,10 @@
 use std::path::{Path, PathBuf};
 
 use crate::akima::{AkimaInterpolant, AkimaOptions};
-use crate::csv::{Table, grid_from_table, grid_value_column};
+use crate::csv::GridText;
 use crate::grid::MAX_NODES;
 use crate::planform::PlanformTap;
+use crate::rbf::{RbfInterpolant, RbfOptions};
 use crate::{ColumnSpec, Grid, GridReport, RowFilter, Samples, is_tecplot, linspace};
 
 /// Which kind of file a pressure input is.
@@ -30,8 +32,52 @@ use crate::{ColumnSpec, Grid, GridReport, RowFilter, Samples, is_tecplot, linspa
 pub enum InputKind {
     /// A regular grid table (`x,y,<value>`), as `tunnelvis grid` and `refine` write.
     Grid,
-    /// Scattered taps, gridded with Akima first.
+    /// Scattered taps, gridded first.
     Taps,
+}
+
+/// How taps are gridded: Akima's triangulation-based method (1978 or 1996, [`crate::akima`])
+/// or local polyharmonic splines blended by a partition of unity ([`crate::rbf`]).
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum GriddingMethod {
+    /// Akima's variant, neighbours, extrapolation and duplicate policy.
+    Akima(AkimaOptions),
+    /// The RBF's patch size, extrapolation, limiter and duplicate policy.
+    Rbf(RbfOptions),
+}
+
+/// How far (as a fraction of the taps' value range) an rbf grid may leave that range before
+/// [`Ringing`] is reported: true peaks between taps stay well inside this; ringing between
+/// widely spaced taps (tap stations) does not (docs/interp.md).
+pub const RINGING_WARNING: f64 = 0.25;
+
+/// An rbf grid that leaves the taps' value range by more than [`RINGING_WARNING`] of it: the
+/// splines ring between widely spaced taps. The caller warns.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub struct Ringing {
+    /// The grid's value range.
+    pub grid: (f64, f64),
+    /// The taps' value range.
+    pub taps: (f64, f64),
+}
+
+impl Ringing {
+    /// [`Ringing`] of `grid` against `samples`, or `None` when it stays within
+    /// [`RINGING_WARNING`] of their range.
+    pub fn check(samples: &Samples, grid: &Grid) -> Option<Ringing> {
+        let (lo, hi) = samples
+            .points()
+            .iter()
+            .fold((f64::INFINITY, f64::NEG_INFINITY), |(a, b), p| {
+                (a.min(p.z), b.max(p.z))
+            });
+        let (glo, ghi) = grid.z_range()?;
+        let excess = (lo - glo).max(ghi - hi);
+        (excess > RINGING_WARNING * (hi - lo)).then_some(Ringing {
+            grid: (glo, ghi),
+            taps: (lo, hi),
+        })
+    }
 }
 
 /// Errors of reading a pressure input: each names the file or the option and what was expected.
@@ -148,19 +194,21 @@ pub struct TapGridding {
     pub nx: usize,
     /// Grid nodes in y.
     pub ny: usize,
-    /// Akima's variant, neighbours, extrapolation and duplicate policy.
-    pub akima: AkimaOptions,
+    /// The gridding method and its options.
+    pub method: GriddingMethod,
 }
 
-/// Scattered taps gridded onto `nx × ny` nodes with Akima (what `tunnelvis grid` writes).
+/// Scattered taps gridded onto `nx × ny` nodes (what `tunnelvis grid` writes).
 #[derive(Debug, Clone)]
 pub struct GriddedTaps {
     /// The samples read (after filters).
     pub samples: Samples,
     /// The grid.
     pub grid: Grid,
-    /// What Akima reported.
+    /// What the gridding reported.
     pub report: GridReport,
+    /// Whether an rbf grid rings beyond the taps' range (always `None` for Akima).
+    pub ringing: Option<Ringing>,
 }
 
 /// `n` equally spaced grid coordinates over `a..b`, checked: a range so wide that its length
@@ -214,12 +262,25 @@ pub fn grid_taps(path: &Path, gridding: &TapGridding) -> Result<GriddedTaps, Pre
         path: path.to_path_buf(),
         source,
     };
-    let akima = AkimaInterpolant::new(&samples, gridding.akima).map_err(gridding_error)?;
-    let (grid, report) = akima.grid(xs, ys).map_err(gridding_error)?;
+    let (grid, report) = match gridding.method {
+        GriddingMethod::Akima(options) => AkimaInterpolant::new(&samples, options)
+            .map_err(gridding_error)?
+            .grid(xs, ys)
+            .map_err(gridding_error)?,
+        GriddingMethod::Rbf(options) => RbfInterpolant::new(&samples, options)
+            .map_err(gridding_error)?
+            .grid(xs, ys)
+            .map_err(gridding_error)?,
+    };
+    let ringing = match gridding.method {
+        GriddingMethod::Rbf(_) => Ringing::check(&samples, &grid),
+        GriddingMethod::Akima(_) => None,
+    };
     Ok(GriddedTaps {
         samples,
         grid,
         report,
+        ringing,
     })
 }
 
@@ -246,18 +307,20 @@ pub struct PressureInput {
     pub value_name: String,
     /// The taps, when the input was taps.
     pub samples: Option<Samples>,
+    /// Whether the taps' rbf grid rings beyond their range ([`GriddedTaps::ringing`]).
+    pub ringing: Option<Ringing>,
     /// What the input was.
     pub kind: InputKind,
     /// The refinement factor used.
     pub factor: usize,
 }
 
-/// Whether `path` is a grid or taps (module docs), and the parsed table when detection parsed a
-/// grid file (so that it is read and parsed once).
+/// Whether `path` is a grid or taps (module docs), and the text when detection read a grid file
+/// (so that it is read once, not twice: the whole-process speed of `mesh` on a large grid).
 pub fn detect(
     path: &Path,
     options: &PressureOptions,
-) -> Result<(InputKind, Option<Table>), PressureInputError> {
+) -> Result<(InputKind, Option<String>), PressureInputError> {
     if let Some(k) = options.kind {
         return Ok((k, None));
     }
@@ -268,21 +331,14 @@ pub fn detect(
     if is_tecplot(path, &text) || !options.gridding.filters.is_empty() {
         return Ok((InputKind::Taps, None));
     }
-    let table = Table::parse(&text, &path.display().to_string())?;
-    let has = |n: &str| {
-        table
-            .header
-            .iter()
-            .any(|h| h.trim().eq_ignore_ascii_case(n))
-    };
+    let header = GridText::parse(&text, &path.display().to_string())?.header;
+    let has = |n: &str| header.iter().any(|h| h.trim().eq_ignore_ascii_case(n));
     let columns = &options.gridding.columns;
-    Ok(
-        if table.header.len() == 3 && has(&columns.x) && has(&columns.y) {
-            (InputKind::Grid, Some(table))
-        } else {
-            (InputKind::Taps, None)
-        },
-    )
+    Ok(if header.len() == 3 && has(&columns.x) && has(&columns.y) {
+        (InputKind::Grid, Some(text))
+    } else {
+        (InputKind::Taps, None)
+    })
 }
 
 /// Load `path` and make the fine grid; `default_factor` is the refinement of taps when
@@ -300,24 +356,26 @@ pub fn load(
     if factor == 0 {
         return Err(PressureInputError::ZeroFactor);
     }
-    let (coarse, value_name, samples) = match kind {
+    let (coarse, value_name, samples, ringing) = match kind {
         InputKind::Taps => {
             let g = grid_taps(path, &options.gridding)?;
-            (g.grid, options.gridding.columns.z.clone(), Some(g.samples))
+            let z = options.gridding.columns.z.clone();
+            (g.grid, z, Some(g.samples), g.ringing)
         }
         InputKind::Grid => {
-            let table = match parsed {
+            let text = match parsed {
                 Some(t) => t,
-                None => Table::read(path)?,
+                None => crate::csv::read_text(path)?,
             };
+            let table = GridText::parse(&text, &path.display().to_string())?;
             let columns = &options.gridding.columns;
-            let z = grid_value_column(&table, &columns.x, &columns.y)?;
+            let z = table.value_column(&columns.x, &columns.y)?;
             let spec = ColumnSpec {
                 z: z.clone(),
                 ..columns.clone()
             };
-            let grid = grid_from_table(&table, &spec).map_err(PressureInputError::NotALattice)?;
-            (grid, z, None)
+            let grid = table.grid(&spec).map_err(PressureInputError::NotALattice)?;
+            (grid, z, None, None)
         }
     };
     let fine = if factor > 1 {
@@ -334,6 +392,7 @@ pub fn load(
         coarse,
         value_name,
         samples,
+        ringing,
         kind,
         factor,
     })
@@ -406,7 +465,7 @@ mod tests {
                 yrange: None,
                 nx,
                 ny,
-                akima: AkimaOptions::default(),
+                method: GriddingMethod::Akima(AkimaOptions::default()),
             },
             factor: None,
         }

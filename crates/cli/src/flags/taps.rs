@@ -1,14 +1,14 @@
 //! The tap-column flags of every command that reads tap files (`grid`, `contour`, `mesh`):
-//! columns, filters, ranges and Akima's options ([`TapOptions`]), the grid's node counts
+//! columns, filters, ranges and the gridding method's options ([`TapOptions`]), the grid's node counts
 //! ([`GridNodes`]) and a map's pressure input ([`PressureInputArgs`]: taps or a grid, with
 //! `--input grid|taps` and `--factor`), turned into `interp::pressure_input`'s options.
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
 use interp::akima::{AkimaMethod, AkimaOptions, DEFAULT_NCP};
-use interp::pressure_input::{InputKind, PressureOptions, TapGridding};
-use interp::{ColumnSpec, DuplicatePolicy, RowFilter};
+use interp::pressure_input::{GriddingMethod, InputKind, PressureOptions, Ringing, TapGridding};
+use interp::{ColumnSpec, DuplicatePolicy, RbfOptions, RowFilter};
 
 /// How scattered taps are read and gridded: the columns and filters of `tunnelvis grid`,
 /// shared (flattened) by every command that reads tap files (`contour`, `mesh`).
@@ -21,8 +21,8 @@ pub struct TapOptions {
     /// y range `C:D` of the grid (default: the data's bounding box).
     #[arg(long, value_name = "C:D")]
     pub yrange: Option<String>,
-    /// Extrapolate outside the convex hull of the data (Akima's strips and wedges); without it
-    /// such nodes are left empty (`NaN`).
+    /// Extrapolate outside the convex hull of the data (Akima's strips and wedges, or rbf's
+    /// own patches); without it such nodes are left empty (`NaN`).
     #[arg(long)]
     pub extrapolate: bool,
     /// Column (or Tecplot variable) holding x.
@@ -38,10 +38,16 @@ pub struct TapOptions {
     /// hold. Examples: `surface=upper`, `Z/L>=0`, `zone<=4` (Tecplot zone number).
     #[arg(long = "filter", value_name = "EXPR")]
     pub filters: Vec<String>,
-    /// Derivative estimation: `akima1978` (TOMS 526, the report's method) or `akima1996`
-    /// (TOMS 761, cubic precision, needs ≥ 10 points).
+    /// Gridding method: `akima1978` (TOMS 526, the report's method), `akima1996` (TOMS 761,
+    /// cubic precision, needs ≥ 10 points) or `rbf` (local polyharmonic splines blended by a
+    /// smooth partition of unity: C¹, reproduces quadratics, the most accurate on smooth data).
     #[arg(long, value_enum, default_value_t = Method::Akima1978)]
     pub method: Method,
+    /// With `--method rbf`: clamp each local spline to the range of the taps it interpolates,
+    /// so the grid never overshoots the local data (at a shock or a step); costs accuracy where
+    /// the true surface peaks between taps, and smoothness where a clamp acts.
+    #[arg(long)]
+    pub limit: bool,
     /// Neighbours per point for the 1978 derivative estimates (2..=25).
     #[arg(long, default_value_t = DEFAULT_NCP)]
     pub ncp: usize,
@@ -57,6 +63,8 @@ pub enum Method {
     Akima1978,
     /// Akima 1996 (ACM TOMS Algorithm 761).
     Akima1996,
+    /// Partition of unity of local polyharmonic splines (`interp::rbf`).
+    Rbf,
 }
 
 /// The grid's node counts `--nx`, `--ny`.
@@ -101,6 +109,22 @@ impl TapOptions {
 
     /// How these flags grid taps onto `nodes` (ranges and filters parsed).
     pub fn gridding(&self, nodes: GridNodes) -> anyhow::Result<TapGridding> {
+        if self.limit && self.method != Method::Rbf {
+            bail!("--limit applies to --method rbf only");
+        }
+        let duplicates = if self.merge_duplicates {
+            DuplicatePolicy::Average
+        } else {
+            DuplicatePolicy::Reject
+        };
+        let akima = |method| {
+            GriddingMethod::Akima(AkimaOptions {
+                method,
+                ncp: self.ncp,
+                extrapolate: self.extrapolate,
+                duplicates,
+            })
+        };
         let range = |r: &Option<String>, what| r.as_deref().map(|r| parse_range(r, what));
         Ok(TapGridding {
             columns: self.spec(),
@@ -114,21 +138,33 @@ impl TapOptions {
             yrange: range(&self.yrange, "--yrange").transpose()?,
             nx: nodes.nx,
             ny: nodes.ny,
-            akima: AkimaOptions {
-                method: match self.method {
-                    Method::Akima1978 => AkimaMethod::Akima1978,
-                    Method::Akima1996 => AkimaMethod::Akima1996,
-                },
-                ncp: self.ncp,
-                extrapolate: self.extrapolate,
-                duplicates: if self.merge_duplicates {
-                    DuplicatePolicy::Average
-                } else {
-                    DuplicatePolicy::Reject
-                },
+            method: match self.method {
+                Method::Akima1978 => akima(AkimaMethod::Akima1978),
+                Method::Akima1996 => akima(AkimaMethod::Akima1996),
+                Method::Rbf => GriddingMethod::Rbf(RbfOptions {
+                    extrapolate: self.extrapolate,
+                    limit: self.limit,
+                    duplicates,
+                    ..Default::default()
+                }),
             },
         })
     }
+}
+
+/// Warns on stderr when the rbf grid of the taps in `input` rings beyond their range.
+pub fn warn_on_ringing(input: &Path, ringing: Option<Ringing>) {
+    let Some(Ringing {
+        grid: (glo, ghi),
+        taps: (lo, hi),
+    }) = ringing
+    else {
+        return;
+    };
+    eprintln!(
+        "tunnelvis: warning: {}: the rbf grid spans [{glo:.4}, {ghi:.4}] while the taps span [{lo:.4}, {hi:.4}]: the splines ring between widely spaced taps (such as tap stations); --limit bounds each patch to its taps' range, --method akima1978 follows the triangulation",
+        input.display()
+    );
 }
 
 /// Which kind of file `--input` names.
