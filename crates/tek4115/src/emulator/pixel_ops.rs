@@ -23,6 +23,7 @@
 //!   reported as unmodelled and painted as replace.
 
 use super::framebuffer::{Framebuffer, HEIGHT, WIDTH};
+use crate::pixel::BEAM_ORDER;
 
 /// Whether SET PIXEL BEAM POSITION addresses are offsets from the viewport's lower-left pixel
 /// (ZB's reading, the protocol crate's decision) instead of absolute pixels; see the module docs.
@@ -117,11 +118,12 @@ impl PixelOps {
         }
     }
 
-    /// SET PIXEL VIEWPORT: normalise the corners and put the beam at the upper-left.
+    /// SET PIXEL VIEWPORT: normalise the corners and put the beam at the start corner of
+    /// [`crate::pixel::BEAM_ORDER`] (the upper-left pixel).
     pub fn set_viewport(&mut self, a: (i64, i64), b: (i64, i64)) {
         self.viewport = PixelViewport::from_corners(a, b);
-        self.beam_x = self.viewport.left;
-        self.beam_y = self.viewport.top;
+        self.beam_x = self.row_start();
+        self.beam_y = self.first_row();
     }
 
     /// SET PIXEL BEAM POSITION (see [`BEAM_POSITION_RELATIVE_TO_VIEWPORT`]), clamped into the
@@ -137,44 +139,84 @@ impl PixelOps {
         self.beam_y = ay.clamp(v.bottom, v.top);
     }
 
-    /// Paint `count` pixels of `index` at the beam, advancing and wrapping it.
-    ///
-    /// Each stretch up to the viewport's right edge is painted as one slice fill.
-    pub fn paint_run(&mut self, fb: &mut Framebuffer, index: u8, mut count: u64) {
+    /// The column where every row starts: left, or right for a right-to-left beam order.
+    fn row_start(&self) -> i64 {
+        if BEAM_ORDER.left_to_right {
+            self.viewport.left
+        } else {
+            self.viewport.right
+        }
+    }
+
+    /// The row the beam starts on after SET PIXEL VIEWPORT and returns to after the last one.
+    fn first_row(&self) -> i64 {
+        if BEAM_ORDER.starts_at_top {
+            self.viewport.top
+        } else {
+            self.viewport.bottom
+        }
+    }
+
+    /// Pixels left in the beam's row, the beam's pixel included.
+    fn room(&self) -> i64 {
+        if BEAM_ORDER.left_to_right {
+            self.viewport.right - self.beam_x + 1
+        } else {
+            self.beam_x - self.viewport.left + 1
+        }
+    }
+
+    /// Move the beam `n` pixels along its row (`n` ≤ [`Self::room`]); past the row's end it
+    /// returns to the row start of the next row, and after the last row to the first.
+    fn advance(&mut self, n: i64) {
         let v = self.viewport;
-        while count > 0 {
-            let room = (v.right - self.beam_x + 1) as u64;
-            let n = room.min(count);
-            fb.fill_span(self.beam_x, self.beam_x + n as i64 - 1, self.beam_y, index);
-            count -= n;
-            self.beam_x += n as i64;
-            if self.beam_x > v.right {
-                self.beam_x = v.left;
-                self.beam_y -= 1;
-                if self.beam_y < v.bottom {
-                    self.beam_y = v.top;
-                }
+        self.beam_x += if BEAM_ORDER.left_to_right { n } else { -n };
+        if self.beam_x > v.right || self.beam_x < v.left {
+            self.beam_x = self.row_start();
+            self.beam_y += if BEAM_ORDER.rows_go_down { -1 } else { 1 };
+            if self.beam_y < v.bottom || self.beam_y > v.top {
+                self.beam_y = self.first_row();
             }
         }
     }
 
+    /// The leftmost column of the next `n` pixels at the beam (they lie in one row).
+    fn span_left(&self, n: i64) -> i64 {
+        if BEAM_ORDER.left_to_right {
+            self.beam_x
+        } else {
+            self.beam_x - n + 1
+        }
+    }
+
+    /// Paint `count` pixels of `index` at the beam, advancing and wrapping it.
+    ///
+    /// Each stretch up to the end of the beam's row is painted as one slice fill.
+    pub fn paint_run(&mut self, fb: &mut Framebuffer, index: u8, mut count: u64) {
+        while count > 0 {
+            let n = (self.room() as u64).min(count) as i64;
+            let x0 = self.span_left(n);
+            fb.fill_span(x0, x0 + n - 1, self.beam_y, index);
+            count -= n as u64;
+            self.advance(n);
+        }
+    }
+
     /// Paint `values` at the beam in order, advancing and wrapping it (one slice copy per
-    /// stretch up to the viewport's right edge).
+    /// stretch up to the end of the beam's row).
     pub fn paint_values(&mut self, fb: &mut Framebuffer, mut values: &[u8]) {
-        let v = self.viewport;
         while !values.is_empty() {
-            let room = (v.right - self.beam_x + 1) as usize;
+            let room = self.room() as usize;
             let (now, rest) = values.split_at(room.min(values.len()));
-            fb.write_span(self.beam_x, self.beam_y, now);
-            values = rest;
-            self.beam_x += now.len() as i64;
-            if self.beam_x > v.right {
-                self.beam_x = v.left;
-                self.beam_y -= 1;
-                if self.beam_y < v.bottom {
-                    self.beam_y = v.top;
-                }
+            let n = now.len() as i64;
+            if BEAM_ORDER.left_to_right {
+                fb.write_span(self.beam_x, self.beam_y, now);
+            } else {
+                let reversed: Vec<u8> = now.iter().rev().copied().collect();
+                fb.write_span(self.span_left(n), self.beam_y, &reversed);
             }
+            values = rest;
+            self.advance(n);
         }
     }
 
@@ -182,14 +224,7 @@ impl PixelOps {
     #[inline]
     pub fn paint(&mut self, fb: &mut Framebuffer, index: u8) {
         fb.put(self.beam_x, self.beam_y, index);
-        self.beam_x += 1;
-        if self.beam_x > self.viewport.right {
-            self.beam_x = self.viewport.left;
-            self.beam_y -= 1;
-            if self.beam_y < self.viewport.bottom {
-                self.beam_y = self.viewport.top;
-            }
-        }
+        self.advance(1);
     }
 }
 
@@ -259,11 +294,53 @@ pub fn unpack_raster(
 mod tests {
     use super::*;
 
+    /// Where the `k`-th pixel after SET PIXEL VIEWPORT lands by [`BEAM_ORDER`] alone (a walker
+    /// written from the three flags, independent of `PixelOps`).
+    fn by_beam_order(v: PixelViewport, k: i64) -> (i64, i64) {
+        let (w, h) = (v.width(), v.height());
+        let (col, row) = (k % w, (k / w) % h);
+        let x = if BEAM_ORDER.left_to_right {
+            v.left + col
+        } else {
+            v.right - col
+        };
+        let first = if BEAM_ORDER.starts_at_top {
+            v.top
+        } else {
+            v.bottom
+        };
+        let y = if BEAM_ORDER.rows_go_down {
+            first - row
+        } else {
+            first + row
+        };
+        (x, y)
+    }
+
     #[test]
     fn beam_order_is_the_protocol_crates() {
-        // paint()/paint_run() implement exactly this order; if pixel.rs changes it, so must we.
-        let o = crate::pixel::BEAM_ORDER;
-        assert!(o.starts_at_top && o.left_to_right && o.rows_go_down);
+        // paint(), paint_run() and paint_values() put pixel k where BEAM_ORDER says, through a
+        // wrap at the row end and a wrap from the last row back to the first
+        let v = PixelViewport::from_corners((20, 30), (23, 32));
+        let n = 2 * v.width() * v.height() - 5;
+        for how in ["paint", "paint_run", "paint_values"] {
+            let mut ops = PixelOps::new();
+            ops.set_viewport((20, 30), (23, 32));
+            let mut fb = Framebuffer::new();
+            let value = |k: i64| (k % 200 + 1) as u8;
+            match how {
+                "paint" => (0..n).for_each(|k| ops.paint(&mut fb, value(k))),
+                "paint_run" => (0..n).for_each(|k| ops.paint_run(&mut fb, value(k), 1)),
+                _ => ops.paint_values(&mut fb, &(0..n).map(value).collect::<Vec<_>>()),
+            }
+            let mut want = Framebuffer::new();
+            for k in 0..n {
+                let (x, y) = by_beam_order(v, k);
+                want.put(x, y, value(k));
+            }
+            assert_eq!(fb, want, "{how}");
+            assert_eq!((ops.beam_x, ops.beam_y), by_beam_order(v, n), "{how}: beam");
+        }
     }
 
     #[test]

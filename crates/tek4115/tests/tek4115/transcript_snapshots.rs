@@ -2,8 +2,6 @@
 //! scenes (every primitive, both encoder modes, every raster encoding) and of the captured
 //! gnuplot streams. A change in any byte we emit shows up as a reviewed snapshot diff.
 
-use std::path::Path;
-
 use scene::{
     ColorMap, IndexedRaster, LineStyle, Panel, Point, Polyline, Primitive, Rgb8, Scene, TextLabel,
 };
@@ -107,7 +105,7 @@ fn scene_report_runlength_three_runs_per_command() {
 
 #[test]
 fn gnuplot_fixtures() {
-    let dir = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/protocol/gnuplot");
+    let dir = super::common::fixtures("protocol/gnuplot");
     for name in ["lines", "points", "text"] {
         let bytes = std::fs::read(dir.join(format!("{name}.tek"))).unwrap();
         insta::assert_snapshot!(

@@ -96,7 +96,7 @@ fn visible_pixels(r: &IndexedRaster) -> u64 {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 200, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: super::common::cases(200), ..ProptestConfig::default() })]
 
     #[test]
     fn arbitrary_scenes_encode_to_clean_streams(

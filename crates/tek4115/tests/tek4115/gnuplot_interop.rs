@@ -12,8 +12,9 @@
 //! installed `gnuplot` (that test is `#[ignore = "needs gnuplot"]`; `.ci/run` installs gnuplot and
 //! runs the ignored tests).
 
-use std::path::{Path, PathBuf};
-use std::process::Command as Process;
+use std::path::PathBuf;
+
+use super::common::{TempDir, gnuplot};
 
 use tek4115::{Command, Encoder, EncoderOptions, Xy, XyOmission, decode};
 
@@ -28,7 +29,7 @@ const GP_Y_MAX: f64 = 3130.0;
 const GP_TEXT_POSITION_TOLERANCE: i32 = 40;
 
 fn fixtures() -> PathBuf {
-    Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/protocol/gnuplot")
+    super::common::fixtures("protocol/gnuplot")
 }
 
 /// The terminal address gnuplot computes for a data point in the scripts' [0, 100]² range.
@@ -248,20 +249,13 @@ fn captured_gnuplot_streams_decode_to_what_gnuplot_meant() {
 #[test]
 #[ignore = "needs gnuplot"]
 fn live_gnuplot_streams_decode_to_what_gnuplot_meant() {
-    let dir = std::env::temp_dir().join(format!("tunnelvis-gnuplot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).expect("temp dir");
+    let dir = TempDir::new("gnuplot-interop");
     for (name, check) in PLOTS {
         let script = fixtures().join(format!("{name}.gp"));
-        let status = Process::new("gnuplot")
-            .arg(&script)
-            .current_dir(&dir)
-            .status()
-            .expect("run gnuplot (apt-get install gnuplot-nox)");
-        assert!(status.success(), "gnuplot {} failed", script.display());
-        let out = dir.join(format!("{name}.tek"));
+        gnuplot(&dir.0, &[script.as_os_str()]);
+        let out = dir.0.join(format!("{name}.tek"));
         let bytes = std::fs::read(&out).unwrap_or_else(|e| panic!("{}: {e}", out.display()));
         check(&bytes, &format!("live gnuplot {name}"));
         check_reencoding_is_byte_identical(&bytes, &format!("live gnuplot {name}"));
     }
-    let _ = std::fs::remove_dir_all(&dir);
 }

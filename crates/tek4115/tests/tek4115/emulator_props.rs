@@ -78,8 +78,41 @@ fn command() -> impl Strategy<Value = Command> {
     ]
 }
 
+/// The emulator properties' proptest configuration: [`DEFAULT_CASES`] cases, or
+/// `PROPTEST_CASES` when set.
+fn config() -> ProptestConfig {
+    ProptestConfig {
+        cases: super::common::cases(DEFAULT_CASES),
+        ..ProptestConfig::default()
+    }
+}
+
+/// Cases per emulator property when `PROPTEST_CASES` is not set (each case emulates a whole
+/// 1280 × 1024 screen, so the default stays small; CI raises it once).
+const DEFAULT_CASES: u32 = 32;
+
+/// The properties below run exactly as many cases as `PROPTEST_CASES` asks for (32 without it):
+/// a fixed `with_cases` would silently ignore the variable.
+#[test]
+fn case_count_follows_proptest_cases() {
+    let expected = std::env::var("PROPTEST_CASES")
+        .ok()
+        .and_then(|v| v.trim().parse().ok())
+        .unwrap_or(DEFAULT_CASES);
+    let mut runner = proptest::test_runner::TestRunner::new(config());
+    let ran = std::cell::Cell::new(0u32);
+    runner
+        .run(&any::<u8>(), |_| {
+            ran.set(ran.get() + 1);
+            Ok(())
+        })
+        .unwrap();
+    assert_eq!(ran.get(), expected);
+}
+
 proptest! {
-    #![proptest_config(ProptestConfig::with_cases(32))]
+    // 32 cases unless PROPTEST_CASES says otherwise (`.ci/run` raises it for one pass)
+    #![proptest_config(config())]
 
     #[test]
     fn arbitrary_bytes_never_panic_and_are_all_counted(bytes in proptest::collection::vec(any::<u8>(), 0..2000)) {
@@ -101,7 +134,7 @@ proptest! {
 
     #[test]
     fn chunked_streaming_gives_the_same_screen(cuts in proptest::collection::vec(1usize..300, 1..20)) {
-        let bytes = std::fs::read(concat!(env!("CARGO_MANIFEST_DIR"), "/../../fixtures/emulator/gnuplot-demo.tek")).unwrap();
+        let bytes = super::common::fixture_bytes("emulator/gnuplot-demo.tek");
         let mut whole = Emulator::new();
         whole.run_stream(&bytes).unwrap();
         let mut emu = Emulator::new();

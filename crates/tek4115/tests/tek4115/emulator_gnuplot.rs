@@ -15,7 +15,8 @@
 //! ignored, and `.ci/run` installs gnuplot and runs it with `cargo test -- --ignored`.
 
 use std::path::Path;
-use std::process::Command;
+
+use super::common::{TempDir, gnuplot as run_gnuplot};
 
 /// How far (Chebyshev distance, pixels) a line pixel of one picture may be from the nearest line
 /// pixel of the other. Budget: emulator rounding of a 12-bit address to a pixel (½), gnuplot's
@@ -37,16 +38,8 @@ fn gnuplot(terminal: &str, out: &Path) {
         "set terminal {terminal}; set output '{}'; {PLOT}",
         out.display()
     );
-    let o = Command::new("gnuplot")
-        .arg("-e")
-        .arg(&script)
-        .output()
-        .expect("run gnuplot (apt-get install gnuplot-nox)");
-    assert!(
-        o.status.success(),
-        "gnuplot {terminal} failed: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
+    let dir = out.parent().unwrap_or(Path::new("."));
+    run_gnuplot(dir, &["-e".as_ref(), script.as_ref()]);
 }
 
 /// Lit pixels as a mask in bottom-up rows: `mask[y][x]`, `y` from the bottom.
@@ -86,9 +79,8 @@ fn unmatched(a: &[Vec<bool>], b: &[Vec<bool>]) -> Vec<(i64, i64)> {
 #[test]
 #[ignore = "needs gnuplot"]
 fn emulated_tek410x_lines_are_where_gnuplot_png_draws_them() {
-    let dir = std::env::temp_dir().join(format!("tunnelvis-gnuplot-{}", std::process::id()));
-    std::fs::create_dir_all(&dir).unwrap();
-    let (tek, png) = (dir.join("plot.tek"), dir.join("plot.png"));
+    let dir = TempDir::new("emulator-gnuplot");
+    let (tek, png) = (dir.0.join("plot.tek"), dir.0.join("plot.png"));
     gnuplot("tek410x", &tek);
     gnuplot("png size 1280,978 background '#ffffff'", &png);
 
@@ -129,5 +121,4 @@ fn emulated_tek410x_lines_are_where_gnuplot_png_draws_them() {
         missing.len(),
         &missing[..missing.len().min(10)]
     );
-    let _ = std::fs::remove_dir_all(&dir);
 }

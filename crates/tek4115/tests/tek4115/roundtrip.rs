@@ -245,7 +245,7 @@ fn option_sets() -> [EncoderOptions; 3] {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 400, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: super::common::cases(400), ..ProptestConfig::default() })]
 
     #[test]
     fn decode_of_encode_is_identity(cmds in prop::collection::vec(command(), 0..40)) {
@@ -389,7 +389,7 @@ fn replayed(cmds: &[Command]) -> Vec<Drawn> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 300, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: super::common::cases(300), ..ProptestConfig::default() })]
 
     /// The high-level calls (lazy moves, merged GS runs, runs closed before other commands)
     /// draw exactly what the calls describe, in plain and compact mode alike.

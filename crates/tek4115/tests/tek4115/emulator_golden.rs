@@ -1,65 +1,11 @@
 //! Golden-image tests of the 4115B emulator (tiny-skia style): each test drives the emulator with
 //! a command list, crops the part of the screen it drew and compares it **exactly** with a small
 //! PNG in `fixtures/emulator/`. Regenerate with `TUNNELVIS_BLESS=1 cargo test -p tek4115 --test
-//! emulator_golden` and look at every image before committing it.
+//! tek4115 emulator_golden` and look at every image before committing it.
 
-use std::path::PathBuf;
+use super::common::{check_golden, pixel_window, run_strict};
 use tek4115::emulator::{Emulator, EmulatorOptions};
 use tek4115::{ColorMapEntry, Command, Real, Xy};
-
-fn fixture(name: &str) -> PathBuf {
-    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
-        .join("../../fixtures/emulator")
-        .join(format!("{name}.png"))
-}
-
-/// Crop `w × h` pixels whose lower-left screen pixel is `(left, bottom)` and compare with the
-/// golden (or write it when blessing).
-fn check(name: &str, emu: &Emulator, left: u32, bottom: u32, w: u32, h: u32) {
-    let screen = emu.screen_rgb();
-    let top = 1024 - bottom - h;
-    let crop = image::imageops::crop_imm(&screen, left, top, w, h).to_image();
-    let path = fixture(name);
-    if std::env::var_os("TUNNELVIS_BLESS").is_some() {
-        std::fs::create_dir_all(path.parent().unwrap()).unwrap();
-        crop.save(&path).unwrap();
-        return;
-    }
-    let golden = image::open(&path)
-        .unwrap_or_else(|e| panic!("{}: {e} (bless with TUNNELVIS_BLESS=1)", path.display()))
-        .to_rgb8();
-    assert_eq!(golden.dimensions(), crop.dimensions(), "{name}: size");
-    let diff = golden
-        .pixels()
-        .zip(crop.pixels())
-        .filter(|(a, b)| a != b)
-        .count();
-    assert_eq!(
-        diff,
-        0,
-        "{name}: {diff} pixels differ from {}",
-        path.display()
-    );
-}
-
-fn run(cmds: &[Command]) -> Emulator {
-    let mut emu = Emulator::with_options(EmulatorOptions {
-        strict: true,
-        ..Default::default()
-    });
-    for c in cmds {
-        emu.execute(c).unwrap_or_else(|e| panic!("{c:?}: {e}"));
-    }
-    emu
-}
-
-/// A window of one terminal unit per pixel, so test coordinates are screen pixels.
-fn pixel_window() -> Command {
-    Command::SetWindow {
-        lower_left: Xy::new(0, 0),
-        upper_right: Xy::new(1279, 1023),
-    }
-}
 
 fn xy(x: u16, y: u16) -> Xy {
     Xy::new(x, y)
@@ -96,8 +42,8 @@ fn golden_line_styles() {
         // a diagonal joint, to show the pattern running on across it
         cmds.push(Command::Draw(xy(170, y + 6)));
     }
-    let emu = run(&cmds);
-    check("line_styles", &emu, 0, 0, 176, 94);
+    let emu = run_strict(&cmds);
+    check_golden("line_styles", &emu, 0, 0, 176, 94);
 }
 
 #[test]
@@ -148,8 +94,8 @@ fn golden_panels() {
         Command::Draw(xy(140, 25)),
         Command::EndPanel,
     ];
-    let emu = run(&cmds);
-    check("panels", &emu, 0, 0, 180, 60);
+    let emu = run_strict(&cmds);
+    check_golden("panels", &emu, 0, 0, 180, 60);
 }
 
 #[test]
@@ -192,8 +138,8 @@ fn golden_text() {
         Command::Move(xy(250, 10)),
         text("up 90"),
     ];
-    let emu = run(&cmds);
-    check("text", &emu, 0, 0, 290, 230);
+    let emu = run_strict(&cmds);
+    check_golden("text", &emu, 0, 0, 290, 230);
 }
 
 /// A 24 × 12 test image: diagonal colour bands plus a one-pixel frame, values `< 2^bpp`.
@@ -261,8 +207,8 @@ fn golden_raster_write_1_4_8_bpp() {
             });
         }
     }
-    let emu = run(&cmds);
-    check("raster_write", &emu, 0, 0, 90, 16);
+    let emu = run_strict(&cmds);
+    check_golden("raster_write", &emu, 0, 0, 90, 16);
 }
 
 #[test]
@@ -295,8 +241,8 @@ fn golden_runlength_write_1_4_8_bpp() {
             cmds.push(Command::RunlengthWrite(chunk.to_vec()));
         }
     }
-    let emu = run(&cmds);
-    check("runlength_write", &emu, 0, 0, 90, 16);
+    let emu = run_strict(&cmds);
+    check_golden("runlength_write", &emu, 0, 0, 90, 16);
     // same picture as RASTER WRITE
     let raster = {
         let mut cmds = vec![machine_rgb(), ramp_map()];
@@ -317,7 +263,7 @@ fn golden_runlength_write_1_4_8_bpp() {
                 packed: pack(&img, bpp),
             });
         }
-        run(&cmds)
+        run_strict(&cmds)
     };
     assert_eq!(emu.screen_indices(), raster.screen_indices());
 }
@@ -390,7 +336,7 @@ fn golden_color_map_changes_mid_stream() {
         // and the background
         Command::SetBackgroundColor(40, 40, 60),
     ]);
-    let emu = run(&cmds);
+    let emu = run_strict(&cmds);
     let p = emu.palette();
     assert_eq!(
         (p[16], p[18], p[19], p[20], p[21], p[22]),
@@ -403,7 +349,7 @@ fn golden_color_map_changes_mid_stream() {
             scene::Rgb8::new(255, 255, 255),
         )
     );
-    check("color_map", &emu, 0, 0, 196, 50);
+    check_golden("color_map", &emu, 0, 0, 196, 50);
 }
 
 #[test]
@@ -420,8 +366,8 @@ fn golden_markers() {
         cmds.push(Command::VectorAddress(xy(x, 22)));
     }
     cmds.push(Command::EnterAlphaMode);
-    let emu = run(&cmds);
-    check("markers", &emu, 0, 0, 160, 30);
+    let emu = run_strict(&cmds);
+    check_golden("markers", &emu, 0, 0, 160, 30);
 }
 
 #[test]
@@ -439,8 +385,8 @@ fn golden_alpha_text_with_the_dialog_area_disabled() {
         Command::EnterAlphaMode,
         Command::AlphaText(b"4014 label\r\nline 2\x08!".to_vec()),
     ];
-    let emu = run(&cmds);
-    check("alpha_text", &emu, 0, 0, 200, 70);
+    let emu = run_strict(&cmds);
+    check_golden("alpha_text", &emu, 0, 0, 200, 70);
     // with the dialog area enabled (power-up) the text is not drawn, and is reported
     let mut emu = Emulator::new();
     for c in cmds.iter().filter(|c| **c != Command::EnableDialogArea(0)) {
@@ -482,7 +428,7 @@ fn raster_and_runlength_agree_at_every_depth() {
             .map(|(len, c)| runlength_code(u32::from(len), c, depth).unwrap())
             .collect();
         b.push(Command::RunlengthWrite(codes));
-        let (ea, eb) = (run(&a), run(&b));
+        let (ea, eb) = (run_strict(&a), run_strict(&b));
         assert!(ea.screen_indices() == eb.screen_indices(), "{bpp} bpp");
         // and the image is where it should be, top row first
         let idx = ea.screen_indices();

@@ -1,0 +1,40 @@
+//! Alpha-mode text drawn on the graphics (the dialog area disabled, or a 4010/4014 program):
+//! the 4014 character grid at the current graphics position.
+
+use super::{Emulator, text};
+use crate::Xy;
+
+impl Emulator {
+    /// Alpha-mode text with the dialog area disabled: drawn at the current position in the
+    /// 4014-sized alpha font ([`text::ALPHA_TEXT`]) in the text index; CR returns to the
+    /// window's left edge, LF moves down one line, BS and HT move one character back and forward,
+    /// BEL does nothing.
+    pub(super) fn alpha_text_on_graphics(&mut self, bytes: &[u8]) {
+        let style = text::ALPHA_TEXT;
+        let advance = style.width + style.spacing;
+        let mut pos = (f64::from(self.position.x), f64::from(self.position.y));
+        let mut run_start = 0;
+        let flush = |emu: &mut Self, pos: &mut (f64, f64), run: &[u8]| {
+            if !run.is_empty() {
+                *pos = text::draw_text(&mut emu.fb, &emu.window, *pos, &style, emu.text_index, run);
+            }
+        };
+        for (i, &b) in bytes.iter().enumerate() {
+            if (0x20..=0x7E).contains(&b) {
+                continue;
+            }
+            flush(self, &mut pos, &bytes[run_start..i]);
+            run_start = i + 1;
+            match b {
+                b'\r' => pos.0 = f64::from(self.window.lower_left.x),
+                b'\n' => pos.1 -= text::ALPHA_LINE_SPACING,
+                0x08 => pos.0 -= advance,
+                b'\t' => pos.0 += advance,
+                _ => {}
+            }
+        }
+        flush(self, &mut pos, &bytes[run_start..]);
+        let clamp = |v: f64| v.round().clamp(0.0, f64::from(Xy::MAX)) as u16;
+        self.move_to(Xy::new(clamp(pos.0), clamp(pos.1)));
+    }
+}
