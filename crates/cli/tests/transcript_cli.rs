@@ -1,5 +1,6 @@
-//! End-to-end tests of `tunnelvis transcript`: a file and standard input, offsets, and the
-//! non-zero exit (after printing everything) when bytes do not decode.
+//! End-to-end tests of `tunnelvis transcript`: a file and standard input, offsets, the lenient
+//! default (warnings with offsets, exit 0) and `--strict` (the non-zero exit, after printing
+//! everything, when bytes do not decode).
 
 use std::path::Path;
 
@@ -37,7 +38,7 @@ fn reads_standard_input() {
 
 #[test]
 fn bad_bytes_are_listed_then_the_exit_is_non_zero() {
-    let (ok, out, err) = run(&["-"], Some(b"\x1bML\x05junk\x1bLV1"));
+    let (ok, out, err) = run(&["--strict", "-"], Some(b"\x1bML\x05junk\x1bLV1"));
     assert!(!ok);
     assert_eq!(
         out,
@@ -62,7 +63,7 @@ fn a_missing_file_names_it() {
 fn every_error_is_listed_at_its_place_and_the_first_offset_is_named() {
     // LV 1, LM with ENQ for its integer (error at byte 7), LV 1, LM with BEL (error at byte 19).
     let stream = b"\x1bLV1\x1bML\x05junk\x1bLV1\x1bML\x07";
-    let (ok, out, err) = run(&["--offsets", "-"], Some(stream));
+    let (ok, out, err) = run(&["--strict", "--offsets", "-"], Some(stream));
     assert!(!ok, "garbage accepted");
     let expected_integer = "expected an integer byte (Hi-I 0x40..0x7F or Lo-I 0x20..0x3F) \
                             (integer parameter 1 of 1) in SET LINE INDEX";
@@ -91,7 +92,7 @@ fn an_error_in_a_file_names_the_file() {
     ));
     std::fs::write(&path, b"\x1bLV1\x1bML\x05").expect("write");
     let name = path.display().to_string();
-    let (ok, out, err) = run(&[&name], None);
+    let (ok, out, err) = run(&["--strict", &name], None);
     let _ = std::fs::remove_file(&path);
     assert!(!ok);
     assert!(
@@ -153,5 +154,39 @@ fn unknown_commands_are_listed_and_are_not_errors() {
         "       0  LV SET DIALOG AREA VISIBILITY 1\n       \
          4  ?? UNKNOWN ESC Z Z params \"1\"\n       \
          8  LV SET DIALOG AREA VISIBILITY 0\n"
+    );
+}
+
+/// Issue 25: by default the transcript reads like the terminal — an 8-bit byte masked, xy bytes
+/// out of order read by their tags, an ANSI sequence consumed whole — lists a warning with the
+/// offset for each, and exits 0; `--strict` refuses the same bytes.
+#[test]
+fn lenient_by_default_with_warnings_that_give_offsets() {
+    let stream = b"\x1b[?38h\x1bML\xb5\x1d\x21\x22\x40\x1f";
+    let (ok, out, err) = run(&["--offsets", "-"], Some(stream));
+    assert!(ok, "{err}");
+    assert_eq!(
+        out,
+        "       0  [  IGNORED ANSI ESC \"[?38h\"\n       \
+         6  ML SET LINE INDEX 5\n       \
+         9  !! WARNING byte offset 9: expected a 7-bit byte, found 0xB5; read as 0x35 '5' (a \
+         7-bit line drops bit 8)\n      \
+         10  GS ENTER VECTOR MODE\n      \
+         11     VECTOR MOVE (0, 256)\n      \
+         11  !! WARNING byte offset 11: expected xy bytes in the 4014 order [Hi-Y] [[Extra] \
+         Lo-Y [Hi-X]] Lo-X in VECTOR ADDRESS, found bytes out of that order; read by their \
+         tag bits, as the terminal does\n      \
+         14  US ENTER ALPHA MODE\n"
+    );
+    assert!(
+        err.contains("<stdin>: 2 warnings (bytes read as the terminal reads them; --strict refuses them); first: byte offset 9:"),
+        "{err}"
+    );
+    let (ok, out, err) = run(&["--strict", "-"], Some(stream));
+    assert!(!ok);
+    assert!(out.starts_with("?? UNKNOWN ESC [ ?"), "{out}");
+    assert!(
+        err.contains("items did not decode; first: byte offset 9:"),
+        "{err}"
     );
 }

@@ -210,6 +210,9 @@ fn an_unusable_scale_is_rejected() {
 const GARBAGE: &[u8] = b"\x1bLV1\x1bML\x05junk\x1bLV1";
 /// Byte offset of the ENQ in [`GARBAGE`].
 const GARBAGE_OFFSET: usize = 7;
+/// Where the lenient grammar gives up on that SET LINE INDEX: it skips the ENQ like the
+/// terminal, reads "ju" as the integer's Hi-I bytes, and the `u` at byte 9 makes it overflow.
+const GARBAGE_LENIENT_OFFSET: usize = 9;
 
 /// SET DIALOG AREA VISIBILITY 1, an unknown `ESC Z Z` command at byte 4, then
 /// SET DIALOG AREA VISIBILITY 0.
@@ -242,14 +245,16 @@ fn strict_stops_at_a_decode_error_naming_file_and_offset() {
     let lenient = tunnelvis(&["view", &input, "-o", png], None);
     assert!(lenient.ok, "{}", lenient.stderr);
     assert!(
-        lenient.stderr.contains("decode errors: 1\n"),
+        lenient.stderr.contains(
+            "decode warnings (read as the terminal reads them; --strict refuses them): 1\n"
+        ),
         "{}",
         lenient.stderr
     );
     assert!(
         lenient
             .stderr
-            .contains(&format!("  byte {GARBAGE_OFFSET}: ")),
+            .contains(&format!("  byte {GARBAGE_LENIENT_OFFSET}: ")),
         "{}",
         lenient.stderr
     );
@@ -405,27 +410,58 @@ fn the_summary_gives_bytes_commands_and_line_times() {
     assert_eq!(quiet.stderr, "");
 }
 
+/// Issue 25: a 4010/4014 program's alpha text is drawn at the graphics position; a stream with
+/// 4100-series commands sends it to the dialog area, drawn at the bottom of the screen while
+/// visible; `--dialog` and `--no-dialog` force either.
 #[test]
-fn alpha_text_is_drawn_only_with_no_dialog() {
-    let dir = Scratch::new("no-dialog");
-    // PAGE (which homes the alpha cursor to the first line), then text.
-    let text = b"\x1b\x0cHello world";
-    let dialog = dir.path("dialog.png");
-    let graphics = dir.path("graphics.png");
-    let a = tunnelvis(&["view", "-", "-o", dialog.to_str().unwrap()], Some(text));
-    assert!(a.ok, "{}", a.stderr);
-    // Text for the (not emulated) dialog area is counted, not drawn.
-    assert!(lit_rows(&load(&dialog)).is_empty(), "dialog text was drawn");
-    assert!(a.stderr.contains("not modelled"), "{}", a.stderr);
-    let b = tunnelvis(
-        &["view", "--no-dialog", "-", "-o", graphics.to_str().unwrap()],
-        Some(text),
+fn alpha_text_goes_where_the_dialog_rule_says() {
+    let dir = Scratch::new("dialog-rule");
+    // PAGE (which homes the alpha cursor to the first line), then text: a 4014 program
+    let text_4014 = b"\x1b\x0cHello world";
+    // the same after SET LINE INDEX 1, a 4100-series command
+    let text_4100 = b"\x1bML1\x1b\x0cHello world";
+    let view = |name: &str, flags: &[&str], stream: &[u8]| {
+        let png = dir.path(name);
+        let o = tunnelvis(
+            &[&["view"], flags, &["-", "-o", png.to_str().unwrap()]].concat(),
+            Some(stream),
+        );
+        assert!(o.ok, "{}", o.stderr);
+        assert!(!o.stderr.contains("not modelled"), "{}", o.stderr);
+        lit_rows(&load(&png))
+    };
+    // at the graphics position: after PAGE the first 4014 alpha line, at the top
+    let on_graphics = |rows: &[u32]| !rows.is_empty() && rows.iter().all(|&r| r < 64);
+    // in the dialog area: its last line, the bottom 32 rows of the screen
+    let in_dialog = |rows: &[u32]| !rows.is_empty() && rows.iter().all(|&r| r >= 1024 - 32);
+    let rows = view("4014.png", &[], text_4014);
+    assert!(on_graphics(&rows), "{rows:?}");
+    let rows = view("4100.png", &[], text_4100);
+    assert!(in_dialog(&rows), "{rows:?}");
+    let rows = view("4014-dialog.png", &["--dialog"], text_4014);
+    assert!(in_dialog(&rows), "{rows:?}");
+    let rows = view("4100-no-dialog.png", &["--no-dialog"], text_4100);
+    assert!(on_graphics(&rows), "{rows:?}");
+    // the two flags exclude each other
+    let input = dir.write("4014.tek", text_4014);
+    let out = dir.path("both.png");
+    let both = tunnelvis(
+        &[
+            "view",
+            "--dialog",
+            "--no-dialog",
+            &input,
+            "-o",
+            out.to_str().unwrap(),
+        ],
+        None,
     );
-    assert!(b.ok, "{}", b.stderr);
-    let rows = lit_rows(&load(&graphics));
-    assert!(!rows.is_empty(), "--no-dialog text was not drawn");
-    // After PAGE the first 4014 alpha line is at the top of the screen.
-    assert!(rows.iter().all(|&r| r < 64), "{rows:?}");
+    assert!(!both.ok);
+    assert!(
+        both.stderr.contains("cannot be used with"),
+        "{}",
+        both.stderr
+    );
 }
 
 #[test]
@@ -480,7 +516,13 @@ fn a_truncated_stream_paints_what_arrived_and_strict_names_the_end() {
     assert!(a.ok, "{}", a.stderr);
     let b = tunnelvis(&["view", &input, "-o", cut_png.to_str().unwrap()], None);
     assert!(b.ok, "{}", b.stderr);
-    assert!(b.stderr.contains("decode errors: 1\n"), "{}", b.stderr);
+    assert!(
+        b.stderr.contains(
+            "decode warnings (read as the terminal reads them; --strict refuses them): 1\n"
+        ),
+        "{}",
+        b.stderr
+    );
     let (full, cut) = (load(&full_png), load(&cut_png));
     // Viewport 36×36 centred: bottom pixel row y = (1024 − 36) / 2 = 494 up, image row 529.
     let bottom_row = 1023 - 494;

@@ -1,8 +1,9 @@
 //! The typed 4100-series command set (`docs/tek4100-protocol.md` §5).
 //!
 //! A [`Command`] is one unit of the host → terminal byte stream: an `ESC`-introduced command
-//! with its decoded parameters, a 4010-style mode control character (GS/US/FS), an xy address
-//! received in vector or marker mode, or a run of plain alpha-mode text. The stream-level form
+//! with its decoded parameters, a 4010/4014-style mode control character (GS/US/FS/RS), an xy
+//! address received in vector or marker mode, an incremental-plot byte received in RS mode, a
+//! run of plain alpha-mode text, or an ANSI/VT sequence the terminal ignores. The stream-level form
 //! is kept (a GS vector run decodes to [`Command::EnterVectorMode`] followed by
 //! [`Command::VectorAddress`]es) so that decoding is lossless and transcripts show what was
 //! actually sent; [`lower_vectors`] turns it into plain MOVE/DRAW/DRAW MARKER.
@@ -87,12 +88,37 @@ pub enum Command {
     EnterMarkerMode,
     /// US (0x1F): return to alpha mode.
     EnterAlphaMode,
+    /// RS (0x1E): enter the 4014's incremental plot mode; each following byte is a pen command
+    /// or a one-unit step ([`Command::IncrementalPlot`]). The pen starts up.
+    EnterIncrementalPlotMode,
+    /// One byte received in incremental plot mode: `SP` pen up, `P` pen down, or a step of one
+    /// terminal unit — `A` right, `E` right and up, `D` up, `F` left and up, `B` left, `J` left and
+    /// down, `H` down, `I` right and down (the low four bits: 1 east, 2 west, 4 north, 8 south).
+    IncrementalPlot(u8),
     /// An xy address received in vector or marker mode (bytes outside any ESC command).
     VectorAddress(Xy),
     /// Printable characters received in alpha mode, outside any command.
     AlphaText(Vec<u8>),
 
     // ----- dialog area and terminal set-up -----
+    /// 4014 character size, `ESC 8` … `ESC ;`: 0 large (74 × 35 characters per screen), 1 (81 ×
+    /// 38), 2 (121 × 58), 3 small (133 × 64). Selects the alpha-mode font of 4010/4014 programs.
+    Select4014CharacterSize(u8),
+    /// 4014 beam and vector mode, `ESC \`` … `ESC w` (0x60 + code, code 0..=23): bits 0..2 the
+    /// line pattern (0 solid, 1 dotted, 2 dot-dash, 3 short dash, 4 long dash, 5..7 as SET LINE
+    /// STYLE 5..7), bit 3 the defocused beam, bit 4 write-through.
+    Select4014LineStyle(u8),
+    /// MAKE HARD COPY, `ESC ETB` (4014): the terminal copies its screen to a hard-copy unit.
+    HardCopy,
+    /// ENTER GIN MODE, `ESC SUB` (4014): show the crosshair cursor and wait for a key.
+    EnterGinMode,
+    /// ENQUIRE, `ESC ENQ` (4014): the terminal answers with its status and the beam position.
+    StatusEnquiry,
+    /// An ANSI/VT control sequence (CSI `ESC [`, OSC `ESC ]`, DCS `ESC P`), consumed whole by the
+    /// lenient decoder and ignored: the bytes after `ESC`, its terminator included (`[?38h`,
+    /// `[1;31m`, `P;1;;q…ESC \`).
+    AnsiSequence(Vec<u8>),
+
     /// SET DIALOG AREA VISIBILITY, `ESC L V` i: 0 hide, 1 show.
     SetDialogAreaVisibility(i16),
     /// SET DIALOG AREA LINES, `ESC L L` i.
@@ -101,6 +127,22 @@ pub enum Command {
     ClearDialogScroll,
     /// ENABLE DIALOG AREA, `ESC K A` i.
     EnableDialogArea(i16),
+    /// SET DIALOG AREA INDEX, `ESC L I` i i i: character, character-background and dialog-area
+    /// background indices in the dialog area's colour map (0 = transparent for the two
+    /// backgrounds).
+    SetDialogAreaIndex {
+        /// Colour of the characters.
+        character: i16,
+        /// Colour behind each written character.
+        character_background: i16,
+        /// Colour of the whole dialog area behind the characters.
+        background: i16,
+    },
+    /// SET DIALOG AREA COLOR MAP, `ESC T F` ia of quadruples (index, c1, c2, c3) in the current
+    /// colour mode, for the dialog area's own colour map.
+    SetDialogAreaColorMap(Vec<ColorMapEntry>),
+    /// SET DIALOG AREA CHARS, `ESC L C` i: characters per dialog-area line.
+    SetDialogAreaChars(i16),
     /// SET FLAGGING MODE, `ESC N F` i: 1 = DC1/DC3 (XON/XOFF) flow control.
     SetFlaggingMode(i16),
     /// SET QUEUE SIZE, `ESC N Q` i.
@@ -117,6 +159,114 @@ pub enum Command {
     ClearView(i16),
     /// DELETE SEGMENT, `ESC S K` i (−1 = all).
     DeleteSegment(i16),
+
+    // ----- segments -----
+    /// BEGIN SEGMENT, `ESC S O` i: open segment `i`; the following graphics are kept in it.
+    BeginSegment(i16),
+    /// END SEGMENT, `ESC S C`: close the open segment.
+    EndSegment,
+    /// SET PIVOT POINT, `ESC S P` xy: the pivot of segments begun from now on.
+    SetPivotPoint(Xy),
+    /// SET SEGMENT POSITION, `ESC S X` i xy: move segment `i` so that its pivot is at `xy`.
+    SetSegmentPosition {
+        /// Segment (−1 all, −2 all future segments).
+        segment: i16,
+        /// Where the pivot goes.
+        position: Xy,
+    },
+    /// SET SEGMENT IMAGE TRANSFORM, `ESC S I` i r r r xy: scale by (sx, sy) and rotate about the
+    /// pivot, then move the pivot to `position`.
+    SetSegmentImageTransform {
+        /// Segment (−1 all, −2 all future segments).
+        segment: i16,
+        /// x scale.
+        x_scale: Real,
+        /// y scale.
+        y_scale: Real,
+        /// Rotation in degrees, counter-clockwise.
+        rotation: Real,
+        /// Where the pivot goes.
+        position: Xy,
+    },
+    /// SET SEGMENT VISIBILITY, `ESC S V` i i: 0 invisible, 1 visible.
+    SetSegmentVisibility {
+        /// Segment (−1 all, −2 all future segments).
+        segment: i16,
+        /// 0 or 1.
+        visible: i16,
+    },
+    /// SET SEGMENT HIGHLIGHTING, `ESC S H` i i: 0 off, 1 on.
+    SetSegmentHighlighting {
+        /// Segment (−1 all, −2 all future segments).
+        segment: i16,
+        /// 0 or 1.
+        highlighted: i16,
+    },
+    /// SET SEGMENT DISPLAY PRIORITY, `ESC S S` i i: higher priorities are drawn on top.
+    SetSegmentPriority {
+        /// Segment (−1 all, −2 all future segments).
+        segment: i16,
+        /// −32767..=32767.
+        priority: i16,
+    },
+    /// SET SEGMENT DETECTABILITY, `ESC S D` i i (for pick input).
+    SetSegmentDetectability {
+        /// Segment (−1 all, −2 all future segments).
+        segment: i16,
+        /// 0 or 1.
+        detectable: i16,
+    },
+    /// SET SEGMENT WRITING MODE, `ESC S M` i i.
+    SetSegmentWritingMode {
+        /// Segment (−1 all, −2 all future segments).
+        segment: i16,
+        /// Writing mode (1 overstrike).
+        mode: i16,
+    },
+    /// RENAME SEGMENT, `ESC S R` i i.
+    RenameSegment {
+        /// Old number.
+        old: i16,
+        /// New number.
+        new: i16,
+    },
+
+    // ----- views -----
+    /// SELECT VIEW, `ESC R C` i: make view `i` current (created with the full screen and the
+    /// default window if new).
+    SelectView(i16),
+    /// SET VIEWPORT, `ESC R V` xy xy: the current view's screen area, in the screen's 4096-wide
+    /// units.
+    SetViewport {
+        /// Lower-left corner.
+        lower_left: Xy,
+        /// Upper-right corner.
+        upper_right: Xy,
+    },
+    /// SET VIEW ATTRIBUTES, `ESC R A` i i i: surface, wipe index (what RENEW VIEW erases to),
+    /// border index.
+    SetViewAttributes {
+        /// Surface.
+        surface: i16,
+        /// Colour index the view is erased to.
+        wipe_index: i16,
+        /// Colour index of the view's border.
+        border_index: i16,
+    },
+
+    // ----- fill patterns -----
+    /// BEGIN FILL PATTERN, `ESC M D` i i i: define fill pattern `pattern` of `width × height`
+    /// pixels; the following RASTER WRITE / RUNLENGTH WRITE data fill it, top row first.
+    BeginFillPattern {
+        /// Pattern number (> 0).
+        pattern: i16,
+        /// Pixels per row.
+        width: i16,
+        /// Rows.
+        height: i16,
+    },
+    /// END FILL PATTERN, `ESC M E`: store the pattern being defined.
+    EndFillPattern,
     /// SET BORDER VISIBILITY, `ESC R E` i.
     SetBorderVisibility(i16),
     /// SET FIXUP LEVEL, `ESC R F` i.
@@ -253,6 +403,22 @@ pub enum Command {
     },
 }
 
+impl Command {
+    /// Whether this is a 4100-series command — an ESC command of the opcode table other than
+    /// the 4010/4014 ones (PAGE, MAKE HARD COPY, ENTER GIN MODE, ENQUIRE STATUS), or an unknown
+    /// two-letter opcode starting with an uppercase letter. A stream with none of them is a
+    /// 4010/4014 program (the emulator's alpha-text rule).
+    pub fn is_4100_series(&self) -> bool {
+        match self {
+            Command::Page | Command::HardCopy | Command::EnterGinMode | Command::StatusEnquiry => {
+                false
+            }
+            Command::Unknown { opcode, .. } => opcode.len() == 2 && opcode[0].is_ascii_uppercase(),
+            other => other.opcode_info().is_some(),
+        }
+    }
+}
+
 /// The 4010-style mode the stream is in (§1): it decides what bytes outside ESC commands mean
 /// (text in alpha mode, xy addresses in vector and marker mode).
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
@@ -262,18 +428,21 @@ pub enum StreamMode {
     Alpha,
     /// Vector mode (after GS): xy addresses; the first after GS is a dark move.
     Vector,
-    /// Marker mode (after FS): each xy address draws a marker.
+    /// Marker mode (after FS): each xy address draws a marker (a point in a 4014 stream).
     Marker,
+    /// Incremental plot mode (after RS): pen and step bytes.
+    Incremental,
 }
 
 impl StreamMode {
-    /// The mode after `cmd`: GS → vector, FS → marker, US, PAGE and SELECT CODE → alpha, any
-    /// other command leaves it unchanged (an ESC command inside vector mode does not end it).
-    /// Encoder, decoder and emulator all use this one rule.
+    /// The mode after `cmd`: GS → vector, FS → marker, RS → incremental, US, PAGE and SELECT
+    /// CODE → alpha, any other command leaves it unchanged (an ESC command inside vector mode does
+    /// not end it). Encoder, decoder and emulator all use this one rule.
     pub fn after(self, cmd: &Command) -> StreamMode {
         match cmd {
             Command::EnterVectorMode => StreamMode::Vector,
             Command::EnterMarkerMode => StreamMode::Marker,
+            Command::EnterIncrementalPlotMode => StreamMode::Incremental,
             Command::EnterAlphaMode | Command::Page | Command::SelectCode(_) => StreamMode::Alpha,
             _ => self,
         }
@@ -281,7 +450,7 @@ impl StreamMode {
 
     /// True in vector and marker mode, where bytes 0x20..=0x7F are xy addresses.
     pub fn takes_addresses(self) -> bool {
-        self != StreamMode::Alpha
+        matches!(self, StreamMode::Vector | StreamMode::Marker)
     }
 }
 
@@ -299,7 +468,9 @@ pub fn lower_vectors(cmds: &[Command]) -> Vec<Command> {
     for c in cmds {
         match c {
             Command::EnterVectorMode => first_after_gs = true,
-            Command::EnterMarkerMode | Command::EnterAlphaMode => {}
+            Command::EnterMarkerMode
+            | Command::EnterAlphaMode
+            | Command::EnterIncrementalPlotMode => {}
             Command::VectorAddress(p) => {
                 out.push(match mode {
                     StreamMode::Marker => Command::DrawMarker(*p),

@@ -50,9 +50,12 @@ pub mod transcript;
 
 pub use command::{ColorMapEntry, Command, Real, StreamMode, Xy, lower_vectors};
 pub use coords::{DEFAULT_WINDOW, Window};
-pub use decoder::{DecodeError, Decoded, StreamDecoder, decode};
+pub use decoder::{
+    DecodeError, Decoded, Decoding, Grammar, Severity, StreamDecoder, decode, decode_lenient,
+    decode_strict, decode_with,
+};
 pub use encoder::{
     ColorCoordinates, EncodeStats, Encoder, EncoderOptions, RasterEncoding, XyOmission,
 };
 pub use scene_encoder::{SceneEncodeOptions, encode_scene};
-pub use transcript::{TranscriptOptions, transcript};
+pub use transcript::{TranscriptOptions, transcript, write_transcript_with};

@@ -103,6 +103,33 @@ pub const OPCODES: &[OpcodeInfo] = &[
     op!(b"KI", "SET IGNORE DELETES", [I]),
     op!(b"KE", "SET ECHO", [I]),
     op!(b"KC", "CANCEL", []),
+    // 4014 escapes without parameters
+    op!(b"\x17", "MAKE HARD COPY", []),
+    op!(b"\x1a", "ENTER GIN MODE", []),
+    op!(b"\x05", "ENQUIRE STATUS", []),
+    // dialog area
+    op!(b"LI", "SET DIALOG AREA INDEX", [I, I, I]),
+    op!(b"TF", "SET DIALOG AREA COLOR MAP", [IA]),
+    op!(b"LC", "SET DIALOG AREA CHARS", [I]),
+    // segments
+    op!(b"SO", "BEGIN SEGMENT", [I]),
+    op!(b"SC", "END SEGMENT", []),
+    op!(b"SP", "SET PIVOT POINT", [XY]),
+    op!(b"SX", "SET SEGMENT POSITION", [I, XY]),
+    op!(b"SI", "SET SEGMENT IMAGE TRANSFORM", [I, R, R, R, XY]),
+    op!(b"SV", "SET SEGMENT VISIBILITY", [I, I]),
+    op!(b"SH", "SET SEGMENT HIGHLIGHTING", [I, I]),
+    op!(b"SS", "SET SEGMENT DISPLAY PRIORITY", [I, I]),
+    op!(b"SD", "SET SEGMENT DETECTABILITY", [I, I]),
+    op!(b"SM", "SET SEGMENT WRITING MODE", [I, I]),
+    op!(b"SR", "RENAME SEGMENT", [I, I]),
+    // views
+    op!(b"RC", "SELECT VIEW", [I]),
+    op!(b"RV", "SET VIEWPORT", [XY, XY]),
+    op!(b"RA", "SET VIEW ATTRIBUTES", [I, I, I]),
+    // fill patterns
+    op!(b"MD", "BEGIN FILL PATTERN", [I, I, I]),
+    op!(b"ME", "END FILL PATTERN", []),
 ];
 
 /// The table row for the opcode bytes after ESC, if we model it.
@@ -183,9 +210,36 @@ impl Command {
             Command::SetIgnoreDeletes(_) => b"KI",
             Command::SetEcho(_) => b"KE",
             Command::Cancel => b"KC",
+            Command::HardCopy => b"\x17",
+            Command::EnterGinMode => b"\x1a",
+            Command::StatusEnquiry => b"\x05",
+            Command::SetDialogAreaIndex { .. } => b"LI",
+            Command::SetDialogAreaColorMap(_) => b"TF",
+            Command::SetDialogAreaChars(_) => b"LC",
+            Command::BeginSegment(_) => b"SO",
+            Command::EndSegment => b"SC",
+            Command::SetPivotPoint(_) => b"SP",
+            Command::SetSegmentPosition { .. } => b"SX",
+            Command::SetSegmentImageTransform { .. } => b"SI",
+            Command::SetSegmentVisibility { .. } => b"SV",
+            Command::SetSegmentHighlighting { .. } => b"SH",
+            Command::SetSegmentPriority { .. } => b"SS",
+            Command::SetSegmentDetectability { .. } => b"SD",
+            Command::SetSegmentWritingMode { .. } => b"SM",
+            Command::RenameSegment { .. } => b"SR",
+            Command::SelectView(_) => b"RC",
+            Command::SetViewport { .. } => b"RV",
+            Command::SetViewAttributes { .. } => b"RA",
+            Command::BeginFillPattern { .. } => b"MD",
+            Command::EndFillPattern => b"ME",
             Command::EnterVectorMode
             | Command::EnterMarkerMode
             | Command::EnterAlphaMode
+            | Command::EnterIncrementalPlotMode
+            | Command::IncrementalPlot(_)
+            | Command::Select4014CharacterSize(_)
+            | Command::Select4014LineStyle(_)
+            | Command::AnsiSequence(_)
             | Command::VectorAddress(_)
             | Command::AlphaText(_)
             | Command::Unknown { .. } => return None,
@@ -194,12 +248,19 @@ impl Command {
     }
 
     /// The command's name: the spec's name for ESC commands, and "ENTER VECTOR MODE",
-    /// "ENTER MARKER MODE", "ENTER ALPHA MODE", "VECTOR ADDRESS", "ALPHA TEXT", "UNKNOWN".
+    /// "ENTER MARKER MODE", "ENTER ALPHA MODE", "ENTER INCREMENTAL PLOT MODE", "INCREMENTAL
+    /// PLOT", "SELECT 4014 CHARACTER SIZE", "SELECT 4014 LINE STYLE", "IGNORED ANSI", "VECTOR
+    /// ADDRESS", "ALPHA TEXT", "UNKNOWN".
     pub fn name(&self) -> &'static str {
         match self {
             Command::EnterVectorMode => "ENTER VECTOR MODE",
             Command::EnterMarkerMode => "ENTER MARKER MODE",
             Command::EnterAlphaMode => "ENTER ALPHA MODE",
+            Command::EnterIncrementalPlotMode => "ENTER INCREMENTAL PLOT MODE",
+            Command::IncrementalPlot(_) => "INCREMENTAL PLOT",
+            Command::Select4014CharacterSize(_) => "SELECT 4014 CHARACTER SIZE",
+            Command::Select4014LineStyle(_) => "SELECT 4014 LINE STYLE",
+            Command::AnsiSequence(_) => "IGNORED ANSI",
             Command::VectorAddress(_) => "VECTOR ADDRESS",
             Command::AlphaText(_) => "ALPHA TEXT",
             Command::Unknown { .. } => "UNKNOWN",
@@ -232,7 +293,74 @@ impl Command {
             | Command::SetGraphtextPrecision(v)
             | Command::SetGraphtextFont(v)
             | Command::SetCharacterPath(v)
-            | Command::SetGraphicsAreaWritingMode(v) => vec![P::Int(*v)],
+            | Command::SetGraphicsAreaWritingMode(v)
+            | Command::SetDialogAreaChars(v)
+            | Command::BeginSegment(v)
+            | Command::SelectView(v) => vec![P::Int(*v)],
+            Command::SetPivotPoint(p) => vec![P::Xy(*p)],
+            Command::SetSegmentPosition { segment, position } => {
+                vec![P::Int(*segment), P::Xy(*position)]
+            }
+            Command::SetSegmentImageTransform {
+                segment,
+                x_scale,
+                y_scale,
+                rotation,
+                position,
+            } => vec![
+                P::Int(*segment),
+                P::Real(*x_scale),
+                P::Real(*y_scale),
+                P::Real(*rotation),
+                P::Xy(*position),
+            ],
+            Command::SetSegmentVisibility {
+                segment: a,
+                visible: b,
+            }
+            | Command::SetSegmentHighlighting {
+                segment: a,
+                highlighted: b,
+            }
+            | Command::SetSegmentPriority {
+                segment: a,
+                priority: b,
+            }
+            | Command::SetSegmentDetectability {
+                segment: a,
+                detectable: b,
+            }
+            | Command::SetSegmentWritingMode {
+                segment: a,
+                mode: b,
+            }
+            | Command::RenameSegment { old: a, new: b } => vec![P::Int(*a), P::Int(*b)],
+            Command::SetViewport {
+                lower_left,
+                upper_right,
+            } => vec![P::Xy(*lower_left), P::Xy(*upper_right)],
+            Command::SetViewAttributes {
+                surface: a,
+                wipe_index: b,
+                border_index: c,
+            }
+            | Command::BeginFillPattern {
+                pattern: a,
+                width: b,
+                height: c,
+            }
+            | Command::SetDialogAreaIndex {
+                character: a,
+                character_background: b,
+                background: c,
+            } => vec![P::Int(*a), P::Int(*b), P::Int(*c)],
+            Command::SetDialogAreaColorMap(entries) => {
+                let flat: Vec<i16> = entries
+                    .iter()
+                    .flat_map(|e| [e.index, e.c1, e.c2, e.c3])
+                    .collect();
+                vec![P::IntArray(Cow::Owned(flat))]
+            }
             Command::Move(p) | Command::Draw(p) | Command::DrawMarker(p) => vec![P::Xy(*p)],
             Command::SetPixelBeamPosition(p) => vec![P::Xy(*p)],
             Command::GraphicText(t) => vec![P::CharArray(Cow::Borrowed(t))],
@@ -282,9 +410,19 @@ impl Command {
             | Command::EndPanel
             | Command::ClearDialogScroll
             | Command::Cancel
+            | Command::HardCopy
+            | Command::EnterGinMode
+            | Command::StatusEnquiry
+            | Command::EndSegment
+            | Command::EndFillPattern
             | Command::EnterVectorMode
             | Command::EnterMarkerMode
             | Command::EnterAlphaMode
+            | Command::EnterIncrementalPlotMode
+            | Command::IncrementalPlot(_)
+            | Command::Select4014CharacterSize(_)
+            | Command::Select4014LineStyle(_)
+            | Command::AnsiSequence(_)
             | Command::VectorAddress(_)
             | Command::AlphaText(_)
             | Command::Unknown { .. } => Vec::new(),
@@ -327,6 +465,9 @@ impl Command {
                 b"NQ" => Command::SetQueueSize(v),
                 b"KI" => Command::SetIgnoreDeletes(v),
                 b"KE" => Command::SetEcho(v),
+                b"LC" => Command::SetDialogAreaChars(v),
+                b"SO" => Command::BeginSegment(v),
+                b"RC" => Command::SelectView(v),
                 _ => return None,
             })
         };
@@ -339,6 +480,50 @@ impl Command {
             b"LE" => Ok(Command::EndPanel),
             b"LZ" => Ok(Command::ClearDialogScroll),
             b"KC" => Ok(Command::Cancel),
+            b"\x17" => Ok(Command::HardCopy),
+            b"\x1a" => Ok(Command::EnterGinMode),
+            b"\x05" => Ok(Command::StatusEnquiry),
+            b"SC" => Ok(Command::EndSegment),
+            b"ME" => Ok(Command::EndFillPattern),
+            b"SV" => Ok(Command::SetSegmentVisibility {
+                segment: int()?,
+                visible: int()?,
+            }),
+            b"SH" => Ok(Command::SetSegmentHighlighting {
+                segment: int()?,
+                highlighted: int()?,
+            }),
+            b"SS" => Ok(Command::SetSegmentPriority {
+                segment: int()?,
+                priority: int()?,
+            }),
+            b"SD" => Ok(Command::SetSegmentDetectability {
+                segment: int()?,
+                detectable: int()?,
+            }),
+            b"SM" => Ok(Command::SetSegmentWritingMode {
+                segment: int()?,
+                mode: int()?,
+            }),
+            b"SR" => Ok(Command::RenameSegment {
+                old: int()?,
+                new: int()?,
+            }),
+            b"RA" => Ok(Command::SetViewAttributes {
+                surface: int()?,
+                wipe_index: int()?,
+                border_index: int()?,
+            }),
+            b"MD" => Ok(Command::BeginFillPattern {
+                pattern: int()?,
+                width: int()?,
+                height: int()?,
+            }),
+            b"LI" => Ok(Command::SetDialogAreaIndex {
+                character: int()?,
+                character_background: int()?,
+                background: int()?,
+            }),
             b"MC" => Ok(Command::SetGraphtextSize {
                 width: int()?,
                 height: int()?,
@@ -389,6 +574,30 @@ fn build_mixed(
         b"LG" => Command::Draw(xy(next()?)?),
         b"LH" => Command::DrawMarker(xy(next()?)?),
         b"RH" => Command::SetPixelBeamPosition(xy(next()?)?),
+        b"SP" => Command::SetPivotPoint(xy(next()?)?),
+        b"SX" => Command::SetSegmentPosition {
+            segment: int(next()?)?,
+            position: xy(next()?)?,
+        },
+        b"SI" => {
+            let segment = int(next()?)?;
+            let mut real = || match next()? {
+                P::Real(r) => Ok(r),
+                _ => Err(BuildError::TypeMismatch),
+            };
+            Command::SetSegmentImageTransform {
+                segment,
+                x_scale: real()?,
+                y_scale: real()?,
+                rotation: real()?,
+                position: xy(next()?)?,
+            }
+        }
+        b"RV" => Command::SetViewport {
+            lower_left: xy(next()?)?,
+            upper_right: xy(next()?)?,
+        },
+        b"TF" => Command::SetDialogAreaColorMap(quadruples(&ia(next()?)?)?),
         b"LT" => Command::GraphicText(ca(next()?)?),
         b"LP" => Command::BeginPanelBoundary {
             start: xy(next()?)?,
@@ -398,25 +607,10 @@ fn build_mixed(
             P::Real(r) => Command::SetGraphtextRotation(r),
             _ => return Err(BuildError::TypeMismatch),
         },
-        b"TG" => {
-            let surface = int(next()?)?;
-            let flat = ia(next()?)?;
-            if flat.len() % 4 != 0 {
-                return Err(BuildError::NotQuadruples(flat.len()));
-            }
-            Command::SetSurfaceColorMap {
-                surface,
-                entries: flat
-                    .chunks_exact(4)
-                    .map(|q| ColorMapEntry {
-                        index: q[0],
-                        c1: q[1],
-                        c2: q[2],
-                        c3: q[3],
-                    })
-                    .collect(),
-            }
-        }
+        b"TG" => Command::SetSurfaceColorMap {
+            surface: int(next()?)?,
+            entries: quadruples(&ia(next()?)?)?,
+        },
         b"RW" => Command::SetWindow {
             lower_left: xy(next()?)?,
             upper_right: xy(next()?)?,
@@ -433,6 +627,22 @@ fn build_mixed(
         b"RL" => Command::RunlengthWrite(ia(next()?)?),
         _ => return Err(BuildError::TypeMismatch),
     })
+}
+
+/// Colour-map quadruples (index, c1, c2, c3) from a flat integer array.
+fn quadruples(flat: &[i16]) -> Result<Vec<ColorMapEntry>, BuildError> {
+    if !flat.len().is_multiple_of(4) {
+        return Err(BuildError::NotQuadruples(flat.len()));
+    }
+    Ok(flat
+        .chunks_exact(4)
+        .map(|q| ColorMapEntry {
+            index: q[0],
+            c1: q[1],
+            c2: q[2],
+            c3: q[3],
+        })
+        .collect())
 }
 
 #[cfg(test)]

@@ -85,6 +85,7 @@ fn is_colour_state(c: &Command) -> bool {
         Command::SetColorMode { .. }
             | Command::SetSurfaceColorMap { .. }
             | Command::SetBackgroundColor(..)
+            | Command::SetDialogAreaColorMap(_)
     )
 }
 
@@ -120,6 +121,10 @@ fn is_last_wins_state(c: &Command) -> bool {
             | C::SetBackgroundIndices(..)
             | C::BeginPixelOperations { .. }
             | C::SetPixelViewport { .. }
+            | C::Select4014LineStyle(_)
+            | C::Select4014CharacterSize(_)
+            | C::SetDialogAreaIndex { .. }
+            | C::SetDialogAreaChars(_)
     )
 }
 
@@ -242,6 +247,12 @@ pub fn resume_point(bytes: &[u8], byte: usize) -> Result<ResumePoint, ResumeErro
             }
         }
         StreamMode::Marker => prologue_cmds.push(Command::EnterMarkerMode),
+        StreamMode::Incremental => {
+            prologue_cmds.push(Command::EnterIncrementalPlotMode);
+            if state.pen_down {
+                prologue_cmds.push(Command::IncrementalPlot(b'P'));
+            }
+        }
     }
     let mut enc = Encoder::new(Vec::new(), EncoderOptions::plain());
     for c in &prologue_cmds {

@@ -22,13 +22,18 @@
 //! codes are decoded with the bits-per-pixel of the last BEGIN PIXEL OPERATIONS (runs shown as
 //! `count×value`). With [`TranscriptOptions::offsets`] every line starts with the decimal byte
 //! offset of the command.
+//!
+//! [`transcript`] and [`write_transcript`] decode in the strict grammar (problems are
+//! `!! ERROR` lines); [`write_transcript_with`] takes the grammar, and in the lenient one
+//! problems are `!! WARNING` lines that say what was done about them.
 
 use std::fmt::Write as _;
 use std::io;
 
 use crate::color_mode;
 use crate::command::{Command, Real, StreamMode, Xy};
-use crate::decoder::{self, DecodeError, Decoded, describe_byte};
+use crate::decoder::{self, DecodeError, Decoded, Grammar, describe_byte};
+use crate::emulator::tek4014;
 use crate::pixel::{self, BitsPerPixel};
 
 /// Transcript options.
@@ -46,8 +51,10 @@ pub struct TranscriptOptions {
 pub struct TranscriptStats {
     /// Commands listed.
     pub commands: usize,
-    /// Error lines listed.
+    /// Error lines listed (strict grammar).
     pub errors: usize,
+    /// Warning lines listed (lenient grammar).
+    pub warnings: usize,
 }
 
 /// The transcript of `bytes` as a string (one line per command or error, each ending in `\n`).
@@ -58,10 +65,22 @@ pub fn transcript(bytes: &[u8], opts: TranscriptOptions) -> String {
     String::from_utf8_lossy(&out).into_owned()
 }
 
-/// Write the transcript of `bytes` to `out`; returns how many commands and errors it listed.
+/// Write the transcript of `bytes` (strict grammar) to `out`; returns how many commands and
+/// errors it listed.
 pub fn write_transcript(
     bytes: &[u8],
     opts: TranscriptOptions,
+    out: impl io::Write,
+) -> io::Result<TranscriptStats> {
+    write_transcript_with(bytes, opts, Grammar::Strict, out)
+}
+
+/// Write the transcript of `bytes` decoded in `grammar` to `out`; returns how many commands,
+/// errors and warnings it listed.
+pub fn write_transcript_with(
+    bytes: &[u8],
+    opts: TranscriptOptions,
+    grammar: Grammar,
     mut out: impl io::Write,
 ) -> io::Result<TranscriptStats> {
     let mut state = Lister {
@@ -70,7 +89,7 @@ pub fn write_transcript(
     };
     let mut stats = TranscriptStats::default();
     let mut line = String::new();
-    for item in decoder::iter(bytes) {
+    for item in decoder::iter_with(bytes, grammar) {
         line.clear();
         match &item {
             Ok(d) => {
@@ -78,7 +97,11 @@ pub fn write_transcript(
                 state.line(d, &mut line);
             }
             Err(e) => {
-                stats.errors += 1;
+                if e.is_warning() {
+                    stats.warnings += 1;
+                } else {
+                    stats.errors += 1;
+                }
                 state.error(e, &mut line);
             }
         }
@@ -108,7 +131,8 @@ impl Lister {
 
     fn error(&mut self, e: &DecodeError, out: &mut String) {
         self.prefix(e.command_offset, out);
-        let _ = write!(out, "!! ERROR {e}");
+        let what = if e.is_warning() { "WARNING" } else { "ERROR" };
+        let _ = write!(out, "!! {what} {e}");
     }
 
     fn line(&mut self, d: &Decoded, out: &mut String) {
@@ -126,6 +150,9 @@ impl Lister {
                 };
                 let _ = write!(out, "VECTOR {what} {}", xy(*p));
                 self.first_after_gs = false;
+            }
+            Command::IncrementalPlot(b) => {
+                let _ = write!(out, "INCREMENTAL {}", incremental(*b));
             }
             Command::Unknown { opcode, params } => {
                 out.push_str("UNKNOWN ESC");
@@ -250,6 +277,45 @@ impl Lister {
                     _ => format!("{head}: {}", quoted(packed)),
                 }
             }
+            Command::Select4014CharacterSize(n) => {
+                let (columns, lines) = crate::emulator::text::ALPHA_GRIDS[usize::from(*n).min(3)];
+                format!("{n} ({columns} × {lines} characters)")
+            }
+            Command::Select4014LineStyle(code) => {
+                let mut s = format!(
+                    "{code} ({})",
+                    STYLE_NAMES[usize::from(code & tek4014::PATTERN_BITS)]
+                );
+                if code & tek4014::DEFOCUSED != 0 {
+                    s.push_str(", defocused");
+                }
+                if code & tek4014::WRITE_THROUGH != 0 {
+                    s.push_str(", write-through");
+                }
+                s
+            }
+            Command::AnsiSequence(bytes) => format!("ESC {}", quoted(bytes)),
+            Command::SetDialogAreaColorMap(entries) => format!(
+                "{}: {}",
+                plural(entries.len(), "entry", "entries"),
+                self.list(entries, |e| format!(
+                    "{}=({}, {}, {})",
+                    e.index, e.c1, e.c2, e.c3
+                ))
+            ),
+            Command::SetSegmentImageTransform {
+                segment,
+                x_scale,
+                y_scale,
+                rotation,
+                position,
+            } => format!(
+                "segment {segment}, scale {} × {}, rotation {}°, pivot to {}",
+                real(*x_scale),
+                real(*y_scale),
+                real(*rotation),
+                xy(*position)
+            ),
             Command::RunlengthWrite(codes) => match self.bpp {
                 Some(bpp) => format!(
                     "{}: {}",
@@ -307,16 +373,58 @@ fn run(&(n, v): &(usize, u8)) -> String {
     }
 }
 
-/// The opcode column: ESC letters (`LG`, `%!`, `FF` for PAGE), `GS`/`US`/`FS`, two spaces for
-/// addresses and text, `??` for unknown sequences.
+/// The 4014 line patterns by their three bits (the names of SET LINE STYLE 0..7).
+const STYLE_NAMES: [&str; 8] = [
+    "solid",
+    "dotted",
+    "dot-dash",
+    "short dash",
+    "long dash",
+    "dash-3-dot",
+    "dot-long-dash",
+    "long-gap dash",
+];
+
+/// What an incremental plot byte does.
+fn incremental(b: u8) -> String {
+    match tek4014::step_of(b) {
+        None if b == b'P' => "PEN DOWN".into(),
+        None => "PEN UP".into(),
+        Some((dx, dy)) => {
+            let h = [("left", -1), ("", 0), ("right", 1)];
+            let v = [("down", -1), ("", 0), ("up", 1)];
+            let name = |t: &[(&'static str, i32)], d: i32| {
+                t.iter().find(|(_, k)| *k == d).map_or("", |(n, _)| *n)
+            };
+            let parts: Vec<&str> = [name(&h, dx), name(&v, dy)]
+                .into_iter()
+                .filter(|n| !n.is_empty())
+                .collect();
+            format!("STEP {} ({})", parts.join(" "), char::from(b))
+        }
+    }
+}
+
+/// The opcode column: ESC letters (`LG`, `%!`, `FF` for PAGE), `GS`/`US`/`FS`/`RS`, the 4014
+/// escape character (`8`, `` ` ``, `^W` for ETB), `[`/`]`/`P` for ANSI sequences, two spaces for
+/// addresses, incremental plot bytes and text, `??` for unknown sequences.
 pub fn letters(cmd: &Command) -> String {
     match cmd {
         Command::EnterVectorMode => "GS".into(),
         Command::EnterMarkerMode => "FS".into(),
         Command::EnterAlphaMode => "US".into(),
-        Command::VectorAddress(_) | Command::AlphaText(_) => "  ".into(),
+        Command::EnterIncrementalPlotMode => "RS".into(),
+        Command::VectorAddress(_) | Command::AlphaText(_) | Command::IncrementalPlot(_) => {
+            "  ".into()
+        }
         Command::Unknown { .. } => "??".into(),
         Command::Page => "FF".into(),
+        Command::HardCopy => "^W".into(),
+        Command::EnterGinMode => "^Z".into(),
+        Command::StatusEnquiry => "^E".into(),
+        Command::Select4014CharacterSize(n) => format!("{} ", char::from(b'8' + n.min(&3))),
+        Command::Select4014LineStyle(c) => format!("{} ", char::from(0x60 + c.min(&23))),
+        Command::AnsiSequence(b) => format!("{} ", b.first().map_or('?', |&c| char::from(c))),
         other => other.opcode_info().map_or("??".into(), |i| {
             String::from_utf8_lossy(i.opcode).into_owned()
         }),

@@ -4,8 +4,16 @@
 //! 38400 baud (`bytes × 10 / baud`), commands by kind, unknown and unmodelled commands, decode
 //! errors with byte offsets.
 //!
-//! Decode errors and commands the emulator does not model are counted and reported; with
-//! `--strict` the first of them is an error naming the file and byte offset.
+//! The stream is decoded as the terminal reads it (the lenient grammar: 8-bit bytes masked, xy
+//! bytes read by their tags, ANSI/VT sequences ignored), and whatever needed that is reported as
+//! a warning with its byte offset; decode errors and commands the emulator does not model are
+//! counted and reported. With `--strict` the stream is decoded strictly and the first problem is
+//! an error naming the file and byte offset.
+//!
+//! Alpha-mode text: a stream that uses no 4100-series command is a 4010/4014 program, and its
+//! text is drawn at the graphics position, as on a 4115B set up for such programs; any other
+//! stream sends it to the dialog area, drawn over the graphics while visible. `--dialog` and
+//! `--no-dialog` force either.
 
 use std::io::{self, Read};
 use std::path::{Path, PathBuf};
@@ -14,7 +22,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use image::RgbImage;
 use image::imageops::FilterType;
-use tek4115::emulator::{Emulator, EmulatorOptions};
+use tek4115::emulator::{DialogStart, Emulator, EmulatorOptions, uses_4100_commands};
 
 use crate::output::{check_output, write_png};
 
@@ -34,13 +42,21 @@ pub struct ViewArgs {
     /// factors enlarge pixel-exact).
     #[arg(long, value_name = "F", default_value_t = 1.0)]
     pub scale: f64,
-    /// Fail on the first decode error or unknown/unmodelled command instead of counting it.
+    /// Decode strictly (no 8-bit bytes, xy bytes in order, no ANSI sequences) and fail on the
+    /// first decode error or unknown/unmodelled command instead of reading it as the terminal
+    /// does and counting it.
     #[arg(long)]
     pub strict: bool,
-    /// Start with the dialog area disabled (as after ENABLE DIALOG AREA 0), so the alpha-mode
-    /// text of 4010/4014-style streams (e.g. gnuplot's `tek40xx` labels) is drawn on the graphics.
-    #[arg(long)]
+    /// Start with the dialog area disabled (as after ENABLE DIALOG AREA 0), so alpha-mode text is
+    /// drawn on the graphics at the current position even in a stream of 4100-series commands.
+    /// Without this flag or --dialog that happens only for 4010/4014 programs (streams that use
+    /// no 4100-series command, e.g. gnuplot's `tek40xx` and `vttek`).
+    #[arg(long, conflicts_with = "dialog")]
     pub no_dialog: bool,
+    /// Start with the dialog area enabled, so alpha-mode text goes to the dialog area (drawn over
+    /// the graphics while visible) even in a 4010/4014 program.
+    #[arg(long)]
+    pub dialog: bool,
     /// Do not print the summary.
     #[arg(long, short)]
     pub quiet: bool,
@@ -73,11 +89,20 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
             .with_context(|| format!("cannot create page folder {}", dir.display()))?;
     }
     let (name, bytes) = read_input(&args.input)?;
-    let mut emu = Emulator::with_options(EmulatorOptions {
+    let options = EmulatorOptions {
         strict: args.strict,
         keep_pages: args.pages.is_some(),
         dialog_area_disabled: args.no_dialog,
-    });
+    };
+    let grammar = Emulator::with_options(options).grammar();
+    let start = if args.no_dialog {
+        DialogStart::Disabled
+    } else if args.dialog || uses_4100_commands(&bytes, grammar) {
+        DialogStart::Enabled
+    } else {
+        DialogStart::Disabled
+    };
+    let mut emu = Emulator::with_dialog_start(options, start);
     let started = Instant::now();
     // Pages are written as they complete, so memory holds one page whatever the stream's
     // length (keeping them all took 1.3 MB per page).
@@ -92,7 +117,7 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
         Ok(())
     };
     emu.add_bytes(bytes.len());
-    for item in tek4115::decoder::iter(&bytes) {
+    for item in tek4115::decoder::iter_with(&bytes, grammar) {
         emu.execute_decoded(item)
             .with_context(|| format!("{name}: emulation stopped (--strict)"))?;
         write_pages(&mut emu)?;

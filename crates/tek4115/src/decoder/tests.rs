@@ -226,11 +226,16 @@ fn unknown_sequences_pass_through() {
         }]
     );
     assert_eq!(
-        cmds(b"\x1b\x05xy"),
+        cmds(b"\x1b\x06xy"),
         [Command::Unknown {
-            opcode: vec![5],
+            opcode: vec![6],
             params: b"xy".to_vec()
         }]
+    );
+    // ESC ENQ is the 4014's status enquiry: two bytes, then the text goes on
+    assert_eq!(
+        cmds(b"\x1b\x05xy"),
+        [Command::StatusEnquiry, Command::AlphaText(b"xy".to_vec())]
     );
     assert_eq!(
         cmds(b"\x1bL"),
@@ -334,6 +339,231 @@ fn streaming_matches_whole_buffer() {
     let whole = decode(b);
     for chunk in 1..b.len() {
         let mut s = StreamDecoder::new();
+        let mut got = Vec::new();
+        for c in b.chunks(chunk) {
+            s.push(c);
+            got.extend(s.by_ref());
+        }
+        s.finish();
+        got.extend(s.by_ref());
+        assert_eq!(got, whole, "chunk {chunk}");
+    }
+}
+
+fn lenient(bytes: &[u8]) -> Decoding {
+    decode_lenient(bytes)
+}
+
+fn commands_of(d: &Decoding) -> Vec<Command> {
+    d.commands.iter().map(|d| d.command.clone()).collect()
+}
+
+/// The 4014's single-character escapes are complete commands in both grammars: the bytes after
+/// them are read on (issue 25: `ESC 8Hello` lost the string, plotutils' `` ESC ` c|7I `` lost its
+/// vectors).
+#[test]
+fn tek4014_escapes_end_after_one_character() {
+    assert_eq!(
+        cmds(b"\x1b8Hello\x1b;x"),
+        [
+            Command::Select4014CharacterSize(0),
+            Command::AlphaText(b"Hello".to_vec()),
+            Command::Select4014CharacterSize(3),
+            Command::AlphaText(b"x".to_vec()),
+        ]
+    );
+    // plotutils: GS, an address, ESC ` (solid), the next address of the run, ESC a (dotted),
+    // an address omitting everything but Lo-Y and Lo-X
+    assert_eq!(
+        cmds(b"\x1d$`|(V\x1b`c|7I\x1bakV\x1f"),
+        [
+            Command::EnterVectorMode,
+            Command::VectorAddress(Xy::new(1112, 624)),
+            Command::Select4014LineStyle(0),
+            Command::VectorAddress(Xy::new(2983, 624)),
+            Command::Select4014LineStyle(1),
+            Command::VectorAddress(Xy::new(3035, 556)),
+            Command::EnterAlphaMode,
+        ]
+    );
+    // the defocused and write-through codes, hard copy, GIN, status enquiry
+    assert_eq!(
+        cmds(b"\x1bh\x1bw\x1b\x17\x1b\x1a\x1b\x05"),
+        [
+            Command::Select4014LineStyle(8),
+            Command::Select4014LineStyle(23),
+            Command::HardCopy,
+            Command::EnterGinMode,
+            Command::StatusEnquiry,
+        ]
+    );
+}
+
+#[test]
+fn rs_is_incremental_plot_mode_in_both_grammars() {
+    let b = b"\x1e PAAE\r\nJ\x1bMT1 \x1f";
+    let want = [
+        Command::EnterIncrementalPlotMode,
+        Command::IncrementalPlot(b' '),
+        Command::IncrementalPlot(b'P'),
+        Command::IncrementalPlot(b'A'),
+        Command::IncrementalPlot(b'A'),
+        Command::IncrementalPlot(b'E'),
+        Command::IncrementalPlot(b'J'),
+        Command::SetTextIndex(1),
+        Command::IncrementalPlot(b' '),
+        Command::EnterAlphaMode,
+    ];
+    assert_eq!(cmds(b), want);
+    assert_eq!(commands_of(&lenient(b)), want);
+    // a byte that is no pen or step: an error (strict), ignored with a warning (lenient)
+    let d = decode(b"\x1eAXA");
+    assert_eq!(d[2].as_ref().unwrap_err().offset, 2);
+    let l = lenient(b"\x1eAXA");
+    assert_eq!(commands_of(&l).len(), 3);
+    assert_eq!(l.warnings.len(), 1);
+    assert_eq!(l.warnings[0].offset, 2);
+    // RS ends an unknown command's parameters like GS does
+    assert_eq!(
+        cmds(b"\x1bQZab\x1eA"),
+        [
+            Command::Unknown {
+                opcode: b"QZ".to_vec(),
+                params: b"ab".to_vec()
+            },
+            Command::EnterIncrementalPlotMode,
+            Command::IncrementalPlot(b'A'),
+        ]
+    );
+}
+
+/// Issue 25: the lenient grammar reads what the strict one refuses, and says so with offsets.
+#[test]
+fn lenient_masks_reads_by_tag_and_ignores_strays() {
+    // 8-bit bytes: an error (strict); masked, with a warning at the byte (lenient)
+    let b = b"\x1bML\xb5ab\xe3";
+    assert!(decode(b)[0].as_ref().is_err_and(|e| e.offset == 3));
+    let l = lenient(b);
+    assert_eq!(
+        commands_of(&l),
+        [
+            Command::SetLineIndex(5),
+            Command::AlphaText(b"abc".to_vec())
+        ]
+    );
+    let offsets: Vec<usize> = l.warnings.iter().map(|w| w.offset).collect();
+    assert_eq!(offsets, [3, 6]);
+    assert!(l.warnings.iter().all(|w| w.severity == Severity::Warning));
+    assert!(
+        l.warnings[0]
+            .to_string()
+            .ends_with("found 0xB5; read as 0x35 '5' (a 7-bit line drops bit 8)"),
+        "{}",
+        l.warnings[0]
+    );
+    // address bytes out of order: two Hi-Y, then Lo-X
+    let b = b"\x1d\x21\x22\x40";
+    assert!(decode(b)[1].is_err());
+    let l = lenient(b);
+    assert_eq!(
+        commands_of(&l),
+        [
+            Command::EnterVectorMode,
+            Command::VectorAddress(Xy::new(0, 256))
+        ]
+    );
+    assert_eq!(l.warnings.len(), 1);
+    assert_eq!(l.warnings[0].offset, 1);
+    // a stray control byte inside a parameter and between addresses
+    let b = b"\x1bML\x071\x1d \x07`\x0b`\x05 @\x1f";
+    assert!(decode(b).iter().any(|r| r.is_err()));
+    let l = lenient(b);
+    assert_eq!(
+        commands_of(&l),
+        [
+            Command::SetLineIndex(1),
+            Command::EnterVectorMode,
+            Command::VectorAddress(Xy::new(0, 0)),
+            Command::EnterAlphaMode
+        ]
+    );
+    let offsets: Vec<usize> = l.warnings.iter().map(|w| w.offset).collect();
+    assert_eq!(offsets, [3, 7]);
+    assert!(
+        l.warnings[1].to_string().contains("with 2 more such bytes"),
+        "{}",
+        l.warnings[1]
+    );
+    // control bytes in alpha mode: one warning for the run
+    let l = lenient(b"a\x0b\x0e\x0fb");
+    assert_eq!(
+        commands_of(&l),
+        [
+            Command::AlphaText(b"a".to_vec()),
+            Command::AlphaText(b"b".to_vec())
+        ]
+    );
+    assert_eq!(l.warnings.len(), 1);
+    assert!(
+        l.warnings[0]
+            .to_string()
+            .contains("ignored with the 2 bytes after it")
+    );
+    // what still fits nowhere is skipped, as in the strict grammar, but as a warning
+    let l = lenient(b"\x1bML\x60@0\x1bLV1");
+    assert_eq!(commands_of(&l), [Command::SetDialogAreaVisibility(1)]);
+    assert!(
+        l.warnings[0]
+            .to_string()
+            .ends_with("skipped to the next ESC, GS, US, FS or RS")
+    );
+}
+
+/// Issue 25: ANSI/VT sequences are consumed whole (lenient) and never eat the Tek bytes after
+/// them; the strict grammar keeps reading them as unknown ESC sequences.
+#[test]
+fn ansi_sequences_are_consumed_whole() {
+    let b = b"\x1b[?38h\x1b\x0c\x1b[1;31mshallow\x1b]0;title\x07x\x1bP;1;;q#1!5~-\x1b\\\x1d";
+    assert_eq!(
+        commands_of(&lenient(b)),
+        [
+            Command::AnsiSequence(b"[?38h".to_vec()),
+            Command::Page,
+            Command::AnsiSequence(b"[1;31m".to_vec()),
+            Command::AlphaText(b"shallow".to_vec()),
+            Command::AnsiSequence(b"]0;title\x07".to_vec()),
+            Command::AlphaText(b"x".to_vec()),
+            Command::AnsiSequence(b"P;1;;q#1!5~-\x1b\\".to_vec()),
+            Command::EnterVectorMode,
+        ]
+    );
+    assert!(lenient(b).warnings.is_empty());
+    assert_eq!(
+        cmds(b"\x1b[1;31mshallow"),
+        [Command::Unknown {
+            opcode: b"[1".to_vec(),
+            params: b";31mshallow".to_vec()
+        }]
+    );
+    // a CSI cut short by a control byte ends before it, with a warning; ESC P + uppercase is a
+    // 4100 opcode, not a DCS
+    let l = lenient(b"\x1b[12\r\x1bPQ1");
+    assert_eq!(commands_of(&l)[0], Command::AnsiSequence(b"[12".to_vec()));
+    assert_eq!(l.warnings[0].offset, 4);
+    assert!(matches!(
+        &commands_of(&l)[2],
+        Command::Unknown { opcode, .. } if opcode == b"PQ"
+    ));
+}
+
+/// The lenient front ends agree for every chunking, warnings included.
+#[test]
+fn lenient_streaming_matches_whole_buffer() {
+    let b = b"\x1b[?38h\xe1\x1bML\x07\xb1\x1d\x21\x22\x40\x1e PA\x1b8Hi\x1bP;q~\x1b\\z\x1f\x0bq";
+    let whole = decode_with(b, Grammar::Lenient);
+    assert!(whole.iter().any(|r| r.is_err()));
+    for chunk in 1..b.len() {
+        let mut s = StreamDecoder::with_grammar(Grammar::Lenient);
         let mut got = Vec::new();
         for c in b.chunks(chunk) {
             s.push(c);

@@ -1,53 +1,130 @@
 //! [`Emulator::execute`]: one command, dispatched by concern to a small method each — stream
-//! modes and page, terminal set-up, colour, vectors and markers, panels and fill, text, pixel
-//! operations. Every method counts what it cannot model (`not_modelled`), so nothing is dropped
-//! silently.
+//! modes and page, terminal set-up, the dialog area, colour, vectors and markers, panels and
+//! fill, text, pixel operations, the 4014 commands, segments and views (`retained.rs`). Every
+//! method counts what it cannot model (`not_modelled`), so nothing is dropped silently.
+//!
+//! Around the dispatch [`Emulator::execute`] keeps the 4010/4014 rule (the first 4100-series
+//! command ends it) and records the graphics commands of an open segment.
 
 use super::colour::ColorCoordinates;
+use super::fill_pattern::{MAX_SIDE, PatternDefinition};
+use super::framebuffer::ClipRect;
 use super::panel::Panel;
 use super::pixel_ops::{ALU_REPLACE, MAX_BITS_PER_PIXEL, unpack_raster};
+use super::segments::is_retained;
 use super::summary::{Note, command_kind};
-use super::text;
 use super::{Emulator, EmulatorError, Fill, Mode, home_position, marker};
 use crate::pixel::{BitsPerPixel, split_runlength, unpack_pixels};
 use crate::{Command, Window, Xy};
 
 /// Shorthand for the result of a command.
-type Done = Result<(), EmulatorError>;
+pub(super) type Done = Result<(), EmulatorError>;
+
+/// A clip rectangle no pixel is inside: the graphics of an invisible open segment.
+const NOWHERE: ClipRect = ClipRect {
+    left: 0,
+    bottom: 0,
+    right: -1,
+    top: -1,
+};
 
 impl Emulator {
     /// Execute one command.
     pub fn execute(&mut self, command: &Command) -> Done {
-        use Command as C;
-        if let C::Unknown { opcode, params } = command {
+        if command.is_4100_series() {
+            self.seen_4100 = true;
+        }
+        if let Command::Unknown { opcode, params } = command {
             return self.unknown(opcode, params);
         }
         let kind = command_kind(command);
         *self.summary.by_kind.entry(kind.to_string()).or_default() += 1;
+        let open = self
+            .segments
+            .open_segment()
+            .map(|s| (s.look.visible, s.transform()));
+        let Some((visible, transform)) = open.filter(|_| is_retained(command)) else {
+            return self.dispatch(kind, command);
+        };
+        // inside an open segment: drawn through its transform (nowhere if it is invisible) and
+        // kept, alpha text only if it goes on the graphics
+        let keep = !matches!(command, Command::AlphaText(_)) || self.alpha_text_on_graphics_now();
+        let clip = self.fb.clip();
+        if !visible {
+            self.fb.set_clip(NOWHERE);
+        }
+        self.transform = Some(transform);
+        let done = self.dispatch(kind, command);
+        self.transform = None;
+        self.fb.set_clip(clip);
+        if keep && let Some(s) = self.segments.open_mut() {
+            s.commands.push(command.clone());
+        }
+        done
+    }
+
+    /// Execute one command by its concern (no counting, no recording: segment replays come
+    /// here directly).
+    pub(super) fn dispatch(&mut self, kind: &str, command: &Command) -> Done {
+        use Command as C;
         match command {
             C::SelectCode(_)
             | C::Page
             | C::EnterVectorMode
             | C::EnterMarkerMode
             | C::EnterAlphaMode
+            | C::EnterIncrementalPlotMode
             | C::VectorAddress(_)
+            | C::IncrementalPlot(_)
             | C::AlphaText(_)
             | C::Cancel
-            | C::RenewView(_)
             | C::ClearView(_) => self.mode_command(kind, command),
+            C::Select4014CharacterSize(n) => {
+                self.char_size = usize::from(*n).min(3);
+                Ok(())
+            }
+            C::Select4014LineStyle(code) => self.line_style_4014(kind, *code),
+            C::HardCopy | C::EnterGinMode | C::StatusEnquiry => {
+                self.ignored(format!("{kind} (no effect on the screen)"));
+                Ok(())
+            }
+            C::AnsiSequence(bytes) => {
+                let shown: String = bytes.iter().take(12).map(|&b| char::from(b)).collect();
+                self.ignored(format!("ANSI ESC {shown}"));
+                Ok(())
+            }
             C::EnableDialogArea(_)
             | C::SetDialogAreaVisibility(_)
             | C::SetDialogAreaLines(_)
-            | C::ClearDialogScroll
-            | C::SetFlaggingMode(_)
+            | C::SetDialogAreaChars(_)
+            | C::SetDialogAreaIndex { .. }
+            | C::SetDialogAreaColorMap(_)
+            | C::ClearDialogScroll => self.dialog_command(kind, command),
+            C::BeginSegment(_)
+            | C::EndSegment
+            | C::SetPivotPoint(_)
+            | C::SetSegmentPosition { .. }
+            | C::SetSegmentImageTransform { .. }
+            | C::SetSegmentVisibility { .. }
+            | C::SetSegmentHighlighting { .. }
+            | C::SetSegmentPriority { .. }
+            | C::SetSegmentDetectability { .. }
+            | C::SetSegmentWritingMode { .. }
+            | C::RenameSegment { .. }
+            | C::DeleteSegment(_)
+            | C::RenewView(_) => self.segment_command(kind, command),
+            C::SelectView(_) | C::SetViewport { .. } | C::SetViewAttributes { .. } => {
+                self.view_command(kind, command)
+            }
+            C::BeginFillPattern { .. } | C::EndFillPattern => self.pattern_command(kind, command),
+            C::SetFlaggingMode(_)
             | C::SetQueueSize(_)
             | C::SetIgnoreDeletes(_)
             | C::SetEcho(_)
             | C::SetBorderVisibility(_)
             | C::SetFixupLevel(_)
             | C::SetGinCursorColor(..)
-            | C::SetBackgroundIndices(..)
-            | C::DeleteSegment(_) => self.setup_command(command),
+            | C::SetBackgroundIndices(..) => Ok(()),
             C::SetColorMode { .. }
             | C::SetSurfaceColorMap { .. }
             | C::SetBackgroundColor(..)
@@ -141,49 +218,97 @@ impl Emulator {
             C::EnterVectorMode => self.mode = Mode::Vector { dark: true },
             C::EnterMarkerMode => self.mode = Mode::Marker,
             C::EnterAlphaMode => self.mode = Mode::Alpha,
+            C::EnterIncrementalPlotMode => {
+                self.mode = Mode::Incremental;
+                self.pen_down = false;
+            }
+            C::IncrementalPlot(b) => {
+                if self.mode == Mode::Incremental {
+                    self.incremental_byte(*b);
+                } else {
+                    self.not_modelled(kind, "outside incremental plot mode, ignored".into())?;
+                }
+            }
             C::VectorAddress(xy) => match self.mode {
                 Mode::Vector { dark } => {
                     self.vector_address(*xy, dark);
                     self.mode = Mode::Vector { dark: false };
                 }
                 Mode::Marker => self.marker_at(*xy),
-                Mode::Alpha => {
+                Mode::Alpha | Mode::Incremental => {
                     self.not_modelled(kind, "address in alpha mode, taken as a move".into())?;
                     self.move_to(*xy);
                 }
             },
             C::AlphaText(bytes) => {
-                if !self.dialog_enabled {
+                if self.alpha_text_on_graphics_now() {
                     self.alpha_text_on_graphics(bytes);
-                } else if bytes.iter().any(|b| b.is_ascii_graphic()) {
-                    self.not_modelled(
-                        kind,
-                        format!(
-                            "{} characters for the dialog area, not shown (it is not emulated; \
-                             ENABLE DIALOG AREA 0 or --no-dialog draws them on the graphics)",
-                            bytes.len()
-                        ),
-                    )?;
+                } else {
+                    self.dialog.write(bytes);
                 }
             }
             C::Cancel => {
                 self.panel = None;
                 self.mode = Mode::Alpha;
             }
-            // Without segments, renewing or clearing the view leaves it erased.
-            C::RenewView(_) | C::ClearView(_) => self.erase(),
+            // CLEAR VIEW (gnuplot's init) erases the screen; no segment is redrawn
+            C::ClearView(_) => self.erase(),
             _ => {}
         }
         Ok(())
     }
 
-    /// Terminal set-up and the dialog area: no effect on the graphics picture, except ENABLE
-    /// DIALOG AREA, which decides where alpha text goes.
-    fn setup_command(&mut self, command: &Command) -> Done {
-        if let Command::EnableDialogArea(e) = command {
-            self.dialog_enabled = *e != 0;
+    /// The dialog area: where alpha text goes, whether and how it is shown.
+    fn dialog_command(&mut self, kind: &str, command: &Command) -> Done {
+        use Command as C;
+        match command {
+            C::EnableDialogArea(e) => self.dialog.enabled = *e != 0,
+            C::SetDialogAreaVisibility(v) => self.dialog.visible = *v != 0,
+            C::SetDialogAreaLines(n) => {
+                let max = super::dialog::MAX_LINES as i16;
+                if !(1..=max).contains(n) {
+                    self.not_modelled(kind, format!("{n} lines outside 1..={max}, clamped"))?;
+                }
+                self.dialog.lines = (*n).clamp(1, max) as usize;
+            }
+            C::SetDialogAreaChars(n) => {
+                if !(1..=160).contains(n) {
+                    self.not_modelled(kind, format!("{n} characters outside 1..=160, clamped"))?;
+                }
+                self.dialog.chars = (*n).clamp(1, 160) as usize;
+            }
+            C::SetDialogAreaIndex {
+                character,
+                character_background,
+                background,
+            } => {
+                self.dialog.character_index = self.dialog_index(kind, *character)?;
+                self.dialog.character_background =
+                    self.dialog_index(kind, *character_background)?;
+                self.dialog.background = self.dialog_index(kind, *background)?;
+            }
+            C::SetDialogAreaColorMap(entries) => {
+                for e in entries {
+                    let i = self.dialog_index(kind, e.index)?;
+                    self.dialog.colors[usize::from(i)] = self.coordinates.to_rgb8(e.c1, e.c2, e.c3);
+                }
+            }
+            C::ClearDialogScroll => self.dialog.clear(),
+            _ => {}
         }
         Ok(())
+    }
+
+    /// A dialog-area colour index, 0..=15; others are reported and taken modulo 16.
+    fn dialog_index(&mut self, kind: &str, v: i16) -> Result<u8, EmulatorError> {
+        let n = super::dialog::DIALOG_COLORS as i16;
+        if !(0..n).contains(&v) {
+            self.not_modelled(
+                kind,
+                format!("dialog index {v} outside 0..{n}, taken mod {n}"),
+            )?;
+        }
+        Ok(v.rem_euclid(n) as u8)
     }
 
     /// SET COLOR MODE, the colour map, the background colour, surfaces.
@@ -257,6 +382,7 @@ impl Emulator {
                     lower_left: *lower_left,
                     upper_right: *upper_right,
                 };
+                self.views.current_mut().window = self.window;
             }
             C::SetLineIndex(i) => self.line_index = self.index_param(kind, *i)?,
             C::SetLineStyle(s) => {
@@ -319,10 +445,15 @@ impl Emulator {
                 if *p <= 0 {
                     let i = self.index_param(kind, p.saturating_neg())?;
                     self.fill = Fill::Solid(i);
+                } else if self.patterns.contains_key(p) {
+                    self.fill = Fill::Pattern(*p);
                 } else {
                     self.not_modelled(
                         kind,
-                        format!("pattern {p} not modelled, panels filled solid in the line index"),
+                        format!(
+                            "pattern {p} not defined (BEGIN FILL PATTERN), panels filled solid \
+                             in the line index"
+                        ),
                     )?;
                     self.fill = Fill::LineIndex;
                 }
@@ -334,11 +465,20 @@ impl Emulator {
 
     /// END PANEL: fill by the current fill, then the outline if the panel asked for one.
     fn fill_panel(&mut self, panel: &Panel) {
-        let index = match self.fill {
-            Fill::LineIndex => self.line_index,
-            Fill::Solid(i) => i,
-        };
-        panel.fill(&mut self.fb, index);
+        match self.fill {
+            Fill::LineIndex => panel.fill(&mut self.fb, self.line_index),
+            Fill::Solid(i) => panel.fill(&mut self.fb, i),
+            Fill::Pattern(n) => {
+                if let Some(pattern) = self.patterns.get(&n) {
+                    let fb = &mut self.fb;
+                    panel.fill_with(|x0, x1, y| {
+                        for x in x0..=x1 {
+                            fb.put(x, y, pattern.at(x, y));
+                        }
+                    });
+                }
+            }
+        }
         if panel.draw_boundary {
             for (a, b) in panel.outline_edges() {
                 self.pen.restart();
@@ -355,9 +495,10 @@ impl Emulator {
         match command {
             C::GraphicText(bytes) => {
                 let origin = (f64::from(self.position.x), f64::from(self.position.y));
-                let end = text::draw_text(
+                let mapping = self.mapping();
+                let end = super::text::draw_text(
                     &mut self.fb,
-                    &self.window,
+                    |x, y| mapping.to_pixel(x, y),
                     origin,
                     &self.text_style,
                     self.text_index,
@@ -463,11 +604,11 @@ impl Emulator {
         let bpp = self.pixel.bits_per_pixel;
         let exact = BitsPerPixel::new(bpp as u8).map(|b| unpack_pixels(packed, count, b));
         match exact {
-            Some(Ok(values)) => self.pixel.paint_values(&mut self.fb, &values),
+            Some(Ok(values)) => self.paint_values(&values),
             Some(Err(e)) => {
                 let (values, _) = unpack_raster(packed, bpp, count);
                 let painted = values.len();
-                self.pixel.paint_values(&mut self.fb, &values);
+                self.paint_values(&values);
                 self.not_modelled(kind, format!("{e}; painted the {painted} pixels present"))?;
             }
             None => {}
@@ -483,9 +624,74 @@ impl Emulator {
         };
         for &code in codes {
             match split_runlength(code, bpp) {
-                Ok((len, index)) => self.pixel.paint_run(&mut self.fb, index, u64::from(len)),
+                Ok((len, index)) => match self.defining_pattern.as_mut() {
+                    Some(d) => d.push(std::iter::repeat_n(index, usize::from(len))),
+                    None => self.pixel.paint_run(&mut self.fb, index, u64::from(len)),
+                },
                 Err(e) => self.not_modelled(kind, format!("{e}; code skipped"))?,
             }
+        }
+        Ok(())
+    }
+
+    /// Pixel values at the beam, or into the fill pattern being defined.
+    fn paint_values(&mut self, values: &[u8]) {
+        match self.defining_pattern.as_mut() {
+            Some(d) => d.push(values.iter().copied()),
+            None => self.pixel.paint_values(&mut self.fb, values),
+        }
+    }
+
+    /// BEGIN and END FILL PATTERN.
+    fn pattern_command(&mut self, kind: &str, command: &Command) -> Done {
+        match command {
+            Command::BeginFillPattern {
+                pattern,
+                width,
+                height,
+            } => {
+                if self.defining_pattern.is_some() {
+                    self.not_modelled(kind, "a pattern was still being defined; dropped".into())?;
+                }
+                let side = 1..=MAX_SIDE;
+                if *pattern <= 0 || !side.contains(width) || !side.contains(height) {
+                    self.defining_pattern = None;
+                    return self.not_modelled(
+                        kind,
+                        format!(
+                            "pattern {pattern} of {width} × {height}: numbers are > 0 and sides \
+                             1..={MAX_SIDE}; ignored"
+                        ),
+                    );
+                }
+                self.defining_pattern = Some(PatternDefinition::new(
+                    *pattern,
+                    *width as usize,
+                    *height as usize,
+                ));
+            }
+            Command::EndFillPattern => match self.defining_pattern.take() {
+                Some(d) => {
+                    if d.dropped > 0 || d.written < d.pattern.cells.len() {
+                        self.not_modelled(
+                            kind,
+                            format!(
+                                "pattern {}: {} of {} pixels given, {} more dropped; missing \
+                                 ones are 0",
+                                d.number,
+                                d.written,
+                                d.pattern.cells.len(),
+                                d.dropped
+                            ),
+                        )?;
+                    }
+                    self.patterns.insert(d.number, d.pattern);
+                }
+                None => {
+                    self.not_modelled(kind, "END FILL PATTERN without BEGIN FILL PATTERN".into())?
+                }
+            },
+            _ => {}
         }
         Ok(())
     }

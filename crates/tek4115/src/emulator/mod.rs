@@ -13,48 +13,85 @@
 //!
 //! The state machine is split by concern: [`colour`] (colour map, colour modes), [`framebuffer`]
 //! (the planes), [`pixel_ops`] (BEGIN PIXEL OPERATIONS, viewport, beam, RASTER/RUNLENGTH WRITE),
-//! [`vector`] (line styles), [`marker`], [`panel`] (even-odd fill), [`font`] + [`text`] (graphic
-//! text), [`summary`] (what was seen). Terminal-space addresses go through the current
-//! [`crate::Window`] (`coords.rs`) and are rounded to the nearest pixel.
+//! [`vector`] (line styles), [`marker`], [`panel`] (even-odd fill), [`fill_pattern`],
+//! [`font`] + [`text`] (graphic text and the 4014 alpha font), [`tek4014`] (incremental plot,
+//! 4014 line styles), [`dialog`] (the dialog area), [`views`] (views and the coordinate
+//! mapping), [`segments`] (retained segments), [`summary`] (what was seen); `execute.rs`
+//! dispatches one command to them. Terminal-space addresses go through the current view's window
+//! and viewport (and a segment's image transform) and are rounded to the nearest pixel.
+//!
+//! **4010/4014 programs.** A stream that uses no 4100-series command is a 4010/4014 program: its
+//! alpha-mode text is drawn at the graphics position in the 4014 font, as on a 4115B set up for
+//! such programs, and FS plots points. [`DialogStart`] picks that rule ([`DialogStart::Auto`]:
+//! until the first 4100-series command) or forces either behaviour; `tunnelvis view` decides it
+//! for the whole stream with [`uses_4100_commands`].
 //!
 //! Nothing is dropped silently: every command is counted by kind; commands that are not (fully)
 //! modelled or carry out-of-range parameters are counted in [`Summary::unmodelled`], unknown
-//! opcodes in [`Summary::unknown`]; with [`EmulatorOptions::strict`] the first of them is an
-//! error.
+//! opcodes in [`Summary::unknown`], commands without effect on the screen (hard copy, GIN,
+//! status enquiry, ANSI sequences) in [`Summary::ignored`]; with [`EmulatorOptions::strict`]
+//! the first unknown or unmodelled one is an error.
 
 mod alpha;
 pub mod colour;
+pub mod dialog;
 mod execute;
+pub mod fill_pattern;
+mod retained;
 pub use scene::font;
 pub mod framebuffer;
 pub mod marker;
 pub mod panel;
 pub mod pixel_ops;
+pub mod segments;
 pub mod summary;
+pub mod tek4014;
 pub mod text;
 pub mod vector;
+pub mod views;
 
+use std::collections::BTreeMap;
+
+use crate::decoder::Grammar;
 use crate::{DEFAULT_WINDOW, Window, Xy};
 use colour::{COLOR_MAP_SIZE, ColorCoordinates, grey_of, power_up_color_map};
+use dialog::Dialog;
+use fill_pattern::{FillPattern, PatternDefinition};
 use framebuffer::Framebuffer;
 use panel::Panel;
 use pixel_ops::PixelOps;
 use scene::Rgb8;
+use segments::Segments;
 pub use summary::{Note, Summary, command_kind};
 use text::TextStyle;
 use vector::Pen;
+use views::{Affine, Mapping, View, Views};
 
 /// How the emulator treats what it cannot model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
 pub struct EmulatorOptions {
-    /// Make unknown/unmodelled commands and decode errors an error instead of a counted note.
+    /// Make unknown/unmodelled commands and decode errors an error instead of a counted note,
+    /// and decode streams in the strict grammar.
     pub strict: bool,
     /// Keep a snapshot of every drawn page that PAGE (or a full clear) erases, for `--pages`.
     pub keep_pages: bool,
     /// Start with the dialog area disabled, as after ENABLE DIALOG AREA 0, so that alpha-mode
-    /// text (4010/4014-style labels) is drawn on the graphics at the current position instead of
-    /// going to the dialog area. Power-up default: enabled [INF].
+    /// text (4010/4014-style labels) is drawn on the graphics at the current position
+    /// ([`DialogStart::Disabled`]; otherwise the emulator starts with [`DialogStart::Auto`]).
     pub dialog_area_disabled: bool,
+}
+
+/// Where alpha-mode text goes at power-up.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub enum DialogStart {
+    /// The 4010/4014 rule: on the graphics until the stream uses a 4100-series command, then in
+    /// the dialog area (enabled at power-up).
+    #[default]
+    Auto,
+    /// In the dialog area from the start (ENABLE DIALOG AREA 1, the 4115B's power-up state).
+    Enabled,
+    /// On the graphics from the start (as after ENABLE DIALOG AREA 0).
+    Disabled,
 }
 
 /// Errors of the emulator (only in strict mode, or from the decoder contract).
@@ -73,7 +110,7 @@ pub enum EmulatorError {
     NotModelled(Note),
 }
 
-/// Alpha, vector (GS) or marker (FS) mode of the 4010-style stream.
+/// Alpha, vector (GS), marker (FS) or incremental plot (RS) mode of the 4010-style stream.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 enum Mode {
     Alpha,
@@ -82,6 +119,7 @@ enum Mode {
         dark: bool,
     },
     Marker,
+    Incremental,
 }
 
 /// How END PANEL fills.
@@ -92,28 +130,53 @@ enum Fill {
     LineIndex,
     /// Solid in this colour index (SET FILL PATTERN `−index`, `index ≥ 0`).
     Solid(u8),
+    /// A defined fill pattern (SET FILL PATTERN `n > 0` after BEGIN/END FILL PATTERN `n`).
+    Pattern(i16),
 }
 
-/// A page kept for `--pages`: the indices and the colour map at the moment it was erased.
+/// The drawing state a segment starts from and a replay saves and restores.
+#[derive(Debug, Clone, PartialEq)]
+struct DrawState {
+    mode: Mode,
+    position: Xy,
+    pen: Pen,
+    line_index: u8,
+    line_style: usize,
+    marker_type: usize,
+    text_index: u8,
+    text_style: TextStyle,
+    fill: Fill,
+    char_size: usize,
+    pen_down: bool,
+}
+
+/// A page kept for `--pages`: the indices, the colour map and the dialog area at the moment it
+/// was erased.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct PageSnapshot {
     /// Framebuffer indices, row 0 = top.
     pub indices: Vec<u8>,
     /// Displayed colour of each index.
     pub palette: Vec<Rgb8>,
+    /// The dialog area, when it showed anything.
+    pub dialog: Option<Dialog>,
 }
 
 impl PageSnapshot {
-    /// The page as an RGB image.
+    /// The page as an RGB image (the dialog area drawn over it).
     pub fn to_rgb(&self) -> image::RgbImage {
-        indices_to_rgb(&self.indices, &self.palette)
+        let mut img = indices_to_rgb(&self.indices, &self.palette);
+        if let Some(d) = &self.dialog {
+            d.draw(&mut img);
+        }
+        img
     }
 }
 
 /// What [`Emulator::line_state`] reports.
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct LineState {
-    /// Alpha, vector or marker mode.
+    /// Alpha, vector, marker or incremental plot mode.
     pub mode: crate::StreamMode,
     /// In vector mode: the next address is a dark move (nothing was addressed since GS).
     pub next_address_is_move: bool,
@@ -123,6 +186,8 @@ pub struct LineState {
     pub panel_open: bool,
     /// Pixel viewport, beam, bits per pixel.
     pub pixel: PixelOps,
+    /// In incremental plot mode: the pen is down (steps draw).
+    pub pen_down: bool,
 }
 
 /// The emulated 4115B.
@@ -133,7 +198,9 @@ pub struct Emulator {
     colors: [Rgb8; COLOR_MAP_SIZE],
     coordinates: ColorCoordinates,
     grey_display: bool,
+    /// The current view's window (kept in step with `views`).
     window: Window,
+    views: Views,
     mode: Mode,
     /// Current graphics position, terminal space.
     position: Xy,
@@ -145,8 +212,23 @@ pub struct Emulator {
     text_style: TextStyle,
     fill: Fill,
     panel: Option<Panel>,
-    /// ENABLE DIALOG AREA state: when false, alpha text is drawn on the graphics.
-    dialog_enabled: bool,
+    /// The 4014 character size of alpha text on the graphics (0 large … 3 small).
+    char_size: usize,
+    /// Incremental plot mode: the pen is down.
+    pen_down: bool,
+    dialog: Dialog,
+    dialog_start: DialogStart,
+    /// A 4100-series command has been executed (the stream is not a 4010/4014 program).
+    seen_4100: bool,
+    segments: Segments<DrawState>,
+    patterns: BTreeMap<i16, FillPattern>,
+    defining_pattern: Option<PatternDefinition>,
+    /// The image transform graphics go through now (an open or replayed segment's).
+    transform: Option<Affine>,
+    /// The view a RENEW VIEW is redrawing (else the current view).
+    render_view: Option<View>,
+    /// Replaying a segment: nothing is counted or recorded.
+    replaying: bool,
     pixel: PixelOps,
     summary: Summary,
     pages: Vec<PageSnapshot>,
@@ -176,6 +258,14 @@ pub fn render_stream(bytes: &[u8]) -> Result<image::RgbImage, EmulatorError> {
     Ok(emu.screen_rgb())
 }
 
+/// Whether a stream uses any 4100-series command (so it is not a 4010/4014 program): the rule
+/// `tunnelvis view` applies to the whole stream before emulating it ([`DialogStart`]).
+pub fn uses_4100_commands(bytes: &[u8], grammar: Grammar) -> bool {
+    crate::decoder::iter_with(bytes, grammar)
+        .filter_map(Result::ok)
+        .any(|d| d.command.is_4100_series())
+}
+
 /// The home position PAGE moves to, and where the terminal starts: the first alpha line at the
 /// window's upper-left, as on the 4010/4014 whose alpha cursor starts at the top-left [INF].
 fn home_position(window: &Window) -> Xy {
@@ -190,8 +280,21 @@ impl Emulator {
         Self::with_options(EmulatorOptions::default())
     }
 
-    /// A terminal at power-up with options.
+    /// A terminal at power-up with options; alpha text follows [`DialogStart::Auto`], or
+    /// [`DialogStart::Disabled`] with [`EmulatorOptions::dialog_area_disabled`].
     pub fn with_options(options: EmulatorOptions) -> Self {
+        let start = if options.dialog_area_disabled {
+            DialogStart::Disabled
+        } else {
+            DialogStart::Auto
+        };
+        Self::with_dialog_start(options, start)
+    }
+
+    /// A terminal at power-up with options and an explicit rule for alpha text.
+    pub fn with_dialog_start(options: EmulatorOptions, start: DialogStart) -> Self {
+        let mut dialog = Dialog::new();
+        dialog.enabled = start != DialogStart::Disabled;
         Self {
             options,
             fb: Framebuffer::new(),
@@ -199,6 +302,7 @@ impl Emulator {
             coordinates: ColorCoordinates::Hls,
             grey_display: false,
             window: DEFAULT_WINDOW,
+            views: Views::default(),
             mode: Mode::Alpha,
             position: home_position(&DEFAULT_WINDOW),
             pen: Pen::default(),
@@ -209,7 +313,17 @@ impl Emulator {
             text_style: text::POWER_UP,
             fill: Fill::LineIndex,
             panel: None,
-            dialog_enabled: !options.dialog_area_disabled,
+            char_size: 0,
+            pen_down: false,
+            dialog,
+            dialog_start: start,
+            seen_4100: false,
+            segments: Segments::default(),
+            patterns: BTreeMap::new(),
+            defining_pattern: None,
+            transform: None,
+            render_view: None,
+            replaying: false,
             pixel: PixelOps::new(),
             summary: Summary::default(),
             pages: Vec::new(),
@@ -222,7 +336,8 @@ impl Emulator {
         &self.summary
     }
 
-    /// The framebuffer's colour-map indices, 1280 per row, row 0 = top of the screen.
+    /// The framebuffer's colour-map indices, 1280 per row, row 0 = top of the screen (the
+    /// graphics planes; the dialog area is not among them).
     pub fn screen_indices(&self) -> &[u8] {
         self.fb.indices()
     }
@@ -235,9 +350,17 @@ impl Emulator {
             .collect()
     }
 
-    /// The screen as it looks now: 1280×1024 RGB, row 0 = top of the screen.
+    /// The screen as it looks now: 1280×1024 RGB, row 0 = top of the screen, with the dialog
+    /// area drawn over the graphics while it is visible.
     pub fn screen_rgb(&self) -> image::RgbImage {
-        indices_to_rgb(self.fb.indices(), &self.palette())
+        let mut img = indices_to_rgb(self.fb.indices(), &self.palette());
+        self.dialog.draw(&mut img);
+        img
+    }
+
+    /// The dialog area (its text and settings).
+    pub fn dialog(&self) -> &Dialog {
+        &self.dialog
     }
 
     /// Pages erased so far and not yet taken (only with [`EmulatorOptions::keep_pages`]); the
@@ -257,19 +380,20 @@ impl Emulator {
         self.fb.is_drawn()
     }
 
-    /// The current terminal window.
+    /// The current terminal window (the current view's).
     pub fn window(&self) -> Window {
         self.window
     }
 
     /// The state a resumed stream has to restore that no single command sets: the stream mode,
-    /// the current graphics position, whether a panel is open and the pixel beam
-    /// ([`crate::resume`]).
+    /// the current graphics position, whether a panel is open, the pixel beam and the
+    /// incremental plot pen ([`crate::resume`]).
     pub fn line_state(&self) -> LineState {
         let (mode, next_address_is_move) = match self.mode {
             Mode::Alpha => (crate::StreamMode::Alpha, false),
             Mode::Vector { dark } => (crate::StreamMode::Vector, dark),
             Mode::Marker => (crate::StreamMode::Marker, false),
+            Mode::Incremental => (crate::StreamMode::Incremental, false),
         };
         LineState {
             mode,
@@ -277,6 +401,7 @@ impl Emulator {
             position: self.position,
             panel_open: self.panel.is_some(),
             pixel: self.pixel.clone(),
+            pen_down: self.pen_down,
         }
     }
 
@@ -290,13 +415,23 @@ impl Emulator {
         self.offset = offset;
     }
 
-    /// Decode `bytes` with [`crate::decoder::iter`] and execute every command in order; decode
-    /// errors are counted with their offsets (and, in strict mode, returned). The bytes are added
-    /// to [`Summary::bytes`]. Call it once per stream: decoder state (mode, remembered xy bytes)
-    /// starts fresh, emulator state carries on.
+    /// The grammar this emulator decodes streams in: strict with [`EmulatorOptions::strict`],
+    /// else lenient (as the terminal reads them).
+    pub fn grammar(&self) -> Grammar {
+        if self.options.strict {
+            Grammar::Strict
+        } else {
+            Grammar::Lenient
+        }
+    }
+
+    /// Decode `bytes` with [`crate::decoder::iter_with`] in [`Emulator::grammar`] and execute
+    /// every command in order; decode problems are counted with their offsets (and, in strict
+    /// mode, returned). The bytes are added to [`Summary::bytes`]. Call it once per stream:
+    /// decoder state (mode, remembered xy bytes) starts fresh, emulator state carries on.
     pub fn run_stream(&mut self, bytes: &[u8]) -> Result<(), EmulatorError> {
         self.add_bytes(bytes.len());
-        for item in crate::decoder::iter(bytes) {
+        for item in crate::decoder::iter_with(bytes, self.grammar()) {
             self.execute_decoded(item)?;
         }
         self.offset = None;
@@ -304,7 +439,8 @@ impl Emulator {
     }
 
     /// Execute one item of a decoder ([`crate::decode`], [`crate::StreamDecoder`]): a command
-    /// (its offset is used in notes) or a decode error (counted).
+    /// (its offset is used in notes), a decode error (counted; an error in strict mode) or a
+    /// warning of the lenient grammar (counted).
     pub fn execute_decoded(
         &mut self,
         item: Result<crate::Decoded, crate::DecodeError>,
@@ -313,6 +449,10 @@ impl Emulator {
             Ok(d) => {
                 self.offset = Some(d.offset);
                 self.execute(&d.command)
+            }
+            Err(e) if e.is_warning() => {
+                self.decode_warning(e.offset, e.detail());
+                Ok(())
             }
             Err(e) => self.decode_error(e.offset, e.detail()),
         }
@@ -333,8 +473,20 @@ impl Emulator {
         Ok(())
     }
 
-    /// Record an approximation; an error in strict mode.
+    /// Count a warning of the lenient decoder at `offset`.
+    pub fn decode_warning(&mut self, offset: usize, message: String) {
+        self.summary.decode_warnings += 1;
+        if self.summary.decode_warning_samples.len() < summary::MAX_KEPT_NOTES {
+            self.summary.decode_warning_samples.push((offset, message));
+        }
+    }
+
+    /// Record an approximation; an error in strict mode. Nothing is recorded while a segment is
+    /// replayed (it was recorded when the segment was drawn first).
     fn not_modelled(&mut self, kind: &str, detail: String) -> Result<(), EmulatorError> {
+        if self.replaying {
+            return Ok(());
+        }
         *self.summary.unmodelled.entry(kind.to_string()).or_default() += 1;
         let note = Note {
             offset: self.offset,
@@ -346,6 +498,13 @@ impl Emulator {
             return Err(EmulatorError::NotModelled(note));
         }
         Ok(())
+    }
+
+    /// Count a command that has no effect on the screen (`name` says which).
+    fn ignored(&mut self, name: String) {
+        if !self.replaying {
+            *self.summary.ignored.entry(name).or_default() += 1;
+        }
     }
 
     /// A colour index parameter: 0..=255 (the 8 bit planes); others are reported and masked
@@ -361,10 +520,33 @@ impl Emulator {
         Ok((v.unsigned_abs() & 0xFF) as u8)
     }
 
-    /// Terminal address → nearest pixel through the current window.
+    /// The current view, with the window the emulator holds.
+    fn current_view(&self) -> View {
+        View {
+            window: self.window,
+            ..self.views.current()
+        }
+    }
+
+    /// Terminal space → pixels now: the view being drawn (the current one, or the one a RENEW
+    /// VIEW redraws) and the active segment transform.
+    fn mapping(&self) -> Mapping {
+        let view = self.render_view.unwrap_or_else(|| self.current_view());
+        Mapping::new(&view, self.transform)
+    }
+
+    /// Terminal address → nearest pixel through the current mapping.
     fn px(&self, t: Xy) -> (i64, i64) {
-        let (x, y) = self.window.to_pixel(t);
-        (x.round() as i64, y.round() as i64)
+        self.mapping().to_pixel(f64::from(t.x), f64::from(t.y))
+    }
+
+    /// Whether alpha-mode text goes on the graphics (else to the dialog area): the dialog area
+    /// is disabled, or the 4010/4014 rule holds ([`DialogStart::Auto`] before any 4100-series
+    /// command), or a segment is being replayed.
+    fn alpha_text_on_graphics_now(&self) -> bool {
+        self.replaying
+            || !self.dialog.enabled
+            || (self.dialog_start == DialogStart::Auto && !self.seen_4100)
     }
 
     fn erase(&mut self) {
@@ -374,6 +556,7 @@ impl Emulator {
                 self.pages.push(PageSnapshot {
                     indices: self.fb.indices().to_vec(),
                     palette: self.palette(),
+                    dialog: self.dialog.shows_anything().then(|| self.dialog.clone()),
                 });
             }
         }
@@ -405,9 +588,43 @@ impl Emulator {
         }
     }
 
+    /// A marker at `xy`: the current marker type, or a one-pixel point (the 4014's point plot)
+    /// in a 4010/4014 program.
     fn marker_at(&mut self, xy: Xy) {
         let (x, y) = self.px(xy);
-        marker::draw_marker(&mut self.fb, self.marker_type, x, y, self.line_index);
+        let kind = if self.seen_4100 { self.marker_type } else { 0 };
+        marker::draw_marker(&mut self.fb, kind, x, y, self.line_index);
         self.move_to(xy);
+    }
+
+    /// The drawing state (for segments).
+    fn draw_state(&self) -> DrawState {
+        DrawState {
+            mode: self.mode,
+            position: self.position,
+            pen: self.pen,
+            line_index: self.line_index,
+            line_style: self.line_style,
+            marker_type: self.marker_type,
+            text_index: self.text_index,
+            text_style: self.text_style,
+            fill: self.fill,
+            char_size: self.char_size,
+            pen_down: self.pen_down,
+        }
+    }
+
+    fn set_draw_state(&mut self, s: &DrawState) {
+        self.mode = s.mode;
+        self.position = s.position;
+        self.pen = s.pen;
+        self.line_index = s.line_index;
+        self.line_style = s.line_style;
+        self.marker_type = s.marker_type;
+        self.text_index = s.text_index;
+        self.text_style = s.text_style;
+        self.fill = s.fill;
+        self.char_size = s.char_size;
+        self.pen_down = s.pen_down;
     }
 }

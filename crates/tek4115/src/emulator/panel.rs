@@ -46,8 +46,15 @@ impl Panel {
         self.boundaries.push(vec![p]);
     }
 
-    /// Fill the panel by the even-odd rule in `index`.
+    /// Fill the panel by the even-odd rule in `index`, clipped to the framebuffer's clip
+    /// rectangle.
     pub fn fill(&self, fb: &mut Framebuffer, index: u8) {
+        self.fill_with(|x0, x1, y| fb.fill_span_clipped(x0, x1, y, index));
+    }
+
+    /// The panel's interior by the even-odd rule at pixel centres, as spans `x0..=x1` of row `y`
+    /// (screen rows only) handed to `span`.
+    pub fn fill_with(&self, span: impl FnMut(i64, i64, i64)) {
         let edges: Vec<scene::Edge> = self
             .boundaries
             .iter()
@@ -58,9 +65,7 @@ impl Panel {
                     .map(|(a, c)| ((a.0 as f64, a.1 as f64), (c.0 as f64, c.1 as f64)))
             })
             .collect();
-        scene::even_odd_spans(&edges, WIDTH, HEIGHT, |x0, x1, y| {
-            fb.fill_span(x0, x1, y, index)
-        });
+        scene::even_odd_spans(&edges, WIDTH, HEIGHT, span);
     }
 
     /// The closed boundary edges, for drawing the outline.

@@ -1,4 +1,5 @@
-//! What a run saw: commands by kind, unknown and unmodelled commands, decode errors, bytes, and
+//! What a run saw: commands by kind, unknown, unmodelled and ignored commands, decode errors and
+//! warnings, bytes, and
 //! the time the stream takes on a serial line (`bytes × 10 / baud`: 8 data bits plus start and
 //! stop bit per byte, design.md "Speed").
 
@@ -42,12 +43,19 @@ pub struct Summary {
     pub unknown: BTreeMap<String, u64>,
     /// Commands decoded but not (fully) modelled, or with parameters out of range, by kind.
     pub unmodelled: BTreeMap<String, u64>,
+    /// Commands without effect on the screen a terminal would act on otherwise (hard copy, GIN,
+    /// status enquiry, ANSI/VT sequences), by what they are.
+    pub ignored: BTreeMap<String, u64>,
     /// The first [`MAX_KEPT_NOTES`] unknown/unmodelled notes with offsets.
     pub notes: Vec<Note>,
     /// Number of decode errors.
     pub decode_errors: u64,
     /// The first [`MAX_KEPT_NOTES`] decode errors: (offset, message).
     pub decode_error_samples: Vec<(usize, String)>,
+    /// Number of warnings of the lenient decoder (bytes read as the terminal reads them).
+    pub decode_warnings: u64,
+    /// The first [`MAX_KEPT_NOTES`] decode warnings: (offset, message).
+    pub decode_warning_samples: Vec<(usize, String)>,
     /// Stream bytes consumed.
     pub bytes: u64,
     /// Pages erased by PAGE (or a full-screen clear).
@@ -110,12 +118,28 @@ impl fmt::Display for Summary {
                 writeln!(f, "  {n:>9}  {k}")?;
             }
         }
+        if !self.ignored.is_empty() {
+            writeln!(f, "ignored (no effect on the screen):")?;
+            for (k, n) in &self.ignored {
+                writeln!(f, "  {n:>9}  {k}")?;
+            }
+        }
         for n in &self.notes {
             writeln!(f, "  note: {n}")?;
         }
         if self.decode_errors > 0 {
             writeln!(f, "decode errors: {}", self.decode_errors)?;
             for (o, m) in &self.decode_error_samples {
+                writeln!(f, "  byte {o}: {m}")?;
+            }
+        }
+        if self.decode_warnings > 0 {
+            writeln!(
+                f,
+                "decode warnings (read as the terminal reads them; --strict refuses them): {}",
+                self.decode_warnings
+            )?;
+            for (o, m) in &self.decode_warning_samples {
                 writeln!(f, "  byte {o}: {m}")?;
             }
         }
@@ -178,5 +202,11 @@ pub fn command_kind(c: &Command) -> &'static str {
         C::RasterWrite { .. } => "RASTER WRITE",
         C::RunlengthWrite(_) => "RUNLENGTH WRITE",
         C::Unknown { .. } => "unknown",
+        C::EnterIncrementalPlotMode => "RS (incremental plot mode)",
+        C::IncrementalPlot(_) => "incremental plot byte",
+        C::Select4014CharacterSize(_) => "4014 character size",
+        C::Select4014LineStyle(_) => "4014 line style",
+        C::AnsiSequence(_) => "ignored ANSI",
+        other => other.name(),
     }
 }

@@ -375,6 +375,31 @@ impl<W: Write> Encoder<W> {
             Command::EnterVectorMode => self.buf.push(GS),
             Command::EnterMarkerMode => self.buf.push(FS),
             Command::EnterAlphaMode => self.buf.push(US),
+            Command::EnterIncrementalPlotMode => self.buf.push(params::RS),
+            Command::IncrementalPlot(b) => {
+                if self.mode != StreamMode::Incremental {
+                    return Err(EncodeError::IncrementalOutsideIncrementalMode);
+                }
+                if !crate::decoder::is_incremental_byte(*b) {
+                    return Err(EncodeError::InvalidIncrementalByte(*b));
+                }
+                self.buf.push(*b);
+            }
+            Command::Select4014CharacterSize(n) => {
+                let n = code_4014("SELECT 4014 CHARACTER SIZE", *n, 3)?;
+                self.buf.extend_from_slice(&[params::ESC, b'8' + n]);
+            }
+            Command::Select4014LineStyle(n) => {
+                let n = code_4014("SELECT 4014 LINE STYLE", *n, 23)?;
+                self.buf.extend_from_slice(&[params::ESC, 0x60 + n]);
+            }
+            Command::AnsiSequence(bytes) => {
+                if !matches!(bytes.first(), Some(b'[' | b']' | b'P')) {
+                    return Err(EncodeError::InvalidAnsiSequence(bytes.clone()));
+                }
+                self.buf.push(params::ESC);
+                self.buf.extend_from_slice(bytes);
+            }
             Command::VectorAddress(p) => {
                 if self.after_unknown {
                     return Err(EncodeError::AfterUnknown("VECTOR ADDRESS"));
@@ -394,7 +419,7 @@ impl<W: Write> Encoder<W> {
                 if self.after_unknown {
                     return Err(EncodeError::AfterUnknown("ALPHA TEXT"));
                 }
-                if self.mode.takes_addresses() {
+                if self.mode != StreamMode::Alpha {
                     return Err(EncodeError::TextOutsideAlphaMode);
                 }
                 if t.is_empty() {
@@ -444,6 +469,18 @@ impl<W: Write> Encoder<W> {
         }
         Ok(regs)
     }
+}
+
+/// A 4014 single-character escape's code, checked against its largest value.
+fn code_4014(command: &'static str, value: u8, max: u8) -> Result<u8, EncodeError> {
+    if value > max {
+        return Err(EncodeError::Invalid4014Code {
+            command,
+            value,
+            max,
+        });
+    }
+    Ok(value)
 }
 
 /// Bytes an ESC command takes with all parameters in full (no omission), or why it cannot be

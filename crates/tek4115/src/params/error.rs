@@ -44,6 +44,25 @@ pub enum EncodeError {
     /// Empty alpha text writes no bytes and would not decode back.
     #[error("empty ALPHA TEXT")]
     EmptyAlphaText,
+    /// An incremental plot byte outside incremental plot mode (send RS first).
+    #[error("INCREMENTAL PLOT outside incremental plot mode (send RS first)")]
+    IncrementalOutsideIncrementalMode,
+    /// An incremental plot byte other than SP, P and the eight directions.
+    #[error("INCREMENTAL PLOT byte 0x{0:02X} is not SP, P, A, B, D, E, F, H, I or J")]
+    InvalidIncrementalByte(u8),
+    /// A 4014 character size outside 0..=3 or line style outside 0..=23.
+    #[error("{command} {value} is outside 0..={max}")]
+    Invalid4014Code {
+        /// The command's name.
+        command: &'static str,
+        /// The value given.
+        value: u8,
+        /// The largest value the escape can carry.
+        max: u8,
+    },
+    /// An ANSI sequence that is empty, or whose first byte does not introduce one.
+    #[error("IGNORED ANSI sequence {0:?} does not start with '[', ']' or 'P'")]
+    InvalidAnsiSequence(Vec<u8>),
     /// Text or addresses right after an UNKNOWN command would be read as its parameters.
     #[error("{0} directly after an UNKNOWN command would be absorbed into its parameters")]
     AfterUnknown(&'static str),

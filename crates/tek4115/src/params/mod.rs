@@ -15,20 +15,38 @@
 //! The parsers are *streaming*: they return [`nom::Err::Incomplete`] when the input ends inside
 //! a parameter, so a caller holding a partial buffer can wait for more bytes. They skip the
 //! filler bytes NUL, SYN, CR and LF between the bytes of a parameter (§7, [`is_filler`]); DEL
-//! (0x7F) is data. An `ESC`, `GS`, `US` or `FS` where a parameter byte is expected makes them fail
-//! with [`ParamErrorKind::CutShort`] (§1: an `ESC` arriving early starts a new command).
+//! (0x7F) is data. An `ESC`, `GS`, `US`, `FS` or `RS` where a parameter byte is expected makes
+//! them fail with [`ParamErrorKind::CutShort`] (§1: an `ESC` arriving early starts a new command).
+//!
+//! Each parser exists in two grammars ([`Grammar`]): **strict** (the `parse_*` functions; what
+//! our encoder writes and the spec allows) and **lenient** (the `parse_*_in` functions with
+//! [`Grammar::Lenient`]; what the terminal does with real streams): a control byte that is not
+//! ESC/GS/US/FS/RS is skipped like filler, and the bytes of an xy address update whichever
+//! register their tag bits name, in any order ([`parse_xy_in`]). The decoder reports every such
+//! reading as a warning with its offset.
 
 mod error;
 mod number;
 mod xy;
 
 pub use error::EncodeError;
-pub(crate) use number::parse_count;
+pub(crate) use number::parse_count_in;
 pub use number::{
     REAL_FRACTION_TOLERANCE, encode_char_array, encode_int, encode_int_array, encode_int_padded,
-    encode_real, int_len, parse_char_array, parse_int, parse_int_array, parse_real,
+    encode_real, int_len, parse_char_array, parse_char_array_in, parse_int, parse_int_array,
+    parse_int_array_in, parse_int_in, parse_real, parse_real_in,
 };
-pub use xy::{XyBytes, XyRegisters, encode_xy, encode_xy_full, parse_xy_bytes};
+pub use xy::{XyBytes, XyRegisters, encode_xy, encode_xy_full, parse_xy_bytes, parse_xy_in};
+
+/// Which grammar a parser reads (module docs).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Hash, Default)]
+pub enum Grammar {
+    /// The spec's grammar: a byte that fits nowhere is an error.
+    #[default]
+    Strict,
+    /// The terminal's reading: stray control bytes are skipped, xy bytes are read by their tags.
+    Lenient,
+}
 
 /// The largest integer magnitude on the wire: 15 bits (§2.1).
 pub const INT_MAGNITUDE_MAX: i16 = 32767;
@@ -41,6 +59,8 @@ pub const GS: u8 = 0x1D;
 pub const US: u8 = 0x1F;
 /// FS, enter marker mode.
 pub const FS: u8 = 0x1C;
+/// RS, enter 4014 incremental plot mode.
+pub const RS: u8 = 0x1E;
 /// FF, the second byte of PAGE (`ESC FF`).
 pub const FF: u8 = 0x0C;
 
@@ -51,9 +71,16 @@ pub const fn is_filler(b: u8) -> bool {
     matches!(b, 0x00 | 0x16 | b'\r' | b'\n')
 }
 
-/// Bytes that end a command early (and start the next thing): ESC, GS, US, FS.
+/// Bytes that end a command early (and start the next thing): ESC and the mode controls GS, US,
+/// FS, RS.
 pub const fn is_sync(b: u8) -> bool {
-    matches!(b, ESC | GS | US | FS)
+    matches!(b, ESC | GS | US | FS | RS)
+}
+
+/// Bytes the lenient grammar skips inside a parameter: control bytes that neither end a command
+/// ([`is_sync`]) nor are [`is_filler`] (BEL, BS, HT, VT, FF, SO, XON/XOFF, …).
+pub const fn is_stray_control(b: u8) -> bool {
+    b < 0x20 && !is_sync(b) && !is_filler(b)
 }
 
 /// Bytes that form [`crate::Command::AlphaText`] in alpha mode: printable ASCII 0x20..=0x7E and
@@ -111,13 +138,18 @@ pub(crate) fn incomplete<T>() -> PResult<'static, T> {
 }
 
 /// The next non-filler byte and the input after it; `Incomplete` at the end,
-/// [`ParamErrorKind::CutShort`] on ESC/GS/US/FS, `Expected(what)` on other control bytes and
-/// on bytes above 0x7F (the protocol is 7-bit, §1).
-pub(crate) fn param_byte<'a>(mut input: &'a [u8], what: &'static str) -> PResult<'a, u8> {
+/// [`ParamErrorKind::CutShort`] on ESC/GS/US/FS/RS, `Expected(what)` on other control bytes
+/// (skipped instead in the lenient grammar) and on bytes above 0x7F (the protocol is 7-bit, §1).
+pub(crate) fn param_byte<'a>(
+    mut input: &'a [u8],
+    what: &'static str,
+    grammar: Grammar,
+) -> PResult<'a, u8> {
     loop {
         match input.first() {
             None => return incomplete(),
             Some(&b) if is_filler(b) => input = &input[1..],
+            Some(&b) if grammar == Grammar::Lenient && is_stray_control(b) => input = &input[1..],
             Some(&b) if is_sync(b) => return fail(input, ParamErrorKind::CutShort),
             Some(&b) if !(0x20..=0x7F).contains(&b) => {
                 return fail(input, ParamErrorKind::Expected(what));

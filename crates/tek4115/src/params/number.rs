@@ -3,7 +3,9 @@
 
 use nom::Parser;
 
-use super::{EncodeError, INT_EXPECTED, PResult, ParamErrorKind, fail, is_filler, param_byte};
+use super::{
+    EncodeError, Grammar, INT_EXPECTED, PResult, ParamErrorKind, fail, is_filler, param_byte,
+};
 use crate::command::Real;
 
 use super::INT_MAGNITUDE_MAX;
@@ -129,11 +131,16 @@ fn encode_count(n: usize, out: &mut Vec<u8>) -> Result<(), EncodeError> {
 /// bytes), and PLplot's negative zero `20` (read as 0). Magnitudes above 32767 fail with
 /// [`ParamErrorKind::IntegerOverflow`] at the byte that overflows.
 pub fn parse_int(input: &[u8]) -> PResult<'_, i16> {
+    parse_int_in(input, Grammar::Strict)
+}
+
+/// [`parse_int`] in either [`Grammar`].
+pub fn parse_int_in(input: &[u8], grammar: Grammar) -> PResult<'_, i16> {
     let mut acc: u32 = 0;
     let mut rest = input;
     loop {
         let at = rest;
-        let (r, b) = param_byte(rest, INT_EXPECTED)?;
+        let (r, b) = param_byte(rest, INT_EXPECTED, grammar)?;
         rest = r;
         if b >= 0x40 {
             acc = acc << 6 | u32::from(b & 0x3F);
@@ -151,14 +158,20 @@ pub fn parse_int(input: &[u8]) -> PResult<'_, i16> {
 
 /// Parse a real: mantissa and exponent integers (§2.2), kept as sent.
 pub fn parse_real(input: &[u8]) -> PResult<'_, Real> {
-    (parse_int, parse_int)
+    parse_real_in(input, Grammar::Strict)
+}
+
+/// [`parse_real`] in either [`Grammar`].
+pub fn parse_real_in(input: &[u8], grammar: Grammar) -> PResult<'_, Real> {
+    let int = |i| parse_int_in(i, grammar);
+    (int, int)
         .map(|(mantissa, exponent)| Real { mantissa, exponent })
         .parse(input)
 }
 
-/// A non-negative count (of an array), as `usize`.
-pub(crate) fn parse_count(input: &[u8]) -> PResult<'_, usize> {
-    let (rest, n) = parse_int(input)?;
+/// A non-negative count (of an array), as `usize`, in either [`Grammar`].
+pub(crate) fn parse_count_in(input: &[u8], grammar: Grammar) -> PResult<'_, usize> {
+    let (rest, n) = parse_int_in(input, grammar)?;
     if n < 0 {
         // point at the count's first non-filler byte
         let at = &input[input.iter().position(|b| !is_filler(*b)).unwrap_or(0)..];
@@ -169,16 +182,29 @@ pub(crate) fn parse_count(input: &[u8]) -> PResult<'_, usize> {
 
 /// Parse an integer array: a non-negative count, then that many integers (§2.3).
 pub fn parse_int_array(input: &[u8]) -> PResult<'_, Vec<i16>> {
-    nom::multi::length_count(parse_count, parse_int).parse(input)
+    parse_int_array_in(input, Grammar::Strict)
+}
+
+/// [`parse_int_array`] in either [`Grammar`].
+pub fn parse_int_array_in(input: &[u8], grammar: Grammar) -> PResult<'_, Vec<i16>> {
+    nom::multi::length_count(|i| parse_count_in(i, grammar), |i| parse_int_in(i, grammar))
+        .parse(input)
 }
 
 /// Parse a character array: a non-negative count, then that many bytes 0x20..=0x7F (filler
 /// between them skipped, §7).
 pub fn parse_char_array(input: &[u8]) -> PResult<'_, Vec<u8>> {
-    nom::multi::length_count(parse_count, |i| param_byte(i, "a character (0x20..0x7F)"))
-        .parse(input)
+    parse_char_array_in(input, Grammar::Strict)
 }
 
+/// [`parse_char_array`] in either [`Grammar`].
+pub fn parse_char_array_in(input: &[u8], grammar: Grammar) -> PResult<'_, Vec<u8>> {
+    nom::multi::length_count(
+        |i| parse_count_in(i, grammar),
+        |i| param_byte(i, "a character (0x20..0x7F)", grammar),
+    )
+    .parse(input)
+}
 
 #[cfg(test)]
 mod tests {

@@ -1,7 +1,7 @@
 //! xy addresses (`docs/tek4100-protocol.md` §2.4): the remembered registers, the encoder with
 //! byte omission, and the streaming parser of one address's bytes.
 
-use super::{EncodeError, PResult, ParamErrorKind, fail, param_byte};
+use super::{EncodeError, Grammar, PResult, ParamErrorKind, fail, param_byte};
 use crate::command::Xy;
 
 /// The four remembered bytes of an xy address (§2.4), as 5-bit fields without their tag bits.
@@ -130,7 +130,7 @@ pub fn parse_xy_bytes(input: &[u8]) -> PResult<'_, XyBytes> {
     let mut rest = input;
     loop {
         let at = rest;
-        let (r, b) = param_byte(rest, "an xy byte (0x20..0x7F)")?;
+        let (r, b) = param_byte(rest, XY_EXPECTED, Grammar::Strict)?;
         rest = r;
         match b {
             0x40..=0x5F => {
@@ -184,6 +184,51 @@ pub fn parse_xy_bytes(input: &[u8]) -> PResult<'_, XyBytes> {
                 } else {
                     hi_y = Some(b & 0x1F);
                 }
+            }
+        }
+    }
+}
+
+/// What an xy parameter byte can be.
+const XY_EXPECTED: &str = "an xy byte (0x20..0x7F)";
+
+/// Parse one xy address in either [`Grammar`]; the flag says the bytes broke the strict grammar
+/// and were read by their tags (lenient only). The lenient reading is the terminal's, as
+/// xterm's 4014 decoder implements it: a 0x20..0x3F byte is Hi-X once a 0x60..0x7F byte has
+/// been seen in this address, else Hi-Y (a repeated one replaces the earlier); a 0x60..0x7F byte
+/// after another makes the earlier one the Extra byte and itself the Lo-Y; Lo-X ends the
+/// address. On strict-grammar input both readings give the same bytes.
+pub fn parse_xy_in(input: &[u8], grammar: Grammar) -> PResult<'_, (XyBytes, bool)> {
+    if grammar == Grammar::Strict {
+        return parse_xy_bytes(input).map(|(rest, b)| (rest, (b, false)));
+    }
+    let mut bytes = XyBytes::default();
+    let mut seen_low = false;
+    let mut out_of_order = false;
+    let mut rest = input;
+    loop {
+        let (r, b) = param_byte(rest, XY_EXPECTED, grammar)?;
+        rest = r;
+        let v = b & 0x1F;
+        match b {
+            0x40..=0x5F => {
+                bytes.lo_x = v;
+                return Ok((rest, (bytes, out_of_order)));
+            }
+            0x60..=0x7F if seen_low => {
+                out_of_order |= bytes.extra.is_some() || bytes.hi_x.is_some();
+                bytes.extra = bytes.lo_y;
+                bytes.lo_y = Some(v);
+            }
+            0x60..=0x7F => {
+                bytes.lo_y = Some(v);
+                seen_low = true;
+            }
+            _ if seen_low => {
+                out_of_order |= bytes.hi_x.replace(v).is_some();
+            }
+            _ => {
+                out_of_order |= bytes.hi_y.replace(v).is_some();
             }
         }
     }
@@ -276,5 +321,48 @@ mod tests {
         // filler inside an address is skipped
         let (_, b) = parse_xy_bytes(b" \r\n`\x16` @").unwrap();
         assert_eq!(XyRegisters::default().apply(b), Xy::new(0, 0));
+    }
+
+    #[test]
+    fn lenient_reading_by_tag_agrees_with_strict_and_reads_the_rest() {
+        let lenient = |b: &[u8]| parse_xy_in(b, Grammar::Lenient).unwrap().1;
+        // strict-grammar input: identical bytes, no flag
+        for bytes in [
+            &b"\x20\x60\x60\x20\x40"[..],
+            b"\x41",
+            b"\x61\x21\x41",
+            b"\x26\x68\x23\x44",
+        ] {
+            let (_, strict) = parse_xy_bytes(bytes).unwrap();
+            assert_eq!(lenient(bytes), (strict, false), "{bytes:?}");
+        }
+        // two Hi-Y: the second replaces the first
+        let (b, flag) = lenient(b"\x21\x22\x40");
+        assert!(flag);
+        assert_eq!(XyRegisters::default().apply(b), Xy::new(0, 2 << 7));
+        // three low bytes: the last is Lo-Y, the one before it Extra
+        let (b, flag) = lenient(b"\x61\x62\x63\x40");
+        assert!(flag);
+        assert_eq!((b.extra, b.lo_y), (Some(2), Some(3)));
+        // a low byte after Hi-X: the earlier Lo-Y becomes Extra, Hi-X stays
+        let (b, flag) = lenient(b"\x65\x23\x66\x41");
+        assert!(flag);
+        assert_eq!(
+            (b.extra, b.lo_y, b.hi_x, b.lo_x),
+            (Some(5), Some(6), Some(3), 1)
+        );
+        // stray control bytes are skipped, the end of input is still incomplete
+        assert!(!lenient(b"\x20\x07\x60\x08\x40").1);
+        assert!(matches!(
+            parse_xy_in(b"\x20\x60", Grammar::Lenient),
+            Err(nom::Err::Incomplete(_))
+        ));
+        assert!(matches!(
+            parse_xy_in(b"\x20\x1e", Grammar::Lenient),
+            Err(nom::Err::Error(ParamError {
+                kind: ParamErrorKind::CutShort,
+                ..
+            }))
+        ));
     }
 }

@@ -387,12 +387,20 @@ fn golden_alpha_text_with_the_dialog_area_disabled() {
     ];
     let emu = run_strict(&cmds);
     check_golden("alpha_text", &emu, 0, 0, 200, 70);
-    // with the dialog area enabled (power-up) the text is not drawn, and is reported
+    // with the dialog area enabled (power-up) in a 4100 stream (SET TEXT INDEX is a 4100
+    // command) the text goes to the dialog area: the graphics show only the vector, the dialog
+    // area holds the two lines
     let mut emu = Emulator::new();
     for c in cmds.iter().filter(|c| **c != Command::EnableDialogArea(0)) {
         emu.execute(c).unwrap();
     }
-    assert_eq!(emu.summary().unmodelled.get("alpha text"), Some(&1));
+    let lit = emu.screen_indices().iter().filter(|&&i| i != 0).count();
+    assert_eq!(
+        lit, 176,
+        "only the vector from (40, 200) to (600, 200) is on the graphics"
+    );
+    assert_eq!(emu.dialog().text_lines(), ["4014 label", "line !"]);
+    assert!(emu.summary().unmodelled.is_empty(), "{}", emu.summary());
 }
 
 #[test]

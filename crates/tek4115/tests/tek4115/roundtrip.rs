@@ -6,14 +6,18 @@
 //!   streaming decoder gives the same results for any chunking;
 //! * what decodes from foreign bytes re-encodes to a stream that decodes to the same commands
 //!   (unknown sequences pass through byte for byte);
-//! * xy addresses with byte omission and integers round-trip exhaustively / by property.
+//! * xy addresses with byte omission and integers round-trip exhaustively / by property;
+//! * all of it in both grammars, strict and lenient (`Grammar`), the 4010/4014 commands, segments,
+//!   views, fill patterns and the dialog area included.
 
 use proptest::prelude::*;
 use tek4115::params::{self, XyRegisters, is_alpha_text};
 use tek4115::{
-    ColorMapEntry, Command, Encoder, EncoderOptions, Real, StreamDecoder, StreamMode, Xy,
-    XyOmission, decode, lower_vectors,
+    ColorMapEntry, Command, Encoder, EncoderOptions, Grammar, Real, StreamDecoder, StreamMode, Xy,
+    XyOmission, decode, decode_with, lower_vectors,
 };
+
+const GRAMMARS: [Grammar; 2] = [Grammar::Strict, Grammar::Lenient];
 
 fn int() -> impl Strategy<Value = i16> {
     prop_oneof![
@@ -89,6 +93,17 @@ fn command() -> impl Strategy<Value = Command> {
         int().prop_map(Command::SetCharacterPath),
         int().prop_map(Command::SetGraphicsAreaWritingMode),
         Just(Command::EndPanel),
+        (0u8..=3).prop_map(Command::Select4014CharacterSize),
+        (0u8..=23).prop_map(Command::Select4014LineStyle),
+        Just(Command::HardCopy),
+        Just(Command::EnterGinMode),
+        Just(Command::StatusEnquiry),
+        Just(Command::EnterIncrementalPlotMode),
+        int().prop_map(Command::BeginSegment),
+        Just(Command::EndSegment),
+        int().prop_map(Command::SelectView),
+        Just(Command::EndFillPattern),
+        int().prop_map(Command::SetDialogAreaChars),
     ];
     let composite = prop_oneof![
         (int(), int(), int()).prop_map(|(a, b, c)| Command::SetColorMode {
@@ -149,12 +164,64 @@ fn command() -> impl Strategy<Value = Command> {
             packed: p
         }),
         ints(8).prop_map(Command::RunlengthWrite),
+        xy().prop_map(Command::SetPivotPoint),
+        (int(), xy())
+            .prop_map(|(segment, position)| Command::SetSegmentPosition { segment, position }),
+        (int(), int(), int(), int(), xy()).prop_map(|(segment, a, b, c, position)| {
+            let r = |m| Real {
+                mantissa: m,
+                exponent: -1,
+            };
+            Command::SetSegmentImageTransform {
+                segment,
+                x_scale: r(a),
+                y_scale: r(b),
+                rotation: r(c),
+                position,
+            }
+        }),
+        (int(), int())
+            .prop_map(|(segment, visible)| Command::SetSegmentVisibility { segment, visible }),
+        (int(), int()).prop_map(|(segment, highlighted)| Command::SetSegmentHighlighting {
+            segment,
+            highlighted
+        }),
+        (int(), int())
+            .prop_map(|(segment, priority)| Command::SetSegmentPriority { segment, priority }),
+        (int(), int()).prop_map(|(old, new)| Command::RenameSegment { old, new }),
+        (xy(), xy()).prop_map(|(lower_left, upper_right)| Command::SetViewport {
+            lower_left,
+            upper_right
+        }),
+        (int(), int(), int()).prop_map(|(a, b, c)| Command::SetViewAttributes {
+            surface: a,
+            wipe_index: b,
+            border_index: c
+        }),
+        (int(), int(), int()).prop_map(|(pattern, width, height)| Command::BeginFillPattern {
+            pattern,
+            width,
+            height
+        }),
+        (int(), int(), int()).prop_map(|(a, b, c)| Command::SetDialogAreaIndex {
+            character: a,
+            character_background: b,
+            background: c
+        }),
+        prop::collection::vec((int(), int(), int(), int()), 0..4).prop_map(|q| {
+            Command::SetDialogAreaColorMap(
+                q.into_iter()
+                    .map(|(index, c1, c2, c3)| ColorMapEntry { index, c1, c2, c3 })
+                    .collect(),
+            )
+        }),
     ];
     prop_oneof![
         3 => simple,
         3 => composite,
         // vector runs need many addresses
         6 => xy().prop_map(Command::VectorAddress),
+        2 => prop::sample::select(b" PABDEFHIJ".to_vec()).prop_map(Command::IncrementalPlot),
         1 => prop::collection::vec(
             any::<u8>().prop_filter("text byte", |b| is_alpha_text(*b)),
             1..10
@@ -165,8 +232,9 @@ fn command() -> impl Strategy<Value = Command> {
 }
 
 /// Make an arbitrary sequence one the stream can carry: addresses only in vector/marker mode,
-/// text only in alpha mode, neither right after an Unknown (whose parameters would absorb
-/// them), adjacent text runs merged (they decode as one).
+/// incremental plot bytes only in incremental plot mode, text only in alpha mode, none of them
+/// right after an Unknown (whose parameters would absorb them), adjacent text runs merged (they
+/// decode as one).
 fn canonical(cmds: Vec<Command>) -> Vec<Command> {
     let mut out: Vec<Command> = Vec::new();
     let mut mode = StreamMode::Alpha;
@@ -174,7 +242,10 @@ fn canonical(cmds: Vec<Command>) -> Vec<Command> {
         let after_unknown = matches!(out.last(), Some(Command::Unknown { .. }));
         match &c {
             Command::VectorAddress(_) if !mode.takes_addresses() || after_unknown => continue,
-            Command::AlphaText(_) if mode.takes_addresses() || after_unknown => continue,
+            Command::IncrementalPlot(_) if mode != StreamMode::Incremental || after_unknown => {
+                continue;
+            }
+            Command::AlphaText(_) if mode != StreamMode::Alpha || after_unknown => continue,
             Command::AlphaText(t) => {
                 if let Some(Command::AlphaText(prev)) = out.last_mut() {
                     prev.extend_from_slice(t);
@@ -198,10 +269,29 @@ fn encode(cmds: &[Command], opts: EncoderOptions) -> Vec<u8> {
 }
 
 fn decoded(bytes: &[u8]) -> Vec<Command> {
-    decode(bytes)
+    decoded_in(bytes, Grammar::Strict)
+}
+
+fn decoded_in(bytes: &[u8], grammar: Grammar) -> Vec<Command> {
+    decode_with(bytes, grammar)
         .into_iter()
         .map(|r| r.unwrap_or_else(|e| panic!("{e}")).command)
         .collect()
+}
+
+/// `cmds` without the unknown sequences the lenient grammar reads as ANSI (`ESC P` followed by
+/// a byte that is not an uppercase letter is a DCS there): the lenient grammar cannot carry
+/// them as unknowns.
+fn lenient_carries(cmds: Vec<Command>) -> Vec<Command> {
+    canonical(
+        cmds.into_iter()
+            .filter(|c| {
+                !matches!(c, Command::Unknown { opcode, params }
+                    if opcode.first() == Some(&b'P') && !opcode.get(1).is_some_and(u8::is_ascii_uppercase)
+                        || params.iter().any(|&b| b >= 0x80))
+            })
+            .collect(),
+    )
 }
 
 /// `cmds` encoded (plain options) and decoded again, canonical. A command cut short by the
@@ -249,30 +339,38 @@ proptest! {
 
     #[test]
     fn decode_of_encode_is_identity(cmds in prop::collection::vec(command(), 0..40)) {
-        let cmds = canonical(cmds);
+        let strict = canonical(cmds.clone());
+        let lenient = lenient_carries(cmds);
         for opts in option_sets() {
-            let bytes = encode(&cmds, opts);
-            prop_assert_eq!(&decoded(&bytes), &cmds, "options {:?}", opts);
+            let bytes = encode(&strict, opts);
+            prop_assert_eq!(&decoded(&bytes), &strict, "options {:?}", opts);
+            let bytes = encode(&lenient, opts);
+            prop_assert_eq!(&decoded_in(&bytes, Grammar::Lenient), &lenient, "lenient, options {:?}", opts);
         }
     }
 
     #[test]
     fn arbitrary_bytes_never_panic_and_offsets_are_sane(bytes in prop::collection::vec(any::<u8>(), 0..600)) {
-        let mut last_end = 0;
-        for r in decode(&bytes) {
-            match r {
-                Ok(d) => {
-                    prop_assert!(d.offset >= last_end && d.len > 0 && d.offset + d.len <= bytes.len());
-                    last_end = d.offset + d.len;
-                }
-                Err(e) => {
-                    prop_assert!(e.offset <= bytes.len());
-                    prop_assert!(e.command_offset >= last_end);
-                    let _ = e.to_string();
+        for grammar in GRAMMARS {
+            let mut last_end = 0;
+            for r in decode_with(&bytes, grammar) {
+                match r {
+                    Ok(d) => {
+                        prop_assert!(d.offset >= last_end && d.len > 0 && d.offset + d.len <= bytes.len());
+                        last_end = d.offset + d.len;
+                    }
+                    Err(e) => {
+                        prop_assert!(e.offset <= bytes.len());
+                        // strict errors start after the last command; lenient warnings about a
+                        // command's own bytes come right after it
+                        prop_assert!(e.command_offset >= last_end || e.is_warning());
+                        prop_assert_eq!(e.is_warning(), grammar == Grammar::Lenient);
+                        let _ = e.to_string();
+                    }
                 }
             }
+            let _ = tek4115::write_transcript_with(&bytes, tek4115::TranscriptOptions::default(), grammar, Vec::new());
         }
-        let _ = tek4115::transcript(&bytes, tek4115::TranscriptOptions::default());
     }
 
     #[test]
@@ -280,21 +378,23 @@ proptest! {
         bytes in prop::collection::vec(prop_oneof![any::<u8>(), 0x1Bu8..=0x1F, 0x20u8..=0x7F], 0..400),
         cuts in prop::collection::vec(1usize..40, 1..30),
     ) {
-        let whole = decode(&bytes);
-        let mut s = StreamDecoder::new();
-        let mut got = Vec::new();
-        let mut rest = &bytes[..];
-        let mut i = 0;
-        while !rest.is_empty() {
-            let n = cuts[i % cuts.len()].min(rest.len());
-            s.push(&rest[..n]);
-            rest = &rest[n..];
+        for grammar in GRAMMARS {
+            let whole = decode_with(&bytes, grammar);
+            let mut s = StreamDecoder::with_grammar(grammar);
+            let mut got = Vec::new();
+            let mut rest = &bytes[..];
+            let mut i = 0;
+            while !rest.is_empty() {
+                let n = cuts[i % cuts.len()].min(rest.len());
+                s.push(&rest[..n]);
+                rest = &rest[n..];
+                got.extend(s.by_ref());
+                i += 1;
+            }
+            s.finish();
             got.extend(s.by_ref());
-            i += 1;
+            prop_assert_eq!(got, whole, "{:?}", grammar);
         }
-        s.finish();
-        got.extend(s.by_ref());
-        prop_assert_eq!(got, whole);
     }
 
     #[test]
@@ -306,10 +406,52 @@ proptest! {
             1 => prop::sample::select(vec![b'L', b'M', b'R', b'T']),
         ], 0..300)
     ) {
-        // errors skip bytes up to the next ESC/GS/US/FS, which never changes the mode or the
-        // xy registers, so the commands that did decode form a stream of their own
+        // errors skip bytes up to the next ESC/GS/US/FS/RS, which never changes the mode or
+        // the xy registers, so the commands that did decode form a stream of their own
         let cmds = canonical(decode(&bytes).into_iter().filter_map(|r| r.ok()).map(|d| d.command).collect());
         prop_assert_eq!(re_encoded_and_decoded(&cmds), cmds);
+    }
+
+    #[test]
+    fn lenient_foreign_streams_re_encode_to_the_same_commands(
+        bytes in prop::collection::vec(prop_oneof![
+            4 => 0x20u8..=0x7F,
+            1 => Just(0x1Bu8),
+            1 => prop::sample::select(vec![0x1Cu8, 0x1D, 0x1E, 0x1F, 0x16, 0x0D, 0x0A, 0x00, 0x07, 0x0B]),
+            1 => prop::sample::select(vec![b'L', b'M', b'R', b'T', b'[', b']', b'P', b'`', b'8']),
+            1 => 0x80u8..=0xFF,
+        ], 0..300)
+    ) {
+        // a warning splits the stream into runs whose commands were adjacent: each run
+        // re-encodes, closed by a PAGE, to its own commands (a run that starts in vector, marker
+        // or incremental plot mode is re-opened in it, as the fuzz target does)
+        let mut runs: Vec<(StreamMode, Vec<Command>)> = vec![(StreamMode::Alpha, Vec::new())];
+        let mut mode = StreamMode::Alpha;
+        for r in decode_with(&bytes, Grammar::Lenient) {
+            match r {
+                Ok(d) => {
+                    mode = mode.after(&d.command);
+                    runs.last_mut().unwrap().1.push(d.command);
+                }
+                Err(_) => runs.push((mode, Vec::new())),
+            }
+        }
+        for (start, cmds) in runs {
+            let reopen = match start {
+                StreamMode::Alpha => None,
+                StreamMode::Vector => Some(Command::EnterVectorMode),
+                StreamMode::Marker => Some(Command::EnterMarkerMode),
+                StreamMode::Incremental => Some(Command::EnterIncrementalPlotMode),
+            };
+            let mut all: Vec<Command> = reopen.iter().cloned().chain(cmds.iter().cloned()).collect();
+            all.push(Command::Page);
+            let back: Vec<Command> = decode_with(&encode(&all, EncoderOptions::plain()), Grammar::Lenient)
+                .into_iter()
+                .filter_map(|r| r.ok())
+                .map(|d| d.command)
+                .collect();
+            prop_assert_eq!(canonical(back), canonical(all));
+        }
     }
 
     #[test]
