@@ -190,3 +190,29 @@ fn lenient_by_default_with_warnings_that_give_offsets() {
         "{err}"
     );
 }
+
+/// Issue 25: the streams of real programs in `fixtures/emulator/real` and `fixtures/emulator/
+/// kermit` list without an error by default; Kermit's ANSI colour sequences are listed as
+/// ignored, and only DEMO.TEK's closing SUB is a warning.
+#[test]
+fn real_program_streams_list_by_default() {
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/emulator");
+    for (name, warnings) in [
+        ("real/gnuplot-tek40xx.tek", 0),
+        ("real/gnuplot-vttek.tek", 0),
+        ("real/gnuplot-tek410x.tek", 0),
+        ("real/plotutils-graph.tek", 0),
+        ("kermit/USA.TEK", 0),
+        ("kermit/tek.tst", 0),
+        ("kermit/DEMO.TEK", 1),
+    ] {
+        let path = root.join(name).display().to_string();
+        let (ok, out, err) = run(&[&path], None);
+        assert!(ok, "{name}: {err}");
+        assert_eq!(out.matches("!! WARNING").count(), warnings, "{name}: {out}");
+        assert!(!out.contains("!! ERROR"), "{name}: {out}");
+        if name.starts_with("kermit/") {
+            assert!(out.contains("IGNORED ANSI"), "{name}: {out}");
+        }
+    }
+}

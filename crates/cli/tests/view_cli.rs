@@ -538,3 +538,41 @@ fn a_truncated_stream_paints_what_arrived_and_strict_names_the_end() {
         "the lost row was blank anyway; cut elsewhere"
     );
 }
+
+/// Issue 25: every stream of a real program in `fixtures/emulator/real` and
+/// `fixtures/emulator/kermit` is shown by default, with no unknown command save gnuplot
+/// tek410x's cut-short ESC MC, and lit pixels save in DEMO.TEK (sixel pictures, which the
+/// emulator skips); `--strict` refuses the streams with ANSI sequences.
+#[test]
+fn real_program_streams_are_shown_by_default() {
+    let dir = Scratch::new("real-streams");
+    let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/emulator");
+    for (name, ansi) in [
+        ("real/gnuplot-tek40xx.tek", false),
+        ("real/gnuplot-vttek.tek", true),
+        ("real/gnuplot-tek410x.tek", false),
+        ("real/plotutils-graph.tek", true),
+        ("kermit/USA.TEK", true),
+        ("kermit/tek.tst", true),
+        ("kermit/DEMO.TEK", true),
+    ] {
+        let input = root.join(name).display().to_string();
+        let png = dir.path("screen.png");
+        let o = tunnelvis(&["view", &input, "-o", png.to_str().unwrap()], None);
+        assert!(o.ok, "{name}: {}", o.stderr);
+        let unknown = o.stderr.contains("unknown commands");
+        assert_eq!(
+            unknown,
+            name.ends_with("tek410x.tek"),
+            "{name}: {}",
+            o.stderr
+        );
+        let drawn = !lit_rows(&load(&png)).is_empty();
+        assert_eq!(drawn, !name.ends_with("DEMO.TEK"), "{name}: {}", o.stderr);
+        let strict = tunnelvis(
+            &["view", "--strict", &input, "-o", png.to_str().unwrap()],
+            None,
+        );
+        assert_eq!(strict.ok, !ansi && !unknown, "{name}: {}", strict.stderr);
+    }
+}

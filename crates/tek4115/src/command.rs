@@ -114,6 +114,9 @@ pub enum Command {
     EnterGinMode,
     /// ENQUIRE, `ESC ENQ` (4014): the terminal answers with its status and the beam position.
     StatusEnquiry,
+    /// END TEK MODE, `ESC ETX`: xterm's return from its Tek window to VT mode (plotutils and
+    /// gnuplot's xterm drivers end their streams with it); a 4115B ignores it.
+    EndTekMode,
     /// An ANSI/VT control sequence (CSI `ESC [`, OSC `ESC ]`, DCS `ESC P`), consumed whole by the
     /// lenient decoder and ignored: the bytes after `ESC`, its terminator included (`[?38h`,
     /// `[1;31m`, `P;1;;q…ESC \`).
@@ -410,9 +413,11 @@ impl Command {
     /// 4010/4014 program (the emulator's alpha-text rule).
     pub fn is_4100_series(&self) -> bool {
         match self {
-            Command::Page | Command::HardCopy | Command::EnterGinMode | Command::StatusEnquiry => {
-                false
-            }
+            Command::Page
+            | Command::HardCopy
+            | Command::EnterGinMode
+            | Command::StatusEnquiry
+            | Command::EndTekMode => false,
             Command::Unknown { opcode, .. } => opcode.len() == 2 && opcode[0].is_ascii_uppercase(),
             other => other.opcode_info().is_some(),
         }

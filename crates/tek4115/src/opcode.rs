@@ -107,6 +107,7 @@ pub const OPCODES: &[OpcodeInfo] = &[
     op!(b"\x17", "MAKE HARD COPY", []),
     op!(b"\x1a", "ENTER GIN MODE", []),
     op!(b"\x05", "ENQUIRE STATUS", []),
+    op!(b"\x03", "END TEK MODE", []),
     // dialog area
     op!(b"LI", "SET DIALOG AREA INDEX", [I, I, I]),
     op!(b"TF", "SET DIALOG AREA COLOR MAP", [IA]),
@@ -213,6 +214,7 @@ impl Command {
             Command::HardCopy => b"\x17",
             Command::EnterGinMode => b"\x1a",
             Command::StatusEnquiry => b"\x05",
+            Command::EndTekMode => b"\x03",
             Command::SetDialogAreaIndex { .. } => b"LI",
             Command::SetDialogAreaColorMap(_) => b"TF",
             Command::SetDialogAreaChars(_) => b"LC",
@@ -413,6 +415,7 @@ impl Command {
             | Command::HardCopy
             | Command::EnterGinMode
             | Command::StatusEnquiry
+            | Command::EndTekMode
             | Command::EndSegment
             | Command::EndFillPattern
             | Command::EnterVectorMode
@@ -483,6 +486,7 @@ impl Command {
             b"\x17" => Ok(Command::HardCopy),
             b"\x1a" => Ok(Command::EnterGinMode),
             b"\x05" => Ok(Command::StatusEnquiry),
+            b"\x03" => Ok(Command::EndTekMode),
             b"SC" => Ok(Command::EndSegment),
             b"ME" => Ok(Command::EndFillPattern),
             b"SV" => Ok(Command::SetSegmentVisibility {

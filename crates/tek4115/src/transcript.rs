@@ -422,6 +422,7 @@ pub fn letters(cmd: &Command) -> String {
         Command::HardCopy => "^W".into(),
         Command::EnterGinMode => "^Z".into(),
         Command::StatusEnquiry => "^E".into(),
+        Command::EndTekMode => "^C".into(),
         Command::Select4014CharacterSize(n) => format!("{} ", char::from(b'8' + n.min(&3))),
         Command::Select4014LineStyle(c) => format!("{} ", char::from(0x60 + c.min(&23))),
         Command::AnsiSequence(b) => format!("{} ", b.first().map_or('?', |&c| char::from(c))),

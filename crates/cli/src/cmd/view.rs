@@ -22,7 +22,7 @@ use std::time::Instant;
 use anyhow::{Context, bail};
 use image::RgbImage;
 use image::imageops::FilterType;
-use tek4115::emulator::{DialogStart, Emulator, EmulatorOptions, uses_4100_commands};
+use tek4115::emulator::{DialogStart, Emulator, EmulatorOptions};
 
 use crate::output::{check_output, write_png};
 
@@ -97,10 +97,10 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
     let grammar = Emulator::with_options(options).grammar();
     let start = if args.no_dialog {
         DialogStart::Disabled
-    } else if args.dialog || uses_4100_commands(&bytes, grammar) {
+    } else if args.dialog {
         DialogStart::Enabled
     } else {
-        DialogStart::Disabled
+        DialogStart::for_stream(&bytes, grammar)
     };
     let mut emu = Emulator::with_dialog_start(options, start);
     let started = Instant::now();

@@ -94,6 +94,19 @@ pub enum DialogStart {
     Disabled,
 }
 
+impl DialogStart {
+    /// The rule `tunnelvis view` applies to a whole stream: [`DialogStart::Enabled`] if it uses
+    /// any 4100-series command ([`uses_4100_commands`]), else [`DialogStart::Disabled`] (a
+    /// 4010/4014 program, whose alpha text belongs on the graphics).
+    pub fn for_stream(bytes: &[u8], grammar: Grammar) -> Self {
+        if uses_4100_commands(bytes, grammar) {
+            DialogStart::Enabled
+        } else {
+            DialogStart::Disabled
+        }
+    }
+}
+
 /// Errors of the emulator (only in strict mode, or from the decoder contract).
 #[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
 pub enum EmulatorError {

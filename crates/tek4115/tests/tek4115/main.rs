@@ -18,6 +18,7 @@ mod emulator_golden;
 mod emulator_props;
 mod emulator_scene;
 mod gnuplot_interop;
+mod real_streams;
 mod roundtrip;
 mod scene_encoding;
 mod transcript_snapshots;

@@ -98,6 +98,7 @@ fn command() -> impl Strategy<Value = Command> {
         Just(Command::HardCopy),
         Just(Command::EnterGinMode),
         Just(Command::StatusEnquiry),
+        Just(Command::EndTekMode),
         Just(Command::EnterIncrementalPlotMode),
         int().prop_map(Command::BeginSegment),
         Just(Command::EndSegment),
