@@ -170,6 +170,93 @@ fn worked_examples_exact_bytes() {
     );
 }
 
+/// Issue 25's commands as exact bytes, worked out by hand from `docs/protocol.md`: the 4014
+/// escapes, incremental plot, ANSI sequences, the dialog area, segments, views and fill
+/// patterns (integers: one byte `0x30 + v` below 16, else `0x40 + (v >> 4)` then `0x30 + (v & 15)`;
+/// an address in full: Hi-Y, Extra (the 12-bit low bits), Lo-Y, Hi-X, Lo-X).
+#[test]
+fn issue_25_commands_exact_bytes() {
+    for n in 0..4u8 {
+        assert_eq!(one(Command::Select4014CharacterSize(n)), [0x1B, b'8' + n]);
+    }
+    assert_eq!(one(Command::Select4014LineStyle(0)), b"\x1b`");
+    assert_eq!(one(Command::Select4014LineStyle(1)), b"\x1ba");
+    assert_eq!(one(Command::Select4014LineStyle(8 + 3)), b"\x1bk");
+    assert_eq!(one(Command::Select4014LineStyle(23)), b"\x1bw");
+    assert_eq!(one(Command::HardCopy), [0x1B, 0x17]);
+    assert_eq!(one(Command::EnterGinMode), [0x1B, 0x1A]);
+    assert_eq!(one(Command::StatusEnquiry), [0x1B, 0x05]);
+    assert_eq!(one(Command::EndTekMode), [0x1B, 0x03]);
+    let plot = bytes(EncoderOptions::plain(), |e| {
+        e.command(&Command::EnterIncrementalPlotMode)?;
+        for b in *b"PAD " {
+            e.command(&Command::IncrementalPlot(b))?;
+        }
+        Ok(())
+    });
+    assert_eq!(plot, b"\x1ePAD ");
+    assert_eq!(one(Command::AnsiSequence(b"[?38h".to_vec())), b"\x1b[?38h");
+    assert_eq!(
+        one(Command::SetDialogAreaIndex {
+            character: 1,
+            character_background: 0,
+            background: 0
+        }),
+        b"\x1bLI100"
+    );
+    assert_eq!(one(Command::SetDialogAreaChars(80)), b"\x1bLCE0");
+    assert_eq!(
+        one(Command::SetDialogAreaColorMap(vec![ColorMapEntry {
+            index: 2,
+            c1: 100,
+            c2: 0,
+            c3: 0
+        }])),
+        // 4 integers; 100 = 0x64: F (0x40 + 6), 4 (0x30 + 4)
+        b"\x1bTF42F400"
+    );
+    assert_eq!(one(Command::BeginSegment(1)), b"\x1bSO1");
+    assert_eq!(one(Command::EndSegment), b"\x1bSC");
+    assert_eq!(
+        one(Command::SetPivotPoint(Xy::new(0, 0))),
+        b"\x1bSP\x20\x60\x60\x20\x40"
+    );
+    assert_eq!(
+        one(Command::SetSegmentVisibility {
+            segment: 1,
+            visible: 0
+        }),
+        b"\x1bSV10"
+    );
+    // a negative integer's last byte is 0x20 + (|v| & 15): −1 is '!'
+    assert_eq!(
+        one(Command::SetSegmentPriority {
+            segment: -1,
+            priority: 5
+        }),
+        b"\x1bSS!5"
+    );
+    assert_eq!(one(Command::RenameSegment { old: 2, new: 7 }), b"\x1bSR27");
+    assert_eq!(one(Command::SelectView(2)), b"\x1bRC2");
+    assert_eq!(
+        one(Command::SetViewAttributes {
+            surface: 1,
+            wipe_index: 5,
+            border_index: 0
+        }),
+        b"\x1bRA150"
+    );
+    assert_eq!(
+        one(Command::BeginFillPattern {
+            pattern: 1,
+            width: 2,
+            height: 2
+        }),
+        b"\x1bMD122"
+    );
+    assert_eq!(one(Command::EndFillPattern), b"\x1bME");
+}
+
 #[test]
 fn compact_polyline_is_one_vector_run_with_omission() {
     let pts = [

@@ -1,17 +1,132 @@
-//! Property tests of the emulator: untrusted bytes and arbitrary command sequences never panic
-//! or fail in lenient mode, chunked streaming gives the same screen, and random panels and
-//! polylines paint exactly what the direct scene render paints.
+//! Property tests of the emulator: untrusted bytes (in both grammars) and arbitrary command
+//! sequences (issue 25's 4014, dialog, segment, view and fill-pattern commands among them) never
+//! panic or fail in lenient mode, chunked streaming gives the same screen in both grammars, and
+//! random panels and polylines paint exactly what the direct scene render paints.
 
 use proptest::prelude::*;
 use scene::{ColorMap, LineStyle, Panel, Point, Polyline, Primitive, Scene};
-use tek4115::emulator::{Emulator, EmulatorOptions};
-use tek4115::{ColorMapEntry, Command, Real, StreamDecoder, Xy};
+use tek4115::emulator::{DialogStart, Emulator, EmulatorOptions};
+use tek4115::{ColorMapEntry, Command, Grammar, Real, StreamDecoder, Xy};
 
 fn xy() -> impl Strategy<Value = Xy> {
     (0u16..=4095, 0u16..=4095).prop_map(|(x, y)| Xy::new(x, y))
 }
 
+fn real() -> impl Strategy<Value = Real> {
+    (any::<i16>(), -40i16..40).prop_map(|(mantissa, exponent)| Real { mantissa, exponent })
+}
+
+fn entries() -> impl Strategy<Value = Vec<ColorMapEntry>> {
+    let i = any::<i16>();
+    proptest::collection::vec((i, i, i, i), 0..4).prop_map(|v| {
+        v.into_iter()
+            .map(|(index, c1, c2, c3)| ColorMapEntry { index, c1, c2, c3 })
+            .collect()
+    })
+}
+
+/// Issue 25's commands: the 4014 ones, alpha text, ANSI sequences, the dialog area.
+fn tek4014_and_dialog_command() -> impl Strategy<Value = Command> {
+    let i = any::<i16>();
+    let bytes = || proptest::collection::vec(any::<u8>(), 0..20);
+    prop_oneof![
+        Just(Command::EnterIncrementalPlotMode),
+        any::<u8>().prop_map(Command::IncrementalPlot),
+        any::<u8>().prop_map(Command::Select4014CharacterSize),
+        any::<u8>().prop_map(Command::Select4014LineStyle),
+        Just(Command::HardCopy),
+        Just(Command::EnterGinMode),
+        Just(Command::StatusEnquiry),
+        Just(Command::EndTekMode),
+        bytes().prop_map(Command::AnsiSequence),
+        bytes().prop_map(Command::AlphaText),
+        i.prop_map(Command::EnableDialogArea),
+        i.prop_map(Command::SetDialogAreaVisibility),
+        i.prop_map(Command::SetDialogAreaLines),
+        i.prop_map(Command::SetDialogAreaChars),
+        (i, i, i).prop_map(|(character, character_background, background)| {
+            Command::SetDialogAreaIndex {
+                character,
+                character_background,
+                background,
+            }
+        }),
+        entries().prop_map(Command::SetDialogAreaColorMap),
+        Just(Command::ClearDialogScroll),
+    ]
+}
+
+/// Issue 25's segment, view and fill-pattern commands (small numbers, so that they meet).
+fn retained_command() -> impl Strategy<Value = Command> {
+    let i = any::<i16>();
+    let n = -2i16..5;
+    prop_oneof![
+        n.clone().prop_map(Command::BeginSegment),
+        Just(Command::EndSegment),
+        xy().prop_map(Command::SetPivotPoint),
+        (n.clone(), xy())
+            .prop_map(|(segment, position)| Command::SetSegmentPosition { segment, position }),
+        (n.clone(), real(), real(), real(), xy()).prop_map(
+            |(segment, x_scale, y_scale, rotation, position)| {
+                Command::SetSegmentImageTransform {
+                    segment,
+                    x_scale,
+                    y_scale,
+                    rotation,
+                    position,
+                }
+            }
+        ),
+        (n.clone(), i)
+            .prop_map(|(segment, visible)| Command::SetSegmentVisibility { segment, visible }),
+        (n.clone(), i).prop_map(|(segment, highlighted)| Command::SetSegmentHighlighting {
+            segment,
+            highlighted
+        }),
+        (n.clone(), i)
+            .prop_map(|(segment, priority)| Command::SetSegmentPriority { segment, priority }),
+        (n.clone(), i).prop_map(|(segment, detectable)| Command::SetSegmentDetectability {
+            segment,
+            detectable
+        }),
+        (n.clone(), i).prop_map(|(segment, mode)| Command::SetSegmentWritingMode { segment, mode }),
+        (n.clone(), n.clone()).prop_map(|(old, new)| Command::RenameSegment { old, new }),
+        n.clone().prop_map(Command::DeleteSegment),
+        n.clone().prop_map(Command::RenewView),
+        n.clone().prop_map(Command::SelectView),
+        (xy(), xy()).prop_map(|(lower_left, upper_right)| Command::SetViewport {
+            lower_left,
+            upper_right
+        }),
+        (i, i, i).prop_map(|(surface, wipe_index, border_index)| {
+            Command::SetViewAttributes {
+                surface,
+                wipe_index,
+                border_index,
+            }
+        }),
+        (n.clone(), -2i16..20, -2i16..20).prop_map(|(pattern, width, height)| {
+            Command::BeginFillPattern {
+                pattern,
+                width,
+                height,
+            }
+        }),
+        Just(Command::EndFillPattern),
+        i.prop_map(Command::ClearView),
+    ]
+}
+
 fn command() -> impl Strategy<Value = Command> {
+    prop_oneof![
+        3 => classic_command(),
+        1 => tek4014_and_dialog_command(),
+        1 => retained_command(),
+    ]
+}
+
+/// The commands the emulator modelled before issue 25.
+fn classic_command() -> impl Strategy<Value = Command> {
     let i = any::<i16>();
     prop_oneof![
         xy().prop_map(Command::Move),
@@ -37,10 +152,7 @@ fn command() -> impl Strategy<Value = Command> {
             height,
             spacing
         }),
-        (i, -40i16..40).prop_map(|(mantissa, exponent)| Command::SetGraphtextRotation(Real {
-            mantissa,
-            exponent
-        })),
+        real().prop_map(Command::SetGraphtextRotation),
         proptest::collection::vec(any::<u8>(), 0..20).prop_map(Command::GraphicText),
         (xy(), xy()).prop_map(|(lower_left, upper_right)| Command::SetWindow {
             lower_left,
@@ -51,12 +163,9 @@ fn command() -> impl Strategy<Value = Command> {
             overlay,
             grey
         }),
-        proptest::collection::vec((i, i, i, i), 0..4).prop_map(|v| Command::SetSurfaceColorMap {
+        entries().prop_map(|entries| Command::SetSurfaceColorMap {
             surface: 1,
-            entries: v
-                .into_iter()
-                .map(|(index, c1, c2, c3)| ColorMapEntry { index, c1, c2, c3 })
-                .collect()
+            entries
         }),
         (i, i, i).prop_map(|(surface, alu_mode, bits_per_pixel)| {
             Command::BeginPixelOperations {
@@ -120,11 +229,18 @@ proptest! {
         prop_assert!(emu.run_stream(&bytes).is_ok());
         prop_assert_eq!(emu.summary().bytes, bytes.len() as u64);
         prop_assert_eq!(emu.screen_indices().len(), 1280 * 1024);
+        // the strict grammar may stop at the first problem, but never panics
+        let mut strict = Emulator::with_options(EmulatorOptions { strict: true, ..Default::default() });
+        let _ = strict.run_stream(&bytes);
+        let _ = strict.screen_rgb();
     }
 
     #[test]
-    fn arbitrary_commands_never_fail_when_lenient(cmds in proptest::collection::vec(command(), 0..60)) {
-        let mut emu = Emulator::new();
+    fn arbitrary_commands_never_fail_when_lenient(
+        cmds in proptest::collection::vec(command(), 0..60),
+        start in prop_oneof![Just(DialogStart::Auto), Just(DialogStart::Enabled), Just(DialogStart::Disabled)],
+    ) {
+        let mut emu = Emulator::with_dialog_start(EmulatorOptions::default(), start);
         for c in &cmds {
             prop_assert!(emu.execute(c).is_ok());
         }
@@ -133,12 +249,21 @@ proptest! {
     }
 
     #[test]
-    fn chunked_streaming_gives_the_same_screen(cuts in proptest::collection::vec(1usize..300, 1..20)) {
-        let bytes = super::common::fixture_bytes("emulator/gnuplot-demo.tek");
+    fn chunked_streaming_gives_the_same_screen(
+        cuts in proptest::collection::vec(1usize..300, 1..20),
+        (name, grammar) in prop_oneof![
+            Just(("emulator/gnuplot-demo.tek", Grammar::Strict)),
+            // ANSI sequences, 4014 escapes and alpha text: the lenient grammar
+            Just(("emulator/kermit/tek.tst", Grammar::Lenient)),
+        ],
+    ) {
+        let bytes = super::common::fixture_bytes(name);
         let mut whole = Emulator::new();
-        whole.run_stream(&bytes).unwrap();
+        for item in tek4115::decoder::iter_with(&bytes, grammar) {
+            whole.execute_decoded(item).unwrap();
+        }
         let mut emu = Emulator::new();
-        let mut dec = StreamDecoder::new();
+        let mut dec = StreamDecoder::with_grammar(grammar);
         let mut pos = 0;
         for c in cuts.iter().cycle() {
             if pos >= bytes.len() { break; }
@@ -154,6 +279,7 @@ proptest! {
             emu.execute_decoded(item).unwrap();
         }
         prop_assert!(emu.screen_indices() == whole.screen_indices());
+        prop_assert_eq!(emu.summary().by_kind.clone(), whole.summary().by_kind.clone());
     }
 
     #[test]
