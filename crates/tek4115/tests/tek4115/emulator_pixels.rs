@@ -601,3 +601,85 @@ fn lenient_readings_draw_what_the_clean_stream_draws() {
     assert!(!lit(&in_order).is_empty());
     assert_eq!(out_of_order.screen_indices(), in_order.screen_indices());
 }
+
+/// FS in a 4010/4014 program is the 4014's point plot: one pixel per address; once the stream
+/// has used a 4100-series command it is marker mode, drawing the current marker type.
+#[test]
+fn fs_plots_points_in_a_4014_program_and_markers_in_a_4100_one() {
+    let points = [
+        Command::EnterMarkerMode,
+        Command::VectorAddress(xy(2000, 1600)),
+    ];
+    let emu = run(DialogStart::Auto, &points);
+    // 2000 / 3.2 = 625, 1600 / 3.2 = 500 (the default window, 3.2 units per pixel)
+    assert_eq!(lit(&emu), [(625, 500)].into());
+    let mut cmds = vec![Command::SetMarkerType(2)];
+    cmds.extend(points);
+    let emu = run(DialogStart::Auto, &cmds);
+    let plus = lit(&emu);
+    assert!(plus.len() > 5 && plus.contains(&(625, 500)), "{plus:?}");
+    assert!(
+        plus.iter().all(|&(x, y)| x == 625 || y == 500),
+        "a plus: {plus:?}"
+    );
+}
+
+/// The 4014's 12-bit addresses: the Extra byte carries the low two bits of x (bits 0–1) and y
+/// (bits 2–3), sent before Lo-Y; omitted bytes keep their last value, the Extra byte too. With
+/// one unit per pixel: (100, 200) in full, then Extra + Lo-Y + Lo-X for (101, 203), then Lo-X
+/// alone for x = 104 + the remembered low bits 1 = 105.
+#[test]
+fn twelve_bit_addresses_and_omission_land_on_the_exact_pixels() {
+    let mut enc = Encoder::new(Vec::new(), EncoderOptions::default());
+    enc.command(&pixel_window()).expect("window");
+    let mut bytes = enc.finish().expect("finish");
+    // (100, 200): Hi-Y 1, Extra 0, Lo-Y 200 >> 2 & 31 = 18, Hi-X 0, Lo-X 100 >> 2 = 25
+    bytes.extend_from_slice(&[0x1D, 0x21, 0x60, 0x72, 0x20, 0x59]);
+    // (101, 203): Extra 0x60 | 3 << 2 | 1, Lo-Y 18, Lo-X 25
+    bytes.extend_from_slice(&[0x6D, 0x72, 0x59]);
+    // Lo-X 26 alone: x = 26 << 2 | 1
+    bytes.extend_from_slice(&[0x5A, 0x1F]);
+    let emu = stream(&bytes);
+    assert_eq!(emu.summary().decode_warnings, 0);
+    let by_commands = run(
+        DialogStart::Auto,
+        &[
+            pixel_window(),
+            Command::Move(xy(100, 200)),
+            Command::Draw(xy(101, 203)),
+            Command::Draw(xy(105, 203)),
+        ],
+    );
+    assert_eq!(lit(&emu), lit(&by_commands));
+    let right = lit(&emu).iter().filter(|p| p.1 == 203).map(|p| p.0).max();
+    assert_eq!(right, Some(105), "a 10-bit reading would end at 104");
+}
+
+/// RENEW VIEW 0 renews the current view, the reading that makes ZB's `KN 0` and PLplot's
+/// `KN 1` the same screen clear at power-up (view 1 current); with view 2 current they differ.
+#[test]
+fn renew_view_0_is_the_current_view() {
+    let setup = |current: i16| {
+        vec![
+            pixel_window(),
+            Command::Move(xy(0, 100)),
+            Command::Draw(xy(1279, 100)),
+            Command::SelectView(current),
+            Command::SetViewAttributes {
+                surface: 1,
+                wipe_index: 3,
+                border_index: 0,
+            },
+        ]
+    };
+    let renew = |current: i16, n: i16| {
+        let mut cmds = setup(current);
+        cmds.push(Command::RenewView(n));
+        run(DialogStart::Auto, &cmds).screen_indices().to_vec()
+    };
+    assert_eq!(renew(1, 0), renew(1, 1));
+    assert!(renew(1, 0).iter().all(|&i| i == 3), "view 1 wiped to 3");
+    // both views cover the screen; each wipes to its own index: view 2 to 3, view 1 to 0
+    assert!(renew(2, 0).iter().all(|&i| i == 3));
+    assert!(renew(2, 1).iter().all(|&i| i == 0));
+}
