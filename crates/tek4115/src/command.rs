@@ -408,9 +408,9 @@ pub enum Command {
 
 impl Command {
     /// Whether this is a 4100-series command — an ESC command of the opcode table other than
-    /// the 4010/4014 ones (PAGE, MAKE HARD COPY, ENTER GIN MODE, ENQUIRE STATUS), or an unknown
-    /// two-letter opcode starting with an uppercase letter. A stream with none of them is a
-    /// 4010/4014 program (the emulator's alpha-text rule).
+    /// the 4010/4014 ones (PAGE, MAKE HARD COPY, ENTER GIN MODE, ENQUIRE STATUS, END TEK
+    /// MODE), or an unknown two-letter opcode starting with an uppercase letter. A stream with
+    /// none of them is a 4010/4014 program (the emulator's alpha-text rule).
     pub fn is_4100_series(&self) -> bool {
         match self {
             Command::Page

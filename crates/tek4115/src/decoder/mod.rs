@@ -18,7 +18,7 @@
 //! ANSI/VT sequences (`ESC [`, `ESC ]`, `ESC P`) are consumed whole as
 //! [`Command::AnsiSequence`]; what still cannot be read is skipped as in the strict grammar.
 //! Both grammars read the 4010/4014 commands (RS incremental plot mode, the `ESC` single-character
-//! codes for line styles and character sizes, `ESC ETB`, `ESC SUB`, `ESC ENQ`).
+//! codes for line styles and character sizes, `ESC ETB`, `ESC SUB`, `ESC ENQ`, `ESC ETX`).
 //!
 //! What it accepts besides what our encoder writes (`docs/tek4100-protocol.md` §7, §8):
 //! * filler NUL, SYN, CR, LF between the bytes of a parameter and between commands (in alpha

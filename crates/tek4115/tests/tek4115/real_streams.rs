@@ -140,15 +140,12 @@ fn assert_unknown(emu: &Emulator, name: &str, documented: &[&str]) {
     assert_eq!(unknown, documented, "{name}: {}", emu.summary());
 }
 
-/// gnuplot's reference for a terminal: its `png` picture at the emulator's scale, as a mask (the
-/// png is dark on white), and the stream emulated, cropped to the same `1280 × h` bottom rows.
-fn gnuplot_pair(terminal: &str, h: usize) -> (Emulator, Mask, Mask) {
-    let bytes = super::common::fixture_bytes(&format!("emulator/real/gnuplot-{terminal}.tek"));
-    let emu = emulate(&bytes);
+/// A stream of gnuplot's and its `png` picture at the emulator's scale, as masks (the png is
+/// dark on white): the stream emulated, cropped to the png's `1280 × h` bottom rows.
+fn gnuplot_pair(bytes: &[u8], png: &RgbImage) -> (Emulator, Mask, Mask) {
+    let emu = emulate(bytes);
+    let h = png.height() as usize;
     let ours = crop(&mask_rgb(&emu.screen_rgb()), 0, 1024 - h, 1280, h);
-    let png = image::open(fixture(&format!("emulator/real/gnuplot-png-1280x{h}.png")))
-        .expect("gnuplot's png")
-        .to_rgb8();
     let reference = (0..png.height())
         .map(|y| {
             (0..png.width())
@@ -159,6 +156,20 @@ fn gnuplot_pair(terminal: &str, h: usize) -> (Emulator, Mask, Mask) {
     (emu, ours, reference)
 }
 
+fn load_rgb(path: &std::path::Path) -> RgbImage {
+    image::open(path)
+        .unwrap_or_else(|e| panic!("{}: {e}", path.display()))
+        .to_rgb8()
+}
+
+/// The gnuplot terminals compared, the height of their png, and the unknown commands each
+/// stream has: gnuplot's tek410x sends ESC MC with two parameters of three (the spec's §8).
+const GNUPLOT_TERMINALS: [(&str, u32, &[&str]); 3] = [
+    ("tek40xx", 975, &[]),
+    ("vttek", 975, &[]),
+    ("tek410x", 978, &["ESC MC (SET GRAPHTEXT SIZE) cut short"]),
+];
+
 /// gnuplot's `tek40xx` and `vttek` (4010/4014 programs: alpha text on the graphics) and
 /// `tek410x` (4100-series commands) against gnuplot's own `png` of the same `plot.gp`: every
 /// line pixel within 2 pixels of one of the other picture, each of the 40 point markers where
@@ -166,99 +177,114 @@ fn gnuplot_pair(terminal: &str, h: usize) -> (Emulator, Mask, Mask) {
 /// terminal's nominal character size explains).
 #[test]
 fn gnuplot_streams_match_gnuplots_png() {
-    for (terminal, h, unknown) in [
-        ("tek40xx", 975, &[][..]),
-        ("vttek", 975, &[][..]),
-        // gnuplot's tek410x sends ESC MC with one parameter of two (docs/emulator.md §8).
-        (
-            "tek410x",
-            978,
-            &["ESC MC (SET GRAPHTEXT SIZE) cut short"][..],
-        ),
-    ] {
-        let (emu, ours, reference) = gnuplot_pair(terminal, h);
-        assert_unknown(&emu, terminal, unknown);
-        assert_eq!(emu.summary().decode_warnings, 0, "{terminal}");
-        // plot.gp's border, in pixels from the top-left: screen fractions 0.12..0.95 across and
-        // 0.12..0.88 up.
-        let px = |f: f64| f * 1280.0;
-        let py = |f: f64| (1.0 - f) * h as f64;
-        let fx = |f: f64| px(f) as usize;
-        let fy = |f: f64| py(f) as usize;
-        let title: Rect = (fx(0.12), 0, fx(0.95), fy(0.88) - 2);
-        let xlabel: Rect = (fx(0.12), fy(0.12) + 2, fx(0.95), h);
-        let ylabel: Rect = (0, fy(0.88), fx(0.12) - 12, fy(0.12));
-        let label_y = fy(0.12 + 0.76 * 0.8);
-        let label: Rect = (
-            fx(0.12 + 0.83 * 0.55) - 10,
-            label_y - 40,
-            fx(0.95) - 5,
-            label_y + 24,
+    for (terminal, h, unknown) in GNUPLOT_TERMINALS {
+        let bytes = super::common::fixture_bytes(&format!("emulator/real/gnuplot-{terminal}.tek"));
+        let png = load_rgb(&fixture(&format!("emulator/real/gnuplot-png-1280x{h}.png")));
+        check_gnuplot(terminal, unknown, &bytes, &png);
+    }
+}
+
+/// The comparisons of [`gnuplot_streams_match_gnuplots_png`] for one terminal's stream.
+fn check_gnuplot(terminal: &str, unknown: &[&str], bytes: &[u8], png: &RgbImage) {
+    let h = png.height() as usize;
+    let (emu, ours, reference) = gnuplot_pair(bytes, png);
+    assert_unknown(&emu, terminal, unknown);
+    assert_eq!(emu.summary().decode_warnings, 0, "{terminal}");
+    // plot.gp's border, in pixels from the top-left: screen fractions 0.12..0.95 across and
+    // 0.12..0.88 up.
+    let px = |f: f64| f * 1280.0;
+    let py = |f: f64| (1.0 - f) * h as f64;
+    let fx = |f: f64| px(f) as usize;
+    let fy = |f: f64| py(f) as usize;
+    let title: Rect = (fx(0.12), 0, fx(0.95), fy(0.88) - 2);
+    let xlabel: Rect = (fx(0.12), fy(0.12) + 2, fx(0.95), h);
+    let ylabel: Rect = (0, fy(0.88), fx(0.12) - 12, fy(0.12));
+    let label_y = fy(0.12 + 0.76 * 0.8);
+    let label: Rect = (
+        fx(0.12 + 0.83 * 0.55) - 10,
+        label_y - 40,
+        fx(0.95) - 5,
+        label_y + 24,
+    );
+    let text = [title, xlabel, ylabel, label];
+    // The 40 samples of the first curve, each with a marker; boxes of 12 pixels about them.
+    let markers: Vec<Rect> = (0..40)
+        .map(|i| {
+            let x = f64::from(i) / 39.0;
+            let y = 1.1 * (-8.0 * x).exp() + 0.3 * x.sqrt() * (1.0 - x);
+            let cx = px(0.12 + 0.83 * x);
+            let cy = py(0.12 + 0.76 * (y + 0.6) / 1.8);
+            let (l, t) = ((cx - 12.0).max(0.0) as usize, (cy - 12.0).max(0.0) as usize);
+            (l, t, (cx + 13.0) as usize, (cy + 13.0) as usize)
+        })
+        .collect();
+    let lines = |x: usize, y: usize| !text.iter().chain(&markers).any(|r| inside(r, x, y));
+    let stray = unmatched(&ours, &reference, 2, lines);
+    let missing = unmatched(&reference, &ours, 2, lines);
+    let drawn = count(&ours, lines);
+    eprintln!(
+        "{terminal}: {drawn} line pixels ours, {} gnuplot's, outside text and markers",
+        count(&reference, lines)
+    );
+    assert!(
+        drawn > 3000,
+        "{terminal}: the curves and border are drawn ({drawn} pixels)"
+    );
+    assert_eq!(
+        stray,
+        [],
+        "{terminal}: our line pixels with none of gnuplot's near"
+    );
+    assert_eq!(
+        missing,
+        [],
+        "{terminal}: gnuplot's line pixels with none of ours near"
+    );
+    for m in &markers {
+        let (a, b) = (bbox(&ours, *m), bbox(&reference, *m));
+        let (a, b) = (
+            centre(a.expect("our marker")),
+            centre(b.expect("png marker")),
         );
-        let text = [title, xlabel, ylabel, label];
-        // The 40 samples of the first curve, each with a marker; boxes of 12 pixels about them.
-        let markers: Vec<Rect> = (0..40)
-            .map(|i| {
-                let x = f64::from(i) / 39.0;
-                let y = 1.1 * (-8.0 * x).exp() + 0.3 * x.sqrt() * (1.0 - x);
-                let cx = px(0.12 + 0.83 * x);
-                let cy = py(0.12 + 0.76 * (y + 0.6) / 1.8);
-                let (l, t) = ((cx - 12.0).max(0.0) as usize, (cy - 12.0).max(0.0) as usize);
-                (l, t, (cx + 13.0) as usize, (cy + 13.0) as usize)
-            })
-            .collect();
-        let lines = |x: usize, y: usize| !text.iter().chain(&markers).any(|r| inside(r, x, y));
-        let stray = unmatched(&ours, &reference, 2, lines);
-        let missing = unmatched(&reference, &ours, 2, lines);
-        let drawn = count(&ours, lines);
         assert!(
-            drawn > 3000,
-            "{terminal}: the curves and border are drawn ({drawn} pixels)"
-        );
-        assert_eq!(
-            stray,
-            [],
-            "{terminal}: our line pixels with none of gnuplot's near"
-        );
-        assert_eq!(
-            missing,
-            [],
-            "{terminal}: gnuplot's line pixels with none of ours near"
-        );
-        for m in &markers {
-            let (a, b) = (bbox(&ours, *m), bbox(&reference, *m));
-            let (a, b) = (
-                centre(a.expect("our marker")),
-                centre(b.expect("png marker")),
-            );
-            assert!(
-                (a.0 - b.0).abs() <= 3.0 && (a.1 - b.1).abs() <= 3.0,
-                "{terminal}: marker in {m:?} centred at {a:?}, gnuplot's at {b:?}"
-            );
-        }
-        // Labels: gnuplot places them from each terminal's nominal character size, so a
-        // centred label sits within a 4014 character cell or so of the png's (the y label,
-        // which the png turns upright and the 4014 writes across, within two widths); the
-        // left-justified label starts where gnuplot's does.
-        for (what, r, (tx, ty)) in [
-            ("title", title, (8.0, 28.0)),
-            ("x label", xlabel, (8.0, 28.0)),
-            ("y label", ylabel, (40.0, 28.0)),
-        ] {
-            let a = centre(bbox(&ours, r).expect("our label"));
-            let b = centre(bbox(&reference, r).expect("png label"));
-            assert!(
-                (a.0 - b.0).abs() <= tx && (a.1 - b.1).abs() <= ty,
-                "{terminal}: {what} centred at {a:?}, gnuplot's at {b:?}"
-            );
-        }
-        let a = bbox(&ours, label).expect("our label");
-        let b = bbox(&reference, label).expect("png label");
-        assert!(
-            a.0.abs_diff(b.0) <= 3 && a.3.abs_diff(b.3) <= 14,
-            "{terminal}: label at {a:?}, gnuplot's at {b:?}"
+            (a.0 - b.0).abs() <= 3.0 && (a.1 - b.1).abs() <= 3.0,
+            "{terminal}: marker in {m:?} centred at {a:?}, gnuplot's at {b:?}"
         );
     }
+    // Labels: gnuplot places them from each terminal's nominal character size, so a
+    // centred label sits within a 4014 character cell (a large cell is 56 × 89 units,
+    // 17.5 × 27.8 pixels) of the png's, the y label (which the png turns upright and the
+    // 4014 writes across) within 40 pixels (about two cell widths); the left-justified
+    // label starts where gnuplot's does, its bottom within a cell height.
+    for (what, r, (tx, ty)) in [
+        ("title", title, (18.0, 28.0)),
+        ("x label", xlabel, (18.0, 28.0)),
+        ("y label", ylabel, (40.0, 28.0)),
+    ] {
+        let a = centre(bbox(&ours, r).expect("our label"));
+        let b = centre(bbox(&reference, r).expect("png label"));
+        // the figures of docs/emulator.md (`-- --nocapture` shows them)
+        eprintln!(
+            "{terminal} {what}: centre off by ({}, {}) px",
+            a.0 - b.0,
+            a.1 - b.1
+        );
+        assert!(
+            (a.0 - b.0).abs() <= tx && (a.1 - b.1).abs() <= ty,
+            "{terminal}: {what} centred at {a:?}, gnuplot's at {b:?}"
+        );
+    }
+    let a = bbox(&ours, label).expect("our label");
+    let b = bbox(&reference, label).expect("png label");
+    eprintln!(
+        "{terminal} label: left edge off by {} px, bottom by {} px",
+        a.0 as i64 - b.0 as i64,
+        a.3 as i64 - b.3 as i64
+    );
+    assert!(
+        a.0.abs_diff(b.0) <= 3 && a.3.abs_diff(b.3) <= 28,
+        "{terminal}: label at {a:?}, gnuplot's at {b:?}"
+    );
 }
 
 /// GNU plotutils `graph -T tek` (a 4010/4014 program drawing its text as vectors) against its
@@ -268,7 +294,15 @@ fn gnuplot_streams_match_gnuplots_png() {
 #[test]
 fn plotutils_stream_matches_plotutils_png() {
     let bytes = super::common::fixture_bytes("emulator/real/plotutils-graph.tek");
-    let emu = emulate(&bytes);
+    check_plotutils(
+        &bytes,
+        &load_rgb(&fixture("emulator/real/plotutils-graph.png")),
+    );
+}
+
+/// The comparisons of [`plotutils_stream_matches_plotutils_png`].
+fn check_plotutils(bytes: &[u8], png: &RgbImage) {
+    let emu = emulate(bytes);
     assert_unknown(&emu, "plotutils", &[]);
     assert_eq!(emu.summary().decode_warnings, 0);
     assert_eq!(
@@ -279,10 +313,7 @@ fn plotutils_stream_matches_plotutils_png() {
     );
     // graph's square is 3120 units wide from x = 488: pixels 152.5 .. 1127.5.
     let ours = crop(&mask_rgb(&emu.screen_rgb()), 152, 1024 - 975, 975, 975);
-    let png = image::open(fixture("emulator/real/plotutils-graph.png"))
-        .expect("plotutils' png")
-        .to_rgb8();
-    let reference = mask_rgb(&png);
+    let reference = mask_rgb(png);
     let zero_row = 682;
     let stray = unmatched(&ours, &reference, 2, |_, _| true);
     assert!(
@@ -458,4 +489,62 @@ fn strict_decoding_of_the_real_streams() {
             "{name}: {e}"
         );
     }
+}
+
+/// The streams and pictures of `fixtures/emulator/real/` made afresh by the installed gnuplot and
+/// plotutils (`make.sh` in a temporary folder) pass the same comparisons; with gnuplot 5.4.4 and
+/// plotutils 2.6 (the versions that made the fixtures) the streams are byte for byte the
+/// committed ones.
+#[test]
+#[ignore = "needs gnuplot and plotutils"]
+fn live_gnuplot_and_plotutils_streams_match_their_pictures() {
+    let dir = super::common::TempDir::new("real-streams");
+    for name in ["make.sh", "plot.gp", "cp.dat"] {
+        std::fs::copy(fixture(&format!("emulator/real/{name}")), dir.0.join(name))
+            .unwrap_or_else(|e| panic!("{name}: {e}"));
+    }
+    let o = std::process::Command::new("sh")
+        .arg("make.sh")
+        .current_dir(&dir.0)
+        .output()
+        .expect("run sh make.sh (apt-get install gnuplot-nox plotutils)");
+    assert!(
+        o.status.success(),
+        "make.sh: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    let read = |name: &str| {
+        let p = dir.0.join(name);
+        std::fs::read(&p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+    };
+    let version = |program: &str| {
+        std::process::Command::new(program)
+            .arg("--version")
+            .output()
+            .map(|o| String::from_utf8_lossy(&o.stdout).into_owned())
+            .unwrap_or_default()
+    };
+    let same_versions = version("gnuplot").starts_with("gnuplot 5.4 patchlevel 4")
+        && version("graph").contains("2.6");
+    for (terminal, h, unknown) in GNUPLOT_TERMINALS {
+        let tek = format!("gnuplot-{terminal}.tek");
+        let bytes = read(&tek);
+        if same_versions {
+            assert_eq!(
+                bytes,
+                super::common::fixture_bytes(&format!("emulator/real/{tek}")),
+                "{tek}"
+            );
+        }
+        let png = load_rgb(&dir.0.join(format!("gnuplot-png-1280x{h}.png")));
+        check_gnuplot(&format!("live {terminal}"), unknown, &bytes, &png);
+    }
+    let bytes = read("plotutils-graph.tek");
+    if same_versions {
+        assert_eq!(
+            bytes,
+            super::common::fixture_bytes("emulator/real/plotutils-graph.tek")
+        );
+    }
+    check_plotutils(&bytes, &load_rgb(&dir.0.join("plotutils-graph.png")));
 }
