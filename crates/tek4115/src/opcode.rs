@@ -2,6 +2,11 @@
 //! bytes, its name and its parameter types — the table a decoder needs because parameters are
 //! self-delimiting only by type (§1). The encoder, decoder and transcript all use it, so a
 //! command's wire form is defined once: [`Command::to_params`] and [`Command::from_params`].
+//!
+//! Why one file of ~700 lines: the table, [`Command::opcode_info`], [`Command::to_params`] and
+//! [`Command::from_params`] are four exhaustive lists of the same ~70 commands, one arm each;
+//! keeping them side by side means a new command is added (and reviewed) in one place, and the
+//! compiler's exhaustiveness checks point at this file alone.
 
 use std::borrow::Cow;
 

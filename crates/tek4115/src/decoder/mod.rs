@@ -46,6 +46,7 @@ use crate::command::{Command, StreamMode};
 pub use crate::params::Grammar;
 
 mod ansi;
+mod command_params;
 mod core;
 #[cfg(test)]
 mod tests;

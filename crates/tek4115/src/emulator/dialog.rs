@@ -24,8 +24,11 @@ use std::collections::VecDeque;
 use scene::Rgb8;
 
 use super::colour::power_up_color_map;
+use super::execute::Done;
 use super::framebuffer::{HEIGHT, WIDTH};
 use super::text::TextStyle;
+use super::{Emulator, EmulatorError};
+use crate::Command;
 
 /// Lines of the dialog area at power-up, and the most it shows.
 pub const MAX_LINES: usize = 32;
@@ -235,6 +238,62 @@ impl Dialog {
                 });
             }
         }
+    }
+}
+
+/// The dialog-area commands on the emulator.
+impl Emulator {
+    /// The dialog area: where alpha text goes, whether and how it is shown.
+    pub(super) fn dialog_command(&mut self, kind: &str, command: &Command) -> Done {
+        use Command as C;
+        match command {
+            C::EnableDialogArea(e) => self.dialog.enabled = *e != 0,
+            C::SetDialogAreaVisibility(v) => self.dialog.visible = *v != 0,
+            C::SetDialogAreaLines(n) => {
+                let max = super::dialog::MAX_LINES as i16;
+                if !(1..=max).contains(n) {
+                    self.not_modelled(kind, format!("{n} lines outside 1..={max}, clamped"))?;
+                }
+                self.dialog.lines = (*n).clamp(1, max) as usize;
+            }
+            C::SetDialogAreaChars(n) => {
+                if !(1..=160).contains(n) {
+                    self.not_modelled(kind, format!("{n} characters outside 1..=160, clamped"))?;
+                }
+                self.dialog.chars = (*n).clamp(1, 160) as usize;
+            }
+            C::SetDialogAreaIndex {
+                character,
+                character_background,
+                background,
+            } => {
+                self.dialog.character_index = self.dialog_index(kind, *character)?;
+                self.dialog.character_background =
+                    self.dialog_index(kind, *character_background)?;
+                self.dialog.background = self.dialog_index(kind, *background)?;
+            }
+            C::SetDialogAreaColorMap(entries) => {
+                for e in entries {
+                    let i = self.dialog_index(kind, e.index)?;
+                    self.dialog.colors[usize::from(i)] = self.coordinates.to_rgb8(e.c1, e.c2, e.c3);
+                }
+            }
+            C::ClearDialogScroll => self.dialog.clear(),
+            _ => {}
+        }
+        Ok(())
+    }
+
+    /// A dialog-area colour index, 0..=15; others are reported and taken modulo 16.
+    fn dialog_index(&mut self, kind: &str, v: i16) -> Result<u8, EmulatorError> {
+        let n = super::dialog::DIALOG_COLORS as i16;
+        if !(0..n).contains(&v) {
+            self.not_modelled(
+                kind,
+                format!("dialog index {v} outside 0..{n}, taken mod {n}"),
+            )?;
+        }
+        Ok(v.rem_euclid(n) as u8)
     }
 }
 

@@ -1,18 +1,19 @@
 //! [`Emulator::execute`]: one command, dispatched by concern to a small method each — stream
-//! modes and page, terminal set-up, the dialog area, colour, vectors and markers, panels and
-//! fill, text, pixel operations, the 4014 commands, segments and views (`retained.rs`). Every
-//! method counts what it cannot model (`not_modelled`), so nothing is dropped silently.
+//! modes and page, terminal set-up, colour, vectors and markers, panels and fill, text, pixel
+//! operations here; the dialog area (`dialog.rs`), fill-pattern definitions
+//! (`fill_pattern.rs`), the 4014 commands (`tek4014.rs`), segments and views (`retained.rs`)
+//! beside their state. Every method counts what it cannot model (`not_modelled`), so nothing is
+//! dropped silently.
 //!
 //! Around the dispatch [`Emulator::execute`] keeps the 4010/4014 rule (the first 4100-series
 //! command ends it) and records the graphics commands of an open segment.
 
 use super::colour::ColorCoordinates;
-use super::fill_pattern::{MAX_SIDE, PatternDefinition};
 use super::framebuffer::ClipRect;
 use super::panel::Panel;
 use super::pixel_ops::{ALU_REPLACE, MAX_BITS_PER_PIXEL, unpack_raster};
 use super::segments::is_retained;
-use super::summary::{Note, command_kind};
+use super::summary::{Note, ansi_kind, command_kind};
 use super::{Emulator, EmulatorError, Fill, Mode, home_position, marker};
 use crate::pixel::{BitsPerPixel, split_runlength, unpack_pixels};
 use crate::{Command, Window, Xy};
@@ -255,59 +256,6 @@ impl Emulator {
             _ => {}
         }
         Ok(())
-    }
-
-    /// The dialog area: where alpha text goes, whether and how it is shown.
-    fn dialog_command(&mut self, kind: &str, command: &Command) -> Done {
-        use Command as C;
-        match command {
-            C::EnableDialogArea(e) => self.dialog.enabled = *e != 0,
-            C::SetDialogAreaVisibility(v) => self.dialog.visible = *v != 0,
-            C::SetDialogAreaLines(n) => {
-                let max = super::dialog::MAX_LINES as i16;
-                if !(1..=max).contains(n) {
-                    self.not_modelled(kind, format!("{n} lines outside 1..={max}, clamped"))?;
-                }
-                self.dialog.lines = (*n).clamp(1, max) as usize;
-            }
-            C::SetDialogAreaChars(n) => {
-                if !(1..=160).contains(n) {
-                    self.not_modelled(kind, format!("{n} characters outside 1..=160, clamped"))?;
-                }
-                self.dialog.chars = (*n).clamp(1, 160) as usize;
-            }
-            C::SetDialogAreaIndex {
-                character,
-                character_background,
-                background,
-            } => {
-                self.dialog.character_index = self.dialog_index(kind, *character)?;
-                self.dialog.character_background =
-                    self.dialog_index(kind, *character_background)?;
-                self.dialog.background = self.dialog_index(kind, *background)?;
-            }
-            C::SetDialogAreaColorMap(entries) => {
-                for e in entries {
-                    let i = self.dialog_index(kind, e.index)?;
-                    self.dialog.colors[usize::from(i)] = self.coordinates.to_rgb8(e.c1, e.c2, e.c3);
-                }
-            }
-            C::ClearDialogScroll => self.dialog.clear(),
-            _ => {}
-        }
-        Ok(())
-    }
-
-    /// A dialog-area colour index, 0..=15; others are reported and taken modulo 16.
-    fn dialog_index(&mut self, kind: &str, v: i16) -> Result<u8, EmulatorError> {
-        let n = super::dialog::DIALOG_COLORS as i16;
-        if !(0..n).contains(&v) {
-            self.not_modelled(
-                kind,
-                format!("dialog index {v} outside 0..{n}, taken mod {n}"),
-            )?;
-        }
-        Ok(v.rem_euclid(n) as u8)
     }
 
     /// SET COLOR MODE, the colour map, the background colour, surfaces.
@@ -638,85 +586,6 @@ impl Emulator {
         match self.defining_pattern.as_mut() {
             Some(d) => d.push(values.iter().copied()),
             None => self.pixel.paint_values(&mut self.fb, values),
-        }
-    }
-
-    /// BEGIN and END FILL PATTERN.
-    fn pattern_command(&mut self, kind: &str, command: &Command) -> Done {
-        match command {
-            Command::BeginFillPattern {
-                pattern,
-                width,
-                height,
-            } => {
-                if self.defining_pattern.is_some() {
-                    self.not_modelled(kind, "a pattern was still being defined; dropped".into())?;
-                }
-                let side = 1..=MAX_SIDE;
-                if *pattern <= 0 || !side.contains(width) || !side.contains(height) {
-                    self.defining_pattern = None;
-                    return self.not_modelled(
-                        kind,
-                        format!(
-                            "pattern {pattern} of {width} × {height}: numbers are > 0 and sides \
-                             1..={MAX_SIDE}; ignored"
-                        ),
-                    );
-                }
-                self.defining_pattern = Some(PatternDefinition::new(
-                    *pattern,
-                    *width as usize,
-                    *height as usize,
-                ));
-            }
-            Command::EndFillPattern => match self.defining_pattern.take() {
-                Some(d) => {
-                    if d.dropped > 0 || d.written < d.pattern.cells.len() {
-                        self.not_modelled(
-                            kind,
-                            format!(
-                                "pattern {}: {} of {} pixels given, {} more dropped; missing \
-                                 ones are 0",
-                                d.number,
-                                d.written,
-                                d.pattern.cells.len(),
-                                d.dropped
-                            ),
-                        )?;
-                    }
-                    self.patterns.insert(d.number, d.pattern);
-                }
-                None => {
-                    self.not_modelled(kind, "END FILL PATTERN without BEGIN FILL PATTERN".into())?
-                }
-            },
-            _ => {}
-        }
-        Ok(())
-    }
-}
-
-/// How the summary names an ignored ANSI sequence: a CSI by its bytes (they are short: `ANSI
-/// ESC [?38h`), a DCS or OSC by its introducer (`ANSI DCS ESC P;1;;q` for a sixel image, `ANSI
-/// OSC ESC ]0`).
-fn ansi_kind(bytes: &[u8]) -> String {
-    let text = |b: &[u8]| -> String { b.iter().map(|&c| char::from(c)).collect() };
-    match bytes.first() {
-        Some(b'[') => format!("ANSI ESC {}", text(&bytes[..bytes.len().min(16)])),
-        Some(b'P') => {
-            let end = bytes
-                .iter()
-                .skip(1)
-                .position(|c| (0x40..=0x7E).contains(c))
-                .map_or(bytes.len().min(16), |i| i + 2);
-            format!("ANSI DCS ESC {}", text(&bytes[..end.min(16)]))
-        }
-        _ => {
-            let end = bytes
-                .iter()
-                .position(|&c| c == b';')
-                .unwrap_or(bytes.len().min(8));
-            format!("ANSI OSC ESC {}", text(&bytes[..end]))
         }
     }
 }

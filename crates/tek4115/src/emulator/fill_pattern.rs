@@ -12,7 +12,10 @@
 //!   left origin) takes cell `(x mod width, (1023 − y) mod height)`;
 //! - every cell is painted, index 0 included (it is the background colour, not transparency).
 
+use super::Emulator;
+use super::execute::Done;
 use super::framebuffer::HEIGHT;
+use crate::Command;
 
 /// The largest pattern side accepted (pixels).
 pub const MAX_SIDE: i16 = 256;
@@ -81,6 +84,63 @@ impl PatternDefinition {
                 None => self.dropped += 1,
             }
         }
+    }
+}
+
+/// BEGIN and END FILL PATTERN on the emulator.
+impl Emulator {
+    /// BEGIN and END FILL PATTERN.
+    pub(super) fn pattern_command(&mut self, kind: &str, command: &Command) -> Done {
+        match command {
+            Command::BeginFillPattern {
+                pattern,
+                width,
+                height,
+            } => {
+                if self.defining_pattern.is_some() {
+                    self.not_modelled(kind, "a pattern was still being defined; dropped".into())?;
+                }
+                let side = 1..=MAX_SIDE;
+                if *pattern <= 0 || !side.contains(width) || !side.contains(height) {
+                    self.defining_pattern = None;
+                    return self.not_modelled(
+                        kind,
+                        format!(
+                            "pattern {pattern} of {width} × {height}: numbers are > 0 and sides \
+                             1..={MAX_SIDE}; ignored"
+                        ),
+                    );
+                }
+                self.defining_pattern = Some(PatternDefinition::new(
+                    *pattern,
+                    *width as usize,
+                    *height as usize,
+                ));
+            }
+            Command::EndFillPattern => match self.defining_pattern.take() {
+                Some(d) => {
+                    if d.dropped > 0 || d.written < d.pattern.cells.len() {
+                        self.not_modelled(
+                            kind,
+                            format!(
+                                "pattern {}: {} of {} pixels given, {} more dropped; missing \
+                                 ones are 0",
+                                d.number,
+                                d.written,
+                                d.pattern.cells.len(),
+                                d.dropped
+                            ),
+                        )?;
+                    }
+                    self.patterns.insert(d.number, d.pattern);
+                }
+                None => {
+                    self.not_modelled(kind, "END FILL PATTERN without BEGIN FILL PATTERN".into())?
+                }
+            },
+            _ => {}
+        }
+        Ok(())
     }
 }
 

@@ -16,8 +16,9 @@
 //! [`vector`] (line styles), [`marker`], [`panel`] (even-odd fill), [`fill_pattern`],
 //! [`font`] + [`text`] (graphic text and the 4014 alpha font), [`tek4014`] (incremental plot,
 //! 4014 line styles), [`dialog`] (the dialog area), [`views`] (views and the coordinate
-//! mapping), [`segments`] (retained segments), [`summary`] (what was seen); `execute.rs`
-//! dispatches one command to them. Terminal-space addresses go through the current view's window
+//! mapping), [`segments`] (retained segments), [`summary`] (what was seen); `draw.rs` holds the
+//! drawing primitives they share (mapping, lines, markers, erase), `execute.rs` dispatches one
+//! command to them. Terminal-space addresses go through the current view's window
 //! and viewport (and a segment's image transform) and are rounded to the nearest pixel.
 //!
 //! **4010/4014 programs.** A stream that uses no 4100-series command is a 4010/4014 program: its
@@ -35,6 +36,7 @@
 mod alpha;
 pub mod colour;
 pub mod dialog;
+mod draw;
 mod execute;
 pub mod fill_pattern;
 mod retained;
@@ -56,6 +58,7 @@ use crate::decoder::Grammar;
 use crate::{DEFAULT_WINDOW, Window, Xy};
 use colour::{COLOR_MAP_SIZE, ColorCoordinates, grey_of, power_up_color_map};
 use dialog::Dialog;
+use draw::DrawState;
 use fill_pattern::{FillPattern, PatternDefinition};
 use framebuffer::Framebuffer;
 use panel::Panel;
@@ -65,7 +68,7 @@ use segments::Segments;
 pub use summary::{Note, Summary, command_kind};
 use text::TextStyle;
 use vector::Pen;
-use views::{Affine, Mapping, View, Views};
+use views::{Affine, View, Views};
 
 /// How the emulator treats what it cannot model.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -145,22 +148,6 @@ enum Fill {
     Solid(u8),
     /// A defined fill pattern (SET FILL PATTERN `n > 0` after BEGIN/END FILL PATTERN `n`).
     Pattern(i16),
-}
-
-/// The drawing state a segment starts from and a replay saves and restores.
-#[derive(Debug, Clone, PartialEq)]
-struct DrawState {
-    mode: Mode,
-    position: Xy,
-    pen: Pen,
-    line_index: u8,
-    line_style: usize,
-    marker_type: usize,
-    text_index: u8,
-    text_style: TextStyle,
-    fill: Fill,
-    char_size: usize,
-    pen_down: bool,
 }
 
 /// A page kept for `--pages`: the indices, the colour map and the dialog area at the moment it
@@ -533,26 +520,6 @@ impl Emulator {
         Ok((v.unsigned_abs() & 0xFF) as u8)
     }
 
-    /// The current view, with the window the emulator holds.
-    fn current_view(&self) -> View {
-        View {
-            window: self.window,
-            ..self.views.current()
-        }
-    }
-
-    /// Terminal space → pixels now: the view being drawn (the current one, or the one a RENEW
-    /// VIEW redraws) and the active segment transform.
-    fn mapping(&self) -> Mapping {
-        let view = self.render_view.unwrap_or_else(|| self.current_view());
-        Mapping::new(&view, self.transform)
-    }
-
-    /// Terminal address → nearest pixel through the current mapping.
-    fn px(&self, t: Xy) -> (i64, i64) {
-        self.mapping().to_pixel(f64::from(t.x), f64::from(t.y))
-    }
-
     /// Whether alpha-mode text goes on the graphics (else to the dialog area): the dialog area
     /// is disabled, or the 4010/4014 rule holds ([`DialogStart::Auto`] before any 4100-series
     /// command), or a segment is being replayed.
@@ -560,84 +527,5 @@ impl Emulator {
         self.replaying
             || !self.dialog.enabled
             || (self.dialog_start == DialogStart::Auto && !self.seen_4100)
-    }
-
-    fn erase(&mut self) {
-        if self.fb.is_drawn() {
-            self.summary.pages += 1;
-            if self.options.keep_pages {
-                self.pages.push(PageSnapshot {
-                    indices: self.fb.indices().to_vec(),
-                    palette: self.palette(),
-                    dialog: self.dialog.shows_anything().then(|| self.dialog.clone()),
-                });
-            }
-        }
-        self.fb.erase();
-    }
-
-    fn line_to(&mut self, to: Xy) {
-        let (from, to_px) = (self.px(self.position), self.px(to));
-        self.pen
-            .segment(&mut self.fb, from, to_px, self.line_index, self.line_style);
-        self.position = to;
-    }
-
-    fn move_to(&mut self, to: Xy) {
-        self.position = to;
-        self.pen.restart();
-    }
-
-    /// An address in vector mode (or a DRAW): a vertex inside a panel, else a move or a line.
-    fn vector_address(&mut self, xy: Xy, dark: bool) {
-        let p = self.px(xy);
-        if let Some(panel) = self.panel.as_mut() {
-            panel.push(p);
-            self.position = xy;
-        } else if dark {
-            self.move_to(xy);
-        } else {
-            self.line_to(xy);
-        }
-    }
-
-    /// A marker at `xy`: the current marker type, or a one-pixel point (the 4014's point plot)
-    /// in a 4010/4014 program.
-    fn marker_at(&mut self, xy: Xy) {
-        let (x, y) = self.px(xy);
-        let kind = if self.seen_4100 { self.marker_type } else { 0 };
-        marker::draw_marker(&mut self.fb, kind, x, y, self.line_index);
-        self.move_to(xy);
-    }
-
-    /// The drawing state (for segments).
-    fn draw_state(&self) -> DrawState {
-        DrawState {
-            mode: self.mode,
-            position: self.position,
-            pen: self.pen,
-            line_index: self.line_index,
-            line_style: self.line_style,
-            marker_type: self.marker_type,
-            text_index: self.text_index,
-            text_style: self.text_style,
-            fill: self.fill,
-            char_size: self.char_size,
-            pen_down: self.pen_down,
-        }
-    }
-
-    fn set_draw_state(&mut self, s: &DrawState) {
-        self.mode = s.mode;
-        self.position = s.position;
-        self.pen = s.pen;
-        self.line_index = s.line_index;
-        self.line_style = s.line_style;
-        self.marker_type = s.marker_type;
-        self.text_index = s.text_index;
-        self.text_style = s.text_style;
-        self.fill = s.fill;
-        self.char_size = s.char_size;
-        self.pen_down = s.pen_down;
     }
 }

@@ -210,3 +210,27 @@ pub fn command_kind(c: &Command) -> &'static str {
         other => other.name(),
     }
 }
+/// How the summary names an ignored ANSI sequence: a CSI by its bytes (they are short: `ANSI
+/// ESC [?38h`), a DCS or OSC by its introducer (`ANSI DCS ESC P;1;;q` for a sixel image, `ANSI
+/// OSC ESC ]0`).
+pub(super) fn ansi_kind(bytes: &[u8]) -> String {
+    let text = |b: &[u8]| -> String { b.iter().map(|&c| char::from(c)).collect() };
+    match bytes.first() {
+        Some(b'[') => format!("ANSI ESC {}", text(&bytes[..bytes.len().min(16)])),
+        Some(b'P') => {
+            let end = bytes
+                .iter()
+                .skip(1)
+                .position(|c| (0x40..=0x7E).contains(c))
+                .map_or(bytes.len().min(16), |i| i + 2);
+            format!("ANSI DCS ESC {}", text(&bytes[..end.min(16)]))
+        }
+        _ => {
+            let end = bytes
+                .iter()
+                .position(|&c| c == b';')
+                .unwrap_or(bytes.len().min(8));
+            format!("ANSI OSC ESC {}", text(&bytes[..end]))
+        }
+    }
+}
