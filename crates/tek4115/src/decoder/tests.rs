@@ -336,9 +336,14 @@ fn an_error_inside_a_pending_array_is_reported_at_once() {
 #[test]
 fn streaming_matches_whole_buffer() {
     let b = b"\x1b%%!0hello\x1bMCB7C;\x1bLF\x20\x60\x60\x20\x40\x1d\x41\x61\x41\x1fxyz\x1bRP68ABCDEFGH\x1bQQ12";
-    let whole = decode(b);
+    assert_chunking_does_not_matter(b, Grammar::Strict);
+}
+
+/// Every chunking of `b` through a [`StreamDecoder`] gives what the whole buffer gives.
+fn assert_chunking_does_not_matter(b: &[u8], grammar: Grammar) {
+    let whole = decode_with(b, grammar);
     for chunk in 1..b.len() {
-        let mut s = StreamDecoder::new();
+        let mut s = StreamDecoder::with_grammar(grammar);
         let mut got = Vec::new();
         for c in b.chunks(chunk) {
             s.push(c);
@@ -560,17 +565,6 @@ fn ansi_sequences_are_consumed_whole() {
 #[test]
 fn lenient_streaming_matches_whole_buffer() {
     let b = b"\x1b[?38h\xe1\x1bML\x07\xb1\x1d\x21\x22\x40\x1e PA\x1b8Hi\x1bP;q~\x1b\\z\x1f\x0bq";
-    let whole = decode_with(b, Grammar::Lenient);
-    assert!(whole.iter().any(|r| r.is_err()));
-    for chunk in 1..b.len() {
-        let mut s = StreamDecoder::with_grammar(Grammar::Lenient);
-        let mut got = Vec::new();
-        for c in b.chunks(chunk) {
-            s.push(c);
-            got.extend(s.by_ref());
-        }
-        s.finish();
-        got.extend(s.by_ref());
-        assert_eq!(got, whole, "chunk {chunk}");
-    }
+    assert!(decode_with(b, Grammar::Lenient).iter().any(|r| r.is_err()));
+    assert_chunking_does_not_matter(b, Grammar::Lenient);
 }

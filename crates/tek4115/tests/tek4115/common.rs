@@ -1,6 +1,6 @@
 //! Helpers shared by the modules of the tek4115 test suite: fixture paths, the one-unit-per-pixel
-//! window, a strict emulator run, golden crops, the proptest case count, a temporary folder and
-//! the gnuplot runner.
+//! window, a strict emulator run, golden crops, picture masks compared within a distance, the
+//! proptest case count, a temporary folder and the gnuplot runner.
 
 use std::path::{Path, PathBuf};
 
@@ -93,4 +93,36 @@ pub fn gnuplot(dir: &Path, args: &[&std::ffi::OsStr]) {
         "gnuplot {args:?} failed: {}",
         String::from_utf8_lossy(&o.stderr)
     );
+}
+
+/// A mask of lit pixels, `mask[row][column]`.
+pub type Mask = Vec<Vec<bool>>;
+
+/// Lit pixels `(column, row)` of `a` with no lit pixel of `b` within Chebyshev distance `r`,
+/// among those `keep` accepts.
+pub fn unmatched(
+    a: &[Vec<bool>],
+    b: &[Vec<bool>],
+    r: i64,
+    keep: impl Fn(usize, usize) -> bool,
+) -> Vec<(usize, usize)> {
+    let lit = |x: i64, y: i64| {
+        y >= 0
+            && (y as usize) < b.len()
+            && x >= 0
+            && (x as usize) < b[y as usize].len()
+            && b[y as usize][x as usize]
+    };
+    let mut out = Vec::new();
+    for (y, row) in a.iter().enumerate() {
+        for (x, &on) in row.iter().enumerate() {
+            if on && keep(x, y) {
+                let (xi, yi) = (x as i64, y as i64);
+                if !(-r..=r).any(|dy| (-r..=r).any(|dx| lit(xi + dx, yi + dy))) {
+                    out.push((x, y));
+                }
+            }
+        }
+    }
+    out
 }

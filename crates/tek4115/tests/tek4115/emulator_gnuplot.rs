@@ -16,7 +16,7 @@
 
 use std::path::Path;
 
-use super::common::{TempDir, gnuplot as run_gnuplot};
+use super::common::{TempDir, gnuplot as run_gnuplot, unmatched};
 
 /// How far (Chebyshev distance, pixels) a line pixel of one picture may be from the nearest line
 /// pixel of the other. Budget: emulator rounding of a 12-bit address to a pixel (½), gnuplot's
@@ -54,28 +54,6 @@ fn mask(img: &image::RgbImage, lit: impl Fn(&image::Rgb<u8>) -> bool) -> Vec<Vec
         .collect()
 }
 
-/// Pixels of `a` with no pixel of `b` within the tolerance.
-fn unmatched(a: &[Vec<bool>], b: &[Vec<bool>]) -> Vec<(i64, i64)> {
-    let r = LINE_POSITION_TOLERANCE_PX;
-    let get = |x: i64, y: i64| {
-        y >= 0
-            && (y as usize) < b.len()
-            && x >= 0
-            && (x as usize) < b[y as usize].len()
-            && b[y as usize][x as usize]
-    };
-    let mut out = Vec::new();
-    for (y, row) in a.iter().enumerate() {
-        for (x, &on) in row.iter().enumerate() {
-            let (x, y) = (x as i64, y as i64);
-            if on && !(-r..=r).any(|dy| (-r..=r).any(|dx| get(x + dx, y + dy))) {
-                out.push((x, y));
-            }
-        }
-    }
-    out
-}
-
 #[test]
 #[ignore = "needs gnuplot"]
 fn emulated_tek410x_lines_are_where_gnuplot_png_draws_them() {
@@ -105,8 +83,9 @@ fn emulated_tek410x_lines_are_where_gnuplot_png_draws_them() {
         "too few line pixels: emulator {ne}, png {ng}"
     );
 
-    let stray = unmatched(&e, &g);
-    let missing = unmatched(&g, &e);
+    let r = LINE_POSITION_TOLERANCE_PX;
+    let stray = unmatched(&e, &g, r, |_, _| true);
+    let missing = unmatched(&g, &e, r, |_, _| true);
     assert!(
         stray.is_empty(),
         "{} emulator line pixels are more than {LINE_POSITION_TOLERANCE_PX} px from any gnuplot \

@@ -22,6 +22,8 @@ use image::{GrayImage, RgbImage};
 use tek4115::Grammar;
 use tek4115::emulator::{DialogStart, Emulator, EmulatorOptions};
 
+use super::common::{Mask, unmatched};
+
 fn fixture(path: &str) -> PathBuf {
     super::common::fixtures(path)
 }
@@ -34,9 +36,6 @@ fn emulate(bytes: &[u8]) -> Emulator {
         .expect("lenient emulation never fails");
     emu
 }
-
-/// A mask of lit pixels, `mask[y][x]` with y from the image's top.
-type Mask = Vec<Vec<bool>>;
 
 fn mask_rgb(img: &RgbImage) -> Mask {
     (0..img.height())
@@ -64,35 +63,6 @@ fn crop(m: &Mask, left: usize, top: usize, w: usize, h: usize) -> Mask {
         .iter()
         .map(|r| r[left..left + w].to_vec())
         .collect()
-}
-
-/// Lit pixels of `a` with no lit pixel of `b` within Chebyshev distance `r`, among those
-/// `keep` accepts.
-fn unmatched(
-    a: &Mask,
-    b: &Mask,
-    r: i64,
-    keep: impl Fn(usize, usize) -> bool,
-) -> Vec<(usize, usize)> {
-    let lit = |x: i64, y: i64| {
-        y >= 0
-            && (y as usize) < b.len()
-            && x >= 0
-            && (x as usize) < b[y as usize].len()
-            && b[y as usize][x as usize]
-    };
-    let mut out = Vec::new();
-    for (y, row) in a.iter().enumerate() {
-        for (x, &on) in row.iter().enumerate() {
-            if on && keep(x, y) {
-                let (xi, yi) = (x as i64, y as i64);
-                if !(-r..=r).any(|dy| (-r..=r).any(|dx| lit(xi + dx, yi + dy))) {
-                    out.push((x, y));
-                }
-            }
-        }
-    }
-    out
 }
 
 fn count(m: &Mask, keep: impl Fn(usize, usize) -> bool) -> usize {
