@@ -143,6 +143,7 @@ fn issue_25_commands() {
         Command::EnterAlphaMode,
         Command::AlphaText(b"4014".to_vec()),
         Command::HardCopy,
+        Command::EnterGinMode,
         Command::StatusEnquiry,
         Command::EnableDialogArea(1),
         Command::SetDialogAreaLines(5),
