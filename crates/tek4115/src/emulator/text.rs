@@ -13,7 +13,7 @@
 //! ([`alpha_style`], [`alpha_line_spacing`]).
 
 use super::framebuffer::Framebuffer;
-use super::vector::Pen;
+use super::vector::{Pen, nearest_pixel};
 use crate::Window;
 pub use scene::font::TextStyle;
 
@@ -77,8 +77,8 @@ pub fn alpha_style(size: usize) -> TextStyle {
 pub fn terminal_to_pixel(window: &Window, tx: f64, ty: f64) -> (i64, i64) {
     let (ux, uy) = window.units_per_pixel();
     (
-        ((tx - f64::from(window.lower_left.x)) / ux).round() as i64,
-        ((ty - f64::from(window.lower_left.y)) / uy).round() as i64,
+        nearest_pixel((tx - f64::from(window.lower_left.x)) / ux),
+        nearest_pixel((ty - f64::from(window.lower_left.y)) / uy),
     )
 }
 

@@ -112,6 +112,18 @@ impl Pen {
 /// command cost seconds. 4096 px keeps the clip far from anything visible.
 pub const OFFSCREEN_GUARD_PX: i64 = 4096;
 
+/// The farthest a mapped position may lie from the origin, in pixels (2^40). A segment image
+/// transform with a huge scale (SET SEGMENT IMAGE TRANSFORM takes reals up to 32767 · 2^63)
+/// throws points toward ±infinity; clamped here, differences of two positions always fit in an
+/// `i64`, and any segment reaching this far is clipped by [`clip_far_segment`] before it is
+/// stepped. Nothing within a billion pixels of the screen moves.
+pub const FARTHEST_PX: f64 = (1u64 << 40) as f64;
+
+/// The nearest pixel coordinate to `v`, clamped to ±[`FARTHEST_PX`] (NaN gives 0).
+pub fn nearest_pixel(v: f64) -> i64 {
+    v.round().clamp(-FARTHEST_PX, FARTHEST_PX) as i64
+}
+
 /// Result of [`clip_far_segment`].
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub enum Clip {

@@ -17,6 +17,7 @@
 use std::collections::BTreeMap;
 
 use super::framebuffer::{ClipRect, HEIGHT, WIDTH};
+use super::vector::nearest_pixel;
 use crate::{DEFAULT_WINDOW, Window, Xy};
 
 /// The screen's width in viewport units.
@@ -202,7 +203,7 @@ impl Mapping {
     /// The nearest pixel to terminal position `(x, y)`.
     pub fn to_pixel(&self, x: f64, y: f64) -> (i64, i64) {
         let (px, py) = self.to_pixel_f(x, y);
-        (px.round() as i64, py.round() as i64)
+        (nearest_pixel(px), nearest_pixel(py))
     }
 }
 

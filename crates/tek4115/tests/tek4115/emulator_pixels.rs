@@ -683,3 +683,41 @@ fn renew_view_0_is_the_current_view() {
     assert!(renew(2, 0).iter().all(|&i| i == 3));
     assert!(renew(2, 1).iter().all(|&i| i == 0));
 }
+
+/// A segment scaled by 27859 · 2^41 (a real SET SEGMENT IMAGE TRANSFORM can carry) throws its
+/// ends ±6 · 10^18 pixels apart, more than an `i64` difference holds: the mapping clamps them
+/// (`vector::FARTHEST_PX`), the line is clipped to the screen and crosses it; nothing overflows
+/// (the emulator properties found the overflow at 256 cases).
+#[test]
+fn a_huge_segment_scale_crosses_the_screen() {
+    let mut emu = run(
+        DialogStart::Auto,
+        &[
+            pixel_window(),
+            Command::SetPivotPoint(xy(100, 100)),
+            Command::BeginSegment(1),
+            Command::SetLineIndex(2),
+            Command::Move(xy(0, 100)),
+            Command::Draw(xy(200, 100)),
+            Command::EndSegment,
+        ],
+    );
+    assert_eq!(lit(&emu), row(100, 0..=200));
+    exec(
+        &mut emu,
+        &[
+            Command::SetSegmentImageTransform {
+                segment: 1,
+                x_scale: Real {
+                    mantissa: 27859,
+                    exponent: 41,
+                },
+                y_scale: real(1),
+                rotation: real(0),
+                position: xy(100, 100),
+            },
+            Command::RenewView(0),
+        ],
+    );
+    assert_eq!(lit(&emu), row(100, 0..=1279));
+}
