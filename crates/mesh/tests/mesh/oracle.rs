@@ -220,7 +220,8 @@ fn missing_nodes_remove_their_cells() {
         .iter()
         .enumerate()
         .map(|(k, &v)| {
-            if (k % 14 + k / 14) % 7 == 3 {
+            // not constant along anti-diagonals, so a cell can lose (i, j+1) and keep (i+1, j)
+            if (3 * (k % 14) + k / 14) % 7 == 3 {
                 f64::NAN
             } else {
                 v
