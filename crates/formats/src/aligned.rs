@@ -59,6 +59,12 @@ impl<T: Zeroable + Copy> AlignedBuffer<T> {
         }
         self.len = len;
     }
+
+    /// Elements allocated (the page of padding included): what the buffer holds in memory,
+    /// whatever its length.
+    pub fn allocated(&self) -> usize {
+        self.storage.len()
+    }
 }
 
 impl<T> Deref for AlignedBuffer<T> {

@@ -536,9 +536,17 @@ mod tests {
         let bytes = vec![0u8; dims.len() * 4];
         let mut r = reader(bytes, dims, RawFormat::default()).unwrap();
         assert_eq!(r.plane_bytes(), 48);
+        let allocated = r.bytes.allocated();
+        assert!(
+            allocated <= 48 + crate::aligned::READ_ALIGNMENT,
+            "{allocated}"
+        );
         let mut out = vec![0.0; 12];
         for k in 0..dims.nz {
             r.read_plane(k, &mut out).unwrap();
         }
+        // after every plane: still one plane's buffer, never reallocated larger
+        assert_eq!(r.plane_bytes(), 48);
+        assert_eq!(r.bytes.allocated(), allocated);
     }
 }

@@ -228,8 +228,10 @@ mod tests {
         );
     }
 
+    /// The exact words of the default line (the resume line of `term` prints them); the round
+    /// trip through the CLI's parser is `flags::serial::tests::flags_round_trip_the_settings`.
     #[test]
-    fn flags_round_trip_the_settings() {
+    fn default_settings_print_as_these_flags() {
         assert_eq!(
             LineSettings::default().to_flags(),
             "--baud 9600 --flow xonxoff --data-bits 8 --parity none --stop-bits 1"

@@ -195,6 +195,53 @@ mod tests {
         }
     }
 
+    /// A command line of the serial flags only.
+    #[derive(clap::Parser, Debug)]
+    struct Line {
+        #[command(flatten)]
+        serial: SerialArgs,
+    }
+
+    /// Every setting, printed by `to_flags` (wire's `LineSettings::to_flags` plus pacing and
+    /// the timeout) and parsed back by these flags, is the same setting.
+    #[test]
+    fn flags_round_trip_the_settings() {
+        use clap::Parser;
+        let mut seen = 0;
+        for flow in [FlowArg::Xonxoff, FlowArg::Rtscts, FlowArg::None] {
+            for parity in [ParityArg::None, ParityArg::Even, ParityArg::Odd] {
+                for (baud, data_bits, stop_bits) in [(9600, 8, 1), (300, 7, 2), (115_200, 5, 1)] {
+                    for (pace, timeout) in [
+                        (false, Duration::from_secs(30)),
+                        (true, Duration::from_millis(1500)),
+                    ] {
+                        let args = SerialArgs {
+                            line: LineArgs {
+                                port: None,
+                                baud,
+                                flow,
+                                data_bits,
+                                parity,
+                                stop_bits,
+                            },
+                            pace,
+                            timeout,
+                        };
+                        let flags = args.to_flags();
+                        let words = std::iter::once("tunnelvis").chain(flags.split(' '));
+                        let back = Line::try_parse_from(words)
+                            .unwrap_or_else(|e| panic!("{flags}: {e}"))
+                            .serial;
+                        assert_eq!(back, args, "{flags}");
+                        assert_eq!(back.settings(), args.settings(), "{flags}");
+                        seen += 1;
+                    }
+                }
+            }
+        }
+        assert_eq!(seen, 54);
+    }
+
     #[test]
     fn shell_words_are_quoted_only_when_needed() {
         assert_eq!(shell_word("/dev/pts/3"), "/dev/pts/3");

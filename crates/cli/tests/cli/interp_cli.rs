@@ -87,12 +87,20 @@ fn onera_upper_surface_from_csv_and_tecplot_agree() {
     let lines: Vec<&str> = ta.lines().collect();
     assert_eq!(lines[0], "x,y,cp");
     assert_eq!(lines.len(), 1 + 21 * 11);
-    // x fastest: the second row has the first y and the second x.
-    assert!(lines[2].ends_with(&format!(
-        ",{},{}",
-        0.2,
-        lines[2].rsplit(',').next().unwrap()
-    )));
+    // x fastest: the second row has the first y and the second x, row 1 + 21 the first x
+    // and the second y.
+    let node = |l: &str| -> (f64, f64) {
+        let mut f = l.split(',');
+        let x = f.next().unwrap().parse().unwrap();
+        let y = f.next().unwrap().parse().unwrap();
+        (x, y)
+    };
+    let (first, second, next_row) = (node(lines[1]), node(lines[2]), node(lines[1 + 21]));
+    assert_eq!(first.1, 0.2, "{}", lines[1]);
+    assert_eq!(second.1, first.1, "{}", lines[2]);
+    assert!(second.0 > first.0, "{} then {}", lines[1], lines[2]);
+    assert_eq!(next_row.0, first.0, "{}", lines[1 + 21]);
+    assert!(next_row.1 > first.1, "{}", lines[1 + 21]);
     // Cp of the real wing lies within the measured range wherever a value exists.
     for l in &lines[1..] {
         let z = l.rsplit(',').next().unwrap();

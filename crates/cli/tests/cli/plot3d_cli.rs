@@ -498,6 +498,36 @@ fn fortran_records_iblank_and_blocks_through_the_cli() {
         "{}",
         out.stderr
     );
+    // The blanked cell is solid: on a lattice of 0.25 steps (x 0.5 … 11.25, y −1 … 0, z 0 … 2)
+    // its columns x 10.5 … 10.75, y −1 … −0.5 lie inside block 1 for the whole depth, so
+    // without IBLANK they hold particles only and with it they meet a solid surface: the
+    // pictures differ there.
+    let mut open = g.clone();
+    open[1].iblank.as_mut().unwrap()[0] = 1;
+    let xyz_open = dir.write("open.x", &grid_bytes(&open, layout));
+    let render = |grid: &str, name: &str| {
+        let png = dir.path(name);
+        run_ok(&[
+            "volume",
+            grid,
+            "--q",
+            &q,
+            "--resample",
+            "44,5,3",
+            "--outside",
+            "solid",
+            "-o",
+            png.to_str().unwrap(),
+        ]);
+        crate::common::rgb(&png)
+    };
+    let blanked = render(&xyz, "blanked.png");
+    let unblanked = render(&xyz_open, "unblanked.png");
+    assert_eq!(blanked.dimensions(), unblanked.dimensions());
+    assert!(
+        crate::common::max_channel_difference(&blanked, &unblanked) > 0,
+        "IBLANK 0 changed no pixel: the blanked cell is not solid"
+    );
 }
 
 #[test]

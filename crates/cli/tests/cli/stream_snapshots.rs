@@ -92,7 +92,8 @@ struct Stream<'a> {
 }
 
 /// Write the stream with `tunnelvis volume`, snapshot its transcript, check its structure.
-fn check(s: &Stream) {
+/// Renders, snapshots and checks the stream of `s`; returns its commands.
+fn check(s: &Stream) -> Vec<Tek> {
     let dir = Scratch::new(s.snapshot);
     let tek = dir.0.join("stream.tek");
     let mut args: Vec<String> = std::iter::once("volume")
@@ -112,10 +113,10 @@ fn check(s: &Stream) {
         insta::assert_snapshot!(s.snapshot, listing);
     });
     let bytes = std::fs::read(&tek).expect("read stream");
-    check_structure(s, &bytes);
+    check_structure(s, &bytes)
 }
 
-fn check_structure(s: &Stream, bytes: &[u8]) {
+fn check_structure(s: &Stream, bytes: &[u8]) -> Vec<Tek> {
     let commands: Vec<Tek> = tek4115::decode(bytes)
         .into_iter()
         .map(|r| r.expect("the stream decodes").command)
@@ -244,6 +245,7 @@ fn check_structure(s: &Stream, bytes: &[u8]) {
         let first_of_unit = y - y % usize::from(s.zoom);
         assert_eq!(r, &screen_rows[first_of_unit], "row {y}");
     }
+    commands
 }
 
 #[test]
@@ -393,7 +395,7 @@ fn demo_kitchen_auto() {
 /// 8 bits in 6-bit characters, so `auto` sends RASTER WRITE rows where runs are short.
 #[test]
 fn sphere_12_zoom1_auto_uses_raster_write() {
-    check(&Stream {
+    let commands = check(&Stream {
         snapshot: "sphere_12_zoom1_auto",
         volume_args: &[
             "--synthetic",
@@ -413,4 +415,12 @@ fn sphere_12_zoom1_auto_uses_raster_write() {
         placement: Placement::Centre,
         units: (12, 12),
     });
+    let raster_writes = commands
+        .iter()
+        .filter(|c| matches!(c, Tek::RasterWrite { .. }))
+        .count();
+    assert!(
+        raster_writes > 0,
+        "auto sent no RASTER WRITE at one pixel per display unit"
+    );
 }

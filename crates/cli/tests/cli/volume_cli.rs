@@ -6,7 +6,7 @@ use std::process::{Command, Output};
 
 use volume::display::{DisplayImage, grey_level};
 use volume::model::ReportReadings;
-use volume::render::{RenderOptions, render_volume};
+use volume::render::{Axis, RenderOptions, ViewAxis, render_volume};
 use volume::{Dims, Volume};
 
 fn bin() -> PathBuf {
@@ -294,7 +294,24 @@ fn hydrogen_vti_renders_like_its_raw() {
 #[test]
 fn view_axes_packing_and_options_run() {
     let png = tmp("axes.png");
-    for axis in ["z", "-z", "x", "-x", "y", "-y"] {
+    // each axis's picture is the library's render of the same plume along that axis, unit for
+    // unit (and the six differ from each other as views of a cylinder along k must)
+    let cylinder = formats::synthetic::plume(&formats::synthetic::PlumeParams {
+        size: 24,
+        body: formats::synthetic::Body::Cylinder,
+        ..Default::default()
+    });
+    let mut pictures: Vec<Vec<u8>> = Vec::new();
+    for (axis, view) in [
+        ("z", Axis::Z, false),
+        ("-z", Axis::Z, true),
+        ("x", Axis::X, false),
+        ("-x", Axis::X, true),
+        ("y", Axis::Y, false),
+        ("-y", Axis::Y, true),
+    ]
+    .map(|(name, axis, reversed)| (name, ViewAxis { axis, reversed }))
+    {
         ok(&[
             "--synthetic",
             "cylinder",
@@ -305,6 +322,35 @@ fn view_axes_packing_and_options_run() {
             png.to_str().unwrap(),
         ]);
         assert_eq!(grey(&png).dimensions(), (72, 72));
+        let g = grey(&png);
+        let rendering = render_volume(
+            &cylinder,
+            &RenderOptions {
+                view,
+                ..Default::default()
+            },
+        )
+        .unwrap();
+        let img = DisplayImage::from_rendering(&rendering);
+        assert_eq!((img.width, img.height), (24, 24), "{axis}");
+        for r in 0..img.height {
+            for c in 0..img.width {
+                assert_eq!(
+                    g.get_pixel(c as u32 * 3 + 1, r as u32 * 3 + 2).0[0],
+                    grey_level(img.intensity[r * img.width + c]),
+                    "--view-axis={axis}: unit ({r}, {c})"
+                );
+            }
+        }
+        pictures.push(g.into_raw());
+    }
+    for a in 0..pictures.len() {
+        for b in a + 1..pictures.len() {
+            assert_ne!(
+                pictures[a], pictures[b],
+                "views {a} and {b} are the same picture"
+            );
+        }
     }
     ok(&[
         "--synthetic",
@@ -340,4 +386,23 @@ fn view_axes_packing_and_options_run() {
     ]);
     let r = ReportReadings::default();
     assert_eq!(r.alpha, 0.005);
+    // the options took effect: the same sphere with the defaults is another picture
+    let with_options = grey(&png);
+    let plain = tmp("axes-plain.png");
+    ok(&[
+        "--synthetic",
+        "sphere",
+        "--size",
+        "24",
+        "--orientation",
+        "xy",
+        "-o",
+        plain.to_str().unwrap(),
+    ]);
+    assert_eq!(with_options.dimensions(), grey(&plain).dimensions());
+    assert_ne!(
+        with_options.into_raw(),
+        grey(&plain).into_raw(),
+        "--return-attenuation --facets s --sigma --obstacle-light --cutoff-degrees changed nothing"
+    );
 }

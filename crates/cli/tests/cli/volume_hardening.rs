@@ -231,6 +231,32 @@ fn failed_render_keeps_the_previous_output() {
         .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
         .collect();
     assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
+    // A failure in the middle of the render: the file opens and its first planes render, the
+    // last plane holds a NaN; the previous PNG and .tek stay as they were.
+    let mut values = vec![0.0f32; 4 * 4 * 4];
+    values[5] = 3.0;
+    values[4 * 4 * 3 + 6] = f32::NAN;
+    let bytes: Vec<u8> = values.iter().flat_map(|v| v.to_le_bytes()).collect();
+    dir.write("late_nan.raw", &bytes);
+    dir.write("old.tek", b"previous stream");
+    for old in ["old.png", "old.tek"] {
+        let e = fails(&dir, &["late_nan.raw", "--dims", "4,4,4", "-o", old]);
+        assert!(
+            e.contains("(i=2, j=1, k=3)"),
+            "the render found the NaN of the last plane: {e}"
+        );
+        let kept: &[u8] = if old.ends_with("png") {
+            b"previous"
+        } else {
+            b"previous stream"
+        };
+        assert_eq!(std::fs::read(dir.path(old)).unwrap(), kept, "{old}");
+    }
+    let names: Vec<String> = std::fs::read_dir(&dir.0)
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(names.iter().all(|n| !n.contains(".tmp")), "{names:?}");
 }
 
 #[test]

@@ -306,7 +306,17 @@ fn killing_the_receiver_is_resumable_and_the_resume_completes_the_picture() {
     let bytes = std::fs::read(&tek).unwrap();
     // A paced line at 38400 baud (3840 bytes/s) into a terminal drawing 2000 bytes/s, so the
     // kill lands mid-stream with the sender held by XOFF now and then.
-    let term1 = Term::start(&s.0, &["--snapshots", "first", "--drain", "2000"]);
+    let term1 = Term::start(
+        &s.0,
+        &[
+            "--snapshots",
+            "first",
+            "--drain",
+            "2000",
+            "--http",
+            "127.0.0.1:0",
+        ],
+    );
     let sender = Command::new(bin())
         .args([
             "send",
@@ -323,7 +333,8 @@ fn killing_the_receiver_is_resumable_and_the_resume_completes_the_picture() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("spawn send");
-    std::thread::sleep(Duration::from_millis(1500));
+    // kill once a fifth of the stream is in: mid-stream however fast the machine runs
+    wait_until_received(&term1, bytes.len() as u64 / 5);
     term1.signal(nix::sys::signal::Signal::SIGTERM);
     let pty1 = term1.pty.clone();
     let (ok1, out1, err1) = term1.wait();
@@ -430,6 +441,23 @@ fn volume_sends_to_a_port_while_rendering_and_stdout_pipes_into_send() {
         None,
     );
     assert!(!both.ok);
+    let listing = || {
+        let mut names: Vec<_> = std::fs::read_dir(&s.0)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        names.sort();
+        names
+    };
+    let before = listing();
+    let neither = tunnelvis(Some(&s.0), &args[..], None);
+    assert!(!neither.ok, "neither -o nor --port was accepted");
+    assert!(
+        neither.stderr.contains("--output") && neither.stderr.contains("required"),
+        "{}",
+        neither.stderr
+    );
+    assert_eq!(listing(), before, "neither -o nor --port wrote a file");
 }
 
 #[test]
@@ -465,6 +493,31 @@ fn send_errors_name_what_is_wrong() {
         o.stderr
     );
     drop(s);
+}
+
+/// Polls `term`'s `/status.json` (started with `--http`) until its emulator has taken at least
+/// `at_least` bytes; panics after [`SCENARIO_LIMIT`].
+fn wait_until_received(term: &Term, at_least: u64) {
+    let url = term.http.clone().expect("term started with --http");
+    let t = Instant::now();
+    loop {
+        let (_, body) = http_get(&url, "/status.json");
+        let json = String::from_utf8_lossy(&body).to_string();
+        let taken: u64 = json
+            .split("\"bytes\":")
+            .nth(1)
+            .and_then(|rest| rest.split(|c: char| !c.is_ascii_digit()).next())
+            .and_then(|digits| digits.parse().ok())
+            .unwrap_or_else(|| panic!("no byte count in {json}"));
+        if taken >= at_least {
+            return;
+        }
+        assert!(
+            t.elapsed() < SCENARIO_LIMIT,
+            "the terminal took {taken} of the {at_least} bytes awaited: {json}"
+        );
+        std::thread::sleep(Duration::from_millis(20));
+    }
 }
 
 /// A GET on loopback: (status line, body).
@@ -697,7 +750,17 @@ fn contour_port_failure_is_resumable_and_the_resume_completes_the_picture() {
     // 9600 baud paced: 960 bytes/s, so the stream takes well over the time before the kill
     assert!(bytes.len() > 12_000, "{} bytes", bytes.len());
 
-    let term1 = Term::start(&s.0, &["--snapshots", "first", "--drain", "400000"]);
+    let term1 = Term::start(
+        &s.0,
+        &[
+            "--snapshots",
+            "first",
+            "--drain",
+            "400000",
+            "--http",
+            "127.0.0.1:0",
+        ],
+    );
     let sender = Command::new(bin())
         .current_dir(&s.0)
         .args(&args)
@@ -714,7 +777,9 @@ fn contour_port_failure_is_resumable_and_the_resume_completes_the_picture() {
         .stderr(Stdio::piped())
         .spawn()
         .expect("spawn contour");
-    std::thread::sleep(Duration::from_millis(5000));
+    // kill once a quarter of the stream is in (the map is computed first, for a time that
+    // depends on the machine): mid-stream however fast it runs
+    wait_until_received(&term1, bytes.len() as u64 / 4);
     term1.signal(nix::sys::signal::Signal::SIGTERM);
     let pty1 = term1.pty.clone();
     let (ok1, out1, err1) = term1.wait();

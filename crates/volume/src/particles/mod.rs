@@ -432,11 +432,15 @@ mod tests {
         }
 
         #[test]
-        fn shuffling_a_column_keeps_the_pixel(mut column in proptest::collection::vec(0.0f32..50.0, 1..100)) {
+        fn shuffling_a_column_keeps_the_pixel(
+            (column, shuffled) in proptest::collection::vec(0.0f32..50.0, 1..100)
+                .prop_flat_map(|c| (Just(c.clone()), Just(c).prop_shuffle()))
+        ) {
+            // ΣIᵣ = 1 − Π(1 − R(Nₖ)) over the column: any order of the cubes, not only the
+            // reversed one, gives the same pixel
             let optics = CubeOptics::new(&ReportReadings::default());
             let a = column_serial(&optics, false, &column);
-            column.reverse();
-            let b = column_serial(&optics, false, &column);
+            let b = column_serial(&optics, false, &shuffled);
             prop_assert!((a.segment.reflected - b.segment.reflected).abs() < 1e-12);
         }
     }

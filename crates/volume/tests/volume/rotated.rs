@@ -100,38 +100,71 @@ fn rotation_zero_equals_the_axis_aligned_render_exactly() {
     }
 }
 
-/// (rows, cols, values) → the 8 images of the square's symmetry group.
-fn dihedral(rows: usize, cols: usize, v: &[f64]) -> Vec<(usize, usize, Vec<f64>)> {
-    let mut out = Vec::new();
-    for transpose in [false, true] {
-        for flip_r in [false, true] {
-            for flip_c in [false, true] {
-                let (nr, nc) = if transpose {
-                    (cols, rows)
-                } else {
-                    (rows, cols)
-                };
-                let mut w = vec![0.0; rows * cols];
-                for r in 0..nr {
-                    for c in 0..nc {
-                        let (sr, sc) = if transpose { (c, r) } else { (r, c) };
-                        let sr = if flip_r { rows - 1 - sr } else { sr };
-                        let sc = if flip_c { cols - 1 - sc } else { sc };
-                        w[r * nc + c] = v[sr * cols + sc];
-                    }
-                }
-                out.push((nr, nc, w));
-            }
-        }
-    }
-    out
+/// One of the 8 symmetries of the picture rectangle: pixel (r, c) of the result is pixel
+/// (r', c') of the source, where (r', c') = (c, r) when `transpose`, then mirrored in rows and
+/// in columns as the flags say.
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+struct Symmetry {
+    transpose: bool,
+    flip_rows: bool,
+    flip_cols: bool,
 }
 
-/// True when `a` equals some flip/transposition of `b` exactly.
-fn equal_up_to_symmetry(a: &Rendering, b: &Rendering, pick: fn(&Rendering) -> Vec<f64>) -> bool {
-    dihedral(b.rows, b.cols, &pick(b))
-        .into_iter()
-        .any(|(r, c, v)| r == a.rows && c == a.cols && v == pick(a))
+impl Symmetry {
+    const fn new(transpose: bool, flip_rows: bool, flip_cols: bool) -> Self {
+        Self {
+            transpose,
+            flip_rows,
+            flip_cols,
+        }
+    }
+
+    /// (rows, cols, values) of `v` (a `rows × cols` picture) under this symmetry.
+    fn apply(self, rows: usize, cols: usize, v: &[f64]) -> (usize, usize, Vec<f64>) {
+        let (nr, nc) = if self.transpose {
+            (cols, rows)
+        } else {
+            (rows, cols)
+        };
+        let mut w = vec![0.0; rows * cols];
+        for r in 0..nr {
+            for c in 0..nc {
+                let (sr, sc) = if self.transpose { (c, r) } else { (r, c) };
+                let sr = if self.flip_rows { rows - 1 - sr } else { sr };
+                let sc = if self.flip_cols { cols - 1 - sc } else { sc };
+                w[r * nc + c] = v[sr * cols + sc];
+            }
+        }
+        (nr, nc, w)
+    }
+
+    /// All 8.
+    fn all() -> impl Iterator<Item = Symmetry> {
+        (0..8).map(|n| Symmetry::new(n & 4 != 0, n & 2 != 0, n & 1 != 0))
+    }
+}
+
+/// The transform from the view along +i to the view at yaw 90°.
+const YAW_90_FROM_ALONG_I: Symmetry = Symmetry::new(true, false, true);
+
+/// Asserts that `a` is exactly `b` under `symmetry` (the one transform the geometry gives),
+/// naming the symmetries that would have matched instead.
+fn assert_equal_under(
+    a: &Rendering,
+    b: &Rendering,
+    symmetry: Symmetry,
+    pick: fn(&Rendering) -> Vec<f64>,
+    what: &str,
+) {
+    let same = |s: Symmetry| {
+        let (r, c, v) = s.apply(b.rows, b.cols, &pick(b));
+        r == a.rows && c == a.cols && v == pick(a)
+    };
+    assert!(
+        same(symmetry),
+        "{what}: not {symmetry:?} of the axis view; matching: {:?}",
+        Symmetry::all().filter(|&s| same(s)).collect::<Vec<_>>()
+    );
 }
 
 fn particles(r: &Rendering) -> Vec<f64> {
@@ -144,6 +177,9 @@ fn depths(r: &Rendering) -> Vec<f64> {
 
 #[test]
 fn quarter_turns_equal_the_other_axis_views_up_to_flip_or_transposition() {
+    // Each quarter turn gives one transform of the axis view, an in-plane rotation of the
+    // picture (a transposition with one flip, or none; never a mirror): the patchwork is
+    // asymmetric and its sides differ, so a mirrored or wrongly turned view fails.
     // The 90° views are exact for both methods here (quarter-turn sines and cosines are exact,
     // so every ray runs along a lattice axis through cube centres and crosses whole cubes):
     // the stated tolerance of `exact` at 90° is therefore zero.
@@ -156,6 +192,7 @@ fn quarter_turns_equal_the_other_axis_views_up_to_flip_or_transposition() {
             },
             Axis::X,
             false,
+            Symmetry::new(true, false, true),
         ),
         (
             Rotation {
@@ -164,6 +201,7 @@ fn quarter_turns_equal_the_other_axis_views_up_to_flip_or_transposition() {
             },
             Axis::X,
             true,
+            Symmetry::new(true, true, false),
         ),
         (
             Rotation {
@@ -172,6 +210,7 @@ fn quarter_turns_equal_the_other_axis_views_up_to_flip_or_transposition() {
             },
             Axis::Z,
             true,
+            Symmetry::new(false, false, false),
         ),
         (
             Rotation {
@@ -180,6 +219,7 @@ fn quarter_turns_equal_the_other_axis_views_up_to_flip_or_transposition() {
             },
             Axis::Y,
             true,
+            Symmetry::new(true, true, false),
         ),
         (
             Rotation {
@@ -188,6 +228,7 @@ fn quarter_turns_equal_the_other_axis_views_up_to_flip_or_transposition() {
             },
             Axis::Y,
             false,
+            Symmetry::new(true, true, false),
         ),
         (
             Rotation {
@@ -196,20 +237,29 @@ fn quarter_turns_equal_the_other_axis_views_up_to_flip_or_transposition() {
             },
             Axis::Z,
             false,
+            Symmetry::new(true, true, false),
         ),
     ];
     for r in readings_to_try() {
-        for (rotation, ax, reversed) in turns {
+        for (rotation, ax, reversed, symmetry) in turns {
             let reference = axis(&vol, r, ax, reversed);
             for method in [Method::Exact, Method::Nearest] {
                 let got = rotated(&vol, r, rotation, method);
-                assert!(
-                    equal_up_to_symmetry(&got, &reference, particles),
-                    "{rotation:?} {method:?}: particles differ from view {ax:?} reversed={reversed}"
+                let what =
+                    format!("{rotation:?} {method:?} against view {ax:?} reversed={reversed}");
+                assert_equal_under(
+                    &got,
+                    &reference,
+                    symmetry,
+                    particles,
+                    &format!("{what}: particles"),
                 );
-                assert!(
-                    equal_up_to_symmetry(&got, &reference, depths),
-                    "{rotation:?} {method:?}: surface depths differ"
+                assert_equal_under(
+                    &got,
+                    &reference,
+                    symmetry,
+                    depths,
+                    &format!("{what}: surface depths"),
                 );
             }
         }
@@ -451,8 +501,15 @@ fn deep_volumes_follow_the_brick_rule_like_the_axis_renderer() {
             },
             Method::Exact,
         );
-        assert!(equal_up_to_symmetry(&turned, &along_i, particles));
-        assert!(equal_up_to_symmetry(&turned, &along_i, depths));
+        let symmetry = YAW_90_FROM_ALONG_I;
+        assert_equal_under(&turned, &along_i, symmetry, particles, "yaw 90: particles");
+        assert_equal_under(
+            &turned,
+            &along_i,
+            symmetry,
+            depths,
+            "yaw 90: surface depths",
+        );
     }
     // An independent reference for rotation 0: each column cut into k-runs of BRICK_EDGE, each
     // run by the report's literal loop, folded by the tree.
