@@ -45,4 +45,7 @@ pub enum VolumeError {
     /// A rotated view, light or phase function that cannot be used (Ch. 5.2).
     #[error("invalid view: {0}")]
     InvalidView(String),
+    /// A picture option (issue 24: window, exposure, colour, annotations) that cannot be used.
+    #[error("{0}")]
+    Picture(String),
 }

@@ -24,6 +24,9 @@
 //! | [`rotated`] | Ch. 5.2 rotated views, methods `exact` (DDA, fractional plane rule) and `nearest` |
 //! | [`lighting`] | Ch. 5.2 case 2: the light reaching every cube from a separate source, shadows |
 //! | [`phase`] | isotropic and Henyey–Greenstein phase functions for single scattering |
+//! | [`transfer`] | issue 24's transfer window D′ = clamp((D − LO)/(HI − LO), 0, 1), streamed, and `--window auto` |
+//! | [`exposure`] | `--exposure auto` (bisection on the density scale) and the grey-level warnings |
+//! | [`annotate`] | issue 24's palettes, colour bar and title around the picture, as one 4115 scene |
 //! | [`display`] | grey levels, the 4115 [`scene::Scene`], 8/16-bit PNG |
 //! | [`distributed`] | the picture rendered by the ranks of a job over a [`distributed::Communicator`] (z-slabs, strip exchange, frames round robin), bit for bit the single process's; in-process ranks for tests |
 //! | [`error`] | [`VolumeError`]: a file's error from `formats`, or a bad parameter or picture size |
@@ -39,11 +42,13 @@
 //! assert_eq!(scene.items.len(), 1);
 //! ```
 
+pub mod annotate;
 pub mod bricks;
 pub mod dda;
 pub mod display;
 pub mod distributed;
 pub mod error;
+pub mod exposure;
 pub mod fast_exp;
 pub mod lighting;
 pub mod model;
@@ -52,6 +57,7 @@ pub mod particles;
 pub mod phase;
 pub mod render;
 pub mod rotated;
+pub mod transfer;
 pub mod view;
 
 pub use error::VolumeError;

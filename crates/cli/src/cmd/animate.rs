@@ -137,6 +137,16 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
         bail!("--screen applies to frame PNGs (frames/%04d.png), not to a GIF or APNG movie");
     }
     let volume = args.volume.job()?;
+    if volume.picture.chooses() {
+        bail!(
+            "--window auto and --exposure auto choose their values per picture, so the frames of a movie would each differ: run `tunnelvis volume` on one frame with them and give the values it prints (--window LO:HI --density-scale S) to animate"
+        );
+    }
+    if volume.picture.draws() {
+        bail!(
+            "--palette, --colorbar and --title are not available in animate yet (its GIF and APNG frames are grey); render single frames with `tunnelvis volume`"
+        );
+    }
     let frames = list_sources(args)?;
     let range = match &args.frames {
         Some(t) => parse_range(t, frames.len())?,

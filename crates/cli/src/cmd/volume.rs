@@ -16,11 +16,13 @@ use anyhow::bail;
 use clap::ValueEnum;
 use formats::open::{MaskSource, OpenOptions};
 use formats::synthetic::{Body, PlumeParams};
+use volume::exposure::GreyDiagnostics;
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
 use volume::render::{Axis, ViewAxis};
 
 use crate::flags::raw::{RawInputArgs, SampleArg};
 use crate::flags::tek::{ColorCoordinatesArg, PlacementArg, RunlengthArg};
+use crate::job::picture::PictureOptions;
 use crate::job::volume::{MAX_ZOOM, PictureStyle, RotatedView, VolumeJob};
 use crate::output::{self, Destination};
 
@@ -160,6 +162,9 @@ pub struct VolumeArgs {
     /// Rotated views and a separate light (report Ch. 5.2).
     #[command(flatten)]
     pub chapter5: crate::flags::view::ViewFlags,
+    /// Transfer window and exposure (issue 24).
+    #[command(flatten)]
+    pub picture: crate::flags::picture::PictureArgs,
     /// Run distributed under `mpirun -np N` / `srun` (docs/mpi.md): `volume` splits
     /// the volume into k-slabs of 64-plane bricks over the ranks and composes them (sort-last);
     /// `animate` renders frame f on rank f mod N. Needs a build with
@@ -348,6 +353,11 @@ impl VolumeArgs {
     pub fn job(&self) -> anyhow::Result<VolumeJob> {
         let readings = self.readings();
         readings.validate()?;
+        if self.mpi && self.picture.active() {
+            bail!(
+                "--window, --exposure, --palette, --colorbar and --title are not available under --mpi yet (the ranks render slabs of a volume none of them holds whole); render without --mpi"
+            );
+        }
         let synthetic = synthetic_params(self)?;
         let rotated = if self.chapter5.active() {
             Some(RotatedView {
@@ -371,6 +381,13 @@ impl VolumeArgs {
                 runlength: self.runlength,
                 color_coordinates: self.color_coordinates,
                 placement: self.placement.placement(),
+            },
+            picture: PictureOptions {
+                window: self.picture.window,
+                exposure: self.picture.exposure,
+                palette: self.picture.palette,
+                colorbar: self.picture.colorbar,
+                title: self.picture.title.clone(),
             },
         })
     }
@@ -396,6 +413,24 @@ pub(crate) fn check_output_type(args: &VolumeArgs, ext: &str) -> anyhow::Result<
     if ext == "tek" && args.screen {
         bail!("--screen applies to .png output (a .tek stream always paints the whole screen)");
     }
+    if args.bits != 8 && args.picture.draws() {
+        bail!(
+            "--bits {}: a picture with --palette, --colorbar or --title is an 8-bit RGB PNG",
+            args.bits
+        );
+    }
+    if args.picture.colorbar || args.picture.title.is_some() {
+        if !matches!(args.placement, PlacementArg::Centre) {
+            bail!(
+                "--placement: an annotated picture (--colorbar, --title) is always centred with its annotations"
+            );
+        }
+        if let Some(t) = &args.picture.title
+            && !t.chars().all(|c| c.is_ascii_graphic() || c == ' ')
+        {
+            bail!("--title {t:?}: the 4115 stroke font has printable ASCII only");
+        }
+    }
     if args.bits != 8 && (ext == "tek" || args.screen) {
         bail!(
             "--bits {}: only the viewport PNG has 16-bit samples (the .tek stream and --screen use the terminal's 256 grey levels)",
@@ -420,5 +455,8 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
     job.check_picture(source.dims(), &ext)?;
     let (image, summary) = job.render(source, true)?;
     eprintln!("{summary}");
+    for warning in GreyDiagnostics::of_levels(&image.levels()).warnings() {
+        eprintln!("tunnelvis: warning: {warning}");
+    }
     job.write_picture(&ext, &destination, &image)
 }

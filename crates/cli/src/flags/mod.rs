@@ -4,6 +4,7 @@
 //! | group | flags | used by |
 //! |---|---|---|
 //! | [`raw`] | `--dims`, `--type`, `--endian` | `volume`, `animate`, `convert`, `info` |
+//! | [`picture`] | `--window`, `--exposure`, `--palette`, `--colorbar`, `--title` (issue 24) | `volume`, `animate` |
 //! | [`plot3d`] | `--q`, `--function`, `--block`, `--resample`, `--outside`, `--gamma`, `--plot3d-*` | `volume`, `animate`, `convert`, `info` |
 //! | [`view`] | `--rotate`, `--view-dir`, `--method`, `--spacing`, `--ray-spacing`, `--oversample`, `--light`, `--phase`, `--g` | `volume`, `animate` |
 //! | [`tek`] | `--color-coordinates`, `--runlength`, `--placement` | `volume`, `animate`, `mesh` |
@@ -11,6 +12,7 @@
 //! | [`serial`] | `--port`, `--baud`, `--flow`, `--data-bits`, `--parity`, `--stop-bits`, `--pace`, `--timeout` | `send`, `term`, every `.tek` writer |
 //! | [`size`] | `--size WxH` | `contour`, `mesh` |
 
+pub mod picture;
 pub mod plot3d;
 pub mod raw;
 pub mod serial;

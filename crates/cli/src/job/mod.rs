@@ -4,4 +4,5 @@
 //! `cmd` and `mpi` both use it and never each other's code.
 
 pub mod movie;
+pub mod picture;
 pub mod volume;

@@ -11,11 +11,13 @@ use formats::open::{BoxedSource, Frame, OpenOptions};
 use formats::synthetic::PlumeParams;
 use formats::{Dims, PlaneSource};
 use indicatif::{ProgressBar, ProgressStyle};
+use volume::annotate;
 use volume::display::{self, BitDepth, DisplayImage, Placement};
 use volume::model::ReportReadings;
 use volume::render::{RenderOptions, Rendering, ViewAxis, render_source};
 use volume::rotated::{RotatedOptions, render_rotated_with_stats};
 
+use super::picture::PictureOptions;
 use crate::flags::tek::{ColorCoordinatesArg, RunlengthArg, scene_options};
 use crate::output::{self, Destination, StreamSummary};
 
@@ -63,6 +65,8 @@ pub struct VolumeJob {
     pub rotated: Option<RotatedView>,
     /// How the picture is drawn.
     pub style: PictureStyle,
+    /// The picture options of issue 24 (window, exposure).
+    pub picture: PictureOptions,
 }
 
 /// Largest `--zoom`: a display unit of more pixels than the screen's height cannot be shown
@@ -156,7 +160,16 @@ impl VolumeJob {
     /// Fail before the render if the picture cannot be written as `ext` at this zoom.
     pub fn check_picture(&self, dims: Dims, ext: &str) -> anyhow::Result<()> {
         let (width, height) = self.picture_size(dims)?;
-        if ext == "png" && !self.style.screen {
+        let annotations = self.picture.annotations();
+        if annotations.decorates() {
+            // the annotated page must fit the screen: lay it out for an empty picture
+            let blank = DisplayImage {
+                width,
+                height,
+                intensity: vec![0.0; width * height],
+            };
+            annotate::annotated_scene(&blank, self.style.zoom, &annotations)?;
+        } else if ext == "png" && !self.style.screen {
             display::viewport_pixels(width, height, self.style.zoom)?;
         } else {
             display::check_fits_screen(width, height, self.style.zoom)?;
@@ -164,18 +177,36 @@ impl VolumeJob {
         Ok(())
     }
 
-    /// Render one volume: the screen image and the summary line. The rotated / lit renderer
+    /// Render one volume: the screen image and the summary line. The picture options
+    /// ([`PictureOptions`]: window, exposure) apply first; then the rotated / lit renderer
     /// (Ch. 5.2) runs for a rotated view, else the streamed axis renderer (with a progress bar
-    /// on a terminal when `progress`).
+    /// on a terminal when `progress`). Values chosen by `auto` are printed as the flags that
+    /// reproduce them (`picture: --window LO:HI --density-scale S`).
     pub fn render(
         &self,
+        source: BoxedSource,
+        progress: bool,
+    ) -> anyhow::Result<(DisplayImage, String)> {
+        let transferred = self.picture.transfer(self, source)?;
+        if let Some(flags) = &transferred.chosen {
+            eprintln!("picture: {flags}");
+        }
+        self.render_with(transferred.source, transferred.readings, progress)
+    }
+
+    /// Render `source` with `readings` (the job's, or the exposure's): the screen image and
+    /// the summary line.
+    fn render_with(
+        &self,
         mut source: BoxedSource,
+        readings: ReportReadings,
         progress: bool,
     ) -> anyhow::Result<(DisplayImage, String)> {
         let dims = source.dims();
         let start = std::time::Instant::now();
         let (rendering, rate) = match self.rotated_options()? {
-            Some(options) => {
+            Some(mut options) => {
+                options.readings = readings;
                 // rotated rays need random access: every plane in memory
                 let vol = formats::Volume::read_from(source.as_mut())?;
                 let (rendering, stats) =
@@ -190,7 +221,7 @@ impl VolumeJob {
             }
             None => {
                 let options = RenderOptions {
-                    readings: self.readings,
+                    readings,
                     view: self.view_axis,
                     ..Default::default()
                 };
@@ -209,16 +240,64 @@ impl VolumeJob {
         Ok((DisplayImage::from_owned_rendering(rendering), summary))
     }
 
+    /// The job's view of an in-memory volume with `readings`, as a [`Rendering`] (the renders
+    /// of `--exposure auto`).
+    pub fn render_rendering(
+        &self,
+        vol: &formats::Volume,
+        readings: ReportReadings,
+    ) -> anyhow::Result<Rendering> {
+        Ok(match self.rotated_options()? {
+            Some(mut options) => {
+                options.readings = readings;
+                render_rotated_with_stats(vol, &options)
+                    .context("rotated view")?
+                    .0
+            }
+            None => volume::render::render_volume(
+                vol,
+                &RenderOptions {
+                    readings,
+                    view: self.view_axis,
+                    ..Default::default()
+                },
+            )?,
+        })
+    }
+
     /// The scene encoder's options of this job's colour coordinates for a raster choice.
     pub fn scene_options(&self, raster: RunlengthArg) -> tek4115::SceneEncodeOptions {
         scene_options(raster.encoding(), self.style.color_coordinates)
     }
 
-    /// Write `image` as `tunnelvis volume -o X.png` does (the viewport, or the whole screen).
+    /// The 4115 page of `image`: the grey raster as the report draws it, or through the
+    /// palette with the annotations ([`PictureOptions`]); `.tek` and `--screen` show it.
+    pub fn page(&self, image: &DisplayImage) -> anyhow::Result<scene::Scene> {
+        let annotations = self.picture.annotations();
+        Ok(if annotations.decorates() {
+            annotate::annotated_scene(image, self.style.zoom, &annotations)?.0
+        } else if let Some(palette) = &annotations.palette {
+            annotate::palette_scene(image, self.style.zoom, self.style.placement, Some(palette))?
+        } else {
+            display::to_scene(image, self.style.zoom, self.style.placement)?
+        })
+    }
+
+    /// Write `image` as `tunnelvis volume -o X.png` does (the viewport, or the whole screen;
+    /// with a palette an RGB PNG, with annotations the page cut to the picture and its
+    /// annotations).
     pub fn write_png(&self, image: &DisplayImage, destination: &Destination) -> anyhow::Result<()> {
+        let annotations = self.picture.annotations();
         if self.style.screen {
-            let scene = display::to_scene(image, self.style.zoom, self.style.placement)?;
-            let rgb = scene.render_rgb();
+            let rgb = self.page(image)?.render_rgb();
+            output::write_with(destination, |w| output::encode_png(&rgb, w))
+        } else if annotations.decorates() {
+            let (page, block) = annotate::annotated_scene(image, self.style.zoom, &annotations)?;
+            let rgb = annotate::annotated_rgb(&page, block);
+            output::write_with(destination, |w| output::encode_png(&rgb, w))
+        } else if let Some(palette) = &annotations.palette {
+            display::viewport_pixels(image.width, image.height, self.style.zoom)?;
+            let rgb = annotate::palette_rgb(image, self.style.zoom, Some(palette));
             output::write_with(destination, |w| output::encode_png(&rgb, w))
         } else {
             let depth = if self.style.bits == 16 {
@@ -243,7 +322,7 @@ impl VolumeJob {
         if ext == "png" {
             return self.write_png(image, destination);
         }
-        let scene = display::to_scene(image, self.style.zoom, self.style.placement)?;
+        let scene = self.page(image)?;
         for choice in RunlengthArg::ALL {
             let stats =
                 tek4115::encode_scene(&scene, &self.scene_options(choice), std::io::sink())?;

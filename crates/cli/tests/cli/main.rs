@@ -15,6 +15,7 @@ mod mesh_cli;
 #[cfg(feature = "mpi")]
 mod mpi_cli;
 mod mpi_flag;
+mod picture_cli;
 mod plot3d_cli;
 mod stream_snapshots;
 mod transcript_cli;

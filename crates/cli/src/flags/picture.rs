@@ -1,0 +1,116 @@
+//! The picture flags of issue 24 for `tunnelvis volume` and `tunnelvis animate`: which band of
+//! densities is smoke (`--window`), how bright it is drawn (`--exposure`), its colours
+//! (`--palette`) and annotations (`--colorbar`, `--title`). Without any of them the report's
+//! model and picture are unchanged, bit for bit.
+
+use scene::palette::Palette;
+use volume::transfer::Window;
+
+/// `--window LO:HI` or `--window auto`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WindowArg {
+    /// The densities LO…HI map onto 0…1.
+    Range(Window),
+    /// LO and HI from percentiles of the non-empty samples (`volume::transfer::auto_window`).
+    Auto,
+}
+
+/// `--exposure auto`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum ExposureArg {
+    /// Choose `--density-scale` so that the brightest display units come near full intensity.
+    Auto,
+}
+
+/// Transfer window and exposure (issue 24).
+#[derive(clap::Args, Debug, Clone, Default)]
+pub struct PictureArgs {
+    /// Transfer window: each density D becomes D′ = clamp((D − LO)/(HI − LO), 0, 1) before
+    /// Eq. 3.1 (N = ⌊s·D′/a⌋, s = --density-scale), so a background level LO disappears; `auto`
+    /// takes LO and HI from the 1st and 99.9th percentiles of the non-zero, non-obstacle
+    /// samples (reads the volume into memory). The summary prints the values chosen.
+    #[arg(long, value_name = "LO:HI|auto", value_parser = parse_window, allow_hyphen_values = true)]
+    pub window: Option<WindowArg>,
+    /// `auto`: choose --density-scale so that the 99th percentile of the particle intensities
+    /// reaches 90 % of the brightest it can be (bisection, about 18 renders of the volume held
+    /// in memory); the summary prints the scale chosen as `--density-scale S`.
+    #[arg(long, value_enum, conflicts_with = "density_scale")]
+    pub exposure: Option<ExposureArg>,
+    /// Colour the final intensity: grey level L is drawn in the palette's colour at L/255
+    /// (diverging, viridis, grey — the contour palettes), in PNG and in the .tek colour map.
+    #[arg(long, value_name = "NAME", value_parser = parse_palette)]
+    pub palette: Option<Palette>,
+    /// Draw a colour bar right of the picture, with ticks of the grey levels it shows (PNG:
+    /// the picture, bar and labels cut from the page; .tek and --screen: the same page).
+    #[arg(long)]
+    pub colorbar: bool,
+    /// A title above the picture (printable ASCII).
+    #[arg(long, value_name = "TEXT")]
+    pub title: Option<String>,
+}
+
+impl PictureArgs {
+    /// True when any picture flag is given (the report's model is then no longer the whole
+    /// story).
+    pub fn active(&self) -> bool {
+        self.window.is_some()
+            || self.exposure.is_some()
+            || self.palette.is_some()
+            || self.colorbar
+            || self.title.is_some()
+    }
+
+    /// True when a flag changes how the picture is drawn (palette or annotations), not only
+    /// its intensities.
+    pub fn draws(&self) -> bool {
+        self.palette.is_some() || self.colorbar || self.title.is_some()
+    }
+}
+
+fn parse_palette(s: &str) -> Result<Palette, String> {
+    Palette::by_name(s).ok_or_else(|| format!("{s:?}: expected one of {}", Palette::names()))
+}
+
+fn parse_window(s: &str) -> Result<WindowArg, String> {
+    if s == "auto" {
+        return Ok(WindowArg::Auto);
+    }
+    let (lo, hi) = s
+        .split_once(':')
+        .ok_or_else(|| format!("{s:?}: expected LO:HI (e.g. 0.2:0.7) or auto"))?;
+    let number = |t: &str| {
+        t.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("{s:?}: {t:?} is not a number; expected LO:HI or auto"))
+    };
+    Window::new(number(lo)?, number(hi)?)
+        .map(WindowArg::Range)
+        .map_err(|e| e.to_string())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn windows_parse_and_bad_ones_are_named() {
+        assert_eq!(
+            parse_window("0.2:0.7").unwrap(),
+            WindowArg::Range(Window::new(0.2, 0.7).unwrap())
+        );
+        assert_eq!(
+            parse_window("-1:1e3").unwrap(),
+            WindowArg::Range(Window::new(-1.0, 1e3).unwrap())
+        );
+        assert_eq!(parse_window("auto").unwrap(), WindowArg::Auto);
+        assert!(parse_window("0.7:0.2").unwrap_err().contains("LO < HI"));
+        assert!(parse_window("0.7").unwrap_err().contains("LO:HI"));
+        assert!(parse_window("a:1").unwrap_err().contains("not a number"));
+        assert_eq!(parse_palette("Viridis").unwrap().name, "viridis");
+        assert!(
+            parse_palette("jet")
+                .unwrap_err()
+                .contains("diverging, viridis, grey")
+        );
+    }
+}

@@ -1,0 +1,402 @@
+//! End-to-end tests of the picture options of issue 24 (`tunnelvis volume --window`,
+//! `--exposure`): the acceptance tests that can fail, and the error of every flag that does not
+//! apply.
+
+use crate::common::{Scratch, data, tunnelvis};
+
+/// A 24×20×30 field of small integers with an obstacle block, as raw f32 with `background`
+/// added to every non-obstacle sample.
+fn field(background: f32) -> Vec<u8> {
+    let (nx, ny, nz) = (24usize, 20usize, 30usize);
+    let mut bytes = Vec::with_capacity(nx * ny * nz * 4);
+    for k in 0..nz {
+        for j in 0..ny {
+            for i in 0..nx {
+                let solid = (8..12).contains(&i) && (8..12).contains(&j) && k >= 20;
+                let v = if solid {
+                    f32::INFINITY
+                } else {
+                    ((i * 7 + j * 3 + k * 5) % 13) as f32 + background
+                };
+                bytes.extend_from_slice(&v.to_le_bytes());
+            }
+        }
+    }
+    bytes
+}
+
+#[test]
+fn a_window_removes_a_constant_background_bit_for_bit() {
+    let dir = Scratch::new("window-background");
+    let plain = dir.write("plain.raw", &field(0.0));
+    let shifted = dir.write("shifted.raw", &field(100.0));
+    let (a, b) = (dir.path("a.png"), dir.path("b.png"));
+    let raw = ["--dims", "24,20,30"];
+    // the field alone at scale 1, and the field + 100 under the window 100:116 at scale 16:
+    // D′ = f/16, N = ⌊16·f/16⌋ = f
+    let out = tunnelvis(
+        None,
+        &[&["volume", &plain, "-o", a.to_str().unwrap()], &raw[..]].concat(),
+        None,
+    );
+    assert!(out.ok, "{}", out.stderr);
+    let args = [
+        &["volume", &shifted, "-o", b.to_str().unwrap()][..],
+        &raw[..],
+        &["--window", "100:116", "--density-scale", "16"][..],
+    ]
+    .concat();
+    let out = tunnelvis(None, &args, None);
+    assert!(out.ok, "{}", out.stderr);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+    // without the window the background shows: the pictures differ
+    let c = dir.path("c.png");
+    let out = tunnelvis(
+        None,
+        &[&["volume", &shifted, "-o", c.to_str().unwrap()], &raw[..]].concat(),
+        None,
+    );
+    assert!(out.ok, "{}", out.stderr);
+    assert_ne!(std::fs::read(&a).unwrap(), std::fs::read(&c).unwrap());
+}
+
+#[test]
+fn auto_window_and_exposure_print_flags_that_reproduce_the_run() {
+    let dir = Scratch::new("window-auto");
+    let grid = data("combustor/combxyz.bin");
+    let q = data("combustor/combq.bin");
+    let (grid, q) = (grid.to_str().unwrap(), q.to_str().unwrap());
+    let auto = dir.path("auto.png");
+    let out = tunnelvis(
+        None,
+        &[
+            "volume",
+            grid,
+            "--q",
+            q,
+            "--window",
+            "auto",
+            "--exposure",
+            "auto",
+            "-o",
+            auto.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(out.ok, "{}", out.stderr);
+    let line = out
+        .stderr
+        .lines()
+        .find_map(|l| l.strip_prefix("picture: "))
+        .unwrap_or_else(|| panic!("no picture line in {}", out.stderr));
+    // the combustor's background (about 0.2) is the window's LO
+    let lo: f64 = line
+        .split_whitespace()
+        .nth(1)
+        .and_then(|w| w.split(':').next())
+        .and_then(|v| v.parse().ok())
+        .unwrap_or_else(|| panic!("{line}"));
+    assert!((0.19..0.25).contains(&lo), "{line}");
+    // the auto picture is well exposed: no warning
+    assert!(!out.stderr.contains("warning"), "{}", out.stderr);
+    // the printed flags give the same picture
+    let again = dir.path("again.png");
+    let mut args = vec!["volume", grid, "--q", q, "-o", again.to_str().unwrap()];
+    args.extend(line.split_whitespace());
+    let out = tunnelvis(None, &args, None);
+    assert!(out.ok, "{}", out.stderr);
+    assert_eq!(
+        std::fs::read(&auto).unwrap(),
+        std::fs::read(&again).unwrap()
+    );
+}
+
+#[test]
+fn a_hazy_render_warns_and_names_the_flags() {
+    let dir = Scratch::new("window-warn");
+    let grid = data("combustor/combxyz.bin");
+    let q = data("combustor/combq.bin");
+    let png = dir.path("haze.png");
+    let out = tunnelvis(
+        None,
+        &[
+            "volume",
+            grid.to_str().unwrap(),
+            "--q",
+            q.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(out.ok, "{}", out.stderr);
+    assert!(
+        out.stderr.contains("warning: the picture uses only")
+            && out.stderr.contains("--window auto and --exposure auto"),
+        "{}",
+        out.stderr
+    );
+    let out = tunnelvis(
+        None,
+        &[
+            "volume",
+            grid.to_str().unwrap(),
+            "--q",
+            q.to_str().unwrap(),
+            "-o",
+            png.to_str().unwrap(),
+            "--density-scale",
+            "5000",
+        ],
+        None,
+    );
+    assert!(out.ok, "{}", out.stderr);
+    assert!(
+        out.stderr
+            .contains("of the display units are saturated white"),
+        "{}",
+        out.stderr
+    );
+}
+
+#[test]
+fn picture_flags_that_do_not_apply_are_errors() {
+    let dir = Scratch::new("window-errors");
+    let png = dir.path("x.png");
+    let png = png.to_str().unwrap();
+    let cases: [(&[&str], &str); 5] = [
+        (
+            &[
+                "volume",
+                "--synthetic",
+                "sphere",
+                "--size",
+                "16",
+                "--window",
+                "0.7:0.2",
+                "-o",
+                png,
+            ],
+            "LO < HI",
+        ),
+        (
+            &[
+                "volume",
+                "--synthetic",
+                "sphere",
+                "--size",
+                "16",
+                "--window",
+                "x",
+                "-o",
+                png,
+            ],
+            "LO:HI",
+        ),
+        (
+            &[
+                "volume",
+                "--synthetic",
+                "sphere",
+                "--size",
+                "16",
+                "--exposure",
+                "auto",
+                "--density-scale",
+                "3",
+                "-o",
+                png,
+            ],
+            "cannot be used with",
+        ),
+        (
+            &[
+                "volume",
+                "--synthetic",
+                "sphere",
+                "--size",
+                "16",
+                "--window",
+                "auto",
+                "--mpi",
+                "-o",
+                png,
+            ],
+            "--mpi", // "not available under --mpi" in an MPI build
+        ),
+        (
+            &[
+                "animate",
+                "--synthetic",
+                "sphere",
+                "--size",
+                "16",
+                "--frames",
+                "0..2",
+                "--exposure",
+                "auto",
+                "-o",
+                png,
+            ],
+            "per picture",
+        ),
+    ];
+    for (args, expect) in cases {
+        let out = tunnelvis(None, args, None);
+        assert!(!out.ok, "{args:?} should fail");
+        assert!(out.stderr.contains(expect), "{args:?}: {}", out.stderr);
+    }
+}
+
+/// `volume --synthetic sphere --size 24` with `extra` flags, written to `out`.
+fn sphere(out: &std::path::Path, extra: &[&str]) -> crate::common::Outcome {
+    let args = [
+        &[
+            "volume",
+            "--synthetic",
+            "sphere",
+            "--size",
+            "24",
+            "-o",
+            out.to_str().unwrap(),
+        ][..],
+        extra,
+    ]
+    .concat();
+    let outcome = tunnelvis(None, &args, None);
+    assert!(outcome.ok, "{args:?}: {}", outcome.stderr);
+    outcome
+}
+
+#[test]
+fn a_palette_colours_the_grey_levels_and_nothing_else() {
+    let dir = Scratch::new("palette");
+    let (grey, colour) = (dir.path("grey.png"), dir.path("viridis.png"));
+    sphere(&grey, &[]);
+    sphere(&colour, &["--palette", "viridis"]);
+    let grey = crate::common::grey(&grey);
+    let colour = crate::common::rgb(&colour);
+    assert_eq!(grey.dimensions(), colour.dimensions());
+    let v = scene::palette::Palette::by_name("viridis").unwrap();
+    for (g, c) in grey.pixels().zip(colour.pixels()) {
+        let want = v.at(f64::from(g.0[0]) / 255.0);
+        assert_eq!(c.0, [want.r, want.g, want.b]);
+    }
+}
+
+#[test]
+fn palette_and_annotations_in_tek_emulate_to_the_screen_png() {
+    let dir = Scratch::new("annotated-tek");
+    let decorated: [&[&str]; 2] = [
+        &["--palette", "diverging"],
+        &[
+            "--palette",
+            "viridis",
+            "--colorbar",
+            "--title",
+            "Plume past a sphere",
+        ],
+    ];
+    for (n, flags) in decorated.iter().enumerate() {
+        let (tek, png) = (dir.path(&format!("{n}.tek")), dir.path(&format!("{n}.png")));
+        let machine = ["--color-coordinates", "machine"];
+        sphere(&tek, &[flags, &machine[..]].concat());
+        sphere(&png, &[flags, &machine[..], &["--screen"][..]].concat());
+        let emulated = tek4115::emulator::render_stream(&std::fs::read(&tek).unwrap()).unwrap();
+        assert!(
+            emulated == crate::common::rgb(&png),
+            "{flags:?}: the emulated screen differs"
+        );
+    }
+    // the annotated viewport PNG is the screen cut to the picture and its annotations
+    let (cut, screen) = (dir.path("cut.png"), dir.path("1.png"));
+    sphere(&cut, decorated[1]);
+    let (cut, screen) = (crate::common::rgb(&cut), crate::common::rgb(&screen));
+    assert!(cut.width() > 24 * 3 + volume::annotate::BAR_GAP + volume::annotate::BAR_WIDTH);
+    // where the block sits: the layout of the same annotations for a blank 24×24 picture
+    let blank = volume::display::DisplayImage {
+        width: 24,
+        height: 24,
+        intensity: vec![0.0; 24 * 24],
+    };
+    let annotations = volume::annotate::Annotations {
+        palette: scene::palette::Palette::by_name("viridis"),
+        title: Some("Plume past a sphere".into()),
+        colorbar: Some(volume::annotate::ColorBar {
+            label: "grey level".into(),
+            lo: 0.0,
+            hi: 255.0,
+        }),
+    };
+    let (_, block) = volume::annotate::annotated_scene(&blank, 3, &annotations).unwrap();
+    let [x, y, w, h] = volume::annotate::crop_box(block);
+    assert_eq!(cut.dimensions(), (w, h));
+    assert!(
+        image::imageops::crop_imm(&screen, x, y, w, h).to_image() == cut,
+        "the cut PNG is not the screen's block"
+    );
+}
+
+#[test]
+fn drawing_flags_that_do_not_apply_are_errors() {
+    let dir = Scratch::new("palette-errors");
+    let png = dir.path("x.png");
+    let png = png.to_str().unwrap();
+    let gif = dir.path("x.gif");
+    let gif = gif.to_str().unwrap();
+    let s = ["--synthetic", "sphere", "--size", "16"];
+    let cases: [(Vec<&str>, &str); 5] = [
+        (
+            [&["volume"][..], &s, &["--palette", "jet", "-o", png]].concat(),
+            "diverging, viridis, grey",
+        ),
+        (
+            [
+                &["volume"][..],
+                &s,
+                &["--palette", "grey", "--bits", "16", "-o", png],
+            ]
+            .concat(),
+            "8-bit RGB",
+        ),
+        (
+            [
+                &["volume"][..],
+                &s,
+                &["--colorbar", "--placement", "lower-left", "-o", png],
+            ]
+            .concat(),
+            "always centred",
+        ),
+        (
+            [&["volume"][..], &s, &["--title", "Grüße", "-o", png]].concat(),
+            "printable ASCII",
+        ),
+        (
+            [
+                &["animate"][..],
+                &s,
+                &["--frames", "0..2", "--palette", "viridis", "-o", gif],
+            ]
+            .concat(),
+            "not available in animate",
+        ),
+    ];
+    for (args, expect) in cases {
+        let out = tunnelvis(None, &args, None);
+        assert!(!out.ok, "{args:?} should fail");
+        assert!(out.stderr.contains(expect), "{args:?}: {}", out.stderr);
+    }
+    // a picture too large for the screen with its colour bar fails before rendering
+    let out = tunnelvis(
+        None,
+        &[
+            &["volume"][..],
+            &s,
+            &["--colorbar", "--zoom", "63", "-o", png],
+        ]
+        .concat(),
+        None,
+    );
+    assert!(!out.ok && out.stderr.contains("screen"), "{}", out.stderr);
+}

@@ -1,0 +1,342 @@
+//! The annotated volume picture of issue 24: the display units through a palette, with a
+//! title above and a colour bar beside, as one 4115 [`Scene`] (so `.tek`, `--screen` and the
+//! PNG all show the same page).
+//!
+//! * **Palette.** The raster's indices stay the grey levels 0…255 of [`crate::display`]; the
+//!   colour map becomes the palette at t = level/255 ([`palette_color_map`]). Grey is the
+//!   report's ramp, so without a palette nothing changes.
+//! * **Layout.** The block of picture, bar and labels is centred on the 1280×1024 screen; the
+//!   bar ([`BAR_WIDTH`] px, up to 256 px or the picture's height) stands [`BAR_GAP`] px right
+//!   of the picture with nice ticks ([`scene::ticks`]) of the values at its ends; the title
+//!   ([`TITLE_HEIGHT`] px text) sits above the picture. Lines and text use colour index 255
+//!   (the top of the palette: white for grey), the page the colour of level 0.
+//! * **PNG.** [`crop_box`] is the block with a [`MARGIN`]: the viewport PNG of an annotated
+//!   picture is the direct render of the scene cut to it.
+
+use crate::display::{DisplayImage, check_fits_screen};
+use crate::error::VolumeError;
+use scene::font::text_width;
+use scene::palette::Palette;
+use scene::ticks::{axis_ticks, decimals_for, format_number};
+use scene::{
+    ColorMap, IndexedRaster, LineStyle, Point, Polyline, Primitive, Rgb8, Scene, TEK4115_HEIGHT,
+    TEK4115_WIDTH, TextLabel,
+};
+
+/// Width of the colour bar, pixels.
+pub const BAR_WIDTH: u32 = 24;
+/// Gap between the picture and the colour bar, pixels.
+pub const BAR_GAP: u32 = 24;
+/// Tallest colour bar, pixels (one row per grey level).
+pub const BAR_MAX_HEIGHT: u32 = 256;
+/// Height of the colour bar's tick labels, pixels.
+pub const LABEL_HEIGHT: f64 = 12.0;
+/// Height of the title, pixels.
+pub const TITLE_HEIGHT: f64 = 16.0;
+/// Gap between the picture and the title, pixels.
+pub const TITLE_GAP: u32 = 12;
+/// Margin around the annotated block in the PNG, pixels.
+pub const MARGIN: u32 = 12;
+/// The colour index of lines and text.
+pub const INK: u8 = 255;
+
+/// What the colour bar shows: the values at grey level 0 and 255 and their name.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ColorBar {
+    /// The name written above the bar (e.g. `intensity` or the `--color-by` array).
+    pub label: String,
+    /// The value at the bottom (level 0).
+    pub lo: f64,
+    /// The value at the top (level 255).
+    pub hi: f64,
+}
+
+/// The annotations of one picture.
+#[derive(Debug, Clone, Default, PartialEq)]
+pub struct Annotations {
+    /// `--palette`: the colours of the grey levels (`None`: the report's grey ramp).
+    pub palette: Option<Palette>,
+    /// `--title`.
+    pub title: Option<String>,
+    /// `--colorbar`.
+    pub colorbar: Option<ColorBar>,
+}
+
+impl Annotations {
+    /// True when the page has anything besides the raster (then the PNG is the cropped page).
+    pub fn decorates(&self) -> bool {
+        self.title.is_some() || self.colorbar.is_some()
+    }
+}
+
+/// The 256-entry colour map of grey level → `palette` colour at t = level/255 (the grey ramp
+/// for `None`).
+pub fn palette_color_map(palette: Option<&Palette>) -> ColorMap {
+    match palette {
+        None => crate::display::grey_color_map(),
+        Some(p) => {
+            let entries: Vec<Rgb8> = (0..256).map(|l| p.at(l as f64 / 255.0)).collect();
+            ColorMap::new(entries).unwrap_or_else(|| unreachable!("256 entries fit the map"))
+        }
+    }
+}
+
+/// The viewport image of a picture through a palette without annotations: every display unit
+/// a `zoom × zoom` block of its level's colour ([`palette_color_map`]).
+pub fn palette_rgb(
+    image: &DisplayImage,
+    zoom: usize,
+    palette: Option<&Palette>,
+) -> image::RgbImage {
+    let map = palette_color_map(palette);
+    let levels = image.levels();
+    let (w, h) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
+    image::RgbImage::from_fn(w, h, |x, y| {
+        let l = levels[(y as usize / zoom) * image.width + x as usize / zoom];
+        let c = map.get(l);
+        image::Rgb([c.r, c.g, c.b])
+    })
+}
+
+/// The plain page of [`crate::display::to_scene`] (placement kept) with the palette's colour
+/// map: what `.tek` and `--screen` show for `--palette` without annotations.
+pub fn palette_scene(
+    image: &DisplayImage,
+    zoom: usize,
+    placement: crate::display::Placement,
+    palette: Option<&Palette>,
+) -> Result<Scene, VolumeError> {
+    let mut page = crate::display::to_scene(image, zoom, placement)?;
+    page.colors = palette_color_map(palette);
+    Ok(page)
+}
+
+/// Pixels right of the picture that the colour bar and its labels take (0 without a bar).
+fn bar_room(bar: Option<&ColorBar>) -> u32 {
+    bar.map_or(0, |b| {
+        let (ticks, step) = axis_ticks(b.lo.min(b.hi), b.lo.max(b.hi));
+        let d = decimals_for(step);
+        let widest = ticks
+            .iter()
+            .map(|&v| format_number(v, d).len())
+            .max()
+            .unwrap_or(1);
+        let label = text_width(widest, LABEL_HEIGHT).ceil() as u32 + 8;
+        let name = text_width(b.label.len(), LABEL_HEIGHT).ceil() as u32;
+        BAR_GAP + (BAR_WIDTH + label).max(name)
+    })
+}
+
+/// Pixels above the picture that the title takes (0 without one).
+fn title_room(annotations: &Annotations) -> u32 {
+    let bar_name = annotations.colorbar.is_some() as u32 * (LABEL_HEIGHT as u32 + 8);
+    let title = annotations
+        .title
+        .as_ref()
+        .map_or(0, |_| TITLE_GAP + TITLE_HEIGHT as u32);
+    title.max(bar_name)
+}
+
+fn text(s: &str, x: f64, y: f64, height: f64) -> Primitive {
+    Primitive::Text(TextLabel {
+        origin: Point::new(x, y),
+        height,
+        rotation_degrees: 0.0,
+        color: INK,
+        text: s.to_string(),
+    })
+}
+
+fn line(points: &[(f64, f64)]) -> Primitive {
+    Primitive::Polyline(Polyline {
+        points: points.iter().map(|&(x, y)| Point::new(x, y)).collect(),
+        color: INK,
+        style: LineStyle(0),
+    })
+}
+
+/// The annotated page and the block it fills (left, bottom, width, height in screen pixels).
+pub fn annotated_scene(
+    image: &DisplayImage,
+    zoom: usize,
+    annotations: &Annotations,
+) -> Result<(Scene, [u32; 4]), VolumeError> {
+    check_fits_screen(image.width, image.height, zoom)?;
+    let (pw, ph) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
+    let right = bar_room(annotations.colorbar.as_ref());
+    let top = title_room(annotations);
+    let title_w = annotations
+        .title
+        .as_ref()
+        .map_or(0, |t| text_width(t.len(), TITLE_HEIGHT).ceil() as u32);
+    let (bw, bh) = ((pw + right).max(title_w), ph + top);
+    if bw > TEK4115_WIDTH || bh > TEK4115_HEIGHT {
+        return Err(VolumeError::Picture(format!(
+            "the annotated picture needs {bw}×{bh} pixels; the screen is {TEK4115_WIDTH}×{TEK4115_HEIGHT} (use a smaller --zoom, or leave out --title/--colorbar)"
+        )));
+    }
+    let left = (TEK4115_WIDTH - bw) / 2;
+    let bottom = (TEK4115_HEIGHT - bh) / 2;
+    let mut page = Scene::tek4115(palette_color_map(annotations.palette.as_ref()));
+    let raster = IndexedRaster::new(
+        left,
+        bottom,
+        image.width as u32,
+        image.height as u32,
+        zoom as u32,
+        image.levels(),
+    )
+    .ok_or_else(|| VolumeError::Picture("an empty picture".into()))?;
+    page.items.push(Primitive::Raster(raster));
+    if let Some(title) = &annotations.title {
+        let w = text_width(title.len(), TITLE_HEIGHT);
+        let x = f64::from(left) + (f64::from(pw) - w).max(0.0) / 2.0;
+        page.items.push(text(
+            title,
+            x,
+            f64::from(bottom + ph + TITLE_GAP),
+            TITLE_HEIGHT,
+        ));
+    }
+    if let Some(bar) = &annotations.colorbar {
+        push_bar(&mut page, bar, left + pw + BAR_GAP, bottom, ph);
+    }
+    Ok((page, [left, bottom, bw, bh]))
+}
+
+/// The colour bar at (x, bottom), as tall as the picture up to [`BAR_MAX_HEIGHT`].
+fn push_bar(page: &mut Scene, bar: &ColorBar, x: u32, bottom: u32, picture_height: u32) {
+    let h = picture_height.clamp(2, BAR_MAX_HEIGHT);
+    let pixels: Vec<u8> = (0..h)
+        .flat_map(|r| {
+            let level = ((h - 1 - r) as f64 / (h - 1) as f64 * 255.0).round() as u8;
+            std::iter::repeat_n(level, BAR_WIDTH as usize)
+        })
+        .collect();
+    if let Some(r) = IndexedRaster::new(x, bottom, BAR_WIDTH, h, 1, pixels) {
+        page.items.push(Primitive::Raster(r));
+    }
+    let (x0, x1) = (f64::from(x), f64::from(x + BAR_WIDTH));
+    let (y0, y1) = (f64::from(bottom), f64::from(bottom + h - 1));
+    page.items
+        .push(line(&[(x0, y0), (x1, y0), (x1, y1), (x0, y1), (x0, y0)]));
+    let (lo, hi) = (bar.lo, bar.hi);
+    let (ticks, step) = axis_ticks(lo.min(hi), lo.max(hi));
+    let d = decimals_for(step);
+    for v in ticks {
+        let t = if hi == lo { 0.0 } else { (v - lo) / (hi - lo) };
+        let y = y0 + t * (y1 - y0);
+        page.items.push(line(&[(x1, y), (x1 + 4.0, y)]));
+        page.items.push(text(
+            &format_number(v, d),
+            x1 + 8.0,
+            y - LABEL_HEIGHT / 2.0,
+            LABEL_HEIGHT,
+        ));
+    }
+    page.items
+        .push(text(&bar.label, x0, y1 + 8.0, LABEL_HEIGHT));
+}
+
+/// The block of [`annotated_scene`] with [`MARGIN`] around it, clipped to the screen, as an
+/// image rectangle (x, y from the top, width, height) of the page's direct render.
+pub fn crop_box(block: [u32; 4]) -> [u32; 4] {
+    let [left, bottom, w, h] = block;
+    let x0 = left.saturating_sub(MARGIN);
+    let y_bottom = bottom.saturating_sub(MARGIN);
+    let x1 = (left + w + MARGIN).min(TEK4115_WIDTH);
+    let y_top = (bottom + h + MARGIN).min(TEK4115_HEIGHT);
+    [x0, TEK4115_HEIGHT - y_top, x1 - x0, y_top - y_bottom]
+}
+
+/// The viewport PNG's image of an annotated picture: the page's direct render cut to its block
+/// ([`crop_box`]).
+pub fn annotated_rgb(scene: &Scene, block: [u32; 4]) -> image::RgbImage {
+    let [x, y, w, h] = crop_box(block);
+    image::imageops::crop_imm(&scene.render_rgb(), x, y, w, h).to_image()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    fn ramp(w: usize, h: usize) -> DisplayImage {
+        DisplayImage {
+            width: w,
+            height: h,
+            intensity: (0..w * h)
+                .map(|n| (n % w) as f64 * 255.0 / (w - 1) as f64)
+                .collect(),
+        }
+    }
+
+    #[test]
+    fn grey_palette_is_the_report_ramp_and_others_follow_the_palette() {
+        assert_eq!(palette_color_map(None), crate::display::grey_color_map());
+        let v = Palette::by_name("viridis").unwrap();
+        let map = palette_color_map(Some(&v));
+        assert_eq!(map.get(0), v.at(0.0));
+        assert_eq!(map.get(255), v.at(1.0));
+    }
+
+    #[test]
+    fn the_page_holds_the_picture_bar_and_title_in_its_block() {
+        let image = ramp(60, 40);
+        let ann = Annotations {
+            palette: Palette::by_name("viridis"),
+            title: Some("ramp".into()),
+            colorbar: Some(ColorBar {
+                label: "intensity".into(),
+                lo: 0.0,
+                hi: 255.0,
+            }),
+        };
+        let (page, block) = annotated_scene(&image, 3, &ann).unwrap();
+        let rgb = annotated_rgb(&page, block);
+        let [_, _, w, h] = crop_box(block);
+        assert_eq!(rgb.dimensions(), (w, h));
+        assert!(w >= 180 + BAR_GAP + BAR_WIDTH && h >= 120 + TITLE_HEIGHT as u32);
+        // the picture's left column is level 0, its right column level 255 of the palette
+        let v = Palette::by_name("viridis").unwrap();
+        let [left, bottom, _, bh] = block;
+        let [cx, cy, _, _] = crop_box(block);
+        let row = TEK4115_HEIGHT - (bottom + 10) - cy - 1;
+        let _ = bh;
+        let px = |x: u32| rgb.get_pixel(x - cx, row).0;
+        let c0 = v.at(0.0);
+        let c1 = v.at(1.0);
+        assert_eq!(px(left + 1), [c0.r, c0.g, c0.b]);
+        assert_eq!(px(left + 178), [c1.r, c1.g, c1.b]);
+        // ink (level 255) somewhere right of the bar: the tick labels
+        let ink = (left + 180 + BAR_GAP + BAR_WIDTH + 8..cx + w)
+            .any(|x| (0..h).any(|y| rgb.get_pixel(x - cx, y).0 == [c1.r, c1.g, c1.b]));
+        assert!(ink);
+    }
+
+    #[test]
+    fn palette_viewport_is_the_palette_page_cut_out() {
+        let image = ramp(20, 10);
+        let v = Palette::by_name("diverging");
+        let rgb = palette_rgb(&image, 2, v.as_ref());
+        let page = palette_scene(&image, 2, crate::display::Placement::LowerLeft, v.as_ref())
+            .unwrap()
+            .render_rgb();
+        let cut = image::imageops::crop_imm(&page, 0, TEK4115_HEIGHT - 20, 40, 20).to_image();
+        assert_eq!(rgb, cut);
+    }
+
+    #[test]
+    fn too_large_annotated_pictures_are_errors() {
+        let image = ramp(420, 300);
+        let ann = Annotations {
+            colorbar: Some(ColorBar {
+                label: "x".into(),
+                lo: 0.0,
+                hi: 1.0,
+            }),
+            ..Default::default()
+        };
+        let e = annotated_scene(&image, 3, &ann).unwrap_err().to_string();
+        assert!(e.contains("needs") || e.contains("screen"), "{e}");
+    }
+}
