@@ -165,6 +165,7 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
     let pressure = args.input.options()?;
     let loaded =
         interp::pressure_input::load(&args.input.input, &pressure, CONTOUR_DEFAULT_FACTOR)?;
+    crate::flags::taps::warn_on_ringing(&args.input.input, loaded.ringing);
     let planform = if args.planform {
         let taps = interp::pressure_input::planform_taps(&args.input.input, &pressure)?;
         Some(interp::planform::Planform::fit(&taps).with_context(|| {
@@ -266,7 +267,10 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
         loaded.coarse.ny(),
         match loaded.kind {
             interp::InputKind::Grid => "input grid",
-            interp::InputKind::Taps => "Akima grid of the taps",
+            interp::InputKind::Taps => match args.input.taps.method {
+                crate::flags::taps::Method::Rbf => "rbf grid of the taps",
+                _ => "Akima grid of the taps",
+            },
         },
         loaded.fine.nx(),
         loaded.fine.ny(),

@@ -127,6 +127,7 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
     })?;
     let pressure = args.input.options()?;
     let input = interp::pressure_input::load(&args.input.input, &pressure, TAPS_DEFAULT_FACTOR)?;
+    crate::flags::taps::warn_on_ringing(&args.input.input, input.ringing);
     let mut grid = input.fine;
     if args.negate {
         let (gx, gy, gz) = grid.into_parts();

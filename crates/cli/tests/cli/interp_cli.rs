@@ -252,3 +252,97 @@ fn errors_name_the_problem() {
     );
     assert!(e.contains("--xrange"), "{e}");
 }
+
+/// Writes Franke's F1 on `n` + 4 scattered points as a tap CSV.
+fn franke_taps(path: &Path, n: usize) -> interp::Samples {
+    let pts = interp::franke::scattered_points(n, 1);
+    let mut text = String::from("x,y,z\n");
+    let mut s = Vec::new();
+    for &(x, y) in &pts {
+        let z = interp::franke::franke(1, x, y);
+        text.push_str(&format!("{x:?},{y:?},{z:?}\n"));
+        s.push(interp::Sample { x, y, z });
+    }
+    std::fs::write(path, text).unwrap();
+    interp::Samples::new(s).unwrap()
+}
+
+/// `tunnelvis SUBCOMMAND INPUT -o OUTPUT EXTRA…`.
+fn on(subcommand: &str, input: &Path, output: &Path, extra: &[&str]) -> Command {
+    let mut c = bin();
+    c.arg(subcommand)
+        .arg(input)
+        .arg("-o")
+        .arg(output)
+        .args(extra);
+    c
+}
+
+/// `grid --method rbf` writes exactly the library's grid (the same bits), names its patches in
+/// the summary, and `--limit` is refused for the Akima methods.
+#[test]
+fn grid_method_rbf_writes_the_library_grid() {
+    let taps = tmp("franke_taps.csv");
+    let samples = franke_taps(&taps, 300);
+    let out = tmp("franke_rbf.csv");
+    let size = ["--nx", "37", "--ny", "29"];
+    let msg = run_ok(&mut on(
+        "grid",
+        &taps,
+        &out,
+        &[&size[..], &["--method", "rbf"]].concat(),
+    ));
+    let rbf = interp::RbfInterpolant::new(&samples, interp::RbfOptions::default()).unwrap();
+    let (g, report) = rbf
+        .grid(
+            interp::linspace(0.0, 1.0, 37),
+            interp::linspace(0.0, 1.0, 29),
+        )
+        .unwrap();
+    assert!(
+        msg.contains(&format!(
+            "304 samples (304 distinct, {} patches)",
+            report.patches
+        )),
+        "{msg}"
+    );
+    assert!(!msg.contains("warning"), "smooth data do not ring: {msg}");
+    let text = std::fs::read_to_string(&out).unwrap();
+    assert_eq!(text, interp::csv::grid_to_csv_named(&g, "z"));
+    let limited = tmp("franke_rbf_limited.csv");
+    let args = [&size[..], &["--method", "rbf", "--limit"]].concat();
+    run_ok(&mut on("grid", &taps, &limited, &args));
+    assert_ne!(std::fs::read_to_string(&limited).unwrap(), text);
+    let e = run_err(&mut on("grid", &taps, &tmp("x.csv"), &["--limit"]));
+    assert!(e.contains("--limit applies to --method rbf only"), "{e}");
+}
+
+/// `contour` and `mesh` take `--method rbf` from taps end to end on the real ONERA taps; the
+/// rings between its stations are reported on stderr, and a collinear tap file is a clear error.
+#[test]
+fn contour_and_mesh_from_taps_with_rbf() {
+    let onera = real_data("onera_m6_test2308_cp.csv");
+    let args = ["--z", "cp", "--filter", "surface=upper", "--method", "rbf"];
+    let png = tmp("onera_rbf_contour.png");
+    let msg = run_ok(&mut on("contour", &onera, &png, &args));
+    assert!(
+        msg.contains("41x41 rbf grid of the taps → 321x321"),
+        "{msg}"
+    );
+    assert!(
+        msg.contains("warning") && msg.contains("ring between widely spaced taps"),
+        "{msg}"
+    );
+    let img = image::open(&png).unwrap();
+    assert_eq!((img.width(), img.height()), (1280, 1024));
+    let mesh = tmp("onera_rbf_mesh.png");
+    run_ok(&mut on("mesh", &onera, &mesh, &args));
+    assert!(image::open(&mesh).is_ok());
+    let line = tmp("collinear.csv");
+    std::fs::write(&line, "x,y,z\n0,0,1\n1,1,2\n2,2,3\n3,3,4\n").unwrap();
+    let e = run_err(&mut on("grid", &line, &tmp("y.csv"), &["--method", "rbf"]));
+    assert!(
+        e.contains("collinear.csv") && e.contains("collinear"),
+        "{e}"
+    );
+}
