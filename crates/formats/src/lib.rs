@@ -25,6 +25,7 @@
 //! | [`notice`] | what a reader reports without failing (surplus bytes, a resampling), handed to a callback |
 //! | [`vti_writer`] | write one lattice array as `.vti`, legacy `.vtk` or raw + NRRD `.nhdr` |
 //! | [`sequence`] | Ch. 5.3 time sequences: frames from a directory, glob or numbered pattern, natural order |
+//! | [`trilinear`] | a lattice resampled trilinearly onto another (`--resample` of lattices, `--upsample`), streamed with two planes |
 //! | [`synthetic`] | a smoke plume past an obstacle in potential flow, for the demo |
 //! | [`pages`], [`aligned`] | page-backed sample storage and page-aligned read buffers of the raw reader |
 //! | [`error`] | [`FormatError`]: every variant names the file, the position and what was expected |
@@ -54,6 +55,7 @@ pub mod samples;
 pub mod sequence;
 pub mod source;
 pub mod synthetic;
+pub mod trilinear;
 pub mod vti;
 pub mod vti_writer;
 pub mod vtk_legacy;

@@ -355,7 +355,7 @@ impl VolumeArgs {
         readings.validate()?;
         if self.mpi && self.picture.active() {
             bail!(
-                "--window, --exposure, --palette, --colorbar and --title are not available under --mpi yet (the ranks render slabs of a volume none of them holds whole); render without --mpi"
+                "--window, --exposure, --upsample, --palette, --colorbar and --title are not available under --mpi yet (the ranks render slabs of a volume none of them holds whole); render without --mpi"
             );
         }
         let synthetic = synthetic_params(self)?;
@@ -385,6 +385,7 @@ impl VolumeArgs {
             picture: PictureOptions {
                 window: self.picture.window,
                 exposure: self.picture.exposure,
+                upsample: self.picture.upsample,
                 palette: self.picture.palette,
                 colorbar: self.picture.colorbar,
                 title: self.picture.title.clone(),

@@ -1,5 +1,5 @@
 //! The picture flags of issue 24 for `tunnelvis volume` and `tunnelvis animate`: which band of
-//! densities is smoke (`--window`), how bright it is drawn (`--exposure`), its colours
+//! densities is smoke (`--window`), at what resolution (`--upsample`), how bright it is drawn (`--exposure`), its colours
 //! (`--palette`) and annotations (`--colorbar`, `--title`). Without any of them the report's
 //! model and picture are unchanged, bit for bit.
 
@@ -44,6 +44,10 @@ pub struct PictureArgs {
     /// the picture, bar and labels cut from the page; .tek and --screen: the same page).
     #[arg(long)]
     pub colorbar: bool,
+    /// Resample the volume trilinearly K× per axis before rendering (K·(N − 1) + 1 nodes, every
+    /// original node kept; obstacles follow the nearest node), streamed two planes at a time.
+    #[arg(long, value_name = "K", default_value_t = 1, value_parser = parse_upsample)]
+    pub upsample: usize,
     /// A title above the picture (printable ASCII).
     #[arg(long, value_name = "TEXT")]
     pub title: Option<String>,
@@ -55,6 +59,7 @@ impl PictureArgs {
     pub fn active(&self) -> bool {
         self.window.is_some()
             || self.exposure.is_some()
+            || self.upsample > 1
             || self.palette.is_some()
             || self.colorbar
             || self.title.is_some()
@@ -64,6 +69,13 @@ impl PictureArgs {
     /// its intensities.
     pub fn draws(&self) -> bool {
         self.palette.is_some() || self.colorbar || self.title.is_some()
+    }
+}
+
+fn parse_upsample(s: &str) -> Result<usize, String> {
+    match s.parse::<usize>() {
+        Ok(k) if (1..=16).contains(&k) => Ok(k),
+        _ => Err(format!("{s:?}: expected an upsampling factor from 1 to 16")),
     }
 }
 

@@ -16,12 +16,14 @@ use super::volume::VolumeJob;
 use crate::flags::picture::{ExposureArg, WindowArg};
 
 /// The picture options of one volume job (issue 24); `Default` is the report's picture.
-#[derive(Debug, Clone, Default, PartialEq)]
+#[derive(Debug, Clone, PartialEq)]
 pub struct PictureOptions {
     /// `--window LO:HI|auto`.
     pub window: Option<WindowArg>,
     /// `--exposure auto`.
     pub exposure: Option<ExposureArg>,
+    /// `--upsample K` (1: the input's own lattice).
+    pub upsample: usize,
     /// `--palette NAME`.
     pub palette: Option<Palette>,
     /// `--colorbar`.
@@ -39,6 +41,19 @@ pub struct Transferred {
     pub readings: ReportReadings,
     /// `--window LO:HI --density-scale S` when `auto` chose them.
     pub chosen: Option<String>,
+}
+
+impl Default for PictureOptions {
+    fn default() -> Self {
+        Self {
+            window: None,
+            exposure: None,
+            upsample: 1,
+            palette: None,
+            colorbar: false,
+            title: None,
+        }
+    }
 }
 
 impl PictureOptions {

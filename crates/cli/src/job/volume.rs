@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use anyhow::Context;
 use formats::open::{BoxedSource, Frame, OpenOptions};
 use formats::synthetic::PlumeParams;
+use formats::trilinear::{Trilinear, upsampled_dims};
 use formats::{Dims, PlaneSource};
 use indicatif::{ProgressBar, ProgressStyle};
 use volume::annotate;
@@ -102,22 +103,46 @@ impl VolumeJob {
             .input
             .as_ref()
             .context("no input: give a volume file or --synthetic sphere|cylinder|none")?;
-        Ok(formats::open_with(
+        self.resized(formats::open_with(
             input,
             &self.open,
             &mut output::print_notice,
         )?)
     }
 
+    /// `source` on the lattice the job asks for: `--resample NX,NY,NZ` for an input that is
+    /// a lattice already (PLOT3D and curvilinear VTK are resampled by `formats::open`, and
+    /// then have these dims), then `--upsample K`; both trilinear and streamed
+    /// ([`formats::trilinear`]).
+    pub fn resized(&self, source: BoxedSource) -> anyhow::Result<BoxedSource> {
+        let mut source = source;
+        if let Some([nx, ny, nz]) = self.open.resample.lattice
+            && source.dims().tuple() != (nx, ny, nz)
+        {
+            let from = source.dims();
+            let dims = Dims::new(nx, ny, nz)?;
+            eprintln!(
+                "resampled the {}×{}×{} lattice onto {nx}×{ny}×{nz} (trilinear)",
+                from.nx, from.ny, from.nz
+            );
+            source = Box::new(Trilinear::new(source, dims));
+        }
+        if self.picture.upsample > 1 {
+            let dims = upsampled_dims(source.dims(), self.picture.upsample)?;
+            source = Box::new(Trilinear::new(source, dims));
+        }
+        Ok(source)
+    }
+
     /// A generated plume volume composed with the adapters the job asks for (as a file would
     /// be).
     pub fn open_plume(&self, plume: formats::Volume) -> anyhow::Result<BoxedSource> {
-        Ok(formats::open::compose(Box::new(plume), &self.open)?)
+        self.resized(formats::open::compose(Box::new(plume), &self.open)?)
     }
 
     /// One frame of a sequence (a file, or a frame of a multi-frame raw file).
     pub fn open_frame(&self, frame: &Frame) -> anyhow::Result<BoxedSource> {
-        Ok(formats::open::open_frame(
+        self.resized(formats::open::open_frame(
             frame,
             &self.open,
             &mut output::print_notice,

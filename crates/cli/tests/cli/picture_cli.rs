@@ -400,3 +400,101 @@ fn drawing_flags_that_do_not_apply_are_errors() {
     );
     assert!(!out.ok && out.stderr.contains("screen"), "{}", out.stderr);
 }
+
+/// Raw f32 bytes of the linear field 0.5 + 0.25·i + 0.125·j + 2·k on nodes spaced `1/factor`.
+fn linear_field(n: (usize, usize, usize), factor: usize) -> Vec<u8> {
+    let f = factor as f64;
+    let mut bytes = Vec::new();
+    for k in 0..n.2 {
+        for j in 0..n.1 {
+            for i in 0..n.0 {
+                let v = 0.5 + 0.25 * (i as f64 / f) + 0.125 * (j as f64 / f) + 2.0 * (k as f64 / f);
+                bytes.extend_from_slice(&(v as f32).to_le_bytes());
+            }
+        }
+    }
+    bytes
+}
+
+#[test]
+fn upsampling_a_linear_field_renders_the_fine_field_exactly() {
+    let dir = Scratch::new("upsample");
+    let coarse = dir.write("coarse.raw", &linear_field((9, 7, 5), 1));
+    let fine = dir.write("fine.raw", &linear_field((33, 25, 17), 4));
+    let (a, b) = (dir.path("a.png"), dir.path("b.png"));
+    let model = ["--fractional-planes", "--density-scale", "3"];
+    let out = tunnelvis(
+        None,
+        &[
+            &[
+                "volume",
+                &coarse,
+                "--dims",
+                "9,7,5",
+                "--upsample",
+                "4",
+                "-o",
+                a.to_str().unwrap(),
+            ][..],
+            &model,
+        ]
+        .concat(),
+        None,
+    );
+    assert!(out.ok, "{}", out.stderr);
+    assert!(out.stderr.contains("volume 33×25×17"), "{}", out.stderr);
+    let out = tunnelvis(
+        None,
+        &[
+            &[
+                "volume",
+                &fine,
+                "--dims",
+                "33,25,17",
+                "-o",
+                b.to_str().unwrap(),
+            ][..],
+            &model,
+        ]
+        .concat(),
+        None,
+    );
+    assert!(out.ok, "{}", out.stderr);
+    assert_eq!(std::fs::read(&a).unwrap(), std::fs::read(&b).unwrap());
+}
+
+#[test]
+fn resample_applies_to_lattices_too() {
+    let dir = Scratch::new("resample-lattice");
+    let png = dir.path("k.png");
+    let kitchen = data("kitchen.vtk");
+    let out = tunnelvis(
+        None,
+        &[
+            "volume",
+            kitchen.to_str().unwrap(),
+            "--clamp-negative",
+            "--array",
+            "c1",
+            "--obstacle-array",
+            "vpor",
+            "--solid-value",
+            "0",
+            "--density-scale",
+            "60",
+            "--resample",
+            "56,48,34",
+            "-o",
+            png.to_str().unwrap(),
+        ],
+        None,
+    );
+    assert!(out.ok, "{}", out.stderr);
+    assert!(
+        out.stderr
+            .contains("resampled the 28×24×17 lattice onto 56×48×34")
+            && out.stderr.contains("volume 56×48×34"),
+        "{}",
+        out.stderr
+    );
+}
