@@ -22,6 +22,7 @@
 //! | [`dda`] | the 3-D DDA: cubes a ray crosses and the length inside each |
 //! | [`fast_exp`] | branch-free e^x − 1 and e^x for x ≤ 0 (the plane rule of rotated views) |
 //! | [`rotated`] | Ch. 5.2 rotated views, methods `exact` (DDA, fractional plane rule) and `nearest` |
+//! | [`shear_warp`] | Ch. 5.2 rotated views by shear-warp: sheared slices composited, the image warped |
 //! | [`lighting`] | Ch. 5.2 case 2: the light reaching every cube from a separate source, shadows |
 //! | [`phase`] | isotropic and Henyey–Greenstein phase functions for single scattering |
 //! | [`display`] | grey levels, the 4115 [`scene::Scene`], 8/16-bit PNG |
@@ -50,6 +51,7 @@ pub mod particles;
 pub mod phase;
 pub mod render;
 pub mod rotated;
+pub mod shear_warp;
 pub mod view;
 
 pub use error::VolumeError;

@@ -87,6 +87,8 @@ pub enum Method {
     Exact,
     /// Rotate cube centres into a view-aligned lattice, then the axis-aligned renderer.
     Nearest,
+    /// Shear the slices across the principal axis, composite, warp ([`crate::shear_warp`]).
+    ShearWarp,
 }
 
 /// A light source apart from the eye.
@@ -193,6 +195,9 @@ pub fn render_rotated_with_stats(
     let grid = ViewGrid::new(volume.dims(), &options.view)?;
     match options.method {
         Method::Exact => render_exact(volume, &grid, options),
+        Method::ShearWarp => {
+            crate::shear_warp::render_shear_warp(volume, options).map(|(r, s)| (r, s.march()))
+        }
         Method::Nearest => {
             if options.oversample == 0 || options.oversample > MAX_OVERSAMPLE {
                 return Err(VolumeError::InvalidView(format!(
@@ -930,7 +935,7 @@ fn march_exact_on(
 
 /// The picture from the ray results of `grid` (picture order): obstacle shading on the picture
 /// grid (lit from `light_toward`, a unit direction, or from the eye) and the intensities.
-fn shade_picture(
+pub(crate) fn shade_picture(
     rays: &[RayResult],
     grid: &ViewGrid,
     readings: ReportReadings,

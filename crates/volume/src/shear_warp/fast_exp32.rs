@@ -1,0 +1,99 @@
+//! e^x − 1 for x ≤ 0 in single precision, branch-free and without tables, so that eight
+//! samples of a slice row go through it in one AVX2 register: the plane rule
+//! R(N·ℓ) = −expm1(2Nℓ·ln(1−α))/(2 − α) of every shear-warp sample.
+//!
+//! ```text
+//! y = x·log₂e,  k = round(y),  f = y − k ∈ [−½, ½]
+//! 2^f − 1 ≈ Σ_{n=1…7} (f·ln2)ⁿ/n!             (truncation < 2·10⁻⁸ relative)
+//! expm1(x) = 2ᵏ·(2^f − 1) + (2ᵏ − 1)
+//! ```
+//!
+//! For |y| < ½ (k = 0) the result is the polynomial alone, so small arguments keep their
+//! relative precision (R(N·ℓ) for a thin wisp of smoke); y below −126 is clamped there
+//! (expm1 = −1 to f32 precision). Error, tested against the f64 library over [−100, 0]:
+//! [`EXPM1_F32_TOLERANCE`] relative to |expm1(x)| plus 2⁻²⁴ absolute (the rounding of 2ᵏ − 1
+//! and of the sum).
+
+/// log₂e.
+const LOG2_E: f32 = std::f32::consts::LOG2_E;
+/// 1.5·2²³: adding it rounds an f32 of magnitude < 2²² to an integer.
+const ROUND_MAGIC: f32 = 12_582_912.0;
+/// Below 2⁻¹²⁶ the result is −1 to f32 precision; 2ᵏ stays a normal number.
+const LOWEST_OCTAVE: f32 = -126.0;
+/// (ln 2)ⁿ/n!, n = 1 … 7.
+const C: [f32; 7] = [
+    std::f32::consts::LN_2,
+    0.240_226_5,
+    0.055_504_11,
+    0.009_618_129,
+    0.001_333_355_8,
+    0.000_154_035_3,
+    0.000_015_252_734,
+];
+
+/// Relative error bound of [`expm1_neg`] (besides 2⁻²⁴ absolute), as tested: a few f32
+/// roundings (2⁻²⁴ ≈ 6·10⁻⁸ each) of the reduction, the polynomial and the reconstruction.
+pub const EXPM1_F32_TOLERANCE: f32 = 4e-7;
+
+/// e^x − 1 for x ≤ 0 (x > 0 is not expected; NaN gives NaN), to [`EXPM1_F32_TOLERANCE`].
+#[inline(always)]
+pub fn expm1_neg(x: f32) -> f32 {
+    let y = x * LOG2_E;
+    // A compare and select (`maxps`): `f32::max` would add NaN handling.
+    let y = if y < LOWEST_OCTAVE { LOWEST_OCTAVE } else { y };
+    let shifted = y + ROUND_MAGIC;
+    let k = shifted - ROUND_MAGIC;
+    let f = y - k;
+    let mut p = C[6];
+    for &c in C[..6].iter().rev() {
+        p = p * f + c;
+    }
+    let p = p * f;
+    // 2ᵏ from its exponent bits (k ∈ [−126, 0]): k is the low mantissa bits of `shifted`
+    // (integer arithmetic, so it vectorises; Rust's saturating `as i32` would not).
+    let k_bits = shifted.to_bits().wrapping_sub(ROUND_MAGIC.to_bits());
+    let two_k = f32::from_bits(k_bits.wrapping_add(127) << 23);
+    two_k * p + (two_k - 1.0)
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn expm1_is_within_tolerance_of_the_library_over_the_whole_range() {
+        let mut worst = 0f64;
+        let mut x = -100.0f64;
+        let mut check = |x: f32| {
+            let got = expm1_neg(x) as f64;
+            let want = (x as f64).exp_m1();
+            let err = (got - want).abs();
+            assert!(
+                err <= EXPM1_F32_TOLERANCE as f64 * want.abs() + 2f64.powi(-24),
+                "x = {x}: {got} against {want}"
+            );
+            if want.abs() > 1e-3 {
+                worst = worst.max(err / want.abs());
+            }
+        };
+        while x < 0.0 {
+            check(x as f32);
+            x += 0.000_731;
+        }
+        for e in 0..60 {
+            check(-(2f32.powi(-e)));
+            check(-1.5 * 2f32.powi(-e));
+        }
+        check(0.0);
+        check(-f32::MAX);
+        check(f32::NEG_INFINITY);
+        assert_eq!(expm1_neg(0.0), 0.0);
+        assert_eq!(expm1_neg(f32::NEG_INFINITY), -1.0);
+        assert!(expm1_neg(f32::NAN).is_nan());
+        // The bound is not loose by orders of magnitude.
+        assert!(
+            worst > 1e-8 && worst <= EXPM1_F32_TOLERANCE as f64,
+            "{worst:e}"
+        );
+    }
+}

@@ -1,0 +1,415 @@
+//! `--method shear-warp`: the report's plane-stack model for any view direction by the
+//! shear-warp factorisation (Lacroute & Levoy, SIGGRAPH 1994). The report points the way
+//! (§5.2, Fig. 5.2.4: "cubes along e are approximated into planes perpendicular to e"); here the
+//! planes are the lattice's own slices across the principal viewing axis, sheared so that every
+//! ray crosses them perpendicularly, composited front to back with the report's loop, and the
+//! 2-D intermediate image is warped to the display once.
+//!
+//! | step | module |
+//! |---|---|
+//! | principal axis, per-slice shear, intermediate image, warp map | [`geometry`] |
+//! | slices as plane counts with a border, read or gathered a batch at a time | [`slices`] |
+//! | bilinear resampling, R(N·ℓ), the report's loop, hits, the brick fold | [`composite`] |
+//! | warp to display unit centres, obstacle shading (the seam for smooth normals) | [`warp`] |
+//!
+//! ## What it computes
+//! Intermediate pixel (p, q) is a ray parallel to the view direction. In slice s it takes the
+//! bilinear interpolation N of the plane counts of the four cubes around its mid-slice point and
+//! reflects R(N·ℓ), ℓ = 1/(|dₐ|·h) the path through one slice in cube edges (at ℓ = 1 the
+//! report's R(N)); the column loop, A3, the separate light and the obstacles are those of
+//! `--method exact` ([`composite`]). The display unit (row, col) then takes the intermediate
+//! image where its own ray crosses the slices' reference plane, bilinearly ([`warp`]).
+//!
+//! ## Accuracy against `--method exact`
+//! Both methods sample the same model; they differ by the resampling (bilinear plane counts per
+//! slice against the exact path through each cube, and the bilinear warp). On smooth data at
+//! yaw and pitch up to 45° at least 99 % of the display units are within 2 grey levels of
+//! `exact` (tests `shear_warp_matches_exact_*` in `tests/shear_warp.rs`, on the synthetic plume
+//! and an analytic field). [`bound_holds`] says when a view is inside that tested range;
+//! `--method auto` uses it.
+//!
+//! ## Memory and reading
+//! - Principal axis k, light at the eye, from a [`PlaneSource`] ([`render_shear_warp_source`]):
+//!   the planes are read front to back once, [`slices::BATCH_SLICES`] at a time (a raw file in
+//!   parallel with positioned reads), so the peak is a batch of slices (16 planes of f32 read,
+//!   16 of plane counts and masks) plus the intermediate images of the brick fold (a live run
+//!   and at most ⌊log₂ runs⌋ + 1 folded ones, 20–28 bytes per intermediate pixel).
+//! - Principal axis i or j, or a separate light: the whole volume is read into memory first
+//!   (a j-slice is a row of every plane; an i-slice a column of every plane, gathered per batch
+//!   by a blocked transpose); with a light also the light field, one f32 per cube
+//!   ([`crate::lighting::LightField`]: faster than a second sheared sweep, and its shadows of
+//!   obstacles in the smoke are the `exact` method's).
+//!
+//! ## Threads and ranks
+//! Each batch is filled by all cores (rows of slices) and composited by all cores (bands of
+//! intermediate rows through the whole batch). The brick rule along the principal axis
+//! ([`composite`]) makes the result independent of threads, and lets brick ranges be rendered
+//! apart ([`render_run_range`]) and composed ([`compose_parts`]) to the same bits.
+
+pub mod composite;
+pub mod fast_exp32;
+pub mod geometry;
+pub mod slices;
+pub mod warp;
+
+use crate::bricks::{FoldNode, FoldTree};
+use crate::error::VolumeError;
+use crate::lighting::LightField;
+use crate::model::ReportReadings;
+use crate::render::Rendering;
+use crate::rotated::{MarchStats, RotatedOptions};
+use crate::view::ViewGrid;
+use composite::{ImageFold, Lighting, RayImage, SampleOptics, composite_batch};
+use formats::source::{Dims, PlaneSource, Volume};
+use geometry::ShearGeometry;
+use glam::DVec3;
+use slices::{BATCH_SLICES, LatticeSlices, PlaneRule, PlaneSlices, SliceBatch, SliceFeed};
+use std::ops::Range;
+use warp::SurfaceLight;
+
+/// What a shear-warp render did (the CLI's summary line, benchmarks, memory checks).
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
+pub struct ShearWarpStats {
+    /// Principal axis (0 = i, 1 = j, 2 = k).
+    pub axis: usize,
+    /// Intermediate image, pixels along b and c.
+    pub image: [usize; 2],
+    /// Display units.
+    pub rays: u64,
+    /// Samples composited (intermediate pixel × slice pairs in occupied rows).
+    pub samples: u64,
+    /// True when the planes were streamed (not the whole volume in memory).
+    pub streamed: bool,
+    /// Largest bytes held by the method's own state at once: the slice batch and the
+    /// intermediate images (not the volume or light field when those are in memory).
+    pub state_bytes: usize,
+}
+
+impl ShearWarpStats {
+    /// The rays and samples, as the rotated methods report them.
+    pub fn march(&self) -> MarchStats {
+        MarchStats {
+            rays: self.rays,
+            samples: self.samples,
+        }
+    }
+}
+
+/// True when `--method shear-warp` is within its stated accuracy for this view (module docs):
+/// when the intermediate image, one pixel per cube across the slices, is at least as fine as the
+/// display (the voxel edges across the principal axis at most the distance between rays,
+/// `ray_spacing`·h; in index space `ray_spacing` ≥ 1). The direction itself never breaks the
+/// bound: in the lattice every ray is within 54.7° of its principal axis (|σ| ≤ 1), and the
+/// tested yaw and pitch up to 45° reach that worst case (the cube diagonal, yaw 45°,
+/// pitch 35.3°), the other directions being the same up to the lattice's symmetries. How smooth
+/// the data are is up to them (docs/volume.md: voxel-scale features agree less).
+pub fn bound_holds(dims: Dims, options: &RotatedOptions) -> Result<bool, VolumeError> {
+    let grid = ViewGrid::new(dims, &options.view)?;
+    let g = ShearGeometry::new(&grid);
+    let coarsest = g
+        .across
+        .map(|m| grid.spacing[m])
+        .into_iter()
+        .fold(0.0, f64::max);
+    // A relative slack for the rounding of h = (sx·sy·sz)^⅓.
+    Ok(coarsest <= grid.step * (1.0 + 1e-12))
+}
+
+/// True when [`render_shear_warp_source`] streams the planes of a `dims` source for `options`
+/// (principal axis k, light at the eye) instead of reading the whole volume.
+pub fn streams(dims: Dims, options: &RotatedOptions) -> Result<bool, VolumeError> {
+    let grid = ViewGrid::new(dims, &options.view)?;
+    Ok(ShearGeometry::new(&grid).axis == 2 && options.light.is_none())
+}
+
+/// Everything a shear-warp render of one view shares.
+struct Plan {
+    grid: ViewGrid,
+    geometry: ShearGeometry,
+    rule: PlaneRule,
+    sample: SampleOptics,
+    surface: SurfaceLight,
+    /// Unit direction toward a separate light.
+    light_toward: Option<DVec3>,
+    readings: ReportReadings,
+    parallel: bool,
+}
+
+impl Plan {
+    fn new(dims: Dims, options: &RotatedOptions) -> Result<Self, VolumeError> {
+        options.readings.validate()?;
+        if let Some(light) = &options.light {
+            light.phase.validate()?;
+            let len = light.toward.length();
+            if !(len.is_finite() && len > 0.0) {
+                return Err(VolumeError::InvalidView(format!(
+                    "light direction {:?} must be a finite non-zero vector",
+                    light.toward
+                )));
+            }
+        }
+        let grid = ViewGrid::new(dims, &options.view)?;
+        let geometry = ShearGeometry::new(&grid);
+        let readings = options.readings;
+        let light_toward = options.light.map(|l| l.toward.normalize());
+        let lighting = match (options.light, light_toward) {
+            (Some(l), Some(toward)) => Lighting::Separate {
+                phase: l.phase.relative(-toward.dot(grid.toward_eye())) as f32,
+            },
+            _ if readings.return_attenuation => Lighting::EyeDimmed,
+            _ => Lighting::Eye,
+        };
+        Ok(Self {
+            grid,
+            geometry,
+            rule: PlaneRule::new(&readings),
+            sample: SampleOptics::new(&readings, geometry.path, lighting),
+            surface: SurfaceLight::of(&readings, options.light.is_some()),
+            light_toward,
+            readings,
+            parallel: options.parallel,
+        })
+    }
+
+    /// Composite runs `runs` (view order) from `feed` (and T_in from `light`), handing each
+    /// finished run's segment image to `done`; returns (samples, largest state bytes besides
+    /// what `done` keeps).
+    fn sweep(
+        &self,
+        runs: Range<usize>,
+        feed: &mut dyn SliceFeed,
+        mut light: Option<&mut dyn SliceFeed>,
+        mut done: impl FnMut(usize, RayImage) -> usize,
+    ) -> Result<(u64, usize), VolumeError> {
+        let g = &self.geometry;
+        let mut batch = SliceBatch::new(g.slice_extent, light.is_some());
+        let mut samples = 0;
+        let mut peak = 0;
+        for run in runs {
+            let mut image = RayImage::identity(g.image[0], g.image[1]);
+            let lattice = g.run_slices(run);
+            let batches = lattice.start / BATCH_SLICES..lattice.end.div_ceil(BATCH_SLICES);
+            let order: Vec<usize> = g.view_order(batches).collect();
+            for b in order {
+                let slices = (b * BATCH_SLICES).max(lattice.start)
+                    ..((b + 1) * BATCH_SLICES).min(lattice.end);
+                batch.fill(
+                    slices,
+                    feed,
+                    match light.as_mut() {
+                        Some(l) => Some(&mut **l),
+                        None => None,
+                    },
+                    self.rule,
+                    self.parallel,
+                )?;
+                samples += composite_batch(&mut image, g, &batch, self.sample, self.parallel);
+            }
+            let live = image.bytes() + batch.bytes();
+            let kept = done(run, image.close());
+            peak = peak.max(live + kept);
+        }
+        Ok((samples, peak))
+    }
+
+    /// The picture from the folded intermediate image.
+    fn finish(&self, image: &RayImage) -> Rendering {
+        let rays = warp::warp(
+            image,
+            &self.geometry,
+            &self.grid,
+            self.surface,
+            self.parallel,
+        );
+        warp::shade(&rays, &self.grid, self.readings, self.light_toward)
+    }
+
+    fn stats(&self, samples: u64, streamed: bool, state_bytes: usize) -> ShearWarpStats {
+        ShearWarpStats {
+            axis: self.geometry.axis,
+            image: self.geometry.image,
+            rays: (self.grid.rows * self.grid.cols) as u64,
+            samples,
+            streamed,
+            state_bytes,
+        }
+    }
+}
+
+/// Render `volume` (in memory) from the view of `options` by shear-warp (module docs).
+pub fn render_shear_warp(
+    volume: &Volume,
+    options: &RotatedOptions,
+) -> Result<(Rendering, ShearWarpStats), VolumeError> {
+    let plan = Plan::new(volume.dims(), options)?;
+    render_in_memory(&plan, volume, options)
+}
+
+fn render_in_memory(
+    plan: &Plan,
+    volume: &Volume,
+    options: &RotatedOptions,
+) -> Result<(Rendering, ShearWarpStats), VolumeError> {
+    let dims = volume.dims();
+    let axis = plan.geometry.axis;
+    let field = light_field(volume, plan, options)?;
+    let mut feed = LatticeSlices::new(volume.data(), dims, axis);
+    let mut light = field
+        .as_ref()
+        .map(|f| LatticeSlices::new(&f.incoming, dims, axis));
+    let (image, samples, peak) =
+        plan.fold_all(&mut feed, light.as_mut().map(|l| l as &mut dyn SliceFeed))?;
+    Ok((plan.finish(&image), plan.stats(samples, false, peak)))
+}
+
+/// The light field of a separate light, if `options` has one.
+fn light_field(
+    volume: &Volume,
+    plan: &Plan,
+    options: &RotatedOptions,
+) -> Result<Option<LightField>, VolumeError> {
+    match plan.light_toward {
+        None => Ok(None),
+        Some(toward) => LightField::compute(
+            volume,
+            plan.grid.spacing,
+            plan.grid.cube_edge,
+            toward,
+            &options.readings,
+            options.parallel,
+        )
+        .map(Some),
+    }
+}
+
+impl Plan {
+    /// Every run, folded by the brick rule: the finished intermediate image, the samples and
+    /// the peak state bytes.
+    fn fold_all(
+        &self,
+        feed: &mut dyn SliceFeed,
+        light: Option<&mut dyn SliceFeed>,
+    ) -> Result<(RayImage, u64, usize), VolumeError> {
+        let mut fold = ImageFold::new(self.parallel);
+        let (samples, peak) = self.sweep(0..self.geometry.runs(), feed, light, |_, image| {
+            fold.push(image);
+            fold.bytes()
+        })?;
+        let [w, h] = self.geometry.image;
+        let image = fold
+            .finish()
+            .unwrap_or_else(|| RayImage::identity(w, h).close());
+        Ok((image, samples, peak))
+    }
+}
+
+/// Render the volume of `source` by shear-warp, streaming its planes front to back when the
+/// view's principal axis is k and the light is at the eye (else it is read into memory first).
+pub fn render_shear_warp_source(
+    source: &mut dyn PlaneSource,
+    options: &RotatedOptions,
+) -> Result<(Rendering, ShearWarpStats), VolumeError> {
+    let dims = source.dims();
+    let plan = Plan::new(dims, options)?;
+    if plan.geometry.axis == 2 && options.light.is_none() {
+        let mut feed = PlaneSlices::new(source, plan.geometry.ascending);
+        let (image, samples, peak) = plan.fold_all(&mut feed, None)?;
+        let stats = plan.stats(samples, true, peak);
+        Ok((plan.finish(&image), stats))
+    } else {
+        let volume = Volume::read_from(source)?;
+        render_in_memory(&plan, &volume, options)
+    }
+}
+
+/// One worker's share of a view split along the principal axis (an MPI rank's slab): the
+/// images of the fold-tree nodes ([`FoldTree::nodes_within`]) of its run range.
+#[derive(Debug, Clone, PartialEq)]
+pub struct ShearWarpPart {
+    /// Runs (64-slice bricks of the principal axis) of the whole view.
+    pub runs: usize,
+    /// The nodes this part computed and their segment images.
+    pub nodes: Vec<(FoldNode, RayImage)>,
+    /// Samples composited.
+    pub samples: u64,
+}
+
+/// Render the runs `runs` (view order, 0 = nearest the eye) of the view of `options` over the
+/// lattice `volume` (light at the eye or a separate light with `light_field`): one
+/// [`ShearWarpPart`]. [`compose_parts`] of parts covering every run equals the whole render.
+pub fn render_run_range(
+    volume: &Volume,
+    options: &RotatedOptions,
+    runs: Range<usize>,
+) -> Result<ShearWarpPart, VolumeError> {
+    let dims = volume.dims();
+    let plan = Plan::new(dims, options)?;
+    let field = light_field(volume, &plan, options)?;
+    let axis = plan.geometry.axis;
+    let mut feed = LatticeSlices::new(volume.data(), dims, axis);
+    let mut light = field
+        .as_ref()
+        .map(|f| LatticeSlices::new(&f.incoming, dims, axis));
+    let tree = FoldTree::new(plan.geometry.runs());
+    let nodes = tree.nodes_within(runs.clone());
+    let mut out = Vec::with_capacity(nodes.len());
+    let mut pending = nodes.iter().copied();
+    let mut current = pending.next();
+    let mut fold = ImageFold::new(plan.parallel);
+    let covered =
+        nodes.first().map_or(0, |n| n.range().start)..nodes.last().map_or(0, |n| n.range().end);
+    let (samples, _) = plan.sweep(
+        covered,
+        &mut feed,
+        light.as_mut().map(|l| l as &mut dyn SliceFeed),
+        |run, image| {
+            fold.push(image);
+            if let Some(node) = current
+                && run + 1 == node.range().end
+            {
+                let finished = std::mem::replace(&mut fold, ImageFold::new(plan.parallel));
+                if let Some(image) = finished.finish() {
+                    out.push((node, image));
+                }
+                current = pending.next();
+            }
+            fold.bytes()
+        },
+    )?;
+    Ok(ShearWarpPart {
+        runs: plan.geometry.runs(),
+        nodes: out,
+        samples,
+    })
+}
+
+/// The picture of the view of `options` over a `dims` lattice from parts covering every run
+/// (any order): the fold tree evaluated from their nodes, warped and shaded. Fails when parts
+/// disagree on the number of runs or leave a run out.
+pub fn compose_parts(
+    parts: Vec<ShearWarpPart>,
+    dims: Dims,
+    options: &RotatedOptions,
+) -> Result<(Rendering, ShearWarpStats), VolumeError> {
+    let plan = Plan::new(dims, options)?;
+    let runs = plan.geometry.runs();
+    if let Some(p) = parts.iter().find(|p| p.runs != runs) {
+        return Err(VolumeError::InvalidView(format!(
+            "a shear-warp part of {} runs for a view of {runs}",
+            p.runs
+        )));
+    }
+    let samples = parts.iter().map(|p| p.samples).sum();
+    let mut known: std::collections::HashMap<FoldNode, RayImage> =
+        parts.into_iter().flat_map(|p| p.nodes).collect();
+    let [w, h] = plan.geometry.image;
+    let image = if runs == 0 {
+        RayImage::identity(w, h).close()
+    } else {
+        composite::evaluate_tree(&FoldTree::new(runs), |n| known.remove(&n), plan.parallel)
+            .ok_or_else(|| {
+                VolumeError::InvalidView("the shear-warp parts leave a run out".into())
+            })?
+    };
+    Ok((plan.finish(&image), plan.stats(samples, false, 0)))
+}
