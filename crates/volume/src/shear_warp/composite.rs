@@ -30,14 +30,23 @@
 
 use super::fast_exp32::expm1_neg;
 use super::geometry::{ShearGeometry, SliceOffset};
-use super::slices::{SliceBatch, SliceRow};
+use super::slices::{BandSlices, PlaneRule, SliceRow, SliceRows};
 use crate::bricks::FoldTree;
 use crate::model::ReportReadings;
+use formats::FormatError;
 use rayon::prelude::*;
+use std::ops::Range;
+use std::sync::Mutex;
 
 /// Rows of the intermediate image one task composites through a whole batch of slices: the
-/// band's state (3 × 4 bytes per pixel) stays in the core's cache across the batch.
-const BAND_ROWS: usize = 8;
+/// band's state (3 × 4 bytes per pixel) and the slice rows it reads (9 rows of 16 slices,
+/// 5 bytes per cube: 370 KiB at 512 cubes a row) stay in the core's 512 KiB L2 across the
+/// batch.
+pub const BAND_ROWS: usize = 8;
+
+/// Pixels whose solid masks [`BatchContext::stop_at_solids`] tests at once before looking at
+/// each pixel.
+const SOLID_SCAN: usize = 32;
 
 /// What each sample does with the light (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -76,10 +85,10 @@ impl SampleOptics {
 
 /// One image of per-pixel column state: a run being composited, or a folded segment.
 ///
-/// In a run being composited (`live`), a pixel that has stopped keeps Iₜ and B at 0 and its
-/// values at the hit in `hit_transmitted` / `hit_returned`. In a finished segment
-/// ([`RayImage::close`]) `transmitted` and `returned` are the values at the hit for a pixel that
-/// stopped (the segment in front of the solid cube), as in [`crate::particles::SlabColumn`].
+/// In a run being composited, a pixel that has stopped keeps Iₜ and B at 0, its values at the
+/// hit being in the run's [`LiveHits`]. In a finished segment ([`RayImage::close`])
+/// `transmitted` and `returned` are the values at the hit for a pixel that stopped (the
+/// segment in front of the solid cube), as in [`crate::particles::SlabColumn`].
 #[derive(Debug, Clone, PartialEq)]
 pub struct RayImage {
     /// Pixels along b (row length).
@@ -94,10 +103,33 @@ pub struct RayImage {
     pub hit: Vec<f32>,
     /// T_in at the solid cube (a separate light; 0 otherwise).
     pub hit_light: Vec<f32>,
-    /// While live: Iₜ at the hit.
-    hit_transmitted: Vec<f32>,
-    /// While live: B at the hit.
-    hit_returned: Vec<f32>,
+    /// The rows that may differ from the identity (outside them every pixel is ΣIᵣ = 0,
+    /// Iₜ = 1, B = 1, no hit): a run touches only its slices' footprint, and the fold skips
+    /// the rest, an exact no-op (x.then(identity) = x bit for bit).
+    pub rows: Range<usize>,
+}
+
+/// Iₜ and B of a run's pixels at their hits, while the run is composited (its pixels' Iₜ and
+/// B are 0 after a hit, so later slices add nothing without a test). Kept from run to run.
+#[derive(Debug, Clone, Default)]
+pub struct LiveHits {
+    transmitted: Vec<f32>,
+    returned: Vec<f32>,
+}
+
+impl LiveHits {
+    /// Room for `len` pixels.
+    pub fn new(len: usize) -> Self {
+        Self {
+            transmitted: vec![0.0; len],
+            returned: vec![0.0; len],
+        }
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        4 * (self.transmitted.len() + self.returned.len())
+    }
 }
 
 impl RayImage {
@@ -111,9 +143,30 @@ impl RayImage {
             returned: vec![1.0; n],
             hit: vec![f32::INFINITY; n],
             hit_light: vec![0.0; n],
-            hit_transmitted: vec![0.0; n],
-            hit_returned: vec![0.0; n],
+            rows: 0..0,
         }
+    }
+
+    /// The pixels of rows `rows`.
+    fn pixels(&self, rows: &Range<usize>) -> Range<usize> {
+        rows.start * self.width..rows.end * self.width
+    }
+
+    /// Make this image the identity again (an image recycled for the next run: no
+    /// allocation, no page faults).
+    pub fn reset(&mut self) {
+        let p = self.pixels(&self.rows.clone());
+        self.reflected[p.clone()].fill(0.0);
+        self.transmitted[p.clone()].fill(1.0);
+        self.returned[p.clone()].fill(1.0);
+        self.hit[p.clone()].fill(f32::INFINITY);
+        self.hit_light[p].fill(0.0);
+        self.rows = 0..0;
+    }
+
+    /// Mark rows `rows` as possibly changed.
+    pub fn touch(&mut self, rows: Range<usize>) {
+        self.rows = hull(&self.rows, &rows);
     }
 
     /// Pixels.
@@ -128,32 +181,24 @@ impl RayImage {
 
     /// Bytes held.
     pub fn bytes(&self) -> usize {
-        4 * (self.reflected.len()
-            + self.transmitted.len()
-            + self.returned.len()
-            + self.hit.len()
-            + self.hit_light.len()
-            + self.hit_transmitted.len()
-            + self.hit_returned.len())
+        4 * 5 * self.reflected.len()
     }
 
-    /// End a run: a stopped pixel's Iₜ and B become their values at the hit (segment form);
-    /// the live-only arrays are dropped.
-    pub fn close(mut self) -> Self {
-        for (((t, b), &h), (&th, &bh)) in self
-            .transmitted
+    /// End a run composited with `live`: a stopped pixel's Iₜ and B become their values at
+    /// the hit (segment form).
+    pub fn close(mut self, live: &LiveHits) -> Self {
+        let p = self.pixels(&self.rows.clone());
+        for (((t, b), &h), (&th, &bh)) in self.transmitted[p.clone()]
             .iter_mut()
-            .zip(self.returned.iter_mut())
-            .zip(&self.hit)
-            .zip(self.hit_transmitted.iter().zip(&self.hit_returned))
+            .zip(self.returned[p.clone()].iter_mut())
+            .zip(&self.hit[p.clone()])
+            .zip(live.transmitted[p.clone()].iter().zip(&live.returned[p]))
         {
             if h.is_finite() {
                 *t = th;
                 *b = bh;
             }
         }
-        self.hit_transmitted = Vec::new();
-        self.hit_returned = Vec::new();
         self
     }
 
@@ -161,14 +206,16 @@ impl RayImage {
     /// B₁·B₂), and a pixel that stopped in front keeps its values (first hit wins).
     pub fn then(mut self, behind: &RayImage, parallel: bool) -> Self {
         debug_assert_eq!(self.len(), behind.len());
+        // Only `behind`'s rows: elsewhere it is the identity and changes nothing.
+        let span = self.pixels(&behind.rows.clone());
+        self.rows = hull(&self.rows, &behind.rows);
         let chunk = (BAND_ROWS * self.width).max(1);
-        let rows: Vec<SegmentRows<'_>> = self
-            .reflected
+        let rows: Vec<SegmentRows<'_>> = self.reflected[span.clone()]
             .chunks_mut(chunk)
-            .zip(self.transmitted.chunks_mut(chunk))
-            .zip(self.returned.chunks_mut(chunk))
-            .zip(self.hit.chunks_mut(chunk))
-            .zip(self.hit_light.chunks_mut(chunk))
+            .zip(self.transmitted[span.clone()].chunks_mut(chunk))
+            .zip(self.returned[span.clone()].chunks_mut(chunk))
+            .zip(self.hit[span.clone()].chunks_mut(chunk))
+            .zip(self.hit_light[span.clone()].chunks_mut(chunk))
             .map(
                 |((((reflected, transmitted), returned), hit), hit_light)| SegmentRows {
                     reflected,
@@ -180,17 +227,22 @@ impl RayImage {
             )
             .collect();
         let fold = |(n, rows): (usize, SegmentRows<'_>)| {
-            let at = n * chunk;
+            let range = span.start + n * chunk..span.start + n * chunk + rows.reflected.len();
+            let (r2, t2, b2) = (
+                &behind.reflected[range.clone()],
+                &behind.transmitted[range.clone()],
+                &behind.returned[range.clone()],
+            );
+            let (h2, l2) = (&behind.hit[range.clone()], &behind.hit_light[range]);
+            // Branch-free (selects), so it vectorises.
             for x in 0..rows.reflected.len() {
-                if rows.hit[x].is_finite() {
-                    continue;
-                }
-                let y = at + x;
-                rows.reflected[x] += rows.transmitted[x] * rows.returned[x] * behind.reflected[y];
-                rows.transmitted[x] *= behind.transmitted[y];
-                rows.returned[x] *= behind.returned[y];
-                rows.hit[x] = behind.hit[y];
-                rows.hit_light[x] = behind.hit_light[y];
+                let front = rows.hit[x].is_finite();
+                let (r, t, b) = (rows.reflected[x], rows.transmitted[x], rows.returned[x]);
+                rows.reflected[x] = if front { r } else { r + t * b * r2[x] };
+                rows.transmitted[x] = if front { t } else { t * t2[x] };
+                rows.returned[x] = if front { b } else { b * b2[x] };
+                rows.hit_light[x] = if front { rows.hit_light[x] } else { l2[x] };
+                rows.hit[x] = if front { rows.hit[x] } else { h2[x] };
             }
         };
         if parallel {
@@ -199,6 +251,17 @@ impl RayImage {
             rows.into_iter().enumerate().for_each(fold);
         }
         self
+    }
+}
+
+/// The smallest range holding both `a` and `b` (an empty one holds nothing).
+fn hull(a: &Range<usize>, b: &Range<usize>) -> Range<usize> {
+    if a.is_empty() {
+        b.clone()
+    } else if b.is_empty() {
+        a.clone()
+    } else {
+        a.start.min(b.start)..a.end.max(b.end)
     }
 }
 
@@ -212,10 +275,12 @@ struct SegmentRows<'a> {
 }
 
 /// The binary-counter fold of the brick rule over whole images ([`crate::bricks::TreeFold`]'s
-/// order): push the runs front to back, then finish. Holds at most ⌊log₂ runs⌋ + 1 images.
+/// order): push the runs front to back, then finish. Holds at most ⌊log₂ runs⌋ + 1 images,
+/// and the last one a combination used up ([`ImageFold::spare`]).
 #[derive(Debug, Default)]
 pub struct ImageFold {
     stack: Vec<(u32, RayImage)>,
+    spare: Option<RayImage>,
     parallel: bool,
 }
 
@@ -224,13 +289,20 @@ impl ImageFold {
     pub fn new(parallel: bool) -> Self {
         Self {
             stack: Vec::new(),
+            spare: None,
             parallel,
         }
     }
 
-    /// Bytes held by the images on the stack.
+    /// Bytes held by the images on the stack (and the spare).
     pub fn bytes(&self) -> usize {
-        self.stack.iter().map(|(_, i)| i.bytes()).sum()
+        self.stack.iter().map(|(_, i)| i.bytes()).sum::<usize>()
+            + self.spare.as_ref().map_or(0, RayImage::bytes)
+    }
+
+    /// An image the fold no longer needs, for the next run to reuse.
+    pub fn spare(&mut self) -> Option<RayImage> {
+        self.spare.take()
     }
 
     /// Push the next run's segment image (behind every one pushed before).
@@ -239,7 +311,9 @@ impl ImageFold {
         let mut value = run;
         while self.stack.last().is_some_and(|(top, _)| *top == level) {
             let (_, lower) = self.stack.pop().unwrap_or_else(|| unreachable!());
-            value = lower.then(&value, self.parallel);
+            let combined = lower.then(&value, self.parallel);
+            self.spare = Some(value);
+            value = combined;
             level += 1;
         }
         self.stack.push((level, value));
@@ -286,25 +360,71 @@ struct Band<'a> {
 /// What the tasks of one batch share.
 struct BatchContext<'a> {
     geometry: &'a ShearGeometry,
-    batch: &'a SliceBatch,
+    /// The batch's lattice slices, ascending.
+    slices: Range<usize>,
+    densities: &'a dyn SliceRows,
+    light: Option<&'a dyn SliceRows>,
+    rule: PlaneRule,
     optics: SampleOptics,
     width: usize,
 }
 
-/// Composite the slices of `batch` (in view order) into the live run image `image`; returns
-/// the samples taken (pixel × slice pairs that read the slice).
+/// Every worker's [`BandSlices`], one per thread of the pool, kept from batch to batch (fresh
+/// buffers per band would cost page faults).
+#[derive(Debug)]
+pub struct BandPool {
+    slots: Vec<Mutex<BandSlices>>,
+}
+
+impl BandPool {
+    /// Buffers for bands of [`BAND_ROWS`] rows over slices of `extent`, with T_in when `lit`.
+    pub fn new(extent: [usize; 2], lit: bool) -> Self {
+        let slots = (0..rayon::current_num_threads().max(1))
+            .map(|_| Mutex::new(BandSlices::new(extent, BAND_ROWS + 1, lit)))
+            .collect();
+        Self { slots }
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        self.slots
+            .iter()
+            .map(|m| m.lock().unwrap_or_else(|e| e.into_inner()).bytes())
+            .sum()
+    }
+}
+
+/// Composite the lattice slices `slices` (one batch, in view order) into the live run image
+/// `image` (its pixels' values at their hits in `live`), the rows of every slice from `densities` (and T_in from `light`), each band of
+/// intermediate rows converting the rows it reads into a buffer of `pool`; returns the samples
+/// taken (pixel × slice pairs in occupied rows).
+#[allow(clippy::too_many_arguments)]
 pub fn composite_batch(
     image: &mut RayImage,
+    live: &mut LiveHits,
     geometry: &ShearGeometry,
-    batch: &SliceBatch,
+    slices: Range<usize>,
+    densities: &dyn SliceRows,
+    light: Option<&dyn SliceRows>,
+    rule: PlaneRule,
     optics: SampleOptics,
+    pool: &BandPool,
     parallel: bool,
-) -> u64 {
+) -> Result<u64, FormatError> {
     let width = image.width;
     let chunk = (BAND_ROWS * width).max(1);
+    for s in slices.clone() {
+        let offset = geometry.slice_offset(s);
+        if !offset.pixels(0, geometry.slice_extent[0], width).is_empty() {
+            image.touch(offset.pixels(1, geometry.slice_extent[1], geometry.image[1]));
+        }
+    }
     let context = BatchContext {
         geometry,
-        batch,
+        slices,
+        densities,
+        light,
+        rule,
         optics,
         width,
     };
@@ -315,8 +435,8 @@ pub fn composite_batch(
         .zip(image.returned.chunks_mut(chunk))
         .zip(image.hit.chunks_mut(chunk))
         .zip(image.hit_light.chunks_mut(chunk))
-        .zip(image.hit_transmitted.chunks_mut(chunk))
-        .zip(image.hit_returned.chunks_mut(chunk))
+        .zip(live.transmitted.chunks_mut(chunk))
+        .zip(live.returned.chunks_mut(chunk))
         .enumerate()
         .map(
             |(n, ((((((reflected, transmitted), returned), hit), hit_light), ht), hr))| Band {
@@ -332,37 +452,70 @@ pub fn composite_batch(
         )
         .collect();
     let arch = pulp::Arch::new();
-    let run = |band: Band<'_>| -> u64 {
+    let run = |band: Band<'_>| -> Result<u64, FormatError> {
+        let slot = rayon::current_thread_index().unwrap_or(0) % pool.slots.len();
+        let mut local = pool.slots[slot].lock().unwrap_or_else(|e| e.into_inner());
         arch.dispatch(BandJob {
             context: &context,
             band,
+            local: &mut local,
         })
     };
     if parallel {
-        bands.into_par_iter().map(run).sum()
+        bands
+            .into_par_iter()
+            .map(run)
+            .try_reduce(|| 0, |a, b| Ok(a + b))
     } else {
         bands.into_iter().map(run).sum()
     }
 }
 
-/// One band through one batch, for [`pulp::Arch::dispatch`]: compiled for the widest vector
-/// unit found at run time.
+/// One band through one batch, for [`pulp::Arch::dispatch`]: the rows it reads converted
+/// into `local`, then composited, compiled for the widest vector unit found at run time.
 struct BandJob<'c, 'a> {
     context: &'c BatchContext<'a>,
     band: Band<'c>,
+    local: &'c mut BandSlices,
 }
 
 impl pulp::WithSimd for BandJob<'_, '_> {
-    type Output = u64;
+    type Output = Result<u64, FormatError>;
 
     #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> u64 {
-        let BandJob { context, mut band } = self;
-        match context.optics.lighting {
-            Lighting::Eye => context.band::<EYE>(&mut band),
-            Lighting::EyeDimmed => context.band::<EYE_DIMMED>(&mut band),
-            Lighting::Separate { .. } => context.band::<SEPARATE>(&mut band),
-        }
+    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Result<u64, FormatError> {
+        let BandJob {
+            context,
+            mut band,
+            local,
+        } = self;
+        let g = context.geometry;
+        let rows = band.reflected.len() / context.width.max(1);
+        let (first_row, last_row) = (band.first_row, band.first_row + rows);
+        let first_slice = context.slices.start;
+        // Of every slice, the rows the band's pixels read: (border-padded) lower taps of the
+        // band's rows inside the slice's footprint, and one more for the upper taps.
+        local.fill(
+            context.slices.clone(),
+            |slot| {
+                let offset = g.slice_offset(first_slice + slot);
+                let inside = offset.pixels(1, g.slice_extent[1], g.image[1]);
+                let (q0, q1) = (inside.start.max(first_row), inside.end.min(last_row));
+                if q0 >= q1 {
+                    return 0..0;
+                }
+                let lower = |q: usize| (q as isize + offset.shift[1] + 1) as usize;
+                lower(q0)..lower(q1 - 1) + 2
+            },
+            context.densities,
+            context.light,
+            context.rule,
+        )?;
+        Ok(match context.optics.lighting {
+            Lighting::Eye => context.band::<EYE>(&mut band, local),
+            Lighting::EyeDimmed => context.band::<EYE_DIMMED>(&mut band, local),
+            Lighting::Separate { .. } => context.band::<SEPARATE>(&mut band, local),
+        })
     }
 }
 
@@ -377,15 +530,20 @@ impl SampleOptics {
     /// light): R = −expm1(planes·2ℓ·ln(1−α))/(2 − α), then the step of the module docs.
     #[inline(always)]
     fn step<const MODE: u8>(&self, planes: f32, lit: f32, r: &mut f32, t: &mut f32, b: &mut f32) {
-        let reflect = expm1_neg(planes * self.exponent) * self.minus_inv_denominator;
+        if MODE == EYE {
+            let reflect = expm1_neg(planes * self.exponent) * self.minus_inv_denominator;
+            let ir = reflect * *t;
+            *r += ir;
+            *t -= ir;
+            return;
+        }
+        // One exponential for both: with m = expm1(Nℓ·ln(1−α)), B = 1 + m and
+        // expm1(2Nℓ·ln(1−α)) = m·(m + 2), which keeps its relative precision for small m.
+        let m = expm1_neg(planes * (0.5 * self.exponent));
+        let reflect = m * (m + 2.0) * self.minus_inv_denominator;
+        let back = 1.0 + m;
         match MODE {
-            EYE => {
-                let ir = reflect * *t;
-                *r += ir;
-                *t -= ir;
-            }
             EYE_DIMMED => {
-                let back = 1.0 + expm1_neg(planes * (0.5 * self.exponent));
                 let ir = reflect * *t;
                 *r += ir * *b;
                 *t -= ir;
@@ -396,7 +554,6 @@ impl SampleOptics {
                     Lighting::Separate { phase } => phase,
                     _ => 1.0,
                 };
-                let back = 1.0 + expm1_neg(planes * (0.5 * self.exponent));
                 *r += reflect * lit * phase * *b;
                 *b *= back;
             }
@@ -407,12 +564,12 @@ impl SampleOptics {
 impl BatchContext<'_> {
     /// Every slice of the batch, front first, over the rows of `band`.
     #[inline(always)]
-    fn band<const MODE: u8>(&self, band: &mut Band<'_>) -> u64 {
+    fn band<const MODE: u8>(&self, band: &mut Band<'_>, local: &BandSlices) -> u64 {
         let g = self.geometry;
         let width = self.width;
         let rows = band.reflected.len() / width.max(1);
         let mut samples = 0;
-        for s in g.view_order(self.batch.slices()) {
+        for s in g.view_order(self.slices.clone()) {
             let offset = g.slice_offset(s);
             let columns = offset.pixels(0, g.slice_extent[0], width);
             let slice_rows = offset.pixels(1, g.slice_extent[1], g.image[1]);
@@ -421,13 +578,13 @@ impl BatchContext<'_> {
             if columns.is_empty() {
                 continue;
             }
-            let weights = Weights::of(&offset);
+            let taps = Taps::of(&offset);
             // Border-padded index of pixel `columns.start`'s lower cube along b.
             let tap = (columns.start as isize + offset.shift[0] + 1) as usize;
             for q in first..last {
                 // Border-padded rows c0 and c0 + 1 hold the lower and upper cubes.
                 let c0 = (q as isize + offset.shift[1] + 1) as usize;
-                let rows = [self.batch.row(s, c0), self.batch.row(s, c0 + 1)];
+                let rows = [local.row(s, c0), local.row(s, c0 + 1)];
                 let local = (q - band.first_row) * width;
                 let pixels = local + columns.start..local + columns.end;
                 if rows[0].has_solid || rows[1].has_solid {
@@ -446,7 +603,7 @@ impl BatchContext<'_> {
                     continue;
                 }
                 samples += pixels.len() as u64;
-                self.row::<MODE>(band, pixels, tap, &rows, &weights);
+                self.row::<MODE>(band, pixels, tap, &rows, &taps);
             }
         }
         samples
@@ -456,6 +613,8 @@ impl BatchContext<'_> {
     /// whose lower cube along b has padded index `tap`) that have not stopped and whose ray
     /// meets a solid cube in slice `s`: the slab's path in front of that cube is composited,
     /// the hit recorded (entry distance, Iₜ, B, T_in) and the pixel stopped (Iₜ = B = 0).
+    /// Stretches of [`SOLID_SCAN`] pixels whose cubes hold no solid one are skipped after a
+    /// vectorised OR over the masks.
     #[inline(never)]
     #[allow(clippy::too_many_arguments)]
     fn stop_at_solids<const MODE: u8>(
@@ -469,55 +628,100 @@ impl BatchContext<'_> {
         rows: &[SliceRow<'_>; 2],
         pixels: std::ops::Range<usize>,
     ) {
-        let g = self.geometry;
         let pieces = &offset.pieces[..offset.piece_count];
-        for (n, x) in pixels.enumerate() {
-            if band.hit[x].is_finite() {
+        let len = pixels.len();
+        let any_solid = |row: &SliceRow<'_>, from: usize, to: usize| {
+            row.solid[tap + from..tap + to + 1]
+                .iter()
+                .fold(0u8, |a, &m| a | m)
+                != 0
+        };
+        for start in (0..len).step_by(SOLID_SCAN) {
+            let end = (start + SOLID_SCAN).min(len);
+            if !any_solid(&rows[0], start, end) && !any_solid(&rows[1], start, end) {
                 continue;
             }
-            let mut planes = 0.0f32;
-            let mut lit = 0.0f32;
-            for &(cube, _, fraction) in pieces {
-                let (db, dc) = (cube & 1, cube >> 1);
-                let row = &rows[dc];
-                let t = tap + n + db;
-                if row.solid[t] == 0 {
-                    planes += fraction as f32 * row.planes[t];
-                    if !row.light.is_empty() {
-                        lit += fraction as f32 * row.light[t];
-                    }
+            for n in start..end {
+                let x = pixels.start + n;
+                if band.hit[x].is_finite() {
                     continue;
                 }
-                // The path in front of the solid cube (T_in averaged over it).
-                let before: f64 = pieces.iter().take_while(|p| p.0 != cube).map(|p| p.2).sum();
-                if before > 0.0 {
-                    let lit = lit / before as f32;
-                    let (r, t_, b) = (
-                        &mut band.reflected[x],
-                        &mut band.transmitted[x],
-                        &mut band.returned[x],
-                    );
-                    self.optics.step::<MODE>(planes, lit, r, t_, b);
-                }
-                let mut voxel = [0; 3];
-                voxel[g.axis] = s;
-                voxel[g.across[0]] = t - 1;
-                voxel[g.across[1]] = (q as isize + offset.shift[1] + dc as isize) as usize;
-                band.hit[x] = g.entry_depth(first_column + n, q, voxel) as f32;
-                band.hit_transmitted[x] = band.transmitted[x];
-                band.hit_returned[x] = band.returned[x];
-                if !row.light.is_empty() {
-                    band.hit_light[x] = row.light[t];
-                }
-                band.transmitted[x] = 0.0;
-                band.returned[x] = 0.0;
-                break;
+                self.stop_pixel::<MODE>(
+                    band,
+                    s,
+                    q,
+                    offset,
+                    pieces,
+                    first_column + n,
+                    tap + n,
+                    rows,
+                    x,
+                );
             }
         }
     }
 
-    /// One row of one slice: Σ weight·N over the four cubes, R and the report's loop for the
-    /// band's pixels `pixels`, whose lower cubes start at padded index `tap`.
+    /// One pixel of [`Self::stop_at_solids`]: its lower cube at padded index `tap`, its state
+    /// at band index `x`.
+    #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
+    fn stop_pixel<const MODE: u8>(
+        &self,
+        band: &mut Band<'_>,
+        s: usize,
+        q: usize,
+        offset: &SliceOffset,
+        pieces: &[(usize, f64, f64)],
+        p: usize,
+        tap: usize,
+        rows: &[SliceRow<'_>; 2],
+        x: usize,
+    ) {
+        let g = self.geometry;
+        let mut planes = 0.0f32;
+        let mut lit = 0.0f32;
+        let mut before = 0.0f64;
+        for &(cube, _, fraction) in pieces {
+            let (db, dc) = (cube & 1, cube >> 1);
+            let row = &rows[dc];
+            let t = tap + db;
+            if row.solid[t] == 0 {
+                planes += fraction as f32 * row.planes[t];
+                if !row.light.is_empty() {
+                    lit += fraction as f32 * row.light[t];
+                }
+                before += fraction;
+                continue;
+            }
+            // The path in front of the solid cube (T_in averaged over it).
+            if before > 0.0 {
+                let lit = lit / before as f32;
+                let (r, t_, b) = (
+                    &mut band.reflected[x],
+                    &mut band.transmitted[x],
+                    &mut band.returned[x],
+                );
+                self.optics.step::<MODE>(planes, lit, r, t_, b);
+            }
+            let mut voxel = [0; 3];
+            voxel[g.axis] = s;
+            voxel[g.across[0]] = t - 1;
+            voxel[g.across[1]] = (q as isize + offset.shift[1] + dc as isize) as usize;
+            band.hit[x] = g.entry_depth(p, q, voxel) as f32;
+            band.hit_transmitted[x] = band.transmitted[x];
+            band.hit_returned[x] = band.returned[x];
+            if !row.light.is_empty() {
+                band.hit_light[x] = row.light[t];
+            }
+            band.transmitted[x] = 0.0;
+            band.returned[x] = 0.0;
+            return;
+        }
+    }
+
+    /// One row of one slice: Σ weight·N over the cubes the rays cross (1 to 3 of the four),
+    /// R and the report's loop for the band's pixels `pixels`, whose lower cubes start at
+    /// padded index `tap`.
     #[inline(always)]
     fn row<const MODE: u8>(
         &self,
@@ -525,48 +729,94 @@ impl BatchContext<'_> {
         pixels: std::ops::Range<usize>,
         tap: usize,
         rows: &[SliceRow<'_>; 2],
-        w: &Weights,
+        taps: &Taps,
+    ) {
+        match taps.count {
+            1 => self.row_taps::<MODE, 1>(band, pixels, tap, rows, taps),
+            2 => self.row_taps::<MODE, 2>(band, pixels, tap, rows, taps),
+            _ => self.row_taps::<MODE, 3>(band, pixels, tap, rows, taps),
+        }
+    }
+
+    /// [`Self::row`] over the first `K` taps of `taps`.
+    #[inline(always)]
+    fn row_taps<const MODE: u8, const K: usize>(
+        &self,
+        band: &mut Band<'_>,
+        pixels: std::ops::Range<usize>,
+        tap: usize,
+        rows: &[SliceRow<'_>; 2],
+        taps: &Taps,
     ) {
         let n = pixels.len();
-        let a0 = &rows[0].planes[tap..tap + n];
-        let a1 = &rows[0].planes[tap + 1..tap + 1 + n];
-        let b0 = &rows[1].planes[tap..tap + n];
-        let b1 = &rows[1].planes[tap + 1..tap + 1 + n];
+        let at = |k: usize| tap + (taps.cube[k] & 1);
+        let row = |k: usize| &rows[taps.cube[k] >> 1];
+        // Named slices (not an array of them), so that the loop vectorises; taps past K are
+        // never read (the `K >` tests are constants).
+        let tap_of = |k: usize| {
+            let k = if k < K { k } else { 0 };
+            &row(k).planes[at(k)..at(k) + n]
+        };
+        let (p0, p1, p2) = (tap_of(0), tap_of(1), tap_of(2));
+        let [w0, w1, w2] = taps.weight;
         let r = &mut band.reflected[pixels.clone()];
         let t = &mut band.transmitted[pixels.clone()];
         let b = &mut band.returned[pixels];
         let optics = &self.optics;
         if MODE == SEPARATE {
-            let l0 = &rows[0].light[tap..tap + n];
-            let l1 = &rows[0].light[tap + 1..tap + 1 + n];
-            let m0 = &rows[1].light[tap..tap + n];
-            let m1 = &rows[1].light[tap + 1..tap + 1 + n];
+            let light_of = |k: usize| {
+                let k = if k < K { k } else { 0 };
+                &row(k).light[at(k)..at(k) + n]
+            };
+            let (l0, l1, l2) = (light_of(0), light_of(1), light_of(2));
             for i in 0..n {
-                let planes = w.w00 * a0[i] + w.w10 * a1[i] + w.w01 * b0[i] + w.w11 * b1[i];
-                let lit = w.w00 * l0[i] + w.w10 * l1[i] + w.w01 * m0[i] + w.w11 * m1[i];
-                optics.step::<MODE>(planes, lit, &mut r[i], &mut t[i], &mut b[i]);
+                let mut sum = w0 * p0[i];
+                let mut lit = w0 * l0[i];
+                if K > 1 {
+                    sum += w1 * p1[i];
+                    lit += w1 * l1[i];
+                }
+                if K > 2 {
+                    sum += w2 * p2[i];
+                    lit += w2 * l2[i];
+                }
+                optics.step::<MODE>(sum, lit, &mut r[i], &mut t[i], &mut b[i]);
             }
         } else {
             for i in 0..n {
-                let planes = w.w00 * a0[i] + w.w10 * a1[i] + w.w01 * b0[i] + w.w11 * b1[i];
-                optics.step::<MODE>(planes, 0.0, &mut r[i], &mut t[i], &mut b[i]);
+                let mut sum = w0 * p0[i];
+                if K > 1 {
+                    sum += w1 * p1[i];
+                }
+                if K > 2 {
+                    sum += w2 * p2[i];
+                }
+                optics.step::<MODE>(sum, 0.0, &mut r[i], &mut t[i], &mut b[i]);
             }
         }
     }
 }
 
-/// The four path fractions of a slice ([`SliceOffset::weights`]) in f32.
+/// The cubes a slice's rays cross, in order ([`SliceOffset::pieces`]), with their path
+/// fractions in f32: cube = b offset + 2·c offset from the lower cube.
 #[derive(Debug, Clone, Copy)]
-struct Weights {
-    w00: f32,
-    w10: f32,
-    w01: f32,
-    w11: f32,
+struct Taps {
+    cube: [usize; 3],
+    weight: [f32; 3],
+    count: usize,
 }
 
-impl Weights {
+impl Taps {
     fn of(offset: &SliceOffset) -> Self {
-        let [w00, w10, w01, w11] = offset.weights.map(|w| w as f32);
-        Self { w00, w10, w01, w11 }
+        let mut taps = Self {
+            cube: [0; 3],
+            weight: [0.0; 3],
+            count: offset.piece_count.max(1),
+        };
+        for (k, &(cube, _, fraction)) in offset.pieces[..offset.piece_count].iter().enumerate() {
+            taps.cube[k] = cube;
+            taps.weight[k] = fraction as f32;
+        }
+        taps
     }
 }

@@ -4,9 +4,14 @@
 //!
 //! ```text
 //! y = x·log₂e,  k = round(y),  f = y − k ∈ [−½, ½]
-//! 2^f − 1 ≈ Σ_{n=1…7} (f·ln2)ⁿ/n!             (truncation < 2·10⁻⁸ relative)
+//! 2^f − 1 ≈ f·(c₁ + c₂f + f²·(c₃ + c₄f + c₅f²))   (near-minimax, < 6·10⁻⁷ relative)
 //! expm1(x) = 2ᵏ·(2^f − 1) + (2ᵏ − 1)
 //! ```
+//!
+//! The polynomial is a Chebyshev least-squares fit of (2^f − 1)/f on [−½, ½], evaluated in
+//! Estrin's form (two independent halves), so the chain of dependent operations is short; the
+//! seventh-degree Taylor series it replaced took 14 operations in one chain. Its error is far
+//! below what a picture of 256 grey levels resolves (a sample's R to 10⁻⁶ of itself).
 //!
 //! For |y| < ½ (k = 0) the result is the polynomial alone, so small arguments keep their
 //! relative precision (R(N·ℓ) for a thin wisp of smoke); y below −126 is clamped there
@@ -20,20 +25,19 @@ const LOG2_E: f32 = std::f32::consts::LOG2_E;
 const ROUND_MAGIC: f32 = 12_582_912.0;
 /// Below 2⁻¹²⁶ the result is −1 to f32 precision; 2ᵏ stays a normal number.
 const LOWEST_OCTAVE: f32 = -126.0;
-/// (ln 2)ⁿ/n!, n = 1 … 7.
-const C: [f32; 7] = [
+/// c₁ … c₅ of the module docs (c₁ = ln 2 to f32 precision).
+const C: [f32; 5] = [
     std::f32::consts::LN_2,
-    0.240_226_5,
-    0.055_504_11,
-    0.009_618_129,
-    0.001_333_355_8,
-    0.000_154_035_3,
-    0.000_015_252_734,
+    0.240_223_48,
+    0.055_503_57,
+    0.009_666_374,
+    0.001_339_086_7,
 ];
 
-/// Relative error bound of [`expm1_neg`] (besides 2⁻²⁴ absolute), as tested: a few f32
-/// roundings (2⁻²⁴ ≈ 6·10⁻⁸ each) of the reduction, the polynomial and the reconstruction.
-pub const EXPM1_F32_TOLERANCE: f32 = 4e-7;
+/// Relative error bound of [`expm1_neg`] (besides 2⁻²⁴ absolute), as tested: the
+/// polynomial's 6.3·10⁻⁷ and a few f32 roundings (6·10⁻⁸ each) of the reduction, the
+/// polynomial and the reconstruction.
+pub const EXPM1_F32_TOLERANCE: f32 = 1.2e-6;
 
 /// e^x − 1 for x ≤ 0 (x > 0 is not expected; NaN gives NaN), to [`EXPM1_F32_TOLERANCE`].
 #[inline(always)]
@@ -44,11 +48,10 @@ pub fn expm1_neg(x: f32) -> f32 {
     let shifted = y + ROUND_MAGIC;
     let k = shifted - ROUND_MAGIC;
     let f = y - k;
-    let mut p = C[6];
-    for &c in C[..6].iter().rev() {
-        p = p * f + c;
-    }
-    let p = p * f;
+    let f2 = f * f;
+    let low = C[0] + C[1] * f;
+    let high = C[2] + C[3] * f + C[4] * f2;
+    let p = f * (low + f2 * high);
     // 2ᵏ from its exponent bits (k ∈ [−126, 0]): k is the low mantissa bits of `shifted`
     // (integer arithmetic, so it vectorises; Rust's saturating `as i32` would not).
     let k_bits = shifted.to_bits().wrapping_sub(ROUND_MAGIC.to_bits());

@@ -59,11 +59,11 @@ use crate::model::ReportReadings;
 use crate::render::Rendering;
 use crate::rotated::{MarchStats, RotatedOptions};
 use crate::view::ViewGrid;
-use composite::{ImageFold, Lighting, RayImage, SampleOptics, composite_batch};
+use composite::{BandPool, ImageFold, Lighting, LiveHits, RayImage, SampleOptics, composite_batch};
 use formats::source::{Dims, PlaneSource, Volume};
 use geometry::ShearGeometry;
 use glam::DVec3;
-use slices::{BATCH_SLICES, LatticeSlices, PlaneRule, PlaneSlices, SliceBatch, SliceFeed};
+use slices::{BATCH_SLICES, LatticeSlices, PlaneRule, PlaneSlices, SliceFeed, SliceRows};
 use std::ops::Range;
 use warp::SurfaceLight;
 
@@ -179,35 +179,58 @@ impl Plan {
         runs: Range<usize>,
         feed: &mut dyn SliceFeed,
         mut light: Option<&mut dyn SliceFeed>,
-        mut done: impl FnMut(usize, RayImage) -> usize,
+        sink: &mut dyn RunSink,
     ) -> Result<(u64, usize), VolumeError> {
         let g = &self.geometry;
-        let mut batch = SliceBatch::new(g.slice_extent, light.is_some());
+        let pool = BandPool::new(g.slice_extent, light.is_some());
+        let mut live = LiveHits::new(g.image_len());
         let mut samples = 0;
         let mut peak = 0;
         for run in runs {
-            let mut image = RayImage::identity(g.image[0], g.image[1]);
+            let mut image = match sink.spare() {
+                Some(mut image) => {
+                    image.reset();
+                    image
+                }
+                None => RayImage::identity(g.image[0], g.image[1]),
+            };
             let lattice = g.run_slices(run);
             let batches = lattice.start / BATCH_SLICES..lattice.end.div_ceil(BATCH_SLICES);
             let order: Vec<usize> = g.view_order(batches).collect();
             for b in order {
                 let slices = (b * BATCH_SLICES).max(lattice.start)
                     ..((b + 1) * BATCH_SLICES).min(lattice.end);
-                batch.fill(
-                    slices,
-                    feed,
-                    match light.as_mut() {
-                        Some(l) => Some(&mut **l),
-                        None => None,
-                    },
-                    self.rule,
+                let mut composite = |densities: &dyn SliceRows,
+                                     field: Option<&dyn SliceRows>|
+                 -> Result<(), VolumeError> {
+                    samples += composite_batch(
+                        &mut image,
+                        &mut live,
+                        g,
+                        slices.clone(),
+                        densities,
+                        field,
+                        self.rule,
+                        self.sample,
+                        &pool,
+                        self.parallel,
+                    )?;
+                    Ok(())
+                };
+                feed.with_rows(
+                    slices.clone(),
                     self.parallel,
+                    &mut |densities| match light.as_mut() {
+                        Some(l) => l.with_rows(slices.clone(), self.parallel, &mut |field| {
+                            composite(densities, Some(field))
+                        }),
+                        None => composite(densities, None),
+                    },
                 )?;
-                samples += composite_batch(&mut image, g, &batch, self.sample, self.parallel);
             }
-            let live = image.bytes() + batch.bytes();
-            let kept = done(run, image.close());
-            peak = peak.max(live + kept);
+            let held = image.bytes() + live.bytes() + pool.bytes() + sink.bytes();
+            peak = peak.max(held);
+            sink.push(run, image.close(&live));
         }
         Ok((samples, peak))
     }
@@ -291,14 +314,9 @@ impl Plan {
         light: Option<&mut dyn SliceFeed>,
     ) -> Result<(RayImage, u64, usize), VolumeError> {
         let mut fold = ImageFold::new(self.parallel);
-        let (samples, peak) = self.sweep(0..self.geometry.runs(), feed, light, |_, image| {
-            fold.push(image);
-            fold.bytes()
-        })?;
+        let (samples, peak) = self.sweep(0..self.geometry.runs(), feed, light, &mut fold)?;
         let [w, h] = self.geometry.image;
-        let image = fold
-            .finish()
-            .unwrap_or_else(|| RayImage::identity(w, h).close());
+        let image = fold.finish().unwrap_or_else(|| RayImage::identity(w, h));
         Ok((image, samples, peak))
     }
 }
@@ -319,6 +337,58 @@ pub fn render_shear_warp_source(
     } else {
         let volume = Volume::read_from(source)?;
         render_in_memory(&plan, &volume, options)
+    }
+}
+
+/// Where [`Plan::sweep`] hands each finished run's segment image.
+trait RunSink {
+    /// Run `run`'s image (runs arrive front to back).
+    fn push(&mut self, run: usize, image: RayImage);
+    /// An image no longer needed, for the next run.
+    fn spare(&mut self) -> Option<RayImage>;
+    /// Bytes held.
+    fn bytes(&self) -> usize;
+}
+
+impl RunSink for ImageFold {
+    fn push(&mut self, _run: usize, image: RayImage) {
+        ImageFold::push(self, image);
+    }
+    fn spare(&mut self) -> Option<RayImage> {
+        ImageFold::spare(self)
+    }
+    fn bytes(&self) -> usize {
+        ImageFold::bytes(self)
+    }
+}
+
+/// The fold-tree nodes of a run range, each folded from its runs as they arrive.
+struct NodeFolds {
+    nodes: std::vec::IntoIter<FoldNode>,
+    current_node: Option<FoldNode>,
+    current: ImageFold,
+    done: Vec<(FoldNode, RayImage)>,
+    parallel: bool,
+}
+
+impl RunSink for NodeFolds {
+    fn push(&mut self, run: usize, image: RayImage) {
+        self.current.push(image);
+        if let Some(node) = self.current_node
+            && run + 1 == node.range().end
+        {
+            let finished = std::mem::replace(&mut self.current, ImageFold::new(self.parallel));
+            if let Some(image) = finished.finish() {
+                self.done.push((node, image));
+            }
+            self.current_node = self.nodes.next();
+        }
+    }
+    fn spare(&mut self) -> Option<RayImage> {
+        self.current.spare()
+    }
+    fn bytes(&self) -> usize {
+        self.current.bytes() + self.done.iter().map(|(_, i)| i.bytes()).sum::<usize>()
     }
 }
 
@@ -351,31 +421,24 @@ pub fn render_run_range(
         .as_ref()
         .map(|f| LatticeSlices::new(&f.incoming, dims, axis));
     let tree = FoldTree::new(plan.geometry.runs());
-    let nodes = tree.nodes_within(runs.clone());
-    let mut out = Vec::with_capacity(nodes.len());
-    let mut pending = nodes.iter().copied();
-    let mut current = pending.next();
-    let mut fold = ImageFold::new(plan.parallel);
+    let nodes = tree.nodes_within(runs);
     let covered =
         nodes.first().map_or(0, |n| n.range().start)..nodes.last().map_or(0, |n| n.range().end);
+    let mut nodes = nodes.into_iter();
+    let mut collect = NodeFolds {
+        current_node: nodes.next(),
+        nodes,
+        current: ImageFold::new(plan.parallel),
+        done: Vec::new(),
+        parallel: plan.parallel,
+    };
     let (samples, _) = plan.sweep(
         covered,
         &mut feed,
         light.as_mut().map(|l| l as &mut dyn SliceFeed),
-        |run, image| {
-            fold.push(image);
-            if let Some(node) = current
-                && run + 1 == node.range().end
-            {
-                let finished = std::mem::replace(&mut fold, ImageFold::new(plan.parallel));
-                if let Some(image) = finished.finish() {
-                    out.push((node, image));
-                }
-                current = pending.next();
-            }
-            fold.bytes()
-        },
+        &mut collect,
     )?;
+    let out = collect.done;
     Ok(ShearWarpPart {
         runs: plan.geometry.runs(),
         nodes: out,
@@ -404,7 +467,7 @@ pub fn compose_parts(
         parts.into_iter().flat_map(|p| p.nodes).collect();
     let [w, h] = plan.geometry.image;
     let image = if runs == 0 {
-        RayImage::identity(w, h).close()
+        RayImage::identity(w, h)
     } else {
         composite::evaluate_tree(&FoldTree::new(runs), |n| known.remove(&n), plan.parallel)
             .ok_or_else(|| {

@@ -4,10 +4,11 @@
 //! cubes, a solid mask, and per row a flag "holds a plane" and a flag "holds a solid cube", so
 //! the compositor skips empty rows and tests for solids only where there are some.
 //!
-//! Layout: rows of the slices interleaved, `[c][slice][b]` (row c of every slice of the batch
-//! together), so that a worker owning a range of rows fills them for every slice of the batch
-//! at once: it fetches its rows of each slice ([`SliceRows::rows`]) and converts them while
-//! they are in its cache.
+//! The compositor works in bands of intermediate rows, each band through a batch of slices; a
+//! band reads, of every slice, the rows its pixels' rays cross (the band's rows shifted by the
+//! slice's shear, plus one), so the worker fetches just those rows ([`SliceRows::rows`]),
+//! converts them into its own [`BandSlices`] and composites from there while they are in its
+//! cache. Neighbouring bands share one row per slice, converted by both.
 //!
 //! Where the densities come from ([`SliceFeed`]):
 //! - principal axis k and a [`PlaneSource`] ([`PlaneSlices`]): the planes front to back, a
@@ -35,9 +36,6 @@ use std::ops::Range;
 /// a 64-slice brick (the brick rule) and an i-principal batch reads whole 64-byte lines.
 pub const BATCH_SLICES: usize = 16;
 
-/// Rows of a batch one worker fills at a time (16 rows of 512 f32: 32 KiB positioned reads).
-const FILL_ROWS: usize = 16;
-
 /// Eq. 3.1 for the slices: N = ⌊s·D/a⌋ (or s·D/a, A5) as [`PathOptics::planes`] computes it
 /// (f64 product; 0 for NaN and negative densities; at most 2⁶⁴), 0 in a solid cube.
 #[derive(Debug, Clone, Copy)]
@@ -46,6 +44,9 @@ pub struct PlaneRule {
     planes_per_density: f64,
     /// The floor of Eq. 3.1 (false: the fractional reading A5).
     floor: bool,
+    /// s/a is a power of two (1 by default): the f32 product is exact, so the conversion runs
+    /// in f32 (eight lanes) with the same N as the f64 product.
+    exact_in_f32: bool,
 }
 
 /// 2⁶⁴: the plane count's ceiling ([`PathOptics::planes`]).
@@ -54,29 +55,47 @@ const MAX_PLANES: f64 = 18_446_744_073_709_551_616.0;
 impl PlaneRule {
     /// The rule of `readings` (the same N as [`PathOptics::planes`]).
     pub fn new(readings: &ReportReadings) -> Self {
+        let planes_per_density = readings.density_scale / readings.approx;
+        // A power of two within f32's normal range: a zero mantissa.
+        let power_of_two = planes_per_density.is_finite()
+            && planes_per_density > 0.0
+            && planes_per_density.to_bits() & ((1u64 << 52) - 1) == 0
+            && (2f64.powi(-100)..2f64.powi(100)).contains(&planes_per_density);
         Self {
-            planes_per_density: readings.density_scale / readings.approx,
+            planes_per_density,
             floor: readings.planes == PlaneCount::Floor,
+            exact_in_f32: power_of_two,
         }
     }
 
     /// Plane counts and the solid mask of one row of densities; returns (any N > 0, any
-    /// solid). Branch-free, so it vectorises (run it under [`pulp`]'s dispatch).
+    /// solid, any NaN or negative density). Branch-free, so it vectorises (run it under
+    /// [`pulp`]'s dispatch).
     #[inline(always)]
-    fn convert_row(&self, densities: &[f32], planes: &mut [f32], solid: &mut [u8]) -> (bool, bool) {
+    fn convert_row(&self, densities: &[f32], planes: &mut [f32], solid: &mut [u8]) -> RowFlags {
         // Two loops of one width each (f64 → f32, f32 → u8), with integer OR reductions (a
         // float max reduction would not vectorise), so both vectorise.
         let mut any = 0u32;
-        for (&d, n) in densities.iter().zip(planes.iter_mut()) {
-            let x = d as f64 * self.planes_per_density;
-            let x = if self.floor { x.floor() } else { x };
-            // NaN and negatives compare false: 0.
-            let x = if x > 0.0 { x } else { 0.0 };
-            let x = if x < MAX_PLANES { x } else { MAX_PLANES };
-            let count = if d == f32::INFINITY { 0.0 } else { x as f32 };
-            *n = count;
-            // count ≥ +0, so its bits are non-zero exactly when N > 0.
-            any |= count.to_bits();
+        let mut bad = 0u32;
+        if self.exact_in_f32 {
+            let scale = self.planes_per_density as f32;
+            for (&d, n) in densities.iter().zip(planes.iter_mut()) {
+                let x = d * scale;
+                let x = if self.floor { x.floor() } else { x };
+                bad |= u32::from(d.is_nan() || d < 0.0);
+                let x = if x > 0.0 { x } else { 0.0 };
+                // The floor's ceiling of 2⁶⁴ (the fractional reading passes x on).
+                let x = if !self.floor || x < MAX_PLANES as f32 {
+                    x
+                } else {
+                    MAX_PLANES as f32
+                };
+                let count = if d == f32::INFINITY { 0.0 } else { x };
+                *n = count;
+                any |= count.to_bits();
+            }
+        } else {
+            self.convert_row_f64(densities, planes, &mut any, &mut bad);
         }
         let mut solids = 0u8;
         for (&d, m) in densities.iter().zip(solid.iter_mut()) {
@@ -84,31 +103,78 @@ impl PlaneRule {
             *m = is_solid;
             solids |= is_solid;
         }
-        (any != 0, solids != 0)
+        RowFlags {
+            occupied: any != 0,
+            has_solid: solids != 0,
+            bad: bad != 0,
+        }
+    }
+
+    /// [`Self::convert_row`]'s plane counts through the f64 product (any s/a).
+    #[inline(always)]
+    fn convert_row_f64(&self, densities: &[f32], planes: &mut [f32], any: &mut u32, bad: &mut u32) {
+        let (mut seen, mut wrong) = (0u32, 0u32);
+        for (&d, n) in densities.iter().zip(planes.iter_mut()) {
+            let x = d as f64 * self.planes_per_density;
+            let x = if self.floor { x.floor() } else { x };
+            // NaN and negatives compare false: 0 (and flagged, as the readers' check does).
+            wrong |= u32::from(d.is_nan() || d < 0.0);
+            let x = if x > 0.0 { x } else { 0.0 };
+            let x = if !self.floor || x < MAX_PLANES {
+                x
+            } else {
+                MAX_PLANES
+            };
+            let count = if d == f32::INFINITY { 0.0 } else { x as f32 };
+            *n = count;
+            // count ≥ +0, so its bits are non-zero exactly when N > 0.
+            seen |= count.to_bits();
+        }
+        *any |= seen;
+        *bad |= wrong;
     }
 }
 
-/// One batch of slices (module docs for the layout).
+/// What [`PlaneRule::convert_row`] found in a row.
+#[derive(Debug, Clone, Copy)]
+struct RowFlags {
+    occupied: bool,
+    has_solid: bool,
+    bad: bool,
+}
+
+/// The rows of a batch's slices that one band of intermediate rows reads (module docs): per
+/// slice the border-padded rows `first[slot] …` (at most `rows_per_slice` of them), each
+/// `nb + 2` long with its empty border, as plane counts, a solid mask and T_in, with the
+/// row flags. A worker keeps one and refills it for every band it composites.
 #[derive(Debug)]
-pub struct SliceBatch {
+pub struct BandSlices {
     /// Voxels along b and c, without the border.
     extent: [usize; 2],
-    /// Lattice slices held, ascending (`start` a multiple of [`BATCH_SLICES`]).
+    /// Rows held per slice.
+    rows_per_slice: usize,
+    /// Lattice slices of the batch, ascending.
     slices: Range<usize>,
-    /// Plane counts, `[c][slot][b]` with borders: (nc + 2) × [`BATCH_SLICES`] × (nb + 2).
+    /// First border-padded row held, per slot.
+    first: [usize; BATCH_SLICES],
+    /// Plane counts, `[slot][row][b]` with borders.
     planes: Vec<f32>,
     /// 1 where the cube is solid, same layout.
     solid: Vec<u8>,
     /// T_in under a separate light (empty otherwise), same layout, border 1.
     light: Vec<f32>,
-    /// Per (c, slot): does the row hold a plane (N > 0)?
+    /// Per (slot, row): does the row hold a plane (N > 0)?
     occupied: Vec<bool>,
-    /// Per (c, slot): does the row hold a solid cube?
+    /// Per (slot, row): does the row hold a solid cube?
     has_solid: Vec<bool>,
+    /// Rows copied or read for the band.
+    buffer: RowBuffer,
+    /// Rows of T_in copied for the band.
+    light_buffer: RowBuffer,
 }
 
-/// The rows of one slice of a batch that a tap reads: a row of plane counts, of the solid
-/// mask and of T_in (empty without a separate light), each `nb + 2` long with its border.
+/// The rows of one slice that a tap reads: a row of plane counts, of the solid mask and of
+/// T_in (empty without a separate light), each `nb + 2` long with its border.
 #[derive(Debug, Clone, Copy)]
 pub struct SliceRow<'a> {
     /// N, border included.
@@ -123,38 +189,43 @@ pub struct SliceRow<'a> {
     pub has_solid: bool,
 }
 
-impl SliceBatch {
-    /// An empty batch for slices of `extent` = (nb, nc) voxels, with T_in when `lit`.
-    pub fn new(extent: [usize; 2], lit: bool) -> Self {
-        let len = (extent[1] + 2) * BATCH_SLICES * (extent[0] + 2);
-        let flags = (extent[1] + 2) * BATCH_SLICES;
+impl BandSlices {
+    /// Room for `rows_per_slice` rows of each of [`BATCH_SLICES`] slices of `extent` = (nb,
+    /// nc) voxels, with T_in when `lit`.
+    pub fn new(extent: [usize; 2], rows_per_slice: usize, lit: bool) -> Self {
+        let rows = BATCH_SLICES * rows_per_slice;
+        let len = rows * (extent[0] + 2);
         Self {
             extent,
+            rows_per_slice,
             slices: 0..0,
+            first: [0; BATCH_SLICES],
             planes: vec![0.0; len],
             solid: vec![0; len],
             light: if lit { vec![1.0; len] } else { Vec::new() },
-            occupied: vec![false; flags],
-            has_solid: vec![false; flags],
+            occupied: vec![false; rows],
+            has_solid: vec![false; rows],
+            buffer: RowBuffer::default(),
+            light_buffer: RowBuffer::default(),
         }
     }
 
-    /// Lattice slices held.
-    pub fn slices(&self) -> Range<usize> {
-        self.slices.clone()
-    }
-
-    /// Bytes held (the batch's share of the peak memory).
+    /// Bytes held.
     pub fn bytes(&self) -> usize {
-        self.planes.len() * 4 + self.solid.len() + self.light.len() * 4 + self.occupied.len() * 2
+        self.planes.len() * 4
+            + self.solid.len()
+            + self.light.len() * 4
+            + self.occupied.len() * 2
+            + self.buffer.bytes()
+            + self.light_buffer.bytes()
     }
 
-    /// Row `c` (border-padded: 0 and nc + 1 are the empty border) of lattice slice `s`.
+    /// Border-padded row `c` of lattice slice `s` (one of the rows filled).
     #[inline(always)]
     pub fn row(&self, s: usize, c: usize) -> SliceRow<'_> {
         let slot = s - self.slices.start;
+        let flag = slot * self.rows_per_slice + (c - self.first[slot]);
         let width = self.extent[0] + 2;
-        let flag = c * BATCH_SLICES + slot;
         let at = flag * width;
         SliceRow {
             planes: &self.planes[at..at + width],
@@ -169,155 +240,65 @@ impl SliceBatch {
         }
     }
 
-    /// Fill the batch with lattice slices `slices` (≤ [`BATCH_SLICES`], starting at a multiple
-    /// of it): densities from `feed` (and T_in from `light` if the batch is lit), plane counts
-    /// by `rule`. Rows are filled in parallel when `parallel`.
+    /// Fill the rows `rows(slot)` (border-padded, at most `rows_per_slice`, clipped to the
+    /// slice) of every slice of `slices` (lattice, ≤ [`BATCH_SLICES`]): densities from
+    /// `densities` (and T_in from `light` if lit), plane counts by `rule`. Call it under
+    /// [`pulp`]'s dispatch (the conversion vectorises).
+    #[inline(always)]
     pub fn fill(
         &mut self,
         slices: Range<usize>,
-        feed: &mut dyn SliceFeed,
-        mut light: Option<&mut dyn SliceFeed>,
+        rows: impl Fn(usize) -> Range<usize>,
+        densities: &dyn SliceRows,
+        light: Option<&dyn SliceRows>,
         rule: PlaneRule,
-        parallel: bool,
-    ) -> Result<(), VolumeError> {
-        debug_assert!(slices.len() <= BATCH_SLICES && slices.start.is_multiple_of(BATCH_SLICES));
-        self.slices = slices.clone();
-        feed.with_rows(
-            slices.clone(),
-            parallel,
-            &mut |rows| match light.as_deref_mut() {
-                Some(l) => l.with_rows(slices.clone(), parallel, &mut |field| {
-                    self.fill_from(rows, Some(field), rule, parallel)
-                }),
-                None => self.fill_from(rows, None, rule, parallel),
-            },
-        )
-    }
-
-    /// [`Self::fill`] from the rows of the batch's slices (and of the light field).
-    fn fill_from(
-        &mut self,
-        rows: &dyn SliceRows,
-        light_rows: Option<&dyn SliceRows>,
-        rule: PlaneRule,
-        parallel: bool,
-    ) -> Result<(), VolumeError> {
-        let slices = self.slices.clone();
+    ) -> Result<(), FormatError> {
         let [nb, nc] = self.extent;
-        let per_row = BATCH_SLICES * (nb + 2);
-        // Workers own FILL_ROWS rows of c (border rows stay as they are: empty, light 1).
-        let chunk = FILL_ROWS * per_row;
-        let flags = FILL_ROWS * BATCH_SLICES;
-        let count = self.planes.len().div_ceil(chunk);
-        let lights: Vec<&mut [f32]> = if self.light.is_empty() {
-            (0..count).map(|_| <&mut [f32]>::default()).collect()
-        } else {
-            self.light.chunks_mut(chunk).collect()
-        };
-        let parts: Vec<FillRows<'_>> = self
-            .planes
-            .chunks_mut(chunk)
-            .zip(self.solid.chunks_mut(chunk))
-            .zip(lights)
-            .zip(self.occupied.chunks_mut(flags))
-            .zip(self.has_solid.chunks_mut(flags))
-            .map(
-                |((((planes, solid), light), occupied), has_solid)| FillRows {
-                    planes,
-                    solid,
-                    light,
-                    occupied,
-                    has_solid,
-                },
-            )
-            .collect();
-        let arch = pulp::Arch::new();
-        let fill = |(n, part): (usize, FillRows<'_>)| -> Result<(), FormatError> {
-            arch.dispatch(FillJob {
-                part,
-                first_row: n * FILL_ROWS,
-                slices: slices.clone(),
-                rows,
-                light: light_rows,
-                rule,
-                extent: [nb, nc],
-            })
-        };
-        if parallel {
-            parts.into_par_iter().enumerate().try_for_each(fill)?;
-        } else {
-            parts.into_iter().enumerate().try_for_each(fill)?;
-        }
-        Ok(())
-    }
-}
-
-/// The rows of a batch one worker fills: [`FILL_ROWS`] border-padded rows of c of every array.
-struct FillRows<'b> {
-    planes: &'b mut [f32],
-    solid: &'b mut [u8],
-    light: &'b mut [f32],
-    occupied: &'b mut [bool],
-    has_solid: &'b mut [bool],
-}
-
-/// One worker's rows of a batch, for [`pulp::Arch::dispatch`] (the conversion compiled for the
-/// widest vector unit).
-struct FillJob<'b, 'r> {
-    part: FillRows<'b>,
-    /// Border-padded index of the part's first row.
-    first_row: usize,
-    slices: Range<usize>,
-    rows: &'r dyn SliceRows,
-    light: Option<&'r dyn SliceRows>,
-    rule: PlaneRule,
-    extent: [usize; 2],
-}
-
-impl pulp::WithSimd for FillJob<'_, '_> {
-    type Output = Result<(), FormatError>;
-
-    #[inline(always)]
-    fn with_simd<S: pulp::Simd>(self, _simd: S) -> Result<(), FormatError> {
-        let FillJob {
-            part,
-            first_row,
-            slices,
-            rows,
-            light,
-            rule,
-            extent: [nb, nc],
-        } = self;
         let width = nb + 2;
-        let per_row = BATCH_SLICES * width;
-        // The part's lattice rows (border rows excluded).
-        let held = part.planes.len() / per_row;
-        let lattice = first_row.max(1) - 1..(first_row + held).min(nc + 1) - 1;
-        if lattice.is_empty() {
-            return Ok(());
-        }
-        let mut buffer = RowBuffer::default();
-        let mut light_buffer = RowBuffer::default();
+        self.slices = slices.clone();
         for (slot, s) in slices.enumerate() {
-            let densities = rows.rows(s, lattice.clone(), &mut buffer)?;
+            let padded = rows(slot);
+            let padded = padded.start.min(nc + 2)..padded.end.min(nc + 2);
+            debug_assert!(padded.len() <= self.rows_per_slice);
+            self.first[slot] = padded.start;
+            let lattice = padded.start.max(1) - 1..padded.end.min(nc + 1).max(1) - 1;
+            let lattice = lattice.start..lattice.end.max(lattice.start);
+            let values = densities.rows(s, lattice.clone(), &mut self.buffer)?;
+            let mut bad = false;
             let field = match light {
-                Some(l) => Some(l.rows(s, lattice.clone(), &mut light_buffer)?),
+                Some(l) => Some(l.rows(s, lattice.clone(), &mut self.light_buffer)?),
                 None => None,
             };
-            for (n, c) in lattice.clone().enumerate() {
-                // Border-padded row c + 1, local to the part.
-                let r = c + 1 - first_row;
-                let at = r * per_row + slot * width + 1;
-                let (any, solids) = rule.convert_row(
-                    &densities[n * nb..(n + 1) * nb],
-                    &mut part.planes[at..at + nb],
-                    &mut part.solid[at..at + nb],
-                );
-                part.occupied[r * BATCH_SLICES + slot] = any;
-                part.has_solid[r * BATCH_SLICES + slot] = solids;
-                if let Some(field) = field {
-                    part.light[at..at + nb].copy_from_slice(&field[n * nb..(n + 1) * nb]);
+            for (r, c) in padded.enumerate() {
+                let flag = slot * self.rows_per_slice + r;
+                let at = flag * width;
+                if c == 0 || c > nc {
+                    // The border rows: empty, unobstructed light.
+                    self.planes[at..at + width].fill(0.0);
+                    self.solid[at..at + width].fill(0);
+                    if !self.light.is_empty() {
+                        self.light[at..at + width].fill(1.0);
+                    }
+                    self.occupied[flag] = false;
+                    self.has_solid[flag] = false;
+                    continue;
                 }
+                let n = c - 1 - lattice.start;
+                let found = rule.convert_row(
+                    &values[n * nb..(n + 1) * nb],
+                    &mut self.planes[at + 1..at + 1 + nb],
+                    &mut self.solid[at + 1..at + 1 + nb],
+                );
+                bad |= found.bad;
+                self.occupied[flag] = found.occupied;
+                self.has_solid[flag] = found.has_solid;
+                if let Some(field) = field {
+                    self.light[at + 1..at + 1 + nb].copy_from_slice(&field[n * nb..(n + 1) * nb]);
+                }
+            }
+            if bad {
+                // A NaN or negative density read unchecked: the source names it.
+                densities.check(s, lattice, &mut self.buffer)?;
             }
         }
         Ok(())
@@ -325,24 +306,61 @@ impl pulp::WithSimd for FillJob<'_, '_> {
 }
 
 /// A worker's buffers for rows it copies or reads.
-#[derive(Default)]
 pub struct RowBuffer {
-    /// Densities.
-    values: Vec<f32>,
+    /// Densities, page-aligned (the kernel's copy of a positioned read into an unaligned
+    /// buffer is several times slower, [`formats::aligned`]).
+    values: AlignedBuffer<f32>,
     /// Bytes of a positioned read.
     scratch: Option<AlignedBuffer<u8>>,
+}
+
+impl std::fmt::Debug for RowBuffer {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.debug_struct("RowBuffer")
+            .field("values", &self.values.len())
+            .finish_non_exhaustive()
+    }
+}
+
+impl Default for RowBuffer {
+    fn default() -> Self {
+        Self {
+            values: AlignedBuffer::zeroed(0),
+            scratch: None,
+        }
+    }
+}
+
+impl RowBuffer {
+    /// Bytes held.
+    fn bytes(&self) -> usize {
+        self.values.len() * 4 + self.scratch.as_ref().map_or(0, |s| s.len())
+    }
 }
 
 /// Rows of densities of a batch, as a [`SliceFeed`] gives them.
 pub trait SliceRows: Sync {
     /// Rows `c` (lattice) of lattice slice `s`, b fastest (`c.len()·nb` densities): borrowed
-    /// from memory, or copied or read into `buffer`.
+    /// from memory, or copied or read into `buffer`. A source read without its NaN/negative
+    /// check may return such densities; the caller then asks [`SliceRows::check`].
     fn rows<'a>(
         &'a self,
         s: usize,
         c: Range<usize>,
         buffer: &'a mut RowBuffer,
     ) -> Result<&'a [f32], FormatError>;
+
+    /// The source's own error for a NaN or negative density in rows `c` of slice `s` (the
+    /// voxel named), for rows [`SliceRows::rows`] returned unchecked. Sources in memory were
+    /// checked when made: nothing to do.
+    fn check(
+        &self,
+        _s: usize,
+        _c: Range<usize>,
+        _buffer: &mut RowBuffer,
+    ) -> Result<(), FormatError> {
+        Ok(())
+    }
 }
 
 /// Where a batch's densities come from (module docs).
@@ -441,9 +459,14 @@ impl SliceRows for LatticeSlices<'_> {
             let (nx, ny) = (self.dims.nx, self.dims.ny);
             return Ok(&self.data[nx * (c.start + ny * s)..nx * (c.end + ny * s)]);
         }
-        buffer.values.clear();
-        for c in c {
-            buffer.values.extend_from_slice(self.row(s, c));
+        let width = if self.axis == 0 {
+            self.dims.ny
+        } else {
+            self.dims.nx
+        };
+        buffer.values.resize(c.len() * width);
+        for (out, c) in buffer.values.chunks_exact_mut(width.max(1)).zip(c) {
+            out.copy_from_slice(self.row(s, c));
         }
         Ok(&buffer.values)
     }
@@ -537,13 +560,23 @@ impl SliceRows for SharedRows<'_> {
         buffer: &'a mut RowBuffer,
     ) -> Result<&'a [f32], FormatError> {
         let len = c.len() * self.nx;
-        buffer.values.resize(len, 0.0);
+        buffer.values.resize(len);
+        let scratch = buffer
+            .scratch
+            .get_or_insert_with(|| AlignedBuffer::zeroed(0));
+        // Unchecked: the conversion flags NaN and negatives in its own pass.
+        self.shared
+            .read_part_unchecked_at(s, c.start * self.nx, scratch, &mut buffer.values)?;
+        Ok(&buffer.values)
+    }
+
+    fn check(&self, s: usize, c: Range<usize>, buffer: &mut RowBuffer) -> Result<(), FormatError> {
+        buffer.values.resize(c.len() * self.nx);
         let scratch = buffer
             .scratch
             .get_or_insert_with(|| AlignedBuffer::zeroed(0));
         self.shared
-            .read_part_at(s, c.start * self.nx, scratch, &mut buffer.values)?;
-        Ok(&buffer.values)
+            .read_part_at(s, c.start * self.nx, scratch, &mut buffer.values)
     }
 }
 
@@ -567,5 +600,77 @@ impl SliceFeed for PlaneSlices<'_> {
         }
         self.read_planes(slices)?;
         f(&self.read)
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::particles::PathOptics;
+
+    /// Both conversion paths (f32 for a power-of-two s/a, f64 otherwise) give the N of
+    /// `PathOptics::planes` (the exact method's), 0 and the solid mask for +∞, and flag NaN
+    /// and negatives as the readers' check does.
+    #[test]
+    fn plane_counts_are_the_exact_methods_in_both_paths() {
+        let densities = [
+            0.0f32,
+            -0.0,
+            0.5,
+            0.999_999_9,
+            1.0,
+            1.000_000_1,
+            2.5,
+            3.0,
+            19.999_998,
+            20.0,
+            123.456,
+            1e7,
+            16_777_217.0,
+            4.6e15,
+            1e20,
+            3e38,
+            f32::MIN_POSITIVE,
+            f32::INFINITY,
+        ];
+        for scale in [1.0, 2.0, 0.5, 0.25, 60.0, 0.37, 1.0 / 3.0] {
+            for planes in [PlaneCount::Floor, PlaneCount::Fractional] {
+                let readings = ReportReadings {
+                    density_scale: scale,
+                    planes,
+                    ..Default::default()
+                };
+                let rule = PlaneRule::new(&readings);
+                assert_eq!(
+                    rule.exact_in_f32,
+                    [1.0, 2.0, 0.5, 0.25].contains(&scale),
+                    "{scale}"
+                );
+                let optics = PathOptics::new(&readings, 1.0);
+                let mut out = vec![0.0; densities.len()];
+                let mut solid = vec![0; densities.len()];
+                let flags = rule.convert_row(&densities, &mut out, &mut solid);
+                for ((&d, &n), &m) in densities.iter().zip(&out).zip(&solid) {
+                    let want = if d == f32::INFINITY {
+                        0.0
+                    } else {
+                        optics.planes(d) as f32
+                    };
+                    // (−0 as +0: the fractional reading passes −0 on, and R(−0) = R(0) = 0.)
+                    assert!(
+                        n == want && n.is_sign_positive(),
+                        "D = {d}, s = {scale}, {planes:?}: {n} vs {want}"
+                    );
+                    assert_eq!(m == 1, d == f32::INFINITY);
+                }
+                assert!(flags.occupied && flags.has_solid && !flags.bad);
+                for bad in [f32::NAN, -1.0, f32::NEG_INFINITY] {
+                    let flags = rule.convert_row(&[1.0, bad], &mut out[..2], &mut solid[..2]);
+                    assert!(flags.bad && !flags.has_solid);
+                }
+                let flags = rule.convert_row(&[0.0, 0.0], &mut out[..2], &mut solid[..2]);
+                assert!(!flags.occupied && !flags.bad);
+            }
+        }
     }
 }
