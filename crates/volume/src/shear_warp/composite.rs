@@ -374,15 +374,18 @@ struct BatchContext<'a> {
 #[derive(Debug)]
 pub struct BandPool {
     slots: Vec<Mutex<BandSlices>>,
+    /// Intermediate rows per band.
+    band_rows: usize,
 }
 
 impl BandPool {
     /// Buffers for bands of [`BAND_ROWS`] rows over slices of `extent`, with T_in when `lit`.
     pub fn new(extent: [usize; 2], lit: bool) -> Self {
+        let band_rows = BAND_ROWS;
         let slots = (0..rayon::current_num_threads().max(1))
-            .map(|_| Mutex::new(BandSlices::new(extent, BAND_ROWS + 1, lit)))
+            .map(|_| Mutex::new(BandSlices::new(extent, band_rows + 1, lit)))
             .collect();
-        Self { slots }
+        Self { slots, band_rows }
     }
 
     /// Bytes held.
@@ -412,7 +415,8 @@ pub fn composite_batch(
     parallel: bool,
 ) -> Result<u64, FormatError> {
     let width = image.width;
-    let chunk = (BAND_ROWS * width).max(1);
+    let band_rows = pool.band_rows;
+    let chunk = (band_rows * width).max(1);
     for s in slices.clone() {
         let offset = geometry.slice_offset(s);
         if !offset.pixels(0, geometry.slice_extent[0], width).is_empty() {
@@ -440,7 +444,7 @@ pub fn composite_batch(
         .enumerate()
         .map(
             |(n, ((((((reflected, transmitted), returned), hit), hit_light), ht), hr))| Band {
-                first_row: n * BAND_ROWS,
+                first_row: n * band_rows,
                 reflected,
                 transmitted,
                 returned,

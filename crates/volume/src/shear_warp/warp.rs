@@ -85,42 +85,69 @@ pub fn warp(
             pixel(image, p as usize + width * q as usize, light)
         }
     };
+    // ΣIᵣ at (p, q), 0 outside the image.
+    let reflected_at = |p: isize, q: isize| -> f64 {
+        if p < 0 || q < 0 || p >= width as isize || q >= height as isize {
+            0.0
+        } else {
+            image.reflected[p as usize + width * q as usize] as f64
+        }
+    };
+    // The warp is affine in (row, col): its origin and steps, from three display units.
+    let origin = geometry.warp_point(grid, 0, 0);
+    let along = |row: usize, col: usize| {
+        let p = geometry.warp_point(grid, row, col);
+        [p[0] - origin[0], p[1] - origin[1]]
+    };
+    let (per_row, per_col) = (along(1, 0), along(0, 1));
     let cols = grid.cols;
     let mut rays = vec![RayResult::EMPTY; grid.rows * cols];
     let row = |(r, out): (usize, &mut [RayResult])| {
         for (c, ray) in out.iter_mut().enumerate() {
-            let [pf, qf] = geometry.warp_point(grid, r, c);
+            let (r, c) = (r as f64, c as f64);
+            let pf = origin[0] + r * per_row[0] + c * per_col[0];
+            let qf = origin[1] + r * per_row[1] + c * per_col[1];
             let (p0, q0) = (pf.floor(), qf.floor());
             let (fp, fq) = (pf - p0, qf - q0);
             let (p0, q0) = (p0 as isize, q0 as isize);
+            // ΣIᵣ: Catmull–Rom over the 4 × 4 pixels around the point (negative overshoot
+            // clamped: no intensity is below 0); in the image's interior without tests.
+            let (wp, wq) = (catmull_rom(fp), catmull_rom(fq));
+            let inside = p0 >= 1 && q0 >= 1 && p0 + 2 < width as isize && q0 + 2 < height as isize;
+            let mut reflected = 0.0;
+            for (dq, wq) in wq.iter().enumerate() {
+                let q = q0 - 1 + dq as isize;
+                let line: f64 = if inside {
+                    let at = (p0 - 1) as usize + width * q as usize;
+                    image.reflected[at..at + 4]
+                        .iter()
+                        .zip(&wp)
+                        .map(|(&v, w)| w * v as f64)
+                        .sum()
+                } else {
+                    (0..4)
+                        .map(|dp| wp[dp] * reflected_at(p0 - 1 + dp as isize, q))
+                        .sum()
+                };
+                reflected += wq * line;
+            }
+            let reflected = reflected.max(0.0);
             let taps = [
                 at(p0, q0),
                 at(p0 + 1, q0),
                 at(p0, q0 + 1),
                 at(p0 + 1, q0 + 1),
             ];
-            let weights = [
-                (1.0 - fp) * (1.0 - fq),
-                fp * (1.0 - fq),
-                (1.0 - fp) * fq,
-                fp * fq,
-            ];
-            let blend = |f: fn(&RayResult) -> f64| -> f64 {
-                taps.iter().zip(&weights).map(|(t, w)| w * f(t)).sum()
-            };
-            // ΣIᵣ: Catmull–Rom over the 4 × 4 pixels around the point (negative overshoot
-            // clamped: no intensity is below 0).
-            let (wp, wq) = (catmull_rom(fp), catmull_rom(fq));
-            let mut reflected = 0.0;
-            for (dq, wq) in wq.iter().enumerate() {
-                let mut line = 0.0;
-                for (dp, wp) in wp.iter().enumerate() {
-                    line += wp * at(p0 - 1 + dp as isize, q0 - 1 + dq as isize).reflected;
-                }
-                reflected += wq * line;
-            }
-            let reflected = reflected.max(0.0);
             *ray = if taps.iter().all(|t| t.hit.is_finite()) {
+                let weights = [
+                    (1.0 - fp) * (1.0 - fq),
+                    fp * (1.0 - fq),
+                    (1.0 - fp) * fq,
+                    fp * fq,
+                ];
+                let blend = |f: fn(&RayResult) -> f64| -> f64 {
+                    taps.iter().zip(&weights).map(|(t, w)| w * f(t)).sum()
+                };
                 RayResult {
                     reflected,
                     hit: blend(|t| t.hit),
