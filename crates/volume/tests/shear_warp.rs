@@ -524,3 +524,81 @@ fn bad_parameters_are_errors() {
     o.view.ray_spacing = 0.0;
     assert!(render_shear_warp(&vol, &o).is_err());
 }
+
+/// `volume` smoothed by `passes` 3×3×3 box means of its finite cubes (solid cubes stay solid
+/// and take no part): the synthetic plume with its shot noise and one-voxel jets spread over a
+/// few voxels, as a smooth field made from it.
+fn box_smoothed(volume: &Volume, passes: usize) -> Volume {
+    let d = volume.dims();
+    let at = |i: usize, j: usize, k: usize| i + d.nx * (j + d.ny * k);
+    let near = |x: usize, n: usize| x.saturating_sub(1)..(x + 2).min(n);
+    let mut data = volume.data().to_vec();
+    for _ in 0..passes {
+        let src = data.clone();
+        for k in 0..d.nz {
+            for j in 0..d.ny {
+                for i in 0..d.nx {
+                    if !src[at(i, j, k)].is_finite() {
+                        continue;
+                    }
+                    let (mut sum, mut n) = (0.0f64, 0.0f64);
+                    for c in near(k, d.nz) {
+                        for b in near(j, d.ny) {
+                            for a in near(i, d.nx) {
+                                let v = src[at(a, b, c)];
+                                if v.is_finite() {
+                                    sum += f64::from(v);
+                                    n += 1.0;
+                                }
+                            }
+                        }
+                    }
+                    data[at(i, j, k)] = (sum / n) as f32;
+                }
+            }
+        }
+    }
+    Volume::new(d, data).unwrap()
+}
+
+/// The synthetic plume made smooth (two box-mean passes): its particles within 2 grey levels
+/// of `exact` on ≥ 99 % of the display units at yaw and pitch up to 45°, ≥ 98.5 % nearly along
+/// the jets (yaw 10°, pitch 5°: measured 98.7–98.8 %, 99.3–99.7 % elsewhere), with both plane
+/// counts; the sphere's silhouette, where the two methods' hit rules differ by a display unit,
+/// keeps the whole picture at ≥ 96.5 % (measured 96.7–98.2 %).
+#[test]
+fn shear_warp_matches_exact_on_the_smoothed_plume() {
+    let vol = box_smoothed(
+        &plume(&PlumeParams {
+            size: 64,
+            ..Default::default()
+        }),
+        2,
+    );
+    for planes in [PlaneCount::Fractional, PlaneCount::Floor] {
+        let readings = ReportReadings {
+            planes,
+            ..Default::default()
+        };
+        for (yaw, pitch) in [
+            (35.0, 25.0),
+            (-45.0, 45.0),
+            (30.0, -45.0),
+            (45.0, 0.0),
+            (10.0, 5.0),
+        ] {
+            let o = RotatedOptions {
+                readings,
+                ..options(yaw, pitch, Method::Exact)
+            };
+            let exact = render_rotated(&vol, &o).unwrap();
+            let sw = shear_warp(&vol, &o);
+            let (all, particles) = agreement(&exact, &sw, 2);
+            let bound = if yaw == 10.0 { 0.985 } else { 0.99 };
+            assert!(
+                particles >= bound && all >= 0.965,
+                "{planes:?} yaw {yaw} pitch {pitch}: particles {particles:.4}, all {all:.4}"
+            );
+        }
+    }
+}

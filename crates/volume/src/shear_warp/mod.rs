@@ -18,15 +18,19 @@
 //! reflects R(N·ℓ), ℓ = 1/(|dₐ|·h) the path through one slice in cube edges (at ℓ = 1 the
 //! report's R(N)); the column loop, A3, the separate light and the obstacles are those of
 //! `--method exact` ([`composite`]). The display unit (row, col) then takes the intermediate
-//! image where its own ray crosses the slices' reference plane, bilinearly ([`warp`]).
+//! image where its own ray crosses the slices' reference plane (Catmull–Rom for the particles,
+//! bilinear or nearest for the obstacle: [`warp`]).
 //!
 //! ## Accuracy against `--method exact`
 //! Both methods sample the same model; they differ by the resampling (bilinear plane counts per
-//! slice against the exact path through each cube, and the bilinear warp). On smooth data at
-//! yaw and pitch up to 45° at least 99 % of the display units are within 2 grey levels of
-//! `exact` (tests `shear_warp_matches_exact_*` in `tests/shear_warp.rs`, on the synthetic plume
-//! and an analytic field). [`bound_holds`] says when a view is inside that tested range;
-//! `--method auto` uses it.
+//! slice against the exact path through each cube, and the warp). On smooth data at yaw and
+//! pitch up to 45° at least 99 % of the display units are within 2 grey levels of `exact`
+//! (`tests/shear_warp.rs`: an analytic field, all of the picture, fractional plane counts; the
+//! synthetic plume smoothed by two 3×3×3 box means, its particles, ≥ 98.5 % nearly along its
+//! jets at yaw 10°). Voxel-scale features agree less, because `exact`'s own picture aliases
+//! them: the raw plume's particles ≥ 98 %, ≥ 90 % nearly along its one-voxel jets. Obstacle
+//! silhouettes may move by one display unit. [`bound_holds`] says when a view is inside the
+//! tested range; `--method auto` uses it.
 //!
 //! ## Memory and reading
 //! - Principal axis k, light at the eye, from a [`PlaneSource`] ([`render_shear_warp_source`]):

@@ -3,10 +3,11 @@
 //!
 //! **The warp samples display unit centres.** Display unit (row, col) takes the intermediate
 //! image at the point where its own ray (through the unit's centre, [`ViewGrid::ray_origin`])
-//! crosses x_a = 0 ([`ShearGeometry::warp_point`]), interpolated bilinearly between the four
-//! intermediate pixels around it (pixels outside the image are empty: nothing reflected, no
-//! hit):
-//! - ΣIᵣ/I: always bilinear;
+//! crosses x_a = 0 ([`ShearGeometry::warp_point`]), interpolated between the intermediate
+//! pixels around it (pixels outside the image are empty: nothing reflected, no hit):
+//! - ΣIᵣ/I: Catmull–Rom cubic convolution over the 4 × 4 pixels around the point (Keys 1981,
+//!   a = −½; a negative overshoot is clamped to 0), which keeps the sheared slices' detail
+//!   better than bilinear;
 //! - the obstacle: when all four pixels hit a solid cube, the hit distance and the light on the
 //!   surface are bilinear too (a smooth surface stays smooth for the facets); otherwise the
 //!   display unit takes the nearest pixel's hit or its absence (silhouettes stay sharp).
