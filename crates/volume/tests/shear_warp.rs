@@ -3,6 +3,7 @@
 //! plume, streaming equal to in memory, threads and brick ranges to the same bits, every
 //! principal axis, obstacles, A3 and a separate light.
 
+use formats::PlaneSource;
 use formats::synthetic::{PlumeParams, plume};
 use glam::DVec3;
 use volume::display::grey_level;
@@ -10,8 +11,10 @@ use volume::model::{PlaneCount, ReportReadings};
 use volume::phase::PhaseFunction;
 use volume::render::{RenderOptions, Rendering, render_volume};
 use volume::rotated::{Light, Method, RotatedOptions, render_rotated};
+use volume::shear_warp::wire::{decode_part, encode_part};
 use volume::shear_warp::{
-    bound_holds, compose_parts, render_run_range, render_shear_warp, render_shear_warp_source,
+    auto_method, bound_holds, compose_parts, render_run_range, render_shear_warp,
+    render_shear_warp_source, render_source_run_range, run_count,
 };
 use volume::view::{Rotation, ViewSetup};
 use volume::{Dims, Volume};
@@ -249,6 +252,22 @@ fn deep_patchwork() -> Volume {
     Volume::new(dims, data).unwrap()
 }
 
+/// A plane source that records the planes read from it.
+struct PlanesRead<S> {
+    inner: S,
+    read: Vec<usize>,
+}
+
+impl<S: PlaneSource> PlaneSource for PlanesRead<S> {
+    fn dims(&self) -> Dims {
+        self.inner.dims()
+    }
+    fn read_plane(&mut self, k: usize, out: &mut [f32]) -> Result<(), formats::FormatError> {
+        self.read.push(k);
+        self.inner.read_plane(k, out)
+    }
+}
+
 fn bits(r: &Rendering) -> Vec<u64> {
     r.intensity
         .iter()
@@ -291,6 +310,38 @@ fn threads_streaming_and_run_ranges_give_the_same_bits() {
                 .map(|w| render_run_range(&vol, &o, w[0]..w[1]).unwrap())
                 .collect();
             parts.reverse();
+            let (composed, _) = compose_parts(parts, vol.dims(), &o).unwrap();
+            assert_eq!(bits(&composed), bits(&whole), "{cuts:?}");
+            assert_eq!(composed.surface, whole.surface);
+            // The same from a plane source, each range reading only its own planes (a slab).
+            let mut read = Vec::new();
+            let parts: Vec<_> = ends
+                .windows(2)
+                .map(|w| {
+                    let mut source = PlanesRead {
+                        inner: vol.planes(),
+                        read: Vec::new(),
+                    };
+                    let part = render_source_run_range(&mut source, &o, w[0]..w[1]).unwrap();
+                    read.extend(source.read);
+                    part
+                })
+                .collect();
+            read.sort_unstable();
+            assert_eq!(read, (0..vol.dims().nz).collect::<Vec<_>>(), "{cuts:?}");
+            // ... and through the wire form, as MPI ranks send them.
+            let parts: Vec<_> = parts
+                .iter()
+                .map(|p| {
+                    let mut bytes = Vec::new();
+                    encode_part(p, &mut bytes);
+                    // A cut message is an error, not a part.
+                    assert!(decode_part(&bytes[..bytes.len() - 1], vol.dims(), &o).is_err());
+                    let back = decode_part(&bytes, vol.dims(), &o).unwrap();
+                    assert_eq!(&back, p);
+                    back
+                })
+                .collect();
             let (composed, _) = compose_parts(parts, vol.dims(), &o).unwrap();
             assert_eq!(bits(&composed), bits(&whole), "{cuts:?}");
             assert_eq!(composed.surface, whole.surface);
@@ -505,6 +556,15 @@ fn the_bound_covers_every_direction_and_not_finer_rays() {
     assert!(!bound_holds(dims, &stretched).unwrap());
     stretched.view.ray_spacing = 2.1;
     assert!(bound_holds(dims, &stretched).unwrap());
+    // `--method auto` follows the bound.
+    assert_eq!(auto_method(dims, &stretched).unwrap(), Method::ShearWarp);
+    stretched.view.ray_spacing = 1.0;
+    assert_eq!(auto_method(dims, &stretched).unwrap(), Method::Exact);
+    assert_eq!(run_count(dims, &fine).unwrap(), 1);
+    assert_eq!(
+        run_count(Dims::new(30, 26, 150).unwrap(), &fine).unwrap(),
+        3
+    );
 }
 
 /// Bad parameters are errors, not pictures.

@@ -11,6 +11,7 @@
 //! | slices as plane counts with a border, read or gathered a batch at a time | [`slices`] |
 //! | bilinear resampling, R(N·ℓ), the report's loop, hits, the brick fold | [`composite`] |
 //! | warp to display unit centres, obstacle shading (the seam for smooth normals) | [`warp`] |
+//! | a slab's part on the wire (MPI ranks) | [`wire`] |
 //!
 //! ## What it computes
 //! Intermediate pixel (p, q) is a ray parallel to the view direction. In slice s it takes the
@@ -55,13 +56,14 @@ pub mod fast_exp32;
 pub mod geometry;
 pub mod slices;
 pub mod warp;
+pub mod wire;
 
 use crate::bricks::{FoldNode, FoldTree};
 use crate::error::VolumeError;
 use crate::lighting::LightField;
 use crate::model::ReportReadings;
 use crate::render::Rendering;
-use crate::rotated::{MarchStats, RotatedOptions};
+use crate::rotated::{MarchStats, Method, RotatedOptions};
 use crate::view::ViewGrid;
 use composite::{BandPool, ImageFold, Lighting, LiveHits, RayImage, SampleOptics, composite_batch};
 use formats::source::{Dims, PlaneSource, Volume};
@@ -117,6 +119,23 @@ pub fn bound_holds(dims: Dims, options: &RotatedOptions) -> Result<bool, VolumeE
         .fold(0.0, f64::max);
     // A relative slack for the rounding of h = (sx·sy·sz)^⅓.
     Ok(coarsest <= grid.step * (1.0 + 1e-12))
+}
+
+/// The method `--method auto` runs for a view of a `dims` lattice: shear-warp when
+/// [`bound_holds`] (its accuracy against `exact` is the tested one), else `exact`.
+pub fn auto_method(dims: Dims, options: &RotatedOptions) -> Result<Method, VolumeError> {
+    Ok(if bound_holds(dims, options)? {
+        Method::ShearWarp
+    } else {
+        Method::Exact
+    })
+}
+
+/// Runs (64-slice bricks of the principal axis, view order) of the view of `options` over a
+/// `dims` lattice: what [`render_run_range`] and [`render_source_run_range`] split.
+pub fn run_count(dims: Dims, options: &RotatedOptions) -> Result<usize, VolumeError> {
+    let grid = ViewGrid::new(dims, &options.view)?;
+    Ok(ShearGeometry::new(&grid).runs())
 }
 
 /// True when [`render_shear_warp_source`] streams the planes of a `dims` source for `options`
@@ -424,30 +443,58 @@ pub fn render_run_range(
     let mut light = field
         .as_ref()
         .map(|f| LatticeSlices::new(&f.incoming, dims, axis));
-    let tree = FoldTree::new(plan.geometry.runs());
-    let nodes = tree.nodes_within(runs);
-    let covered =
-        nodes.first().map_or(0, |n| n.range().start)..nodes.last().map_or(0, |n| n.range().end);
-    let mut nodes = nodes.into_iter();
-    let mut collect = NodeFolds {
-        current_node: nodes.next(),
-        nodes,
-        current: ImageFold::new(plan.parallel),
-        done: Vec::new(),
-        parallel: plan.parallel,
-    };
-    let (samples, _) = plan.sweep(
-        covered,
+    plan.part(
+        runs,
         &mut feed,
         light.as_mut().map(|l| l as &mut dyn SliceFeed),
-        &mut collect,
-    )?;
-    let out = collect.done;
-    Ok(ShearWarpPart {
-        runs: plan.geometry.runs(),
-        nodes: out,
-        samples,
-    })
+    )
+}
+
+/// [`render_run_range`] of the volume of `source`: with principal axis k and the light at the
+/// eye only the planes of the runs' slices are read (an MPI rank's slab), else the whole volume
+/// is read first (as [`render_shear_warp_source`] does).
+pub fn render_source_run_range(
+    source: &mut dyn PlaneSource,
+    options: &RotatedOptions,
+    runs: Range<usize>,
+) -> Result<ShearWarpPart, VolumeError> {
+    let plan = Plan::new(source.dims(), options)?;
+    if plan.geometry.axis == 2 && options.light.is_none() {
+        let mut feed = PlaneSlices::new(source, plan.geometry.ascending);
+        plan.part(runs, &mut feed, None)
+    } else {
+        let volume = Volume::read_from(source)?;
+        render_run_range(&volume, options, runs)
+    }
+}
+
+impl Plan {
+    /// The fold-tree nodes within `runs` composited from `feed` (and `light`).
+    fn part(
+        &self,
+        runs: Range<usize>,
+        feed: &mut dyn SliceFeed,
+        light: Option<&mut dyn SliceFeed>,
+    ) -> Result<ShearWarpPart, VolumeError> {
+        let tree = FoldTree::new(self.geometry.runs());
+        let nodes = tree.nodes_within(runs);
+        let covered =
+            nodes.first().map_or(0, |n| n.range().start)..nodes.last().map_or(0, |n| n.range().end);
+        let mut nodes = nodes.into_iter();
+        let mut collect = NodeFolds {
+            current_node: nodes.next(),
+            nodes,
+            current: ImageFold::new(self.parallel),
+            done: Vec::new(),
+            parallel: self.parallel,
+        };
+        let (samples, _) = self.sweep(covered, feed, light, &mut collect)?;
+        Ok(ShearWarpPart {
+            runs: self.geometry.runs(),
+            nodes: collect.done,
+            samples,
+        })
+    }
 }
 
 /// The picture of the view of `options` over a `dims` lattice from parts covering every run
