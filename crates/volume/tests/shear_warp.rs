@@ -11,10 +11,12 @@ use volume::model::{PlaneCount, ReportReadings};
 use volume::phase::PhaseFunction;
 use volume::render::{RenderOptions, Rendering, render_volume};
 use volume::rotated::{Light, Method, RotatedOptions, render_rotated};
-use volume::shear_warp::wire::{decode_part, encode_part};
+use volume::shear_warp::composite::RayImage;
+use volume::shear_warp::wire::{decode_part, decode_part_sized, encode_part, encode_part_rows};
 use volume::shear_warp::{
-    auto_method, bound_holds, compose_parts, render_run_range, render_shear_warp,
-    render_shear_warp_source, render_source_run_range, run_count,
+    auto_method, bound_holds, compose_parts, fold_parts, image_size, picture_from_image,
+    render_run_range, render_shear_warp, render_shear_warp_source, render_source_run_range,
+    run_count,
 };
 use volume::view::{Rotation, ViewSetup};
 use volume::{Dims, Volume};
@@ -349,6 +351,56 @@ fn threads_streaming_and_run_ranges_give_the_same_bits() {
         // A missing run is an error, not a picture.
         let part = render_run_range(&vol, &o, 0..2).unwrap();
         assert!(compose_parts(vec![part], vol.dims(), &o).is_err());
+    }
+}
+
+/// The MPI composite by strips: each slab's part cut into row strips of the intermediate image
+/// (through the wire form), each strip folded alone, the strips stacked and warped: the whole
+/// render's bits for any number of slabs and strips.
+#[test]
+fn strips_of_slab_parts_compose_to_the_same_bits() {
+    let vol = deep_patchwork();
+    for (yaw, pitch) in [(30.0, 20.0), (170.0, -10.0), (80.0, 10.0)] {
+        let o = options(yaw, pitch, Method::ShearWarp);
+        let (whole, _) = render_shear_warp(&vol, &o).unwrap();
+        let runs = run_count(vol.dims(), &o).unwrap();
+        let [width, height] = image_size(vol.dims(), &o).unwrap();
+        for slabs in 1..=4usize {
+            let parts: Vec<_> = (0..slabs)
+                .map(|r| {
+                    let range = r * runs / slabs..(r + 1) * runs / slabs;
+                    render_run_range(&vol, &o, range).unwrap()
+                })
+                .collect();
+            for strips in [1usize, 3, 7] {
+                let windows: Vec<_> = (0..strips)
+                    .map(|s| s * height / strips..(s + 1) * height / strips)
+                    .collect();
+                let folded: Vec<_> = windows
+                    .iter()
+                    .map(|w| {
+                        let received = parts
+                            .iter()
+                            .map(|p| {
+                                let mut bytes = Vec::new();
+                                encode_part_rows(p, w.clone(), &mut bytes);
+                                decode_part_sized(&bytes, runs, [width, w.len()]).unwrap()
+                            })
+                            .collect();
+                        fold_parts(received, runs, true).unwrap().unwrap()
+                    })
+                    .collect();
+                let image = RayImage::stack(&folded);
+                let samples = parts.iter().map(|p| p.samples).sum();
+                let (picture, _) = picture_from_image(&image, vol.dims(), &o, samples).unwrap();
+                assert_eq!(
+                    bits(&picture),
+                    bits(&whole),
+                    "{yaw} {pitch}: {slabs} slabs, {strips} strips"
+                );
+                assert_eq!(picture.surface, whole.surface);
+            }
+        }
     }
 }
 

@@ -202,6 +202,46 @@ impl RayImage {
         self
     }
 
+    /// The image of rows `window` alone (a strip of an MPI composite): its changed rows are
+    /// `self`'s within the window, shifted to start at 0.
+    pub fn window(&self, window: Range<usize>) -> Self {
+        let p = self.pixels(&window);
+        let rows = self.rows.start.clamp(window.start, window.end) - window.start
+            ..self.rows.end.clamp(window.start, window.end) - window.start;
+        Self {
+            width: self.width,
+            reflected: self.reflected[p.clone()].to_vec(),
+            transmitted: self.transmitted[p.clone()].to_vec(),
+            returned: self.returned[p.clone()].to_vec(),
+            hit: self.hit[p.clone()].to_vec(),
+            hit_light: self.hit_light[p].to_vec(),
+            rows: if rows.is_empty() { 0..0 } else { rows },
+        }
+    }
+
+    /// The strips `strips` (each a [`RayImage::window`] of the same width, top to bottom) as
+    /// one image.
+    pub fn stack(strips: &[RayImage]) -> Self {
+        let width = strips.first().map_or(0, |s| s.width);
+        let mut out = Self::identity(width, 0);
+        let mut first_row = 0;
+        let mut rows: Option<Range<usize>> = None;
+        for s in strips {
+            out.reflected.extend_from_slice(&s.reflected);
+            out.transmitted.extend_from_slice(&s.transmitted);
+            out.returned.extend_from_slice(&s.returned);
+            out.hit.extend_from_slice(&s.hit);
+            out.hit_light.extend_from_slice(&s.hit_light);
+            if !s.rows.is_empty() {
+                let r = first_row + s.rows.start..first_row + s.rows.end;
+                rows = Some(rows.map_or(r.clone(), |q| hull(&q, &r)));
+            }
+            first_row += s.reflected.len().checked_div(width).unwrap_or(0);
+        }
+        out.rows = rows.unwrap_or(0..0);
+        out
+    }
+
     /// `self` in front of `behind` (both segments), pixel by pixel: (R₁ + T₁·B₁·R₂, T₁·T₂,
     /// B₁·B₂), and a pixel that stopped in front keeps its values (first hit wins).
     pub fn then(mut self, behind: &RayImage, parallel: bool) -> Self {

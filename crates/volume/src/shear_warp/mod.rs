@@ -514,16 +514,51 @@ pub fn compose_parts(
         )));
     }
     let samples = parts.iter().map(|p| p.samples).sum();
+    let image = fold_parts(parts, runs, plan.parallel)?
+        .unwrap_or_else(|| RayImage::identity(plan.geometry.image[0], plan.geometry.image[1]));
+    Ok((plan.finish(&image), plan.stats(samples, false, 0)))
+}
+
+/// The intermediate image (`[width, height]` pixels) of the view of `options` over a `dims`
+/// lattice.
+pub fn image_size(dims: Dims, options: &RotatedOptions) -> Result<[usize; 2], VolumeError> {
+    let grid = ViewGrid::new(dims, &options.view)?;
+    Ok(ShearGeometry::new(&grid).image)
+}
+
+/// The fold tree of `runs` runs evaluated from the nodes of `parts` (any order; their images
+/// may be windows of the same rows, an MPI strip): None for a view of no runs, an error when a
+/// run is left out.
+pub fn fold_parts(
+    parts: Vec<ShearWarpPart>,
+    runs: usize,
+    parallel: bool,
+) -> Result<Option<RayImage>, VolumeError> {
+    if runs == 0 {
+        return Ok(None);
+    }
     let mut known: std::collections::HashMap<FoldNode, RayImage> =
         parts.into_iter().flat_map(|p| p.nodes).collect();
-    let [w, h] = plan.geometry.image;
-    let image = if runs == 0 {
-        RayImage::identity(w, h)
-    } else {
-        composite::evaluate_tree(&FoldTree::new(runs), |n| known.remove(&n), plan.parallel)
-            .ok_or_else(|| {
-                VolumeError::InvalidView("the shear-warp parts leave a run out".into())
-            })?
-    };
-    Ok((plan.finish(&image), plan.stats(samples, false, 0)))
+    composite::evaluate_tree(&FoldTree::new(runs), |n| known.remove(&n), parallel)
+        .map(Some)
+        .ok_or_else(|| VolumeError::InvalidView("the shear-warp parts leave a run out".into()))
+}
+
+/// The picture of the view of `options` over a `dims` lattice from its finished intermediate
+/// image (the fold of every run): warped and shaded, with the statistics of `samples`.
+pub fn picture_from_image(
+    image: &RayImage,
+    dims: Dims,
+    options: &RotatedOptions,
+    samples: u64,
+) -> Result<(Rendering, ShearWarpStats), VolumeError> {
+    let plan = Plan::new(dims, options)?;
+    if image.width != plan.geometry.image[0] || image.reflected.len() != plan.geometry.image_len() {
+        return Err(VolumeError::InvalidView(format!(
+            "an intermediate image of {} pixels for a view of {:?}",
+            image.reflected.len(),
+            plan.geometry.image
+        )));
+    }
+    Ok((plan.finish(image), plan.stats(samples, false, 0)))
 }

@@ -17,11 +17,21 @@ use formats::source::Dims;
 
 /// Append the wire form of `part`.
 pub fn encode_part(part: &ShearWarpPart, out: &mut Vec<u8>) {
+    let height = part.nodes.first().map_or(0, |(_, i)| {
+        i.reflected.len().checked_div(i.width).unwrap_or(0)
+    });
+    encode_part_rows(part, 0..height, out);
+}
+
+/// Append the wire form of `part` with its images cut to the rows `window` (a strip, sent
+/// to the rank that composes it: its images are then [`RayImage::window`]s).
+pub fn encode_part_rows(part: &ShearWarpPart, window: std::ops::Range<usize>, out: &mut Vec<u8>) {
     let put = |v: usize, out: &mut Vec<u8>| out.extend_from_slice(&(v as u64).to_le_bytes());
     put(part.runs, out);
     put(part.samples as usize, out);
     put(part.nodes.len(), out);
     for (node, image) in &part.nodes {
+        let image = &image.window(window.clone());
         let range = node.range();
         let height = image.reflected.len().checked_div(image.width).unwrap_or(0);
         for v in [
@@ -59,6 +69,16 @@ pub fn decode_part(
 ) -> Result<ShearWarpPart, VolumeError> {
     let grid = ViewGrid::new(dims, &options.view)?;
     let geometry = ShearGeometry::new(&grid);
+    decode_part_sized(bytes, geometry.runs(), geometry.image)
+}
+
+/// Read a part of a view of `runs` runs whose images are `image` = [width, height] pixels (a
+/// whole intermediate image, or a strip's window of it).
+pub fn decode_part_sized(
+    bytes: &[u8],
+    runs_expected: usize,
+    image_expected: [usize; 2],
+) -> Result<ShearWarpPart, VolumeError> {
     let mut at = 0usize;
     let bad = |what: String| VolumeError::InvalidView(format!("shear-warp part: {what}"));
     let take = |n: usize, at: &mut usize| -> Result<&[u8], VolumeError> {
@@ -81,11 +101,8 @@ pub fn decode_part(
             .map_err(|_| bad(format!("a count too large at byte {}", *at - 8)))
     };
     let runs = word(&mut at)?;
-    if runs != geometry.runs() {
-        return Err(bad(format!(
-            "{runs} runs for a view of {}",
-            geometry.runs()
-        )));
+    if runs != runs_expected {
+        return Err(bad(format!("{runs} runs for a view of {runs_expected}")));
     }
     let samples = word(&mut at)? as u64;
     let count = word(&mut at)?;
@@ -104,7 +121,7 @@ pub fn decode_part(
                 )));
             }
         };
-        if [width, height] != geometry.image || rows.start > rows.end || rows.end > height {
+        if [width, height] != image_expected || rows.start > rows.end || rows.end > height {
             return Err(bad(format!(
                 "rows {rows:?} of a {width}×{height} image at byte {start_byte}"
             )));
