@@ -16,7 +16,7 @@ use volume::shear_warp::wire::{decode_part, decode_part_sized, encode_part, enco
 use volume::shear_warp::{
     auto_method, bound_holds, compose_parts, fold_parts, image_size, picture_from_image,
     render_run_range, render_shear_warp, render_shear_warp_source, render_source_run_range,
-    run_count,
+    run_count, run_range_slices,
 };
 use volume::view::{Rotation, ViewSetup};
 use volume::{Dims, Volume};
@@ -325,6 +325,12 @@ fn threads_streaming_and_run_ranges_give_the_same_bits() {
                         read: Vec::new(),
                     };
                     let part = render_source_run_range(&mut source, &o, w[0]..w[1]).unwrap();
+                    let mut planes = source.read.clone();
+                    planes.sort_unstable();
+                    let slab: Vec<usize> = run_range_slices(vol.dims(), &o, w[0]..w[1])
+                        .unwrap()
+                        .collect();
+                    assert_eq!(planes, slab, "{cuts:?}");
                     read.extend(source.read);
                     part
                 })

@@ -138,6 +138,23 @@ pub fn run_count(dims: Dims, options: &RotatedOptions) -> Result<usize, VolumeEr
     Ok(ShearGeometry::new(&grid).runs())
 }
 
+/// The lattice slices across the principal axis (ascending) that the runs `runs` of the view
+/// of `options` over a `dims` lattice cover: with principal axis k, the planes a slab reads.
+pub fn run_range_slices(
+    dims: Dims,
+    options: &RotatedOptions,
+    runs: Range<usize>,
+) -> Result<Range<usize>, VolumeError> {
+    let grid = ViewGrid::new(dims, &options.view)?;
+    let g = ShearGeometry::new(&grid);
+    let runs = runs.start.min(g.runs())..runs.end.min(g.runs());
+    if runs.is_empty() {
+        return Ok(0..0);
+    }
+    let (a, b) = (g.run_slices(runs.start), g.run_slices(runs.end - 1));
+    Ok(a.start.min(b.start)..a.end.max(b.end))
+}
+
 /// True when [`render_shear_warp_source`] streams the planes of a `dims` source for `options`
 /// (principal axis k, light at the eye) instead of reading the whole volume.
 pub fn streams(dims: Dims, options: &RotatedOptions) -> Result<bool, VolumeError> {
