@@ -15,6 +15,8 @@ pub enum Tag {
     Gather,
     /// A picture strip of rotated-view ray parts (runs per slab), to the strip's owner.
     RayParts,
+    /// A strip of a shear-warp slab's intermediate images, to the strip's owner.
+    SlabImages,
 }
 
 impl Tag {
@@ -25,6 +27,7 @@ impl Tag {
             Self::Strip => 2,
             Self::Gather => 3,
             Self::RayParts => 4,
+            Self::SlabImages => 5,
         }
     }
 }

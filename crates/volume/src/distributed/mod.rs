@@ -10,6 +10,7 @@
 //! |---|---|
 //! | [`axis`] | axis-aligned views: the rank split of fixed 64-plane bricks, per-rank brick renders, direct-send strip exchange, the fold tree per strip, shading on rank 0 |
 //! | [`rotated`](mod@rotated) | rotated views (`exact`, light at the eye): each ray's brick runs per slab, composed per pixel |
+//! | [`shear_warp`](mod@shear_warp) | shear-warp views: slabs of the principal axis, strips of the intermediate image folded per strip, warped on rank 0 |
 //! | [`frames`] | a movie's frames round robin, joined in order on rank 0 |
 //! | [`codec`] | the wire forms of columns, ray parts, rays and rank statistics |
 //! | [`gather`] | every rank's part and statistics to rank 0 |
@@ -23,6 +24,7 @@ pub mod frames;
 pub mod gather;
 pub mod in_process;
 pub mod rotated;
+pub mod shear_warp;
 
 pub use axis::{AxisPicture, render_axis};
 pub use comm::{CommError, Communicator, Tag};
@@ -30,6 +32,7 @@ pub use error::DistributedError;
 pub use gather::GatherReport;
 pub use in_process::{InProcess, run_in_process};
 pub use rotated::{RotatedPicture, render_rotated};
+pub use shear_warp::{ShearWarpPicture, render_shear_warp};
 
 #[cfg(test)]
 mod tests;
