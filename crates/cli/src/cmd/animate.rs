@@ -13,14 +13,15 @@
 //! * `frames/%04d.png`: one PNG per frame, identical to `tunnelvis volume -o X.png`;
 //! * `movie.tek`: each frame's 4115 stream, each beginning with PAGE.
 //!
-//! Frames stream: they are rendered in batches of one per core (in parallel), each encoded on
-//! its core as the one-frame part `--frames n..n+1` would write (`MovieJob::frame_part`: the GIF's LZW,
-//! the APNG's deflate, the `.tek` bytes, a numbered PNG written), and the parts are joined in
-//! order by `movie::MovieJoin`, the join `animate --mpi` uses too. Memory holds one
-//! batch, not the movie. `--frames A..B` renders frames A…B−1 of the
-//! whole sequence (their delays and file numbers those of the whole movie), and
-//! `animate --assemble PART… -o movie` joins such parts, in natural order, into the file the
-//! whole run would have written, byte for byte.
+//! Frames stream: they are rendered in batches of one per core (in parallel; one at a time
+//! when a frame holds its volume: a rotated view or the synthetic plume), each encoded on its
+//! core as the one-frame part `--frames n..n+1` would write (`MovieJob::frame_part`: the GIF's
+//! LZW, the APNG's deflate, the `.tek` bytes, a numbered PNG written), and the parts are joined
+//! in order by `movie::MovieJoin`, the join `animate --mpi` uses too. Memory holds one batch,
+//! not the movie: at most one volume when the frames hold theirs. `--frames A..B` renders
+//! frames A…B−1 of the whole sequence (their delays and file numbers those of the whole movie),
+//! and `animate --assemble PART… -o movie` joins such parts, in natural order, into the file
+//! the whole run would have written, byte for byte.
 
 use std::io::Write;
 use std::path::PathBuf;
@@ -174,7 +175,16 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     };
     let mut size: Option<(usize, usize)> = None;
     let mut tracer = Tracer::default();
-    let batch = rayon::current_num_threads().max(1);
+    // A rotated view's frame may hold its whole volume (exact, nearest, shear-warp along i or
+    // j, a separate light), and the synthetic plume's frames are volumes: such frames render
+    // one at a time (each on every core), so memory holds one volume plus the frames' outputs.
+    // Axis-aligned frames from files stream their planes and render a frame per core.
+    let one_volume = plan.volume.rotated.is_some() || plan.volume.synthetic.is_some();
+    let batch = if one_volume {
+        1
+    } else {
+        rayon::current_num_threads().max(1)
+    };
     let indices: Vec<usize> = range.clone().collect();
     let zoom = plan.volume.style.zoom.max(1);
     for chunk in indices.chunks(batch) {

@@ -21,6 +21,8 @@ use volume::render::{Axis, ViewAxis};
 
 use crate::flags::raw::{RawInputArgs, SampleArg};
 use crate::flags::tek::{ColorCoordinatesArg, PlacementArg, RunlengthArg};
+use crate::flags::view::MethodArg;
+use crate::job::method::ShearWarpOptions;
 use crate::job::volume::{MAX_ZOOM, PictureStyle, RotatedView, VolumeJob};
 use crate::output::{self, Destination};
 
@@ -353,6 +355,9 @@ impl VolumeArgs {
             Some(RotatedView {
                 options: self.chapter5.options(readings, || Ok(glam::DVec3::ONE))?,
                 spacing_from_file: self.chapter5.spacing.as_deref() == Some("file"),
+                shear_warp: ShearWarpOptions {
+                    auto: self.chapter5.method == MethodArg::Auto,
+                },
             })
         } else {
             None

@@ -23,9 +23,11 @@ pub struct ViewFlags {
     #[arg(long, value_name = "X,Y,Z", value_parser = parse_vector, allow_hyphen_values = true,
           conflicts_with = "view_axis")]
     pub view_dir: Option<DVec3>,
-    /// Rotated-view method: `exact` (rays through the lattice, 3-D DDA) or `nearest` (rotate
-    /// cube centres into a view-aligned lattice, then the axis-aligned renderer).
-    #[arg(long, value_enum, default_value = "exact")]
+    /// Rotated-view method: `auto` (shear-warp when its accuracy bound against exact holds
+    /// for the view, else exact), `exact` (rays through the lattice, 3-D DDA), `nearest`
+    /// (rotate cube centres into a view-aligned lattice, then the axis-aligned renderer) or
+    /// `shear-warp` (the lattice's slices sheared and composited, the image warped).
+    #[arg(long, value_enum, default_value = "auto")]
     pub method: MethodArg,
     /// Voxel edge lengths SX,SY,SZ (physical units, e.g. metres), or `file` for the VTK file's
     /// own spacing; default lattice index space (1,1,1).
@@ -53,19 +55,24 @@ pub struct ViewFlags {
 /// Rotated-view method.
 #[derive(Debug, Clone, Copy, ValueEnum, Default, PartialEq, Eq)]
 pub enum MethodArg {
-    /// 3-D DDA through the original lattice.
+    /// Shear-warp when its accuracy bound against exact holds for the view, else exact.
     #[default]
+    Auto,
+    /// 3-D DDA through the original lattice.
     Exact,
     /// Nearest cell of a view-aligned lattice.
     Nearest,
+    /// Sheared slices along the principal axis composited front to back, the image warped.
+    ShearWarp,
 }
 
 impl MethodArg {
-    /// The renderer's method.
+    /// The renderer's method (`auto` is resolved per volume: exact until then).
     pub fn method(self) -> Method {
         match self {
-            Self::Exact => Method::Exact,
+            Self::Auto | Self::Exact => Method::Exact,
             Self::Nearest => Method::Nearest,
+            Self::ShearWarp => Method::ShearWarp,
         }
     }
 }
@@ -130,7 +137,7 @@ impl ViewFlags {
             || self.phase.is_some()
             || self.g.is_some()
             || self.spacing.is_some()
-            || self.method != MethodArg::Exact
+            || !matches!(self.method, MethodArg::Auto | MethodArg::Exact)
             || self.ray_spacing != 1.0
             || self.oversample != 1
     }

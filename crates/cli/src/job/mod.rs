@@ -3,5 +3,6 @@
 //! module imports the library crates and [`crate::output`], never a subcommand or a driver, so
 //! `cmd` and `mpi` both use it and never each other's code.
 
+pub mod method;
 pub mod movie;
 pub mod volume;

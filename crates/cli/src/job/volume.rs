@@ -14,9 +14,10 @@ use indicatif::{ProgressBar, ProgressStyle};
 use volume::display::{self, BitDepth, DisplayImage, Placement};
 use volume::model::ReportReadings;
 use volume::render::{RenderOptions, Rendering, ViewAxis, render_source};
-use volume::rotated::{RotatedOptions, render_rotated_with_stats};
+use volume::rotated::RotatedOptions;
 
 use crate::flags::tek::{ColorCoordinatesArg, RunlengthArg, scene_options};
+use crate::job::method::{self, ShearWarpOptions};
 use crate::output::{self, Destination, StreamSummary};
 
 /// How the picture is drawn and encoded.
@@ -44,6 +45,8 @@ pub struct RotatedView {
     pub options: RotatedOptions,
     /// `--spacing file`: the input's own voxel size, times the pack factor.
     pub spacing_from_file: bool,
+    /// `--method auto` and the other shear-warp choices.
+    pub shear_warp: ShearWarpOptions,
 }
 
 /// One volume picture, as checked values.
@@ -137,6 +140,19 @@ impl VolumeJob {
         Ok(Some(options))
     }
 
+    /// [`Self::rotated_options`] with the method `--method auto` chooses for a `dims` volume,
+    /// and the method's name for the summary line.
+    pub fn resolved_rotated_options(
+        &self,
+        dims: Dims,
+    ) -> anyhow::Result<Option<(RotatedOptions, String)>> {
+        let (Some(view), Some(options)) = (&self.rotated, self.rotated_options()?) else {
+            return Ok(None);
+        };
+        let options = view.shear_warp.resolve(dims, options)?;
+        Ok(Some((options, view.shear_warp.label(options.method))))
+    }
+
     /// The picture's display units (width, height on screen) for a volume of `dims`, known
     /// before the render: the rotated grid of Ch. 5.2 or the axis view's frame.
     pub fn picture_size(&self, dims: Dims) -> anyhow::Result<(usize, usize)> {
@@ -174,15 +190,12 @@ impl VolumeJob {
     ) -> anyhow::Result<(DisplayImage, String)> {
         let dims = source.dims();
         let start = std::time::Instant::now();
-        let (rendering, rate) = match self.rotated_options()? {
-            Some(options) => {
-                // rotated rays need random access: every plane in memory
-                let vol = formats::Volume::read_from(source.as_mut())?;
-                let (rendering, stats) =
-                    render_rotated_with_stats(&vol, &options).context("rotated view")?;
+        let (rendering, rate) = match self.resolved_rotated_options(dims)? {
+            Some((options, label)) => {
+                let (rendering, stats) = method::render_rotated(source.as_mut(), &options)?;
                 let seconds = start.elapsed().as_secs_f64().max(1e-9);
                 let rate = format!(
-                    "{:.1} M samples/s over {} rays",
+                    "{label}: {:.1} M samples/s over {} rays",
                     stats.samples as f64 / seconds / 1e6,
                     stats.rays
                 );

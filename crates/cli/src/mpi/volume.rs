@@ -1,7 +1,9 @@
 //! `volume --mpi`: the driver of a distributed render (`volume::distributed`, docs/mpi.md).
 //! Every rank checks the flags and opens its source; the ranks agree that all succeeded; each
 //! renders its z-slab and the ranks compose (axis-aligned views: `render_axis`; rotated views by
-//! `exact` with the light at the eye: `render_rotated`); rank 0 writes the picture, byte for
+//! `exact` with the light at the eye: `render_rotated`; by `shear-warp`: `render_shear_warp`,
+//! slabs of the view's principal axis; `--method auto` resolved per volume as in the single
+//! process); rank 0 writes the picture, byte for
 //! byte what the single-process `volume` writes, and prints the decomposition's line.
 
 use std::time::Instant;
@@ -13,7 +15,8 @@ use volume::bricks::{BRICK_EDGE, bricks_along};
 use volume::display::DisplayImage;
 use volume::distributed::{self, GatherReport};
 use volume::render::{Axis, RenderOptions};
-use volume::rotated::RotatedOptions;
+use volume::rotated::{Method, RotatedOptions};
+use volume::shear_warp::ShearWarpStats;
 
 use super::comm::Ranks;
 use crate::job::volume::{VolumeJob, render_summary};
@@ -47,7 +50,9 @@ pub fn run(prepared: anyhow::Result<(String, Destination, VolumeJob)>) -> anyhow
     let prepared = prepared.and_then(|(ext, destination, job)| {
         let source = job.open()?;
         job.check_picture(source.dims(), &ext)?;
-        let rotated = job.rotated_options()?;
+        let rotated = job
+            .resolved_rotated_options(source.dims())?
+            .map(|(options, _)| options);
         if let Some(options) = &rotated {
             volume::view::ViewGrid::new(source.dims(), &options.view)?;
         }
@@ -61,6 +66,9 @@ pub fn run(prepared: anyhow::Result<(String, Destination, VolumeJob)>) -> anyhow
     });
     let prepared = ranks.agree(prepared)?;
     match prepared.rotated {
+        Some(options) if options.method == Method::ShearWarp => {
+            run_shear_warp(&ranks, prepared, options)
+        }
         Some(options) => run_rotated(&ranks, prepared, options),
         None => run_axis(&ranks, prepared),
     }
@@ -125,6 +133,60 @@ fn run_rotated(ranks: &Ranks, mut p: Prepared, options: RotatedOptions) -> anyho
         p.job.write_picture(&p.ext, &p.destination, &image)
     };
     ranks.agree(written)
+}
+
+/// A shear-warp view (light at the eye) over the ranks.
+fn run_shear_warp(ranks: &Ranks, mut p: Prepared, options: RotatedOptions) -> anyhow::Result<()> {
+    let dims = p.source.dims();
+    let start = Instant::now();
+    let picture = distributed::render_shear_warp(ranks, p.source.as_mut(), &options)
+        .unwrap_or_else(|e| ranks.fail(e.into()));
+    let Some(picture) = picture else {
+        return ranks.agree(Ok(()));
+    };
+    let written = {
+        let seconds = start.elapsed().as_secs_f64().max(1e-9);
+        let label = p.job.rotated.as_ref().map_or_else(
+            || "shear-warp".to_string(),
+            |v| v.shear_warp.label(options.method),
+        );
+        let rate = format!(
+            "{label}: {:.1} M samples/s over {} rays",
+            picture.stats.samples as f64 / seconds / 1e6,
+            picture.stats.rays
+        );
+        let image = DisplayImage::from_rendering(&picture.rendering);
+        eprintln!(
+            "{}",
+            render_summary(dims, &picture.rendering, seconds, &rate)
+        );
+        eprintln!(
+            "{}",
+            shear_warp_summary(ranks.size, &picture.stats, &picture.report)
+        );
+        p.job.write_picture(&p.ext, &p.destination, &image)
+    };
+    ranks.agree(written)
+}
+
+/// The `volume --mpi:` line of a shear-warp view: decomposition, bytes and times of the
+/// slowest rank.
+fn shear_warp_summary(ranks: usize, stats: &ShearWarpStats, report: &GatherReport) -> String {
+    let axis = ["i", "j", "k"][stats.axis.min(2)];
+    format!(
+        "volume --mpi: {ranks} ranks over the {axis}-bricks of {BRICK_EDGE} slices (≤ {} planes \
+         read per rank); shear-warp view: slab images direct-send by {ranks} strips of the \
+         {}×{} intermediate image, ≤ {:.2} MiB sent per rank; gather {:.2} MiB to rank 0; \
+         slowest rank: composite {:.3} s, exchange + fold {:.3} s; gather {:.3} s",
+        report.max(|s| s.planes_read as f64),
+        stats.image[0],
+        stats.image[1],
+        mib(report.max(|s| s.bytes_sent as f64)),
+        mib(report.bytes as f64),
+        report.max(|s| s.render_seconds),
+        report.max(|s| s.exchange_seconds),
+        report.seconds
+    )
 }
 
 fn mib(bytes: f64) -> f64 {

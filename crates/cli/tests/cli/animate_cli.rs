@@ -262,7 +262,7 @@ fn chapter_5_flags_on_volume() {
     ok(
         &dir,
         &[
-            "volume", &f, "--dims", DIMS, "--rotate", "0,0", "-o", "zero.png",
+            "volume", &f, "--dims", DIMS, "--rotate", "0,0", "--method", "exact", "-o", "zero.png",
         ],
     );
     ok(

@@ -16,6 +16,7 @@ mod mesh_cli;
 mod mpi_cli;
 mod mpi_flag;
 mod plot3d_cli;
+mod shear_warp_cli;
 mod stream_snapshots;
 mod transcript_cli;
 mod view_cli;

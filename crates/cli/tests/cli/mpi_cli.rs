@@ -152,7 +152,9 @@ fn rotated_volume_composed_over_ranks_equals_single_process_byte_for_byte() {
     for (case, (extra, counts)) in cases.iter().enumerate() {
         for ext in ["png", "tek"] {
             let reference = format!("single-{case}.{ext}");
-            let mut args = vec!["volume", "deep.raw", "--dims", DIMS, "--zoom", "1"];
+            let mut args = vec![
+                "volume", "deep.raw", "--dims", DIMS, "--zoom", "1", "--method", "exact",
+            ];
             args.extend_from_slice(extra);
             if ext == "png" {
                 args.extend(["--bits", "16"]);
@@ -179,6 +181,65 @@ fn rotated_volume_composed_over_ranks_equals_single_process_byte_for_byte() {
                     "{extra:?} .{ext}: {np} ranks differ from the single process"
                 );
             }
+        }
+    }
+}
+
+/// `--method shear-warp` (and `auto`, the default, choosing it) over the ranks: slabs of the
+/// principal axis (k both ways, i), the same bytes as the single process for any rank count.
+#[test]
+fn shear_warp_volume_over_ranks_equals_single_process_byte_for_byte() {
+    let dir = Scratch::new("shear-warp");
+    dir.write("deep.raw", &deep_volume());
+    let cases: [(&[&str], &[usize], &str); 4] = [
+        (
+            &["--rotate", "30,20", "--method", "shear-warp"],
+            &[2, 3, 4, 7],
+            "k",
+        ),
+        (
+            &["--view-dir", "0.3,-0.2,-1", "--method", "shear-warp"],
+            &[3],
+            "k",
+        ),
+        (
+            &["--rotate", "70,10", "--method", "shear-warp"],
+            &[2, 3],
+            "i",
+        ),
+        (&["--rotate", "35,25"], &[2, 4], "k"),
+    ];
+    let summary = |s: &str| {
+        s.lines()
+            .find(|l| l.starts_with("volume 48×40×300:"))
+            .and_then(|l| l.split(", rendered in").next())
+            .map(str::to_string)
+    };
+    for (case, (extra, counts, axis)) in cases.iter().enumerate() {
+        let reference = format!("sw-single-{case}.png");
+        let mut args = vec![
+            "volume", "deep.raw", "--dims", DIMS, "--zoom", "1", "--bits", "16",
+        ];
+        args.extend_from_slice(extra);
+        let mut a = args.clone();
+        a.extend(["-o", &reference]);
+        let one = single(&dir, &a);
+        assert!(one.contains("(shear-warp"), "{one}");
+        for &np in counts.iter() {
+            let name = format!("sw-mpi{np}-{case}.png");
+            let mut a = args.clone();
+            a.extend(["-o", &name, "--mpi"]);
+            let stderr = mpirun(&dir, np, &a);
+            assert!(
+                stderr.contains(&format!("volume --mpi: {np} ranks over the {axis}-bricks"))
+                    && stderr.contains("shear-warp view"),
+                "{stderr}"
+            );
+            assert_eq!(summary(&stderr), summary(&one));
+            assert!(
+                read(&dir, &reference) == read(&dir, &name),
+                "{extra:?}: {np} ranks differ from the single process"
+            );
         }
     }
 }

@@ -54,8 +54,8 @@ pub fn refusal(method: Method, separate_light: bool) -> Option<String> {
         return None;
     };
     Some(format!(
-        "--mpi distributes axis-aligned views and rotated views by --method exact with the light \
-         at the eye; {what} is not distributed: run it without --mpi"
+        "--mpi distributes axis-aligned views and rotated views by --method exact, shear-warp or \
+         auto with the light at the eye; {what} is not distributed: run it without --mpi"
     ))
 }
 
