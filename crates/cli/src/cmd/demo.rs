@@ -234,7 +234,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     // Ch. 5.2: the eye turned about the volume, and a separate light casting shadows.
     step(
         dir,
-        "Ch. 5.2: the plume seen from yaw 35, pitch 25 (rays through the lattice, 3-D DDA)",
+        "Ch. 5.2: the plume seen from yaw 35, pitch 25 (--method auto: shear-warp of the slices)",
         &[
             &["volume"],
             &plume[..],
