@@ -20,6 +20,7 @@ use volume::rotated::{RotatedOptions, render_rotated_with_stats};
 
 use super::picture::PictureOptions;
 use crate::flags::tek::{ColorCoordinatesArg, RunlengthArg, scene_options};
+use crate::job::method::{self, ShearWarpOptions};
 use crate::output::{self, Destination, StreamSummary};
 
 /// How the picture is drawn and encoded.
@@ -47,6 +48,8 @@ pub struct RotatedView {
     pub options: RotatedOptions,
     /// `--spacing file`: the input's own voxel size, times the pack factor.
     pub spacing_from_file: bool,
+    /// `--method auto` and the other shear-warp choices.
+    pub shear_warp: ShearWarpOptions,
 }
 
 /// One volume picture, as checked values.
@@ -166,6 +169,19 @@ impl VolumeJob {
         Ok(Some(options))
     }
 
+    /// [`Self::rotated_options`] with the method `--method auto` chooses for a `dims` volume,
+    /// and the method's name for the summary line.
+    pub fn resolved_rotated_options(
+        &self,
+        dims: Dims,
+    ) -> anyhow::Result<Option<(RotatedOptions, String)>> {
+        let (Some(view), Some(options)) = (&self.rotated, self.rotated_options()?) else {
+            return Ok(None);
+        };
+        let options = view.shear_warp.resolve(dims, options)?;
+        Ok(Some((options, view.shear_warp.label(options.method))))
+    }
+
     /// The picture's display units (width, height on screen) for a volume of `dims`, known
     /// before the render: the rotated grid of Ch. 5.2 or the axis view's frame.
     pub fn picture_size(&self, dims: Dims) -> anyhow::Result<(usize, usize)> {
@@ -229,16 +245,13 @@ impl VolumeJob {
     ) -> anyhow::Result<(DisplayImage, String)> {
         let dims = source.dims();
         let start = std::time::Instant::now();
-        let (rendering, rate) = match self.rotated_options()? {
-            Some(mut options) => {
+        let (rendering, rate) = match self.resolved_rotated_options(dims)? {
+            Some((mut options, label)) => {
                 options.readings = readings;
-                // rotated rays need random access: every plane in memory
-                let vol = formats::Volume::read_from(source.as_mut())?;
-                let (rendering, stats) =
-                    render_rotated_with_stats(&vol, &options).context("rotated view")?;
+                let (rendering, stats) = method::render_rotated(source.as_mut(), &options)?;
                 let seconds = start.elapsed().as_secs_f64().max(1e-9);
                 let rate = format!(
-                    "{:.1} M samples/s over {} rays",
+                    "{label}: {:.1} M samples/s over {} rays",
                     stats.samples as f64 / seconds / 1e6,
                     stats.rays
                 );
@@ -272,8 +285,8 @@ impl VolumeJob {
         vol: &formats::Volume,
         readings: ReportReadings,
     ) -> anyhow::Result<Rendering> {
-        Ok(match self.rotated_options()? {
-            Some(mut options) => {
+        Ok(match self.resolved_rotated_options(vol.dims())? {
+            Some((mut options, _label)) => {
                 options.readings = readings;
                 render_rotated_with_stats(vol, &options)
                     .context("rotated view")?

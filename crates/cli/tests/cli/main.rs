@@ -17,6 +17,7 @@ mod mpi_cli;
 mod mpi_flag;
 mod picture_cli;
 mod plot3d_cli;
+mod shear_warp_cli;
 mod stream_snapshots;
 mod transcript_cli;
 mod view_cli;

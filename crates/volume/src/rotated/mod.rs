@@ -28,6 +28,7 @@ use glam::DVec3;
 mod exact;
 mod nearest;
 mod shading;
+pub(crate) use shading::shade_picture;
 mod slab;
 #[cfg(test)]
 mod tests;
@@ -47,6 +48,8 @@ pub enum Method {
     Exact,
     /// Rotate cube centres into a view-aligned lattice, then the axis-aligned renderer.
     Nearest,
+    /// Shear the slices across the principal axis, composite, warp ([`crate::shear_warp`]).
+    ShearWarp,
 }
 
 /// A light source apart from the eye.
@@ -153,6 +156,9 @@ pub fn render_rotated_with_stats(
     let grid = ViewGrid::new(volume.dims(), &options.view)?;
     match options.method {
         Method::Exact => render_exact(volume, &grid, options),
+        Method::ShearWarp => {
+            crate::shear_warp::render_shear_warp(volume, options).map(|(r, s)| (r, s.march()))
+        }
         Method::Nearest => {
             if options.oversample == 0 || options.oversample > MAX_OVERSAMPLE {
                 return Err(VolumeError::InvalidView(format!(

@@ -10,7 +10,7 @@ use super::*;
 
 /// The picture from the ray results of `grid` (picture order): obstacle shading on the picture
 /// grid (lit from `light_toward`, a unit direction, or from the eye) and the intensities.
-pub(super) fn shade_picture(
+pub(crate) fn shade_picture(
     rays: &[RayResult],
     grid: &ViewGrid,
     readings: ReportReadings,
