@@ -20,12 +20,14 @@
 
 use std::path::{Path, PathBuf};
 
-use crate::akima::{AkimaInterpolant, AkimaOptions};
+use crate::akima::{AkimaInterpolant, AkimaMethod, AkimaOptions};
 use crate::csv::GridText;
 use crate::grid::MAX_NODES;
 use crate::planform::PlanformTap;
 use crate::rbf::{RbfInterpolant, RbfOptions};
-use crate::{ColumnSpec, Grid, GridReport, RowFilter, Samples, is_tecplot, linspace};
+use crate::{
+    ColumnSpec, DuplicatePolicy, Grid, GridReport, RowFilter, Samples, is_tecplot, linspace,
+};
 
 /// Which kind of file a pressure input is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -44,6 +46,65 @@ pub enum GriddingMethod {
     Akima(AkimaOptions),
     /// The RBF's patch size, extrapolation, limiter and duplicate policy.
     Rbf(RbfOptions),
+}
+
+/// The gridding methods by name (the CLI's `--method`, Python's `method=`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum MethodName {
+    /// Akima 1978 (ACM TOMS Algorithm 526).
+    Akima1978,
+    /// Akima 1996 (ACM TOMS Algorithm 761).
+    Akima1996,
+    /// Partition of unity of local polyharmonic splines ([`crate::rbf`]).
+    Rbf,
+}
+
+/// The gridding options as a user gives them (the CLI's tap flags, Python's keywords), before
+/// they become a [`GriddingMethod`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct GriddingChoice {
+    /// The method.
+    pub method: MethodName,
+    /// Neighbours per point for the 1978 derivative estimates.
+    pub ncp: usize,
+    /// Extrapolate outside the data's convex hull.
+    pub extrapolate: bool,
+    /// Clamp each rbf patch to its taps' range (rbf only).
+    pub limit: bool,
+    /// Average samples at identical (x, y) instead of rejecting them.
+    pub merge_duplicates: bool,
+}
+
+impl GriddingChoice {
+    /// The [`GriddingMethod`] these options choose; `limit` with an Akima method is an error.
+    pub fn method(&self) -> Result<GriddingMethod, PressureInputError> {
+        let duplicates = if self.merge_duplicates {
+            DuplicatePolicy::Average
+        } else {
+            DuplicatePolicy::Reject
+        };
+        let akima = |method| {
+            GriddingMethod::Akima(AkimaOptions {
+                method,
+                ncp: self.ncp,
+                extrapolate: self.extrapolate,
+                duplicates,
+            })
+        };
+        if self.limit && self.method != MethodName::Rbf {
+            return Err(PressureInputError::LimitNeedsRbf);
+        }
+        Ok(match self.method {
+            MethodName::Akima1978 => akima(AkimaMethod::Akima1978),
+            MethodName::Akima1996 => akima(AkimaMethod::Akima1996),
+            MethodName::Rbf => GriddingMethod::Rbf(RbfOptions {
+                extrapolate: self.extrapolate,
+                limit: self.limit,
+                duplicates,
+                ..Default::default()
+            }),
+        })
+    }
 }
 
 /// How far (as a fraction of the taps' value range) an rbf grid may leave that range before
@@ -157,6 +218,9 @@ pub enum PressureInputError {
     /// A refinement factor of 0.
     #[error("--factor must be at least 1 (got 0)")]
     ZeroFactor,
+    /// `--limit` with an Akima method.
+    #[error("--limit applies to --method rbf only")]
+    LimitNeedsRbf,
     /// A three-column table that is not a regular lattice.
     #[error("{0} (a file of scattered points needs --input taps)")]
     NotALattice(crate::Error),
@@ -231,6 +295,13 @@ fn grid_axis(a: f64, b: f64, n: usize, what: &str) -> Result<Vec<f64>, PressureI
 
 /// Read the taps of `path` with `gridding`'s columns and filters and grid them onto its nodes.
 pub fn grid_taps(path: &Path, gridding: &TapGridding) -> Result<GriddedTaps, PressureInputError> {
+    check_nodes(gridding)?;
+    let samples = crate::read_scattered(path, &gridding.columns, &gridding.filters)?;
+    grid_samples(samples, path, gridding)
+}
+
+/// The node counts of `gridding` checked: at least 2 along each axis, at most [`MAX_NODES`].
+fn check_nodes(gridding: &TapGridding) -> Result<(), PressureInputError> {
     let (nx, ny) = (gridding.nx, gridding.ny);
     if nx < 2 || ny < 2 {
         return Err(PressureInputError::TooFewNodes { nx, ny });
@@ -238,7 +309,19 @@ pub fn grid_taps(path: &Path, gridding: &TapGridding) -> Result<GriddedTaps, Pre
     if nx.checked_mul(ny).is_none_or(|n| n > MAX_NODES) {
         return Err(PressureInputError::TooManyNodes { nx, ny });
     }
-    let samples = crate::read_scattered(path, &gridding.columns, &gridding.filters)?;
+    Ok(())
+}
+
+/// Grid taps already in memory onto `gridding`'s nodes (its columns and filters are not used:
+/// the samples are taken as given), exactly as [`grid_taps`] grids the taps it reads; `path`
+/// names the source in messages (for arrays from Python, a placeholder such as `<arrays>`).
+pub fn grid_samples(
+    samples: Samples,
+    path: &Path,
+    gridding: &TapGridding,
+) -> Result<GriddedTaps, PressureInputError> {
+    check_nodes(gridding)?;
+    let (nx, ny) = (gridding.nx, gridding.ny);
     let Some(((x0, x1), (y0, y1))) = samples.bounding_box() else {
         return Err(PressureInputError::NoSamples {
             path: path.to_path_buf(),
@@ -378,15 +461,7 @@ pub fn load(
             (grid, z, None, None)
         }
     };
-    let fine = if factor > 1 {
-        crate::refine(&coarse, factor, factor).map_err(|source| PressureInputError::Refining {
-            path: path.to_path_buf(),
-            factor,
-            source,
-        })?
-    } else {
-        coarse.clone()
-    };
+    let fine = fine_grid(&coarse, factor, path)?;
     Ok(PressureInput {
         fine,
         coarse,
@@ -396,6 +471,20 @@ pub fn load(
         kind,
         factor,
     })
+}
+
+/// The fine grid a map is drawn from: `coarse` refined `factor × factor` (splines + Coons,
+/// report §2.2), or `coarse` itself for factor 1; `path` names the input in messages.
+pub fn fine_grid(coarse: &Grid, factor: usize, path: &Path) -> Result<Grid, PressureInputError> {
+    match factor {
+        0 => Err(PressureInputError::ZeroFactor),
+        1 => Ok(coarse.clone()),
+        _ => crate::refine(coarse, factor, factor).map_err(|source| PressureInputError::Refining {
+            path: path.to_path_buf(),
+            factor,
+            source,
+        }),
+    }
 }
 
 /// The tap columns holding the physical planform: chordwise position, spanwise station, local

@@ -6,9 +6,11 @@
 use std::path::{Path, PathBuf};
 
 use anyhow::{Context, bail};
-use interp::akima::{AkimaMethod, AkimaOptions, DEFAULT_NCP};
-use interp::pressure_input::{GriddingMethod, InputKind, PressureOptions, Ringing, TapGridding};
-use interp::{ColumnSpec, DuplicatePolicy, RbfOptions, RowFilter};
+use interp::akima::DEFAULT_NCP;
+use interp::pressure_input::{
+    GriddingChoice, InputKind, MethodName, PressureOptions, Ringing, TapGridding,
+};
+use interp::{ColumnSpec, RowFilter};
 
 /// How scattered taps are read and gridded: the columns and filters of `tunnelvis grid`,
 /// shared (flattened) by every command that reads tap files (`contour`, `mesh`).
@@ -109,22 +111,18 @@ impl TapOptions {
 
     /// How these flags grid taps onto `nodes` (ranges and filters parsed).
     pub fn gridding(&self, nodes: GridNodes) -> anyhow::Result<TapGridding> {
-        if self.limit && self.method != Method::Rbf {
-            bail!("--limit applies to --method rbf only");
+        let method = GriddingChoice {
+            method: match self.method {
+                Method::Akima1978 => MethodName::Akima1978,
+                Method::Akima1996 => MethodName::Akima1996,
+                Method::Rbf => MethodName::Rbf,
+            },
+            ncp: self.ncp,
+            extrapolate: self.extrapolate,
+            limit: self.limit,
+            merge_duplicates: self.merge_duplicates,
         }
-        let duplicates = if self.merge_duplicates {
-            DuplicatePolicy::Average
-        } else {
-            DuplicatePolicy::Reject
-        };
-        let akima = |method| {
-            GriddingMethod::Akima(AkimaOptions {
-                method,
-                ncp: self.ncp,
-                extrapolate: self.extrapolate,
-                duplicates,
-            })
-        };
+        .method()?;
         let range = |r: &Option<String>, what| r.as_deref().map(|r| parse_range(r, what));
         Ok(TapGridding {
             columns: self.spec(),
@@ -138,16 +136,7 @@ impl TapOptions {
             yrange: range(&self.yrange, "--yrange").transpose()?,
             nx: nodes.nx,
             ny: nodes.ny,
-            method: match self.method {
-                Method::Akima1978 => akima(AkimaMethod::Akima1978),
-                Method::Akima1996 => akima(AkimaMethod::Akima1996),
-                Method::Rbf => GriddingMethod::Rbf(RbfOptions {
-                    extrapolate: self.extrapolate,
-                    limit: self.limit,
-                    duplicates,
-                    ..Default::default()
-                }),
-            },
+            method,
         })
     }
 }

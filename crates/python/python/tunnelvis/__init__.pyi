@@ -1,0 +1,137 @@
+"""Type stubs of `tunnelvis` (the API is documented in docs/python.md)."""
+
+from os import PathLike
+from typing import Literal, Optional, Sequence, Tuple, Union
+
+import numpy as np
+import numpy.typing as npt
+
+__version__: str
+
+_Path = Union[str, PathLike[str]]
+_Floats = npt.ArrayLike
+_Names = Tuple[str, str, str]
+_Method = Literal["akima1978", "akima1996", "rbf"]
+_Palette = Literal["diverging", "viridis", "grey"]
+
+class TunnelvisError(ValueError):
+    """An input tunnelvis rejects, with the CLI's message."""
+
+class Grid:
+    """values[j, i] is the value at (x[i], y[j]); NaN = no value."""
+
+    def __init__(
+        self,
+        x: npt.NDArray[np.float64],
+        y: npt.NDArray[np.float64],
+        values: npt.NDArray[np.float64],
+        names: _Names = ("x", "y", "z"),
+    ) -> None: ...
+    @property
+    def x(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def y(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def values(self) -> npt.NDArray[np.float64]: ...
+    @property
+    def names(self) -> _Names: ...
+    @property
+    def shape(self) -> Tuple[int, int]: ...
+
+class Picture:
+    """A picture with the CLI's outputs: PNG pixels and bytes, .tek and .svg bytes."""
+
+    @property
+    def width(self) -> int: ...
+    @property
+    def height(self) -> int: ...
+    def to_numpy(self) -> npt.NDArray[np.uint8]:
+        """H × W × 3 uint8 (the CLI's .png pixels)."""
+    def png_bytes(self) -> bytes: ...
+    def tek_bytes(self) -> bytes: ...
+    def svg_bytes(self) -> bytes: ...
+    def save(self, path: _Path) -> None:
+        """Write .png, .svg or .tek by the extension (atomically)."""
+    def _repr_png_(self) -> bytes: ...
+
+_Source = Union[Grid, Tuple[_Floats, _Floats, _Floats]]
+_Planform = Optional[Tuple[_Floats, _Floats, _Floats]]
+
+def read_taps(
+    path: _Path, x: str = "x", y: str = "y", z: str = "z", filter: Sequence[str] = ()
+) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+def read_grid(path: _Path, x: str = "x", y: str = "y") -> Grid: ...
+def grid(
+    x: _Floats,
+    y: _Floats,
+    z: _Floats,
+    *,
+    nx: int = 41,
+    ny: int = 41,
+    method: _Method = "akima1978",
+    xrange: Optional[Tuple[float, float]] = None,
+    yrange: Optional[Tuple[float, float]] = None,
+    extrapolate: bool = False,
+    limit: bool = False,
+    ncp: int = ...,
+    merge_duplicates: bool = False,
+    names: _Names = ("x", "y", "z"),
+) -> Grid: ...
+def refine(
+    grid: Grid, factor: int = 8, fx: Optional[int] = None, fy: Optional[int] = None
+) -> Grid: ...
+def contour(
+    source: _Source,
+    *,
+    levels: int = 16,
+    levels_at: Optional[Sequence[float]] = None,
+    palette: _Palette = "diverging",
+    range: Optional[Tuple[float, float]] = None,
+    size: Optional[Tuple[int, int]] = None,
+    isolines: bool = False,
+    isoline_labels: bool = False,
+    taps: bool = False,
+    planform: _Planform = None,
+    title: Optional[str] = None,
+    map_only: bool = False,
+    svg_cells: bool = False,
+    row_encoding: Literal["auto", "raster", "runlength"] = "auto",
+    factor: Optional[int] = None,
+    nx: int = 41,
+    ny: int = 41,
+    method: _Method = "akima1978",
+    xrange: Optional[Tuple[float, float]] = None,
+    yrange: Optional[Tuple[float, float]] = None,
+    extrapolate: bool = False,
+    limit: bool = False,
+    ncp: int = ...,
+    merge_duplicates: bool = False,
+    names: _Names = ("x", "y", "z"),
+) -> Picture: ...
+def mesh(
+    source: _Source,
+    *,
+    azimuth: float = 30.0,
+    elevation: float = 25.0,
+    exaggerate: float = 1.0,
+    perspective: Optional[float] = None,
+    lines: Literal["hardware", "software"] = "hardware",
+    size: Tuple[int, int] = (1280, 1024),
+    negate: bool = False,
+    planform: _Planform = None,
+    axes: bool = False,
+    color_by: Optional[Literal["z"]] = None,
+    palette: _Palette = "viridis",
+    color_coordinates: Literal["percent", "machine"] = "percent",
+    factor: Optional[int] = None,
+    nx: int = 41,
+    ny: int = 41,
+    method: _Method = "akima1978",
+    xrange: Optional[Tuple[float, float]] = None,
+    yrange: Optional[Tuple[float, float]] = None,
+    extrapolate: bool = False,
+    limit: bool = False,
+    ncp: int = ...,
+    merge_duplicates: bool = False,
+    names: _Names = ("x", "y", "z"),
+) -> Picture: ...
