@@ -6,6 +6,7 @@
 #
 #   tools/python_test.sh            build, lint, test, run the notebook
 #   TUNNELVIS_PYTEST_ARGS="-k grid" tools/python_test.sh
+#   TUNNELVIS_CLI=path/to/tunnelvis tools/python_test.sh   (compare with that binary)
 set -euo pipefail
 cd "$(dirname "$0")/.."
 root=$PWD
@@ -23,8 +24,11 @@ cargo fmt --manifest-path crates/python/Cargo.toml -- --check
 cargo clippy --manifest-path crates/python/Cargo.toml --locked --all-targets -- -D warnings
 
 echo "== python: the CLI the tests compare with"
-cargo build --locked -p tunnelvis
-export TUNNELVIS_CLI="$CARGO_TARGET_DIR/debug/tunnelvis"
+# The test profile: in CI `cargo test --workspace` has just built it, so this costs nothing.
+if [ -z "${TUNNELVIS_CLI:-}" ]; then
+  cargo build --locked -p tunnelvis --profile test
+  export TUNNELVIS_CLI="$CARGO_TARGET_DIR/debug/tunnelvis"
+fi
 
 echo "== python: build and install the package (maturin develop --release)"
 (

@@ -81,7 +81,7 @@ def test_grid_constructor_round_trips():
     g = tunnelvis.Grid(x, y, values, names=("a", "b", "c"))
     assert_bits_equal(g.values, values)
     assert g.names == ("a", "b", "c")
-    with pytest.raises(tunnelvis.TunnelvisError, match=r"shape \(3, 2\)"):
+    with pytest.raises(tunnelvis.TunnelvisError, match=r"shape \[3, 2\]"):
         tunnelvis.Grid(x, y, values.T.copy())
     with pytest.raises(tunnelvis.TunnelvisError, match="increasing"):
         tunnelvis.Grid(x[::-1].copy(), y, values)
