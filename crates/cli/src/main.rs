@@ -66,6 +66,13 @@ enum Command {
 
 fn main() -> std::process::ExitCode {
     let cli = Cli::parse();
+    // a signal removes the temporaries in flight and exits 130/143 (`term` stops by itself)
+    if !matches!(cli.command, Command::Term(_))
+        && let Err(e) = output::interrupt::install()
+    {
+        eprintln!("tunnelvis: error: {e:#}");
+        return std::process::ExitCode::FAILURE;
+    }
     let result = match cli.command {
         Command::Demo(a) => cmd::demo::run(a),
         Command::Grid(a) => cmd::grid::run(a),

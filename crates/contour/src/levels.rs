@@ -76,8 +76,12 @@ impl Levels {
                 .map(|i| {
                     if i == *count {
                         *hi
-                    } else {
+                    } else if (hi - lo).is_finite() {
                         lo + (hi - lo) * i as f64 / *count as f64
+                    } else {
+                        // a range wider than the largest double: the convex form
+                        let t = i as f64 / *count as f64;
+                        lo * (1.0 - t) + hi * t
                     }
                 })
                 .collect(),
@@ -93,7 +97,14 @@ impl Levels {
         }
         Some(match self {
             Self::Uniform { lo, hi, count } => {
-                let t = (z - lo) / (hi - lo) * *count as f64;
+                let width = hi - lo;
+                let t = if width.is_finite() {
+                    (z - lo) / width * *count as f64
+                } else {
+                    // halved, nothing overflows for finite ends (a range wider than
+                    // f64::MAX, e.g. −1e308:1e308)
+                    (z * 0.5 - lo * 0.5) / (hi * 0.5 - lo * 0.5) * *count as f64
+                };
                 // ⌊t⌋ clamped to 0..K−1: below 0 is level 0; for t ≥ 0 truncation is the floor
                 // (and saturates for +∞), without a libm floor call per display unit
                 if t < 0.0 {
@@ -132,6 +143,19 @@ mod tests {
         assert_eq!(l.classify(0.0), Some(1));
         assert_eq!(l.classify(0.3), Some(2));
         assert_eq!(l.classify(9.0), Some(2));
+    }
+
+    #[test]
+    fn a_range_wider_than_the_largest_double_still_classifies() {
+        let l = Levels::uniform(-1e308, 1e308, 4).unwrap();
+        assert_eq!(l.classify(-1e308), Some(0));
+        assert_eq!(l.classify(-0.6e308), Some(0));
+        assert_eq!(l.classify(-0.4e308), Some(1));
+        assert_eq!(l.classify(0.1), Some(2));
+        assert_eq!(l.classify(1e308), Some(3));
+        let b = l.boundaries();
+        assert!(b.iter().all(|v| v.is_finite()), "{b:?}");
+        assert_eq!(b, vec![-1e308, -0.5e308, 0.0, 0.5e308, 1e308]);
     }
 
     #[test]

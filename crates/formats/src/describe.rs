@@ -282,6 +282,59 @@ fn surplus<B>(file: &Plot3dFile<B>, notice: &mut dyn FnMut(Notice)) {
     }
 }
 
+/// Distinct IBLANK values listed one by one; more become one `other values` line.
+pub const MAX_IBLANK_VALUES: usize = 16;
+
+/// IBLANK counts by kind and by distinct value (PLOT3D manual §8 / overset practice: 1 = field
+/// point, 0 = hole, −n = fringe point interpolated from block n, anything else "other"):
+/// `block B iblank kinds: field F, hole H, fringe R, other O`, then `block B iblank V: count`
+/// for each distinct value in ascending order (0 excepted: `block B iblank 0` already holds
+/// it), with a fringe value's donor named in `block B iblank V donor: block n`.
+fn iblank_lines(info: &mut Info, b: usize, ib: &[i32]) {
+    let mut counts = std::collections::BTreeMap::<i32, usize>::new();
+    for &v in ib {
+        *counts.entry(v).or_default() += 1;
+    }
+    let of = |f: &dyn Fn(i32) -> bool| -> usize {
+        counts.iter().filter(|(v, _)| f(**v)).map(|(_, c)| c).sum()
+    };
+    info.text(
+        format!("block {b} iblank kinds"),
+        format!(
+            "field {}, hole {}, fringe {}, other {}",
+            of(&|v| v == 1),
+            of(&|v| v == 0),
+            of(&|v| v < 0),
+            of(&|v| v > 1)
+        ),
+    );
+    let nonzero: Vec<(i32, usize)> = counts
+        .iter()
+        .filter(|(v, _)| **v != 0)
+        .map(|(v, c)| (*v, *c))
+        .collect();
+    for &(v, c) in nonzero.iter().take(MAX_IBLANK_VALUES) {
+        info.count(format!("block {b} iblank {v}"), c);
+        if v < 0 {
+            info.text(
+                format!("block {b} iblank {v} donor"),
+                format!("block {}", -i64::from(v)),
+            );
+        }
+    }
+    if nonzero.len() > MAX_IBLANK_VALUES {
+        let rest = &nonzero[MAX_IBLANK_VALUES..];
+        info.text(
+            format!("block {b} iblank other values"),
+            format!(
+                "{} nodes with {} more distinct values",
+                rest.iter().map(|(_, c)| c).sum::<usize>(),
+                rest.len()
+            ),
+        );
+    }
+}
+
 fn solution_lines(
     info: &mut Info,
     path: &Path,
@@ -379,6 +432,7 @@ fn plot3d_lines(
                         format!("block {b} iblank nonzero"),
                         ib.iter().filter(|&&v| v != 0).count(),
                     );
+                    iblank_lines(info, b, ib);
                 }
             }
             if let Some(q) = &options.q {
@@ -537,6 +591,7 @@ fn raw_lines(
 }
 
 fn read(path: &Path) -> Result<Vec<u8>, FormatError> {
+    crate::input_file::check_regular(path)?;
     std::fs::read(path).map_err(|source| FormatError::Read {
         path: path.to_path_buf(),
         source,
@@ -579,5 +634,58 @@ pub fn describe(
                 })
             }
         },
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn iblank_counts_every_distinct_value_by_kind() {
+        let mut ib = vec![1; 30];
+        ib.extend([0; 10]);
+        ib.extend([-2; 12]);
+        ib.extend([7; 5]);
+        ib.extend([-1; 3]);
+        let mut info = Info::default();
+        iblank_lines(&mut info, 0, &ib);
+        let lines: Vec<(String, String)> = info
+            .lines
+            .iter()
+            .map(|(k, v)| (k.clone(), v.text()))
+            .collect();
+        let get = |k: &str| {
+            lines
+                .iter()
+                .find(|(key, _)| key == k)
+                .map(|(_, v)| v.as_str())
+        };
+        assert_eq!(
+            get("block 0 iblank kinds"),
+            Some("field 30, hole 10, fringe 15, other 5")
+        );
+        assert_eq!(get("block 0 iblank -2"), Some("12"));
+        assert_eq!(get("block 0 iblank -2 donor"), Some("block 2"));
+        assert_eq!(get("block 0 iblank -1"), Some("3"));
+        assert_eq!(get("block 0 iblank 1"), Some("30"));
+        assert_eq!(get("block 0 iblank 7"), Some("5"));
+        // ascending order of values
+        let order: Vec<&str> = lines.iter().map(|(k, _)| k.as_str()).collect();
+        assert!(
+            order.iter().position(|k| *k == "block 0 iblank -2")
+                < order.iter().position(|k| *k == "block 0 iblank 7")
+        );
+    }
+
+    #[test]
+    fn many_distinct_iblank_values_are_summarised() {
+        let ib: Vec<i32> = (1..=40).collect();
+        let mut info = Info::default();
+        iblank_lines(&mut info, 3, &ib);
+        assert_eq!(info.lines.len(), 1 + MAX_IBLANK_VALUES + 1);
+        let last = info.lines.last().unwrap();
+        assert_eq!(last.0, "block 3 iblank other values");
+        assert_eq!(last.1.text(), "24 nodes with 24 more distinct values");
     }
 }

@@ -71,7 +71,7 @@ impl Format {
     /// The PLOT3D kind whose layout fits the file's bytes best, or the reason none fits
     /// (`None` when the file cannot be read).
     pub fn content(path: &Path, layout: &LayoutHints) -> Option<Result<Kind, plot3d::Plot3dError>> {
-        let bytes = std::fs::read(path).ok()?;
+        let bytes = crate::input_file::read(path).ok()?;
         Some(plot3d::detect_kind(&bytes, path, layout).map(|(kind, _)| kind))
     }
 

@@ -24,14 +24,14 @@ impl std::fmt::Display for BadDensity {
 /// Errors of the volume readers, writers and adapters.
 #[derive(Debug, thiserror::Error)]
 pub enum FormatError {
-    /// The operating system refused a read.
-    #[error("{path}: {source}")]
+    /// The operating system refused a read. The OS error is part of the message, not a
+    /// `source` in the chain (so `{:#}` does not print it twice).
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The OS error.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// A dimension is zero or the product overflows.
     #[error("invalid dimensions {nx}×{ny}×{nz}: {reason}")]
@@ -177,6 +177,18 @@ pub enum FormatError {
     /// Both a solution and a function file were given for one grid.
     #[error("give --q or --function, not both")]
     BothValueFiles,
+    /// A curvilinear grid whose cells overlap so much (scrambled or folded nodes) that locating
+    /// the lattice points would take more cell tests than the limit
+    /// ([`crate::resample::WORK_LIMIT`]); the reader adds the file in the error chain.
+    #[error(
+        "the grid's cells overlap too much to resample (tangled or folded nodes): {tests} cell tests needed, the limit is {limit}"
+    )]
+    Tangled {
+        /// Candidate cell tests the lattice would need.
+        tests: u64,
+        /// The limit for this lattice.
+        limit: u64,
+    },
     /// The values resampled from a curvilinear grid are not densities (negative or NaN).
     #[error(
         "{path}: {array} resampled onto the lattice (pass --clamp-negative, or pick a non-negative --array such as density, speed, pressure or mach)"
@@ -197,7 +209,19 @@ impl FormatError {
     pub fn io(path: impl Into<PathBuf>, source: std::io::Error) -> Self {
         Self::Io {
             path: path.into(),
-            source,
+            error: source,
+        }
+    }
+
+    /// Name `path` in an error that does not name a file yet (a resampling's dimensions or
+    /// tangled cells); other errors are returned as they are.
+    pub fn in_file(self, path: &std::path::Path) -> Self {
+        match self {
+            Self::BadDims { .. } | Self::Tangled { .. } => Self::Input {
+                path: path.to_path_buf(),
+                message: self.to_string(),
+            },
+            other => other,
         }
     }
 

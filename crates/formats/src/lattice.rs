@@ -149,7 +149,15 @@ pub fn uniform_lattice(nodes: &NodeValues) -> Option<LatticeValues> {
     for a in 0..3 {
         if steps[a] > 1 {
             spacing[a] = (hi[a] - lo[a]) / (steps[a] - 1) as f64;
+            // several nodes at one coordinate (spacing 0) or an overflowing extent (±∞, NaN)
+            // is no lattice a .vti can describe: resampling decides what it is
+            if !(spacing[a].is_finite() && spacing[a] >= f64::MIN_POSITIVE) {
+                return None;
+            }
         }
+    }
+    if !(lo.iter().all(|v| v.is_finite()) && extent.is_finite()) {
+        return None;
     }
     for k in 0..nk {
         for j in 0..nj {
@@ -192,7 +200,7 @@ pub fn to_lattice(
     notice: &mut dyn FnMut(Notice),
 ) -> Result<LatticeValues, FormatError> {
     if options.lattice.is_some() {
-        return resample_values(nodes, options, notice);
+        return resample_values(nodes, options, notice).map_err(|e| e.in_file(input));
     }
     uniform_lattice(nodes).ok_or_else(|| FormatError::Input {
         path: input.to_path_buf(),
@@ -237,5 +245,16 @@ mod tests {
             e.starts_with("b.csv: the grid is not a uniform lattice") && e.contains("--resample"),
             "{e}"
         );
+    }
+
+    #[test]
+    fn a_flat_or_overflowing_axis_is_no_uniform_lattice() {
+        // three nodes at x = 0 (spacing 0) and an axis spanning ±1e308 (spacing ∞) used to be
+        // written as Spacing="0 …" / "inf …"
+        for axis in [[0.0, 0.0, 0.0], [-1e308, 0.0, 1e308]] {
+            let nodes =
+                NodeValues::from_axes([&axis, &[0.0, 1.0], &[0.0]], vec![1.0; 6], "z".into());
+            assert!(uniform_lattice(&nodes).is_none(), "{axis:?}");
+        }
     }
 }

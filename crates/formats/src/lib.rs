@@ -27,6 +27,7 @@
 //! | [`sequence`] | Ch. 5.3 time sequences: frames from a directory, glob or numbered pattern, natural order |
 //! | [`synthetic`] | a smoke plume past an obstacle in potential flow, for the demo |
 //! | [`pages`], [`aligned`] | page-backed sample storage and page-aligned read buffers of the raw reader |
+//! | [`input_file`] | inputs are regular files: a FIFO or a device is refused before it is opened |
 //! | [`error`] | [`FormatError`]: every variant names the file, the position and what was expected |
 //!
 //! ```no_run
@@ -43,6 +44,7 @@ pub mod aligned;
 pub mod describe;
 pub mod detect;
 pub mod error;
+pub mod input_file;
 pub mod lattice;
 pub mod notice;
 pub mod open;

@@ -250,7 +250,7 @@ pub fn open_with(
             }
         }
         Format::Vti => {
-            let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+            let bytes = crate::input_file::read(path)?;
             let file = vti::VtiFile::parse(&bytes, path)?;
             let density = file
                 .image(&vti::ArraySelection {
@@ -378,7 +378,7 @@ pub fn open_frame(
                     format!("{}: a multi-frame raw file needs --dims", path.display()),
                 )
             })?;
-            let file = std::fs::File::open(path).map_err(|e| FormatError::io(path, e))?;
+            let file = crate::input_file::open(path)?;
             let window = ByteWindow::new(
                 std::io::BufReader::new(file),
                 *index as u64 * frame_bytes,

@@ -91,7 +91,7 @@ pub struct PositionedRaw {
 impl RawReader<BufReader<File>> {
     /// Open a file and check its length against `dims` and the sample size.
     pub fn open(path: &Path, dims: Dims, format: RawFormat) -> Result<Self, FormatError> {
-        let file = File::open(path).map_err(|e| FormatError::io(path, e))?;
+        let file = crate::input_file::open(path)?;
         let len = file.metadata().map_err(|e| FormatError::io(path, e))?.len();
         let second = file.try_clone().ok();
         let mut reader = Self::with_length(BufReader::new(file), len, path, dims, format)?;

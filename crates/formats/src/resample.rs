@@ -36,6 +36,25 @@ pub const INSIDE_TOLERANCE: f64 = 1e-9;
 pub const SNAP_TOLERANCE: f64 = 1e-9;
 /// Relative padding of cell bounding boxes in the index (round-off at shared faces).
 const BOX_PADDING: f64 = 1e-9;
+/// The cell index has at most this many buckets per axis.
+pub const MAX_BUCKETS_PER_AXIS: usize = 1024;
+/// The cell index has at most this many buckets in all (and at most twice the cell count):
+/// 2²² buckets are 32 MiB of list starts.
+pub const MAX_BUCKETS: usize = 1 << 22;
+/// The cell index lists at most this many bucket entries per cell: a cell whose box spans
+/// more buckets (a tangled or degenerate grid) makes the index coarser, down to one bucket.
+pub const MAX_ENTRIES_PER_CELL: u64 = 8;
+/// A resampling is refused before any work when its candidate cell tests (Σ over buckets of
+/// lattice points × cells listed) exceed this plus [`WORK_PER_POINT`] per lattice point: a
+/// grid whose cells overlap everywhere (scrambled nodes) would otherwise test every cell for
+/// every point. 2²⁸ tests take about a minute on one core in the worst case (each a Newton
+/// inversion); a valid grid needs a few tests per point.
+pub const WORK_LIMIT: u64 = 1 << 28;
+/// Candidate tests allowed per lattice point on top of [`WORK_LIMIT`].
+pub const WORK_PER_POINT: u64 = 64;
+/// The most lattice points a resampling makes (2²⁸: 1 GiB of f32 samples); `--resample` and
+/// the default lattice are checked against it before anything is allocated.
+pub const MAX_LATTICE_POINTS: usize = 1 << 28;
 
 /// What a lattice point outside the grid, or in a blanked cell, becomes.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -165,6 +184,7 @@ pub fn lattice_with(
     n: [usize; 3],
 ) -> Result<Lattice, FormatError> {
     let (lo, hi) = bounds_of(blocks);
+    check_lattice_size(n)?;
     let dims = Dims::new(n[0], n[1], n[2])?;
     let mut spacing = [1.0; 3];
     for a in 0..3 {
@@ -188,6 +208,28 @@ pub fn lattice_with(
         origin: lo,
         spacing,
     })
+}
+
+/// Refuse a lattice of more than [`MAX_LATTICE_POINTS`] points (or with an axis of 0 points).
+pub fn check_lattice_size(n: [usize; 3]) -> Result<(), FormatError> {
+    let points = n.iter().try_fold(1usize, |p, &a| p.checked_mul(a));
+    match points {
+        _ if n.contains(&0) => Err(FormatError::InvalidOption {
+            option: "--resample",
+            message: format!(
+                "{},{},{}: every axis needs at least 1 point",
+                n[0], n[1], n[2]
+            ),
+        }),
+        Some(p) if p <= MAX_LATTICE_POINTS => Ok(()),
+        _ => Err(FormatError::InvalidOption {
+            option: "--resample",
+            message: format!(
+                "{},{},{} is more than {MAX_LATTICE_POINTS} lattice points (2^28, 1 GiB of samples)",
+                n[0], n[1], n[2]
+            ),
+        }),
+    }
 }
 
 /// The default lattice: one spacing d on all axes, chosen so that the lattice has about as
@@ -347,34 +389,37 @@ impl CellIndex {
             }
             (lo, hi)
         };
-        let extent: Vec<f64> = (0..3)
-            .map(|a| (hi[a] - lo[a]).max(f64::MIN_POSITIVE))
-            .collect();
-        let volume: f64 = extent.iter().product();
-        let per = (volume / count.max(1) as f64).cbrt();
-        let mut buckets = [1usize; 3];
-        let mut size = [1.0; 3];
-        for a in 0..3 {
-            // about one bucket per cell, at most 1024 per axis
-            buckets[a] = ((extent[a] / per).ceil() as usize).clamp(1, 1024);
-            size[a] = extent[a] / buckets[a] as f64;
-        }
+        let extent: [f64; 3] = std::array::from_fn(|a| {
+            let e = hi[a] - lo[a];
+            if e.is_finite() && e > 0.0 { e } else { 0.0 }
+        });
+        let buckets = Self::bucket_counts(extent, count);
         let mut index = Self {
             lo,
-            size,
+            size: [1.0; 3],
             buckets,
             start: Vec::new(),
             cells: Vec::new(),
         };
+        index.set_buckets(buckets, extent);
+        // Coarsen until the lists hold at most MAX_ENTRIES_PER_CELL entries per cell (a
+        // tangled grid, whose cells each span the box, ends at one bucket holding every cell
+        // once): the index never holds more than that many entries, whatever the geometry.
+        let budget = (count as u64).saturating_mul(MAX_ENTRIES_PER_CELL) + 1;
+        while index.buckets.iter().any(|&b| b > 1) && index.entries(cells, count) > budget {
+            let halved = index.buckets.map(|b| b.div_ceil(2));
+            index.set_buckets(halved, extent);
+        }
+        let buckets = index.buckets;
         let total = buckets[0] * buckets[1] * buckets[2];
         let mut counts = vec![0usize; total + 1];
-        let ranges = |c: usize| {
+        let ranges = |index: &Self, c: usize| {
             let corners = cells.corners(c);
             let (blo, bhi) = cells.bounds(&corners);
             index.range(blo, bhi)
         };
         for c in 0..count {
-            let r = ranges(c);
+            let r = ranges(&index, c);
             for k in r[2].0..=r[2].1 {
                 for j in r[1].0..=r[1].1 {
                     for i in r[0].0..=r[0].1 {
@@ -389,7 +434,7 @@ impl CellIndex {
         let mut fill = counts.clone();
         let mut list = vec![0u32; counts[total]];
         for c in 0..count {
-            let r = ranges(c);
+            let r = ranges(&index, c);
             for k in r[2].0..=r[2].1 {
                 for j in r[1].0..=r[1].1 {
                     for i in r[0].0..=r[0].1 {
@@ -403,6 +448,105 @@ impl CellIndex {
         index.start = counts;
         index.cells = list;
         index
+    }
+
+    /// About one bucket per cell over the axes along which the grid has extent (a flat axis
+    /// gets one bucket), at most [`MAX_BUCKETS_PER_AXIS`] per axis and [`MAX_BUCKETS`] (and
+    /// twice the cell count) in all.
+    fn bucket_counts(extent: [f64; 3], count: usize) -> [usize; 3] {
+        let axes: Vec<usize> = (0..3).filter(|&a| extent[a] > 0.0).collect();
+        let mut buckets = [1usize; 3];
+        if axes.is_empty() || count == 0 {
+            return buckets;
+        }
+        // the edge of a cube-shaped bucket holding one cell, over the non-flat axes
+        let measure: f64 = axes.iter().map(|&a| extent[a]).product();
+        let per = (measure / count as f64).powf(1.0 / axes.len() as f64);
+        let cap = (2 * count).min(MAX_BUCKETS) as f64;
+        let mut want = [1.0f64; 3];
+        for &a in &axes {
+            let w = extent[a] / per;
+            want[a] = if w.is_finite() {
+                w.clamp(1.0, MAX_BUCKETS_PER_AXIS as f64)
+            } else {
+                1.0
+            };
+        }
+        // an axis far longer than the others can ask for more than the cap in all: shrink
+        // every axis by the same factor
+        let product: f64 = want.iter().product();
+        if product > cap {
+            let shrink = (cap / product).powf(1.0 / axes.len() as f64);
+            for &a in &axes {
+                want[a] = (want[a] * shrink).max(1.0);
+            }
+        }
+        for a in 0..3 {
+            buckets[a] = (want[a].floor() as usize).max(1);
+        }
+        buckets
+    }
+
+    fn set_buckets(&mut self, buckets: [usize; 3], extent: [f64; 3]) {
+        self.buckets = buckets;
+        // a flat axis keeps one bucket of size 1 around its single coordinate
+        self.size = std::array::from_fn(|a| {
+            if extent[a] > 0.0 {
+                extent[a] / buckets[a] as f64
+            } else {
+                1.0
+            }
+        });
+    }
+
+    /// Entries the bucket lists would hold with the current buckets (saturating).
+    fn entries(&self, cells: &Cells, count: usize) -> u64 {
+        let mut total = 0u64;
+        for c in 0..count {
+            let corners = cells.corners(c);
+            let (blo, bhi) = cells.bounds(&corners);
+            let r = self.range(blo, bhi);
+            // a cell whose corners are all NaN has an empty box (lo = +∞ > hi = −∞): no bucket
+            let n: u64 = r
+                .iter()
+                .map(|&(a, b)| (b + 1).saturating_sub(a) as u64)
+                .product();
+            total = total.saturating_add(n);
+        }
+        total
+    }
+
+    /// Candidate tests a lattice would need: Σ over buckets of (lattice points in the bucket ×
+    /// cells listed in it), from the per-axis counts of lattice coordinates per bucket.
+    fn work(&self, lattice: &Lattice) -> u64 {
+        let n = [lattice.dims.nx, lattice.dims.ny, lattice.dims.nz];
+        let per_axis: [Vec<u64>; 3] = std::array::from_fn(|a| {
+            let mut h = vec![0u64; self.buckets[a]];
+            let pad = BOX_PADDING * (self.size[a] * self.buckets[a] as f64);
+            let end = self.lo[a] + self.size[a] * self.buckets[a] as f64 + pad;
+            for i in 0..n[a] {
+                let v = lattice.origin[a] + i as f64 * lattice.spacing[a];
+                if v >= self.lo[a] - pad && v <= end {
+                    h[self.bucket_of(v, a)] += 1;
+                }
+            }
+            h
+        });
+        let mut total = 0u64;
+        for k in 0..self.buckets[2] {
+            for j in 0..self.buckets[1] {
+                let pj = per_axis[1][j] * per_axis[2][k];
+                if pj == 0 {
+                    continue;
+                }
+                for (i, &pi) in per_axis[0].iter().enumerate() {
+                    let b = i + self.buckets[0] * (j + self.buckets[1] * k);
+                    let listed = (self.start[b + 1] - self.start[b]) as u64;
+                    total = total.saturating_add(listed.saturating_mul(pj * pi));
+                }
+            }
+        }
+        total
     }
 
     fn bucket_of(&self, v: f64, a: usize) -> usize {
@@ -622,6 +766,14 @@ pub fn resample_blocks(
         located.push((cells, index, *field));
     }
     let d = lattice.dims;
+    check_lattice_size([d.nx, d.ny, d.nz])?;
+    let work = located.iter().fold(0u64, |w, (_, index, _)| {
+        w.saturating_add(index.work(lattice))
+    });
+    let limit = WORK_LIMIT.saturating_add(WORK_PER_POINT.saturating_mul(d.len() as u64));
+    if work > limit {
+        return Err(FormatError::Tangled { tests: work, limit });
+    }
     let plane = d.plane_len();
     let mut values = vec![0.0f32; d.len()];
     let counts: Vec<[usize; 3]> = values
@@ -801,6 +953,138 @@ mod tests {
             }
         }
         (x, y, z)
+    }
+
+    fn scrambled(n: usize) -> (Vec<f64>, Vec<f64>, Vec<f64>) {
+        let mut state = 7u64;
+        let mut next = || {
+            state = state
+                .wrapping_mul(6364136223846793005)
+                .wrapping_add(1442695040888963407);
+            (state >> 33) as f64 / (1u64 << 31) as f64
+        };
+        let m = n * n * n;
+        let mut c = (Vec::new(), Vec::new(), Vec::new());
+        for _ in 0..m {
+            c.0.push(next());
+            c.1.push(next());
+            c.2.push(next());
+        }
+        c
+    }
+
+    #[test]
+    fn degenerate_grids_get_a_small_index() {
+        // all nodes at one point, on a plane, on a line: the flat axes used to get 1024 buckets
+        // each (a 1024³ = 2³⁰-bucket index, 8 GiB of list starts)
+        let n = [8, 8, 8];
+        let m = 512;
+        let cases: [(Vec<f64>, Vec<f64>, Vec<f64>); 3] = [
+            (vec![1.0; m], vec![1.0; m], vec![1.0; m]),
+            (
+                (0..m).map(|p| (p % 8) as f64).collect(),
+                (0..m).map(|p| (p / 8 % 8) as f64).collect(),
+                vec![0.0; m],
+            ),
+            (
+                (0..m).map(|p| p as f64).collect(),
+                vec![0.0; m],
+                vec![0.0; m],
+            ),
+        ];
+        for (x, y, z) in &cases {
+            let block = CurvilinearBlock {
+                dims: n,
+                x,
+                y,
+                z,
+                iblank: None,
+            };
+            let cells = Cells::new(&block);
+            let index = CellIndex::new(&cells);
+            let buckets: usize = index.buckets.iter().product();
+            assert!(buckets <= 2 * cells.cell_count(), "{:?}", index.buckets);
+            assert!(
+                index.cells.len() as u64 <= MAX_ENTRIES_PER_CELL * cells.cell_count() as u64 + 1
+            );
+            let field = vec![1.0; m];
+            let lattice = default_lattice(&[block]).unwrap();
+            resample(&block, &field, &lattice, Outside::Empty).unwrap();
+        }
+    }
+
+    #[test]
+    fn a_tangled_grid_is_refused_before_the_work() {
+        // scrambled nodes: every cell's box spans the grid, so every cell is a candidate of
+        // every lattice point (40³ points × 59 319 cells)
+        let (x, y, z) = scrambled(40);
+        let block = CurvilinearBlock {
+            dims: [40, 40, 40],
+            x: &x,
+            y: &y,
+            z: &z,
+            iblank: None,
+        };
+        let cells = Cells::new(&block);
+        let index = CellIndex::new(&cells);
+        assert!(index.cells.len() as u64 <= MAX_ENTRIES_PER_CELL * cells.cell_count() as u64 + 1);
+        let field = vec![1.0; x.len()];
+        let lattice = default_lattice(&[block]).unwrap();
+        let start = std::time::Instant::now();
+        let e = resample(&block, &field, &lattice, Outside::Empty).unwrap_err();
+        assert!(matches!(e, FormatError::Tangled { .. }), "{e}");
+        assert!(start.elapsed().as_secs() < 10);
+        // a small lattice over the same grid is still done
+        let small = lattice_with(&[block], [4, 4, 4]).unwrap();
+        resample(&block, &field, &small, Outside::Empty).unwrap();
+    }
+
+    #[test]
+    fn nan_nodes_list_their_cells_nowhere() {
+        // fuzz find (plot3d_resample): a cell whose eight corners are NaN has the box
+        // lo = +∞, hi = −∞, and counting its buckets subtracted with overflow
+        let m = 27;
+        let mut x: Vec<f64> = (0..m).map(|p| (p % 3) as f64).collect();
+        let mut y: Vec<f64> = (0..m).map(|p| (p / 3 % 3) as f64).collect();
+        let mut z: Vec<f64> = (0..m).map(|p| (p / 9) as f64).collect();
+        for p in [0, 1, 3, 4, 9, 10, 12, 13] {
+            x[p] = f64::NAN;
+            y[p] = f64::NAN;
+            z[p] = f64::NAN;
+        }
+        let block = CurvilinearBlock {
+            dims: [3, 3, 3],
+            x: &x,
+            y: &y,
+            z: &z,
+            iblank: None,
+        };
+        let field = vec![1.0; m];
+        let lattice = lattice_with(&[block], [3, 3, 3]).unwrap();
+        let r = resample(&block, &field, &lattice, Outside::Empty).unwrap();
+        assert_eq!(r.values.len(), 27);
+    }
+
+    #[test]
+    fn lattice_sizes_are_checked_before_allocating() {
+        let (x, y, z) = identity([3, 3, 3], 1.0);
+        let block = CurvilinearBlock {
+            dims: [3, 3, 3],
+            x: &x,
+            y: &y,
+            z: &z,
+            iblank: None,
+        };
+        for n in [
+            [100_000, 100_000, 100_000],
+            [1 << 29, 1, 1],
+            [usize::MAX, 2, 2],
+            [0, 4, 4],
+        ] {
+            let e = lattice_with(&[block], n).unwrap_err().to_string();
+            assert!(e.contains("--resample"), "{e}");
+        }
+        assert!(lattice_with(&[block], [512, 512, 512]).is_ok());
     }
 
     #[test]

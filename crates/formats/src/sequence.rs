@@ -55,43 +55,121 @@ pub fn sort_natural(paths: &mut [PathBuf]) {
     paths.sort_by(|a, b| natural_cmp(&a.to_string_lossy(), &b.to_string_lossy()));
 }
 
-/// True if `name` matches the glob `pattern` (`*`, `?`, `[set]`, `[a-z]`, `[!set]`).
-pub fn glob_match(pattern: &str, name: &str) -> bool {
-    let p: Vec<char> = pattern.chars().collect();
-    let n: Vec<char> = name.chars().collect();
-    glob_at(&p, &n)
+/// One element of a glob pattern.
+#[derive(Debug, Clone, PartialEq, Eq)]
+enum GlobToken {
+    /// `*`: any run of characters (consecutive stars are one).
+    Star,
+    /// `?`: any one character.
+    Any,
+    /// `[set]` / `[!set]` / `[^set]`: one character in (or not in) the set of
+    /// `(first, last)` ranges (a single character is the range `(c, c)`).
+    Set(bool, Vec<(char, char)>),
+    /// A character that must be there.
+    Literal(char),
 }
 
-fn glob_at(p: &[char], n: &[char]) -> bool {
-    match p.first() {
-        None => n.is_empty(),
-        Some('*') => (0..=n.len()).any(|k| glob_at(&p[1..], &n[k..])),
-        Some('?') => !n.is_empty() && glob_at(&p[1..], &n[1..]),
-        Some('[') => {
-            let Some(close) = p.iter().skip(1).position(|&c| c == ']').map(|x| x + 1) else {
-                return n.first() == Some(&'[') && glob_at(&p[1..], &n[1..]);
-            };
-            let Some(&c) = n.first() else { return false };
-            let mut set = &p[1..close];
-            let negate = matches!(set.first(), Some('!') | Some('^'));
-            if negate {
-                set = &set[1..];
+fn glob_tokens(pattern: &str) -> Vec<GlobToken> {
+    let p: Vec<char> = pattern.chars().collect();
+    let mut tokens = Vec::with_capacity(p.len());
+    let mut k = 0;
+    while k < p.len() {
+        match p[k] {
+            '*' => {
+                if tokens.last() != Some(&GlobToken::Star) {
+                    tokens.push(GlobToken::Star);
+                }
+                k += 1;
             }
-            let mut hit = false;
-            let mut k = 0;
-            while k < set.len() {
-                if k + 2 < set.len() && set[k + 1] == '-' {
-                    hit |= set[k] <= c && c <= set[k + 2];
-                    k += 3;
-                } else {
-                    hit |= set[k] == c;
+            '?' => {
+                tokens.push(GlobToken::Any);
+                k += 1;
+            }
+            '[' => match p[k + 1..].iter().position(|&c| c == ']') {
+                // an unclosed `[` is a literal bracket
+                None => {
+                    tokens.push(GlobToken::Literal('['));
                     k += 1;
                 }
+                Some(len) => {
+                    let mut set = &p[k + 1..k + 1 + len];
+                    let negate = matches!(set.first(), Some('!') | Some('^'));
+                    if negate {
+                        set = &set[1..];
+                    }
+                    let mut ranges = Vec::new();
+                    let mut m = 0;
+                    while m < set.len() {
+                        if m + 2 < set.len() && set[m + 1] == '-' {
+                            ranges.push((set[m], set[m + 2]));
+                            m += 3;
+                        } else {
+                            ranges.push((set[m], set[m]));
+                            m += 1;
+                        }
+                    }
+                    tokens.push(GlobToken::Set(negate, ranges));
+                    k += len + 2;
+                }
+            },
+            c => {
+                tokens.push(GlobToken::Literal(c));
+                k += 1;
             }
-            hit != negate && glob_at(&p[close + 1..], &n[1..])
         }
-        Some(&ch) => n.first() == Some(&ch) && glob_at(&p[1..], &n[1..]),
     }
+    tokens
+}
+
+impl GlobToken {
+    /// Whether this one-character token takes `c` (never called for [`GlobToken::Star`]).
+    fn takes(&self, c: char) -> bool {
+        match self {
+            GlobToken::Star => true,
+            GlobToken::Any => true,
+            GlobToken::Set(negate, ranges) => {
+                ranges.iter().any(|&(a, b)| a <= c && c <= b) != *negate
+            }
+            GlobToken::Literal(l) => *l == c,
+        }
+    }
+}
+
+/// True if `name` matches the glob `pattern` (`*`, `?`, `[set]`, `[a-z]`, `[!set]`).
+///
+/// No backtracking search: the classic greedy matcher that remembers only the last `*` (a
+/// later star never needs an earlier one to take more, since every other token takes exactly
+/// one character), so a match costs at most (pattern length + 1) × (name length + 1) token
+/// steps, whatever the number of stars (a pattern of 40 `*` against a 100-character name is
+/// ≈ 4 000 steps, not 100⁴⁰).
+pub fn glob_match(pattern: &str, name: &str) -> bool {
+    let tokens = glob_tokens(pattern);
+    let n: Vec<char> = name.chars().collect();
+    let (mut t, mut i) = (0, 0);
+    // (token after the last star, name position that star's run ends at)
+    let mut star: Option<(usize, usize)> = None;
+    while i < n.len() {
+        match tokens.get(t) {
+            Some(GlobToken::Star) => {
+                star = Some((t + 1, i));
+                t += 1;
+            }
+            Some(token) if token.takes(n[i]) => {
+                t += 1;
+                i += 1;
+            }
+            _ => match star {
+                // let the last star take one more character and retry after it
+                Some((after, end)) => {
+                    star = Some((after, end + 1));
+                    t = after;
+                    i = end + 1;
+                }
+                None => return false,
+            },
+        }
+    }
+    tokens[t..].iter().all(|token| *token == GlobToken::Star)
 }
 
 /// True if the text has glob characters.
@@ -99,26 +177,74 @@ pub fn is_glob(s: &str) -> bool {
     s.contains(['*', '?', '['])
 }
 
-/// The printf field of a numbered pattern: (prefix, width, suffix) for `…%0Nd…` / `…%d…`.
-pub fn numbered_pattern(s: &str) -> Option<(String, usize, String)> {
-    let at = s.find('%')?;
-    let rest = &s[at + 1..];
-    let digits = rest.chars().take_while(|c| c.is_ascii_digit()).count();
-    if rest[digits..].starts_with('d') {
-        let width = rest[..digits].parse().unwrap_or(0);
-        let suffix = &rest[digits + 1..];
-        if suffix.contains('%') {
-            return None;
-        }
-        Some((s[..at].to_string(), width, suffix.to_string()))
-    } else {
-        None
-    }
+/// The widest `%0Nd` field a numbered pattern may have: 20 digits hold every `u64` frame
+/// number, and a wider field only pads with zeros (the formatter itself refuses widths past
+/// 65 535, and file names end at 255 bytes).
+pub const MAX_PATTERN_WIDTH: usize = 20;
+
+/// Why a name with a `%` is not a usable numbered pattern.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum PatternError {
+    /// `%0Nd` with N above [`MAX_PATTERN_WIDTH`].
+    #[error("the frame number field %0{width}d is wider than {MAX_PATTERN_WIDTH} digits")]
+    TooWide {
+        /// The width written (its digits, leading zeros dropped).
+        width: String,
+    },
+    /// More than one `%…d` field.
+    #[error("a numbered pattern has one %d or %0Nd field, this one has more")]
+    TwoFields,
 }
 
-/// Fill a numbered pattern with frame `n`.
+/// The printf field of a numbered pattern: (prefix, width, suffix) for `…%0Nd…` / `…%d…`;
+/// `Ok(None)` when the name holds no such field (a `%` not followed by digits and `d` is
+/// literal). A width over [`MAX_PATTERN_WIDTH`] or a second field is an error.
+pub fn parse_numbered_pattern(s: &str) -> Result<Option<(String, usize, String)>, PatternError> {
+    let Some((at, digits)) = s.match_indices('%').find_map(|(at, _)| {
+        let rest = &s[at + 1..];
+        let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+        rest[digits..].starts_with('d').then_some((at, digits))
+    }) else {
+        return Ok(None);
+    };
+    let field = &s[at + 1..at + 1 + digits];
+    let suffix = &s[at + digits + 2..];
+    if numbered_field_in(suffix) {
+        return Err(PatternError::TwoFields);
+    }
+    let width = if field.is_empty() {
+        0
+    } else {
+        match field.parse::<usize>() {
+            Ok(w) if w <= MAX_PATTERN_WIDTH => w,
+            _ => {
+                return Err(PatternError::TooWide {
+                    width: field.trim_start_matches('0').to_string(),
+                });
+            }
+        }
+    };
+    Ok(Some((s[..at].to_string(), width, suffix.to_string())))
+}
+
+fn numbered_field_in(s: &str) -> bool {
+    s.match_indices('%').any(|(at, _)| {
+        let rest = &s[at + 1..];
+        let digits = rest.bytes().take_while(u8::is_ascii_digit).count();
+        rest[digits..].starts_with('d')
+    })
+}
+
+/// [`parse_numbered_pattern`] for names already checked (an invalid pattern is `None`).
+pub fn numbered_pattern(s: &str) -> Option<(String, usize, String)> {
+    parse_numbered_pattern(s).ok().flatten()
+}
+
+/// Fill a numbered pattern with frame `n` (the width is at most [`MAX_PATTERN_WIDTH`] when the
+/// pattern came from [`parse_numbered_pattern`]).
 pub fn fill_pattern(pattern: &(String, usize, String), n: usize) -> String {
-    format!("{}{:0width$}{}", pattern.0, n, pattern.2, width = pattern.1)
+    let width = pattern.1.min(MAX_PATTERN_WIDTH);
+    format!("{}{:0width$}{}", pattern.0, n, pattern.2)
 }
 
 /// The frame files one input names (module docs); a plain file is one frame.
@@ -146,7 +272,11 @@ pub fn list_frames(input: &Path) -> Result<Vec<PathBuf>, FormatError> {
         }
         return Ok(files);
     }
-    if let Some(pattern) = numbered_pattern(&text) {
+    let pattern = parse_numbered_pattern(&text).map_err(|e| FormatError::Input {
+        path: input.to_path_buf(),
+        message: e.to_string(),
+    })?;
+    if let Some(pattern) = pattern {
         let first = if Path::new(&fill_pattern(&pattern, 0)).is_file() {
             0
         } else {
@@ -274,6 +404,69 @@ mod tests {
         );
         assert_eq!(numbered_pattern("plain.png"), None);
         assert_eq!(numbered_pattern("100%.png"), None);
+    }
+
+    #[test]
+    fn globs_with_many_stars_match_in_bounded_time() {
+        // 40 stars against 60-character names: the backtracking matcher took 60^40 steps
+        let pattern = format!("{}b", "a*".repeat(40));
+        let name = "a".repeat(60);
+        assert!(!glob_match(&pattern, &name));
+        assert!(glob_match(&pattern, &format!("{name}b")));
+        let sets = "*?*?*?*?*?*?*?*?*?*?*?*?*?*[!a]";
+        assert!(!glob_match(sets, &"a".repeat(120)));
+        assert!(glob_match(sets, &format!("{}c", "a".repeat(120))));
+        // the same answers as the definition on small cases
+        assert!(glob_match("*", ""));
+        assert!(glob_match("a*b*c", "aXbYc"));
+        assert!(!glob_match("a*b*c", "aXbY"));
+        assert!(glob_match("*.raw", ".raw"));
+        assert!(glob_match("f[0-.raw", "f[0-.raw"));
+        assert!(!glob_match("f[0-.raw", "f0.raw"));
+        assert!(glob_match("**x", "x"));
+        assert!(glob_match("a?c*", "abc"));
+        assert!(!glob_match("a?c", "ac"));
+    }
+
+    #[test]
+    fn pattern_widths_are_bounded() {
+        assert!(matches!(
+            parse_numbered_pattern("f%099999d.png"),
+            Err(PatternError::TooWide { .. })
+        ));
+        assert!(parse_numbered_pattern("f%099999999999999999999999d.png").is_err());
+        assert_eq!(
+            parse_numbered_pattern("f%020d.png").unwrap(),
+            Some(("f".into(), 20, ".png".into()))
+        );
+        assert!(matches!(
+            parse_numbered_pattern("f%d_%02d.png"),
+            Err(PatternError::TwoFields)
+        ));
+        // a literal % before the field is kept
+        assert_eq!(
+            parse_numbered_pattern("100%_%03d.png").unwrap(),
+            Some(("100%_".into(), 3, ".png".into()))
+        );
+        // never a panic in the formatter, even for a hand-made wide pattern
+        let wide = ("f".to_string(), 70_000, ".png".to_string());
+        assert_eq!(fill_pattern(&wide, 3).len(), 1 + MAX_PATTERN_WIDTH + 4);
+        let e = list_frames(Path::new("f%099999d.raw"))
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("f%099999d.raw") && e.contains("wider than 20"),
+            "{e}"
+        );
+    }
+
+    #[test]
+    fn an_empty_directory_is_said_once() {
+        let dir = std::env::temp_dir().join(format!("tunnelvis-seq-empty-{}", std::process::id()));
+        std::fs::create_dir_all(&dir).unwrap();
+        let e = list_frames(&dir).unwrap_err().to_string();
+        assert_eq!(e.matches("no frame files").count(), 1, "{e}");
+        std::fs::remove_dir_all(&dir).unwrap();
     }
 
     #[test]

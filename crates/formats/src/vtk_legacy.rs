@@ -79,10 +79,12 @@ impl LegacyGrid {
             iblank: None,
         };
         let lattice = match n {
-            Some(n) => crate::resample::lattice_with(&[block], n)?,
-            None => crate::resample::default_lattice(&[block])?,
-        };
-        let mut r = crate::resample::resample(&block, &field, &lattice, outside)?;
+            Some(n) => crate::resample::lattice_with(&[block], n),
+            None => crate::resample::default_lattice(&[block]),
+        }
+        .map_err(|e| e.in_file(&self.path))?;
+        let mut r = crate::resample::resample(&block, &field, &lattice, outside)
+            .map_err(|e| e.in_file(&self.path))?;
         if clamp_negative {
             crate::source::clamp_negative(&mut r.values);
         }
@@ -303,7 +305,7 @@ fn narrow_array(
 
 /// Read a legacy `.vtk` file, keeping the point arrays named in `keep`.
 pub fn read_vtk_legacy(path: &Path, keep: &[&str]) -> Result<LegacyGrid, FormatError> {
-    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+    let bytes = crate::input_file::read(path)?;
     parse_vtk_legacy(&bytes, path, keep)
 }
 

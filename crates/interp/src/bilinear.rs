@@ -53,15 +53,27 @@ impl BilinearCoefficients {
 /// At the corners it returns the corner values exactly.
 #[inline]
 pub fn bilinear_local(z00: f64, z10: f64, z01: f64, z11: f64, u: f64, v: f64) -> f64 {
-    let bottom = z00 + (z10 - z00) * u;
-    let top = z01 + (z11 - z01) * u;
-    let z = bottom + (top - bottom) * v;
+    let bottom = lerp(z00, z10, u);
+    let top = lerp(z01, z11, u);
+    let z = lerp(bottom, top, v);
     // (a + (b − a)·1) need not equal b in floating point; make the corners exact.
     match (u == 1.0, v == 1.0) {
         (false, false) => z,
-        (true, false) => z10 + (z11 - z10) * v,
-        (false, true) => z01 + (z11 - z01) * u,
+        (true, false) => lerp(z10, z11, v),
+        (false, true) => lerp(z01, z11, u),
         (true, true) => z11,
+    }
+}
+
+/// `a + (b − a)·t`; when `b − a` overflows (finite values near ±1.8e308 of opposite signs) the
+/// convex form `a·(1 − t) + b·t`, which stays between `a` and `b` for `t ∈ [0, 1]`.
+#[inline]
+pub fn lerp(a: f64, b: f64, t: f64) -> f64 {
+    let d = b - a;
+    if d.is_finite() {
+        a + d * t
+    } else {
+        a * (1.0 - t) + b * t
     }
 }
 
@@ -165,6 +177,16 @@ mod tests {
                 assert!((c.eval(x, y) - s).abs() < FORM_AGREEMENT_TOL);
             }
         }
+    }
+
+    #[test]
+    fn values_near_the_largest_double_do_not_overflow() {
+        // 1e308 − (−1e308) overflows to ∞; the value used to come out ∞ or NaN
+        let z = bilinear_local(-1e308, 1e308, 1e308, -1e308, 0.25, 0.5);
+        assert!(z.is_finite() && z.abs() <= 1e308, "{z}");
+        assert_eq!(bilinear_local(-1e308, 1e308, 1e308, -1e308, 0.5, 0.0), 0.0);
+        assert_eq!(lerp(-1e308, 1e308, 1.0), 1e308);
+        assert_eq!(lerp(-1e308, 1e308, 0.0), -1e308);
     }
 
     #[test]

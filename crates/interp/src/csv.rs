@@ -34,6 +34,10 @@ pub fn read_text(path: &Path) -> Result<String> {
             "is a directory, not a file",
         )));
     }
+    // a FIFO would block the read until a writer comes, a device never ends (issue 23)
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file()) {
+        return Err(io(crate::error::not_regular()));
+    }
     let bytes = std::fs::read(path).map_err(io)?;
     String::from_utf8(bytes).map_err(|e| {
         let upto = &e.as_bytes()[..e.utf8_error().valid_up_to()];

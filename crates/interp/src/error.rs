@@ -145,3 +145,13 @@ pub enum Error {
 
 /// Shorthand for `Result<T, interp::Error>`.
 pub type Result<T> = std::result::Result<T, Error>;
+
+/// The I/O error for an input path that is not a regular file (a FIFO would block the read
+/// until something writes to it, a device such as `/dev/zero` never ends): refused before it
+/// is opened.
+pub fn not_regular() -> std::io::Error {
+    std::io::Error::new(
+        std::io::ErrorKind::InvalidInput,
+        "not a regular file (a FIFO, socket or device): inputs are read from regular files only",
+    )
+}

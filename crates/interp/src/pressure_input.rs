@@ -261,6 +261,12 @@ pub fn detect(
     if let Some(k) = options.kind {
         return Ok((k, None));
     }
+    if std::fs::metadata(path).is_ok_and(|m| !m.is_file() && !m.is_dir()) {
+        return Err(PressureInputError::Read {
+            path: path.to_path_buf(),
+            source: crate::error::not_regular(),
+        });
+    }
     let text = std::fs::read_to_string(path).map_err(|source| PressureInputError::Read {
         path: path.to_path_buf(),
         source,

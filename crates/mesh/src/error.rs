@@ -29,6 +29,21 @@ pub enum MeshError {
     /// A grid is too large for 32-bit node indices.
     #[error("grid of {0} nodes is too large (at most 2^32 − 1)")]
     TooLarge(usize),
+    /// The projected mesh's bounds are not finite (a value or an exaggerated height beyond
+    /// ±1.8e308, or NaN), so no scale fits it to the viewport.
+    #[error(
+        "the projected mesh spans u {u_min}…{u_max}, v {v_min}…{v_max}: not finite, so it cannot be fitted to the picture (values or --exaggerate too large?)"
+    )]
+    NonFiniteBounds {
+        /// Least u.
+        u_min: f64,
+        /// Greatest u.
+        u_max: f64,
+        /// Least v.
+        v_min: f64,
+        /// Greatest v.
+        v_max: f64,
+    },
     /// A viewport has no area.
     #[error("viewport {width}×{height} has no area")]
     EmptyViewport {

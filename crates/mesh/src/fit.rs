@@ -31,15 +31,37 @@ impl Fit {
             return Err(MeshError::EmptyViewport { width, height });
         }
         let (w, h) = (f64::from(width), f64::from(height));
-        let (du, dv) = (bounds.2 - bounds.0, bounds.3 - bounds.1);
-        let avail = (w * (1.0 - 2.0 * margin), h * (1.0 - 2.0 * margin));
-        let scale = match (du > 0.0, dv > 0.0) {
-            (true, true) => (avail.0 / du).min(avail.1 / dv),
-            (true, false) => avail.0 / du,
-            (false, true) => avail.1 / dv,
+        if ![bounds.0, bounds.1, bounds.2, bounds.3]
+            .iter()
+            .all(|b| b.is_finite())
+        {
+            return Err(MeshError::NonFiniteBounds {
+                u_min: bounds.0,
+                v_min: bounds.1,
+                u_max: bounds.2,
+                v_max: bounds.3,
+            });
+        }
+        // Half extents and half sums: finite for any finite bounds (a full extent of
+        // −1e308…1e308 overflows to ∞ and made the scale 0, the mesh a dot).
+        let (half_du, half_dv) = (
+            0.5 * bounds.2 - 0.5 * bounds.0,
+            0.5 * bounds.3 - 0.5 * bounds.1,
+        );
+        let half_avail = (
+            0.5 * w * (1.0 - 2.0 * margin),
+            0.5 * h * (1.0 - 2.0 * margin),
+        );
+        let scale = match (half_du > 0.0, half_dv > 0.0) {
+            (true, true) => (half_avail.0 / half_du).min(half_avail.1 / half_dv),
+            (true, false) => half_avail.0 / half_du,
+            (false, true) => half_avail.1 / half_dv,
             (false, false) => 1.0,
         };
-        let (cu, cv) = (0.5 * (bounds.0 + bounds.2), 0.5 * (bounds.1 + bounds.3));
+        let (cu, cv) = (
+            0.5 * bounds.0 + 0.5 * bounds.2,
+            0.5 * bounds.1 + 0.5 * bounds.3,
+        );
         Ok(Self {
             scale,
             offset_x: 0.5 * w - cu * scale,
@@ -53,5 +75,35 @@ impl Fit {
             self.offset_x + u * self.scale,
             self.offset_y + v * self.scale,
         )
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn bounds_near_the_largest_double_still_fill_the_viewport() {
+        // u from −1e308 to 1e308: the extent overflowed to ∞ and the scale became 0 (a dot)
+        let f = Fit::new((-1e308, -1.0, 1e308, 1.0), 1000, 1000, 0.05).unwrap();
+        let (x0, _) = f.apply(-1e308, 0.0);
+        let (x1, _) = f.apply(1e308, 0.0);
+        assert!(
+            (x0 - 50.0).abs() < 1e-6 && (x1 - 950.0).abs() < 1e-6,
+            "{x0} {x1}"
+        );
+        // the ordinary case is unchanged
+        let g = Fit::new((0.0, 0.0, 2.0, 1.0), 100, 100, 0.0).unwrap();
+        assert_eq!((g.scale, g.offset_x, g.offset_y), (50.0, 0.0, 25.0));
+    }
+
+    #[test]
+    fn non_finite_bounds_are_an_error() {
+        for b in [(0.0, 0.0, f64::INFINITY, 1.0), (f64::NAN, 0.0, 1.0, 1.0)] {
+            assert!(matches!(
+                Fit::new(b, 100, 100, 0.05),
+                Err(MeshError::NonFiniteBounds { .. })
+            ));
+        }
     }
 }

@@ -29,7 +29,9 @@ impl MovieKind {
     /// The movie `path` names: a numbered pattern ending in `.png`, else by extension.
     pub fn of(path: &Path) -> Result<Self, MovieError> {
         let text = path.to_string_lossy();
-        if let Some(p) = formats::sequence::numbered_pattern(&text) {
+        let pattern = formats::sequence::parse_numbered_pattern(&text)
+            .map_err(|e| MovieError::Kind(format!("{}: {e}", path.display())))?;
+        if let Some(p) = pattern {
             if extension(path) != "png" {
                 return Err(MovieError::Kind(format!(
                     "{}: a numbered frame pattern must end in .png",
@@ -92,5 +94,25 @@ mod tests {
         assert_eq!(e, "f%03d.gif: a numbered frame pattern must end in .png");
         let e = MovieKind::of(Path::new("m.mp4")).unwrap_err().to_string();
         assert!(e.starts_with("m.mp4: unknown movie type \"mp4\""), "{e}");
+    }
+
+    #[test]
+    fn wide_or_doubled_frame_fields_are_errors() {
+        // %099999d panicked in the formatter; %0100d padded names past the 255-byte limit
+        for name in [
+            "f%099999d.png",
+            "f%0100d.png",
+            "f%099999999999999999999d.png",
+        ] {
+            let e = MovieKind::of(Path::new(name)).unwrap_err().to_string();
+            assert!(
+                e.starts_with(&format!("{name}: the frame number field")),
+                "{e}"
+            );
+        }
+        let e = MovieKind::of(Path::new("f%d_%d.png"))
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("one %d or %0Nd field"), "{e}");
     }
 }

@@ -143,12 +143,13 @@ impl ViewGrid {
         let s = setup.spacing;
         if !(s.is_finite() && s.min_element() > 0.0) {
             return Err(VolumeError::InvalidView(format!(
-                "spacing {s:?} must be three finite positive numbers"
+                "--spacing {},{},{}: the voxel edges must be three finite positive numbers",
+                s.x, s.y, s.z
             )));
         }
         if !(setup.ray_spacing.is_finite() && setup.ray_spacing > 0.0) {
             return Err(VolumeError::InvalidView(format!(
-                "ray spacing {} must be a finite positive number",
+                "--ray-spacing {}: must be a finite positive number",
                 setup.ray_spacing
             )));
         }
@@ -185,8 +186,9 @@ impl ViewGrid {
             let n = (extent / step - EXTENT_SLACK).ceil().max(1.0);
             if n > MAX_DISPLAY_UNITS as f64 {
                 return Err(VolumeError::InvalidView(format!(
-                    "the picture would be {n} display units across (at most {MAX_DISPLAY_UNITS}); \
-                     use a larger ray spacing"
+                    "--ray-spacing {}: the picture would be {n} display units across (at most \
+                     {MAX_DISPLAY_UNITS}); use a larger ray spacing",
+                    setup.ray_spacing
                 )));
             }
             Ok(n as usize)
@@ -233,6 +235,37 @@ const EXTENT_SLACK: f64 = 1e-9;
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn bad_spacings_name_their_flags() {
+        let dims = Dims::new(4, 3, 2).unwrap();
+        for (setup, flag) in [
+            (
+                ViewSetup {
+                    ray_spacing: 0.0,
+                    ..Default::default()
+                },
+                "--ray-spacing 0:",
+            ),
+            (
+                ViewSetup {
+                    ray_spacing: 1e-9,
+                    ..Default::default()
+                },
+                "--ray-spacing 0.000000001:",
+            ),
+            (
+                ViewSetup {
+                    spacing: DVec3::new(1.0, f64::INFINITY, 1.0),
+                    ..Default::default()
+                },
+                "--spacing 1,inf,1:",
+            ),
+        ] {
+            let e = ViewGrid::new(dims, &setup).unwrap_err().to_string();
+            assert!(e.contains(flag), "{e}");
+        }
+    }
 
     #[test]
     fn identity_is_the_report_view() {

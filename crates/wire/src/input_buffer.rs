@@ -46,15 +46,23 @@ pub struct InputBuffer {
     pub high_water: usize,
 }
 
+/// The largest input buffer `term --buffer` takes: 16 MiB, 256 times the 64 KiB that SET QUEUE
+/// SIZE can give a 4115 (protocol spec §7); the CLI refuses more before it starts.
+pub const MAX_CAPACITY: usize = 16 << 20;
+
+/// Bytes reserved up front; the queue grows as bytes arrive, up to its capacity.
+const INITIAL_RESERVE: usize = 1 << 16;
+
 impl InputBuffer {
     /// A queue of `capacity` bytes (at least 4): XOFF when it holds ¾ of that (rounded up), XON
-    /// when it is back to ¼ (rounded down).
+    /// when it is back to ¼ (rounded down). Memory is taken as bytes arrive (at most 64 KiB is
+    /// reserved up front), so a large capacity costs only what the sender actually queues.
     pub fn new(capacity: usize) -> Self {
         let capacity = capacity.max(4);
         Self {
-            queue: VecDeque::with_capacity(capacity),
+            queue: VecDeque::with_capacity(capacity.min(INITIAL_RESERVE)),
             capacity,
-            xoff_level: (capacity * 3).div_ceil(4),
+            xoff_level: (capacity / 4 * 3 + (capacity % 4 * 3).div_ceil(4)),
             xon_level: capacity / 4,
             held: false,
             xoffs: 0,
@@ -178,6 +186,25 @@ impl DrainClock {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_huge_capacity_reserves_little_and_keeps_its_thresholds() {
+        // with_capacity(10¹²) used to abort before the first byte arrived
+        let mut b = InputBuffer::new(1_000_000_000_000);
+        assert_eq!(b.capacity(), 1_000_000_000_000);
+        assert_eq!(b.xoff_level, 750_000_000_000);
+        assert_eq!(b.xon_level, 250_000_000_000);
+        assert_eq!(b.push(b"abc"), 0);
+        assert_eq!(b.len(), 3);
+        let max = InputBuffer::new(usize::MAX);
+        assert_eq!(
+            max.xoff_level,
+            (usize::MAX as u128 * 3).div_ceil(4) as usize
+        );
+        for c in 4..64 {
+            assert_eq!(InputBuffer::new(c).xoff_level, (c * 3).div_ceil(4), "{c}");
+        }
+    }
 
     #[test]
     fn xoff_at_three_quarters_xon_at_one_quarter_counted() {

@@ -14,6 +14,8 @@
 //!   commands delivered, so a failure can say where to resume.
 //! - [`input_buffer`]: the emulated terminal's input buffer with its XOFF-at-¾ / XON-at-¼
 //!   thresholds and the drawing-speed drain.
+//! - [`stream_check`]: whether a stream decodes as 4100-series commands (`send` warns with the
+//!   first bad offset, `--strict` refuses).
 //! - [`pty`]: a pseudo-terminal whose slave side stands in for a serial port (Linux).
 //!
 //! Flow control bytes are those of the 4100 series' "flagging" (§7 of the protocol spec):
@@ -26,11 +28,13 @@ pub mod line;
 pub mod pty;
 pub mod sender;
 pub mod settings;
+pub mod stream_check;
 
 pub use input_buffer::{DrainClock, FlowSignal, InputBuffer};
 pub use line::Line;
 pub use sender::{Progress, SendError, SendFailure, SendOptions, Sender};
 pub use settings::{Flow, LineSettings, Parity};
+pub use stream_check::{StreamCheck, check_stream};
 
 /// The serial driver crate, re-exported for callers that name its types.
 pub use serialport;

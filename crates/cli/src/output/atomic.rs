@@ -9,6 +9,8 @@ use std::sync::atomic::{AtomicU64, Ordering};
 
 use anyhow::Context;
 
+use super::interrupt;
+
 /// A file written under a temporary name in the destination's folder and renamed into place by
 /// [`commit`](Self::commit). Dropping it uncommitted removes the temporary file.
 pub struct AtomicFile {
@@ -52,8 +54,12 @@ impl AtomicFile {
             TEMP_COUNTER.fetch_add(1, Ordering::Relaxed)
         ));
         let temp_path = path.with_file_name(temp_name);
-        let file = File::create(&temp_path)
-            .with_context(|| format!("cannot create {}", path.display()))?;
+        // registered first: a signal right after the create still finds it
+        interrupt::register(&temp_path);
+        let file = File::create(&temp_path).map_err(|e| {
+            interrupt::unregister(&temp_path);
+            anyhow::Error::new(e).context(format!("cannot create {}", path.display()))
+        })?;
         Ok(Self {
             final_path: path.to_path_buf(),
             temp_path,
@@ -61,20 +67,49 @@ impl AtomicFile {
         })
     }
 
-    /// Flush, sync to disk if [`sync_requested`], and rename into place.
+    /// Flush, sync to disk if [`sync_requested`], and rename into place. On any failure
+    /// (a full disk at the flush, a rename refused) the temporary file is removed and the
+    /// previous file stays.
     pub fn commit(mut self) -> anyhow::Result<()> {
-        let what = || format!("cannot write {}", self.final_path.display());
-        let writer = self.writer.take().expect("an AtomicFile is committed once");
-        let file = writer
+        self.finish_writing()?;
+        if let Err(e) = interrupt::rename_into_place(&self.temp_path, &self.final_path) {
+            self.discard();
+            return Err(anyhow::Error::new(e)
+                .context(format!("cannot write {}", self.final_path.display())));
+        }
+        Ok(())
+    }
+
+    /// Flush and (if asked) sync the temporary file, keeping it to be renamed by
+    /// [`commit`](Self::commit). A failure removes the temporary file.
+    fn finish_writing(&mut self) -> anyhow::Result<()> {
+        let what = format!("cannot write {}", self.final_path.display());
+        let Some(writer) = self.writer.take() else {
+            return Ok(());
+        };
+        let result = writer
             .into_inner()
             .map_err(|e| e.into_error())
-            .with_context(what)?;
-        if sync_requested() {
-            file.sync_all().with_context(what)?;
+            .and_then(|file| {
+                if sync_requested() {
+                    file.sync_all()
+                } else {
+                    Ok(())
+                }
+            });
+        if let Err(e) = result {
+            self.discard();
+            return Err(anyhow::Error::new(e).context(what));
         }
-        drop(file);
-        fs::rename(&self.temp_path, &self.final_path).with_context(what)?;
         Ok(())
+    }
+
+    /// Remove the temporary file (and forget it).
+    fn discard(&mut self) {
+        self.writer = None;
+        let _ = fs::remove_file(&self.temp_path);
+        interrupt::unregister(&self.temp_path);
+        self.temp_path = PathBuf::new();
     }
 
     fn writer(&mut self) -> io::Result<&mut BufWriter<File>> {
@@ -98,9 +133,11 @@ impl Write for AtomicFile {
 
 impl Drop for AtomicFile {
     fn drop(&mut self) {
-        if self.writer.take().is_some() {
-            // Not committed: the previous file (if any) stays; the partial one goes.
-            let _ = fs::remove_file(&self.temp_path);
+        // Not committed (or committed and already renamed: then the temporary path no longer
+        // exists and the removal does nothing): the previous file (if any) stays; the partial
+        // one goes.
+        if !self.temp_path.as_os_str().is_empty() && self.temp_path.exists() {
+            self.discard();
         }
     }
 }
@@ -126,6 +163,24 @@ mod tests {
             1,
             "temporary file removed"
         );
+    }
+
+    #[test]
+    fn a_failed_rename_removes_its_temporary() {
+        // the rename onto a non-empty directory fails after every byte was written: the
+        // temporary file used to stay beside it
+        let dir = scratch("rename");
+        let path = dir.join("out.png");
+        fs::create_dir_all(path.join("inside")).unwrap();
+        let mut f = AtomicFile::create(&path).unwrap();
+        f.write_all(b"complete").unwrap();
+        let e = f.commit().unwrap_err();
+        assert!(format!("{e:#}").contains("out.png"), "{e:#}");
+        let names: Vec<_> = fs::read_dir(&dir)
+            .unwrap()
+            .map(|e| e.unwrap().file_name())
+            .collect();
+        assert_eq!(names, vec![std::ffi::OsString::from("out.png")]);
     }
 
     #[test]

@@ -22,12 +22,14 @@
 //! |---|---|
 //! | [`atomic`] | [`atomic::AtomicFile`]: temporary file + rename, optional sync ([`atomic::SYNC_ENV`]) |
 //! | [`destination`] | [`Destination`], [`destination::OutputWriter`], [`write_with`], [`check_output`] |
+//! | [`interrupt`] | temporaries in flight; SIGINT/SIGTERM remove them and exit 130/143 |
 //! | [`port`] | [`port::PortWriter`]: a `.tek` stream sent while it is produced, [`LineFailure`], the send's progress bar |
 //! | [`png`] | [`encode_png`], [`write_png`] |
 //! | [`summary`] | the lines the CLI prints about what it wrote: [`StreamSummary`], a reader's notices |
 
 pub mod atomic;
 pub mod destination;
+pub mod interrupt;
 pub mod png;
 pub mod port;
 pub mod summary;

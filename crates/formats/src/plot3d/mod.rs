@@ -39,14 +39,14 @@ use std::path::{Path, PathBuf};
 /// Errors of the PLOT3D readers: each names the file and a byte offset or what was tried.
 #[derive(Debug, thiserror::Error)]
 pub enum Plot3dError {
-    /// The operating system refused a read.
-    #[error("{path}: {source}")]
+    /// The operating system refused a read. The OS error is part of the message, not a
+    /// `source` in the chain (so `{:#}` does not print it twice).
+    #[error("{path}: {error}")]
     Io {
         /// The file.
         path: PathBuf,
         /// The OS error.
-        #[source]
-        source: std::io::Error,
+        error: std::io::Error,
     },
     /// Something at a byte offset is not what the layout needs.
     #[error("{path}: byte offset {offset}: {message}")]
@@ -537,11 +537,41 @@ pub fn detect(
     kind: Kind,
     hints: &LayoutHints,
 ) -> Result<Detection, Plot3dError> {
+    if bytes.is_empty() {
+        return Err(Plot3dError::At {
+            path: path.to_path_buf(),
+            offset: 0,
+            message: format!(
+                "the file is empty (0 bytes); a PLOT3D {kind} file starts with its dimensions"
+            ),
+        });
+    }
     let candidates = hints.candidates(kind);
     let mut fits: Vec<Detection> = Vec::new();
     let mut failures: Vec<(u64, Layout, Plot3dError)> = Vec::new();
     for &layout in &candidates {
         match walk(bytes, path, kind, layout, false) {
+            // Surplus is tolerated only as a tail shorter than one array of the last block:
+            // more than that is not "trailing bytes after complete arrays" but a sign that the
+            // layout does not explain the file (a truncated 3-D grid read as a 2-D one, a
+            // solution read as a grid).
+            Ok(w) if w.surplus >= surplus_limit(&w.headers, layout) => {
+                let message = format!(
+                    "its arrays end at byte offset {} but the file has {} bytes: {} surplus bytes, at least one whole array more than this layout explains",
+                    w.data_end,
+                    bytes.len(),
+                    w.surplus
+                );
+                failures.push((
+                    w.data_end,
+                    layout,
+                    Plot3dError::At {
+                        path: path.to_path_buf(),
+                        offset: w.data_end,
+                        message,
+                    },
+                ));
+            }
             Ok(w) => fits.push(Detection {
                 layout,
                 surplus: w.surplus,
@@ -554,6 +584,26 @@ pub fn detect(
                 };
                 failures.push((reached, layout, e));
             }
+        }
+    }
+    if kind == Kind::Grid && fits.iter().all(|d| d.surplus > 0) {
+        // not exactly a grid: is it exactly a solution (a `.q` given where the grid goes)?
+        let solution = LayoutHints {
+            iblank: None,
+            ..*hints
+        }
+        .candidates(Kind::Solution);
+        if let Some(layout) = solution
+            .into_iter()
+            .find(|&l| walk(bytes, path, Kind::Solution, l, false).is_ok_and(|w| w.surplus == 0))
+        {
+            return Err(Plot3dError::At {
+                path: path.to_path_buf(),
+                offset: 0,
+                message: format!(
+                    "this is a PLOT3D solution (Q) file [{layout}], not a grid: give the grid file as the input and this one with --q"
+                ),
+            });
         }
     }
     if candidates.len() == 1 {
@@ -598,6 +648,13 @@ pub fn detect(
             .join(", "),
         decide: format!("{} decides", deciding_flags(&layouts)),
     })
+}
+
+/// The surplus a layout may leave: less than one real array of the last block (at least one
+/// byte, so that an exact fit is always possible).
+fn surplus_limit(headers: &[BlockHeader], layout: Layout) -> u64 {
+    let last = headers.last().map_or(0, BlockHeader::nodes) as u64;
+    last.saturating_mul(layout.precision.bytes()).max(1)
 }
 
 fn unreachable_layout(path: &Path, kind: Kind) -> Result<Detection, Plot3dError> {
@@ -655,9 +712,16 @@ fn varied(layouts: &[Layout]) -> String {
 }
 
 fn read_bytes(path: &Path) -> Result<Vec<u8>, Plot3dError> {
+    let regular = std::fs::metadata(path).map(|m| m.is_file() || m.is_dir());
+    if let Ok(false) = regular {
+        return Err(Plot3dError::Io {
+            path: path.to_path_buf(),
+            error: crate::input_file::not_regular(),
+        });
+    }
     std::fs::read(path).map_err(|source| Plot3dError::Io {
         path: path.to_path_buf(),
-        source,
+        error: source,
     })
 }
 

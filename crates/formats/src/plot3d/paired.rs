@@ -168,7 +168,7 @@ pub fn load_volume(
     notice: &mut dyn FnMut(Notice),
 ) -> Result<Volume, FormatError> {
     let nodes = load_node_values(grid_path, options, array, notice)?;
-    let mut lv = resample_values(&nodes, resample, notice)?;
+    let mut lv = resample_values(&nodes, resample, notice).map_err(|e| e.in_file(grid_path))?;
     if clamp_negative {
         crate::source::clamp_negative(&mut lv.values);
     }

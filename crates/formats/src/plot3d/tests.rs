@@ -290,3 +290,65 @@ proptest! {
         let _ = parse_grid(&bytes, path(), &LayoutHints::default());
     }
 }
+
+#[test]
+fn an_empty_file_says_it_is_empty() {
+    for e in [
+        parse_grid(&[], path(), &LayoutHints::default()).unwrap_err(),
+        parse_solution(&[], path(), &LayoutHints::default()).unwrap_err(),
+        parse_function(&[], path(), &LayoutHints::default()).unwrap_err(),
+    ] {
+        let e = e.to_string();
+        assert!(e.contains("byte offset 0") && e.contains("empty"), "{e}");
+        assert!(!e.contains("layouts"), "{e}");
+    }
+}
+
+#[test]
+fn a_truncated_grid_is_no_grid_in_any_layout() {
+    // A 3-D single-precision 10×10×10 grid cut to half its size used to be read as a 2-D
+    // double-precision grid (its k count taken as the first coordinate) with a large surplus.
+    let layout = Layout::default();
+    let n = 1000;
+    let block = GridBlock {
+        dims: [10, 10, 10],
+        x: (0..n).map(|m| (m % 10) as f64).collect(),
+        y: (0..n).map(|m| (m / 10 % 10) as f64).collect(),
+        z: (0..n).map(|m| (m / 100) as f64).collect(),
+        iblank: None,
+    };
+    let bytes = grid_bytes(&[block], layout);
+    for cut in [bytes.len() / 2, bytes.len() - 1, bytes.len() * 2 / 3] {
+        let e = parse_grid(&bytes[..cut], path(), &LayoutHints::default())
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("not a PLOT3D grid file"), "{cut}: {e}");
+    }
+    // a short tail after complete arrays is still read, with its surplus named
+    let mut tail = bytes.clone();
+    tail.extend_from_slice(&[0; 12]);
+    assert_eq!(
+        parse_grid(&tail, path(), &LayoutHints::default())
+            .unwrap()
+            .surplus,
+        12
+    );
+}
+
+#[test]
+fn a_solution_given_as_a_grid_is_named() {
+    let layout = Layout::default();
+    let n = 4 * 3 * 2;
+    let q = SolutionBlock {
+        dims: [4, 3, 2],
+        freestream: [0.5, 0.0, 1e6, 0.0],
+        q: (0..5)
+            .map(|a| (0..n).map(|m| (m + a) as f64).collect())
+            .collect(),
+    };
+    let bytes = solution_bytes(&[q], layout);
+    let e = parse_grid(&bytes, path(), &LayoutHints::default())
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("solution (Q) file") && e.contains("--q"), "{e}");
+}

@@ -87,6 +87,21 @@ fn triple(p: &Parser, tag: &Tag, key: &str, default: f64) -> Result<[f64; 3], Fo
     if v.len() != 3 {
         return Err(p.err(tag.start, format!("{key}=\"{s}\": expected three numbers")));
     }
+    if v.iter().any(|x| !x.is_finite()) {
+        return Err(p.err(
+            tag.start,
+            format!("{key}=\"{s}\": expected three finite numbers"),
+        ));
+    }
+    // a spacing of 0 (or one too small to step: subnormal) puts every sample at one place,
+    // a negative one flips an axis (VTK expresses that with Direction, which this reader does
+    // not take): both would give a wrong picture, not an error
+    if key == "Spacing" && v.iter().any(|&x| x < f64::MIN_POSITIVE) {
+        return Err(p.err(
+            tag.start,
+            format!("{key}=\"{s}\": expected three positive numbers (a spacing of 0 or below puts samples on top of each other or flips an axis)"),
+        ));
+    }
     Ok([v[0], v[1], v[2]])
 }
 
@@ -130,7 +145,7 @@ pub struct VtiFile<'a> {
 
 /// Read a `.vti` file.
 pub fn read_vti(path: &Path, select: &ArraySelection) -> Result<ImageData, FormatError> {
-    let bytes = std::fs::read(path).map_err(|e| FormatError::io(path, e))?;
+    let bytes = crate::input_file::read(path)?;
     parse_vti(&bytes, path, select)
 }
 
@@ -550,6 +565,51 @@ mod tests {
 
     fn data_dir() -> PathBuf {
         PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../../fixtures/data")
+    }
+
+    fn tiny_vti(spacing: &str, origin: &str) -> String {
+        format!(
+            r#"<?xml version="1.0"?>
+<VTKFile type="ImageData" version="0.1" byte_order="LittleEndian">
+<ImageData WholeExtent="0 1 0 1 0 1" Origin="{origin}" Spacing="{spacing}">
+<Piece Extent="0 1 0 1 0 1"><PointData Scalars="d">
+<DataArray type="Float32" Name="d" format="ascii">1 1 1 1 1 1 1 1</DataArray>
+</PointData></Piece></ImageData></VTKFile>
+"#
+        )
+    }
+
+    #[test]
+    fn non_finite_zero_and_negative_spacings_are_errors() {
+        let path = Path::new("s.vti");
+        assert!(
+            parse_vti(
+                tiny_vti("1 2 3", "0 0 0").as_bytes(),
+                path,
+                &ArraySelection::default()
+            )
+            .is_ok()
+        );
+        for (spacing, origin, key) in [
+            ("1 inf 1", "0 0 0", "Spacing"),
+            ("0 0 0", "0 0 0", "Spacing"),
+            ("1 -1 1", "0 0 0", "Spacing"),
+            ("nan 1 1", "0 0 0", "Spacing"),
+            ("1e-320 1 1", "0 0 0", "Spacing"),
+            ("1 1 1", "inf 0 0", "Origin"),
+        ] {
+            let e = parse_vti(
+                tiny_vti(spacing, origin).as_bytes(),
+                path,
+                &ArraySelection::default(),
+            )
+            .unwrap_err()
+            .to_string();
+            assert!(
+                e.starts_with("s.vti: byte offset ") && e.contains(key),
+                "{e}"
+            );
+        }
     }
 
     #[test]
