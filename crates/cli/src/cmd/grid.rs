@@ -1,5 +1,5 @@
 //! `tunnelvis grid`: scattered pressure taps → regular grid with Akima's 1978 method
-//! (report §2.1). Input: CSV/whitespace text with a header, or Tecplot ASCII (`.tec`, `.dat`,
+//! (report §2.1), or Akima 1996, or the partition-of-unity RBF (`--method`). Input: CSV/whitespace text with a header, or Tecplot ASCII (`.tec`, `.dat`,
 //! `.plt`, or any file starting with TITLE/VARIABLES/ZONE). Output: grid CSV `x,y,<z column>`
 //! (the value column keeps its input name, e.g. `cp`), one row per node, x fastest, `NaN` where
 //! there is no value.
@@ -9,7 +9,7 @@ use std::path::PathBuf;
 use interp::csv::write_grid_csv_named;
 use interp::pressure_input::{GriddedTaps, grid_taps};
 
-use crate::flags::taps::{GridNodes, TapOptions};
+use crate::flags::taps::{GridNodes, Method, TapOptions, warn_on_ringing};
 use crate::output::{Destination, check_output, write_with};
 
 /// Arguments of `tunnelvis grid`.
@@ -36,16 +36,21 @@ pub fn run(args: GridArgs) -> anyhow::Result<()> {
         samples,
         grid,
         report,
+        ringing,
     } = grid_taps(&args.input, &args.taps.gridding(args.nodes)?)?;
+    warn_on_ringing(&args.input, ringing);
     let destination = Destination::from_arg(&args.output);
     write_with(&destination, |w| {
         Ok(write_grid_csv_named(&grid, &args.taps.z_column, w)?)
     })?;
+    let pieces = match args.taps.method {
+        Method::Rbf => format!("{} patches", report.patches),
+        _ => format!("{} triangles", report.triangles),
+    };
     eprintln!(
-        "tunnelvis grid: {} samples ({} distinct, {} triangles) → {}×{} grid {}: {} nodes inside the data hull, {} extrapolated, {} without value",
+        "tunnelvis grid: {} samples ({} distinct, {pieces}) → {}×{} grid {}: {} nodes inside the data hull, {} extrapolated, {} without value",
         samples.len(),
         report.data_points,
-        report.triangles,
         args.nodes.nx,
         args.nodes.ny,
         destination.display(),
