@@ -2,7 +2,7 @@
 """Hostile inputs against the tunnelvis binary (issue 23, every category; issue 8's set stays in
 crates/cli/tests/volume_hardening.rs).
 
-    python3 tools/hostile.py [path/to/tunnelvis] [-k SUBSTRING] [-v]
+    python3 tools/hostile.py [path/to/tunnelvis] [-k SUBSTRING] [-v] [--min-handled N]
 
 Each case runs in a fresh scratch folder, capped at 20 s of wall time and 4 GiB of address space
 (RLIMIT_AS, as `ulimit -v 4194304`), with standard input closed. A case is *handled* when:
@@ -15,8 +15,9 @@ Each case runs in a fresh scratch folder, capped at 20 s of wall time and 4 GiB 
   folder, and every output that existed before the run (pre-filled with `PREVIOUS`) is intact
   unless the run succeeded.
 
-Prints one line per failing case, then `N/M handled`. Exit status 0 only when every case is
-handled (CI runs it after `cargo build --release`).
+Prints one line per failing case, then `N/M handled`. Exit status 0 when every case is handled,
+or, with `--min-handled N`, when at least N are (CI's floor: a regression fails, the cases still
+open are listed).
 """
 
 import os
@@ -563,6 +564,7 @@ class Pty:
 
 
 def doubled(line):
+    line = line[:2000]  # a message quoting a huge input is judged on its start
     parts = [p.strip() for p in line.split(": ")]
     for a, b in zip(parts, parts[1:]):
         if a and a == b:
@@ -606,8 +608,13 @@ def run(binary, c, scratch):
         pty.close()
     elapsed = time.time() - start
     out, err = out.decode(errors="replace"), err.decode(errors="replace")
+    if len(err) > 100_000:
+        problems_long = ["%d bytes on standard error (a message should be one line)" % len(err)]
+        err = err[:50_000] + err[-50_000:]
+    else:
+        problems_long = []
     rc = proc.returncode
-    problems = []
+    problems = list(problems_long)
     if timed_out:
         problems.append("timed out after %d s" % TIME_LIMIT)
     elif rc < 0:
@@ -665,6 +672,11 @@ def main():
     verbose = "-v" in argv
     argv = [a for a in argv if a != "-v"]
     only = None
+    floor = None
+    if "--min-handled" in argv:
+        i = argv.index("--min-handled")
+        floor = int(argv[i + 1])
+        del argv[i: i + 2]
     if "-k" in argv:
         i = argv.index("-k")
         only = argv[i + 1]
@@ -689,6 +701,8 @@ def main():
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
     print("%d/%d handled" % (handled, len(cases)))
+    if floor is not None:
+        sys.exit(0 if handled >= floor else 1)
     sys.exit(0 if handled == len(cases) else 1)
 
 

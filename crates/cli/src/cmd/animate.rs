@@ -58,6 +58,10 @@ pub struct AnimateArgs {
     pub frame_count: usize,
 }
 
+/// The most frames `--frame-count` takes (every frame's source is listed before `--frames`
+/// picks some: 10⁶ sources are 16 MB; a movie of 10⁶ frames at 16 fps lasts 17 hours).
+pub const MAX_FRAME_COUNT: usize = 1_000_000;
+
 fn list_sources(args: &AnimateArgs) -> anyhow::Result<Vec<FrameSource>> {
     let v = &args.volume;
     if v.synthetic.is_some() {
@@ -67,6 +71,9 @@ fn list_sources(args: &AnimateArgs) -> anyhow::Result<Vec<FrameSource>> {
         let n = args.frame_count;
         if n == 0 {
             bail!("--frame-count must be at least 1");
+        }
+        if n > MAX_FRAME_COUNT {
+            bail!("--frame-count {n}: at most {MAX_FRAME_COUNT} frames");
         }
         return Ok((0..n)
             .map(|f| FrameSource::Synthetic {
@@ -142,6 +149,32 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
         Some(t) => parse_range(t, frames.len())?,
         None => 0..frames.len(),
     };
+    // no movie file or numbered frame may be one of the inputs (frames, obstacle, --q)
+    let mut inputs: Vec<&std::path::Path> = frames
+        .iter()
+        .filter_map(|f| match f {
+            FrameSource::Read(formats::open::Frame::File(p)) => Some(p.as_path()),
+            FrameSource::Read(formats::open::Frame::Packed { path, .. }) => Some(path.as_path()),
+            _ => None,
+        })
+        .collect();
+    let v = &args.volume;
+    inputs.extend(
+        [
+            v.obstacle.as_ref(),
+            v.plot3d.q.as_ref(),
+            v.plot3d.function.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path()),
+    );
+    let outputs: Vec<PathBuf> = match kind.frame_path(0) {
+        Some(_) => range.clone().filter_map(|n| kind.frame_path(n)).collect(),
+        None => vec![out_path.clone()],
+    };
+    let outputs: Vec<&std::path::Path> = outputs.iter().map(|p| p.as_path()).collect();
+    output::inputs::check_not_inputs(&outputs, &inputs)?;
     Ok(MovieJob {
         out_path,
         kind,
@@ -261,8 +294,7 @@ fn assemble(args: &AnimateArgs) -> anyhow::Result<()> {
     }
     formats::sequence::sort_natural(&mut parts);
     let kind = MovieKind::of(out_path)?;
-    let read =
-        |p: &PathBuf| std::fs::read(p).with_context(|| format!("cannot read {}", p.display()));
+    let read = |p: &PathBuf| crate::output::inputs::read_file(p);
     let blobs: Vec<Vec<u8>> = parts.iter().map(read).collect::<anyhow::Result<_>>()?;
     let joined = movie::join::assemble(&kind, &parts, &blobs)?;
     output::write_with(&Destination::from_arg(out_path), |w| {

@@ -131,6 +131,9 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
             Destination::for_tek(output, &args.serial)?,
         ),
     };
+    if let Destination::File(out) = &dest {
+        crate::output::inputs::check_not_inputs(&[out], &[&args.input.input])?;
+    }
     if args.map_only && ext != "png" {
         bail!("--map-only writes a PNG; {} is not one", dest.display());
     }

@@ -100,12 +100,21 @@ pub fn load_lattice(args: &ConvertArgs) -> anyhow::Result<LatticeValues> {
 /// Run `tunnelvis convert`.
 pub fn run(args: ConvertArgs) -> anyhow::Result<()> {
     let ext = output::check_output(&args.output, &CONVERT_OUTPUTS, None)?;
-    if args.output == args.input {
-        bail!(
-            "{}: the output would overwrite the input",
-            args.output.display()
-        );
+    let header = args.output.with_extension("nhdr");
+    let mut outputs = vec![args.output.as_path()];
+    if ext == "raw" {
+        outputs.push(&header);
     }
+    let inputs: Vec<&std::path::Path> = [
+        Some(&args.input),
+        args.plot3d.q.as_ref(),
+        args.plot3d.function.as_ref(),
+    ]
+    .into_iter()
+    .flatten()
+    .map(|p| p.as_path())
+    .collect();
+    output::inputs::check_not_inputs(&outputs, &inputs)?;
     let lv = load_lattice(&args)?;
     let array = ImageArray {
         name: &lv.name,

@@ -32,6 +32,7 @@ pub struct GridArgs {
 /// Run `tunnelvis grid`.
 pub fn run(args: GridArgs) -> anyhow::Result<()> {
     check_output(&args.output, &["csv"], Some("csv"))?;
+    crate::output::inputs::check_not_inputs(&[&args.output], &[&args.input])?;
     let GriddedTaps {
         samples,
         grid,

@@ -82,7 +82,7 @@ fn table_lines(info: &mut Info, path: &Path) -> anyhow::Result<()> {
 }
 
 fn tek_lines(info: &mut Info, path: &Path) -> anyhow::Result<()> {
-    let bytes = std::fs::read(path).with_context(|| format!("cannot read {}", path.display()))?;
+    let bytes = crate::output::inputs::read_file(path)?;
     let items = tek4115::decoder::decode(&bytes);
     let commands = items.iter().filter(|i| i.is_ok()).count();
     let errors = items.len() - commands;

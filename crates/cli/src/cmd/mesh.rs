@@ -114,6 +114,9 @@ pub fn run(args: MeshArgs) -> anyhow::Result<()> {
             Destination::for_tek(output, &args.serial)?,
         ),
     };
+    if let Destination::File(out) = &dest {
+        crate::output::inputs::check_not_inputs(&[out], &[&args.input.input])?;
+    }
     if ext == "csv" && args.axes {
         bail!("--axes draws on a picture (.tek, .png, .svg); a .csv holds only the visible pieces");
     }

@@ -38,6 +38,7 @@ pub struct RefineArgs {
 /// Run `tunnelvis refine`.
 pub fn run(args: RefineArgs) -> anyhow::Result<()> {
     check_output(&args.output, &["csv"], Some("csv"))?;
+    crate::output::inputs::check_not_inputs(&[&args.output], &[&args.input])?;
     let table = Table::read(&args.input)?;
     let spec = match &args.columns {
         Some(columns) => {

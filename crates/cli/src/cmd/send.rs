@@ -28,6 +28,10 @@ pub struct SendArgs {
     /// printed), after re-sending the state the skipped part set up.
     #[arg(long, value_name = "BYTE")]
     pub resume_from: Option<u64>,
+    /// Refuse a stream whose bytes do not all decode as 4100-series commands (by default such
+    /// a stream is sent with a warning naming the first bad byte offset).
+    #[arg(long)]
+    pub strict: bool,
 }
 
 /// How long one read or write on the port may block before the sender looks at its clocks.
@@ -44,6 +48,12 @@ pub fn run(args: SendArgs) -> anyhow::Result<()> {
     let settings = args.serial.settings();
     settings.validate()?;
     let (name, bytes) = read_input(&args.input)?;
+    if let Some(warning) = wire::check_stream(&bytes).warning() {
+        if args.strict {
+            bail!("{name}: {warning} (--strict sends only streams that decode)");
+        }
+        eprintln!("warning: {name}: {warning}");
+    }
 
     let (start, prologue) = match args.resume_from {
         None => (0, Vec::new()),
@@ -131,7 +141,7 @@ fn read_input(path: &PathBuf) -> anyhow::Result<(String, Vec<u8>)> {
         Ok(("<stdin>".to_string(), b))
     } else {
         let name = path.display().to_string();
-        let b = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+        let b = crate::output::inputs::read_file(path)?;
         Ok((name, b))
     }
 }

@@ -216,6 +216,13 @@ pub fn run(args: TermArgs) -> anyhow::Result<()> {
     if args.buffer < MIN_BUFFER {
         bail!("--buffer {}: at least {MIN_BUFFER} bytes", args.buffer);
     }
+    if args.buffer > wire::input_buffer::MAX_CAPACITY {
+        bail!(
+            "--buffer {}: at most {} bytes (16 MiB)",
+            args.buffer,
+            wire::input_buffer::MAX_CAPACITY
+        );
+    }
     if !(args.drain.is_finite() && args.drain >= 1.0) {
         bail!("--drain {}: at least 1 byte per second", args.drain);
     }

@@ -45,7 +45,7 @@ pub fn run(args: TranscriptArgs) -> anyhow::Result<()> {
         ("<stdin>".to_string(), b)
     } else {
         let name = args.input.display().to_string();
-        let b = std::fs::read(&args.input).with_context(|| format!("cannot read {name}"))?;
+        let b = crate::output::inputs::read_file(&args.input)?;
         (name, b)
     };
     let opts = TranscriptOptions {

@@ -84,7 +84,28 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
         );
     }
     check_output(&args.output, &["png"], None)?;
+    crate::output::inputs::check_not_inputs(&[&args.output], &[&args.input])?;
     if let Some(dir) = &args.pages {
+        let name = args
+            .input
+            .file_name()
+            .map(|n| n.to_string_lossy().into_owned());
+        let in_pages = name.is_some_and(|n| n.starts_with("page-") && n.ends_with(".png"))
+            && args.input.parent().is_some_and(|p| {
+                let p = if p.as_os_str().is_empty() {
+                    std::path::Path::new(".")
+                } else {
+                    p
+                };
+                crate::output::inputs::same_file(p, dir)
+            });
+        if in_pages {
+            bail!(
+                "{}: --pages {} would overwrite the input",
+                args.input.display(),
+                dir.display()
+            );
+        }
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create page folder {}", dir.display()))?;
     }
@@ -163,7 +184,7 @@ fn read_input(path: &Path) -> anyhow::Result<(String, Vec<u8>)> {
         Ok(("<stdin>".to_string(), b))
     } else {
         let name = path.display().to_string();
-        let b = std::fs::read(path).with_context(|| format!("cannot read {name}"))?;
+        let b = crate::output::inputs::read_file(path)?;
         Ok((name, b))
     }
 }

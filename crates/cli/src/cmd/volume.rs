@@ -414,6 +414,19 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         );
     }
     let (ext, destination) = args.output()?;
+    if let crate::output::Destination::File(out) = &destination {
+        let inputs: Vec<&std::path::Path> = [
+            args.input.as_ref(),
+            args.obstacle.as_ref(),
+            args.plot3d.q.as_ref(),
+            args.plot3d.function.as_ref(),
+        ]
+        .into_iter()
+        .flatten()
+        .map(|p| p.as_path())
+        .collect();
+        crate::output::inputs::check_not_inputs(&[out], &inputs)?;
+    }
     let job = args.job()?;
     let source = job.open()?;
     // The picture's size is known before the render: fail now, not after it.
