@@ -151,16 +151,10 @@ mod tests {
     }
 
     #[test]
-    fn a_range_wider_than_the_largest_double_still_classifies() {
-        let l = Levels::uniform(-1e308, 1e308, 4).unwrap();
-        assert_eq!(l.classify(-1e308), Some(0));
-        assert_eq!(l.classify(-0.6e308), Some(0));
-        assert_eq!(l.classify(-0.4e308), Some(1));
-        assert_eq!(l.classify(0.1), Some(2));
-        assert_eq!(l.classify(1e308), Some(3));
-        let b = l.boundaries();
-        assert!(b.iter().all(|v| v.is_finite()), "{b:?}");
-        assert_eq!(b, vec![-1e308, -0.5e308, 0.0, 0.5e308, 1e308]);
+    fn a_range_wider_than_the_largest_double_is_an_error() {
+        // HI − LO overflows: refused with a clear message (the map would be wrong otherwise)
+        let e = Levels::uniform(-1e308, 1e308, 4).unwrap_err().to_string();
+        assert!(e.contains("HI − LO overflows"), "{e}");
     }
 
     #[test]
