@@ -8,7 +8,7 @@
 //! restarts at the command holding BYTE after a state prologue ([`tek4115::resume`]).
 
 use std::io::{Read, Write};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::time::Duration;
 
 use anyhow::{Context, bail};
@@ -131,7 +131,7 @@ pub fn run(args: SendArgs) -> anyhow::Result<()> {
     }
 }
 
-fn read_input(path: &PathBuf) -> anyhow::Result<(String, Vec<u8>)> {
+fn read_input(path: &Path) -> anyhow::Result<(String, Vec<u8>)> {
     if path.as_os_str() == "-" {
         let mut b = Vec::new();
         std::io::stdin()

@@ -49,10 +49,10 @@ fn identity(_path: &Path) -> Option<(u64, u64)> {
 
 /// True when `output` names the same file as `input` (module docs).
 pub fn same_file(output: &Path, input: &Path) -> bool {
-    if let (Some(a), Some(b)) = (identity(output), identity(input)) {
-        if a == b {
-            return true;
-        }
+    if let (Some(a), Some(b)) = (identity(output), identity(input))
+        && a == b
+    {
+        return true;
     }
     matches!((resolved(output), resolved(input)), (Some(a), Some(b)) if a == b)
 }
