@@ -91,7 +91,9 @@ fn main() -> std::process::ExitCode {
     match result {
         Ok(()) => std::process::ExitCode::SUCCESS,
         Err(e) => {
-            eprintln!("tunnelvis: error: {e:#}");
+            if e.downcast_ref::<mpi::Reported>().is_none() {
+                eprintln!("tunnelvis: error: {e:#}");
+            }
             if e.chain().any(|c| c.is::<output::LineFailure>()) {
                 std::process::ExitCode::from(output::EXIT_RESUMABLE)
             } else {

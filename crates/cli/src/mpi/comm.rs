@@ -42,19 +42,27 @@ impl Ranks {
     /// Every rank learns whether every rank succeeded (a collective: all ranks call it at the
     /// same point). A rank's own error is returned as it is; if only others failed, the error
     /// names them (their messages are on their standard error).
+    ///
+    /// On failure every rank prints its error here, then waits for the others, and returns it
+    /// marked [`Reported`](super::Reported) (so `main` does not print it again). mpirun ends
+    /// the whole job when the first rank exits non-zero; with the barrier, no rank exits
+    /// before every rank's message is written.
     pub fn agree<T>(&self, result: anyhow::Result<T>) -> anyhow::Result<T> {
         let ok = [u8::from(result.is_ok())];
         let mut all = vec![0u8; self.size];
         self.world.all_gather_into(&ok[..], &mut all[..]);
         let failed: Vec<usize> = (0..self.size).filter(|&r| all[r] == 0).collect();
-        match result {
-            Err(e) => Err(e.context(format!("rank {} of {}", self.rank, self.size))),
-            Ok(_) if !failed.is_empty() => bail!(
+        let error = match result {
+            Err(e) => e.context(format!("rank {} of {}", self.rank, self.size)),
+            Ok(_) if !failed.is_empty() => anyhow::anyhow!(
                 "rank {}: stopping because rank(s) {failed:?} failed (see their errors)",
                 self.rank
             ),
-            Ok(v) => Ok(v),
-        }
+            Ok(v) => return Ok(v),
+        };
+        eprintln!("tunnelvis: error: {error:#}");
+        self.world.barrier();
+        Err(error.context(super::Reported))
     }
 
     /// Wait for every rank.

@@ -25,6 +25,17 @@ use crate::job::movie::MovieJob;
 use crate::job::volume::VolumeJob;
 use crate::output::Destination;
 
+/// Marks an error that this rank has already printed on its standard error (the ranks print
+/// before they agree to exit: see `comm::Ranks::agree`), so `main` only sets the exit status.
+#[derive(Debug, Clone, Copy)]
+pub struct Reported;
+
+impl std::fmt::Display for Reported {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str("(reported above)")
+    }
+}
+
 /// How to get a binary that runs `--mpi` (the error of a default build).
 #[cfg(not(feature = "mpi"))]
 pub const REBUILD_HINT: &str = "--mpi: this tunnelvis was built without MPI support; rebuild \

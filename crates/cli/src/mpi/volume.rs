@@ -36,18 +36,17 @@ struct Prepared {
 /// is refused before MPI starts; then every rank opens its source and checks the picture, and
 /// the ranks agree that all succeeded before they render.
 pub fn run(prepared: anyhow::Result<(String, Destination, VolumeJob)>) -> anyhow::Result<()> {
-    if let Ok((_, _, job)) = &prepared
-        && let Some(view) = &job.rotated
-    {
-        let options = &view.options;
-        if let Some(refusal) =
-            distributed::rotated::refusal(options.method, options.light.is_some())
-        {
-            bail!(refusal);
-        }
-    }
+    // MPI starts before any refusal, so that every rank says why it stops (`Ranks::agree`)
     let ranks = Ranks::init()?;
     let prepared = prepared.and_then(|(ext, destination, job)| {
+        if let Some(view) = &job.rotated {
+            let options = &view.options;
+            if let Some(refusal) =
+                distributed::rotated::refusal(options.method, options.light.is_some())
+            {
+                bail!(refusal);
+            }
+        }
         let source = job.open()?;
         job.check_picture(source.dims(), &ext)?;
         let rotated = job

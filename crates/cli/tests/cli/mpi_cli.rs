@@ -342,6 +342,7 @@ fn animate_frames_over_ranks_equal_single_process_byte_for_byte() {
 
 #[test]
 fn mpi_refuses_nearest_a_separate_light_and_bad_input_on_every_rank() {
+    const RANKS: usize = 3;
     let dir = Scratch::new("refuse");
     let sphere = ["volume", "--synthetic", "sphere", "--size", "16"];
     let with = |extra: &[&'static str]| {
@@ -374,7 +375,7 @@ fn mpi_refuses_nearest_a_separate_light_and_bad_input_on_every_rank() {
         a.extend(["-o", "x.png", "--mpi"]);
         let out = Command::new("mpirun")
             .current_dir(&dir.0)
-            .args(["--oversubscribe", "-np", "2"])
+            .args(["--oversubscribe", "-np", &RANKS.to_string()])
             .arg(env!("CARGO_BIN_EXE_tunnelvis"))
             .args(&a)
             .env("OMPI_ALLOW_RUN_AS_ROOT", "1")
@@ -384,7 +385,9 @@ fn mpi_refuses_nearest_a_separate_light_and_bad_input_on_every_rank() {
             .expect("spawn mpirun");
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{a:?} should fail");
-        assert!(stderr.contains(expect), "{a:?}: {stderr}");
+        // every rank refuses: the message once per rank, not once for the job
+        let refusals = stderr.lines().filter(|l| l.contains(expect)).count();
+        assert_eq!(refusals, RANKS, "{a:?}: {stderr}");
         assert!(!dir.path("x.png").exists());
     }
 }
