@@ -5,6 +5,7 @@
 use anyhow::bail;
 use mpi::topology::{Communicator, SimpleCommunicator};
 use mpi::traits::{CommunicatorCollectives, Destination, Source};
+use std::io::Write;
 use volume::distributed::{CommError, Tag};
 
 /// Largest piece of one message: MPI counts are C `int`, so a long byte message goes in pieces
@@ -60,7 +61,10 @@ impl Ranks {
             ),
             Ok(v) => return Ok(v),
         };
-        eprintln!("tunnelvis: error: {error:#}");
+        // one write of the whole line: mpirun merges the ranks' standard errors, and pieces
+        // written separately interleave
+        let line = format!("tunnelvis: error: {error:#}\n");
+        let _ = std::io::stderr().write_all(line.as_bytes());
         self.world.barrier();
         Err(error.context(super::Reported))
     }

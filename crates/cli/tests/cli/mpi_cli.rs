@@ -386,7 +386,7 @@ fn mpi_refuses_nearest_a_separate_light_and_bad_input_on_every_rank() {
         let stderr = String::from_utf8_lossy(&out.stderr);
         assert!(!out.status.success(), "{a:?} should fail");
         // every rank refuses: the message once per rank, not once for the job
-        let refusals = stderr.lines().filter(|l| l.contains(expect)).count();
+        let refusals = stderr.matches(expect).count();
         assert_eq!(refusals, RANKS, "{a:?}: {stderr}");
         assert!(!dir.path("x.png").exists());
     }
