@@ -9,6 +9,9 @@ mod errors;
 mod grid;
 mod maps;
 mod picture;
+mod readers;
+mod send;
+mod tek;
 
 use pyo3::prelude::*;
 
@@ -27,6 +30,12 @@ fn _tunnelvis(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(grid::read_taps, m)?)?;
     m.add_function(wrap_pyfunction!(maps::contour_picture, m)?)?;
     m.add_function(wrap_pyfunction!(maps::mesh_picture, m)?)?;
+    m.add_function(wrap_pyfunction!(readers::read_volume, m)?)?;
+    m.add_function(wrap_pyfunction!(readers::read_plot3d, m)?)?;
+    m.add_function(wrap_pyfunction!(send::send, m)?)?;
+    m.add_function(wrap_pyfunction!(tek::decode, m)?)?;
+    m.add_function(wrap_pyfunction!(tek::transcript, m)?)?;
+    m.add_function(wrap_pyfunction!(tek::view, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

@@ -1,7 +1,8 @@
 //! [`Picture`]: what `contour`, `mesh` (and later `volume`) return — a [`scene::Scene`] with the
 //! way the CLI writes it: `.png` by the direct raster render, `.svg` with the command's raster
 //! style, `.tek` with the command's encoder options. Every output is the CLI's bytes for the same
-//! picture.
+//! picture. `tek.view` returns the emulator's screen as a picture too: its `.png` is
+//! `tunnelvis view`'s, its `.tek` the stream itself, and it has no `.svg`.
 
 use std::io::Write;
 use std::path::{Path, PathBuf};
@@ -21,20 +22,37 @@ use crate::errors::{invalid, to_py};
 /// inline by Jupyter (`_repr_png_`).
 #[pyclass(module = "tunnelvis", frozen)]
 pub struct Picture {
-    scene: Scene,
-    svg: SvgRasters,
-    tek: SceneEncodeOptions,
+    content: Content,
     rgb: OnceLock<image::RgbImage>,
+}
+
+/// What a [`Picture`] is drawn from.
+enum Content {
+    /// A scene of `contour`/`mesh`, written as SVG with `svg` rasters and as `.tek` with `tek`.
+    Scene {
+        scene: Scene,
+        svg: SvgRasters,
+        tek: SceneEncodeOptions,
+    },
+    /// A terminal screen of `tek.view` (kept in `rgb`) and the stream that drew it, which is
+    /// its `.tek` form; it has no vector form.
+    Screen { stream: Vec<u8> },
 }
 
 impl Picture {
     /// A picture of `scene`, written as SVG with `svg` rasters and as `.tek` with `tek`.
     pub fn new(scene: Scene, svg: SvgRasters, tek: SceneEncodeOptions) -> Self {
         Self {
-            scene,
-            svg,
-            tek,
+            content: Content::Scene { scene, svg, tek },
             rgb: OnceLock::new(),
+        }
+    }
+
+    /// The screen `rgb` the emulator drew from `stream` (its `.tek` bytes are `stream`).
+    pub fn screen(rgb: image::RgbImage, stream: Vec<u8>) -> Self {
+        Self {
+            content: Content::Screen { stream },
+            rgb: OnceLock::from(rgb),
         }
     }
 
@@ -43,26 +61,52 @@ impl Picture {
         if let Some(img) = self.rgb.get() {
             return img;
         }
-        let img = py.detach(|| self.scene.render_rgb());
+        let img = match &self.content {
+            Content::Scene { scene, .. } => py.detach(|| scene.render_rgb()),
+            // a screen's image is set when it is made
+            Content::Screen { .. } => image::RgbImage::new(0, 0),
+        };
         self.rgb.get_or_init(|| img)
     }
 
     /// The `.tek` stream.
     fn tek(&self, py: Python<'_>) -> PyResult<Vec<u8>> {
-        py.detach(|| {
-            let mut out = Vec::new();
-            tek4115::encode_scene(&self.scene, &self.tek, &mut out).map(|_| out)
-        })
-        .map_err(to_py)
+        match &self.content {
+            Content::Scene { scene, tek, .. } => py
+                .detach(|| {
+                    let mut out = Vec::new();
+                    tek4115::encode_scene(scene, tek, &mut out).map(|_| out)
+                })
+                .map_err(to_py),
+            Content::Screen { stream } => Ok(stream.clone()),
+        }
     }
 
     /// The `.svg` document.
     fn svg(&self, py: Python<'_>) -> PyResult<Vec<u8>> {
-        py.detach(|| {
-            let mut out = Vec::new();
-            scene::svg::write_svg(&self.scene, self.svg, &mut out).map(|()| out)
-        })
-        .map_err(to_py)
+        match &self.content {
+            Content::Scene { scene, svg, .. } => py
+                .detach(|| {
+                    let mut out = Vec::new();
+                    scene::svg::write_svg(scene, *svg, &mut out).map(|()| out)
+                })
+                .map_err(to_py),
+            Content::Screen { .. } => Err(invalid(
+                "an emulated terminal screen is a raster with no vector form: save it as .png, \
+                 or as .tek (the stream that drew it)",
+            )),
+        }
+    }
+
+    /// Width and height in pixels.
+    fn size(&self, py: Python<'_>) -> (u32, u32) {
+        match &self.content {
+            Content::Scene { scene, .. } => (scene.width, scene.height),
+            Content::Screen { .. } => {
+                let img = self.rgb(py);
+                (img.width(), img.height())
+            }
+        }
     }
 
     /// The `.png` file, encoded as the CLI encodes it (the `image` crate's PNG encoder, its
@@ -117,14 +161,14 @@ fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
 impl Picture {
     /// Width in pixels.
     #[getter]
-    fn width(&self) -> u32 {
-        self.scene.width
+    fn width(&self, py: Python<'_>) -> u32 {
+        self.size(py).0
     }
 
     /// Height in pixels.
     #[getter]
-    fn height(&self) -> u32 {
-        self.scene.height
+    fn height(&self, py: Python<'_>) -> u32 {
+        self.size(py).1
     }
 
     /// The direct render as an `H × W × 3` uint8 array (the CLI's `.png` pixels).
@@ -176,7 +220,8 @@ impl Picture {
             .map_err(|e| PyOSError::new_err(format!("writing {}: {e}", path.display())))
     }
 
-    fn __repr__(&self) -> String {
-        format!("Picture({}×{})", self.scene.width, self.scene.height)
+    fn __repr__(&self, py: Python<'_>) -> String {
+        let (w, h) = self.size(py);
+        format!("Picture({w}×{h})")
     }
 }

@@ -14,9 +14,13 @@ from ._tunnelvis import (
     TunnelvisError,
     __version__,
     read_grid,
+    read_plot3d,
     read_taps,
+    read_volume,
     refine,
+    send,
 )
+from . import tek
 
 __all__ = [
     "Grid",
@@ -26,8 +30,12 @@ __all__ = [
     "grid",
     "mesh",
     "read_grid",
+    "read_plot3d",
     "read_taps",
+    "read_volume",
     "refine",
+    "send",
+    "tek",
 ]
 
 

@@ -1,7 +1,9 @@
 """Type stubs of `tunnelvis` (the API is documented in docs/python.md)."""
 
 from os import PathLike
-from typing import Literal, Optional, Sequence, Tuple, Union
+from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
+
+from . import tek as tek
 
 import numpy as np
 import numpy.typing as npt
@@ -135,3 +137,35 @@ def mesh(
     merge_duplicates: bool = False,
     names: _Names = ("x", "y", "z"),
 ) -> Picture: ...
+
+def read_volume(
+    path: _Path,
+    dims: Optional[Tuple[int, int, int]] = None,
+    type: Literal["f32", "float32", "u8", "uint8", "u16", "uint16"] = "f32",
+    endian: Literal["little", "big"] = "little",
+    array: Optional[str] = None,
+    resample: Optional[Tuple[int, int, int]] = None,
+    outside: Literal["empty", "solid"] = "empty",
+    q: Optional[_Path] = None,
+    block: Optional[int] = None,
+) -> Tuple[npt.NDArray[np.float32], Dict[str, Any]]:
+    """One array of a volume file as stored, shape (nz, ny, nx), and its lattice
+    (name, dims, origin, spacing)."""
+
+def read_plot3d(xyz: _Path, q: Optional[_Path] = None) -> List[Dict[str, Any]]:
+    """The blocks of a PLOT3D grid (x, y, z, iblank of shape (nk, nj, ni)) and of its
+    solution (q of shape (nq, nk, nj, ni), mach, alpha, reynolds, time)."""
+
+def send(
+    data: bytes,
+    port: str,
+    baud: int = 9600,
+    flow: Literal["xonxoff", "rtscts", "none"] = "xonxoff",
+    data_bits: int = 8,
+    parity: Literal["none", "even", "odd"] = "none",
+    stop_bits: int = 1,
+    pace: bool = False,
+    timeout: float = 30.0,
+    strict: bool = False,
+) -> Dict[str, float]:
+    """Write a .tek stream to a serial port as `tunnelvis send` does; the delivery report."""
