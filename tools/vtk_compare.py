@@ -28,7 +28,10 @@ opacity R(N) per unit length (scalar opacity unit distance 1), as a step functio
 
 Printed per size and view: the median whole-process wall time of each case and its peak resident
 set; per frame, VTK's median warm Render() and tunnelvis's own 'rendered in' time (which for a
-rotated view includes reading the file: conservative against tunnelvis); and the ratios
+rotated view includes reading the file: conservative against tunnelvis), and, when the example
+`warm_frames` is built (cargo build --release -p tunnelvis-volume --example warm_frames; found
+beside --bin or given by --warm-bin), shear-warp frames of the volume already in memory, the
+same measure as VTK's warm Render(), run alternately with the other cases; and the ratios
 tunnelvis / VTK for both mappers, and shear-warp / axis-aligned (the issue's acceptance: <= 3x
 the axis-aligned whole process, >= 3x faster per frame than VTK's best mapper)."""
 
@@ -203,6 +206,10 @@ def main():
     parser.add_argument("--frames", type=int, default=5)
     parser.add_argument("--data-dir", default=None)
     parser.add_argument("--no-exact", action="store_true", help="skip --method exact")
+    parser.add_argument(
+        "--warm-bin",
+        help="the warm_frames example (default: examples/warm_frames beside --bin, if built)",
+    )
     parser.add_argument("--child", action="store_true", help=argparse.SUPPRESS)
     parser.add_argument("--file")
     parser.add_argument("--n", type=int)
@@ -243,6 +250,13 @@ def main():
                     "--n", str(n), "--mapper", mapper, "--yaw", str(yaw), "--pitch", str(pitch),
                     "--frames", str(args.frames), "--out", png(f"vtk_{mapper}_{view}"),
                 ]
+        warm_bin = args.warm_bin or os.path.join(
+            os.path.dirname(os.path.abspath(args.bin)), "examples", "warm_frames"
+        )
+        if os.path.exists(warm_bin):
+            ours["tunnelvis sw in memory"] = [
+                warm_bin, path, str(n), str(args.frames), str(VIEW[0]), str(VIEW[1]),
+            ]
         cases = {**ours, **vtk_cases}
         walls = {name: [] for name in cases}
         frames = {name: [] for name in cases}
@@ -251,7 +265,7 @@ def main():
             for name, cmd in cases.items():
                 wall, out, err = run(cmd, env)
                 walls[name].append(wall)
-                if name.startswith("VTK"):
+                if name.startswith("VTK") or name == "tunnelvis sw in memory":
                     report = json.loads(out.strip().splitlines()[-1])
                     frames[name].extend(report["frames"])
                 else:
@@ -281,6 +295,11 @@ def main():
             f"VTK's best mapper / shear-warp per frame: "
             f"{best / per_frame['tunnelvis shear-warp']:.2f}x"
         )
+        if "tunnelvis sw in memory" in per_frame:
+            print(
+                f"  VTK's best mapper / shear-warp per frame with the volume in memory (as VTK's "
+                f"warm Render()): {best / per_frame['tunnelvis sw in memory']:.2f}x"
+            )
         if "tunnelvis exact" in med:
             print(
                 f"  exact / shear-warp whole process: "
