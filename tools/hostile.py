@@ -4,8 +4,10 @@ crates/cli/tests/volume_hardening.rs).
 
     python3 tools/hostile.py [path/to/tunnelvis] [-k SUBSTRING] [-v] [--min-handled N]
 
-Each case runs in a fresh scratch folder, capped at 20 s of wall time and 4 GiB of address space
-(RLIMIT_AS, as `ulimit -v 4194304`), with standard input closed. A case is *handled* when:
+Each case runs in a fresh scratch folder, with standard input closed. The binary is capped at
+20 s of wall time (then its process group, a session of its own, is killed with SIGKILL) and
+4 GiB of address space (RLIMIT_AS, as `ulimit -v 4194304`); the whole case, the script's own
+setup and checks included, is capped at 40 s by a SIGALRM timer. A case is *handled* when:
 
 - it expects an error: the exit code is non-zero and not a crash (no signal, no 101 panic, no
   abort, no timeout); standard error holds exactly one `error:` line, which has no doubled text
@@ -15,9 +17,9 @@ Each case runs in a fresh scratch folder, capped at 20 s of wall time and 4 GiB 
   folder, and every output that existed before the run (pre-filled with `PREVIOUS`) is intact
   unless the run succeeded.
 
-Prints one line per failing case, then `N/M handled`. Exit status 0 when every case is handled,
-or, with `--min-handled N`, when at least N are (CI's floor: a regression fails, the cases still
-open are listed).
+Prints one line per failing case, the list of failing cases, then `N/M handled`. Exit status
+0 when every case is handled, or, with `--min-handled N`, when at least N are (a floor while
+cases are open: a regression fails, the open cases are listed).
 """
 
 import os
@@ -31,11 +33,11 @@ import sys
 import tempfile
 import threading
 import time
-import zlib
 
 ROOT = os.path.dirname(os.path.dirname(os.path.abspath(__file__)))
 FIX = os.path.join(ROOT, "fixtures")
-TIME_LIMIT = 20
+TIME_LIMIT = 20  # the binary's wall time per case
+CASE_LIMIT = TIME_LIMIT + 20  # the whole case: setup, the run, the checks, the clean-up
 MEMORY_LIMIT = 4 * 1024 * 1024 * 1024
 PREVIOUS = b"PREVIOUS"
 
@@ -149,13 +151,15 @@ def taps(dst):
 
 
 def png_colours(path):
-    """Number of distinct colours in a PNG (needs Pillow; None without it)."""
+    """Number of distinct colours in a PNG (needs Pillow; None without it). Counted in C
+    (`getcolors`): a Python loop over the pixels of a large picture would outlast the case."""
     try:
         from PIL import Image
     except ImportError:
         return None
     with Image.open(path) as im:
-        return len(set(im.convert("RGB").tobytes()[i:i + 3] for i in range(0, im.width * im.height * 3, 3)))
+        colours = im.convert("RGB").getcolors(maxcolors=1 << 24)
+    return len(colours) if colours is not None else 1 << 24
 
 
 # ---------------------------------------------------------------- cases
@@ -422,11 +426,16 @@ case(4, "PLOT3D grid + solution of other dims", ["convert", "g.xyz", "--q", "s.q
      prev=["o.vti"], setup=lambda d: (SMALL_GRID(d), plot3d_q(f"{d}/s.q", (5, 4, 4), [1.0] * 80)))
 case(4, "PLOT3D grid with NaN coordinates", ["convert", "g.xyz", "-o", "o.vti"], must=["g.xyz"], prev=["o.vti"],
      setup=lambda d: plot3d_grid(f"{d}/g.xyz", (4, 4, 4), [(float("nan"), 0.0, 0.0)] + lattice_points((4, 4, 4))[1:]))
+# Bytes that fit no 4100-series command: a PNG signature and chunk header (0x89 is neither
+# text nor a command byte). The first version injected ESC M FF FF FF ESC ESC ESC ZZZ, which the
+# decoder accepts as commands: `send --strict` sent it, and the cases tested nothing.
+NOT_A_COMMAND = b"\x89PNG\r\n\x1a\n\0\0\0\rIHDR"
+STREAM_CUT = 200  # inside the gnuplot stream's SET LINE STYLE: the warning names offset 200
 case(4, "send bytes that do not decode: warns with the offset", ["send", "s.tek", "--port", "{pty}"], "ok", pty=True,
-     setup=lambda d: write(f"{d}/s.tek", tek_stream()[:200] + b"\x1bM\xff\xff\xff\x1b\x1b\x1bZZZ" + tek_stream()[200:]),
-     check=lambda d, o, e: None if re.search(r"(?i)warn.*offset \d+|offset \d+.*warn", e) else "no warning naming an offset")
+     setup=lambda d: write(f"{d}/s.tek", tek_stream()[:STREAM_CUT] + NOT_A_COMMAND + tek_stream()[STREAM_CUT:]),
+     check=lambda d, o, e: None if re.search(r"(?i)warn.*offset %d\b|offset %d\b.*warn" % (STREAM_CUT, STREAM_CUT), e) else "no warning naming offset %d" % STREAM_CUT)
 case(4, "send --strict refuses bytes that do not decode", ["send", "s.tek", "--strict", "--port", "{pty}"], pty=True,
-     must=["s.tek", "offset"], setup=lambda d: write(f"{d}/s.tek", b"\x1bM\xff\xff\xff\x1b\x1b\x1bZZZ" + tek_stream()))
+     must=["s.tek", "offset 0"], setup=lambda d: write(f"{d}/s.tek", NOT_A_COMMAND + tek_stream()))
 case(4, "send of a PNG: warns", ["send", "p.tek", "--port", "{pty}"], "ok", pty=True,
      setup=lambda d: copy_fixture("emulator/markers.png", f"{d}/p.tek"),
      check=lambda d, o, e: None if "offset" in e else "no warning naming an offset")
@@ -558,7 +567,7 @@ class Pty:
 
     def close(self):
         self.done = True
-        self.thread.join()
+        self.thread.join(timeout=1)
         os.close(self.master)
         os.close(self.slave)
 
@@ -582,17 +591,64 @@ def temporaries(d):
     return found
 
 
+class CaseTimeout(Exception):
+    """The case as a whole (setup, run, check) outlasted CASE_LIMIT."""
+
+
+def on_alarm(signum, frame):
+    raise CaseTimeout()
+
+
+def kill_group(proc):
+    """SIGKILL the binary's process group (it is a session leader: `limits`)."""
+    if proc is not None and proc.poll() is None:
+        try:
+            os.killpg(proc.pid, signal.SIGKILL)
+        except ProcessLookupError:
+            pass
+
+
 def run(binary, c, scratch):
+    """One case under a hard wall-clock limit: the binary gets TIME_LIMIT s (then its process
+    group is killed), the whole case CASE_LIMIT s (a SIGALRM timer; it interrupts a setup or a
+    check that hangs, and kills the group if the binary is still running)."""
     d = tempfile.mkdtemp(prefix="case-", dir=scratch)
+    state = {"proc": None, "pty": None, "start": time.time()}
+    signal.signal(signal.SIGALRM, on_alarm)
+    signal.setitimer(signal.ITIMER_REAL, CASE_LIMIT)
+    try:
+        return run_bounded(binary, c, d, state)
+    except CaseTimeout:
+        kill_group(state["proc"])
+        return (["the case exceeded %d s (setup, run or check)" % CASE_LIMIT],
+                time.time() - state["start"], "")
+    except Exception as e:  # a setup or check of the script itself that fails is a failure too
+        return (["the case's own code raised %s: %s" % (type(e).__name__, e)],
+                time.time() - state["start"], "")
+    finally:
+        signal.setitimer(signal.ITIMER_REAL, 0)
+        kill_group(state["proc"])
+        if state["proc"] is not None:
+            for stream in (state["proc"].stdout, state["proc"].stderr):
+                if stream:
+                    stream.close()
+            state["proc"].wait()
+        if state["pty"]:
+            state["pty"].close()
+        shutil.rmtree(d, ignore_errors=True)
+
+
+def run_bounded(binary, c, d, state):
     if c.setup:
         c.setup(d)
     for p in c.prev:
         write(os.path.join(d, p), PREVIOUS)
-    pty = Pty() if c.pty else None
+    pty = state["pty"] = Pty() if c.pty else None
     args = [a.replace("{d}", d).replace("{pty}", pty.name if pty else "") for a in c.args]
     start = time.time()
-    proc = subprocess.Popen([binary] + args, cwd=d, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
-                            stderr=subprocess.PIPE, preexec_fn=limits)
+    proc = state["proc"] = subprocess.Popen(
+        [binary] + args, cwd=d, stdin=subprocess.DEVNULL, stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE, preexec_fn=limits)
     timed_out = False
     try:
         if c.kill:
@@ -602,10 +658,8 @@ def run(binary, c, scratch):
         out, err = proc.communicate(timeout=TIME_LIMIT)
     except subprocess.TimeoutExpired:
         timed_out = True
-        os.killpg(proc.pid, signal.SIGKILL)
+        kill_group(proc)
         out, err = proc.communicate()
-    if pty:
-        pty.close()
     elapsed = time.time() - start
     out, err = out.decode(errors="replace"), err.decode(errors="replace")
     if len(err) > 100_000:
@@ -663,7 +717,6 @@ def run(binary, c, scratch):
             elif open(path, "rb").read() != PREVIOUS:
                 if not (c.kill and rc == 0):
                     problems.append("previous output %s replaced" % p)
-    shutil.rmtree(d, ignore_errors=True)
     return problems, elapsed, (errors[-1] if errors else "")
 
 
@@ -700,6 +753,10 @@ def main():
                     print("ok   [%d] %s (%.1f s) %s" % (c.cat, c.name, elapsed, line), flush=True)
     finally:
         shutil.rmtree(scratch, ignore_errors=True)
+    if failures:
+        print("failing cases:")
+        for c, problems in failures:
+            print("  [%d] %s" % (c.cat, c.name))
     print("%d/%d handled" % (handled, len(cases)))
     if floor is not None:
         sys.exit(0 if handled >= floor else 1)
