@@ -298,9 +298,12 @@ case(2, "SIGTERM during animate to numbered PNGs",
 case(2, "SIGINT during animate to GIF",
      ["animate", "--synthetic", "sphere", "--size", "96", "--frame-count", "40", "-o", "o.gif"],
      "killed", prev=["o.gif"], kill=(signal.SIGINT, 2.0, 130))
-case(2, "SIGTERM during convert", ["convert", "g.xyz", "--resample", "200,200,200", "-o", "o.raw"], "killed",
-     prev=["o.raw", "o.nhdr"], kill=(signal.SIGTERM, 1.0, 143),
-     setup=lambda d: plot3d_grid(f"{d}/g.xyz", (30, 30, 30), lattice_points((30, 30, 30), lambda i, j, k: (i + 0.3 * j, j, k + 0.1 * i * j / 30))))
+# (the first version gave no --q, so convert refused the grid at once with exit 1: no test)
+BENT = with_q((30, 30, 30), lambda: lattice_points((30, 30, 30), lambda i, j, k: (i + 0.3 * j, j, k + 0.1 * i * j / 30)))
+case(2, "SIGTERM during convert", ["convert", "g.xyz", "--q", "s.q", "--resample", "200,200,200", "-o", "o.raw"], "killed",
+     prev=["o.raw", "o.nhdr"], kill=(signal.SIGTERM, 1.0, 143), setup=BENT)
+case(2, "SIGINT during convert", ["convert", "g.xyz", "--q", "s.q", "--resample", "200,200,200", "-o", "o.vti"], "killed",
+     prev=["o.vti"], kill=(signal.SIGINT, 1.0, 130), setup=BENT)
 case(2, "convert -o ./in.raw destroys the input", ["convert", "in.raw", "--dims", "4,4,4", "-o", "./in.raw"],
      must=["in.raw", "input"], setup=lambda d: raw_f32(f"{d}/in.raw", 64), prev=[])
 case(2, "convert -o through a symlink to the input", ["convert", "in.raw", "--dims", "4,4,4", "-o", "link.raw"],
@@ -340,6 +343,11 @@ case(2, "frames of different sizes: no frame replaced",
      ["animate", "a.raw", "b.raw", "c.raw", "--dims", "4,4,4", "-o", "f%04d.png"], "error",
      prev=["f0000.png", "f0001.png", "f0002.png"],
      setup=lambda d: (raw_f32(f"{d}/a.raw", 64), raw_f32(f"{d}/b.raw", 64), vti(f"{d}/c.raw", extent="0 4 0 4 0 4")))
+case(2, "frames of different sizes (.vti frames): no frame replaced",
+     ["animate", "a.vti", "b.vti", "c.vti", "-o", "f%04d.png"], "error", must=["frame 2"],
+     prev=["f0000.png", "f0001.png", "f0002.png"],
+     setup=lambda d: (vti(f"{d}/a.vti", extent="0 3 0 3 0 3"), vti(f"{d}/b.vti", extent="0 3 0 3 0 3"),
+                      vti(f"{d}/c.vti", extent="0 5 0 5 0 3")))
 case(2, "view --pages where a page path is a directory", ["view", "s.tek", "--pages", "p", "-o", "o.png"],
      must=["page-0001.png"], prev=["o.png"],
      setup=lambda d: (write(f"{d}/s.tek", tek_stream()), os.makedirs(f"{d}/p/page-0001.png")))

@@ -16,8 +16,10 @@
 //! Frames stream: they are rendered in batches of one per core (in parallel; one at a time
 //! when a frame holds its volume: a rotated view or the synthetic plume), each encoded on its
 //! core as the one-frame part `--frames n..n+1` would write (`MovieJob::frame_part`: the GIF's
-//! LZW, the APNG's deflate, the `.tek` bytes, a numbered PNG written), and the parts are joined
-//! in order by `movie::MovieJoin`, the join `animate --mpi` uses too. Memory holds one batch,
+//! LZW, the APNG's deflate, the `.tek` bytes, a numbered PNG written to its temporary), and the
+//! parts are joined in order by `movie::MovieJoin`, the join `animate --mpi` uses too. Numbered
+//! PNGs are renamed into place together when the last frame is complete
+//! (`output::group::FileGroup`). Memory holds one batch,
 //! not the movie: at most one volume when the frames hold theirs. `--frames A..B` renders
 //! frames A…B−1 of the whole sequence (their delays and file numbers those of the whole movie),
 //! and `animate --assemble PART… -o movie` joins such parts, in natural order, into the file
@@ -31,7 +33,10 @@ use movie::MovieKind;
 use rayon::prelude::*;
 
 use super::volume::VolumeArgs;
-use crate::job::movie::{FrameSource, MovieJob, Tracer, peak_memory_kib, tek_summary};
+use crate::job::movie::{
+    EncodedFrame, FrameSource, MovieJob, Tracer, peak_memory_kib, tek_summary,
+};
+use crate::output::group::{FileGroup, Folders};
 use crate::output::{self, Destination};
 
 /// Arguments of `tunnelvis animate`.
@@ -184,6 +189,9 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
         Some(_) => range.clone().filter_map(|n| kind.frame_path(n)).collect(),
         None => vec![out_path.clone()],
     };
+    if kind.numbered_pngs() {
+        FileGroup::check_targets(&outputs, Folders::MayBeCreated)?;
+    }
     let outputs: Vec<&std::path::Path> = outputs.iter().map(|p| p.as_path()).collect();
     output::inputs::check_not_inputs(&outputs, &inputs)?;
     Ok(MovieJob {
@@ -211,7 +219,10 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     let (out_path, range) = (&plan.out_path, &plan.range);
     let start = std::time::Instant::now();
     // The movie file is opened before any frame is rendered (a bad -o fails at once); numbered
-    // PNGs are written frame by frame instead.
+    // PNGs are each written to a temporary as they are rendered, and all renamed into place at
+    // the end (every frame path was checked in `plan`): a failed or killed run, or a frame of
+    // another size, replaces no frame file.
+    let mut frame_files = FileGroup::new();
     let mut movie = match plan.join() {
         Some(join) => Some((join, Destination::from_arg(out_path).create()?)),
         None => None,
@@ -238,18 +249,18 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
             .iter()
             .map(|&n| plan.synthetic_frame(&mut tracer, n))
             .collect();
-        let rendered: Vec<anyhow::Result<EncodedFrame>> = chunk
+        let rendered: Vec<anyhow::Result<RenderedFrame>> = chunk
             .par_iter()
             .zip(plumes)
             .map(|(&n, plume)| {
                 let image = plan.render_frame(n, plume)?;
                 let pixels = (image.width * zoom, image.height * zoom);
                 let part = plan.frame_part(n, &image)?;
-                Ok(EncodedFrame { pixels, part })
+                Ok(RenderedFrame { pixels, part })
             })
             .collect();
         for (&n, frame) in chunk.iter().zip(rendered) {
-            let EncodedFrame { pixels, part } = frame?;
+            let RenderedFrame { pixels, part } = frame?;
             let (w, h) = pixels;
             match size {
                 None => size = Some(pixels),
@@ -261,9 +272,13 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
                 ),
                 Some(_) => {}
             }
-            if let (Some((join, out)), Some((bytes, commands))) = (movie.as_mut(), part) {
-                join.push(&format!("frame {n}"), &bytes, commands, out)
-                    .with_context(|| format!("cannot write {}", out_path.display()))?;
+            match (movie.as_mut(), part) {
+                (Some((join, out)), EncodedFrame::Part(bytes, commands)) => {
+                    join.push(&format!("frame {n}"), &bytes, commands, out)
+                        .with_context(|| format!("cannot write {}", out_path.display()))?;
+                }
+                (_, EncodedFrame::File(file)) => frame_files.push(file),
+                (None, EncodedFrame::Part(..)) => {}
             }
         }
     }
@@ -278,6 +293,7 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
         }
         None => None,
     };
+    frame_files.commit()?;
     let seconds = start.elapsed().as_secs_f64();
     eprintln!(
         "animate: {} frames ({}..{} of {}) in {seconds:.2} s ({:.2} frames/s) → {}{}",
@@ -297,11 +313,11 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     Ok(())
 }
 
-/// A rendered frame, encoded: its size in pixels and its one-frame part
-/// (`MovieJob::frame_part`; `None` for a numbered PNG, already written).
-struct EncodedFrame {
+/// A rendered frame, encoded: its size in pixels and its one-frame part or numbered PNG
+/// (`MovieJob::frame_part`).
+struct RenderedFrame {
     pixels: (usize, usize),
-    part: Option<(Vec<u8>, u64)>,
+    part: EncodedFrame,
 }
 
 /// `--assemble`: join parts into one movie (module docs).

@@ -8,9 +8,10 @@
 //! A grid that is not a uniform lattice (curvilinear PLOT3D, non-uniform rectilinear VTK,
 //! non-uniform CSV axes) needs `--resample NX,NY,NZ`: image data has one spacing per axis.
 
+use std::io::Write;
 use std::path::PathBuf;
 
-use anyhow::bail;
+use anyhow::{Context, bail};
 use formats::detect::Format;
 use formats::lattice::{LatticeValues, NodeValues, to_lattice};
 use formats::open::OpenOptions;
@@ -19,6 +20,7 @@ use interp::ColumnSpec;
 
 use crate::flags::plot3d::Plot3dArgs;
 use crate::flags::raw::RawInputArgs;
+use crate::output::group::{FileGroup, Folders};
 use crate::output::{self, Destination, print_notice};
 
 /// Arguments of `tunnelvis convert`.
@@ -104,6 +106,7 @@ pub fn run(args: ConvertArgs) -> anyhow::Result<()> {
     let mut outputs = vec![args.output.as_path()];
     if ext == "raw" {
         outputs.push(&header);
+        FileGroup::check_targets(&[args.output.clone(), header.clone()], Folders::MustExist)?;
     }
     let inputs: Vec<&std::path::Path> = [
         Some(&args.input),
@@ -128,18 +131,22 @@ pub fn run(args: ConvertArgs) -> anyhow::Result<()> {
         "vti" => output::write_with(&dest, |w| Ok(vti_writer::write_vti(&array, w)?))?,
         "vtk" => output::write_with(&dest, |w| Ok(vti_writer::write_vtk_legacy(&array, w)?))?,
         _ => {
-            let header = args.output.with_extension("nhdr");
+            // the samples and their header are one output: both complete, or neither replaced
             let data_file = args
                 .output
                 .file_name()
                 .map(|n| n.to_string_lossy().into_owned())
                 .unwrap_or_default();
-            output::write_with(&dest, |w| Ok(vti_writer::write_raw(&array, w)?))?;
+            let mut group = FileGroup::new();
+            let raw = group.add(&args.output)?;
+            vti_writer::write_raw(&array, raw)
+                .with_context(|| format!("cannot write {}", args.output.display()))?;
             let text = vti_writer::nhdr_text(&array, &data_file);
-            output::write_with(&Destination::File(header.clone()), |w| {
-                use std::io::Write;
-                Ok(w.write_all(text.as_bytes())?)
-            })?;
+            group
+                .add(&header)?
+                .write_all(text.as_bytes())
+                .with_context(|| format!("cannot write {}", header.display()))?;
+            group.commit()?;
             eprintln!("wrote {} (NRRD header)", header.display());
         }
     }

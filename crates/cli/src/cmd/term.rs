@@ -229,6 +229,10 @@ pub fn run(args: TermArgs) -> anyhow::Result<()> {
     let settings = args.line.settings();
     settings.validate()?;
     if let Some(dir) = &args.snapshots {
+        // Each snapshot is its own complete file, renamed into place when its page is erased:
+        // a session has no end known in advance, so its pages are not held back as one group
+        // (as `view --pages` does); the folder is checked before the session starts.
+        crate::output::group::FileGroup::check_page_folder(dir)?;
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create snapshot folder {}", dir.display()))?;
     }

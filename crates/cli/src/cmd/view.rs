@@ -24,7 +24,8 @@ use image::RgbImage;
 use image::imageops::FilterType;
 use tek4115::emulator::{DialogStart, Emulator, EmulatorOptions};
 
-use crate::output::{check_output, write_png};
+use crate::output::group::FileGroup;
+use crate::output::{check_output, encode_png};
 
 /// Arguments of `tunnelvis view`.
 #[derive(clap::Args, Debug)]
@@ -106,9 +107,14 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
                 dir.display()
             );
         }
+        FileGroup::check_page_folder(dir)?;
         std::fs::create_dir_all(dir)
             .with_context(|| format!("cannot create page folder {}", dir.display()))?;
     }
+    // The screen and the pages are one output: each page is encoded to its temporary as it
+    // completes (memory holds one page), and all are renamed into place at the end, so a
+    // failed or killed run replaces none of them.
+    let mut files = FileGroup::new();
     let (name, bytes) = read_input(&args.input)?;
     let options = EmulatorOptions {
         strict: args.strict,
@@ -132,7 +138,12 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
         if let Some(dir) = &args.pages {
             for page in emu.take_pages() {
                 pages_written += 1;
-                save(&page.to_rgb(), args.scale, &page_path(dir, pages_written))?;
+                save(
+                    &page.to_rgb(),
+                    args.scale,
+                    &page_path(dir, pages_written),
+                    &mut files,
+                )?;
             }
         }
         Ok(())
@@ -146,16 +157,26 @@ pub fn run(args: ViewArgs) -> anyhow::Result<()> {
     emu.set_offset(None);
     let elapsed = started.elapsed();
 
-    save(&emu.screen_rgb(), args.scale, &args.output)?;
+    save(&emu.screen_rgb(), args.scale, &args.output, &mut files)?;
+    let mut pages = None;
     if let Some(dir) = &args.pages {
         let mut n = pages_written;
         if emu.screen_is_drawn() || n == 0 {
             n += 1;
-            save(&emu.screen_rgb(), args.scale, &page_path(dir, n))?;
+            save(
+                &emu.screen_rgb(),
+                args.scale,
+                &page_path(dir, n),
+                &mut files,
+            )?;
         }
-        if !args.quiet {
-            eprintln!("{n} page(s) written to {}", dir.display());
-        }
+        pages = Some((n, dir));
+    }
+    files.commit()?;
+    if let Some((n, dir)) = pages
+        && !args.quiet
+    {
+        eprintln!("{n} page(s) written to {}", dir.display());
     }
     if !args.quiet {
         let s = emu.summary();
@@ -190,8 +211,9 @@ fn read_input(path: &Path) -> anyhow::Result<(String, Vec<u8>)> {
 }
 
 /// Scale (nearest neighbour for whole enlargements, so pixels stay crisp; a triangle filter
-/// otherwise, so one-pixel lines survive reduction) and write a PNG.
-fn save(img: &RgbImage, scale: f64, path: &Path) -> anyhow::Result<()> {
+/// otherwise, so one-pixel lines survive reduction) and write a PNG as a member of `files`
+/// (renamed into place with the others).
+fn save(img: &RgbImage, scale: f64, path: &Path, files: &mut FileGroup) -> anyhow::Result<()> {
     let scaled;
     let out = if scale == 1.0 {
         img
@@ -206,5 +228,7 @@ fn save(img: &RgbImage, scale: f64, path: &Path) -> anyhow::Result<()> {
         scaled = image::imageops::resize(img, w, h, filter);
         &scaled
     };
-    write_png(out, path)
+    let file = files.add(path)?;
+    encode_png(out, file).with_context(|| format!("cannot write {}", path.display()))?;
+    file.finish_writing()
 }

@@ -14,7 +14,8 @@ use movie::{GreyFrame, MovieJoin, MovieKind};
 use volume::display::{self, DisplayImage};
 
 use super::volume::VolumeJob;
-use crate::output::{Destination, StreamSummary};
+use crate::output::StreamSummary;
+use crate::output::atomic::AtomicFile;
 
 /// Where one frame's densities come from.
 #[derive(Debug, Clone)]
@@ -120,18 +121,15 @@ impl MovieJob {
 
     /// Frame `n` as the one-frame part `animate --frames n..n+1` writes (GIF, APNG or `.tek`;
     /// [`MovieJoin`] joins such parts into the whole movie), with its number of `.tek` commands
-    /// (0 for GIF/APNG); for numbered PNGs the frame's file is written and `None` returned.
-    /// Called on the core that rendered the frame, so that the frames of a batch are compressed
-    /// in parallel.
-    pub fn frame_part(
-        &self,
-        n: usize,
-        image: &DisplayImage,
-    ) -> anyhow::Result<Option<(Vec<u8>, u64)>> {
+    /// (0 for GIF/APNG); for numbered PNGs the frame's file, written to its temporary and not
+    /// renamed yet ([`EncodedFrame::File`]: the caller renames every frame of the run together,
+    /// `output::group::FileGroup`, so a failed or killed run replaces none). Called on the core
+    /// that rendered the frame, so that the frames of a batch are compressed in parallel.
+    pub fn frame_part(&self, n: usize, image: &DisplayImage) -> anyhow::Result<EncodedFrame> {
         let style = &self.volume.style;
         let out_path: &Path = &self.out_path;
         let grey = || GreyFrame::zoomed(image.width, image.height, &image.levels(), style.zoom);
-        Ok(Some(match &self.kind {
+        let (bytes, commands) = match &self.kind {
             MovieKind::Gif => (movie::gif::gif_part(n, self.fps, &grey(), out_path)?, 0),
             MovieKind::Apng => (movie::apng::apng_part(self.fps, &grey(), out_path)?, 0),
             MovieKind::Tek => {
@@ -151,12 +149,24 @@ impl MovieJob {
                     std::fs::create_dir_all(dir)
                         .with_context(|| format!("cannot create {}", dir.display()))?;
                 }
+                let mut file = AtomicFile::create(&path)?;
                 self.volume
-                    .write_png(image, &Destination::from_arg(&path))?;
-                return Ok(None);
+                    .encode_png(image, &mut file)
+                    .with_context(|| format!("cannot write {}", path.display()))?;
+                file.finish_writing()?;
+                return Ok(EncodedFrame::File(file));
             }
-        }))
+        };
+        Ok(EncodedFrame::Part(bytes, commands))
     }
+}
+
+/// One frame as [`MovieJob::frame_part`] encodes it.
+pub enum EncodedFrame {
+    /// The one-frame part of a GIF, APNG or `.tek` movie, with its number of `.tek` commands.
+    Part(Vec<u8>, u64),
+    /// A numbered PNG, complete in its temporary file, to be renamed with the run's others.
+    File(AtomicFile),
 }
 
 /// The `.tek` summary line's numbers of a `.tek` movie's tally.

@@ -4,6 +4,7 @@
 //! depth, screen, `.tek` encoding). `cmd::volume` makes it from the flags; the single process,
 //! each frame of a movie (`job::movie`) and the MPI drivers (`mpi`) all take it.
 
+use std::io::Write;
 use std::path::{Path, PathBuf};
 
 use anyhow::Context;
@@ -325,27 +326,30 @@ impl VolumeJob {
     /// with a palette an RGB PNG, with annotations the page cut to the picture and its
     /// annotations).
     pub fn write_png(&self, image: &DisplayImage, destination: &Destination) -> anyhow::Result<()> {
+        output::write_with(destination, |w| self.encode_png(image, w))
+    }
+
+    /// Encode `image` into `w` as the PNG [`Self::write_png`] writes.
+    pub fn encode_png(&self, image: &DisplayImage, w: &mut impl Write) -> anyhow::Result<()> {
         let annotations = self.picture.annotations();
         if self.style.screen {
             let rgb = self.page(image)?.render_rgb();
-            output::write_with(destination, |w| output::encode_png(&rgb, w))
+            output::encode_png(&rgb, w)
         } else if annotations.decorates() {
             let (page, block) = annotate::annotated_scene(image, self.style.zoom, &annotations)?;
             let rgb = annotate::annotated_rgb(&page, block);
-            output::write_with(destination, |w| output::encode_png(&rgb, w))
+            output::encode_png(&rgb, w)
         } else if let Some(palette) = &annotations.palette {
             display::viewport_pixels(image.width, image.height, self.style.zoom)?;
             let rgb = annotate::palette_rgb(image, self.style.zoom, Some(palette));
-            output::write_with(destination, |w| output::encode_png(&rgb, w))
+            output::encode_png(&rgb, w)
         } else {
             let depth = if self.style.bits == 16 {
                 BitDepth::Sixteen
             } else {
                 BitDepth::Eight
             };
-            output::write_with(destination, |w| {
-                Ok(display::encode_png(image, self.style.zoom, depth, w)?)
-            })
+            Ok(display::encode_png(image, self.style.zoom, depth, w)?)
         }
     }
 

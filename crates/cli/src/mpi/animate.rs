@@ -1,8 +1,9 @@
 //! `animate --mpi`: the driver of a movie's frames round robin over the ranks
 //! (`volume::distributed::frames`). Each rank renders its frames in order and encodes each as
 //! the one-frame part `animate --frames f..f+1` would write
-//! ([`crate::job::movie::MovieJob::frame_part`]); numbered PNGs are written by their rank
-//! directly.
+//! ([`crate::job::movie::MovieJob::frame_part`]); numbered PNGs are written by their rank to
+//! temporaries, and each rank renames its frames into place only after every rank has rendered
+//! all of its own (a rank that fails ends the job first, so no frame is replaced).
 //! For a GIF, APNG or `.tek` movie rank 0 joins the parts in order with the join the single
 //! process uses (`movie::MovieJoin`): the movie is byte for byte the single-process one.
 
@@ -11,8 +12,9 @@ use std::io::Write;
 use volume::distributed::frames::{FramePart, round_robin};
 
 use super::comm::Ranks;
-use crate::job::movie::{MovieJob, Tracer, peak_memory_kib, tek_summary};
+use crate::job::movie::{EncodedFrame, MovieJob, Tracer, peak_memory_kib, tek_summary};
 use crate::output::Destination;
+use crate::output::group::FileGroup;
 
 /// Run `tunnelvis animate --mpi` of the checked movie (its error agreed by the ranks).
 pub fn run(plan: anyhow::Result<MovieJob>) -> anyhow::Result<()> {
@@ -29,14 +31,20 @@ pub fn run(plan: anyhow::Result<MovieJob>) -> anyhow::Result<()> {
     let mut out = ranks.agree(opened)?;
     let mut join = plan.join();
     let mut tracer = Tracer::default();
+    let mut frame_files = FileGroup::new();
     let received = round_robin::<anyhow::Error>(
         &ranks,
         plan.range.clone(),
         !plan.numbered_pngs(),
         &mut |n| {
             let image = plan.render(&mut tracer, n)?;
-            let part = plan.frame_part(n, &image)?;
-            Ok(part.map(|(bytes, commands)| FramePart { bytes, commands }))
+            Ok(match plan.frame_part(n, &image)? {
+                EncodedFrame::Part(bytes, commands) => Some(FramePart { bytes, commands }),
+                EncodedFrame::File(file) => {
+                    frame_files.push(file);
+                    None
+                }
+            })
         },
         &mut |n, from, part| {
             if let (Some(w), Some(join)) = (out.as_mut(), join.as_mut()) {
@@ -61,6 +69,8 @@ pub fn run(plan: anyhow::Result<MovieJob>) -> anyhow::Result<()> {
         _ => Ok(None),
     };
     let summary = ranks.agree(finished)?;
+    // every rank has rendered all its frames: now each renames its numbered PNGs into place
+    ranks.agree(frame_files.commit())?;
     ranks.barrier();
     if root {
         let seconds = start.elapsed().as_secs_f64();

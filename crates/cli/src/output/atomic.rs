@@ -80,9 +80,21 @@ impl AtomicFile {
         Ok(())
     }
 
-    /// Flush and (if asked) sync the temporary file, keeping it to be renamed by
-    /// [`commit`](Self::commit). A failure removes the temporary file.
-    fn finish_writing(&mut self) -> anyhow::Result<()> {
+    /// The file this becomes.
+    pub fn final_path(&self) -> &Path {
+        &self.final_path
+    }
+
+    /// The temporary file being written (empty once removed).
+    pub(super) fn temp_path(&self) -> &Path {
+        &self.temp_path
+    }
+
+    /// Flush, (if asked) sync and close the temporary file, keeping it to be renamed by
+    /// [`commit`](Self::commit) or by a [`super::group::FileGroup`] (a group of a thousand
+    /// frames holds no open file and no buffer per frame). Later writes fail. A failure
+    /// removes the temporary file.
+    pub fn finish_writing(&mut self) -> anyhow::Result<()> {
         let what = format!("cannot write {}", self.final_path.display());
         let Some(writer) = self.writer.take() else {
             return Ok(());

@@ -42,6 +42,19 @@ pub fn rename_into_place(temp: &Path, target: &Path) -> std::io::Result<()> {
     Ok(())
 }
 
+/// Rename several temporaries into place under one hold of the lock: a signal arrives before
+/// the first rename or after the last, never between two (all-or-nothing for multi-file
+/// outputs, [`super::group::FileGroup`]). Stops at the first failure and returns how many
+/// were renamed before it.
+pub fn rename_all_into_place(pairs: &[(&Path, &Path)]) -> Result<(), (usize, std::io::Error)> {
+    let mut list = in_flight();
+    for (n, (temp, target)) in pairs.iter().enumerate() {
+        std::fs::rename(temp, target).map_err(|e| (n, e))?;
+        list.retain(|p| p != temp);
+    }
+    Ok(())
+}
+
 /// Remove the registered temporaries for which `which` holds (the signal handler: all of
 /// them, before it exits), returning the held lock.
 pub fn remove_where(which: impl Fn(&Path) -> bool) -> MutexGuard<'static, Vec<PathBuf>> {
@@ -100,5 +113,30 @@ mod tests {
         }
         assert!(done.is_file() && !a.exists() && !b.exists());
         assert!(!in_flight().iter().any(|p| p.starts_with(&dir)));
+    }
+
+    #[test]
+    fn a_group_renames_until_the_first_failure() {
+        let dir = scratch("interrupt-group");
+        let pairs: Vec<(PathBuf, PathBuf)> = (0..3)
+            .map(|n| (dir.join(format!(".{n}.tmp")), dir.join(format!("{n}.png"))))
+            .collect();
+        for (t, _) in &pairs {
+            register(t);
+            std::fs::write(t, b"new").unwrap();
+        }
+        // the third target is a non-empty directory: the rename fails there
+        std::fs::create_dir_all(dir.join("2.png/x")).unwrap();
+        let borrowed: Vec<(&Path, &Path)> = pairs
+            .iter()
+            .map(|(t, p)| (t.as_path(), p.as_path()))
+            .collect();
+        let (n, _) = rename_all_into_place(&borrowed).unwrap_err();
+        assert_eq!(n, 2);
+        assert!(dir.join("0.png").is_file() && dir.join("1.png").is_file());
+        {
+            let _held = remove_where(|p| p.starts_with(&dir));
+        }
+        assert!(!pairs[2].0.exists());
     }
 }

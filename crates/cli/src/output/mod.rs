@@ -22,6 +22,7 @@
 //! |---|---|
 //! | [`atomic`] | [`atomic::AtomicFile`]: temporary file + rename, optional sync ([`atomic::SYNC_ENV`]) |
 //! | [`destination`] | [`Destination`], [`destination::OutputWriter`], [`write_with`], [`check_output`] |
+//! | [`group`] | [`group::FileGroup`]: a multi-file output, checked before work, renamed only when every part is complete |
 //! | [`inputs`] | inputs read by the CLI are regular files ([`inputs::read_file`]); an output never overwrites an input ([`inputs::check_not_inputs`]: resolved path, device + inode) |
 //! | [`interrupt`] | temporaries in flight; SIGINT/SIGTERM remove them and exit 130/143 |
 //! | [`port`] | [`port::PortWriter`]: a `.tek` stream sent while it is produced, [`LineFailure`], the send's progress bar |
@@ -30,6 +31,7 @@
 
 pub mod atomic;
 pub mod destination;
+pub mod group;
 pub mod inputs;
 pub mod interrupt;
 pub mod png;
