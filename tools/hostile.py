@@ -304,6 +304,13 @@ case(2, "SIGTERM during convert", ["convert", "g.xyz", "--q", "s.q", "--resample
      prev=["o.raw", "o.nhdr"], kill=(signal.SIGTERM, 1.0, 143), setup=BENT)
 case(2, "SIGINT during convert", ["convert", "g.xyz", "--q", "s.q", "--resample", "200,200,200", "-o", "o.vti"], "killed",
      prev=["o.vti"], kill=(signal.SIGINT, 1.0, 130), setup=BENT)
+BIG_GRID = lambda d: grid_csv(f"{d}/g.csv", 400, lambda i, j: ((i * 7 + j * 3) % 50) / 50.0)
+case(2, "SIGINT during mesh (400 x 400 grid, about 10 s)", ["mesh", "g.csv", "-o", "o.png"], "killed",
+     prev=["o.png"], kill=(signal.SIGINT, 1.0, 130), setup=BIG_GRID)
+case(2, "SIGTERM during refine (400 x 400 grid x 3)", ["refine", "g.csv", "--factor", "3", "-o", "o.csv"], "killed",
+     prev=["o.csv"], kill=(signal.SIGTERM, 0.5, 143), setup=BIG_GRID)
+case(2, "SIGTERM during send (paced at 300 baud, about 8 s)", ["send", "s.tek", "--port", "{pty}", "--baud", "300", "--pace"],
+     "killed", pty=True, kill=(signal.SIGTERM, 1.0, 143), setup=lambda d: write(f"{d}/s.tek", tek_stream()))
 case(2, "convert -o ./in.raw destroys the input", ["convert", "in.raw", "--dims", "4,4,4", "-o", "./in.raw"],
      must=["in.raw", "input"], setup=lambda d: raw_f32(f"{d}/in.raw", 64), prev=[])
 case(2, "convert -o through a symlink to the input", ["convert", "in.raw", "--dims", "4,4,4", "-o", "link.raw"],

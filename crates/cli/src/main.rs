@@ -65,7 +65,17 @@ enum Command {
 }
 
 fn main() -> std::process::ExitCode {
-    let cli = Cli::parse();
+    let argv: Vec<std::ffi::OsString> = std::env::args_os().collect();
+    let cli = match Cli::try_parse_from(&argv) {
+        Ok(cli) => cli,
+        Err(e) => match flags::negative::message(&e, &argv) {
+            Some(message) => {
+                eprintln!("tunnelvis: error: {message}");
+                return std::process::ExitCode::from(2);
+            }
+            None => e.exit(),
+        },
+    };
     // a signal removes the temporaries in flight and exits 130/143 (`term` stops by itself)
     if !matches!(cli.command, Command::Term(_))
         && let Err(e) = output::interrupt::install()

@@ -298,8 +298,9 @@ pub fn map_only(fine: &Grid, opts: &ContourOptions) -> Result<ContourMap, Contou
 pub const MAX_VALUE_MAGNITUDE: f64 = 1e300;
 
 /// The grid must span an area, and its values must leave the evaluation finite
-/// ([`MAX_VALUE_MAGNITUDE`]): otherwise a clear error, never a wrong picture.
-fn check_grid(fine: &Grid) -> Result<(), ContourError> {
+/// ([`MAX_VALUE_MAGNITUDE`]): otherwise a clear error, never a wrong picture. [`contour_map`]
+/// and [`map_only`] check it; a caller that knows the grid's file checks it first to name it.
+pub fn check_grid(fine: &Grid) -> Result<(), ContourError> {
     let ((x0, x1), (y0, y1)) = grid_range(fine);
     if !((x1 - x0).is_finite() && (y1 - y0).is_finite()) || x1 <= x0 || y1 <= y0 {
         return Err(ContourError::Options(format!(

@@ -56,8 +56,9 @@ pub enum FormatError {
     },
     /// The file's length does not match the stated dimensions and sample type.
     #[error(
-        "{path}: {actual} bytes, but {nx}×{ny}×{nz} samples of {sample} need exactly {expected} bytes \
-         (wrong --dims or --type?)"
+        "{path}: {}, but {nx}×{ny}×{nz} samples of {sample} need exactly {expected} bytes \
+         (wrong --dims or --type?)",
+        file_size(*.actual)
     )]
     SizeMismatch {
         /// The file.
@@ -241,5 +242,14 @@ impl FormatError {
             location: format!("byte offset {offset}"),
             message: message.into(),
         }
+    }
+}
+
+/// A file's size as [`FormatError::SizeMismatch`] states it: `N bytes`, or that it is empty.
+fn file_size(bytes: u64) -> String {
+    if bytes == 0 {
+        "the file is empty (0 bytes)".to_string()
+    } else {
+        format!("{bytes} bytes")
     }
 }

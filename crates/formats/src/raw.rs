@@ -447,6 +447,14 @@ mod tests {
             e.contains("100 bytes") && e.contains("256 bytes") && e.contains("4×4×4"),
             "{e}"
         );
+        let e = reader(Vec::new(), dims, RawFormat::default())
+            .err()
+            .unwrap()
+            .to_string();
+        assert!(
+            e.contains("the file is empty") && e.contains("256 bytes"),
+            "{e}"
+        );
     }
 
     #[test]

@@ -322,6 +322,13 @@ pub fn parse_vtk_legacy(
         pos: 0,
         line: 1,
     };
+    if bytes.is_empty() {
+        return Err(FormatError::at_line(
+            path,
+            1,
+            "the file is empty (0 bytes); a legacy VTK file starts with \"# vtk DataFile Version …\"",
+        ));
+    }
     let head = c.rest_of_line();
     if !head.starts_with("# vtk DataFile") {
         return Err(FormatError::at_line(
@@ -702,6 +709,10 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("line 7") && e.contains("\"x\""), "{e}");
+        let e = parse_vtk_legacy(b"", Path::new("e.vtk"), &[])
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("e.vtk: line 1") && e.contains("empty"), "{e}");
     }
 
     #[test]

@@ -205,7 +205,7 @@ pub enum PressureInputError {
         source: crate::Error,
     },
     /// The refinement failed (the cause follows in the chain).
-    #[error("refining {path} ×{factor}")]
+    #[error("refining {path} by --factor {factor}")]
     Refining {
         /// The input.
         path: PathBuf,

@@ -15,7 +15,7 @@ pub enum MeshError {
     },
     /// Perspective: a node lies at or behind the eye.
     #[error(
-        "perspective distance {distance} puts the eye inside the surface (a node lies {depth} in front of the centre); use a larger distance"
+        "--perspective {distance:e}: the eye is inside the surface (a node lies {depth:e} in front of the centre); use a larger distance"
     )]
     EyeInsideSurface {
         /// The viewing distance from the centre of the data.

@@ -88,12 +88,14 @@ pub enum OpenError {
     #[error("{0}")]
     Setting(String),
     /// The driver refused (no such device, busy, permission).
-    #[error("cannot open {path}: {source}")]
+    #[error("cannot open {path}: {reason}")]
     Open {
         /// The port.
         path: String,
-        /// The driver's error.
-        source: serialport::Error,
+        /// The driver's error: in the message, and deliberately not the error's `source`
+        /// (an error chain printed with `{:#}` would say it twice: "No such file or
+        /// directory: No such file or directory").
+        reason: serialport::Error,
     },
 }
 
@@ -167,9 +169,9 @@ impl LineSettings {
             .flow_control(flow)
             .timeout(timeout)
             .open()
-            .map_err(|source| OpenError::Open {
+            .map_err(|reason| OpenError::Open {
                 path: path.to_string(),
-                source,
+                reason,
             })
     }
 
@@ -202,6 +204,31 @@ mod tests {
             ..s
         };
         assert_eq!(s7e2.bits_per_character(), 11);
+    }
+
+    #[test]
+    fn a_missing_port_is_said_once() {
+        let Err(e) = LineSettings::default().open(
+            "/dev/tunnelvis-no-such-port",
+            std::time::Duration::from_secs(1),
+        ) else {
+            panic!("opened a port that does not exist");
+        };
+        let mut chain = format!("{e}");
+        let mut source = std::error::Error::source(&e);
+        while let Some(s) = source {
+            chain.push_str(&format!(": {s}"));
+            source = s.source();
+        }
+        assert!(
+            chain.starts_with("cannot open /dev/tunnelvis-no-such-port: "),
+            "{chain}"
+        );
+        let reason = chain.trim_start_matches("cannot open /dev/tunnelvis-no-such-port: ");
+        assert!(
+            !reason.is_empty() && !reason.contains(": "),
+            "said twice: {chain}"
+        );
     }
 
     #[test]

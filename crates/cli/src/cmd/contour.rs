@@ -215,6 +215,9 @@ pub fn run(args: ContourArgs) -> anyhow::Result<()> {
         x_label,
         y_label,
     };
+    // the grid's own faults (a flat or overflowing extent, values beyond ±1e300) name its file
+    contour::map::check_grid(&loaded.fine)
+        .with_context(|| format!("{}: cannot draw the map", args.input.input.display()))?;
     let map = if args.map_only {
         contour::map_only(&loaded.fine, &opts)?
     } else {

@@ -11,7 +11,11 @@
 //! | [`taps`] | `--x --y --z`, `--filter`, `--xrange --yrange`, `--method`, `--ncp`, `--nx --ny`, `--input`, `--factor` | `grid`, `contour`, `mesh` |
 //! | [`serial`] | `--port`, `--baud`, `--flow`, `--data-bits`, `--parity`, `--stop-bits`, `--pace`, `--timeout` | `send`, `term`, every `.tek` writer |
 //! | [`size`] | `--size WxH` | `contour`, `mesh` |
+//!
+//! [`negative`] turns clap's "unexpected argument '-5'" for a positive-only flag into a message
+//! naming the flag (`main` uses it for every verb).
 
+pub mod negative;
 pub mod picture;
 pub mod plot3d;
 pub mod raw;

@@ -132,7 +132,12 @@ impl SerialArgs {
     }
 }
 
-/// `30s`, `500ms`, `2m`, `1h`, or plain seconds (`30`, `0.5`).
+/// The longest duration [`parse_duration`] accepts, in seconds (about 31 years: far beyond any
+/// line timeout, and well inside what `std::time::Duration` and the timers hold).
+pub const MAX_DURATION_SECONDS: f64 = 1e9;
+
+/// `30s`, `500ms`, `2m`, `1h`, or plain seconds (`30`, `0.5`), positive and at most
+/// [`MAX_DURATION_SECONDS`].
 pub fn parse_duration(s: &str) -> anyhow::Result<Duration> {
     let t = s.trim();
     let (num, unit) = match t.find(|c: char| c.is_ascii_alphabetic()) {
@@ -150,8 +155,11 @@ pub fn parse_duration(s: &str) -> anyhow::Result<Duration> {
         "h" => v * 3600.0,
         _ => bail!("{s:?}: unknown unit {unit:?}; use ms, s, m or h"),
     };
-    if !seconds.is_finite() || seconds <= 0.0 || seconds > 1e9 {
+    if seconds.is_nan() || seconds <= 0.0 {
         bail!("{s:?}: a duration must be positive");
+    }
+    if seconds > MAX_DURATION_SECONDS {
+        bail!("{s:?}: a duration is at most {MAX_DURATION_SECONDS}s (about 31 years)");
     }
     Ok(Duration::from_secs_f64(seconds))
 }
@@ -190,6 +198,14 @@ mod tests {
         assert!(parse_duration("x").is_err());
         assert!(parse_duration("-1s").is_err());
         assert!(parse_duration("3d").is_err());
+        let e = parse_duration("99999999999999s").unwrap_err().to_string();
+        assert!(e.contains("at most 1000000000s"), "{e}");
+        assert!(
+            parse_duration("400000h")
+                .unwrap_err()
+                .to_string()
+                .contains("at most")
+        );
         for d in ["30s", "500ms", "1ms", "7s"] {
             assert_eq!(format_duration(parse_duration(d).unwrap()), d);
         }

@@ -9,8 +9,10 @@ mod common;
 mod animate_cli;
 mod contour_cli;
 mod demo_cli;
+mod hostile_cli;
 mod interp_cli;
 mod interp_hostile;
+mod kill_cli;
 mod mesh_cli;
 #[cfg(feature = "mpi")]
 mod mpi_cli;

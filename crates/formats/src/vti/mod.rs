@@ -166,6 +166,16 @@ impl<'a> VtiFile<'a> {
             path: path.to_path_buf(),
             bytes,
         };
+        if bytes.trim_ascii().is_empty() {
+            return Err(p.err(
+                0,
+                format!(
+                    "the file is empty ({} bytes{}); a .vti file is XML, <VTKFile type=\"ImageData\"> …",
+                    bytes.len(),
+                    if bytes.is_empty() { "" } else { ", all white space" }
+                ),
+            ));
+        }
         if !bytes.trim_ascii_end().ends_with(b"</VTKFile>") {
             return Err(p.err(
                 bytes.len(),
@@ -763,6 +773,12 @@ mod tests {
             .unwrap_err()
             .to_string();
         assert!(e.contains("t.vti: byte offset"), "{e}");
+        for empty in [&b""[..], b" \n"] {
+            let e = parse_vti(empty, Path::new("e.vti"), &ArraySelection::default())
+                .unwrap_err()
+                .to_string();
+            assert!(e.contains("e.vti: byte offset 0: the file is empty"), "{e}");
+        }
         let e = parse_vti(
             &file,
             Path::new("t.vti"),

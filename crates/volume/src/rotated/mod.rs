@@ -162,7 +162,7 @@ pub fn render_rotated_with_stats(
         Method::Nearest => {
             if options.oversample == 0 || options.oversample > MAX_OVERSAMPLE {
                 return Err(VolumeError::InvalidView(format!(
-                    "oversample {} must be 1…{MAX_OVERSAMPLE}",
+                    "--oversample {} must be 1…{MAX_OVERSAMPLE}",
                     options.oversample
                 )));
             }
