@@ -88,6 +88,15 @@ pub struct HiddenLineStats {
     /// Segments whose propagated invisibility disagreed with the row's at their end node, and
     /// were recomputed by the per-triangle test (none expected).
     pub mismatches: u64,
+    /// Segments the front-to-back horizon ([`Bucketing::Horizon`], `crate::horizon`) found
+    /// wholly visible or wholly hidden without an exact test (0 for the other methods).
+    pub horizon_decided: u64,
+    /// Stretches of segments near the horizon that the horizon method decided by the exact
+    /// crossings there.
+    pub horizon_windows: u64,
+    /// Segments the horizon method could not anchor, computed whole by quantitative
+    /// invisibility from a counted seed.
+    pub horizon_fallbacks: u64,
 }
 
 /// The result: the visible pieces in segment order and the counts.
@@ -124,9 +133,17 @@ fn c3(p: [f64; 3]) -> Coord3D<f64> {
 pub enum Bucketing {
     /// Quantitative invisibility over the silhouette and boundary edges
     /// (`crate::invisibility`), the same pieces as the per-triangle test, output-sensitive; on
-    /// a placed grid ([`Surface::with_positions`]) the per-triangle test with uniform bins.
+    /// a placed grid ([`Surface::with_positions`]) the per-triangle test with uniform bins;
+    /// behind the horizon ([`Bucketing::Horizon`]) for very long thin grids
+    /// ([`crate::horizon::worthwhile`]).
     #[default]
     Silhouettes,
+    /// [`Bucketing::Silhouettes`] behind a front-to-back horizon ([`crate::horizon`]):
+    /// segments clear of the cells in front, or inside them, are decided without an exact
+    /// test, the rest by the exact crossings near the horizon; the same pieces. Where the
+    /// horizon does not apply (perspective, missing nodes, axis-aligned views), as
+    /// [`Bucketing::Silhouettes`].
+    Horizon,
     /// Every segment against the triangles of the uniform screen-space bin grid (module docs):
     /// O(S·k).
     Uniform,
@@ -204,7 +221,7 @@ pub(crate) fn prepare_occluders(
     let nearest: Vec<f64> = occluders.iter().map(|o| o.max_depth).collect();
     let bins = match bucketing {
         Bucketing::AllPairs => BinGrid::single_with_nearest_depths(&boxes, &nearest),
-        Bucketing::Uniform | Bucketing::Silhouettes => {
+        Bucketing::Uniform | Bucketing::Silhouettes | Bucketing::Horizon => {
             BinGrid::with_nearest_depths(surface.view_bounds(), &boxes, &nearest)
         }
     };
@@ -214,10 +231,16 @@ pub(crate) fn prepare_occluders(
 /// [`visible_pieces`] with a choice of method; all give the same pieces.
 pub fn visible_pieces_with(surface: &Surface, bucketing: Bucketing) -> Visibility {
     let bucketing = match bucketing {
-        Bucketing::Silhouettes if crate::invisibility::applies(surface) => {
+        Bucketing::Horizon if crate::horizon::applies(surface) => {
+            return crate::horizon::visible_pieces(surface);
+        }
+        Bucketing::Silhouettes if crate::horizon::worthwhile(surface) => {
+            return crate::horizon::visible_pieces(surface);
+        }
+        Bucketing::Silhouettes | Bucketing::Horizon if crate::invisibility::applies(surface) => {
             return crate::invisibility::visible_pieces(surface);
         }
-        Bucketing::Silhouettes => Bucketing::Uniform,
+        Bucketing::Silhouettes | Bucketing::Horizon => Bucketing::Uniform,
         other => other,
     };
     let nodes = surface.nodes();

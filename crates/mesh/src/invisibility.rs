@@ -77,7 +77,7 @@ const LINEAR_SEEDS: u64 = 16;
 const MIN_RELATIVE_SPACING: f64 = 1e-9;
 
 /// A decision had a zero sign: the caller uses the per-triangle test (module docs).
-struct Tie;
+pub(crate) struct Tie;
 
 /// A contour edge: nodes `p < q` and the change of QI when a segment passes behind it from
 /// the side where `orient2d(p, q, ·) < 0` to the side where it is `> 0`.
@@ -139,19 +139,21 @@ impl Counters {
 
 /// Per-task scratch space.
 #[derive(Default)]
-struct Scratch {
+pub(crate) struct Scratch {
     near: Vec<u32>,
     /// Per contour edge, the stamp of the last segment that listed it (dedupes `near`).
     seen: Vec<u32>,
     stamp: u32,
-    crossings: Vec<(f64, i32)>,
+    /// The QI changes of the last [`Invisibility::crossings_near`]: (parameter, change).
+    pub(crate) crossings: Vec<(f64, i32)>,
     hidden: Vec<(f64, f64)>,
-    pieces: Vec<VisiblePiece>,
+    /// The pieces of the last [`Invisibility::segment`].
+    pub(crate) pieces: Vec<VisiblePiece>,
     pairs: u64,
     crossing_tests: u64,
 }
 
-struct Invisibility<'s> {
+pub(crate) struct Invisibility<'s> {
     surface: &'s Surface,
     nodes: &'s [[f64; 3]],
     nx: usize,
@@ -169,7 +171,13 @@ struct Invisibility<'s> {
 }
 
 impl<'s> Invisibility<'s> {
-    fn new(surface: &'s Surface) -> Self {
+    pub(crate) fn new(surface: &'s Surface) -> Self {
+        Self::with_listings(surface, crate::segment_bins::MAX_LISTINGS_PER_ITEM)
+    }
+
+    /// [`Self::new`] with the contour edges' bins sized for at most `listings` listings per
+    /// edge ([`SegmentBins::with_listings`]): finer bins for many short queries.
+    pub(crate) fn with_listings(surface: &'s Surface, listings: f64) -> Self {
         let (nx, ny) = (surface.nx(), surface.ny());
         let nodes = surface.nodes();
         let cells_x = nx.saturating_sub(1);
@@ -213,7 +221,7 @@ impl<'s> Invisibility<'s> {
                 ([p[0], p[1]], [q[0], q[1]])
             })
             .collect();
-        inv.bins = SegmentBins::new(surface.view_bounds(), &segs);
+        inv.bins = SegmentBins::with_listings(surface.view_bounds(), &segs, listings);
         inv
     }
 
@@ -350,13 +358,18 @@ impl<'s> Invisibility<'s> {
         rows.into_iter().flatten().collect()
     }
 
-    fn node(&self, n: NodeId) -> [f64; 3] {
+    pub(crate) fn node(&self, n: NodeId) -> [f64; 3] {
         self.nodes[n as usize]
     }
 
     /// The triangles of node `v`'s 1-ring (not containing `other`) that cover the segment
     /// v→other just after v and are in front of it.
-    fn local(&self, v: NodeId, other: NodeId, scratch: &mut Scratch) -> Result<i32, Tie> {
+    pub(crate) fn local(
+        &self,
+        v: NodeId,
+        other: NodeId,
+        scratch: &mut Scratch,
+    ) -> Result<i32, Tie> {
         if self.proper[v as usize] {
             return Ok(0);
         }
@@ -405,6 +418,20 @@ impl<'s> Invisibility<'s> {
     /// The QI changes along `seg` where it passes behind contour edges, unsorted.
     fn crossings(&self, seg: Segment, scratch: &mut Scratch) -> Result<(), Tie> {
         let (a, b) = (self.node(seg.a), self.node(seg.b));
+        self.crossings_near(seg, [a[0], a[1]], [b[0], b[1]], scratch)
+    }
+
+    /// [`Self::crossings`] with the contour edges found along the part `from`–`to` of `seg`
+    /// only (a piece of it, on the screen): every crossing on that part is reported (with
+    /// possibly some beyond it), each computed exactly as for the whole segment.
+    pub(crate) fn crossings_near(
+        &self,
+        seg: Segment,
+        from: [f64; 2],
+        to: [f64; 2],
+        scratch: &mut Scratch,
+    ) -> Result<(), Tie> {
+        let (a, b) = (self.node(seg.a), self.node(seg.b));
         scratch.near.clear();
         scratch.crossings.clear();
         if scratch.seen.len() != self.contours.len() {
@@ -416,15 +443,16 @@ impl<'s> Invisibility<'s> {
             scratch.stamp = 1;
         }
         let (near, seen, stamp) = (&mut scratch.near, &mut scratch.seen, scratch.stamp);
-        self.bins.for_each_near([a[0], a[1]], [b[0], b[1]], |e| {
+        self.bins.for_each_near(from, to, |e| {
             let mark = &mut seen[e as usize];
             if *mark != stamp {
                 *mark = stamp;
                 near.push(e);
             }
         });
-        let (umin, umax) = (a[0].min(b[0]), a[0].max(b[0]));
-        let (vmin, vmax) = (a[1].min(b[1]), a[1].max(b[1]));
+        // only the walked part can meet the edges wanted
+        let (umin, umax) = (from[0].min(to[0]), from[0].max(to[0]));
+        let (vmin, vmax) = (from[1].min(to[1]), from[1].max(to[1]));
         for &e in near.iter() {
             let edge = self.contours[e as usize];
             if edge.p == seg.a || edge.p == seg.b || edge.q == seg.a || edge.q == seg.b {
@@ -476,7 +504,7 @@ impl<'s> Invisibility<'s> {
 
     /// The visible pieces of segment `index` starting with QI `qi_a` at its first node, into
     /// `scratch.pieces`; returns QI at its last node.
-    fn segment(
+    pub(crate) fn segment(
         &self,
         index: u32,
         seg: Segment,
@@ -530,7 +558,7 @@ impl<'s> Invisibility<'s> {
     }
 
     /// The pieces of segment `index` by the per-triangle test, appended to `out`.
-    fn per_triangle_segment(
+    pub(crate) fn per_triangle_segment(
         &self,
         index: u32,
         seg: Segment,
@@ -552,7 +580,7 @@ impl<'s> Invisibility<'s> {
 
     /// QI of node `v` counted directly: triangles not at v that cover it strictly inside and
     /// strictly in front; `None` when v lies on the boundary of (or in) a triangle in front.
-    fn seed(&self, v: NodeId) -> Option<i32> {
+    pub(crate) fn seed(&self, v: NodeId) -> Option<i32> {
         let seeds = self.counters.seeds.fetch_add(1, Ordering::Relaxed);
         let pv = self.node(v);
         let mut count = 0;
@@ -639,7 +667,25 @@ impl<'s> Invisibility<'s> {
         starts
     }
 
-    fn flush(&self, scratch: &Scratch) {
+    /// The counts of this run, for `segments` segments and `pieces` pieces.
+    pub(crate) fn stats(&self, segments: usize, pieces: usize) -> HiddenLineStats {
+        let load = |c: &AtomicU64| c.load(Ordering::Relaxed);
+        HiddenLineStats {
+            segments: segments as u64,
+            triangles: self.orientation.iter().filter(|&&o| o != 0).count() as u64,
+            bins: self.bins.bin_count() as u64,
+            pairs_tested: load(&self.counters.pairs),
+            visible_pieces: pieces as u64,
+            contour_edges: self.contours.len() as u64,
+            crossing_tests: load(&self.counters.crossing_tests),
+            tie_segments: load(&self.counters.ties),
+            seeds: load(&self.counters.seeds),
+            mismatches: load(&self.counters.mismatches),
+            ..HiddenLineStats::default()
+        }
+    }
+
+    pub(crate) fn flush(&self, scratch: &Scratch) {
         Counters::add(&self.counters.pairs, scratch.pairs);
         Counters::add(&self.counters.crossing_tests, scratch.crossing_tests);
     }
@@ -749,18 +795,6 @@ pub fn visible_pieces(surface: &Surface) -> Visibility {
     for p in row_pieces.into_iter().chain(column_pieces) {
         pieces.extend(p);
     }
-    let load = |c: &AtomicU64| c.load(Ordering::Relaxed);
-    let stats = HiddenLineStats {
-        segments: segments.len() as u64,
-        triangles: inv.orientation.iter().filter(|&&o| o != 0).count() as u64,
-        bins: inv.bins.bin_count() as u64,
-        pairs_tested: load(&inv.counters.pairs),
-        visible_pieces: pieces.len() as u64,
-        contour_edges: inv.contours.len() as u64,
-        crossing_tests: load(&inv.counters.crossing_tests),
-        tie_segments: load(&inv.counters.ties),
-        seeds: load(&inv.counters.seeds),
-        mismatches: load(&inv.counters.mismatches),
-    };
+    let stats = inv.stats(segments.len(), pieces.len());
     Visibility { pieces, stats }
 }

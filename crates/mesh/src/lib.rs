@@ -21,7 +21,9 @@
 //!    quantitative invisibility over the silhouette and boundary edges ([`invisibility`], binned
 //!    along their length by [`segment_bins`]), so a segment costs the silhouettes near it, not
 //!    the triangles; ties and placed grids go to the per-triangle test over uniform bins
-//!    ([`bins`]).
+//!    ([`bins`]). For very long thin grids a front-to-back horizon ([`horizon`]: exact screen
+//!    envelopes of the cells in front) decides most segments first and sends quantitative
+//!    invisibility only the stretches near the visible outline.
 //! 3. [`chain::chain_pieces`]: visible pieces joined into polylines along each grid line.
 //! 4. [`draw`]: a [`scene::Scene`] with hardware lines (polylines) or software lines
 //!    (Bresenham pixels, each with its own colour, as [`scene::pixels::PixelPath`]), and
@@ -34,6 +36,7 @@ pub mod draw;
 pub mod error;
 pub mod fit;
 pub mod hidden;
+pub mod horizon;
 pub mod invisibility;
 pub mod segment_bins;
 pub mod surface;

@@ -165,7 +165,7 @@ impl BinCover {
 /// The bin side for `segments`: the median of their longer box sides (a few long segments do not
 /// coarsen the bins of many short ones), raised until the listings along the long ones number at
 /// most [`MAX_LISTINGS_PER_ITEM`] per segment.
-fn bin_side(segments: &[PlaneSegment]) -> f64 {
+fn bin_side(segments: &[PlaneSegment], listings: f64) -> f64 {
     let mut sides: Vec<f64> = segments
         .iter()
         .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
@@ -178,12 +178,12 @@ fn bin_side(segments: &[PlaneSegment]) -> f64 {
     let (_, &mut median, _) = sides.select_nth_unstable_by(mid, f64::total_cmp);
     let total: f64 = sides.iter().sum();
     // a segment of longer side s is listed in about s/side + 2 bins along its major axis
-    let budget = (MAX_LISTINGS_PER_ITEM - 2.0) * sides.len() as f64;
+    let budget = (listings - 2.0).max(1.0) * sides.len() as f64;
     median.max(total / budget)
 }
 
-/// Listings per segment aimed at, at most (module docs, "Size").
-const MAX_LISTINGS_PER_ITEM: f64 = 8.0;
+/// Listings per segment aimed at, at most, by [`SegmentBins::new`] (module docs, "Size").
+pub const MAX_LISTINGS_PER_ITEM: f64 = 8.0;
 
 /// Segments listed in the bins their conservative covers pass through (module docs).
 #[derive(Debug, Clone)]
@@ -199,7 +199,17 @@ impl SegmentBins {
     /// Bins over `extent = (u_min, v_min, u_max, v_max)` for `segments`, which must lie inside
     /// it (points outside are clamped to the edge bins, so they are still found, only slower).
     pub fn new(extent: (f64, f64, f64, f64), segments: &[PlaneSegment]) -> Self {
-        let side = bin_side(segments);
+        Self::with_listings(extent, segments, MAX_LISTINGS_PER_ITEM)
+    }
+
+    /// [`Self::new`] aiming at most `listings` listings per segment instead of
+    /// [`MAX_LISTINGS_PER_ITEM`]: smaller bins (more memory) for queries along short pieces.
+    pub fn with_listings(
+        extent: (f64, f64, f64, f64),
+        segments: &[PlaneSegment],
+        listings: f64,
+    ) -> Self {
+        let side = bin_side(segments, listings);
         let cover = BinCover::new(extent, side, segments.len());
         let bins = cover.cols * cover.rows;
         let mut start = vec![0u32; bins + 1];

@@ -141,6 +141,11 @@ impl Projector {
         &self.basis
     }
 
+    /// Whether the projection is orthographic (no perspective distance).
+    pub fn is_orthographic(&self) -> bool {
+        self.perspective.is_none()
+    }
+
     /// The vertical exaggeration s applied to z.
     pub fn exaggeration(&self) -> f64 {
         self.exaggeration

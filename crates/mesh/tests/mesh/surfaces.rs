@@ -30,10 +30,24 @@ pub fn two_bumps(n: usize) -> Grid {
 /// A rough surface on [0, 1]²: hash noise (0.4) over a smooth wave (0.3); `seed` varies the
 /// noise. Seen from most views it folds over itself between almost every pair of cells.
 pub fn rough(n: usize, seed: u64) -> Grid {
-    let x = linspace(0.0, 1.0, n);
-    Grid::from_fn(x.clone(), x, |x, y| {
+    rough_grid(linspace(0.0, 1.0, n), linspace(0.0, 1.0, n), seed)
+}
+
+/// [`rough`] over any lattice (e.g. long and thin, or graded).
+pub fn rough_grid(x: Vec<f64>, y: Vec<f64>, seed: u64) -> Grid {
+    Grid::from_fn(x, y, |x, y| {
         let h = ((x * 7.3 + y * 3.1 + seed as f64 * 0.37).sin() * 43758.5453).fract();
         0.4 * h + 0.3 * (5.0 * x).sin() * (4.0 * y).cos()
     })
     .unwrap()
+}
+
+/// `n` coordinates on [−1, 1] clustered towards −1 (cosine, like a leading edge).
+pub fn graded(n: usize) -> Vec<f64> {
+    (0..n)
+        .map(|i| {
+            let t = i as f64 / (n - 1) as f64;
+            -1.0 + 2.0 * (1.0 - (t * std::f64::consts::FRAC_PI_2).cos())
+        })
+        .collect()
 }
