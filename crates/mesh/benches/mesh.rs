@@ -1,7 +1,8 @@
-//! Hidden-line removal throughput (visible grid-line segments per second) of the three methods
-//! — quantitative invisibility over the silhouettes (the default), the per-triangle test over
-//! uniform bins, and all pairs (Janssen's O(S·T) cost, 50² only: it is quadratic) as the
-//! same-run baseline — on the smooth two-bump surface at the CLI's default view: squares of
+//! Hidden-line removal throughput (visible grid-line segments per second) of the methods —
+//! quantitative invisibility over the silhouettes (the default), the same behind the
+//! front-to-back horizon (3000 × 3 and 200² only, where it is not the default), the
+//! per-triangle test over uniform bins, and all pairs (Janssen's O(S·T) cost, 50² only: it is
+//! quadratic) as the same-run baseline — on the smooth two-bump surface at the CLI's default view: squares of
 //! 50², 200² and 500², a graded 400 × 100 grid (x clustered towards the leading edge) and a
 //! thin 3000 × 3 grid; and the grid CSV reader's bytes per second on the 500² file. The
 //! whole-process comparison with gnuplot's `set hidden3d` is `crates/mesh/benches/vs_gnuplot.sh`
@@ -55,6 +56,9 @@ fn hidden_lines(c: &mut Criterion) {
         ];
         if *name == "50x50" {
             methods.push(("all_pairs", Bucketing::AllPairs));
+        }
+        if *name == "3000x3" || *name == "200x200" {
+            methods.push(("horizon", Bucketing::Horizon));
         }
         for (method, bucketing) in methods {
             group.bench_with_input(BenchmarkId::new(method, name), grid, |b, g| {
