@@ -49,6 +49,10 @@
 //! O(1) at proper nodes plus the contour edges near it: for a smooth surface the contour edges
 //! are the boundary and the silhouette curves, O(√N), so the whole is O(N) whatever the shape of
 //! the cells; a long thin grid no longer tests every strip that crosses a long segment.
+//!
+//! (Over 600 lines, not split: the classification, the 1-ring terms, the crossings, the seeds and
+//! the row and column passes all read one private state, `Invisibility`, which the horizon
+//! ([`crate::horizon`]) reuses piece by piece.)
 
 use std::sync::OnceLock;
 use std::sync::atomic::{AtomicU64, Ordering};

@@ -32,11 +32,11 @@
 //! invisibility gives it ([0, 1] or none): its QI is 0, or at least 1, everywhere. A stretch
 //! near the envelope is a **window**: starting from a point known visible (QI = 0: the end of
 //! a visible stretch, or a clear end node plus its 1-ring term) on either side, the exact
-//! crossings with the contour edges in the window alone ([`Invisibility::crossings_near`], the
+//! crossings with the contour edges in the window alone (`Invisibility::crossings_near`, the
 //! same predicates and cut formula) give the QI along it and so its cuts, the same numbers as
 //! the whole segment's count gives. A window with no visible neighbour, or whose count
 //! disagrees with a neighbouring stretch, is recomputed whole by quantitative invisibility from
-//! a counted seed ([`Invisibility::seed`]); ties (a zero sign) go to the per-triangle test as in
+//! a counted seed (`Invisibility::seed`); ties (a zero sign) go to the per-triangle test as in
 //! [`crate::invisibility`], and the 1-ring terms at both ends are always evaluated so their ties
 //! are seen. The property tests (`tests/mesh/methods.rs`) check the pieces against the
 //! all-pairs reference on rough, thin, graded and smooth grids from random views.
