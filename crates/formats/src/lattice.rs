@@ -190,8 +190,9 @@ pub fn uniform_lattice(nodes: &NodeValues) -> Option<LatticeValues> {
 pub const UNIFORM_TOLERANCE: f64 = 1e-6;
 
 /// A lattice from node values as the converters make it: resampled when `options` give a
-/// lattice, else the nodes themselves when they are uniform, else an error naming `input`,
-/// saying `what` is not a uniform lattice and asking for `--resample`.
+/// lattice, else the nodes themselves when they are uniform, else resampled onto the default
+/// lattice (about the grid's node count, one spacing on every axis; issue 24 — before, this
+/// was an error asking for `--resample`). `what` names the grid in errors.
 pub fn to_lattice(
     input: &Path,
     nodes: &NodeValues,
@@ -202,12 +203,15 @@ pub fn to_lattice(
     if options.lattice.is_some() {
         return resample_values(nodes, options, notice).map_err(|e| e.in_file(input));
     }
-    uniform_lattice(nodes).ok_or_else(|| FormatError::Input {
-        path: input.to_path_buf(),
-        message: format!(
-            "{what} is not a uniform lattice; image data (.vti, .vtk STRUCTURED_POINTS, .raw + .nhdr) has one spacing per axis: pass --resample NX,NY,NZ"
-        ),
-    })
+    match uniform_lattice(nodes) {
+        Some(lattice) => Ok(lattice),
+        None => resample_values(nodes, options, notice).map_err(|e| FormatError::Input {
+            path: input.to_path_buf(),
+            message: format!(
+                "{what} is not a uniform lattice and resampling it onto the default lattice failed ({e}); pass --resample NX,NY,NZ"
+            ),
+        }),
+    }
 }
 
 #[cfg(test)]
@@ -232,18 +236,20 @@ mod tests {
             "z".into(),
         );
         assert!(uniform_lattice(&bent).is_none());
-        let e = to_lattice(
+        // a bent grid is resampled onto the default lattice (issue 24), with a notice
+        let mut notices = 0;
+        let resampled = to_lattice(
             Path::new("b.csv"),
             &bent,
             &ResampleOptions::default(),
             "the grid",
-            &mut |_| {},
+            &mut |n| notices += usize::from(matches!(n, Notice::Resampled(_))),
         )
-        .unwrap_err()
-        .to_string();
+        .unwrap();
+        assert_eq!(notices, 1);
         assert!(
-            e.starts_with("b.csv: the grid is not a uniform lattice") && e.contains("--resample"),
-            "{e}"
+            resampled.lattice.dims.nx >= 2
+                && resampled.values.len() == resampled.lattice.dims.len()
         );
     }
 

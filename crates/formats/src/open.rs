@@ -452,8 +452,11 @@ pub fn open_lattice(
                     name,
                 ),
             };
+            let uniform = options.resample.lattice.is_none()
+                && grid.curvilinear.is_none()
+                && crate::lattice::uniform_lattice(&nodes).is_some();
             let mut lv = to_lattice(path, &nodes, &options.resample, "the grid", notice)?;
-            if options.resample.lattice.is_none() && grid.curvilinear.is_none() {
+            if uniform {
                 // exact samples, not f32 → f64 → f32 (which is exact anyway) of a uniform grid
                 lv.values = grid.arrays[&lv.name].clone();
             }

@@ -11,6 +11,12 @@
 //! bodies keep their shape; otherwise the blend runs over the non-solid corners only, their
 //! weights renormalised (so a solid corner never leaks +∞ or a made-up density into the smoke).
 //!
+//! [`Trilinear::outside_empty`] treats a density of 0 the same way: the points of a resampled
+//! curvilinear grid that lie outside it are 0 ("no data"), so blending them in would draw a
+//! shell of made-up low densities round the grid (and pull `--window auto`'s low percentile
+//! toward 0). There an output node is 0 when its nearest source node is, and the blend runs
+//! over the corners that are neither solid nor 0.
+//!
 //! Memory: two source planes and one output plane. Output plane k′ reads source planes
 //! ⌊z⌋ and ⌊z⌋ + 1 once each when the planes are asked for in order (either direction); the
 //! planes are cached, so each source plane is read about once per pass.
@@ -51,6 +57,8 @@ pub struct Trilinear<S> {
     z: Vec<(usize, f64)>,
     /// The two cached source planes and their indices.
     cache: [(Option<usize>, Vec<f32>); 2],
+    /// 0 is "no data", kept out of the blend ([`Self::outside_empty`]).
+    zero_is_empty: bool,
 }
 
 impl<S: PlaneSource> Trilinear<S> {
@@ -66,6 +74,16 @@ impl<S: PlaneSource> Trilinear<S> {
             source,
             dims,
             cache: [(None, vec![0.0; plane]), (None, vec![0.0; plane])],
+            zero_is_empty: false,
+        }
+    }
+
+    /// `inner` resampled onto `dims` with 0 as "no data" (module docs): for the lattice of a
+    /// resampled curvilinear grid, whose outside points are 0.
+    pub fn outside_empty(inner: S, dims: Dims) -> Self {
+        Self {
+            zero_is_empty: true,
+            ..Self::new(inner, dims)
         }
     }
 
@@ -123,12 +141,15 @@ impl<S: PlaneSource> PlaneSource for Trilinear<S> {
                 ];
                 let nearest =
                     usize::from(wx > 0.5) + 2 * usize::from(wy > 0.5) + 4 * usize::from(wz > 0.5);
+                let empty = self.zero_is_empty;
                 out[j * self.dims.nx + i] = if corners[nearest].0 == f32::INFINITY {
                     f32::INFINITY
+                } else if empty && corners[nearest].0 == 0.0 {
+                    0.0
                 } else {
                     let (mut sum, mut weight) = (0.0f64, 0.0f64);
                     for (d, w) in corners {
-                        if d != f32::INFINITY {
+                        if d != f32::INFINITY && !(empty && d == 0.0) {
                             sum += d as f64 * w;
                             weight += w;
                         }
@@ -200,6 +221,32 @@ mod tests {
             } else {
                 assert_eq!(v, 3.0, "x = {x}");
             }
+        }
+    }
+
+    #[test]
+    fn outside_empty_keeps_zeros_out_of_the_blend() {
+        // a field of 5…6 on i < 3, no data (0) beyond
+        let src = Dims::new(6, 2, 2).unwrap();
+        let vol = volume(
+            src,
+            |i, _, _| if i < 3 { 5.0 + i as f32 / 2.0 } else { 0.0 },
+        );
+        let dims = upsampled_dims(src, 4).unwrap();
+        let mut plain = Trilinear::new(vol.clone(), dims);
+        let mut empty = Trilinear::outside_empty(vol, dims);
+        let (mut a, mut b) = (vec![0.0; dims.plane_len()], vec![0.0; dims.plane_len()]);
+        plain.read_plane(1, &mut a).unwrap();
+        empty.read_plane(1, &mut b).unwrap();
+        // the plain blend makes densities between 0 and 5; outside_empty never does
+        assert!(a.iter().any(|&d| d > 0.0 && d < 5.0));
+        assert!(
+            b.iter().all(|&d| d == 0.0 || (5.0..=6.0).contains(&d)),
+            "{b:?}"
+        );
+        // and inside the field both are the same blend
+        for x in 0..=8 {
+            assert_eq!(a[x], b[x], "x = {x}");
         }
     }
 

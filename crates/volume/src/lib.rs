@@ -17,6 +17,7 @@
 //! | [`bricks`] | the fixed 64-cube depth bricks and the binary-counter fold tree of their runs |
 //! | [`particles`] | Eq. 3.1–3.3, the closed form R(N), the exact column monoid [`ColumnSegment`], the path optics R(N·ℓ) of rotated views |
 //! | [`obstacle`] | S → T → facets → β → Torrance–Sparrow, streamed with five rows ([`ObstacleShader`]) |
+//! | [`normals`] | issue 24's smooth obstacle normals: the gradient of the B-spline-smoothed solid occupancy at each hit (`--normals smooth`) |
 //! | [`render`] | the streamed front-to-back renderer: driver (`render`), display frame (`render::frame`), column kernel (`render::kernel`) |
 //! | [`view`] | Ch. 5.2 viewing geometry: yaw/pitch/roll or a view direction, spacing, the picture grid |
 //! | [`dda`] | the 3-D DDA: cubes a ray crosses and the length inside each |
@@ -53,6 +54,7 @@ pub mod exposure;
 pub mod fast_exp;
 pub mod lighting;
 pub mod model;
+pub mod normals;
 pub mod obstacle;
 pub mod particles;
 pub mod phase;

@@ -183,6 +183,92 @@ impl LightField {
     }
 }
 
+impl LightField {
+    /// Under `--normals smooth`: the light a solid cube's surface receives, free of
+    /// self-shadowing ("acne"). The swept T_in of a solid cube blends its neighbours' T_out
+    /// bilinearly, and a solid neighbour passes 0, so cubes of one smooth surface get speckled
+    /// light. Here every solid cube with an empty face neighbour takes instead the light at the
+    /// point [`RELIGHT_PLANES`] planes from its centre toward the light, interpolated trilinearly
+    /// over the non-solid cube centres around it (weights renormalised; points past the
+    /// lattice see 1, as the sweep's). Shadows cast by other obstacles are kept: that point
+    /// lies in them. Non-solid cubes are unchanged.
+    pub fn relight_solid_surfaces(&mut self, volume: &Volume, spacing: DVec3, toward_light: DVec3) {
+        let dims = volume.dims();
+        let data = volume.data();
+        let lattice_dir = toward_light / spacing;
+        let longest = lattice_dir.abs().max_element();
+        if !(longest.is_finite() && longest > 0.0) || self.incoming.len() != data.len() {
+            return;
+        }
+        let offset = lattice_dir / longest * RELIGHT_PLANES;
+        let (nx, ny, nz) = (dims.nx as isize, dims.ny as isize, dims.nz as isize);
+        let at = |i: isize, j: isize, k: isize| (i + nx * (j + ny * k)) as usize;
+        let inside = |i: isize, j: isize, k: isize| {
+            (0..nx).contains(&i) && (0..ny).contains(&j) && (0..nz).contains(&k)
+        };
+        let solid =
+            |i: isize, j: isize, k: isize| inside(i, j, k) && data[at(i, j, k)] == f32::INFINITY;
+        let swept = &self.incoming;
+        let relit: Vec<(usize, f32)> = (0..data.len())
+            .into_par_iter()
+            .filter_map(|v| {
+                if data[v] != f32::INFINITY {
+                    return None;
+                }
+                let (i, j, k) = (
+                    (v % dims.nx) as isize,
+                    ((v / dims.nx) % dims.ny) as isize,
+                    (v / (dims.nx * dims.ny)) as isize,
+                );
+                let exposed = [
+                    (1, 0, 0),
+                    (-1, 0, 0),
+                    (0, 1, 0),
+                    (0, -1, 0),
+                    (0, 0, 1),
+                    (0, 0, -1),
+                ]
+                .iter()
+                .any(|&(a, b, c)| !solid(i + a, j + b, k + c));
+                if !exposed {
+                    return None;
+                }
+                // q in "centre coordinates": voxel v's centre is at v
+                let q = DVec3::new(i as f64, j as f64, k as f64) + offset;
+                let base = q.floor();
+                let f = q - base;
+                let (mut sum, mut weight) = (0.0f64, 0.0f64);
+                for corner in 0..8 {
+                    let (ci, cj, ck) = (corner & 1, (corner >> 1) & 1, (corner >> 2) & 1);
+                    let w = (if ci == 1 { f.x } else { 1.0 - f.x })
+                        * (if cj == 1 { f.y } else { 1.0 - f.y })
+                        * (if ck == 1 { f.z } else { 1.0 - f.z });
+                    let (a, b, c) = (
+                        base.x as isize + ci as isize,
+                        base.y as isize + cj as isize,
+                        base.z as isize + ck as isize,
+                    );
+                    if !inside(a, b, c) {
+                        sum += w;
+                        weight += w;
+                    } else if data[at(a, b, c)] != f32::INFINITY {
+                        sum += w * swept[at(a, b, c)] as f64;
+                        weight += w;
+                    }
+                }
+                (weight > 1e-9).then(|| (v, (sum / weight) as f32))
+            })
+            .collect();
+        for (v, t) in relit {
+            self.incoming[v] = t;
+        }
+    }
+}
+
+/// How far toward the light [`LightField::relight_solid_surfaces`] looks, in planes of the
+/// sweep: past the cube's own face and its surface neighbours.
+pub const RELIGHT_PLANES: f64 = 1.5;
+
 /// Planes (or rows) a transpose block moves at once: 16 f32 are one 64-byte cache line.
 const TRANSPOSE_BLOCK: usize = 16;
 

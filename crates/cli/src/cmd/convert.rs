@@ -6,7 +6,8 @@
 //! pressure grid CSV from `grid`/`refine` (`x,y,z`, written as 2-D image data). The array name,
 //! origin and spacing are kept. A raw output gets a detached NRRD header (`OUT.nhdr`) beside it.
 //! A grid that is not a uniform lattice (curvilinear PLOT3D, non-uniform rectilinear VTK,
-//! non-uniform CSV axes) needs `--resample NX,NY,NZ`: image data has one spacing per axis.
+//! non-uniform CSV axes) is resampled onto the default lattice (about its node count, one spacing
+//! on every axis; `--resample NX,NY,NZ` chooses): image data has one spacing per axis.
 
 use std::path::PathBuf;
 

@@ -18,8 +18,11 @@ use formats::open::{MaskSource, OpenOptions};
 use formats::synthetic::{Body, PlumeParams};
 use volume::exposure::GreyDiagnostics;
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
+use volume::normals::Normals;
 use volume::render::{Axis, ViewAxis};
+use volume::rotated::RotatedOptions;
 
+use crate::flags::picture::NormalsArg;
 use crate::flags::raw::{RawInputArgs, SampleArg};
 use crate::flags::tek::{ColorCoordinatesArg, PlacementArg, RunlengthArg};
 use crate::flags::view::MethodArg;
@@ -349,6 +352,16 @@ fn synthetic_params(args: &VolumeArgs) -> anyhow::Result<Option<PlumeParams>> {
     }))
 }
 
+/// The obstacle normals of a rotated / lit view: `--normals` as given, else smooth in a turned
+/// view or under a separate light (issue 24) and the report's facets at rotation 0.
+fn normals_for(given: Option<NormalsArg>, options: &RotatedOptions) -> Normals {
+    match given {
+        Some(n) => n.normals(),
+        None if !options.view.rotation.is_identity() || options.light.is_some() => Normals::Smooth,
+        None => Normals::Facets,
+    }
+}
+
 impl VolumeArgs {
     /// The job these flags describe: the readings validated, the synthetic plume's flags and
     /// the rotated view's checked (every check of the flags alone, before any file is read).
@@ -361,17 +374,21 @@ impl VolumeArgs {
             );
         }
         let synthetic = synthetic_params(self)?;
-        let rotated = if self.chapter5.active() {
-            Some(RotatedView {
-                options: self.chapter5.options(readings, || Ok(glam::DVec3::ONE))?,
-                spacing_from_file: self.chapter5.spacing.as_deref() == Some("file"),
-                shear_warp: ShearWarpOptions {
-                    auto: self.chapter5.method == MethodArg::Auto,
-                },
-            })
-        } else {
-            None
-        };
+        let mut rotated =
+            if self.chapter5.active() || self.picture.normals == Some(NormalsArg::Smooth) {
+                Some(RotatedView {
+                    options: self.chapter5.options(readings, || Ok(glam::DVec3::ONE))?,
+                    spacing_from_file: self.chapter5.spacing.as_deref() == Some("file"),
+                    shear_warp: ShearWarpOptions {
+                        auto: self.chapter5.method == MethodArg::Auto,
+                    },
+                })
+            } else {
+                None
+            };
+        if let Some(view) = rotated.as_mut() {
+            view.options.normals = normals_for(self.picture.normals, &view.options);
+        }
         Ok(VolumeJob {
             input: self.input.clone(),
             synthetic,

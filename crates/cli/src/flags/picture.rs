@@ -22,6 +22,25 @@ pub enum ExposureArg {
     Auto,
 }
 
+/// `--normals smooth|facets`: how obstacles are shaded.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum NormalsArg {
+    /// The gradient of the smoothed solid occupancy at each hit (`volume::normals`).
+    Smooth,
+    /// The report's facets of the visible-surface depth map (Ch. 4).
+    Facets,
+}
+
+impl NormalsArg {
+    /// The renderer's choice.
+    pub fn normals(self) -> volume::normals::Normals {
+        match self {
+            Self::Smooth => volume::normals::Normals::Smooth,
+            Self::Facets => volume::normals::Normals::Facets,
+        }
+    }
+}
+
 /// Transfer window and exposure (issue 24).
 #[derive(clap::Args, Debug, Clone, Default)]
 pub struct PictureArgs {
@@ -51,6 +70,12 @@ pub struct PictureArgs {
     /// A title above the picture (printable ASCII).
     #[arg(long, value_name = "TEXT")]
     pub title: Option<String>,
+    /// Obstacle normals: `smooth` (the gradient of the B-spline-smoothed solid occupancy at each
+    /// hit, no staircase facets; the default in turned views and under --light) or `facets`
+    /// (the report's facets of the depth map, the default of the axis-aligned report view).
+    /// `smooth` in the axis-aligned view renders it by rays (`--method exact` at rotation 0).
+    #[arg(long, value_enum)]
+    pub normals: Option<NormalsArg>,
 }
 
 impl PictureArgs {

@@ -28,8 +28,9 @@ pub struct Plot3dArgs {
     #[arg(long, value_name = "N")]
     pub block: Option<usize>,
     /// Regular lattice NX,NY,NZ the curvilinear grid is resampled onto (default: about the
-    /// grid's node count, equal spacing on every axis); a lattice input (raw, VTK, .vti, the
-    /// synthetic plume) is resampled onto it trilinearly.
+    /// grid's node count, equal spacing on every axis; `volume` then upsamples it trilinearly
+    /// until the picture is at least 400 pixels on its long side); a lattice
+    /// input (raw, VTK, .vti, the synthetic plume) is resampled onto it trilinearly.
     #[arg(long, value_name = "NX,NY,NZ", value_parser = parse_dims)]
     pub resample: Option<Dims>,
     /// What lattice points outside the grid or in blanked cells (any node IBLANK = 0) become:

@@ -190,6 +190,8 @@ impl ViewFlags {
             light: self.light.map(|toward| Light { toward, phase }),
             oversample: self.oversample,
             parallel: true,
+            // chosen with `--normals` by the job (`cmd::volume::normals_for`)
+            normals: volume::normals::Normals::Facets,
         })
     }
 }

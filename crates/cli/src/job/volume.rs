@@ -73,6 +73,12 @@ pub struct VolumeJob {
     pub picture: PictureOptions,
 }
 
+/// Pixels on the long side of a picture of a resampled curvilinear input, by default (issue 24).
+pub const MIN_PICTURE_EDGE: usize = 400;
+
+/// Largest factor [`VolumeJob`] upsamples a resampled curvilinear input by on its own.
+pub const MAX_AUTO_UPSAMPLE: usize = 8;
+
 /// Largest `--zoom`: a display unit of more pixels than the screen's height cannot be shown
 /// (`.tek`, `--screen`), and the viewport PNG is bounded by [`display::MAX_VIEWPORT_EDGE`].
 pub const MAX_ZOOM: usize = 1024;
@@ -106,11 +112,46 @@ impl VolumeJob {
             .input
             .as_ref()
             .context("no input: give a volume file or --synthetic sphere|cylinder|none")?;
-        self.resized(formats::open_with(
-            input,
-            &self.open,
-            &mut output::print_notice,
-        )?)
+        let mut resampled = false;
+        let source = formats::open_with(input, &self.open, &mut |notice| {
+            resampled |= matches!(notice, formats::Notice::Resampled(_));
+            output::print_notice(notice)
+        })?;
+        let source = self.resized(source)?;
+        if resampled {
+            return self.at_least_min_edge(source);
+        }
+        Ok(source)
+    }
+
+    /// Issue 24: a curvilinear input (PLOT3D, curvilinear VTK) resampled onto its default
+    /// lattice is upsampled trilinearly K× ([`upsampled_dims`]; 0, the points outside the grid,
+    /// kept out of the blend: [`Trilinear::outside_empty`]) with the least K that makes the
+    /// picture's long side, at the job's zoom and view, at least [`MIN_PICTURE_EDGE`] pixels;
+    /// a line says so. `--resample` or `--upsample` chooses instead (then nothing changes).
+    fn at_least_min_edge(&self, source: BoxedSource) -> anyhow::Result<BoxedSource> {
+        if self.open.resample.lattice.is_some() || self.picture.upsample > 1 {
+            return Ok(source);
+        }
+        let from = source.dims();
+        let long_side = |dims: Dims| -> anyhow::Result<usize> {
+            let (w, h) = self.picture_size(dims)?;
+            Ok(w.max(h) * self.style.zoom)
+        };
+        if long_side(from)? >= MIN_PICTURE_EDGE {
+            return Ok(source);
+        }
+        for k in 2..=MAX_AUTO_UPSAMPLE {
+            let dims = upsampled_dims(from, k)?;
+            if long_side(dims)? >= MIN_PICTURE_EDGE || k == MAX_AUTO_UPSAMPLE {
+                eprintln!(
+                    "upsampled the resampled {}×{}×{} lattice {k}× onto {}×{}×{} (trilinear) for a picture of at least {MIN_PICTURE_EDGE} pixels; --resample or --upsample chooses",
+                    from.nx, from.ny, from.nz, dims.nx, dims.ny, dims.nz
+                );
+                return Ok(Box::new(Trilinear::outside_empty(source, dims)));
+            }
+        }
+        Ok(source)
     }
 
     /// `source` on the lattice the job asks for: `--resample NX,NY,NZ` for an input that is

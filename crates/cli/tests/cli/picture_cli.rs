@@ -498,3 +498,63 @@ fn resample_applies_to_lattices_too() {
         out.stderr
     );
 }
+
+/// `--normals` (issue 24): smooth is the default in turned and lit views, facets in the
+/// report's axis-aligned view (bit for bit the report's picture); `--normals smooth` there
+/// renders by rays at rotation 0; the two differ only on obstacle pixels.
+#[test]
+fn normals_default_to_smooth_in_turned_and_lit_views_and_to_facets_in_the_report_view() {
+    let dir = Scratch::new("normals");
+    let read = |name: &str| std::fs::read(dir.path(name)).unwrap();
+    let cases: [(&str, &[&str]); 3] = [
+        ("turned", &["--rotate", "35,25"]),
+        ("lit", &["--rotate", "20,10", "--light", "1,0.3,-0.2"]),
+        ("report", &[]),
+    ];
+    for (name, view) in cases {
+        let default = format!("{name}.png");
+        sphere(&dir.path(&default), view);
+        for normals in ["smooth", "facets"] {
+            let file = format!("{name}-{normals}.png");
+            sphere(&dir.path(&file), &[view, &["--normals", normals]].concat());
+        }
+        let expect = if name == "report" { "facets" } else { "smooth" };
+        let other = if name == "report" { "smooth" } else { "facets" };
+        assert!(
+            read(&default) == read(&format!("{name}-{expect}.png")),
+            "{name}"
+        );
+        let (a, b) = (
+            crate::common::grey(&dir.path(&default)),
+            crate::common::grey(&dir.path(&format!("{name}-{other}.png"))),
+        );
+        assert_eq!(a.dimensions(), b.dimensions(), "{name}");
+        let differ = a.pixels().zip(b.pixels()).filter(|(p, q)| p != q).count();
+        // the sphere covers about 8 % of the picture; the smoke is the same
+        assert!(differ > 20, "{name}: {differ} pixels differ");
+        assert!(
+            differ * 10 < (a.width() * a.height()) as usize,
+            "{name}: {differ}"
+        );
+    }
+    // smooth in the report's view is the ray-marched view at rotation 0 with smooth normals
+    sphere(
+        &dir.path("rays.png"),
+        &[
+            "--rotate",
+            "0,0",
+            "--method",
+            "exact",
+            "--normals",
+            "smooth",
+        ],
+    );
+    assert!(read("rays.png") == read("report-smooth.png"));
+    // a bad value is named
+    let out = tunnelvis(
+        None,
+        &["volume", "--synthetic", "sphere", "--normals", "gouraud"],
+        None,
+    );
+    assert!(!out.ok && out.stderr.contains("gouraud"), "{}", out.stderr);
+}

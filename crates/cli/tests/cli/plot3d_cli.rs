@@ -383,11 +383,13 @@ fn raw_output_gets_a_detached_nrrd_header() {
     assert_eq!(value_of(&out.stdout, "format"), "raw");
 }
 
+/// Issue 24: `convert` of a curvilinear or non-uniform grid resamples it onto the default
+/// lattice (before, it failed asking for `--resample`), saying so.
 #[test]
-fn curvilinear_or_non_uniform_grids_need_resample_for_image_data() {
+fn curvilinear_or_non_uniform_grids_are_resampled_for_image_data_by_default() {
     let dir = Scratch::new("convert_needs_resample");
     let out = dir.path("c.vti");
-    let e = run_fails(&[
+    let done = run_ok(&[
         "convert",
         &combustor("combxyz.bin"),
         "--q",
@@ -395,23 +397,35 @@ fn curvilinear_or_non_uniform_grids_need_resample_for_image_data() {
         "-o",
         out.to_str().unwrap(),
     ]);
-    assert!(
-        e.contains("not a uniform lattice") && e.contains("--resample"),
-        "{e}"
-    );
+    assert!(done.stderr.contains("resampled"), "{}", done.stderr);
+    let img = vti::read_vti(&out, &vti::ArraySelection::default()).unwrap();
+    // the default lattice: about the grid's 57×33×25 = 47 025 nodes, one spacing on every axis
+    let n = img.volume.dims().len() as f64;
+    assert!((n / 47_025.0 - 1.0).abs() < 0.25, "{:?}", img.volume.dims());
+    assert!(img.volume.data().iter().any(|&d| d > 0.0));
     let kitchen = concat!(
         env!("CARGO_MANIFEST_DIR"),
         "/../../fixtures/data/kitchen.vtk"
     );
-    let e = run_fails(&[
+    let k = dir.path("k.vti");
+    let done = run_ok(&[
         "convert",
         kitchen,
         "--array",
         "c1",
         "-o",
-        out.to_str().unwrap(),
+        k.to_str().unwrap(),
     ]);
-    assert!(e.contains("--resample"), "{e}");
+    assert!(done.stderr.contains("resampled"), "{}", done.stderr);
+    let img = vti::read_vti(
+        &k,
+        &vti::ArraySelection {
+            clamp_negative: true,
+            ..Default::default()
+        },
+    )
+    .unwrap();
+    assert!(img.arrays.contains(&"c1".to_string()));
     // with --resample both convert
     run_ok(&[
         "convert",
@@ -663,8 +677,9 @@ fn curvilinear_vtk_structured_grid_is_resampled() {
     }
     let vtk = dir.write("bent.vtk", text.as_bytes());
     let out = dir.path("bent.vti");
-    let e = run_fails(&["convert", &vtk, "-o", out.to_str().unwrap()]);
-    assert!(e.contains("--resample"), "{e}");
+    // without --resample: the default lattice (issue 24; it used to be an error)
+    let done = run_ok(&["convert", &vtk, "-o", out.to_str().unwrap()]);
+    assert!(done.stderr.contains("resampled"), "{}", done.stderr);
     run_ok(&[
         "convert",
         &vtk,

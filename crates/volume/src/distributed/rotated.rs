@@ -19,8 +19,10 @@
 //!   with the serial renderer's tree ([`compose_slab_rays`]): exactly the serial run sequence
 //!   and tree, so the ray results are bit for bit the serial ones for every rank count.
 //! * **Picture on rank 0.** Rank 0 gathers the composed ray results and runs the rest of the
-//!   serial renderer ([`picture_from_ray_results`]): the obstacle facets read the S of
+//!   serial renderer ([`crate::rotated::picture_from_ray_results`]): the obstacle facets read the S of
 //!   neighbouring pixels, available there after the gather, so no volume halo is needed.
+//! * `--normals smooth`: rank 0 reads the solid voxels of every plane from its source once more
+//!   ([`SolidMask::from_source`]) and shades the gathered rays with them, as the single process.
 //! * `nearest` and a separate light are not distributed ([`refusal`]).
 
 use std::time::Instant;
@@ -33,10 +35,11 @@ use super::codec::{RAY_BYTES, RankStats, decode_parts, decode_rays, encode_parts
 use super::comm::{Communicator, Tag};
 use super::error::DistributedError;
 use super::gather::{GatherReport, PartCodec, gather_on_rank_0};
+use crate::normals::{Normals, SolidMask};
 use crate::render::Rendering;
 use crate::rotated::{
     Method, RayResult, RotatedOptions, SlabRay, compose_slab_rays, march_exact_slab,
-    picture_from_ray_results,
+    picture_from_ray_results_with_solid,
 };
 use crate::view::ViewGrid;
 
@@ -185,7 +188,13 @@ pub fn render_rotated(
     let Some(gathered) = gather_on_rank_0(comm, stats, part, &codec)? else {
         return Ok(None);
     };
-    let rendering = picture_from_ray_results(&gathered.parts, dims, options)?;
+    // smooth normals: rank 0 reads every plane's solid voxels from its source once more
+    let solid = match options.normals {
+        Normals::Smooth => Some(SolidMask::from_source(source)?),
+        Normals::Facets => None,
+    };
+    let rendering =
+        picture_from_ray_results_with_solid(&gathered.parts, dims, options, solid.as_ref())?;
     Ok(Some(RotatedPicture {
         rendering,
         rays: gathered.parts.len(),

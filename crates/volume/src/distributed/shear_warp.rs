@@ -26,12 +26,14 @@ use super::comm::{Communicator, Tag};
 use super::error::DistributedError;
 use super::gather::{GatherReport, PartCodec, gather_on_rank_0};
 use crate::bricks::FoldTree;
+use crate::normals::{Normals, SolidMask};
 use crate::render::Rendering;
 use crate::rotated::RotatedOptions;
 use crate::shear_warp::composite::RayImage;
 use crate::shear_warp::wire::{decode_part_sized, encode_part, encode_part_rows};
 use crate::shear_warp::{
-    self, ShearWarpPart, ShearWarpStats, fold_parts, image_size, picture_from_image, run_count,
+    self, ShearWarpPart, ShearWarpStats, fold_parts, image_size, picture_from_image_with_solid,
+    run_count,
 };
 
 /// What rank 0 has after a distributed shear-warp render.
@@ -134,7 +136,13 @@ pub fn render_shear_warp(
         .flat_map(|p| p.nodes.into_iter().map(|(_, image)| image))
         .collect();
     let image = RayImage::stack(&strips);
-    let (rendering, stats) = picture_from_image(&image, dims, options, samples)?;
+    // smooth normals: rank 0 reads every plane's solid voxels from its source once more
+    let solid = match options.normals {
+        Normals::Smooth => Some(SolidMask::from_source(source)?),
+        Normals::Facets => None,
+    };
+    let (rendering, stats) =
+        picture_from_image_with_solid(&image, dims, options, samples, solid.as_ref())?;
     Ok(Some(ShearWarpPicture {
         rendering,
         stats,
@@ -215,6 +223,43 @@ mod tests {
                     assert_eq!(planes, 150 * ranks as u64);
                 }
             }
+        }
+    }
+
+    /// `--normals smooth` by shear-warp over the ranks: the single process's smooth picture.
+    #[test]
+    fn smooth_normals_over_the_ranks_equal_the_single_process() {
+        let vol = deep_volume();
+        let options = RotatedOptions {
+            view: ViewSetup {
+                rotation: Rotation {
+                    yaw: 30.0,
+                    pitch: 20.0,
+                    roll: 0.0,
+                },
+                ..Default::default()
+            },
+            method: Method::ShearWarp,
+            normals: Normals::Smooth,
+            ..Default::default()
+        };
+        let (single, _) =
+            shear_warp::render_shear_warp_source(&mut vol.planes(), &options).unwrap();
+        let (facets, _) = shear_warp::render_shear_warp_source(
+            &mut vol.planes(),
+            &RotatedOptions {
+                normals: Normals::Facets,
+                ..options
+            },
+        )
+        .unwrap();
+        assert!(bits(&single) != bits(&facets));
+        for ranks in [1, 2, 4] {
+            let pictures = run_in_process(ranks, |comm| {
+                render_shear_warp(&comm, &mut vol.planes(), &options).unwrap()
+            });
+            let picture = pictures.into_iter().next().flatten().unwrap();
+            assert_eq!(bits(&picture.rendering), bits(&single), "{ranks} ranks");
         }
     }
 

@@ -328,3 +328,48 @@ fn nearest_and_a_separate_light_are_refused_with_the_reason() {
     let light = super::rotated::refusal(Method::Exact, true).unwrap();
     assert!(light.contains("a separate light") && light.ends_with("run it without --mpi"));
 }
+
+/// `--normals smooth` over the ranks (rank 0 reads the solid voxels once more): bit for bit the
+/// single process's smooth picture, which differs from the facets' on the obstacles.
+#[test]
+fn smooth_normals_over_the_ranks_equal_the_single_process() {
+    let v = deep_rotated_volume();
+    for (yaw, pitch) in [(30.0, 20.0), (-35.0, 50.0)] {
+        let options = RotatedOptions {
+            view: ViewSetup {
+                rotation: Rotation {
+                    yaw,
+                    pitch,
+                    roll: 0.0,
+                },
+                ..Default::default()
+            },
+            normals: crate::normals::Normals::Smooth,
+            ..Default::default()
+        };
+        let single = crate::rotated::render_rotated(&v, &options).unwrap();
+        let facets = crate::rotated::render_rotated(
+            &v,
+            &RotatedOptions {
+                normals: crate::normals::Normals::Facets,
+                ..options
+            },
+        )
+        .unwrap();
+        assert!(
+            bits(&single) != bits(&facets),
+            "{yaw},{pitch}: no obstacle shaded"
+        );
+        for ranks in [1, 3, 5] {
+            let mut pictures = run_in_process(ranks, |comm| {
+                let mut source = v.clone();
+                render_rotated(&comm, &mut source, &options).unwrap()
+            });
+            let got = pictures.swap_remove(0).expect("rank 0's picture");
+            assert!(
+                bits(&got.rendering) == bits(&single),
+                "{yaw},{pitch}: {ranks} ranks differ"
+            );
+        }
+    }
+}

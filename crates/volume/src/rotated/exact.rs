@@ -15,6 +15,7 @@ use rayon::prelude::*;
 
 use super::shading::shade_picture;
 use super::*;
+use crate::normals::{Normals, SolidMask};
 
 /// Rays marched together by one task: a band of this many picture rows. Rays next to each other
 /// along the picture direction closest to the lattice's i axis (contiguous memory) share most of
@@ -517,7 +518,8 @@ pub(super) fn render_exact(
     options: &RotatedOptions,
 ) -> Result<(Rendering, MarchStats), VolumeError> {
     let (rays, samples, light_toward) = march_exact(volume, grid, options)?;
-    let rendering = shade_picture(&rays, grid, options.readings, light_toward);
+    let solid = (options.normals == Normals::Smooth).then(|| SolidMask::from_volume(volume));
+    let rendering = shade_picture(&rays, grid, options.readings, light_toward, solid.as_ref());
     Ok((
         rendering,
         MarchStats {
@@ -552,7 +554,7 @@ pub(super) fn march_exact_on(
         None => None,
         Some(l) => {
             let toward = l.toward.normalize_or_zero();
-            let field = LightField::compute(
+            let mut field = LightField::compute(
                 volume,
                 grid.spacing,
                 grid.cube_edge,
@@ -560,6 +562,9 @@ pub(super) fn march_exact_on(
                 &readings,
                 options.parallel,
             )?;
+            if options.normals == Normals::Smooth {
+                field.relight_solid_surfaces(volume, grid.spacing, toward);
+            }
             let phase = l.phase.relative(-toward.dot(grid.toward_eye()));
             Some((field, phase, toward))
         }

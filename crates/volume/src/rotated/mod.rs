@@ -18,6 +18,7 @@
 
 use crate::error::VolumeError;
 use crate::model::ReportReadings;
+use crate::normals::Normals;
 use crate::particles::ColumnSegment;
 use crate::phase::PhaseFunction;
 use crate::render::{RenderOptions, Rendering, render_volume};
@@ -38,6 +39,7 @@ pub use nearest::resample_nearest;
 use nearest::resample_nearest_with;
 pub use slab::{
     SlabRay, compose_slab_rays, exact_ray_results, march_exact_slab, picture_from_ray_results,
+    picture_from_ray_results_with_solid,
 };
 
 /// Which of the report's two methods renders a rotated view.
@@ -76,6 +78,8 @@ pub struct RotatedOptions {
     pub oversample: usize,
     /// Use all cores (results do not depend on it).
     pub parallel: bool,
+    /// Obstacle normals: the report's facets (default) or smooth ([`crate::normals`]).
+    pub normals: Normals,
 }
 
 impl Default for RotatedOptions {
@@ -87,6 +91,7 @@ impl Default for RotatedOptions {
             light: None,
             oversample: 1,
             parallel: true,
+            normals: Normals::Facets,
         }
     }
 }
@@ -169,6 +174,16 @@ pub fn render_rotated_with_stats(
             let aligned =
                 resample_nearest_with(volume, &grid, options.oversample, options.parallel);
             match options.light {
+                None if options.normals == Normals::Smooth => {
+                    // the axis-aligned renderer has the report's facets only; rotation 0 of
+                    // `exact` is that renderer bit for bit, with smooth normals at its hits
+                    let local = RotatedOptions {
+                        view: ViewSetup::default(),
+                        ..*options
+                    };
+                    let g = ViewGrid::new(aligned.dims(), &local.view)?;
+                    render_exact(&aligned, &g, &local)
+                }
                 None => {
                     let r = render_volume(
                         &aligned,

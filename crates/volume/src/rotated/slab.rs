@@ -13,6 +13,7 @@ use rayon::prelude::*;
 use super::exact::*;
 use super::shading::shade_picture;
 use super::*;
+use crate::normals::SolidMask;
 
 /// One ray's part inside one z-slab of the lattice (`exact`, light at the eye): its runs in the
 /// order the ray crosses them, each from the identity (the last marked `hit` if the ray stops
@@ -148,6 +149,17 @@ pub fn picture_from_ray_results(
     dims: Dims,
     options: &RotatedOptions,
 ) -> Result<Rendering, VolumeError> {
+    picture_from_ray_results_with_solid(rays, dims, options, None)
+}
+
+/// [`picture_from_ray_results`] with the lattice's solid voxels for `--normals smooth`
+/// (`Some`: smooth normals, [`crate::normals`]; `None`: the report's facets).
+pub fn picture_from_ray_results_with_solid(
+    rays: &[RayResult],
+    dims: Dims,
+    options: &RotatedOptions,
+    solid: Option<&SolidMask>,
+) -> Result<Rendering, VolumeError> {
     check_slab_options(options)?;
     let grid = ViewGrid::new(dims, &options.view)?;
     if rays.len() != grid.rows * grid.cols {
@@ -158,5 +170,5 @@ pub fn picture_from_ray_results(
             grid.cols
         )));
     }
-    Ok(shade_picture(rays, &grid, options.readings, None))
+    Ok(shade_picture(rays, &grid, options.readings, None, solid))
 }

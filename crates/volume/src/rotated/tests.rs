@@ -153,3 +153,151 @@ fn every_vector_unit_marches_the_same_bits() {
         assert!(fast.iter().any(|r| r.hit.is_finite()));
     }
 }
+
+/// A solid sphere of radius `r` about `c` (index space) in an n³ lattice of clean air.
+fn solid_sphere(n: usize, c: DVec3, r: f64) -> Volume {
+    let dims = Dims::new(n, n, n).unwrap();
+    let mut data = vec![0.0f32; dims.len()];
+    for k in 0..n {
+        for j in 0..n {
+            for i in 0..n {
+                if (DVec3::new(i as f64, j as f64, k as f64) + 0.5 - c).length() <= r {
+                    data[(k * n + j) * n + i] = f32::INFINITY;
+                }
+            }
+        }
+    }
+    Volume::new(dims, data).unwrap()
+}
+
+fn turned(normals: crate::normals::Normals, light: Option<DVec3>) -> RotatedOptions {
+    RotatedOptions {
+        view: ViewSetup {
+            rotation: crate::view::Rotation {
+                yaw: 30.0,
+                pitch: 20.0,
+                roll: 0.0,
+            },
+            ..Default::default()
+        },
+        light: light.map(|toward| Light {
+            toward,
+            phase: PhaseFunction::Isotropic,
+        }),
+        normals,
+        ..Default::default()
+    }
+}
+
+/// Acceptance (issue 24): on a voxelised sphere of radius 20, the smooth shading of a turned
+/// view matches the analytic sphere's Torrance–Sparrow shading (the normal (p − c)/|p − c| at
+/// the ray's hit point p, full light) wherever the analytic normal is more than 10° from grazing
+/// the eye and the light: the normal within [`SPHERE_NORMAL_BOUND_DEGREES`] (6°) of the
+/// analytic one, and so the gain within 5° times the steepest slope of the Gaussian facet term,
+/// e^{−½}/σ (0.152 of the peak at σ = 0.35); the facets miss by more. Lit from the eye and by a
+/// separate light (no self-shadowing: the light at the surface is 1).
+#[test]
+fn smooth_normals_shade_a_sphere_like_the_analytic_sphere() {
+    use crate::normals::{Normals, SPHERE_NORMAL_BOUND_DEGREES, SolidMask, smooth_gain};
+    use crate::obstacle::FacetLighting;
+    let bound = SPHERE_NORMAL_BOUND_DEGREES.to_radians();
+    let gain_bound = (-0.5f64).exp() / ReportReadings::default().sigma * bound;
+    let (n, r) = (56usize, 20.0);
+    let c = DVec3::splat(28.0);
+    let vol = solid_sphere(n, c, r);
+    let mask = SolidMask::from_volume(&vol);
+    for light in [None, Some(DVec3::new(1.0, -0.6, -1.0))] {
+        let options = turned(Normals::Smooth, light);
+        let smooth = render_rotated(&vol, &options).unwrap();
+        let facets = render_rotated(&vol, &turned(Normals::Facets, light)).unwrap();
+        let grid = ViewGrid::new(vol.dims(), &options.view).unwrap();
+        let (rays, _, _) = march_exact(&vol, &grid, &options).unwrap();
+        let toward = light.unwrap_or(-grid.w).normalize();
+        let lighting = FacetLighting::toward(grid.to_display(toward));
+        let grazing = 80f64.to_radians().cos();
+        let (mut worst, mut worst_facets, mut compared) = (0.0f64, 0.0f64, 0);
+        let mut worst_angle = 0.0f64;
+        for row in 0..grid.rows {
+            for col in 0..grid.cols {
+                let at = row * grid.cols + col;
+                if !rays[at].hit.is_finite() {
+                    continue;
+                }
+                let p = grid.ray_origin(row, col) + grid.w * rays[at].hit;
+                let normal = (p - c).normalize();
+                if normal.dot(-grid.w) < grazing || normal.dot(toward) < grazing {
+                    continue;
+                }
+                let got = mask.normal_at(p, DVec3::ONE).unwrap();
+                worst_angle = worst_angle.max(got.dot(normal).clamp(-1.0, 1.0).acos());
+                let expect = smooth_gain(
+                    grid.to_display(normal),
+                    &lighting,
+                    &ReportReadings::default(),
+                );
+                worst = worst.max((smooth.intensity[at] / 255.0 - expect).abs());
+                worst_facets = worst_facets.max((facets.intensity[at] / 255.0 - expect).abs());
+                compared += 1;
+            }
+        }
+        assert!(compared > 300, "{compared}");
+        assert!(
+            worst_angle < bound,
+            "light {light:?}: normals off by {:.2}°",
+            worst_angle.to_degrees()
+        );
+        assert!(
+            worst < gain_bound,
+            "light {light:?}: smooth off by {worst:.3}"
+        );
+        assert!(
+            worst_facets > gain_bound,
+            "light {light:?}: facets off by only {worst_facets:.3}"
+        );
+    }
+}
+
+/// Acceptance (issue 24): the lit sphere has no isolated dark pixels — no obstacle pixel darker
+/// than 0.7 of the darkest of its 8 neighbours — with smooth normals (the facets have some).
+#[test]
+fn the_smoothly_lit_sphere_has_no_isolated_dark_pixels() {
+    use crate::normals::Normals;
+    let c = DVec3::splat(24.0);
+    let vol = solid_sphere(48, c, 16.0);
+    let dark_pixels = |normals| {
+        let light = Some(DVec3::new(1.0, -0.6, -1.0));
+        let img = render_rotated(&vol, &turned(normals, light)).unwrap();
+        let (rows, cols) = (img.rows, img.cols);
+        let mut dark = 0;
+        for i in 1..rows - 1 {
+            for j in 1..cols - 1 {
+                let v = img.intensity[i * cols + j];
+                let mut least = f64::INFINITY;
+                let mut all_solid = true;
+                for (di, dj) in [
+                    (-1, -1),
+                    (-1, 0),
+                    (-1, 1),
+                    (0, -1),
+                    (0, 1),
+                    (1, -1),
+                    (1, 0),
+                    (1, 1),
+                ] {
+                    let at = (i as isize + di) as usize * cols + (j as isize + dj) as usize;
+                    all_solid &= img.surface[at] != crate::obstacle::NO_SURFACE;
+                    least = least.min(img.intensity[at]);
+                }
+                if all_solid
+                    && img.surface[i * cols + j] != crate::obstacle::NO_SURFACE
+                    && v < 0.7 * least
+                {
+                    dark += 1;
+                }
+            }
+        }
+        dark
+    };
+    assert_eq!(dark_pixels(Normals::Smooth), 0);
+    assert!(dark_pixels(Normals::Facets) > 0);
+}

@@ -62,6 +62,7 @@ use crate::bricks::{FoldNode, FoldTree};
 use crate::error::VolumeError;
 use crate::lighting::LightField;
 use crate::model::ReportReadings;
+use crate::normals::{Normals, SolidMask};
 use crate::render::Rendering;
 use crate::rotated::{MarchStats, Method, RotatedOptions};
 use crate::view::ViewGrid;
@@ -275,8 +276,9 @@ impl Plan {
         Ok((samples, peak))
     }
 
-    /// The picture from the folded intermediate image.
-    fn finish(&self, image: &RayImage) -> Rendering {
+    /// The picture from the folded intermediate image (`solid`: smooth normals from the
+    /// lattice's solid voxels, else the report's facets).
+    fn finish(&self, image: &RayImage, solid: Option<&SolidMask>) -> Rendering {
         let rays = warp::warp(
             image,
             &self.geometry,
@@ -284,7 +286,7 @@ impl Plan {
             self.surface,
             self.parallel,
         );
-        warp::shade(&rays, &self.grid, self.readings, self.light_toward)
+        warp::shade(&rays, &self.grid, self.readings, self.light_toward, solid)
     }
 
     fn stats(&self, samples: u64, streamed: bool, state_bytes: usize) -> ShearWarpStats {
@@ -322,7 +324,11 @@ fn render_in_memory(
         .map(|f| LatticeSlices::new(&f.incoming, dims, axis));
     let (image, samples, peak) =
         plan.fold_all(&mut feed, light.as_mut().map(|l| l as &mut dyn SliceFeed))?;
-    Ok((plan.finish(&image), plan.stats(samples, false, peak)))
+    let solid = (options.normals == Normals::Smooth).then(|| SolidMask::from_volume(volume));
+    Ok((
+        plan.finish(&image, solid.as_ref()),
+        plan.stats(samples, false, peak),
+    ))
 }
 
 /// The light field of a separate light, if `options` has one.
@@ -333,15 +339,20 @@ fn light_field(
 ) -> Result<Option<LightField>, VolumeError> {
     match plan.light_toward {
         None => Ok(None),
-        Some(toward) => LightField::compute(
-            volume,
-            plan.grid.spacing,
-            plan.grid.cube_edge,
-            toward,
-            &options.readings,
-            options.parallel,
-        )
-        .map(Some),
+        Some(toward) => {
+            let mut field = LightField::compute(
+                volume,
+                plan.grid.spacing,
+                plan.grid.cube_edge,
+                toward,
+                &options.readings,
+                options.parallel,
+            )?;
+            if options.normals == Normals::Smooth {
+                field.relight_solid_surfaces(volume, plan.grid.spacing, toward);
+            }
+            Ok(Some(field))
+        }
     }
 }
 
@@ -362,18 +373,20 @@ impl Plan {
 }
 
 /// Render the volume of `source` by shear-warp, streaming its planes front to back when the
-/// view's principal axis is k and the light is at the eye (else it is read into memory first).
+/// view's principal axis is k, the light is at the eye and the normals are the facets (else it
+/// is read into memory first).
 pub fn render_shear_warp_source(
     source: &mut dyn PlaneSource,
     options: &RotatedOptions,
 ) -> Result<(Rendering, ShearWarpStats), VolumeError> {
     let dims = source.dims();
     let plan = Plan::new(dims, options)?;
-    if plan.geometry.axis == 2 && options.light.is_none() {
+    // smooth normals need every solid voxel at the end: the volume is read into memory
+    if plan.geometry.axis == 2 && options.light.is_none() && options.normals == Normals::Facets {
         let mut feed = PlaneSlices::new(source, plan.geometry.ascending);
         let (image, samples, peak) = plan.fold_all(&mut feed, None)?;
         let stats = plan.stats(samples, true, peak);
-        Ok((plan.finish(&image), stats))
+        Ok((plan.finish(&image, None), stats))
     } else {
         let volume = Volume::read_from(source)?;
         render_in_memory(&plan, &volume, options)
@@ -533,7 +546,7 @@ pub fn compose_parts(
     let samples = parts.iter().map(|p| p.samples).sum();
     let image = fold_parts(parts, runs, plan.parallel)?
         .unwrap_or_else(|| RayImage::identity(plan.geometry.image[0], plan.geometry.image[1]));
-    Ok((plan.finish(&image), plan.stats(samples, false, 0)))
+    Ok((plan.finish(&image, None), plan.stats(samples, false, 0)))
 }
 
 /// The intermediate image (`[width, height]` pixels) of the view of `options` over a `dims`
@@ -569,6 +582,18 @@ pub fn picture_from_image(
     options: &RotatedOptions,
     samples: u64,
 ) -> Result<(Rendering, ShearWarpStats), VolumeError> {
+    picture_from_image_with_solid(image, dims, options, samples, None)
+}
+
+/// [`picture_from_image`] with the lattice's solid voxels for `--normals smooth` (`Some`:
+/// smooth normals, [`crate::normals`]; `None`: the report's facets).
+pub fn picture_from_image_with_solid(
+    image: &RayImage,
+    dims: Dims,
+    options: &RotatedOptions,
+    samples: u64,
+    solid: Option<&SolidMask>,
+) -> Result<(Rendering, ShearWarpStats), VolumeError> {
     let plan = Plan::new(dims, options)?;
     if image.width != plan.geometry.image[0] || image.reflected.len() != plan.geometry.image_len() {
         return Err(VolumeError::InvalidView(format!(
@@ -577,5 +602,5 @@ pub fn picture_from_image(
             plan.geometry.image
         )));
     }
-    Ok((plan.finish(image), plan.stats(samples, false, 0)))
+    Ok((plan.finish(image, solid), plan.stats(samples, false, 0)))
 }

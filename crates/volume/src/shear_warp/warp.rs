@@ -196,6 +196,7 @@ pub fn shade(
     grid: &ViewGrid,
     readings: ReportReadings,
     light_toward: Option<DVec3>,
+    solid: Option<&crate::normals::SolidMask>,
 ) -> Rendering {
-    crate::rotated::shade_picture(rays, grid, readings, light_toward)
+    crate::rotated::shade_picture(rays, grid, readings, light_toward, solid)
 }
