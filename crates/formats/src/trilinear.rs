@@ -14,8 +14,9 @@
 //! [`Trilinear::outside_empty`] treats a density of 0 the same way: the points of a resampled
 //! curvilinear grid that lie outside it are 0 ("no data"), so blending them in would draw a
 //! shell of made-up low densities round the grid (and pull `--window auto`'s low percentile
-//! toward 0). There an output node is 0 when its nearest source node is, and the blend runs
-//! over the corners that are neither solid nor 0.
+//! toward 0). There the blend runs over the corners that are neither solid nor 0, and an output
+//! node is 0 where their weights sum to less than ½ (so the edge of the data follows the
+//! trilinear 50 % level of "has data", not the blocks of the nearest node).
 //!
 //! Memory: two source planes and one output plane. Output plane k′ reads source planes
 //! ⌊z⌋ and ⌊z⌋ + 1 once each when the planes are asked for in order (either direction); the
@@ -144,8 +145,6 @@ impl<S: PlaneSource> PlaneSource for Trilinear<S> {
                 let empty = self.zero_is_empty;
                 out[j * self.dims.nx + i] = if corners[nearest].0 == f32::INFINITY {
                     f32::INFINITY
-                } else if empty && corners[nearest].0 == 0.0 {
-                    0.0
                 } else {
                     let (mut sum, mut weight) = (0.0f64, 0.0f64);
                     for (d, w) in corners {
@@ -154,7 +153,9 @@ impl<S: PlaneSource> PlaneSource for Trilinear<S> {
                             weight += w;
                         }
                     }
-                    if weight > 0.0 {
+                    if empty && weight < 0.5 {
+                        0.0 // mostly outside the data: the edge of the data is the 50 % level
+                    } else if weight > 0.0 {
                         (sum / weight) as f32
                     } else {
                         0.0

@@ -355,6 +355,58 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
         ],
     )?;
 
+    // 2c. The same real data as an engineer would show them (issue 24): the kitchen upsampled,
+    // turned, obstacles with smooth normals, windowed and exposed from its own densities, in a
+    // colour map with its bar; the combustor with its background removed by --window auto.
+    step(
+        dir,
+        "the kitchen at its best: upsampled 4x, turned, smooth obstacles, --window/--exposure auto, viridis with a colour bar",
+        &[
+            "volume",
+            "kitchen_c1_28x24x17_f32le.raw",
+            "--dims",
+            "28,24,17",
+            "--obstacle",
+            "kitchen_solid_28x24x17_u8.raw",
+            "--clamp-negative",
+            "--upsample",
+            "4",
+            "--view-dir=-1,0.4,0.5",
+            "--window",
+            "auto",
+            "--exposure",
+            "auto",
+            "--palette",
+            "viridis",
+            "--colorbar",
+            "--zoom",
+            "3",
+            "-o",
+            "kitchen_best.png",
+        ],
+    )?;
+    step(
+        dir,
+        "the combustor with its background removed: --window auto --exposure auto (the default lattice upsampled to >= 400 px)",
+        &[
+            "volume",
+            "combxyz.bin",
+            "--q",
+            "combq.bin",
+            "--window",
+            "auto",
+            "--exposure",
+            "auto",
+            "--palette",
+            "viridis",
+            "--colorbar",
+            "--orientation",
+            "xy",
+            "-o",
+            "combustor_window.png",
+        ],
+    )?;
+
     // 3. The pressure system (Ch. 2.1-2.2) on the ONERA M6 upper surface.
     step(
         dir,
@@ -490,7 +542,8 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
 
     eprintln!(
         "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/plume_rotated.png, \
-         {0}/plume_lit.png, {0}/plume.gif, {0}/kitchen.png, {0}/combustor.png, {0}/onera_cp.png, \
+         {0}/plume_lit.png, {0}/plume.gif, {0}/kitchen.png, {0}/kitchen_best.png, {0}/combustor.png, \
+         {0}/combustor_window.png, {0}/onera_cp.png, \
          {0}/onera_cp.svg, {0}/onera_cp_screen.png; \
          the grids are {0}/onera_grid.csv and {0}/onera_fine.csv.\n\
          Hidden-line meshes: {0}/onera_mesh_above.png and {0}/onera_mesh_below.png (also .svg, \

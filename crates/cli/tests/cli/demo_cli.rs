@@ -98,6 +98,8 @@ fn demo_writes_everything_and_its_commands_rerun() {
         "kitchen.tek",
         "kitchen_screen.png",
         "combustor.png",
+        "kitchen_best.png",
+        "combustor_window.png",
         "onera_grid.csv",
         "onera_fine.csv",
     ] {
