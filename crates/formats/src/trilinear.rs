@@ -18,12 +18,14 @@
 //! node is 0 where their weights sum to less than ½ (so the edge of the data follows the
 //! trilinear 50 % level of "has data", not the blocks of the nearest node).
 //!
-//! Memory: two source planes and one output plane. Output plane k′ reads source planes
+//! Memory: two source planes and one output plane; the rows of an output plane are blended
+//! in parallel. Output plane k′ reads source planes
 //! ⌊z⌋ and ⌊z⌋ + 1 once each when the planes are asked for in order (either direction); the
 //! planes are cached, so each source plane is read about once per pass.
 
 use crate::error::FormatError;
 use crate::source::{Dims, PlaneSource};
+use rayon::prelude::*;
 
 /// The dims of upsampling `dims` K× per axis node on node: K·(N − 1) + 1 (an axis of one node
 /// stays one node).
@@ -126,44 +128,53 @@ impl<S: PlaneSource> PlaneSource for Trilinear<S> {
         let (p0, p1) = (self.plane(k0), self.plane(k1));
         let nx = self.source.nx;
         let (x1max, y1max) = (nx - 1, self.source.ny - 1);
-        for (j, &(j0, wy)) in self.y.iter().enumerate() {
-            let j1 = (j0 + 1).min(y1max);
-            for (i, &(i0, wx)) in self.x.iter().enumerate() {
-                let i1 = (i0 + 1).min(x1max);
-                let corners = [
-                    (p0[j0 * nx + i0], (1.0 - wx) * (1.0 - wy) * (1.0 - wz)),
-                    (p0[j0 * nx + i1], wx * (1.0 - wy) * (1.0 - wz)),
-                    (p0[j1 * nx + i0], (1.0 - wx) * wy * (1.0 - wz)),
-                    (p0[j1 * nx + i1], wx * wy * (1.0 - wz)),
-                    (p1[j0 * nx + i0], (1.0 - wx) * (1.0 - wy) * wz),
-                    (p1[j0 * nx + i1], wx * (1.0 - wy) * wz),
-                    (p1[j1 * nx + i0], (1.0 - wx) * wy * wz),
-                    (p1[j1 * nx + i1], wx * wy * wz),
-                ];
-                let nearest =
-                    usize::from(wx > 0.5) + 2 * usize::from(wy > 0.5) + 4 * usize::from(wz > 0.5);
-                let empty = self.zero_is_empty;
-                out[j * self.dims.nx + i] = if corners[nearest].0 == f32::INFINITY {
-                    f32::INFINITY
-                } else {
-                    let (mut sum, mut weight) = (0.0f64, 0.0f64);
-                    for (d, w) in corners {
-                        if d != f32::INFINITY && !(empty && d == 0.0) {
-                            sum += d as f64 * w;
-                            weight += w;
-                        }
-                    }
-                    if empty && weight < 0.5 {
-                        0.0 // mostly outside the data: the edge of the data is the 50 % level
-                    } else if weight > 0.0 {
-                        (sum / weight) as f32
-                    } else {
-                        0.0
-                    }
-                };
-            }
-        }
+        let (xs, empty) = (&self.x, self.zero_is_empty);
+        // rows in parallel (each output row is its own blend of the same two source planes)
+        out.par_chunks_mut(self.dims.nx)
+            .zip(self.y.par_iter())
+            .for_each(|(row, &(j0, wy))| {
+                let j1 = (j0 + 1).min(y1max);
+                for (o, &(i0, wx)) in row.iter_mut().zip(xs) {
+                    let i1 = (i0 + 1).min(x1max);
+                    let corners = [
+                        (p0[j0 * nx + i0], (1.0 - wx) * (1.0 - wy) * (1.0 - wz)),
+                        (p0[j0 * nx + i1], wx * (1.0 - wy) * (1.0 - wz)),
+                        (p0[j1 * nx + i0], (1.0 - wx) * wy * (1.0 - wz)),
+                        (p0[j1 * nx + i1], wx * wy * (1.0 - wz)),
+                        (p1[j0 * nx + i0], (1.0 - wx) * (1.0 - wy) * wz),
+                        (p1[j0 * nx + i1], wx * (1.0 - wy) * wz),
+                        (p1[j1 * nx + i0], (1.0 - wx) * wy * wz),
+                        (p1[j1 * nx + i1], wx * wy * wz),
+                    ];
+                    *o = blend(&corners, wx, wy, wz, empty);
+                }
+            });
         Ok(())
+    }
+}
+
+/// One output node from its 8 corners (density, weight) and the fractions toward the upper
+/// corners (module docs: obstacles by the nearest corner, the blend over the corners with data,
+/// 0 kept out of it when `empty`).
+#[inline]
+fn blend(corners: &[(f32, f64); 8], wx: f64, wy: f64, wz: f64, empty: bool) -> f32 {
+    let nearest = usize::from(wx > 0.5) + 2 * usize::from(wy > 0.5) + 4 * usize::from(wz > 0.5);
+    if corners[nearest].0 == f32::INFINITY {
+        return f32::INFINITY;
+    }
+    let (mut sum, mut weight) = (0.0f64, 0.0f64);
+    for &(d, w) in corners {
+        if d != f32::INFINITY && !(empty && d == 0.0) {
+            sum += d as f64 * w;
+            weight += w;
+        }
+    }
+    if empty && weight < 0.5 {
+        0.0 // mostly outside the data: the edge of the data is the 50 % level
+    } else if weight > 0.0 {
+        (sum / weight) as f32
+    } else {
+        0.0
     }
 }
 

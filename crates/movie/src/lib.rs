@@ -11,6 +11,7 @@
 //! |---|---|
 //! | [`kind`] | [`MovieKind`]: which movie an output name asks for, and numbered frame names |
 //! | [`frame`] | [`GreyFrame`]: a frame's grey pixels, display units enlarged by the zoom |
+//! | [`caption`] | `animate --label`: a caption in the 4115 stroke font burnt into a frame's corner |
 //! | [`gif`](mod@gif) | GIF parts ([`gif::gif_part`], the delays of [`gif::gif_delay`]) and their join |
 //! | [`apng`] | APNG parts ([`apng::apng_part`]) and their join (sequence numbers, IDAT → fdAT, CRCs) |
 //! | [`join`] | [`MovieJoin`]: parts of any kind into the movie as they come; [`join::assemble`] for part files |
@@ -33,6 +34,7 @@
 //! ```
 
 pub mod apng;
+pub mod caption;
 pub mod error;
 pub mod frame;
 pub mod gif;

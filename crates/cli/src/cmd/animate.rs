@@ -31,7 +31,7 @@ use movie::MovieKind;
 use rayon::prelude::*;
 
 use super::volume::VolumeArgs;
-use crate::job::movie::{FrameSource, MovieJob, Tracer, peak_memory_kib, tek_summary};
+use crate::job::movie::{FrameSource, Label, MovieJob, Tracer, peak_memory_kib, tek_summary};
 use crate::output::{self, Destination};
 
 /// Arguments of `tunnelvis animate`.
@@ -57,6 +57,20 @@ pub struct AnimateArgs {
     /// is traced once, each frame carrying the particles on from the last).
     #[arg(long, default_value_t = 20)]
     pub frame_count: usize,
+    /// A caption in each frame's top-left corner (GIF and APNG): `frame` writes
+    /// `frame N/TOTAL`, `time` the synthetic plume's time `t = ADVANCE` (fraction of its
+    /// release) or, for files, the frame's time in the movie `t = N/FPS s`.
+    #[arg(long, value_enum, value_name = "time|frame")]
+    pub label: Option<LabelArg>,
+}
+
+/// `animate --label`.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum LabelArg {
+    /// The sequence's time.
+    Time,
+    /// The frame's number.
+    Frame,
 }
 
 /// The most frames `--frame-count` takes (every frame's source is listed before `--frames`
@@ -144,6 +158,11 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
     if frame_ext == "png" && args.volume.screen && !kind.numbered_pngs() {
         bail!("--screen applies to frame PNGs (frames/%04d.png), not to a GIF or APNG movie");
     }
+    if args.label.is_some() && !matches!(kind, MovieKind::Gif | MovieKind::Apng) {
+        bail!(
+            "--label captions GIF and APNG movies; numbered PNG frames and .tek movies have no caption yet (write movie.gif or movie.png)"
+        );
+    }
     let volume = args.volume.job()?;
     if volume.picture.chooses() {
         bail!(
@@ -193,6 +212,10 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
         range,
         fps: args.fps,
         volume,
+        label: args.label.map(|l| match l {
+            LabelArg::Time => Label::Time,
+            LabelArg::Frame => Label::Frame,
+        }),
     })
 }
 

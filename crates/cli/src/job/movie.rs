@@ -43,6 +43,17 @@ pub struct MovieJob {
     pub fps: u16,
     /// How every frame is rendered.
     pub volume: VolumeJob,
+    /// `--label`: the caption of every frame, if any.
+    pub label: Option<Label>,
+}
+
+/// What a frame's caption says (`animate --label`).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub enum Label {
+    /// `t = ADVANCE` for the synthetic plume, `t = N/FPS s` (movie time) for files.
+    Time,
+    /// `frame N/TOTAL` (1-based).
+    Frame,
 }
 
 /// The synthetic plume traced so far (made at the first synthetic frame): frames asked for in
@@ -118,6 +129,17 @@ impl MovieJob {
         self.render_frame(n, plume)
     }
 
+    /// The caption of frame `n` (`--label`), if any.
+    pub fn caption(&self, n: usize) -> Option<String> {
+        Some(match self.label? {
+            Label::Frame => format!("frame {}/{}", n + 1, self.total()),
+            Label::Time => match &self.frames[n] {
+                FrameSource::Synthetic { advance } => format!("t = {advance:.3}"),
+                FrameSource::Read(_) => format!("t = {:.2} s", n as f64 / f64::from(self.fps)),
+            },
+        })
+    }
+
     /// Frame `n` as the one-frame part `animate --frames n..n+1` writes (GIF, APNG or `.tek`;
     /// [`MovieJoin`] joins such parts into the whole movie), with its number of `.tek` commands
     /// (0 for GIF/APNG); for numbered PNGs the frame's file is written and `None` returned.
@@ -130,7 +152,14 @@ impl MovieJob {
     ) -> anyhow::Result<Option<(Vec<u8>, u64)>> {
         let style = &self.volume.style;
         let out_path: &Path = &self.out_path;
-        let grey = || GreyFrame::zoomed(image.width, image.height, &image.levels(), style.zoom);
+        let grey = || {
+            let mut frame =
+                GreyFrame::zoomed(image.width, image.height, &image.levels(), style.zoom);
+            if let Some(text) = self.caption(n) {
+                frame.caption(&text);
+            }
+            frame
+        };
         Ok(Some(match &self.kind {
             MovieKind::Gif => (movie::gif::gif_part(n, self.fps, &grey(), out_path)?, 0),
             MovieKind::Apng => (movie::apng::apng_part(self.fps, &grey(), out_path)?, 0),

@@ -413,3 +413,71 @@ fn peak_memory_does_not_grow_with_the_frame_count() {
         "peak {all} MiB for 20 frames vs {few} MiB for 3"
     );
 }
+
+/// Issue 24: `--label frame|time` captions each GIF frame in its top-left box and changes no
+/// other pixel; the captions differ from frame to frame; outputs without captions refuse it.
+#[test]
+fn labels_caption_each_frame_in_its_corner_and_nothing_else() {
+    let dir = Scratch::new("label");
+    for t in 0..3 {
+        std::fs::write(dir.path(&format!("f{t}.raw")), frame_bytes(t)).unwrap();
+    }
+    let common = ["--dims", DIMS, "--zoom", "12"];
+    ok_with(&dir, &["animate", "f%d.raw", "-o", "plain.gif"], &common);
+    for label in ["frame", "time"] {
+        let name = format!("{label}.gif");
+        ok_with(
+            &dir,
+            &["animate", "f%d.raw", "-o", &name, "--label", label],
+            &common,
+        );
+        let frames = |file: &str| {
+            let mut options = gif::DecodeOptions::new();
+            options.set_color_output(gif::ColorOutput::Indexed);
+            let bytes = read(&dir, file);
+            let mut decoder = options.read_info(bytes.as_slice()).expect("a GIF");
+            let mut out = Vec::new();
+            while let Some(f) = decoder.read_next_frame().expect("a frame") {
+                out.push((
+                    usize::from(f.width),
+                    usize::from(f.height),
+                    f.buffer.to_vec(),
+                ));
+            }
+            out
+        };
+        let (plain, labelled) = (frames("plain.gif"), frames(&name));
+        assert_eq!(plain.len(), 3);
+        assert_eq!(plain.len(), labelled.len());
+        let h = movie::caption::caption_height(plain[0].1);
+        let box_h = h + 2 * h.div_ceil(3) + 1;
+        for ((w, _, a), (_, _, b)) in plain.iter().zip(&labelled) {
+            let changed: Vec<usize> = (0..a.len()).filter(|&i| a[i] != b[i]).collect();
+            assert!(
+                changed.len() > 30,
+                "{label}: {} pixels changed",
+                changed.len()
+            );
+            assert!(
+                changed.iter().all(|&i| i / w < box_h),
+                "{label}: a pixel below the box"
+            );
+            assert!(
+                b.iter().take(*w * box_h).any(|&p| p == 255),
+                "{label}: no white ink"
+            );
+        }
+        assert_ne!(
+            labelled[0].2, labelled[1].2,
+            "{label}: the captions are the same"
+        );
+    }
+    let out = tunnelvis(
+        Some(&dir.0),
+        &[
+            "animate", "f%d.raw", "--dims", DIMS, "-o", "m.tek", "--label", "frame",
+        ],
+        None,
+    );
+    assert!(!out.ok && out.stderr.contains("--label"), "{}", out.stderr);
+}
