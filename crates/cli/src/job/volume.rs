@@ -124,7 +124,7 @@ impl VolumeJob {
         Ok(source)
     }
 
-    /// Issue 24: a curvilinear input (PLOT3D, curvilinear VTK) resampled onto its default
+    /// Issue 24: a curvilinear input that reports its resampling (PLOT3D) onto its default
     /// lattice is upsampled trilinearly K× ([`upsampled_dims`]; 0, the points outside the grid,
     /// kept out of the blend: [`Trilinear::outside_empty`]) with the least K that makes the
     /// picture's long side, at the job's zoom and view, at least [`MIN_PICTURE_EDGE`] pixels;
