@@ -2,7 +2,6 @@
 //! does it (`wire::Sender`: XON/XOFF handled, optional pacing at the line's character rate, a
 //! timeout for a port that takes nothing or a terminal that stays in XOFF).
 
-use std::io::Write;
 use std::time::Duration;
 
 use pyo3::prelude::*;
@@ -10,9 +9,6 @@ use pyo3::types::PyDict;
 use wire::{Flow, LineSettings, Parity, SendOptions, Sender};
 
 use crate::errors::invalid;
-
-/// How long one read of the port waits for the terminal's XON/XOFF (the CLI's poll).
-const PORT_POLL: Duration = Duration::from_millis(20);
 
 /// The longest `timeout`, seconds (the CLI's `--timeout` bound).
 const MAX_TIMEOUT_SECONDS: f64 = 1e9;
@@ -95,14 +91,12 @@ pub fn send<'py>(
         ..SendOptions::default()
     };
     let sent = py.detach(|| -> Result<wire::Progress, String> {
-        let line = settings.open(&port, PORT_POLL).map_err(|e| e.to_string())?;
-        let mut sender = Sender::new(line, options);
-        let wrote = sender.write_all(&data).and_then(|()| sender.flush());
-        let result = match wrote {
-            Ok(()) => sender.finish(),
-            Err(e) => Err(sender.take_failure().ok_or_else(|| e.to_string())?),
-        };
-        result.map_err(|e| format!("<bytes>: {e} on {port}"))
+        let line = settings
+            .open(&port, wire::PORT_POLL)
+            .map_err(|e| e.to_string())?;
+        Sender::new(line, options)
+            .send_all(&data)
+            .map_err(|e| format!("<bytes>: {e} on {port}"))
     });
     let progress = sent.map_err(pyo3::exceptions::PyOSError::new_err)?;
     let report = PyDict::new(py);

@@ -32,7 +32,7 @@ pub mod stream_check;
 
 pub use input_buffer::{DrainClock, FlowSignal, InputBuffer};
 pub use line::Line;
-pub use sender::{Progress, SendError, SendFailure, SendOptions, Sender};
+pub use sender::{PORT_POLL, Progress, SendError, SendFailure, SendOptions, Sender};
 pub use settings::{Flow, LineSettings, Parity};
 pub use stream_check::{StreamCheck, check_stream};
 

@@ -35,6 +35,10 @@ const PACE_SLACK: Duration = Duration::from_millis(100);
 /// How often the progress callback is called at most.
 const PROGRESS_INTERVAL: Duration = Duration::from_millis(100);
 
+/// How long one read or write on a port opened for sending may block before the sender looks at
+/// its clocks (the timeout to give [`crate::LineSettings::open`] for a [`Sender`]).
+pub const PORT_POLL: Duration = Duration::from_millis(20);
+
 /// How the sender behaves.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SendOptions {
@@ -206,6 +210,28 @@ impl<L: Line> Sender<L> {
         while self.pending_ends.front().is_some_and(|&e| e <= delivered) {
             self.pending_ends.pop_front();
             self.commands += 1;
+        }
+    }
+
+    /// Send a whole stream: write every byte, flush, and [`finish`](Self::finish). The delivery
+    /// report, or the line failure with how far the stream got.
+    pub fn send_all(&mut self, bytes: &[u8]) -> Result<Progress, SendError> {
+        use io::Write;
+        match self.write_all(bytes).and_then(|()| self.flush()) {
+            Ok(()) => self.finish(),
+            // a failed write records its failure; an error without one is the line's own
+            Err(e) => Err(match self.failure.take() {
+                Some(f) => f,
+                None => {
+                    let delivered = self.delivered();
+                    self.count_commands(delivered);
+                    SendError {
+                        failure: SendFailure::LineGone(e),
+                        delivered,
+                        commands: self.commands,
+                    }
+                }
+            }),
         }
     }
 

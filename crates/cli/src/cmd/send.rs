@@ -7,9 +7,8 @@
 //! and whole commands were delivered and the exact command that resumes: `--resume-from BYTE`
 //! restarts at the command holding BYTE after a state prologue ([`tek4115::resume`]).
 
-use std::io::{Read, Write};
+use std::io::Read;
 use std::path::{Path, PathBuf};
-use std::time::Duration;
 
 use anyhow::{Context, bail};
 use tek4115::resume::{resume_point, whole_commands_before};
@@ -33,9 +32,6 @@ pub struct SendArgs {
     #[arg(long)]
     pub strict: bool,
 }
-
-/// How long one read or write on the port may block before the sender looks at its clocks.
-const PORT_POLL: Duration = Duration::from_millis(20);
 
 /// Run `tunnelvis send`.
 pub fn run(args: SendArgs) -> anyhow::Result<()> {
@@ -73,7 +69,7 @@ pub fn run(args: SendArgs) -> anyhow::Result<()> {
     let mut stream = prologue.clone();
     stream.extend_from_slice(&bytes[start..]);
 
-    let port = settings.open(&port_name, PORT_POLL)?;
+    let port = settings.open(&port_name, wire::PORT_POLL)?;
     let mut sender = wire::Sender::new(port, args.serial.send_options());
     let bar = progress_bar(Some(stream.len() as u64));
     let b = bar.clone();
@@ -81,14 +77,7 @@ pub fn run(args: SendArgs) -> anyhow::Result<()> {
         b.set_position(p.delivered);
         b.set_message(format!("{} XOFF", p.xoff_pauses));
     });
-    let wrote = sender.write_all(&stream).and_then(|()| sender.flush());
-    let result = match wrote {
-        Ok(()) => sender.finish(),
-        Err(_) => Err(sender
-            .take_failure()
-            .context("the write failed without a line failure")?),
-    };
-    match result {
+    match sender.send_all(&stream) {
         Ok(p) => {
             bar.finish_and_clear();
             eprintln!("{}", sent_line(&p, &port_name));
