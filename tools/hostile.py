@@ -293,10 +293,10 @@ LONG_VOLUME = ["volume", "--synthetic", "sphere", "--size", "200", "--rotate", "
 case(2, "SIGINT during volume", LONG_VOLUME, "killed", prev=["o.png"], kill=(signal.SIGINT, 1.0, 130))
 case(2, "SIGTERM during volume", LONG_VOLUME, "killed", prev=["o.png"], kill=(signal.SIGTERM, 1.0, 143))
 case(2, "SIGTERM during animate to numbered PNGs",
-     ["animate", "--synthetic", "sphere", "--size", "96", "--frame-count", "40", "-o", "f%04d.png"],
+     ["animate", "--synthetic", "sphere", "--size", "96", "--frame-count", "400", "-o", "f%04d.png"],
      "killed", prev=["f0000.png", "f0001.png"], kill=(signal.SIGTERM, 2.0, 143))
 case(2, "SIGINT during animate to GIF",
-     ["animate", "--synthetic", "sphere", "--size", "96", "--frame-count", "40", "-o", "o.gif"],
+     ["animate", "--synthetic", "sphere", "--size", "96", "--frame-count", "400", "-o", "o.gif"],
      "killed", prev=["o.gif"], kill=(signal.SIGINT, 2.0, 130))
 # (the first version gave no --q, so convert refused the grid at once with exit 1: no test)
 BENT = with_q((30, 30, 30), lambda: lattice_points((30, 30, 30), lambda i, j, k: (i + 0.3 * j, j, k + 0.1 * i * j / 30)))

@@ -98,17 +98,20 @@ fn main() -> std::process::ExitCode {
         Command::Send(a) => cmd::send::run(a),
         Command::Term(a) => cmd::term::run(a),
     };
-    match result {
-        Ok(()) => std::process::ExitCode::SUCCESS,
+    // a signal that arrived during the run wins over its result, even if the handler thread
+    // has not woken yet (the check and the exit hold the handler's lock)
+    let code = match result {
+        Ok(()) => 0,
         Err(e) => {
             if e.downcast_ref::<mpi::Reported>().is_none() {
                 eprintln!("tunnelvis: error: {e:#}");
             }
             if e.chain().any(|c| c.is::<output::LineFailure>()) {
-                std::process::ExitCode::from(output::EXIT_RESUMABLE)
+                output::EXIT_RESUMABLE
             } else {
-                std::process::ExitCode::FAILURE
+                1
             }
         }
-    }
+    };
+    output::interrupt::exit_with(code)
 }

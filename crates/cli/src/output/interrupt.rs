@@ -13,7 +13,13 @@
 //! signals by itself and saves its snapshots).
 
 use std::path::{Path, PathBuf};
-use std::sync::{Mutex, MutexGuard, OnceLock};
+use std::sync::atomic::{AtomicUsize, Ordering};
+use std::sync::{Arc, Mutex, MutexGuard, OnceLock};
+
+/// The exit status a received SIGINT/SIGTERM asks for (130/143), 0 while none has arrived. Set
+/// from the signal handler itself (an atomic store, async-signal-safe), so [`exit_with`] sees a
+/// signal even when the handler thread has not run yet.
+static PENDING: OnceLock<Arc<AtomicUsize>> = OnceLock::new();
 
 /// The temporaries being written, by full path.
 static IN_FLIGHT: Mutex<Vec<PathBuf>> = Mutex::new(Vec::new());
@@ -77,6 +83,15 @@ pub fn install() -> anyhow::Result<()> {
     INSTALLED
         .get_or_init(|| {
             use signal_hook::consts::{SIGINT, SIGTERM};
+            let pending = PENDING.get_or_init(|| Arc::new(AtomicUsize::new(0)));
+            for signal in [SIGINT, SIGTERM] {
+                signal_hook::flag::register_usize(
+                    signal,
+                    Arc::clone(pending),
+                    128 + signal as usize,
+                )
+                .map_err(|e| e.to_string())?;
+            }
             let mut signals = signal_hook::iterator::Signals::new([SIGINT, SIGTERM])
                 .map_err(|e| e.to_string())?;
             std::thread::Builder::new()
@@ -92,6 +107,22 @@ pub fn install() -> anyhow::Result<()> {
         })
         .clone()
         .map_err(|e| anyhow::anyhow!("cannot handle signals: {e}"))
+}
+
+/// End the process with `code`, unless a SIGINT/SIGTERM has arrived: then remove what is still
+/// temporary and end with 130/143, as the handler thread would. The check and the exit happen
+/// under the lock the handler takes, so a signal that came before the end of the run always
+/// gives 130/143 — even when the main thread finishes before the handler thread wakes — and one
+/// that comes after the check finds the process already exiting.
+pub fn exit_with(code: u8) -> ! {
+    let held = in_flight();
+    let signalled = PENDING.get().map_or(0, |p| p.load(Ordering::SeqCst));
+    if signalled != 0 {
+        drop(held);
+        let _held = remove_where(|_| true);
+        std::process::exit(signalled as i32);
+    }
+    std::process::exit(i32::from(code));
 }
 
 #[cfg(test)]
