@@ -225,7 +225,11 @@ impl<'s> Invisibility<'s> {
                 ([p[0], p[1]], [q[0], q[1]])
             })
             .collect();
-        inv.bins = SegmentBins::with_listings(surface.view_bounds(), &segs, listings);
+        inv.bins = if listings > crate::segment_bins::MAX_LISTINGS_PER_ITEM {
+            SegmentBins::by_mean_length(surface.view_bounds(), &segs, listings)
+        } else {
+            SegmentBins::with_listings(surface.view_bounds(), &segs, listings)
+        };
         inv
     }
 
@@ -422,17 +426,25 @@ impl<'s> Invisibility<'s> {
     /// The QI changes along `seg` where it passes behind contour edges, unsorted.
     fn crossings(&self, seg: Segment, scratch: &mut Scratch) -> Result<(), Tie> {
         let (a, b) = (self.node(seg.a), self.node(seg.b));
-        self.crossings_near(seg, [a[0], a[1]], [b[0], b[1]], scratch)
+        self.crossings_near(seg, [a[0], a[1]], [b[0], b[1]], None, scratch)
     }
 
     /// [`Self::crossings`] with the contour edges found along the part `from`–`to` of `seg`
     /// only (a piece of it, on the screen): every crossing on that part is reported (with
     /// possibly some beyond it), each computed exactly as for the whole segment.
+    ///
+    /// With `keep` = (t0, t1) (a window strictly inside `from`–`to` by more than the rounding
+    /// of those two points), only the crossings at parameters in [t0, t1] are wanted: an edge
+    /// whose line leaves `from` and `to` on one side, by more than the rounding bound of the
+    /// side test, is passed over before the exact predicates, and the depth test (`orient3d`)
+    /// runs only for crossings in [t0, t1]. The crossings kept are those of the whole
+    /// segment's test; a tie found is one of it too, but ties outside the window go unseen.
     pub(crate) fn crossings_near(
         &self,
         seg: Segment,
         from: [f64; 2],
         to: [f64; 2],
+        keep: Option<(f64, f64)>,
         scratch: &mut Scratch,
     ) -> Result<(), Tie> {
         let (a, b) = (self.node(seg.a), self.node(seg.b));
@@ -457,6 +469,31 @@ impl<'s> Invisibility<'s> {
         // only the walked part can meet the edges wanted
         let (umin, umax) = (from[0].min(to[0]), from[0].max(to[0]));
         let (vmin, vmax) = (from[1].min(to[1]), from[1].max(to[1]));
+        // the rounding of `from` and `to` (interpolated on the segment), per unit of edge length
+        let scale = [a[0], a[1], b[0], b[1]]
+            .iter()
+            .fold(0.0f64, |m, x| m.max(x.abs()));
+        let placed = 8.0 * f64::EPSILON * scale;
+        // strictly on one side of the line p–q, allowing for all rounding (no exact test)
+        let one_side = |p: [f64; 3], q: [f64; 3]| {
+            let (dx, dy) = (q[0] - p[0], q[1] - p[1]);
+            let side = |x: [f64; 2]| {
+                let (l, r) = (dx * (x[1] - p[1]), dy * (x[0] - p[0]));
+                let bound = 8.0 * f64::EPSILON * (l.abs() + r.abs())
+                    + placed * (dx.abs() + dy.abs())
+                    + f64::MIN_POSITIVE;
+                let o = l - r;
+                if o > bound {
+                    1
+                } else if o < -bound {
+                    -1
+                } else {
+                    0
+                }
+            };
+            let (sf, st) = (side(from), side(to));
+            sf != 0 && sf == st
+        };
         for &e in near.iter() {
             let edge = self.contours[e as usize];
             if edge.p == seg.a || edge.p == seg.b || edge.q == seg.a || edge.q == seg.b {
@@ -469,6 +506,9 @@ impl<'s> Invisibility<'s> {
                 || p[1].min(q[1]) > vmax
             {
                 continue; // boxes apart: cannot touch
+            }
+            if keep.is_some() && one_side(p, q) {
+                continue; // the line p–q misses the window's part of the segment
             }
             scratch.crossing_tests += 1;
             // the edge's end points in node-index order (p < q): the per-triangle test's cut
@@ -490,6 +530,10 @@ impl<'s> Invisibility<'s> {
             if oa == 0.0 || ob == 0.0 || sp == 0.0 || sq == 0.0 {
                 return Err(Tie); // through an end point
             }
+            let t = oa / (oa - ob);
+            if keep.is_some_and(|(t0, t1)| t < t0 || t > t1) {
+                continue; // a crossing outside the window wanted
+            }
             // a proper crossing: the plane through S and p against q says which is nearer
             let g = orient3d(c3(a), c3(b), c3(p), c3(q));
             if g == 0.0 {
@@ -499,7 +543,6 @@ impl<'s> Invisibility<'s> {
             if edge_behind {
                 continue;
             }
-            let t = oa / (oa - ob);
             let delta = if oa < 0.0 { edge.delta } else { -edge.delta };
             scratch.crossings.push((t, delta));
         }

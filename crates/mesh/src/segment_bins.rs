@@ -209,7 +209,29 @@ impl SegmentBins {
         segments: &[PlaneSegment],
         listings: f64,
     ) -> Self {
-        let side = bin_side(segments, listings);
+        Self::with_side(extent, segments, bin_side(segments, listings))
+    }
+
+    /// Bins whose side is the segments' mean longer box side over `listings` (at most
+    /// [`MAX_BINS_PER_ITEM`] bins per segment): about `listings` listings per segment on
+    /// average, however the lengths are distributed — fine bins along long segments for
+    /// queries along short pieces of them, where the median side of [`Self::with_listings`]
+    /// would make bins as large as the long segments when they are the majority.
+    pub fn by_mean_length(
+        extent: (f64, f64, f64, f64),
+        segments: &[PlaneSegment],
+        listings: f64,
+    ) -> Self {
+        let total: f64 = segments
+            .iter()
+            .map(|(a, b)| (a[0] - b[0]).abs().max((a[1] - b[1]).abs()))
+            .filter(|s| s.is_finite())
+            .sum();
+        let side = total / (listings.max(1.0) * segments.len().max(1) as f64);
+        Self::with_side(extent, segments, side)
+    }
+
+    fn with_side(extent: (f64, f64, f64, f64), segments: &[PlaneSegment], side: f64) -> Self {
         let cover = BinCover::new(extent, side, segments.len());
         let bins = cover.cols * cover.rows;
         let mut start = vec![0u32; bins + 1];

@@ -1,7 +1,12 @@
 //! The upper and lower screen envelopes of the cells in front, kept exactly as pieces of the
-//! cells' edges in buckets of u (the horizon's module docs, "Envelopes").
+//! cells' edges in buckets of u, under a segment tree of bounds (the horizon's module docs,
+//! "Envelopes" and "Segment tree").
+//!
+//! Not split: the exact merge, the tree's upkeep (bounds, lazy overwrites) and the queries
+//! all walk the same piece lists, and their rounding allowances are argued together.
 
 use super::Status;
+use super::summary::Summary;
 
 /// Rounding bound of one interpolated coordinate, in units of the coordinates' magnitude and
 /// of (1 + |slope|).
@@ -46,6 +51,45 @@ struct Envelope {
     max: Vec<f64>,
     /// A spare piece list (reused while rebuilding).
     spare: Vec<(f64, u32)>,
+    /// The bounds of the segment tree over the buckets (node 1 the root, node `count + b`
+    /// bucket b; [`Summary`]).
+    tree: Vec<Summary>,
+    /// Per tree node, the line the envelope equals over the node's whole range when that is
+    /// not yet written into the buckets below it ([`GAP`]: none; lazy, pushed down on the way
+    /// to a bucket).
+    overwritten: Vec<u32>,
+}
+
+/// The buckets' u geometry, shared by both envelopes.
+#[derive(Debug, Clone, Copy)]
+struct Buckets {
+    u0: f64,
+    width: f64,
+    count: usize,
+    /// Rounding bound of one chord interpolation or difference ([`Envelopes::rounding`]).
+    slack: f64,
+}
+
+impl Buckets {
+    /// The left edge of bucket b (b = count: the right edge of the last).
+    fn edge(&self, b: usize) -> f64 {
+        self.u0 + b as f64 * self.width
+    }
+
+    /// The part of line `l` in bucket b, if any.
+    fn clip(&self, l: &Line, b: usize) -> Option<Clip> {
+        let (cl, cr) = (l.pu.max(self.edge(b)), l.qu.min(self.edge(b + 1)));
+        if cl > cr {
+            return None;
+        }
+        let (vl, vr) = (l.at(cl), l.at(cr));
+        Some(Clip {
+            u0: cl,
+            u1: cr,
+            v_lo: (vl.min(vr) - l.err).max(l.pv.min(l.qv)),
+            v_hi: (vl.max(vr) + l.err).min(l.pv.max(l.qv)),
+        })
+    }
 }
 
 /// The upper and lower envelopes of the cells added so far (module docs, "Envelopes").
@@ -53,6 +97,7 @@ pub(super) struct Envelopes {
     u0: f64,
     width: f64,
     count: usize,
+    geometry: Buckets,
     /// Rounding bound of an interpolated v, per unit of (1 + |slope|).
     rounding: f64,
     lines: Vec<Line>,
@@ -79,7 +124,177 @@ impl Envelope {
             min: vec![f64::NEG_INFINITY; n],
             max: vec![f64::NEG_INFINITY; n],
             spare: Vec::new(),
+            tree: vec![Summary::EMPTY; 2 * n],
+            overwritten: vec![GAP; 2 * n],
         }
+    }
+
+    /// Makes line `id` the whole envelope over tree node n (buckets `lo..hi`): what merging
+    /// it gives when it lies above the envelope throughout ([`Envelope::insert`] leaves the
+    /// one piece `(bucket's left edge, id)` in each bucket).
+    fn overwrite(
+        &mut self,
+        lines: &[Line],
+        g: &Buckets,
+        (n, lo, hi): (usize, usize, usize),
+        id: u32,
+    ) {
+        if hi - lo == 1 {
+            let list = &mut self.pieces[lo];
+            list.clear();
+            list.push((g.edge(lo), id));
+            self.refresh(lines, lo, g.edge(hi));
+            self.summarise_leaf(lines, g, lo);
+            return;
+        }
+        let l = &lines[id as usize];
+        let (vl, vr) = (self.sign * l.at(g.edge(lo)), self.sign * l.at(g.edge(hi)));
+        let e = l.err + 2.0 * g.slack;
+        self.overwritten[n] = id;
+        self.tree[n] = Summary {
+            cl: vl,
+            cr: vr,
+            vl: Some(vl),
+            vr: Some(vr),
+            lo: -e,
+            hi: e,
+            any: true,
+            full: true,
+        };
+    }
+
+    /// Writes a pending overwrite of node n into its two children.
+    fn push_down(&mut self, lines: &[Line], g: &Buckets, (n, lo, hi): (usize, usize, usize)) {
+        let id = self.overwritten[n];
+        if id == GAP || hi - lo == 1 {
+            return;
+        }
+        self.overwritten[n] = GAP;
+        let mid = (lo + hi) / 2;
+        self.overwrite(lines, g, (2 * n, lo, mid), id);
+        self.overwrite(lines, g, (2 * n + 1, mid, hi), id);
+    }
+
+    /// Writes every pending overwrite above bucket b into it.
+    fn materialise(&mut self, lines: &[Line], g: &Buckets, b: usize) {
+        let (mut n, mut lo, mut hi) = (1, 0, g.count);
+        while hi - lo > 1 {
+            self.push_down(lines, g, (n, lo, hi));
+            let mid = (lo + hi) / 2;
+            (n, lo, hi) = if b < mid {
+                (2 * n, lo, mid)
+            } else {
+                (2 * n + 1, mid, hi)
+            };
+        }
+    }
+
+    /// Recomputes the tree's leaf of bucket b from its pieces.
+    fn summarise_leaf(&mut self, lines: &[Line], g: &Buckets, b: usize) {
+        let (a, right) = (g.edge(b), g.edge(b + 1));
+        let list = &self.pieces[b];
+        let value = |piece: u32, u: f64| (piece != GAP).then(|| self.value(lines, piece, u));
+        let mut leaf = Summary {
+            vl: list.first().and_then(|&(_, p)| value(p, a)),
+            vr: list.last().and_then(|&(_, p)| value(p, right)),
+            full: true,
+            ..Summary::EMPTY
+        }
+        .with_chord();
+        for (k, &(start, piece)) in list.iter().enumerate() {
+            if piece == GAP {
+                leaf.full = false;
+                continue;
+            }
+            leaf.any = true;
+            let end = list.get(k + 1).map_or(right, |p| p.0);
+            let err = lines[piece as usize].err + g.slack;
+            for u in [start, end] {
+                let d = self.value(lines, piece, u) - leaf.chord(a, right, u);
+                leaf.lo = leaf.lo.min(d - err);
+                leaf.hi = leaf.hi.max(d + err);
+            }
+        }
+        leaf.full &= leaf.any;
+        self.tree[g.count + b] = leaf;
+    }
+
+    /// Recomputes tree node n, over buckets `lo..hi`, from its two children.
+    fn summarise_node(&mut self, g: &Buckets, n: usize, lo: usize, hi: usize) {
+        let mid = (lo + hi) / 2;
+        let (l, r) = (self.tree[2 * n], self.tree[2 * n + 1]);
+        let (a, m, b) = (g.edge(lo), g.edge(mid), g.edge(hi));
+        let mut node = Summary {
+            vl: l.vl,
+            vr: r.vr,
+            any: l.any || r.any,
+            full: l.full && r.full,
+            ..Summary::EMPTY
+        }
+        .with_chord();
+        for (child, ca, cb) in [(l, a, m), (r, m, b)] {
+            if !child.any {
+                continue;
+            }
+            // the child's chord minus this one's is linear: extremes at the child's ends
+            let dl = child.cl - node.chord(a, b, ca);
+            let dr = child.cr - node.chord(a, b, cb);
+            node.lo = node.lo.min(child.lo + dl.min(dr) - g.slack);
+            node.hi = node.hi.max(child.hi + dl.max(dr) + g.slack);
+        }
+        self.tree[n] = node;
+    }
+
+    /// Merges line `id` (`l`) into the buckets `lo..hi` under tree node n, skipping every node
+    /// the line stays below by more than `margin`; whether anything changed.
+    #[allow(clippy::too_many_arguments)]
+    fn insert_tree(
+        &mut self,
+        lines: &[Line],
+        g: &Buckets,
+        (n, lo, hi): (usize, usize, usize),
+        l: &Line,
+        id: u32,
+        margin: f64,
+        clip: &dyn Fn(usize) -> Option<Clip>,
+    ) -> bool {
+        let (a, b) = (g.edge(lo), g.edge(hi));
+        if l.qu.min(b) <= l.pu.max(a) {
+            return false;
+        }
+        if hi - lo == 1 {
+            let Some(c) = clip(lo) else {
+                return false;
+            };
+            let reach = if self.sign > 0.0 { c.v_hi } else { -c.v_lo };
+            if c.u1 <= c.u0 || reach < self.min[lo] {
+                return false;
+            }
+            if self.insert(lines, lo, id, c.u0, c.u1, b) {
+                self.summarise_leaf(lines, g, lo);
+                return true;
+            }
+            return false;
+        }
+        if l.pu <= a && b <= l.qu {
+            let s = self.sign;
+            let (sa, sb) = (s * l.at(a), s * l.at(b));
+            if self.tree[n].below(sa, sb, margin) {
+                return false;
+            }
+            if self.tree[n].above(sa, sb, margin) {
+                self.overwrite(lines, g, (n, lo, hi), id);
+                return true;
+            }
+        }
+        self.push_down(lines, g, (n, lo, hi));
+        let mid = (lo + hi) / 2;
+        let left = self.insert_tree(lines, g, (2 * n, lo, mid), l, id, margin, clip);
+        let right = self.insert_tree(lines, g, (2 * n + 1, mid, hi), l, id, margin, clip);
+        if left || right {
+            self.summarise_node(g, n, lo, hi);
+        }
+        left || right
     }
 
     /// s·v of line `id` at u.
@@ -88,7 +303,7 @@ impl Envelope {
     }
 
     /// Merges line `id` over `[cl, cr]` into bucket b, whose right edge is `right`.
-    fn insert(&mut self, lines: &[Line], b: usize, id: u32, cl: f64, cr: f64, right: f64) {
+    fn insert(&mut self, lines: &[Line], b: usize, id: u32, cl: f64, cr: f64, right: f64) -> bool {
         // most edges behind the front change nothing: look before rebuilding
         let list = &self.pieces[b];
         let changes = list.iter().enumerate().any(|(k, &(start, piece))| {
@@ -100,7 +315,7 @@ impl Envelope {
                     || self.value(lines, id, oe) > self.value(lines, piece, oe))
         });
         if !changes {
-            return;
+            return false;
         }
         let old = std::mem::take(&mut self.pieces[b]);
         let mut out = std::mem::take(&mut self.spare);
@@ -144,6 +359,7 @@ impl Envelope {
         self.pieces[b] = out;
         self.spare = old;
         self.refresh(lines, b, right);
+        true
     }
 
     /// Recomputes the bounds of bucket b.
@@ -220,7 +436,10 @@ impl Envelope {
 }
 
 impl Envelopes {
+    /// Empty envelopes over `count` buckets (a power of two: the segment tree's leaves) of the
+    /// screen's u range `bounds` (u0, v0, u1, v1).
     pub(super) fn new(bounds: (f64, f64, f64, f64), count: usize) -> Self {
+        debug_assert!(count.is_power_of_two());
         let magnitude = [bounds.0, bounds.1, bounds.2, bounds.3]
             .iter()
             .fold(0.0f64, |m, v| m.max(v.abs()));
@@ -228,11 +447,18 @@ impl Envelopes {
         let u0 = bounds.0 - pad;
         let width = (bounds.2 + pad - u0) / count as f64;
         let edge = |b: usize| u0 + b as f64 * width;
+        let rounding = ROUNDING * magnitude.max(f64::MIN_POSITIVE);
         Self {
             u0,
             width,
             count,
-            rounding: ROUNDING * magnitude.max(f64::MIN_POSITIVE),
+            geometry: Buckets {
+                u0,
+                width,
+                count,
+                slack: rounding,
+            },
+            rounding,
             lines: Vec::new(),
             upper: Envelope::new(1.0, (0..count).map(edge)),
             lower: Envelope::new(-1.0, (0..count).map(edge)),
@@ -279,30 +505,24 @@ impl Envelopes {
 
     /// The part of line `l` in bucket b, if any.
     fn clip(&self, l: &Line, b: usize) -> Option<Clip> {
-        let (cl, cr) = (l.pu.max(self.edge(b)), l.qu.min(self.edge(b + 1)));
-        if cl > cr {
-            return None;
-        }
-        let (vl, vr) = (l.at(cl), l.at(cr));
-        Some(Clip {
-            u0: cl,
-            u1: cr,
-            v_lo: (vl.min(vr) - l.err).max(l.pv.min(l.qv)),
-            v_hi: (vl.max(vr) + l.err).min(l.pv.max(l.qv)),
-        })
+        self.geometry.clip(l, b)
     }
 
-    /// Calls `f(bucket, clip)` for every bucket the line meets.
-    pub(super) fn for_each_clip(&self, l: &Line, mut f: impl FnMut(usize, Clip)) {
-        for b in self.buckets_of(l) {
-            if let Some(c) = self.clip(l, b) {
-                f(b, c);
-            }
-        }
+    /// Writes the pending overwrites above bucket b into it, in both envelopes.
+    fn materialise(&mut self, b: usize) {
+        let g = self.geometry;
+        self.upper.materialise(&self.lines, &g, b);
+        self.lower.materialise(&self.lines, &g, b);
+    }
+
+    /// The width of one bucket.
+    pub(super) fn bucket_width(&self) -> f64 {
+        self.width
     }
 
     /// Adds one edge of a cell in front (an edge seen end-on adds nothing: its end nodes lie
-    /// on the cell's other edges).
+    /// on the cell's other edges). The segment tree skips the ranges the edge stays below
+    /// (above) the upper (lower) envelope in; the buckets it descends to merge it exactly.
     pub(super) fn add(&mut self, p: [f64; 3], q: [f64; 3]) {
         let line = self.line(p, q);
         if line.qu <= line.pu {
@@ -310,21 +530,87 @@ impl Envelopes {
         }
         let id = self.lines.len() as u32;
         self.lines.push(line);
-        for b in self.buckets_of(&line) {
-            let Some(c) = self.clip(&line, b) else {
-                continue;
+        let margin = self.margin(&line);
+        let g = self.geometry;
+        let clip = |b: usize| g.clip(&line, b);
+        let root = (1, 0, self.count);
+        self.upper
+            .insert_tree(&self.lines, &g, root, &line, id, margin, &clip);
+        self.lower
+            .insert_tree(&self.lines, &g, root, &line, id, margin, &clip);
+    }
+
+    /// The margin a tree node's decision about line `l` needs beyond the node's bounds: the
+    /// rounding of the line's values at the node's ends and of their differences, twice over.
+    fn margin(&self, l: &Line) -> f64 {
+        2.0 * (l.err + self.rounding)
+    }
+
+    /// Calls `f(u0, u1, status)` over the line's u range in order, a stretch per tree node
+    /// decided whole (visible: above the upper or below the lower envelope, by the nodes'
+    /// bounds; hidden: strictly between both) and per bucket below that
+    /// ([`Envelopes::status`]). Nodes meeting `refine` (a u range) are always split down to
+    /// buckets.
+    pub(super) fn for_each_stretch(
+        &mut self,
+        l: &Line,
+        refine: Option<(f64, f64)>,
+        f: &mut dyn FnMut(f64, f64, Status),
+    ) {
+        if l.qu <= l.pu {
+            // seen end-on: bucket by bucket
+            for b in self.buckets_of(l) {
+                if let Some(c) = self.clip(l, b) {
+                    self.materialise(b);
+                    f(c.u0, c.u1, self.status(b, l, &c));
+                }
+            }
+            return;
+        }
+        self.stretches_under((1, 0, self.count), l, self.margin(l), refine, f);
+    }
+
+    fn stretches_under(
+        &mut self,
+        (n, lo, hi): (usize, usize, usize),
+        l: &Line,
+        margin: f64,
+        refine: Option<(f64, f64)>,
+        f: &mut dyn FnMut(f64, f64, Status),
+    ) {
+        let (a, b) = (self.edge(lo), self.edge(hi));
+        if l.qu.min(b) < l.pu.max(a) {
+            return; // apart (a touch at an end is a stretch of length 0, as a bucket's)
+        }
+        if hi - lo == 1 {
+            if let Some(c) = self.clip(l, lo) {
+                f(c.u0, c.u1, self.status(lo, l, &c));
+            }
+            return;
+        }
+        let inside = l.pu <= a && b <= l.qu;
+        let refined = refine.is_some_and(|(r0, r1)| r0 <= b && a <= r1);
+        if inside && !refined {
+            let (va, vb) = (l.at(a), l.at(b));
+            let (up, low) = (&self.upper.tree[n], &self.lower.tree[n]);
+            let status = if up.above(va, vb, margin) || low.above(-va, -vb, margin) {
+                Some(Status::Visible)
+            } else if up.below(va, vb, margin) && low.below(-va, -vb, margin) {
+                Some(Status::Hidden)
+            } else {
+                None
             };
-            if c.u1 <= c.u0 {
-                continue;
-            }
-            let right = self.edge(b + 1);
-            if c.v_hi >= self.upper.min[b] {
-                self.upper.insert(&self.lines, b, id, c.u0, c.u1, right);
-            }
-            if -c.v_lo >= self.lower.min[b] {
-                self.lower.insert(&self.lines, b, id, c.u0, c.u1, right);
+            if let Some(status) = status {
+                f(a, b, status);
+                return;
             }
         }
+        let g = self.geometry;
+        self.upper.push_down(&self.lines, &g, (n, lo, hi));
+        self.lower.push_down(&self.lines, &g, (n, lo, hi));
+        let mid = (lo + hi) / 2;
+        self.stretches_under((2 * n, lo, mid), l, margin, refine, f);
+        self.stretches_under((2 * n + 1, mid, hi), l, margin, refine, f);
     }
 
     /// The status of the part `c` in bucket b of the line `l` (module docs, "Envelopes").
@@ -353,8 +639,11 @@ impl Envelopes {
     }
 
     /// Whether the screen point p is clear of (outside) everything added, strictly.
-    pub(super) fn point_clear(&self, p: [f64; 3]) -> bool {
+    pub(super) fn point_clear(&mut self, p: [f64; 3]) -> bool {
         let b = self.bucket(p[0]);
+        for b in b.saturating_sub(1)..=(b + 1).min(self.count - 1) {
+            self.materialise(b);
+        }
         let l = Line {
             pu: p[0],
             pv: p[1],

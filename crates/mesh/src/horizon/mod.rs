@@ -41,19 +41,34 @@
 //! are seen. The property tests (`tests/mesh/methods.rs`) check the pieces against the
 //! all-pairs reference on rough, thin, graded and smooth grids from random views.
 //!
+//! **Segment tree.** Over the buckets (a power of two) sits a segment tree whose nodes bound
+//! each envelope by a chord and two offsets, widened by the rounding of every value and
+//! interpolation (`envelope::Summary`). A line whose ends lie above (below) those bounds at a
+//! node's two ends lies above (below) the whole envelope there, since both differences are
+//! linear in u; so a segment is classified node by node, descending only where the bounds do
+//! not decide, and buckets are compared piece by piece only there. Merging an edge skips the
+//! nodes it stays below, and one it lies above throughout is written into the node lazily (the
+//! one piece per bucket the exact merge would leave, pushed down on the way to a bucket). The
+//! envelopes' contents are those of a bucket-by-bucket merge: the tree only skips work whose
+//! outcome it has proved.
+//!
 //! **Cost.** The exact work is the crossings inside the windows, which lie where segments pass
 //! the visible outline, not every fold behind it: a long thin grid's millions of crossings
-//! between hidden layers are skipped. What remains is the envelope: each new edge is compared
-//! with the envelope pieces along its whole screen extent, so a long thin grid (every strip's
-//! long edges next to the envelope along their length) costs about edges × envelope pieces
-//! under them; a square grid pays the envelope on top of the windows' bin walks, which is why
-//! [`Bucketing::Silhouettes`](crate::Bucketing::Silhouettes) uses this method only for very
-//! long thin grids ([`worthwhile`]).
+//! between hidden layers are skipped, and inside a window only the contour edges whose lines
+//! meet the window's part of the segment reach the exact predicates (the depth test only for
+//! crossings inside it; `Invisibility::crossings_near`). The envelope costs about a
+//! logarithm per edge and per segment away from the places they touch it. What remains at
+//! 20 000 × 3 is walking the contour bins under the windows, where thousands of long, nearly
+//! parallel fold edges pass; on square grids the windows' bin walks and the envelope cost
+//! more than quantitative invisibility alone, which is why
+//! [`Bucketing::Silhouettes`](crate::Bucketing::Silhouettes) uses this method only for long
+//! thin grids ([`worthwhile`]).
 
 use rayon::prelude::*;
 use robust::{Coord, Coord3D, orient2d, orient3d};
 
 mod envelope;
+mod summary;
 mod window;
 
 use envelope::Envelopes;
@@ -63,8 +78,10 @@ use crate::hidden::{HiddenLineStats, Visibility, VisiblePiece};
 use crate::invisibility::{Invisibility, Scratch, Tie};
 use crate::surface::{NodeId, Segment, Surface};
 
-/// Buckets of the envelopes at most, and per node of the longer grid side.
-const MAX_BUCKETS: usize = 1024;
+/// Buckets of the envelopes (the segment tree's leaves) at most; there are about eight per
+/// node of the longer grid side, rounded up to a power of two (finer buckets make shorter
+/// windows; the tree keeps their number out of the envelope's cost).
+const MAX_BUCKETS: usize = 8192;
 /// Listings per contour edge in the bins the windows search (finer than the whole-segment
 /// method's: a window is a short piece of its segment).
 const CONTOUR_LISTINGS: f64 = 64.0;
@@ -105,7 +122,7 @@ pub(super) enum Plan {
 
 /// Cells along the long side per cell along the short side from which the default method
 /// puts the horizon in front of quantitative invisibility ([`worthwhile`]).
-pub const THIN_RATIO: usize = 2000;
+pub const THIN_RATIO: usize = 500;
 
 /// Whether the default method ([`crate::Bucketing::Silhouettes`]) uses the horizon: it applies
 /// and the grid is very long and thin (at least [`THIN_RATIO`] cells along one side per cell
@@ -317,7 +334,7 @@ fn classify(surface: &Surface) -> (Vec<Plan>, Vec<Stretch>, u64) {
         by_key[fill[k] as usize] = s as u32;
         fill[k] += 1;
     }
-    let buckets = (nx.max(ny) * 2).clamp(16, MAX_BUCKETS);
+    let buckets = (nx.max(ny) * 8).clamp(16, MAX_BUCKETS).next_power_of_two();
     let mut env = Envelopes::new(surface.view_bounds(), buckets);
     let mut plans = vec![Plan::Hidden; segments.len()];
     let mut stretches = Vec::new();
@@ -350,7 +367,15 @@ fn classify(surface: &Surface) -> (Vec<Plan>, Vec<Stretch>, u64) {
                 own_cover(nodes, tri, seg)
             });
             let ends = (clear[seg.a as usize], clear[seg.b as usize]);
-            let plan = classify_segment(&env, nodes, seg, cover, ends, &mut parts, &mut stretches);
+            let plan = classify_segment(
+                &mut env,
+                nodes,
+                seg,
+                cover,
+                ends,
+                &mut parts,
+                &mut stretches,
+            );
             if !matches!(plan, Plan::Mixed { .. }) {
                 decided += 1;
             }
@@ -489,7 +514,7 @@ fn own_cover(nodes: &[[f64; 3]], tri: [NodeId; 3], seg: Segment) -> Option<(f64,
 /// The plan of one segment (module docs, "Envelopes"); `cover`: the part its own cell's other
 /// triangle hides ([`own_cover`]).
 fn classify_segment(
-    env: &Envelopes,
+    env: &mut Envelopes,
     nodes: &[[f64; 3]],
     seg: Segment,
     cover: Option<(f64, f64, f64)>,
@@ -510,14 +535,23 @@ fn classify_segment(
         0.0
     };
     let line = env.line(a, b);
-    env.for_each_clip(&line, |k, c| {
+    let to_t = |u: f64| if du != 0.0 { (u - a[0]) / du } else { 0.0 };
+    // the tree splits down to buckets where the own triangle's cover ends inside the segment
+    let refine = cover.and_then(|(lo, hi, slack)| {
+        let end = if lo > 0.0 { lo } else { hi };
+        let slack = slack + t_err;
+        (du != 0.0 && end > 0.0 && end < 1.0).then(|| {
+            let (x, y) = (a[0] + (end - slack) * du, a[0] + (end + slack) * du);
+            (x.min(y) - env.bucket_width(), x.max(y) + env.bucket_width())
+        })
+    });
+    env.for_each_stretch(&line, refine, &mut |u0, u1, by_envelope| {
         let (t0, t1) = if du != 0.0 {
-            let (x, y) = ((c.u0 - a[0]) / du, (c.u1 - a[0]) / du);
+            let (x, y) = (to_t(u0), to_t(u1));
             (x.min(y).clamp(0.0, 1.0), x.max(y).clamp(0.0, 1.0))
         } else {
             (0.0, 1.0)
         };
-        let by_envelope = env.status(k, &line, &c);
         let status = match cover {
             _ if by_envelope == Status::Hidden => Status::Hidden,
             Some((lo, hi, slack)) => {

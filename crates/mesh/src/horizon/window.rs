@@ -158,7 +158,7 @@ impl Resolver<'_, '_> {
                 [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
             }
         };
-        inv.crossings_near(self.seg, at(w0), at(w1), scratch)?;
+        inv.crossings_near(self.seg, at(w0), at(w1), Some((f0, f1)), scratch)?;
         let crossings = &mut scratch.crossings;
         crossings.retain(|&(t, _)| f0 <= t && t <= f1);
         crossings.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
