@@ -8,10 +8,14 @@
 # Arguments name the grids: N (an N×N square), NXxNY (e.g. 20000x3), or gNXxNY (x graded:
 # cosine clustering towards the leading edge x = −1, e.g. g400x100); default
 #   50 200 500 1000 20000x3 g400x100
+# GNUPLOT_TIMEOUT (seconds, default 300) stops a gnuplot run that takes longer (gnuplot does not
+# finish 20000x3 in 20 min); its columns then read ">T" and the ratios are lower bounds, and it
+# is not repeated.
 set -euo pipefail
 BIN=${TUNNELVIS:-target/release/tunnelvis}
 OUT=${OUT:-target/mesh-vs-gnuplot}
 REPEAT=${REPEAT:-3}
+GNUPLOT_TIMEOUT=${GNUPLOT_TIMEOUT:-300}
 mkdir -p "$OUT"
 grids=("$@")
 [ ${#grids[@]} -gt 0 ] || grids=(50 200 500 1000 20000x3 g400x100)
@@ -36,15 +40,19 @@ gen() { # nx ny graded(0|1) format(csv|dat)
 measure() {
   local t0 t1
   t0=$(date +%s.%N)
-  /usr/bin/time -o "$OUT/time.txt" -f "%U %S" "$@" >/dev/null 2>&1
+  /usr/bin/time -o "$OUT/time.txt" -f "%U %S" "$@" >/dev/null 2>&1 || true
   t1=$(date +%s.%N)
   echo "$(echo "$t1 - $t0" | bc -l) $(tail -1 "$OUT/time.txt")"
 }
-# best wall and best CPU of REPEAT runs
+# best wall and best CPU of REPEAT runs (one run that reaches GNUPLOT_TIMEOUT ends the repeats)
 best() {
   local bw="" bc="" w u s c
   for _ in $(seq "$REPEAT"); do
     read -r w u s < <(measure "$@")
+    if [ "$1" = timeout ] && [ "$(echo "$w >= $GNUPLOT_TIMEOUT" | bc -l)" = 1 ]; then
+      echo "timeout timeout"
+      return
+    fi
     c=$(echo "$u + $s" | bc -l)
     if [ -z "$bw" ] || [ "$(echo "$w < $bw" | bc -l)" = 1 ]; then bw=$w; fi
     if [ -z "$bc" ] || [ "$(echo "$c < $bc" | bc -l)" = 1 ]; then bc=$c; fi
@@ -68,7 +76,12 @@ unset key
 splot '$OUT/g$name.dat' with lines
 GP
   read -r tw tc < <(best "$BIN" mesh "$OUT/g$name.csv" -o "$OUT/tunnelvis$name.tek")
-  read -r gw gc < <(best gnuplot "$OUT/g$name.gp")
-  printf "%10s %12.3f %12.3f %12.3f %12.3f %9.1f %9.1f\n" "$name" "$tw" "$tc" "$gw" "$gc" \
-    "$(echo "$gw / $tw" | bc -l)" "$(echo "$gc / $tc" | bc -l)"
+  read -r gw gc < <(best timeout "$GNUPLOT_TIMEOUT" gnuplot "$OUT/g$name.gp")
+  if [ "$gw" = timeout ]; then
+    printf "%10s %12.3f %12.3f %12s %12s %9s %9s\n" "$name" "$tw" "$tc" ">$GNUPLOT_TIMEOUT" \
+      "-" ">$(echo "$GNUPLOT_TIMEOUT / $tw" | bc -l | cut -d. -f1)" "-"
+  else
+    printf "%10s %12.3f %12.3f %12.3f %12.3f %9.1f %9.1f\n" "$name" "$tw" "$tc" "$gw" "$gc" \
+      "$(echo "$gw / $tw" | bc -l)" "$(echo "$gc / $tc" | bc -l)"
+  fi
 done
