@@ -48,4 +48,17 @@ pub enum VolumeError {
     /// A picture option (issue 24: window, exposure, colour, annotations) that cannot be used.
     #[error("{0}")]
     Picture(String),
+    /// A rotated / lit view's renderer refused the view (the cause says why).
+    #[error("rotated view")]
+    RotatedView(#[source] Box<VolumeError>),
+    /// `--exposure auto` could not choose a density scale (the cause says why).
+    #[error("--exposure auto")]
+    Exposure(#[source] Box<VolumeError>),
+}
+
+impl VolumeError {
+    /// `error` as the cause of a rotated view's failure ([`VolumeError::RotatedView`]).
+    pub fn rotated_view(error: VolumeError) -> Self {
+        Self::RotatedView(Box::new(error))
+    }
 }

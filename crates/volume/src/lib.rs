@@ -28,6 +28,9 @@
 //! | [`phase`] | isotropic and Henyey–Greenstein phase functions for single scattering |
 //! | [`transfer`] | issue 24's transfer window D′ = clamp((D − LO)/(HI − LO), 0, 1), streamed, and `--window auto` |
 //! | [`exposure`] | `--exposure auto` (bisection on the density scale) and the grey-level warnings |
+//! | [`picture`] | issue 24's picture options (window, exposure, upsampling, palette, annotations) and the transfer they make of a source |
+//! | [`method`] | which renderer draws a rotated view: `--method auto` (shear-warp when its bound holds, else exact) and the method's name |
+//! | [`job`] | [`job::PictureJob`]: one picture composed from any plane source — upsample, check, transfer, render, page or PNG — for the CLI and the Python package |
 //! | [`annotate`] | issue 24's palettes, colour bar and title around the picture, as one 4115 scene |
 //! | [`display`] | grey levels, the 4115 [`scene::Scene`], 8/16-bit PNG |
 //! | [`distributed`] | the picture rendered by the ranks of a job over a [`distributed::Communicator`] (z-slabs, strip exchange, frames round robin), bit for bit the single process's; in-process ranks for tests |
@@ -52,12 +55,15 @@ pub mod distributed;
 pub mod error;
 pub mod exposure;
 pub mod fast_exp;
+pub mod job;
 pub mod lighting;
+pub mod method;
 pub mod model;
 pub mod normals;
 pub mod obstacle;
 pub mod particles;
 pub mod phase;
+pub mod picture;
 pub mod render;
 pub mod rotated;
 pub mod shear_warp;

@@ -169,12 +169,12 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
         );
     }
     let volume = args.volume.job()?;
-    if volume.picture.chooses() {
+    if volume.picture_job.picture.chooses() {
         bail!(
             "--window auto and --exposure auto choose their values per picture, so the frames of a movie would each differ: run `tunnelvis volume` on one frame with them and give the values it prints (--window LO:HI --density-scale S) to animate"
         );
     }
-    if volume.picture.draws() {
+    if volume.picture_job.picture.draws() {
         bail!(
             "--palette, --colorbar and --title are not available in animate yet (its GIF and APNG frames are grey); render single frames with `tunnelvis volume`"
         );
@@ -256,14 +256,14 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
     // j, a separate light), and the synthetic plume's frames are volumes: such frames render
     // one at a time (each on every core), so memory holds one volume plus the frames' outputs.
     // Axis-aligned frames from files stream their planes and render a frame per core.
-    let one_volume = plan.volume.rotated.is_some() || plan.volume.synthetic.is_some();
+    let one_volume = plan.volume.picture_job.rotated.is_some() || plan.volume.synthetic.is_some();
     let batch = if one_volume {
         1
     } else {
         rayon::current_num_threads().max(1)
     };
     let indices: Vec<usize> = range.clone().collect();
-    let zoom = plan.volume.style.zoom.max(1);
+    let zoom = plan.volume.picture_job.drawing.zoom.max(1);
     for chunk in indices.chunks(batch) {
         // The synthetic plume's frames come from the tracer, in order (each moves the
         // particles on from the last); then the batch renders and encodes in parallel, each

@@ -16,9 +16,13 @@ use anyhow::bail;
 use clap::ValueEnum;
 use formats::open::{MaskSource, OpenOptions};
 use formats::synthetic::{Body, PlumeParams};
+use volume::display::BitDepth;
 use volume::exposure::GreyDiagnostics;
+use volume::job::{Drawing, PictureJob, RotatedView};
+use volume::method::ShearWarpOptions;
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
 use volume::normals::Normals;
+use volume::picture::PictureOptions;
 use volume::render::{Axis, ViewAxis};
 use volume::rotated::RotatedOptions;
 
@@ -26,9 +30,7 @@ use crate::flags::picture::NormalsArg;
 use crate::flags::raw::{RawInputArgs, SampleArg};
 use crate::flags::tek::{ColorCoordinatesArg, PlacementArg, RunlengthArg};
 use crate::flags::view::MethodArg;
-use crate::job::method::ShearWarpOptions;
-use crate::job::picture::PictureOptions;
-use crate::job::volume::{MAX_ZOOM, PictureStyle, RotatedView, VolumeJob};
+use crate::job::volume::{MAX_ZOOM, TekStyle, VolumeJob};
 use crate::output::{self, Destination};
 
 /// Arguments of `tunnelvis volume`.
@@ -378,7 +380,6 @@ impl VolumeArgs {
             if self.chapter5.active() || self.picture.normals == Some(NormalsArg::Smooth) {
                 Some(RotatedView {
                     options: self.chapter5.options(readings, || Ok(glam::DVec3::ONE))?,
-                    spacing_from_file: self.chapter5.spacing.as_deref() == Some("file"),
                     shear_warp: ShearWarpOptions {
                         auto: self.chapter5.method == MethodArg::Auto,
                     },
@@ -393,24 +394,33 @@ impl VolumeArgs {
             input: self.input.clone(),
             synthetic,
             open: open_options(self),
-            readings,
-            view_axis: self.view_axis,
-            rotated,
-            style: PictureStyle {
-                zoom: self.zoom,
-                bits: self.bits,
-                screen: self.screen,
+            spacing_from_file: self.chapter5.spacing.as_deref() == Some("file"),
+            picture_job: PictureJob {
+                readings,
+                view_axis: self.view_axis,
+                rotated,
+                drawing: Drawing {
+                    zoom: self.zoom,
+                    depth: if self.bits == 16 {
+                        BitDepth::Sixteen
+                    } else {
+                        BitDepth::Eight
+                    },
+                    screen: self.screen,
+                    placement: self.placement.placement(),
+                },
+                picture: PictureOptions {
+                    window: self.picture.window,
+                    auto_exposure: self.picture.exposure.is_some(),
+                    upsample: self.picture.upsample,
+                    palette: self.picture.palette,
+                    colorbar: self.picture.colorbar,
+                    title: self.picture.title.clone(),
+                },
+            },
+            tek: TekStyle {
                 runlength: self.runlength,
                 color_coordinates: self.color_coordinates,
-                placement: self.placement.placement(),
-            },
-            picture: PictureOptions {
-                window: self.picture.window,
-                exposure: self.picture.exposure,
-                upsample: self.picture.upsample,
-                palette: self.picture.palette,
-                colorbar: self.picture.colorbar,
-                title: self.picture.title.clone(),
             },
         })
     }

@@ -4,16 +4,8 @@
 //! model and picture are unchanged, bit for bit.
 
 use scene::palette::Palette;
+use volume::picture::WindowChoice;
 use volume::transfer::Window;
-
-/// `--window LO:HI` or `--window auto`.
-#[derive(Debug, Clone, Copy, PartialEq)]
-pub enum WindowArg {
-    /// The densities LO…HI map onto 0…1.
-    Range(Window),
-    /// LO and HI from percentiles of the non-empty samples (`volume::transfer::auto_window`).
-    Auto,
-}
 
 /// `--exposure auto`.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
@@ -49,7 +41,7 @@ pub struct PictureArgs {
     /// takes LO and HI from the 1st and 99.9th percentiles of the non-zero, non-obstacle
     /// samples (reads the volume into memory). The summary prints the values chosen.
     #[arg(long, value_name = "LO:HI|auto", value_parser = parse_window, allow_hyphen_values = true)]
-    pub window: Option<WindowArg>,
+    pub window: Option<WindowChoice>,
     /// `auto`: choose --density-scale so that the 99th percentile of the particle intensities
     /// reaches 90 % of the brightest it can be (bisection, about 18 renders of the volume held
     /// in memory); the summary prints the scale chosen as `--density-scale S`.
@@ -108,9 +100,9 @@ fn parse_palette(s: &str) -> Result<Palette, String> {
     Palette::by_name(s).ok_or_else(|| format!("{s:?}: expected one of {}", Palette::names()))
 }
 
-fn parse_window(s: &str) -> Result<WindowArg, String> {
+fn parse_window(s: &str) -> Result<WindowChoice, String> {
     if s == "auto" {
-        return Ok(WindowArg::Auto);
+        return Ok(WindowChoice::Auto);
     }
     let (lo, hi) = s
         .split_once(':')
@@ -121,7 +113,7 @@ fn parse_window(s: &str) -> Result<WindowArg, String> {
             .map_err(|_| format!("{s:?}: {t:?} is not a number; expected LO:HI or auto"))
     };
     Window::new(number(lo)?, number(hi)?)
-        .map(WindowArg::Range)
+        .map(WindowChoice::Range)
         .map_err(|e| e.to_string())
 }
 
@@ -133,13 +125,13 @@ mod tests {
     fn windows_parse_and_bad_ones_are_named() {
         assert_eq!(
             parse_window("0.2:0.7").unwrap(),
-            WindowArg::Range(Window::new(0.2, 0.7).unwrap())
+            WindowChoice::Range(Window::new(0.2, 0.7).unwrap())
         );
         assert_eq!(
             parse_window("-1:1e3").unwrap(),
-            WindowArg::Range(Window::new(-1.0, 1e3).unwrap())
+            WindowChoice::Range(Window::new(-1.0, 1e3).unwrap())
         );
-        assert_eq!(parse_window("auto").unwrap(), WindowArg::Auto);
+        assert_eq!(parse_window("auto").unwrap(), WindowChoice::Auto);
         assert!(parse_window("0.7:0.2").unwrap_err().contains("LO < HI"));
         assert!(parse_window("0.7").unwrap_err().contains("LO:HI"));
         assert!(parse_window("a:1").unwrap_err().contains("not a number"));

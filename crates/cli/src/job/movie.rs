@@ -148,11 +148,12 @@ impl MovieJob {
     /// `output::group::FileGroup`, so a failed or killed run replaces none). Called on the core
     /// that rendered the frame, so that the frames of a batch are compressed in parallel.
     pub fn frame_part(&self, n: usize, image: &DisplayImage) -> anyhow::Result<EncodedFrame> {
-        let style = &self.volume.style;
+        let drawing = &self.volume.picture_job.drawing;
+        let tek = &self.volume.tek;
         let out_path: &Path = &self.out_path;
         let grey = || {
             let mut frame =
-                GreyFrame::zoomed(image.width, image.height, &image.levels(), style.zoom);
+                GreyFrame::zoomed(image.width, image.height, &image.levels(), drawing.zoom);
             if let Some(text) = self.caption(n) {
                 frame.caption(&text);
             }
@@ -162,11 +163,11 @@ impl MovieJob {
             MovieKind::Gif => (movie::gif::gif_part(n, self.fps, &grey(), out_path)?, 0),
             MovieKind::Apng => (movie::apng::apng_part(self.fps, &grey(), out_path)?, 0),
             MovieKind::Tek => {
-                let scene = display::to_scene(image, style.zoom, style.placement)?;
+                let scene = display::to_scene(image, drawing.zoom, drawing.placement)?;
                 let mut bytes = Vec::new();
                 let commands = tek4115::encode_scene(
                     &scene,
-                    &self.volume.scene_options(style.runlength),
+                    &self.volume.scene_options(tek.runlength),
                     &mut bytes,
                 )?
                 .commands;

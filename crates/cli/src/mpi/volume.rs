@@ -14,12 +14,13 @@ use volume::Dims;
 use volume::bricks::{BRICK_EDGE, bricks_along};
 use volume::display::DisplayImage;
 use volume::distributed::{self, GatherReport};
+use volume::job::render_summary;
 use volume::render::{Axis, RenderOptions};
 use volume::rotated::{Method, RotatedOptions};
 use volume::shear_warp::ShearWarpStats;
 
 use super::comm::Ranks;
-use crate::job::volume::{VolumeJob, render_summary};
+use crate::job::volume::VolumeJob;
 use crate::output::Destination;
 
 /// What every rank has before the render: the output, the job, its opened source and, for a
@@ -39,7 +40,7 @@ pub fn run(prepared: anyhow::Result<(String, Destination, VolumeJob)>) -> anyhow
     // MPI starts before any refusal, so that every rank says why it stops (`Ranks::agree`)
     let ranks = Ranks::init()?;
     let prepared = prepared.and_then(|(ext, destination, job)| {
-        if let Some(view) = &job.rotated {
+        if let Some(view) = &job.picture_job.rotated {
             let options = &view.options;
             if let Some(refusal) =
                 distributed::rotated::refusal(options.method, options.light.is_some())
@@ -77,8 +78,8 @@ pub fn run(prepared: anyhow::Result<(String, Destination, VolumeJob)>) -> anyhow
 fn run_axis(ranks: &Ranks, mut p: Prepared) -> anyhow::Result<()> {
     let dims = p.source.dims();
     let options = RenderOptions {
-        readings: p.job.readings,
-        view: p.job.view_axis,
+        readings: p.job.picture_job.readings,
+        view: p.job.picture_job.view_axis,
         ..Default::default()
     };
     let start = Instant::now();
@@ -145,7 +146,7 @@ fn run_shear_warp(ranks: &Ranks, mut p: Prepared, options: RotatedOptions) -> an
     };
     let written = {
         let seconds = start.elapsed().as_secs_f64().max(1e-9);
-        let label = p.job.rotated.as_ref().map_or_else(
+        let label = p.job.picture_job.rotated.as_ref().map_or_else(
             || "shear-warp".to_string(),
             |v| v.shear_warp.label(options.method),
         );

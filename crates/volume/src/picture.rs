@@ -1,27 +1,36 @@
-//! [`PictureOptions`]: the picture options of issue 24 inside a [`VolumeJob`] — the transfer
-//! window and the exposure, which turn a job's plane source and readings into the ones
-//! rendered (`volume::transfer`, `volume::exposure`), and the palette and annotations, which
-//! decide how the rendered picture is drawn (`volume::annotate`).
+//! [`PictureOptions`]: the picture options of issue 24 — the transfer window and the exposure,
+//! which turn a plane source and readings into the ones rendered ([`crate::transfer`],
+//! [`crate::exposure`]), the upsampling factor, and the palette and annotations, which decide
+//! how the rendered picture is drawn ([`crate::annotate`]). `Default` is the report's picture,
+//! bit for bit.
 
-use anyhow::Context;
 use formats::Volume;
-use formats::open::BoxedSource;
 use scene::palette::Palette;
-use volume::annotate::{Annotations, ColorBar};
-use volume::exposure::auto_exposure;
-use volume::model::ReportReadings;
-use volume::transfer::{Windowed, auto_window};
 
-use super::volume::VolumeJob;
-use crate::flags::picture::{ExposureArg, WindowArg};
+use crate::VolumeError;
+use crate::annotate::{Annotations, ColorBar};
+use crate::exposure::auto_exposure;
+use crate::job::Source;
+use crate::model::ReportReadings;
+use crate::render::Rendering;
+use crate::transfer::{Window, Windowed, auto_window};
 
-/// The picture options of one volume job (issue 24); `Default` is the report's picture.
+/// `--window LO:HI` or `--window auto`.
+#[derive(Debug, Clone, Copy, PartialEq)]
+pub enum WindowChoice {
+    /// The densities LO…HI map onto 0…1.
+    Range(Window),
+    /// LO and HI from percentiles of the non-empty samples ([`auto_window`]).
+    Auto,
+}
+
+/// The picture options of one volume picture (issue 24); `Default` is the report's picture.
 #[derive(Debug, Clone, PartialEq)]
 pub struct PictureOptions {
     /// `--window LO:HI|auto`.
-    pub window: Option<WindowArg>,
-    /// `--exposure auto`.
-    pub exposure: Option<ExposureArg>,
+    pub window: Option<WindowChoice>,
+    /// `--exposure auto`: choose the density scale by bisection ([`auto_exposure`]).
+    pub auto_exposure: bool,
     /// `--upsample K` (1: the input's own lattice).
     pub upsample: usize,
     /// `--palette NAME`.
@@ -34,9 +43,9 @@ pub struct PictureOptions {
 
 /// What the picture options make of a source: the source and readings to render, and the
 /// flags that reproduce the values chosen automatically (`None` when nothing was chosen).
-pub struct Transferred {
+pub struct Transferred<'a> {
     /// The windowed source (in memory when something was chosen from the data).
-    pub source: BoxedSource,
+    pub source: Source<'a>,
     /// The readings, with the chosen density scale.
     pub readings: ReportReadings,
     /// `--window LO:HI --density-scale S` when `auto` chose them.
@@ -47,7 +56,7 @@ impl Default for PictureOptions {
     fn default() -> Self {
         Self {
             window: None,
-            exposure: None,
+            auto_exposure: false,
             upsample: 1,
             palette: None,
             colorbar: false,
@@ -55,6 +64,10 @@ impl Default for PictureOptions {
         }
     }
 }
+
+/// Renders an in-memory volume with some readings (the renders of the exposure bisection).
+pub type RenderInMemory<'a> =
+    dyn FnMut(&Volume, ReportReadings) -> Result<Rendering, VolumeError> + 'a;
 
 impl PictureOptions {
     /// The palette and annotations of the picture (a colour bar of the grey levels 0–255).
@@ -77,21 +90,22 @@ impl PictureOptions {
 
     /// True when a value is chosen from the data (`auto`): the volume is read into memory.
     pub fn chooses(&self) -> bool {
-        self.window == Some(WindowArg::Auto) || self.exposure.is_some()
+        self.window == Some(WindowChoice::Auto) || self.auto_exposure
     }
 
-    /// Apply the window to `source` and choose what `auto` asks for. A fixed window streams
-    /// plane by plane; `auto` reads the volume into memory first (percentiles, and the renders
-    /// of the exposure bisection).
-    pub fn transfer(
+    /// Apply the window to `source` (with `readings`) and choose what `auto` asks for. A
+    /// fixed window streams plane by plane; `auto` reads the volume into memory first
+    /// (percentiles, and the renders `render` makes for the exposure bisection).
+    pub fn transfer<'a>(
         &self,
-        job: &VolumeJob,
-        mut source: BoxedSource,
-    ) -> anyhow::Result<Transferred> {
-        let mut readings = job.readings;
+        readings: ReportReadings,
+        mut source: Source<'a>,
+        render: &mut RenderInMemory<'_>,
+    ) -> Result<Transferred<'a>, VolumeError> {
+        let mut readings = readings;
         if !self.chooses() {
-            let source: BoxedSource = match self.window {
-                Some(WindowArg::Range(w)) => Box::new(Windowed::new(source, w)),
+            let source: Source<'a> = match self.window {
+                Some(WindowChoice::Range(w)) => Box::new(Windowed::new(source, w)),
                 _ => source,
             };
             return Ok(Transferred {
@@ -103,15 +117,15 @@ impl PictureOptions {
         let mut vol = Volume::read_from(source.as_mut())?;
         let mut chosen = Vec::new();
         let window = match self.window {
-            Some(WindowArg::Range(w)) => Some(w),
-            Some(WindowArg::Auto) => Some(auto_window(&vol)?),
+            Some(WindowChoice::Range(w)) => Some(w),
+            Some(WindowChoice::Auto) => Some(auto_window(&vol)?),
             None => None,
         };
         if let Some(w) = window {
             vol = w.apply_volume(&vol)?;
             chosen.push(w.flag());
         }
-        if self.exposure.is_some() {
+        if self.auto_exposure {
             let max_density = vol
                 .data()
                 .iter()
@@ -120,10 +134,9 @@ impl PictureOptions {
             let exposure = auto_exposure(max_density, readings.approx, &mut |s| {
                 let mut r = readings;
                 r.density_scale = s;
-                job.render_rendering(&vol, r)
-                    .map_err(|e| volume::VolumeError::Picture(format!("{e:#}")))
+                render(&vol, r)
             })
-            .context("--exposure auto")?;
+            .map_err(|e| VolumeError::Exposure(Box::new(e)))?;
             readings.density_scale = exposure.density_scale;
             chosen.push(format!("--density-scale {}", exposure.density_scale));
         }
