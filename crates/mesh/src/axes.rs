@@ -28,24 +28,17 @@
 //! it) are never hidden by the surface.
 
 use glam::DVec3;
-use scene::ticks::{axis_ticks, decimals_for, format_number};
-use scene::{Point, TextLabel};
+use scene::TextLabel;
+use scene::axis_labels::{AxisEdge, label_axes};
+use scene::ticks::{axis_ticks, decimals_for};
 
 use crate::error::MeshError;
 use crate::fit::Fit;
 use crate::hidden::visible_parts;
 use crate::surface::Surface;
 
-/// Length of a tick mark, pixels.
-pub const TICK_LENGTH: f64 = 8.0;
-/// Clearance between a tick mark's end and its label, between neighbouring labels, and between
-/// labels and a title, pixels.
-pub const LABEL_GAP: f64 = 4.0;
-/// Clearance between an axis title and every label, pixels (a little more than a text height,
-/// so a title reads as apart from the numbers).
-pub const TITLE_GAP: f64 = 16.0;
-/// Steps of half a text height a title is moved outward at most to clear the labels.
-const TITLE_TRIES: usize = 24;
+pub use scene::axis_labels::{AxisTick, LABEL_GAP, TICK_LENGTH, TITLE_GAP, labels_overlap};
+
 /// Extra fraction of the canvas each side left for the labels when the box is fitted.
 pub const AXES_MARGIN: f64 = 0.08;
 
@@ -66,21 +59,6 @@ impl Default for AxesOptions {
             text_height: 13.0,
         }
     }
-}
-
-/// One labelled tick.
-#[derive(Debug, Clone, PartialEq)]
-pub struct AxisTick {
-    /// 0 = x, 1 = y, 2 = z.
-    pub axis: usize,
-    /// The data value.
-    pub value: f64,
-    /// The tick's point on its edge, pixels.
-    pub at: (f64, f64),
-    /// The mark, from `at` outward.
-    pub mark: [(f64, f64); 2],
-    /// The label (horizontal text); `None` when it was dropped for an overlap.
-    pub label: Option<TextLabel>,
 }
 
 /// The drawn axes box in pixels.
@@ -131,61 +109,6 @@ pub fn bounds_with_box(surface: &Surface) -> Result<(f64, f64, f64, f64), MeshEr
         b = (b.0.min(p[0]), b.1.min(p[1]), b.2.max(p[0]), b.3.max(p[1]));
     }
     Ok(b)
-}
-
-/// Half the text box's width and height, pixels.
-fn half_size(text: &str, h: f64) -> (f64, f64) {
-    (
-        scene::font::text_width(text.chars().count(), h) / 2.0,
-        h / 2.0,
-    )
-}
-
-/// Distance from a box's centre to its edge along unit direction `d`.
-fn extent_along(half: (f64, f64), d: (f64, f64)) -> f64 {
-    let ex = if d.0.abs() > 0.0 {
-        half.0 / d.0.abs()
-    } else {
-        f64::INFINITY
-    };
-    let ey = if d.1.abs() > 0.0 {
-        half.1 / d.1.abs()
-    } else {
-        f64::INFINITY
-    };
-    ex.min(ey)
-}
-
-/// A horizontal label of `text` centred at `c`.
-fn label_at(text: &str, c: (f64, f64), h: f64) -> TextLabel {
-    let half = half_size(text, h);
-    TextLabel {
-        origin: Point::new(c.0 - half.0, c.1 - half.1),
-        height: h,
-        rotation_degrees: 0.0,
-        color: 0, // set by the caller
-        text: text.to_string(),
-    }
-}
-
-/// A label's box `(x0, y0, x1, y1)` grown by `grow`.
-fn label_box(l: &TextLabel, grow: f64) -> (f64, f64, f64, f64) {
-    let (hw, hh) = half_size(&l.text, l.height);
-    (
-        l.origin.x - grow,
-        l.origin.y - grow,
-        l.origin.x + 2.0 * hw + grow,
-        l.origin.y + 2.0 * hh + grow,
-    )
-}
-
-fn overlap(a: (f64, f64, f64, f64), b: (f64, f64, f64, f64)) -> bool {
-    a.0 < b.2 && b.0 < a.2 && a.1 < b.3 && b.1 < a.3
-}
-
-/// Whether two labels (boxes grown by half the gap each) overlap.
-pub fn labels_overlap(a: &TextLabel, b: &TextLabel) -> bool {
-    overlap(label_box(a, LABEL_GAP / 2.0), label_box(b, LABEL_GAP / 2.0))
 }
 
 /// The axes box of `surface` drawn with `fit` (module docs); labels get colour index `color`.
@@ -268,124 +191,39 @@ pub fn axes_box(
             fallback
         }
     };
-    let h = opts.text_height;
-    struct Axis {
-        values: Vec<f64>,
-        decimals: usize,
-        point: Box<dyn Fn(f64) -> DVec3>,
-        outward: (f64, f64),
-        range: (f64, f64),
-    }
     let pa = px(project(surface, DVec3::new(mid.x, y_near.0, z_face))?);
     let pb = px(project(surface, DVec3::new(mid.x, y_near.1, z_face))?);
     let x_out = unit((pa.0 - pb.0, pa.1 - pb.1), (0.0, -1.0));
     let pa = px(project(surface, DVec3::new(x_near.0, mid.y, z_face))?);
     let pb = px(project(surface, DVec3::new(x_near.1, mid.y, z_face))?);
     let y_out = unit((pa.0 - pb.0, pa.1 - pb.1), (0.0, -1.0));
-    let axes: Vec<Axis> = [(lo.x, hi.x), (lo.y, hi.y), (lo.z, hi.z)]
+    // points on the box's edges project whenever its corners do (`view` above): a perspective
+    // eye outside the box sees every convex combination of the corners
+    let (yn, xn, zc) = (y_near.0, x_near.0, z_corner);
+    let point_px = move |k: usize, v: f64| -> (f64, f64) {
+        let p = match k {
+            0 => DVec3::new(v, yn, z_face),
+            1 => DVec3::new(xn, v, z_face),
+            _ => DVec3::new(zc.0, zc.1, v),
+        };
+        project(surface, p).map_or((f64::NAN, f64::NAN), px)
+    };
+    let axes: Vec<AxisEdge<'_>> = [(lo.x, hi.x), (lo.y, hi.y), (lo.z, hi.z)]
         .iter()
         .enumerate()
         .map(|(k, &(a, b))| {
             let (values, step) = axis_ticks(a, b);
-            let (yn, xn, zc) = (y_near.0, x_near.0, z_corner);
-            let point: Box<dyn Fn(f64) -> DVec3> = match k {
-                0 => Box::new(move |v| DVec3::new(v, yn, z_face)),
-                1 => Box::new(move |v| DVec3::new(xn, v, z_face)),
-                _ => Box::new(move |v| DVec3::new(zc.0, zc.1, v)),
-            };
-            Axis {
+            AxisEdge {
                 values,
                 decimals: decimals_for(step),
-                point,
+                at: Box::new(move |v| point_px(k, v)),
                 outward: [x_out, y_out, (-1.0, 0.0)][k],
                 range: (a, b),
+                title: opts.titles[k].clone(),
             }
         })
         .collect();
-
-    let mut ticks = Vec::new();
-    let mut kept: Vec<TextLabel> = Vec::new();
-    let mut titles = Vec::new();
-    let mut title_candidates = Vec::new();
-    for (k, axis) in axes.iter().enumerate() {
-        let d = axis.outward;
-        let mut axis_ticks_px = Vec::new();
-        let mut candidates = Vec::new();
-        for &v in &axis.values {
-            let at = px(project(surface, (axis.point)(v))?);
-            let end = (at.0 + d.0 * TICK_LENGTH, at.1 + d.1 * TICK_LENGTH);
-            let text = format_number(v, axis.decimals);
-            let r = extent_along(half_size(&text, h), d);
-            let centre = (end.0 + d.0 * (LABEL_GAP + r), end.1 + d.1 * (LABEL_GAP + r));
-            let mut l = label_at(&text, centre, h);
-            l.color = color;
-            axis_ticks_px.push((v, at, [at, end]));
-            candidates.push(l);
-        }
-        // every k-th label, the smallest k without overlaps on this axis
-        let n = candidates.len();
-        let every = (1..=n.max(1))
-            .find(|&step| {
-                let chosen: Vec<&TextLabel> = candidates.iter().step_by(step).collect();
-                chosen
-                    .iter()
-                    .enumerate()
-                    .all(|(i, a)| chosen[i + 1..].iter().all(|b| !labels_overlap(a, b)))
-            })
-            .unwrap_or(1);
-        let mut deepest = 0.0f64;
-        for (i, ((v, at, mark), l)) in axis_ticks_px.into_iter().zip(candidates).enumerate() {
-            let keep = i % every == 0 && !kept.iter().any(|o| labels_overlap(o, &l));
-            let label = keep.then(|| {
-                let r = extent_along(half_size(&l.text, h), d);
-                deepest = deepest.max(2.0 * r);
-                kept.push(l.clone());
-                l
-            });
-            ticks.push(AxisTick {
-                axis: k,
-                value: v,
-                at,
-                mark,
-                label,
-            });
-        }
-        // the title beyond the labels at the middle of the edge, moved out until it is
-        // TITLE_GAP clear of every label
-        let title = &opts.titles[k];
-        if !title.is_empty() {
-            let m = 0.5 * (axis.range.0 + axis.range.1);
-            let at = px(project(surface, (axis.point)(m))?);
-            let r = extent_along(half_size(title, h), d);
-            let mut dist = TICK_LENGTH + LABEL_GAP + deepest + TITLE_GAP + r;
-            let place = |dist: f64| {
-                let mut t = label_at(title, (at.0 + d.0 * dist, at.1 + d.1 * dist), h);
-                t.color = color;
-                t
-            };
-            let clear = |t: &TextLabel| {
-                let tb = label_box(t, TITLE_GAP / 2.0);
-                !kept
-                    .iter()
-                    .any(|o| overlap(label_box(o, TITLE_GAP / 2.0), tb))
-            };
-            let mut t = place(dist);
-            for _ in 0..TITLE_TRIES {
-                if clear(&t) {
-                    break;
-                }
-                dist += h / 2.0;
-                t = place(dist);
-            }
-            title_candidates.push(t);
-        }
-    }
-    for t in title_candidates {
-        if !kept.iter().any(|o| labels_overlap(o, &t)) {
-            kept.push(t.clone());
-            titles.push(t);
-        }
-    }
+    let (ticks, titles) = label_axes(&axes, opts.text_height, color);
     Ok(AxesBox {
         edges,
         ticks,

@@ -19,6 +19,7 @@
 use std::path::Path;
 
 pub mod address;
+pub mod axis_labels;
 pub mod font;
 pub mod palette;
 pub mod pixels;

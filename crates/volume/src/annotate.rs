@@ -13,8 +13,10 @@
 //! * **PNG.** [`crop_box`] is the block with a [`MARGIN`]: the viewport PNG of an annotated
 //!   picture is the direct render of the scene cut to it.
 
+use crate::axes::{PictureGeometry, RasterPlacement, VolumeAxes, WorldLattice, volume_axes};
 use crate::display::{DisplayImage, check_fits_screen};
 use crate::error::VolumeError;
+use crate::model::Orientation;
 use scene::font::text_width;
 use scene::palette::Palette;
 use scene::ticks::{axis_ticks, decimals_for, format_number};
@@ -60,12 +62,26 @@ pub struct Annotations {
     pub title: Option<String>,
     /// `--colorbar`.
     pub colorbar: Option<ColorBar>,
+    /// `--axes`: the lattice's box in the picture's view ([`crate::axes`]).
+    pub axes: Option<AxesRequest>,
+}
+
+/// What `--axes` needs to know of a picture: where its display units lie in the lattice, how
+/// rows and columns go on screen, and the lattice's world coordinates.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxesRequest {
+    /// The view the picture was rendered in.
+    pub geometry: PictureGeometry,
+    /// Where display rows and columns go.
+    pub orientation: Orientation,
+    /// World coordinates of the rendered lattice.
+    pub world: WorldLattice,
 }
 
 impl Annotations {
     /// True when the page has anything besides the raster (then the PNG is the cropped page).
     pub fn decorates(&self) -> bool {
-        self.title.is_some() || self.colorbar.is_some()
+        self.title.is_some() || self.colorbar.is_some() || self.axes.is_some()
     }
 }
 
@@ -155,6 +171,37 @@ fn line(points: &[(f64, f64)]) -> Primitive {
     })
 }
 
+/// The axes box of a picture whose raster's lower-left corner is at (left, bottom).
+fn axes_at(request: &AxesRequest, zoom: usize, left: f64, bottom: f64) -> VolumeAxes {
+    let placement = RasterPlacement {
+        left,
+        bottom,
+        zoom: zoom as f64,
+        orientation: request.orientation,
+    };
+    volume_axes(&request.geometry, &placement, &request.world, INK)
+}
+
+/// Pixels the axes box and its labels reach beyond the picture: (left, bottom, right, top).
+fn axes_room(request: Option<&AxesRequest>, zoom: usize, pw: u32, ph: u32) -> [u32; 4] {
+    request.map_or([0; 4], |r| {
+        let (x0, y0, x1, y1) = axes_at(r, zoom, 0.0, 0.0).bounds();
+        let out = |v: f64| {
+            if v.is_finite() {
+                v.max(0.0).ceil() as u32
+            } else {
+                0
+            }
+        };
+        [
+            out(-x0),
+            out(-y0),
+            out(x1 - f64::from(pw)),
+            out(y1 - f64::from(ph)),
+        ]
+    })
+}
+
 /// The annotated page and the block it fills (left, bottom, width, height in screen pixels).
 pub fn annotated_scene(
     image: &DisplayImage,
@@ -163,20 +210,31 @@ pub fn annotated_scene(
 ) -> Result<(Scene, [u32; 4]), VolumeError> {
     check_fits_screen(image.width, image.height, zoom)?;
     let (pw, ph) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
-    let right = bar_room(annotations.colorbar.as_ref());
-    let top = title_room(annotations);
+    let [axes_left, axes_bottom, axes_right, axes_top] =
+        axes_room(annotations.axes.as_ref(), zoom, pw, ph);
+    let right = axes_right + bar_room(annotations.colorbar.as_ref());
+    let top = axes_top + title_room(annotations);
     let title_w = annotations
         .title
         .as_ref()
         .map_or(0, |t| text_width(t.len(), TITLE_HEIGHT).ceil() as u32);
-    let (bw, bh) = ((pw + right).max(title_w), ph + top);
+    let (bw, bh) = (
+        (axes_left + pw + right).max(title_w),
+        axes_bottom + ph + top,
+    );
     if bw > TEK4115_WIDTH || bh > TEK4115_HEIGHT {
+        let flags = if annotations.axes.is_some() {
+            "--title/--colorbar/--axes"
+        } else {
+            "--title/--colorbar"
+        };
         return Err(VolumeError::Picture(format!(
-            "the annotated picture needs {bw}×{bh} pixels; the screen is {TEK4115_WIDTH}×{TEK4115_HEIGHT} (use a smaller --zoom, or leave out --title/--colorbar)"
+            "the annotated picture needs {bw}×{bh} pixels; the screen is {TEK4115_WIDTH}×{TEK4115_HEIGHT} (use a smaller --zoom, or leave out {flags})"
         )));
     }
-    let left = (TEK4115_WIDTH - bw) / 2;
-    let bottom = (TEK4115_HEIGHT - bh) / 2;
+    let block_left = (TEK4115_WIDTH - bw) / 2;
+    let block_bottom = (TEK4115_HEIGHT - bh) / 2;
+    let (left, bottom) = (block_left + axes_left, block_bottom + axes_bottom);
     let mut page = Scene::tek4115(palette_color_map(annotations.palette.as_ref()));
     let raster = IndexedRaster::new(
         left,
@@ -188,20 +246,24 @@ pub fn annotated_scene(
     )
     .ok_or_else(|| VolumeError::Picture("an empty picture".into()))?;
     page.items.push(Primitive::Raster(raster));
+    if let Some(request) = &annotations.axes {
+        let axes = axes_at(request, zoom, f64::from(left), f64::from(bottom));
+        page.items.extend(axes.primitives(INK));
+    }
     if let Some(title) = &annotations.title {
         let w = text_width(title.len(), TITLE_HEIGHT);
         let x = f64::from(left) + (f64::from(pw) - w).max(0.0) / 2.0;
         page.items.push(text(
             title,
             x,
-            f64::from(bottom + ph + TITLE_GAP),
+            f64::from(bottom + ph + axes_top + TITLE_GAP),
             TITLE_HEIGHT,
         ));
     }
     if let Some(bar) = &annotations.colorbar {
-        push_bar(&mut page, bar, left + pw + BAR_GAP, bottom, ph);
+        push_bar(&mut page, bar, left + pw + axes_right + BAR_GAP, bottom, ph);
     }
-    Ok((page, [left, bottom, bw, bh]))
+    Ok((page, [block_left, block_bottom, bw, bh]))
 }
 
 /// The colour bar at (x, bottom), as tall as the picture up to [`BAR_MAX_HEIGHT`].
@@ -290,6 +352,7 @@ mod tests {
                 lo: 0.0,
                 hi: 255.0,
             }),
+            axes: None,
         };
         let (page, block) = annotated_scene(&image, 3, &ann).unwrap();
         let rgb = annotated_rgb(&page, block);
@@ -338,5 +401,79 @@ mod tests {
         };
         let e = annotated_scene(&image, 3, &ann).unwrap_err().to_string();
         assert!(e.contains("needs") || e.contains("screen"), "{e}");
+    }
+
+    #[test]
+    fn the_axes_box_moves_the_picture_inside_a_block_that_holds_its_labels() {
+        let image = ramp(60, 40);
+        let dims = formats::Dims::new(40, 60, 10).unwrap();
+        let axes = AxesRequest {
+            geometry: PictureGeometry::Axis {
+                dims,
+                view: crate::render::ViewAxis::default(),
+            },
+            orientation: Orientation::IRowsJColumns,
+            world: WorldLattice::xyz([0.0; 3], [0.25; 3]),
+        };
+        let plain = Annotations {
+            colorbar: Some(ColorBar {
+                label: "grey level".into(),
+                lo: 0.0,
+                hi: 255.0,
+            }),
+            ..Default::default()
+        };
+        let with_axes = Annotations {
+            axes: Some(axes),
+            ..plain.clone()
+        };
+        let (page, block) = annotated_scene(&image, 3, &with_axes).unwrap();
+        let (_, plain_block) = annotated_scene(&image, 3, &plain).unwrap();
+        assert!(block[2] > plain_block[2] && block[3] > plain_block[3]);
+        let Primitive::Raster(r) = &page.items[0] else {
+            panic!("the raster comes first")
+        };
+        // the picture's outline is the box's front face, in ink
+        let outline = page.items.iter().filter(|p| {
+            matches!(p, Primitive::Polyline(l) if l.color == INK && l.points.len() == 2
+                && l.points.iter().all(|q| (q.x == f64::from(r.left) || q.x == f64::from(r.left + 180))
+                    && (q.y == f64::from(r.bottom) || q.y == f64::from(r.bottom + 120))))
+        });
+        assert!(outline.count() >= 4);
+        // every text label lies inside the block
+        let [bl, bb, bw, bh] = block;
+        for p in &page.items {
+            if let Primitive::Text(t) = p {
+                let (x0, y0, x1, y1) = scene::axis_labels::label_box(t, 0.0);
+                assert!(
+                    x0 >= f64::from(bl) - 1e-9 && x1 <= f64::from(bl + bw) + 1e-9,
+                    "{t:?}"
+                );
+                assert!(
+                    y0 >= f64::from(bb) - 1e-9 && y1 <= f64::from(bb + bh) + 1e-9,
+                    "{t:?}"
+                );
+            }
+        }
+        // world ticks: i (rows, 40 samples 0.25 apart: −0.125 … 9.875) in steps of 2 up to 8,
+        // j (columns, 60 samples: … 14.875) in steps of 5 up to 10
+        let has = |s: &str| {
+            page.items
+                .iter()
+                .any(|p| matches!(p, Primitive::Text(t) if t.text == s))
+        };
+        let texts: Vec<&str> = page
+            .items
+            .iter()
+            .filter_map(|p| match p {
+                Primitive::Text(t) => Some(t.text.as_str()),
+                _ => None,
+            })
+            .collect();
+        assert!(
+            has("8.0") && has("10.0") && has("x") && has("y"),
+            "{texts:?}"
+        );
+        assert!(!has("z"), "the view axis has no ticks");
     }
 }

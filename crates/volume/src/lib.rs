@@ -29,6 +29,7 @@
 //! | [`transfer`] | issue 24's transfer window D′ = clamp((D − LO)/(HI − LO), 0, 1), streamed, and `--window auto` |
 //! | [`exposure`] | `--exposure auto` (bisection on the density scale) and the grey-level warnings |
 //! | [`annotate`] | issue 24's palettes, colour bar and title around the picture, as one 4115 scene |
+//! | [`axes`] | issue 24's `--axes`: the lattice's box over the picture in its view, hidden edges dashed, world-coordinate ticks |
 //! | [`display`] | grey levels, the 4115 [`scene::Scene`], 8/16-bit PNG |
 //! | [`distributed`] | the picture rendered by the ranks of a job over a [`distributed::Communicator`] (z-slabs, strip exchange, frames round robin), bit for bit the single process's; in-process ranks for tests |
 //! | [`error`] | [`VolumeError`]: a file's error from `formats`, or a bad parameter or picture size |
@@ -45,6 +46,7 @@
 //! ```
 
 pub mod annotate;
+pub mod axes;
 pub mod bricks;
 pub mod dda;
 pub mod display;

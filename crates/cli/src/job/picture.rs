@@ -67,6 +67,7 @@ impl PictureOptions {
                 lo: 0.0,
                 hi: 255.0,
             }),
+            axes: None,
         }
     }
 

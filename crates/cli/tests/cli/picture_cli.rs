@@ -327,6 +327,7 @@ fn palette_and_annotations_in_tek_emulate_to_the_screen_png() {
             lo: 0.0,
             hi: 255.0,
         }),
+        axes: None,
     };
     let (_, block) = volume::annotate::annotated_scene(&blank, 3, &annotations).unwrap();
     let [x, y, w, h] = volume::annotate::crop_box(block);
