@@ -519,6 +519,103 @@ pub fn open_lattice(
     }
 }
 
+/// The world coordinates of the lattice [`open`] renders from `path`, before packing (issue 24
+/// `--axes`): sample (i, j, k) at `origin + (i, j, k)∘spacing`.
+///
+/// * `.vti`: its Origin and Spacing (the XML is scanned, no array decoded).
+/// * Legacy VTK: a lattice's first coordinates and steps; `None` for a rectilinear grid with
+///   uneven steps (its nodes are rendered evenly spaced, so no world axis fits them).
+/// * Curvilinear grids (VTK `STRUCTURED_GRID`, PLOT3D): the lattice the resampling uses
+///   (`options.resample`, or the default lattice of the grid's coordinates); the grid is read
+///   once more for it.
+/// * Raw samples: `None` (index space).
+pub fn file_lattice(
+    path: &Path,
+    options: &OpenOptions,
+) -> Result<Option<crate::resample::Lattice>, FormatError> {
+    use crate::resample::{Lattice, default_lattice, lattice_with};
+    let resampled =
+        |blocks: &[crate::resample::CurvilinearBlock<'_>]| match options.resample.lattice {
+            Some(n) => lattice_with(blocks, n),
+            None => default_lattice(blocks),
+        };
+    match options.format_of(path) {
+        Format::Raw => Ok(None),
+        Format::Plot3d(Kind::Grid) => {
+            let grid = crate::plot3d::read_grid(path, &options.plot3d.hints)?;
+            let blocks: Vec<crate::resample::CurvilinearBlock<'_>> = grid
+                .blocks
+                .iter()
+                .enumerate()
+                .filter(|(b, _)| options.plot3d.block.is_none_or(|only| only == *b))
+                .map(|(_, g)| crate::resample::CurvilinearBlock {
+                    dims: g.dims,
+                    x: &g.x,
+                    y: &g.y,
+                    z: &g.z,
+                    iblank: g.iblank.as_deref(),
+                })
+                .collect();
+            Ok(Some(resampled(&blocks).map_err(|e| e.in_file(path))?))
+        }
+        Format::Plot3d(kind) => Err(values_without_grid(path, kind)),
+        Format::Vti => {
+            let bytes = crate::input_file::read(path)?;
+            let file = vti::VtiFile::parse(&bytes, path)?;
+            let (origin, spacing) = file.origin_spacing();
+            let dims = file
+                .image(&vti::ArraySelection {
+                    name: options.array.clone(),
+                    clamp_negative: true,
+                })?
+                .volume
+                .dims();
+            Ok(Some(Lattice {
+                dims,
+                origin,
+                spacing,
+            }))
+        }
+        Format::VtkLegacy => {
+            let grid = vtk_legacy::read_vtk_legacy(path, &[])?;
+            if let Some([x, y, z]) = &grid.curvilinear {
+                let block = crate::resample::CurvilinearBlock {
+                    dims: [grid.dims.nx, grid.dims.ny, grid.dims.nz],
+                    x,
+                    y,
+                    z,
+                    iblank: None,
+                };
+                return Ok(Some(resampled(&[block]).map_err(|e| e.in_file(path))?));
+            }
+            let mut origin = [0.0; 3];
+            let mut spacing = [1.0; 3];
+            for (a, axis) in grid.axes.iter().enumerate() {
+                if let Some(&first) = axis.first() {
+                    origin[a] = first;
+                }
+                if axis.len() >= 2 {
+                    let step = axis[1] - axis[0];
+                    let uniform = axis
+                        .windows(2)
+                        .all(|w| ((w[1] - w[0]) - step).abs() <= SPACING_UNIFORMITY * step.abs());
+                    if !uniform {
+                        // no lattice in world coordinates: the picture's samples are the
+                        // grid's nodes, evenly spaced on screen
+                        return Ok(None);
+                    }
+                    spacing[a] = step;
+                }
+            }
+            Ok(Some(Lattice {
+                dims: grid.dims,
+                origin,
+                spacing,
+            }))
+        }
+    }
+}
+
 /// A VTK file's own voxel size (`--spacing file`): a legacy file's axis steps, which must be
 /// uniform, or a `.vti`'s Spacing. Other formats have none.
 pub fn file_spacing(path: &Path, options: &OpenOptions) -> Result<[f64; 3], FormatError> {
@@ -626,6 +723,52 @@ pub fn compose(base: BoxedSource, options: &OpenOptions) -> Result<BoxedSource, 
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    fn fixture(name: &str) -> PathBuf {
+        PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+            .join("../../fixtures/data")
+            .join(name)
+    }
+
+    #[test]
+    fn file_lattices_are_the_lattices_open_renders() {
+        // a .vti: its Origin and Spacing
+        let vti = fixture("hydrogen.vti");
+        let options = OpenOptions::default();
+        let l = file_lattice(&vti, &options).unwrap().unwrap();
+        assert_eq!((l.origin, l.spacing), ([0.0; 3], [1.0; 3]));
+        assert_eq!(l.dims, open(&vti, &options).unwrap().dims());
+        // PLOT3D: the default resampling lattice, the one `open` resamples onto
+        let xyz = fixture("combustor/combxyz.bin");
+        let options = OpenOptions {
+            plot3d: crate::plot3d::paired::Plot3dOptions {
+                q: Some(fixture("combustor/combq.bin")),
+                ..Default::default()
+            },
+            ..Default::default()
+        };
+        let l = file_lattice(&xyz, &options).unwrap().unwrap();
+        assert_eq!(l.dims, open(&xyz, &options).unwrap().dims());
+        assert!(l.spacing.iter().all(|&s| s > 0.0) && l.origin.iter().all(|o| o.is_finite()));
+        // … and the lattice --resample names
+        let options = OpenOptions {
+            resample: crate::lattice::ResampleOptions {
+                lattice: Some([20, 10, 12]),
+                ..Default::default()
+            },
+            ..options
+        };
+        let l = file_lattice(&xyz, &options).unwrap().unwrap();
+        assert_eq!(l.dims, Dims::new(20, 10, 12).unwrap());
+        // the kitchen's rectilinear grid has uneven steps: no world lattice
+        assert_eq!(
+            file_lattice(&fixture("kitchen.vtk"), &OpenOptions::default()).unwrap(),
+            None
+        );
+        // raw samples: index space
+        let raw = fixture("kitchen_c1_28x24x17_f32le.raw");
+        assert_eq!(file_lattice(&raw, &OpenOptions::default()).unwrap(), None);
+    }
 
     fn scratch(name: &str) -> PathBuf {
         let dir = std::env::temp_dir().join(format!("volume-open-{}", std::process::id()));

@@ -247,6 +247,12 @@ impl<'a> VtiFile<'a> {
         })
     }
 
+    /// The image's Origin and Spacing attributes (world position of sample (0, 0, 0) and the
+    /// distance between neighbouring samples).
+    pub fn origin_spacing(&self) -> ([f64; 3], [f64; 3]) {
+        (self.origin, self.spacing)
+    }
+
     /// Names of every array (point and cell data), in file order.
     pub fn array_names(&self) -> Vec<String> {
         self.arrays.iter().map(|a| a.name.clone()).collect()
