@@ -87,11 +87,34 @@ impl WorldLattice {
         w
     }
 
+    /// The same box sampled node on node by `to` points instead of `from` along each axis (a
+    /// trilinear resampling or upsampling keeps the first and last samples where they were):
+    /// spacing × (from − 1)/(to − 1).
+    pub fn resampled(&self, from: Dims, to: Dims) -> Self {
+        let mut w = self.clone();
+        let (f, t) = (from.tuple(), to.tuple());
+        for (a, (f, t)) in [(f.0, t.0), (f.1, t.1), (f.2, t.2)].into_iter().enumerate() {
+            if f > 1 && t > 1 {
+                w.spacing[a] = self.spacing[a] * (f - 1) as f64 / (t - 1) as f64;
+            }
+        }
+        w
+    }
+
     /// World coordinate along axis `a` of the index-space coordinate `c` (cube edges at
     /// integers, sample centres at halves).
     pub fn world(&self, a: usize, c: f64) -> f64 {
         self.origin[a] + (c - 0.5) * self.spacing[a]
     }
+}
+
+/// The lattice a picture is rendered from, with its world coordinates: what `--axes` labels.
+#[derive(Debug, Clone, PartialEq)]
+pub struct AxesLattice {
+    /// The rendered lattice (after packing, resampling and upsampling).
+    pub dims: Dims,
+    /// Its world coordinates.
+    pub world: WorldLattice,
 }
 
 /// Where a picture's display units lie in the lattice (module docs).
@@ -338,11 +361,16 @@ pub fn dashes(p: (f64, f64), q: (f64, f64)) -> Vec<[(f64, f64); 2]> {
 
 impl VolumeAxes {
     /// The box as scene primitives in colour index `color`: dashed back edges first, then the
-    /// front edges, tick marks and labels.
+    /// front edges, tick marks and labels. Line ends are rounded to whole pixels, so the
+    /// direct render and the terminal (which maps pixels to its 4096-unit space and back)
+    /// draw the same pixels.
     pub fn primitives(&self, color: u8) -> Vec<Primitive> {
         let seg = |[p, q]: [(f64, f64); 2]| {
             Primitive::Polyline(Polyline {
-                points: vec![Point::new(p.0, p.1), Point::new(q.0, q.1)],
+                points: vec![
+                    Point::new(p.0.round(), p.1.round()),
+                    Point::new(q.0.round(), q.1.round()),
+                ],
                 color,
                 style: LineStyle(0),
             })
@@ -553,6 +581,19 @@ mod tests {
         assert!((p.world(0, 0.5) - 10.05).abs() < 1e-12);
         // the box edge stays at the first sample's cube edge
         assert!((p.world(0, 0.0) - w.world(0, 0.0)).abs() < 1e-12);
+    }
+
+    #[test]
+    fn resampling_keeps_the_end_samples() {
+        let w = WorldLattice::xyz([1.0, 2.0, 3.0], [0.5, 1.0, 2.0]);
+        let (from, to) = (Dims::new(5, 3, 1).unwrap(), Dims::new(17, 9, 1).unwrap());
+        let r = w.resampled(from, to);
+        // sample 0 and the last sample stay where they were
+        for (a, (n, m)) in [(5, 17), (3, 9)].into_iter().enumerate() {
+            assert_eq!(r.world(a, 0.5), w.world(a, 0.5));
+            assert!((r.world(a, m as f64 - 0.5) - w.world(a, n as f64 - 0.5)).abs() < 1e-12);
+        }
+        assert_eq!(r.spacing[2], 2.0, "a one-sample axis keeps its spacing");
     }
 
     #[test]

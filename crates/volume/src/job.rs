@@ -17,7 +17,8 @@ use formats::{Dims, PlaneSource, Volume};
 use scene::Scene;
 
 use crate::VolumeError;
-use crate::annotate;
+use crate::annotate::{self, Annotations, AxesRequest};
+use crate::axes::PictureGeometry;
 use crate::display::{self, BitDepth, DisplayImage, Placement};
 use crate::method::{self, ShearWarpOptions};
 use crate::model::ReportReadings;
@@ -166,6 +167,31 @@ impl PictureJob {
         Ok(Some((options, view.shear_warp.label(options.method))))
     }
 
+    /// The palette and annotations of the picture ([`PictureOptions::annotations`]) with the
+    /// axes box of `picture.axes` in the job's view: the axis view's frame, or the rotated
+    /// grid of the lattice (Ch. 5.2).
+    pub fn annotations(&self) -> Result<Annotations, VolumeError> {
+        let mut annotations = self.picture.annotations();
+        if let Some(lattice) = &self.picture.axes {
+            let geometry = match &self.rotated {
+                Some(view) => PictureGeometry::Rotated(crate::view::ViewGrid::new(
+                    lattice.dims,
+                    &view.options.view,
+                )?),
+                None => PictureGeometry::Axis {
+                    dims: lattice.dims,
+                    view: self.view_axis,
+                },
+            };
+            annotations.axes = Some(AxesRequest {
+                geometry,
+                orientation: self.readings.orientation,
+                world: lattice.world.clone(),
+            });
+        }
+        Ok(annotations)
+    }
+
     /// The picture's display units (width, height on screen) for a volume of `dims`, known
     /// before the render: the rotated grid of Ch. 5.2 or the axis view's frame.
     pub fn picture_size(&self, dims: Dims) -> Result<(usize, usize), VolumeError> {
@@ -187,7 +213,7 @@ impl PictureJob {
     /// [`display::MAX_VIEWPORT_EDGE`], else the picture on the screen (`.tek`, `--screen`).
     pub fn check_picture(&self, dims: Dims, png: bool) -> Result<(), VolumeError> {
         let (width, height) = self.picture_size(dims)?;
-        let annotations = self.picture.annotations();
+        let annotations = self.annotations()?;
         let zoom = self.drawing.zoom;
         if annotations.decorates() {
             // the annotated page must fit the screen: lay it out for an empty picture
@@ -297,7 +323,7 @@ impl PictureJob {
     /// The 4115 page of `image`: the grey raster as the report draws it, or through the
     /// palette with the annotations ([`PictureOptions`]); `.tek` and `--screen` show it.
     pub fn page(&self, image: &DisplayImage) -> Result<Scene, VolumeError> {
-        let annotations = self.picture.annotations();
+        let annotations = self.annotations()?;
         let Drawing {
             zoom, placement, ..
         } = self.drawing;
@@ -314,7 +340,7 @@ impl PictureJob {
     /// screen ([`Self::page`]) with `screen`; with annotations the page cut to the picture and
     /// its annotations; with a palette the viewport in its colours; else the grey viewport.
     pub fn png_picture(&self, image: &DisplayImage) -> Result<PngPicture, VolumeError> {
-        let annotations = self.picture.annotations();
+        let annotations = self.annotations()?;
         let zoom = self.drawing.zoom;
         Ok(if self.drawing.screen {
             PngPicture::Rgb(self.page(image)?.render_rgb())

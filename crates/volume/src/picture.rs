@@ -9,6 +9,7 @@ use scene::palette::Palette;
 
 use crate::VolumeError;
 use crate::annotate::{Annotations, ColorBar};
+use crate::axes::AxesLattice;
 use crate::exposure::auto_exposure;
 use crate::job::Source;
 use crate::model::ReportReadings;
@@ -39,6 +40,9 @@ pub struct PictureOptions {
     pub colorbar: bool,
     /// `--title TEXT`.
     pub title: Option<String>,
+    /// `--axes`: the box of this lattice (the rendered one, with its world coordinates) over
+    /// the picture ([`crate::axes`]); the caller fills it in once the source is open.
+    pub axes: Option<AxesLattice>,
 }
 
 /// What the picture options make of a source: the source and readings to render, and the
@@ -61,6 +65,7 @@ impl Default for PictureOptions {
             palette: None,
             colorbar: false,
             title: None,
+            axes: None,
         }
     }
 }
@@ -70,7 +75,8 @@ pub type RenderInMemory<'a> =
     dyn FnMut(&Volume, ReportReadings) -> Result<Rendering, VolumeError> + 'a;
 
 impl PictureOptions {
-    /// The palette and annotations of the picture (a colour bar of the grey levels 0–255).
+    /// The palette and annotations of the picture (a colour bar of the grey levels 0–255),
+    /// without the axes box (which needs the view: `PictureJob::annotations`).
     pub fn annotations(&self) -> Annotations {
         Annotations {
             palette: self.palette,
@@ -86,7 +92,7 @@ impl PictureOptions {
 
     /// True when the picture is drawn other than as the report's grey raster.
     pub fn draws(&self) -> bool {
-        self.palette.is_some() || self.colorbar || self.title.is_some()
+        self.palette.is_some() || self.colorbar || self.title.is_some() || self.axes.is_some()
     }
 
     /// True when a value is chosen from the data (`auto`): the volume is read into memory.

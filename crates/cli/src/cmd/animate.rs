@@ -174,6 +174,11 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
             "--window auto and --exposure auto choose their values per picture, so the frames of a movie would each differ: run `tunnelvis volume` on one frame with them and give the values it prints (--window LO:HI --density-scale S) to animate"
         );
     }
+    if args.volume.picture.axes {
+        bail!(
+            "--axes is not available in animate yet (its GIF and APNG frames are grey rasters); render single frames with `tunnelvis volume --axes`"
+        );
+    }
     if volume.picture_job.picture.draws() {
         bail!(
             "--palette, --colorbar and --title are not available in animate yet (its GIF and APNG frames are grey); render single frames with `tunnelvis volume`"

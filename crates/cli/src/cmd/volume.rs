@@ -416,6 +416,8 @@ impl VolumeArgs {
                     palette: self.picture.palette,
                     colorbar: self.picture.colorbar,
                     title: self.picture.title.clone(),
+                    // the lattice is known once the input is open (`run`)
+                    axes: None,
                 },
             },
             tek: TekStyle {
@@ -448,14 +450,14 @@ pub(crate) fn check_output_type(args: &VolumeArgs, ext: &str) -> anyhow::Result<
     }
     if args.bits != 8 && args.picture.draws() {
         bail!(
-            "--bits {}: a picture with --palette, --colorbar or --title is an 8-bit RGB PNG",
+            "--bits {}: a picture with --palette, --colorbar, --title or --axes is an 8-bit RGB PNG",
             args.bits
         );
     }
-    if args.picture.colorbar || args.picture.title.is_some() {
+    if args.picture.annotates() {
         if !matches!(args.placement, PlacementArg::Centre) {
             bail!(
-                "--placement: an annotated picture (--colorbar, --title) is always centred with its annotations"
+                "--placement: an annotated picture (--colorbar, --title, --axes) is always centred with its annotations"
             );
         }
         if let Some(t) = &args.picture.title
@@ -495,8 +497,11 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         .collect();
         crate::output::inputs::check_not_inputs(&[out], &inputs)?;
     }
-    let job = args.job()?;
-    let source = job.open()?;
+    let mut job = args.job()?;
+    let (source, opened) = job.open_parts()?;
+    if args.picture.axes {
+        job.picture_job.picture.axes = Some(job.axes_lattice(opened, source.dims())?);
+    }
     // The picture's size is known before the render: fail now, not after it.
     job.check_picture(source.dims(), &ext)?;
     let (image, summary) = job.render(source, true)?;

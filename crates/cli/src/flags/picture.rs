@@ -62,6 +62,12 @@ pub struct PictureArgs {
     /// A title above the picture (printable ASCII).
     #[arg(long, value_name = "TEXT")]
     pub title: Option<String>,
+    /// Draw the volume's bounding box over the picture in its view, edges behind the volume
+    /// dashed, with ticks in world coordinates: a .vti's Origin and Spacing, a uniform VTK
+    /// grid's coordinates, a resampled PLOT3D or curvilinear grid's lattice; raw input and
+    /// uneven rectilinear grids are labelled in sample indices i, j, k.
+    #[arg(long)]
+    pub axes: bool,
     /// Obstacle normals: `smooth` (the gradient of the B-spline-smoothed solid occupancy at each
     /// hit, no staircase facets; the default in turned views and under --light) or `facets`
     /// (the report's facets of the depth map, the default of the axis-aligned report view).
@@ -80,12 +86,18 @@ impl PictureArgs {
             || self.palette.is_some()
             || self.colorbar
             || self.title.is_some()
+            || self.axes
     }
 
     /// True when a flag changes how the picture is drawn (palette or annotations), not only
     /// its intensities.
     pub fn draws(&self) -> bool {
-        self.palette.is_some() || self.colorbar || self.title.is_some()
+        self.palette.is_some() || self.colorbar || self.title.is_some() || self.axes
+    }
+
+    /// True when the picture is annotated (drawn centred on the page with its annotations).
+    pub fn annotates(&self) -> bool {
+        self.colorbar || self.title.is_some() || self.axes
     }
 }
 

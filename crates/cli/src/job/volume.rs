@@ -16,6 +16,7 @@ use formats::synthetic::PlumeParams;
 use formats::trilinear::Trilinear;
 use formats::{Dims, Volume};
 use indicatif::{ProgressBar, ProgressStyle};
+use volume::axes::{AxesLattice, WorldLattice};
 use volume::display::{self, DisplayImage};
 use volume::job::{MIN_PICTURE_EDGE, PictureJob, PngPicture, RenderProgress};
 
@@ -74,8 +75,17 @@ impl VolumeJob {
     /// curvilinear VTK resampled as asked), the plume composed with the same adapters for the
     /// synthetic plume.
     pub fn open(&self) -> anyhow::Result<BoxedSource> {
+        Ok(self.open_parts()?.0)
+    }
+
+    /// [`Self::open`], and the dims of the lattice as opened (packed, before any resampling
+    /// or upsampling of the job), which [`Self::axes_lattice`] needs.
+    pub fn open_parts(&self) -> anyhow::Result<(BoxedSource, Dims)> {
         if let Some(params) = &self.synthetic {
-            return self.open_plume(formats::synthetic::plume(params));
+            let opened =
+                formats::open::compose(Box::new(formats::synthetic::plume(params)), &self.open)?;
+            let dims = opened.dims();
+            return Ok((self.resized(opened)?, dims));
         }
         let input = self
             .input
@@ -86,11 +96,34 @@ impl VolumeJob {
             resampled |= matches!(notice, formats::Notice::Resampled(_));
             output::print_notice(notice)
         })?;
+        let opened = source.dims();
         let source = self.resized(source)?;
         if resampled {
-            return self.at_least_min_edge(source);
+            return Ok((self.at_least_min_edge(source)?, opened));
         }
-        Ok(source)
+        Ok((source, opened))
+    }
+
+    /// What `--axes` labels: the rendered lattice (`rendered` dims) with world coordinates —
+    /// the input's own ([`formats::open::file_lattice`]: `.vti`, uniform VTK, the resampling
+    /// lattice of PLOT3D and curvilinear VTK) or sample indices (raw input, the synthetic
+    /// plume, uneven rectilinear grids), packed as `--pack` packs (whole blocks), then
+    /// stretched node on node onto the rendered lattice (`--resample`, `--upsample` and the
+    /// automatic upsampling keep the first and last samples in place).
+    pub fn axes_lattice(&self, opened: Dims, rendered: Dims) -> anyhow::Result<AxesLattice> {
+        let file = match (&self.input, &self.synthetic) {
+            (Some(input), None) => formats::open::file_lattice(input, &self.open)?,
+            _ => None,
+        };
+        let world = match file {
+            Some(l) => WorldLattice::xyz(l.origin, l.spacing),
+            None => WorldLattice::index_space(),
+        }
+        .packed(self.open.pack);
+        Ok(AxesLattice {
+            dims: rendered,
+            world: world.resampled(opened, rendered),
+        })
     }
 
     /// Issue 24: a curvilinear input that reports its resampling (PLOT3D) onto its default
@@ -212,7 +245,7 @@ impl VolumeJob {
 
     /// Encode `image` into `w` as the PNG [`Self::write_png`] writes.
     pub fn encode_png(&self, image: &DisplayImage, w: &mut impl Write) -> anyhow::Result<()> {
-        match self.picture_job.png_picture(image)? {
+        match self.resolved()?.png_picture(image)? {
             PngPicture::Rgb(rgb) => output::encode_png(&rgb, w),
             PngPicture::Grey(depth) => Ok(display::encode_png(
                 image,
@@ -234,7 +267,7 @@ impl VolumeJob {
         if ext == "png" {
             return self.write_png(image, destination);
         }
-        let scene = self.picture_job.page(image)?;
+        let scene = self.resolved()?.page(image)?;
         for choice in RunlengthArg::ALL {
             let stats =
                 tek4115::encode_scene(&scene, &self.scene_options(choice), std::io::sink())?;

@@ -287,7 +287,7 @@ fn a_palette_colours_the_grey_levels_and_nothing_else() {
 #[test]
 fn palette_and_annotations_in_tek_emulate_to_the_screen_png() {
     let dir = Scratch::new("annotated-tek");
-    let decorated: [&[&str]; 2] = [
+    let decorated: [&[&str]; 4] = [
         &["--palette", "diverging"],
         &[
             "--palette",
@@ -295,6 +295,15 @@ fn palette_and_annotations_in_tek_emulate_to_the_screen_png() {
             "--colorbar",
             "--title",
             "Plume past a sphere",
+        ],
+        &["--axes"],
+        &[
+            "--axes",
+            "--rotate",
+            "35,25",
+            "--colorbar",
+            "--palette",
+            "viridis",
         ],
     ];
     for (n, flags) in decorated.iter().enumerate() {
@@ -346,7 +355,29 @@ fn drawing_flags_that_do_not_apply_are_errors() {
     let gif = dir.path("x.gif");
     let gif = gif.to_str().unwrap();
     let s = ["--synthetic", "sphere", "--size", "16"];
-    let cases: [(Vec<&str>, &str); 5] = [
+    let cases: [(Vec<&str>, &str); 8] = [
+        (
+            [&["volume"][..], &s, &["--axes", "--bits", "16", "-o", png]].concat(),
+            "8-bit RGB",
+        ),
+        (
+            [
+                &["volume"][..],
+                &s,
+                &["--axes", "--placement", "lower-left", "-o", png],
+            ]
+            .concat(),
+            "always centred",
+        ),
+        (
+            [
+                &["animate"][..],
+                &s,
+                &["--frames", "0..2", "--axes", "-o", gif],
+            ]
+            .concat(),
+            "--axes is not available in animate",
+        ),
         (
             [&["volume"][..], &s, &["--palette", "jet", "-o", png]].concat(),
             "diverging, viridis, grey",
@@ -400,6 +431,47 @@ fn drawing_flags_that_do_not_apply_are_errors() {
         None,
     );
     assert!(!out.ok && out.stderr.contains("screen"), "{}", out.stderr);
+}
+
+#[test]
+fn axes_outline_the_axis_view_and_leave_the_picture_alone() {
+    let dir = Scratch::new("axes");
+    let (plain, boxed) = (dir.path("plain.png"), dir.path("axes.png"));
+    sphere(&plain, &["--screen"]);
+    sphere(&boxed, &["--screen", "--axes"]);
+    let (plain, boxed) = (crate::common::rgb(&plain), crate::common::rgb(&boxed));
+    // the plain picture: 24×24 units of 3 px, centred; find it on the screen
+    let (w, h) = plain.dimensions();
+    // the box's picture: the same raster somewhere else on the page (the block is wider with
+    // the labels); locate the outline: the ink rectangle 72×72 px around the raster
+    let white = [255, 255, 255];
+    let mut outline = None;
+    'search: for y in 0..h - 72 {
+        for x in 0..w - 72 {
+            let row = (x..x + 72).all(|u| boxed.get_pixel(u, y).0 == white);
+            let col = (y..y + 72).all(|v| boxed.get_pixel(x, v).0 == white);
+            if row && col {
+                outline = Some((x, y));
+                break 'search;
+            }
+        }
+    }
+    let (bx, by) = outline.expect("an ink outline of the 72-px picture");
+    // inside the outline, the picture is the plain one: the box's edges lie on the raster's
+    // left column and bottom row and just outside its top and right (edges at whole pixels)
+    let centred = ((w - 72) / 2, (h - 72) / 2);
+    for dy in 0..71 {
+        for dx in 1..72 {
+            assert_eq!(
+                boxed.get_pixel(bx + dx, by + 1 + dy),
+                plain.get_pixel(centred.0 + dx, centred.1 + dy),
+                "picture pixel ({dx}, {dy}) changed"
+            );
+        }
+    }
+    // ticks and labels outside the picture: ink left of and below the outline
+    assert!((0..by + 72).any(|y| (0..bx).any(|x| boxed.get_pixel(x, y).0 == white)));
+    assert!((by + 73..h).any(|y| (bx..bx + 72).any(|x| boxed.get_pixel(x, y).0 == white)));
 }
 
 /// Raw f32 bytes of the linear field 0.5 + 0.25·i + 0.125·j + 2·k on nodes spaced `1/factor`.
