@@ -32,6 +32,7 @@
 //! | [`method`] | which renderer draws a rotated view: `--method auto` (shear-warp when its bound holds, else exact) and the method's name |
 //! | [`job`] | [`job::PictureJob`]: one picture composed from any plane source — upsample, check, transfer, render, page or PNG — for the CLI and the Python package |
 //! | [`annotate`] | issue 24's palettes, colour bar and title around the picture, as one 4115 scene |
+//! | [`axes`] | issue 24's `--axes`: the lattice's box over the picture in its view, hidden edges dashed, world-coordinate ticks |
 //! | [`display`] | grey levels, the 4115 [`scene::Scene`], 8/16-bit PNG |
 //! | [`distributed`] | the picture rendered by the ranks of a job over a [`distributed::Communicator`] (z-slabs, strip exchange, frames round robin), bit for bit the single process's; in-process ranks for tests |
 //! | [`error`] | [`VolumeError`]: a file's error from `formats`, or a bad parameter or picture size |
@@ -48,6 +49,7 @@
 //! ```
 
 pub mod annotate;
+pub mod axes;
 pub mod bricks;
 pub mod dda;
 pub mod display;
