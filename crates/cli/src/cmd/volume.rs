@@ -16,9 +16,13 @@ use anyhow::bail;
 use clap::ValueEnum;
 use formats::open::{MaskSource, OpenOptions};
 use formats::synthetic::{Body, PlumeParams};
+use volume::display::BitDepth;
 use volume::exposure::GreyDiagnostics;
+use volume::job::{Drawing, PictureJob, RotatedView};
+use volume::method::ShearWarpOptions;
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
 use volume::normals::Normals;
+use volume::picture::PictureOptions;
 use volume::render::{Axis, ViewAxis};
 use volume::rotated::RotatedOptions;
 
@@ -26,9 +30,7 @@ use crate::flags::picture::NormalsArg;
 use crate::flags::raw::{RawInputArgs, SampleArg};
 use crate::flags::tek::{ColorCoordinatesArg, PlacementArg, RunlengthArg};
 use crate::flags::view::MethodArg;
-use crate::job::method::ShearWarpOptions;
-use crate::job::picture::PictureOptions;
-use crate::job::volume::{MAX_ZOOM, PictureStyle, RotatedView, VolumeJob};
+use crate::job::volume::{MAX_ZOOM, TekStyle, VolumeJob};
 use crate::output::{self, Destination};
 
 /// Arguments of `tunnelvis volume`.
@@ -378,7 +380,6 @@ impl VolumeArgs {
             if self.chapter5.active() || self.picture.normals == Some(NormalsArg::Smooth) {
                 Some(RotatedView {
                     options: self.chapter5.options(readings, || Ok(glam::DVec3::ONE))?,
-                    spacing_from_file: self.chapter5.spacing.as_deref() == Some("file"),
                     shear_warp: ShearWarpOptions {
                         auto: self.chapter5.method == MethodArg::Auto,
                     },
@@ -393,24 +394,35 @@ impl VolumeArgs {
             input: self.input.clone(),
             synthetic,
             open: open_options(self),
-            readings,
-            view_axis: self.view_axis,
-            rotated,
-            style: PictureStyle {
-                zoom: self.zoom,
-                bits: self.bits,
-                screen: self.screen,
+            spacing_from_file: self.chapter5.spacing.as_deref() == Some("file"),
+            picture_job: PictureJob {
+                readings,
+                view_axis: self.view_axis,
+                rotated,
+                drawing: Drawing {
+                    zoom: self.zoom,
+                    depth: if self.bits == 16 {
+                        BitDepth::Sixteen
+                    } else {
+                        BitDepth::Eight
+                    },
+                    screen: self.screen,
+                    placement: self.placement.placement(),
+                },
+                picture: PictureOptions {
+                    window: self.picture.window,
+                    auto_exposure: self.picture.exposure.is_some(),
+                    upsample: self.picture.upsample,
+                    palette: self.picture.palette,
+                    colorbar: self.picture.colorbar,
+                    title: self.picture.title.clone(),
+                    // the lattice is known once the input is open (`run`)
+                    axes: None,
+                },
+            },
+            tek: TekStyle {
                 runlength: self.runlength,
                 color_coordinates: self.color_coordinates,
-                placement: self.placement.placement(),
-            },
-            picture: PictureOptions {
-                window: self.picture.window,
-                exposure: self.picture.exposure,
-                upsample: self.picture.upsample,
-                palette: self.picture.palette,
-                colorbar: self.picture.colorbar,
-                title: self.picture.title.clone(),
             },
         })
     }
@@ -438,14 +450,14 @@ pub(crate) fn check_output_type(args: &VolumeArgs, ext: &str) -> anyhow::Result<
     }
     if args.bits != 8 && args.picture.draws() {
         bail!(
-            "--bits {}: a picture with --palette, --colorbar or --title is an 8-bit RGB PNG",
+            "--bits {}: a picture with --palette, --colorbar, --title or --axes is an 8-bit RGB PNG",
             args.bits
         );
     }
-    if args.picture.colorbar || args.picture.title.is_some() {
+    if args.picture.annotates() {
         if !matches!(args.placement, PlacementArg::Centre) {
             bail!(
-                "--placement: an annotated picture (--colorbar, --title) is always centred with its annotations"
+                "--placement: an annotated picture (--colorbar, --title, --axes) is always centred with its annotations"
             );
         }
         if let Some(t) = &args.picture.title
@@ -485,8 +497,11 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         .collect();
         crate::output::inputs::check_not_inputs(&[out], &inputs)?;
     }
-    let job = args.job()?;
-    let source = job.open()?;
+    let mut job = args.job()?;
+    let (source, opened) = job.open_parts()?;
+    if args.picture.axes {
+        job.picture_job.picture.axes = Some(job.axes_lattice(opened, source.dims())?);
+    }
     // The picture's size is known before the render: fail now, not after it.
     job.check_picture(source.dims(), &ext)?;
     let (image, summary) = job.render(source, true)?;
