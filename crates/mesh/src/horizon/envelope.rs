@@ -664,3 +664,88 @@ impl Envelopes {
         })
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A small deterministic generator (xorshift) in [0, 1).
+    fn uniform(state: &mut u64) -> f64 {
+        *state ^= *state << 13;
+        *state ^= *state >> 7;
+        *state ^= *state << 17;
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    /// Every stretch the tree decides agrees with the envelopes recomputed from all the edges
+    /// added: visible stretches lie above all of them or below all of them, hidden ones lie
+    /// strictly inside both envelopes with both defined — checked at points along each stretch.
+    #[test]
+    fn decided_stretches_agree_with_the_edges_added() {
+        let mut state = 0x9e37_79b9_7f4a_7c15u64;
+        let mut env = Envelopes::new((0.0, 0.0, 1.0, 1.0), 64);
+        let mut edges: Vec<([f64; 3], [f64; 3])> = Vec::new();
+        let (mut decided, mut checked) = (0, 0);
+        for round in 0..400 {
+            // a long, nearly level edge rising with the round (each above the last, as a thin
+            // grid's strips are) or a random one
+            let e = if round % 2 == 0 {
+                let v = 0.2 + 0.001 * round as f64 + 0.01 * uniform(&mut state);
+                (
+                    [0.05 * uniform(&mut state), v, 0.0],
+                    [
+                        0.95 + 0.05 * uniform(&mut state),
+                        v + 0.02 * (uniform(&mut state) - 0.5),
+                        0.0,
+                    ],
+                )
+            } else {
+                let mut p = || [uniform(&mut state), uniform(&mut state), 0.0];
+                (p(), p())
+            };
+            env.add(e.0, e.1);
+            edges.push(e);
+            let (a, b) = (
+                [uniform(&mut state), uniform(&mut state), 0.0],
+                [uniform(&mut state), uniform(&mut state), 0.0],
+            );
+            let line = env.line(a, b);
+            let mut stretches = Vec::new();
+            env.for_each_stretch(&line, None, &mut |u0, u1, s| stretches.push((u0, u1, s)));
+            for (u0, u1, status) in stretches {
+                if status == Status::Near || u1 <= u0 {
+                    continue;
+                }
+                decided += 1;
+                let at = |p: [f64; 3], q: [f64; 3], u: f64| {
+                    let (p, q) = if p[0] <= q[0] { (p, q) } else { (q, p) };
+                    (p[0] <= u && u <= q[0] && q[0] > p[0])
+                        .then(|| p[1] + (u - p[0]) * (q[1] - p[1]) / (q[0] - p[0]))
+                };
+                let (mut above, mut below, mut inside) = (true, true, true);
+                for k in 0..=16 {
+                    let u = u0 + (u1 - u0) * k as f64 / 16.0;
+                    let v = at(a, b, u).expect("the stretch lies on the segment");
+                    let values: Vec<f64> = edges.iter().filter_map(|e| at(e.0, e.1, u)).collect();
+                    let upper = values.iter().copied().fold(f64::NEG_INFINITY, f64::max);
+                    let lower = values.iter().copied().fold(f64::INFINITY, f64::min);
+                    above &= v > upper;
+                    below &= v < lower;
+                    inside &= !values.is_empty() && lower < v && v < upper;
+                    checked += 1;
+                }
+                match status {
+                    Status::Visible => {
+                        assert!(above || below, "visible {u0}..{u1} on round {round}")
+                    }
+                    Status::Hidden => assert!(inside, "hidden {u0}..{u1} on round {round}"),
+                    Status::Near => {}
+                }
+            }
+        }
+        assert!(
+            decided > 200 && checked > 3000,
+            "{decided} stretches decided, {checked} points"
+        );
+    }
+}
