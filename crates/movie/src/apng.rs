@@ -1,4 +1,5 @@
-//! Animated PNG movies (the png crate's writer): 8-bit grey, delay 1/fps, looping forever.
+//! Animated PNG movies (the png crate's writer): 8-bit grey, or 8-bit indexed colour with the
+//! frame's palette (`animate --palette`, annotations), delay 1/fps, looping forever.
 //!
 //! A part (one run of frames, [`apng_part`] for one frame) is IHDR, acTL, then per frame fcTL +
 //! IDAT (its first frame) or fcTL + fdAT, then IEND. The movie ([`ApngJoin`], [`join_apng`])
@@ -22,7 +23,13 @@ fn part(message: String) -> MovieError {
 pub fn apng_part(fps: u16, frame: &GreyFrame, path: &Path) -> Result<Vec<u8>, MovieError> {
     let mut bytes = Vec::new();
     let mut e = png::Encoder::new(&mut bytes, frame.width as u32, frame.height as u32);
-    e.set_color(png::ColorType::Grayscale);
+    match &frame.palette {
+        None => e.set_color(png::ColorType::Grayscale),
+        Some(p) => {
+            e.set_color(png::ColorType::Indexed);
+            e.set_palette(p.concat());
+        }
+    }
     e.set_depth(png::BitDepth::Eight);
     e.set_animated(1, 0)?;
     e.set_frame_delay(1, fps)?;

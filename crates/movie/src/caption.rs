@@ -1,6 +1,7 @@
 //! A per-frame caption burnt into a grey frame (issue 24, `animate --label time|frame`): the
 //! text in the stroke font of [`scene::font`] (the 4115's own characters), white (grey 255) on
-//! a black box at the frame's top-left corner, so that it reads over any smoke.
+//! a black box at the frame's top-left corner, so that it reads over any smoke. With a palette
+//! these are its indices 255 and 0: the colours of the brightest and darkest grey level.
 //!
 //! * Character height h = clamp(height/16, 8, 24) pixels (the font's 4×6 box scaled to
 //!   (2h/3)×h), a gap of h/3 between characters, a margin of h/3 around the text.
@@ -81,6 +82,7 @@ mod tests {
             width: 200,
             height: 160,
             pixels: vec![100; 200 * 160],
+            palette: None,
         };
         f.caption("frame 3/20");
         let h = caption_height(160); // 10
@@ -103,6 +105,7 @@ mod tests {
             width: 200,
             height: 160,
             pixels: vec![100; 200 * 160],
+            palette: None,
         };
         g.caption("frame 4/20");
         assert_ne!(f.pixels, g.pixels);
@@ -110,6 +113,7 @@ mod tests {
             width: 10,
             height: 4,
             pixels: vec![7; 40],
+            palette: None,
         };
         tiny.caption("a very long caption");
     }

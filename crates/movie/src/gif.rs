@@ -1,4 +1,5 @@
-//! GIF movies (89a): 256 grey levels as the global palette (no quantisation), looping forever;
+//! GIF movies (89a): the frame's 256 colours as the global palette — the grey levels, or the
+//! 4115 colour map of a `--palette`/annotated picture (no quantisation) — looping forever;
 //! the delay of frame n is round(100·(n+1)/fps) − round(100·n/fps) centiseconds, so the mean
 //! rate is exactly the frame rate (GIF delays are whole centiseconds).
 //!
@@ -20,16 +21,13 @@ pub fn gif_delay(n: usize, fps: u16) -> u16 {
     (at(n + 1) - at(n)).min(u64::from(u16::MAX)) as u16
 }
 
-fn grey_palette() -> Vec<u8> {
-    (0..=255u8).flat_map(|g| [g, g, g]).collect()
-}
-
-/// The movie's GIF encoder: `w`×`h` pixels, the 256 greys as global palette, looping forever
+/// The movie's GIF encoder: `w`×`h` pixels, `colors` as global palette, looping forever
 /// (`path` names the movie in errors).
 fn gif_encoder<W: Write>(
     out: W,
     w: usize,
     h: usize,
+    colors: &[[u8; 3]],
     path: &Path,
 ) -> Result<gif::Encoder<W>, MovieError> {
     let too_big = || MovieError::TooLarge {
@@ -41,7 +39,7 @@ fn gif_encoder<W: Write>(
         out,
         u16::try_from(w).map_err(|_| too_big())?,
         u16::try_from(h).map_err(|_| too_big())?,
-        &grey_palette(),
+        &colors.concat(),
     )
     .map_err(|e| MovieError::write(path, e))?;
     e.set_repeat(gif::Repeat::Infinite)?;
@@ -52,7 +50,7 @@ fn gif_encoder<W: Write>(
 /// so that the frames of a batch are compressed in parallel); `path` names the movie in errors.
 pub fn gif_part(n: usize, fps: u16, frame: &GreyFrame, path: &Path) -> Result<Vec<u8>, MovieError> {
     let mut bytes = Vec::new();
-    let mut e = gif_encoder(&mut bytes, frame.width, frame.height, path)?;
+    let mut e = gif_encoder(&mut bytes, frame.width, frame.height, &frame.colors(), path)?;
     e.write_frame(&gif::Frame {
         delay: gif_delay(n, fps),
         width: frame.width as u16,

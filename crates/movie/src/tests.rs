@@ -200,3 +200,48 @@ fn tek_parts_concatenate_and_count() {
     assert_eq!(out, b"\x1b\x0cone\x1b\x0ctwo!");
     assert!(MovieJoin::new(&MovieKind::Pngs(("f".into(), 3, ".png".into())), 2).is_none());
 }
+
+#[test]
+fn palette_frames_keep_their_indices_and_colours_in_gif_and_apng() {
+    let path = Path::new("m");
+    let palette: Vec<[u8; 3]> = (0..=255u8).map(|i| [i, 255 - i, i / 2]).collect();
+    let frames: Vec<GreyFrame> = frames(3)
+        .into_iter()
+        .map(|f| f.with_palette(&palette))
+        .collect();
+    // GIF: the joined parts decode to the frames' indices under the palette
+    let parts: Vec<Vec<u8>> = frames
+        .iter()
+        .enumerate()
+        .map(|(n, f)| gif_part(n, 10, f, path).unwrap())
+        .collect();
+    let names: Vec<PathBuf> = (0..3).map(|n| PathBuf::from(format!("{n}"))).collect();
+    let gif = join_gif(&names, &parts).unwrap();
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::Indexed);
+    let mut d = options.read_info(gif.as_slice()).unwrap();
+    assert_eq!(d.global_palette().unwrap(), palette.concat().as_slice());
+    for f in &frames {
+        let got = d.read_next_frame().unwrap().unwrap();
+        assert_eq!(&got.buffer[..], &f.pixels[..]);
+    }
+    // APNG: an indexed PNG with the palette; every frame's pixels are its indices
+    let parts: Vec<Vec<u8>> = frames
+        .iter()
+        .map(|f| apng_part(10, f, path).unwrap())
+        .collect();
+    let apng = join_apng(&names, &parts).unwrap();
+    let mut reader = png::Decoder::new(std::io::Cursor::new(apng))
+        .read_info()
+        .unwrap();
+    assert_eq!(reader.info().color_type, png::ColorType::Indexed);
+    assert_eq!(
+        reader.info().palette.as_deref().unwrap(),
+        palette.concat().as_slice()
+    );
+    let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+    for f in &frames {
+        let info = reader.next_frame(&mut buf).unwrap();
+        assert_eq!(&buf[..info.buffer_size()], &f.pixels[..]);
+    }
+}

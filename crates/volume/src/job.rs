@@ -100,6 +100,20 @@ pub enum PngPicture {
     Rgb(image::RgbImage),
 }
 
+/// A picture as colour indices and the colour of each (what GIF and APNG movie frames hold):
+/// the viewport PNG's pixels, without quantisation.
+#[derive(Debug, Clone, PartialEq)]
+pub struct IndexedPicture {
+    /// Pixels across.
+    pub width: usize,
+    /// Pixels down.
+    pub height: usize,
+    /// One colour index per pixel, row-major, top row first.
+    pub indices: Vec<u8>,
+    /// The 256 colours of the indices (the page's 4115 colour map).
+    pub colors: Vec<[u8; 3]>,
+}
+
 /// What a render reports as it goes. Every method does nothing by default.
 pub trait RenderProgress {
     /// Values `auto` chose, as the flags that reproduce them (`--window LO:HI
@@ -356,6 +370,57 @@ impl PictureJob {
     }
 }
 
+impl PictureJob {
+    /// The viewport PNG of `image` ([`Self::png_picture`]) as colour indices and their colours:
+    /// with annotations the page's indices cut to the picture and its annotations, with a
+    /// palette the display units' grey levels enlarged by the zoom under the palette's colour
+    /// map; `None` for the report's grey picture (its indices are its grey levels).
+    pub fn indexed_picture(
+        &self,
+        image: &DisplayImage,
+    ) -> Result<Option<IndexedPicture>, VolumeError> {
+        let annotations = self.annotations()?;
+        let zoom = self.drawing.zoom;
+        let colors = |map: &scene::ColorMap| -> Vec<[u8; 3]> {
+            map.entries().iter().map(|c| [c.r, c.g, c.b]).collect()
+        };
+        Ok(if annotations.decorates() {
+            let (page, block) = annotate::annotated_scene(image, zoom, &annotations)?;
+            let [x, y, w, h] = annotate::crop_box(block);
+            let all = page.render_indices();
+            let page_w = page.width as usize;
+            let (x, y, w, h) = (x as usize, y as usize, w as usize, h as usize);
+            let indices = (y..y + h)
+                .flat_map(|r| all[r * page_w + x..][..w].iter().copied())
+                .collect();
+            Some(IndexedPicture {
+                width: w,
+                height: h,
+                indices,
+                colors: colors(&page.colors),
+            })
+        } else if let Some(palette) = &annotations.palette {
+            let (w, h) = display::viewport_pixels(image.width, image.height, zoom)?;
+            let levels = image.levels();
+            let (w, h) = (w as usize, h as usize);
+            let indices = (0..h)
+                .flat_map(|y| {
+                    let row = &levels[(y / zoom) * image.width..][..image.width];
+                    (0..w).map(move |x| row[x / zoom])
+                })
+                .collect();
+            Some(IndexedPicture {
+                width: w,
+                height: h,
+                indices,
+                colors: colors(&annotate::palette_color_map(Some(palette))),
+            })
+        } else {
+            None
+        })
+    }
+}
+
 /// The line `volume` prints after rendering (size, obstacle units, time and rate).
 pub fn render_summary(dims: Dims, rendering: &Rendering, seconds: f64, rate: &str) -> String {
     let solid = rendering
@@ -378,6 +443,7 @@ pub fn render_summary(dims: Dims, rendering: &Rendering, seconds: f64, rate: &st
 mod tests {
     use super::*;
     use crate::model::InvalidReading;
+    use scene::palette::Palette;
 
     fn report_job() -> PictureJob {
         PictureJob {
@@ -429,6 +495,35 @@ mod tests {
             report_job().png_picture(&image).unwrap(),
             PngPicture::Grey(BitDepth::Eight)
         ));
+    }
+
+    #[test]
+    fn indexed_pictures_are_the_rgb_png_through_their_colours() {
+        let vol = plume();
+        let (image, _) = report_job().render(Box::new(vol), &mut Quiet).unwrap();
+        assert_eq!(report_job().indexed_picture(&image).unwrap(), None);
+        let mut palette = report_job();
+        palette.picture.palette = Palette::by_name("viridis");
+        let mut annotated = palette.clone();
+        annotated.picture.title = Some("plume".into());
+        annotated.picture.colorbar = true;
+        annotated.picture.axes = Some(crate::axes::AxesLattice {
+            dims: Dims::new(24, 24, 24).unwrap(),
+            world: crate::axes::WorldLattice::index_space(),
+        });
+        for job in [palette, annotated] {
+            let PngPicture::Rgb(rgb) = job.png_picture(&image).unwrap() else {
+                panic!("an RGB PNG")
+            };
+            let indexed = job.indexed_picture(&image).unwrap().unwrap();
+            assert_eq!(
+                (indexed.width as u32, indexed.height as u32),
+                rgb.dimensions()
+            );
+            for (p, &i) in rgb.pixels().zip(&indexed.indices) {
+                assert_eq!(p.0, indexed.colors[usize::from(i)]);
+            }
+        }
     }
 
     #[test]

@@ -176,12 +176,7 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
     }
     if args.volume.picture.axes {
         bail!(
-            "--axes is not available in animate yet (its GIF and APNG frames are grey rasters); render single frames with `tunnelvis volume --axes`"
-        );
-    }
-    if volume.picture_job.picture.draws() {
-        bail!(
-            "--palette, --colorbar and --title are not available in animate yet (its GIF and APNG frames are grey); render single frames with `tunnelvis volume`"
+            "--axes is not available in animate yet (the box is laid out from each frame's lattice); render single frames with `tunnelvis volume --axes`"
         );
     }
     let frames = list_sources(args)?;

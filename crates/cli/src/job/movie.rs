@@ -11,7 +11,7 @@ use anyhow::Context;
 use formats::open::Frame;
 use formats::synthetic::PlumeTracer;
 use movie::{GreyFrame, MovieJoin, MovieKind};
-use volume::display::{self, DisplayImage};
+use volume::display::DisplayImage;
 
 use super::volume::VolumeJob;
 use crate::output::StreamSummary;
@@ -151,19 +151,28 @@ impl MovieJob {
         let drawing = &self.volume.picture_job.drawing;
         let tek = &self.volume.tek;
         let out_path: &Path = &self.out_path;
-        let grey = || {
-            let mut frame =
-                GreyFrame::zoomed(image.width, image.height, &image.levels(), drawing.zoom);
+        // the viewport PNG's pixels as indices: grey levels, or the page's colour map with a
+        // palette and annotations (no quantisation)
+        let indexed = || -> anyhow::Result<GreyFrame> {
+            let mut frame = match self.volume.resolved()?.indexed_picture(image)? {
+                Some(p) => GreyFrame {
+                    width: p.width,
+                    height: p.height,
+                    pixels: p.indices,
+                    palette: Some(p.colors),
+                },
+                None => GreyFrame::zoomed(image.width, image.height, &image.levels(), drawing.zoom),
+            };
             if let Some(text) = self.caption(n) {
                 frame.caption(&text);
             }
-            frame
+            Ok(frame)
         };
         let (bytes, commands) = match &self.kind {
-            MovieKind::Gif => (movie::gif::gif_part(n, self.fps, &grey(), out_path)?, 0),
-            MovieKind::Apng => (movie::apng::apng_part(self.fps, &grey(), out_path)?, 0),
+            MovieKind::Gif => (movie::gif::gif_part(n, self.fps, &indexed()?, out_path)?, 0),
+            MovieKind::Apng => (movie::apng::apng_part(self.fps, &indexed()?, out_path)?, 0),
             MovieKind::Tek => {
-                let scene = display::to_scene(image, drawing.zoom, drawing.placement)?;
+                let scene = self.volume.resolved()?.page(image)?;
                 let mut bytes = Vec::new();
                 let commands = tek4115::encode_scene(
                     &scene,

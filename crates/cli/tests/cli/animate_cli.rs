@@ -216,6 +216,100 @@ fn gif_frames_decode_to_the_frame_pngs() {
 }
 
 #[test]
+fn palette_and_annotated_frames_are_the_volume_pictures_in_gif_apng_and_tek() {
+    let dir = Scratch::new("annotated-movie");
+    for t in 0..3 {
+        std::fs::write(dir.path(&format!("f{t}.raw")), frame_bytes(t)).unwrap();
+    }
+    let looks: [&[&str]; 2] = [
+        &["--palette", "viridis"],
+        &["--palette", "diverging", "--title", "plume", "--colorbar"],
+    ];
+    for (l, look) in looks.iter().enumerate() {
+        let common = [&["--dims", DIMS, "--zoom", "3"][..], look].concat();
+        ok_with(
+            &dir,
+            &["animate", "f%d.raw", "-o", &format!("m{l}.gif")],
+            &common,
+        );
+        ok_with(
+            &dir,
+            &["animate", "f%d.raw", "-o", &format!("m{l}.png")],
+            &common,
+        );
+        ok_with(
+            &dir,
+            &["animate", "f%d.raw", "-o", &format!("m{l}.tek")],
+            &common,
+        );
+        let machine = ["--color-coordinates", "machine"];
+        ok_with(
+            &dir,
+            &[
+                "animate",
+                "f%d.raw",
+                "--frames",
+                "0..1",
+                "-o",
+                &format!("t{l}.tek"),
+            ],
+            &[&common[..], &machine].concat(),
+        );
+        // each frame is `volume`'s viewport PNG of that file, colour for colour
+        let mut options = gif::DecodeOptions::new();
+        options.set_color_output(gif::ColorOutput::RGBA);
+        let gif_bytes = read(&dir, &format!("m{l}.gif"));
+        let mut decoder = options.read_info(gif_bytes.as_slice()).expect("a GIF");
+        let apng = image::codecs::png::PngDecoder::new(std::io::Cursor::new(read(
+            &dir,
+            &format!("m{l}.png"),
+        )))
+        .unwrap()
+        .apng()
+        .unwrap();
+        let apng: Vec<image::RgbaImage> = image::AnimationDecoder::into_frames(apng)
+            .map(|f| f.unwrap().into_buffer())
+            .collect();
+        assert_eq!(apng.len(), 3);
+        for t in 0..3 {
+            let single = format!("v{l}_{t}.png");
+            ok_with(
+                &dir,
+                &["volume", &format!("f{t}.raw"), "-o", &single],
+                &common,
+            );
+            let want = image::load_from_memory(&read(&dir, &single))
+                .unwrap()
+                .to_rgb8();
+            let frame = decoder.read_next_frame().unwrap().expect("a GIF frame");
+            assert_eq!(
+                (u32::from(frame.width), u32::from(frame.height)),
+                want.dimensions()
+            );
+            for (got, px) in frame.buffer.chunks(4).zip(want.pixels()) {
+                assert_eq!(&got[..3], &px.0[..], "{look:?} GIF frame {t}");
+            }
+            for (got, px) in apng[t].pixels().zip(want.pixels()) {
+                assert_eq!(&got.0[..3], &px.0[..], "{look:?} APNG frame {t}");
+            }
+        }
+        // the .tek movie's pages are `volume`'s pages: its first page emulates to the screen
+        // (`--frames 0..1`: the final screen is that page)
+        let screen = format!("s{l}.png");
+        ok_with(
+            &dir,
+            &["volume", "f0.raw", "--screen", "-o", &screen],
+            &[&common[..], &machine].concat(),
+        );
+        let page = tek4115::emulator::render_stream(&read(&dir, &format!("t{l}.tek"))).unwrap();
+        let want = image::load_from_memory(&read(&dir, &screen))
+            .unwrap()
+            .to_rgb8();
+        assert!(page == want, "{look:?}: the first .tek page differs");
+    }
+}
+
+#[test]
 fn gif_and_apng_carry_the_frame_rate_and_loop_forever() {
     let dir = Scratch::new("rate");
     for t in 0..5 {

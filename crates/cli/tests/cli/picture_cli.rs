@@ -355,7 +355,7 @@ fn drawing_flags_that_do_not_apply_are_errors() {
     let gif = dir.path("x.gif");
     let gif = gif.to_str().unwrap();
     let s = ["--synthetic", "sphere", "--size", "16"];
-    let cases: [(Vec<&str>, &str); 8] = [
+    let cases: [(Vec<&str>, &str); 7] = [
         (
             [&["volume"][..], &s, &["--axes", "--bits", "16", "-o", png]].concat(),
             "8-bit RGB",
@@ -403,15 +403,6 @@ fn drawing_flags_that_do_not_apply_are_errors() {
         (
             [&["volume"][..], &s, &["--title", "Grüße", "-o", png]].concat(),
             "printable ASCII",
-        ),
-        (
-            [
-                &["animate"][..],
-                &s,
-                &["--frames", "0..2", "--palette", "viridis", "-o", gif],
-            ]
-            .concat(),
-            "not available in animate",
         ),
     ];
     for (args, expect) in cases {
