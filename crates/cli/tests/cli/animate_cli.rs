@@ -271,7 +271,7 @@ fn palette_and_annotated_frames_are_the_volume_pictures_in_gif_apng_and_tek() {
             .map(|f| f.unwrap().into_buffer())
             .collect();
         assert_eq!(apng.len(), 3);
-        for t in 0..3 {
+        for (t, apng_frame) in apng.iter().enumerate() {
             let single = format!("v{l}_{t}.png");
             ok_with(
                 &dir,
@@ -289,7 +289,7 @@ fn palette_and_annotated_frames_are_the_volume_pictures_in_gif_apng_and_tek() {
             for (got, px) in frame.buffer.chunks(4).zip(want.pixels()) {
                 assert_eq!(&got[..3], &px.0[..], "{look:?} GIF frame {t}");
             }
-            for (got, px) in apng[t].pixels().zip(want.pixels()) {
+            for (got, px) in apng_frame.pixels().zip(want.pixels()) {
                 assert_eq!(&got.0[..3], &px.0[..], "{look:?} APNG frame {t}");
             }
         }
