@@ -27,13 +27,15 @@
 //! facets miss by 0.60).
 //!
 //! Cost: (4w)³ = 1000 kernel products per shaded pixel (per-axis weights computed once per
-//! pixel); memory: one byte per voxel for χ ([`SolidMask`]).
+//! pixel); memory: one bit per voxel for χ ([`SolidMask`]), recorded while a streamed render reads
+//! the planes ([`SolidRecorder`]), so smooth normals need no second read and no volume in memory.
 
 use crate::error::VolumeError;
 use crate::model::ReportReadings;
 use crate::obstacle::{FacetLighting, torrance_sparrow_gain};
 use formats::source::{Dims, PlaneSource, Volume};
 use glam::DVec3;
+use std::sync::atomic::{AtomicU64, Ordering};
 
 /// Which normals shade obstacles in rotated and lit views.
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Default)]
@@ -52,57 +54,70 @@ pub const KERNEL_WIDTH: f64 = 2.5;
 /// voxelised sphere (module docs), degrees.
 pub const SPHERE_NORMAL_BOUND_DEGREES: f64 = 6.0;
 
-/// χ: which voxels are solid (D = +∞), one byte per voxel, i fastest.
+/// χ: which voxels are solid (D = +∞), one bit per voxel, i fastest (16 MiB at 512³).
 #[derive(Debug, Clone, PartialEq, Eq)]
 pub struct SolidMask {
     dims: Dims,
-    solid: Vec<u8>,
+    /// Bit v % 64 of word v / 64 for voxel index v.
+    bits: Vec<u64>,
 }
 
 impl SolidMask {
     /// The solid voxels of an in-memory volume.
     pub fn from_volume(volume: &Volume) -> Self {
-        Self {
-            dims: volume.dims(),
-            solid: volume
-                .data()
-                .iter()
-                .map(|&d| u8::from(d == f32::INFINITY))
-                .collect(),
+        let mut mask = Self::empty(volume.dims());
+        for (k, plane) in volume
+            .data()
+            .chunks_exact(volume.dims().plane_len())
+            .enumerate()
+        {
+            mask.record_plane(k, plane);
         }
+        mask
     }
 
     /// The solid voxels of every plane of `source`, read once front to back (one plane in
     /// memory besides the mask).
     pub fn from_source(source: &mut dyn PlaneSource) -> Result<Self, VolumeError> {
         let dims = source.dims();
-        let plane = dims.nx * dims.ny;
-        let mut buffer = vec![0.0f32; plane];
-        let mut solid = Vec::with_capacity(dims.len());
+        let mut buffer = vec![0.0f32; dims.plane_len()];
+        let mut mask = Self::empty(dims);
         for k in 0..dims.nz {
             source.read_plane(k, &mut buffer)?;
-            solid.extend(buffer.iter().map(|&d| u8::from(d == f32::INFINITY)));
+            mask.record_plane(k, &buffer);
         }
-        Ok(Self { dims, solid })
+        Ok(mask)
     }
 
     /// A mask of `dims` with no solid voxel, to be filled plane by plane ([`Self::record_plane`]).
     pub fn empty(dims: Dims) -> Self {
         Self {
             dims,
-            solid: vec![0; dims.len()],
+            bits: vec![0; dims.len().div_ceil(64)],
         }
     }
 
     /// Record the solid voxels of plane `k` (nx·ny densities, i fastest).
     pub fn record_plane(&mut self, k: usize, plane: &[f32]) {
-        let n = self.dims.nx * self.dims.ny;
+        let n = self.dims.plane_len();
         if k >= self.dims.nz || plane.len() != n {
             return;
         }
-        for (m, &d) in self.solid[k * n..(k + 1) * n].iter_mut().zip(plane) {
-            *m = u8::from(d == f32::INFINITY);
+        for (m, &d) in plane.iter().enumerate() {
+            let v = k * n + m;
+            let bit = 1u64 << (v % 64);
+            if d == f32::INFINITY {
+                self.bits[v / 64] |= bit;
+            } else {
+                self.bits[v / 64] &= !bit;
+            }
         }
+    }
+
+    /// True when voxel index `v` (i fastest) is solid.
+    #[inline(always)]
+    fn is_solid(&self, v: usize) -> bool {
+        self.bits[v / 64] >> (v % 64) & 1 != 0
     }
 
     /// The lattice dimensions.
@@ -110,9 +125,14 @@ impl SolidMask {
         self.dims
     }
 
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        8 * self.bits.len()
+    }
+
     /// True when any voxel is solid.
     pub fn any(&self) -> bool {
-        self.solid.iter().any(|&s| s != 0)
+        self.bits.iter().any(|&w| w != 0)
     }
 
     /// ∇φ at `p` (index space, module docs).
@@ -148,7 +168,7 @@ impl SolidMask {
                 let (wj, sj) = (weights[1][mj], slopes[1][mj]);
                 let (wk, sk) = (weights[2][mk], slopes[2][mk]);
                 for mi in 0..count[0] {
-                    if self.solid[row + first[0] + mi] == 0 {
+                    if !self.is_solid(row + first[0] + mi) {
                         continue;
                     }
                     let (wi, si) = (weights[0][mi], slopes[0][mi]);
@@ -165,6 +185,52 @@ impl SolidMask {
         let g = self.occupancy_gradient(p / spacing) / spacing;
         let len = g.length();
         (len > 1e-12 && len.is_finite()).then(|| -g / len)
+    }
+}
+
+/// A [`SolidMask`] recorded by several workers at once while they read a lattice's rows (the
+/// streamed shear-warp sweep, whose bands read overlapping rows): bits set with an atomic OR,
+/// so a row recorded twice changes nothing and the order does not matter.
+#[derive(Debug)]
+pub struct SolidRecorder {
+    dims: Dims,
+    bits: Vec<AtomicU64>,
+}
+
+impl SolidRecorder {
+    /// No solid voxel yet in a lattice of `dims`.
+    pub fn new(dims: Dims) -> Self {
+        Self {
+            dims,
+            bits: (0..dims.len().div_ceil(64))
+                .map(|_| AtomicU64::new(0))
+                .collect(),
+        }
+    }
+
+    /// The lattice dimensions.
+    pub fn dims(&self) -> Dims {
+        self.dims
+    }
+
+    /// Record the voxels `start + n·stride` (voxel indices, i fastest) for which `solid[n]` is
+    /// non-zero; indices past the lattice are ignored.
+    pub fn record(&self, start: usize, stride: usize, solid: &[u8]) {
+        let len = self.dims.len();
+        for (n, &m) in solid.iter().enumerate() {
+            let v = start + n * stride;
+            if m != 0 && v < len {
+                self.bits[v / 64].fetch_or(1u64 << (v % 64), Ordering::Relaxed);
+            }
+        }
+    }
+
+    /// The mask recorded.
+    pub fn finish(self) -> SolidMask {
+        SolidMask {
+            dims: self.dims,
+            bits: self.bits.into_iter().map(AtomicU64::into_inner).collect(),
+        }
     }
 }
 
@@ -251,7 +317,7 @@ mod tests {
             inside(i)
                 && inside(j)
                 && inside(k)
-                && mask.solid[(k as usize * n + j as usize) * n + i as usize] != 0
+                && mask.is_solid((k as usize * n + j as usize) * n + i as usize)
         };
         let mut worst = 0.0f64;
         let mut faces = 0;

@@ -30,9 +30,10 @@
 
 use super::fast_exp32::expm1_neg;
 use super::geometry::{ShearGeometry, SliceOffset};
-use super::slices::{BandSlices, PlaneRule, SliceRow, SliceRows};
+use super::slices::{BandSlices, PlaneRule, SliceRow, SliceRows, SolidRecording};
 use crate::bricks::FoldTree;
 use crate::model::ReportReadings;
+use crate::normals::SolidRecorder;
 use formats::FormatError;
 use rayon::prelude::*;
 use std::ops::Range;
@@ -407,6 +408,7 @@ struct BatchContext<'a> {
     rule: PlaneRule,
     optics: SampleOptics,
     width: usize,
+    solids: Option<SolidRecording<'a>>,
 }
 
 /// Every worker's [`BandSlices`], one per thread of the pool, kept from batch to batch (fresh
@@ -440,7 +442,8 @@ impl BandPool {
 /// Composite the lattice slices `slices` (one batch, in view order) into the live run image
 /// `image` (its pixels' values at their hits in `live`), the rows of every slice from `densities` (and T_in from `light`), each band of
 /// intermediate rows converting the rows it reads into a buffer of `pool`; returns the samples
-/// taken (pixel × slice pairs in occupied rows).
+/// taken (pixel × slice pairs in occupied rows). The solid cubes of the rows read are
+/// recorded in `solids` if given.
 #[allow(clippy::too_many_arguments)]
 pub fn composite_batch(
     image: &mut RayImage,
@@ -453,6 +456,7 @@ pub fn composite_batch(
     optics: SampleOptics,
     pool: &BandPool,
     parallel: bool,
+    solids: Option<&SolidRecorder>,
 ) -> Result<u64, FormatError> {
     let width = image.width;
     let band_rows = pool.band_rows;
@@ -471,6 +475,18 @@ pub fn composite_batch(
         rule,
         optics,
         width,
+        solids: solids.map(|recorder| {
+            let dims = recorder.dims();
+            let strides = [1, dims.nx, dims.nx * dims.ny];
+            SolidRecording {
+                recorder,
+                stride: [
+                    strides[geometry.axis],
+                    strides[geometry.across[0]],
+                    strides[geometry.across[1]],
+                ],
+            }
+        }),
     };
     let bands: Vec<Band<'_>> = image
         .reflected
@@ -554,6 +570,7 @@ impl pulp::WithSimd for BandJob<'_, '_> {
             context.densities,
             context.light,
             context.rule,
+            context.solids,
         )?;
         Ok(match context.optics.lighting {
             Lighting::Eye => context.band::<EYE>(&mut band, local),

@@ -38,7 +38,8 @@
 //!   the planes are read front to back once, [`slices::BATCH_SLICES`] at a time (a raw file in
 //!   parallel with positioned reads), so the peak is a batch of slices (16 planes of f32 read,
 //!   16 of plane counts and masks) plus the intermediate images of the brick fold (a live run
-//!   and at most ⌊log₂ runs⌋ + 1 folded ones, 20–28 bytes per intermediate pixel).
+//!   and at most ⌊log₂ runs⌋ + 1 folded ones, 20–28 bytes per intermediate pixel). Smooth
+//!   normals add one bit per voxel, the solid cubes recorded as the batches are converted.
 //! - Principal axis i or j, or a separate light: the whole volume is read into memory first
 //!   (a j-slice is a row of every plane; an i-slice a column of every plane, gathered per batch
 //!   by a blocked transpose); with a light also the light field, one f32 per cube
@@ -62,7 +63,7 @@ use crate::bricks::{FoldNode, FoldTree};
 use crate::error::VolumeError;
 use crate::lighting::LightField;
 use crate::model::ReportReadings;
-use crate::normals::{Normals, SolidMask};
+use crate::normals::{Normals, SolidMask, SolidRecorder};
 use crate::render::Rendering;
 use crate::rotated::{MarchStats, Method, RotatedOptions};
 use crate::view::ViewGrid;
@@ -213,7 +214,8 @@ impl Plan {
     }
 
     /// Composite runs `runs` (view order) from `feed` (and T_in from `light`), handing each
-    /// finished run's segment image to `done`; returns (samples, largest state bytes besides
+    /// finished run's segment image to `done`, recording the solid cubes read in `solids` if
+    /// given; returns (samples, largest state bytes besides
     /// what `done` keeps).
     fn sweep(
         &self,
@@ -221,6 +223,7 @@ impl Plan {
         feed: &mut dyn SliceFeed,
         mut light: Option<&mut dyn SliceFeed>,
         sink: &mut dyn RunSink,
+        solids: Option<&SolidRecorder>,
     ) -> Result<(u64, usize), VolumeError> {
         let g = &self.geometry;
         let pool = BandPool::new(g.slice_extent, light.is_some());
@@ -255,6 +258,7 @@ impl Plan {
                         self.sample,
                         &pool,
                         self.parallel,
+                        solids,
                     )?;
                     Ok(())
                 };
@@ -322,8 +326,11 @@ fn render_in_memory(
     let mut light = field
         .as_ref()
         .map(|f| LatticeSlices::new(&f.incoming, dims, axis));
-    let (image, samples, peak) =
-        plan.fold_all(&mut feed, light.as_mut().map(|l| l as &mut dyn SliceFeed))?;
+    let (image, samples, peak) = plan.fold_all(
+        &mut feed,
+        light.as_mut().map(|l| l as &mut dyn SliceFeed),
+        None,
+    )?;
     let solid = (options.normals == Normals::Smooth).then(|| SolidMask::from_volume(volume));
     Ok((
         plan.finish(&image, solid.as_ref()),
@@ -358,14 +365,16 @@ fn light_field(
 
 impl Plan {
     /// Every run, folded by the brick rule: the finished intermediate image, the samples and
-    /// the peak state bytes.
+    /// the peak state bytes (the solid cubes read recorded in `solids` if given).
     fn fold_all(
         &self,
         feed: &mut dyn SliceFeed,
         light: Option<&mut dyn SliceFeed>,
+        solids: Option<&SolidRecorder>,
     ) -> Result<(RayImage, u64, usize), VolumeError> {
         let mut fold = ImageFold::new(self.parallel);
-        let (samples, peak) = self.sweep(0..self.geometry.runs(), feed, light, &mut fold)?;
+        let (samples, peak) =
+            self.sweep(0..self.geometry.runs(), feed, light, &mut fold, solids)?;
         let [w, h] = self.geometry.image;
         let image = fold.finish().unwrap_or_else(|| RayImage::identity(w, h));
         Ok((image, samples, peak))
@@ -373,20 +382,23 @@ impl Plan {
 }
 
 /// Render the volume of `source` by shear-warp, streaming its planes front to back when the
-/// view's principal axis is k, the light is at the eye and the normals are the facets (else it
-/// is read into memory first).
+/// view's principal axis is k and the light is at the eye (else it is read into memory
+/// first). Smooth normals take the solid voxels recorded as the planes go by (one bit per
+/// voxel, [`SolidRecorder`]).
 pub fn render_shear_warp_source(
     source: &mut dyn PlaneSource,
     options: &RotatedOptions,
 ) -> Result<(Rendering, ShearWarpStats), VolumeError> {
     let dims = source.dims();
     let plan = Plan::new(dims, options)?;
-    // smooth normals need every solid voxel at the end: the volume is read into memory
-    if plan.geometry.axis == 2 && options.light.is_none() && options.normals == Normals::Facets {
+    if plan.geometry.axis == 2 && options.light.is_none() {
+        let recorder = (options.normals == Normals::Smooth).then(|| SolidRecorder::new(dims));
         let mut feed = PlaneSlices::new(source, plan.geometry.ascending);
-        let (image, samples, peak) = plan.fold_all(&mut feed, None)?;
-        let stats = plan.stats(samples, true, peak);
-        Ok((plan.finish(&image, None), stats))
+        let (image, samples, peak) = plan.fold_all(&mut feed, None, recorder.as_ref())?;
+        let solid = recorder.map(SolidRecorder::finish);
+        let mask_bytes = solid.as_ref().map_or(0, SolidMask::bytes);
+        let stats = plan.stats(samples, true, peak + mask_bytes);
+        Ok((plan.finish(&image, solid.as_ref()), stats))
     } else {
         let volume = Volume::read_from(source)?;
         render_in_memory(&plan, &volume, options)
@@ -518,7 +530,7 @@ impl Plan {
             done: Vec::new(),
             parallel: self.parallel,
         };
-        let (samples, _) = self.sweep(covered, feed, light, &mut collect)?;
+        let (samples, _) = self.sweep(covered, feed, light, &mut collect, None)?;
         Ok(ShearWarpPart {
             runs: self.geometry.runs(),
             nodes: collect.done,

@@ -24,6 +24,7 @@
 
 use crate::error::VolumeError;
 use crate::model::{PlaneCount, ReportReadings};
+use crate::normals::SolidRecorder;
 #[cfg(doc)]
 use crate::particles::PathOptics;
 use formats::FormatError;
@@ -243,7 +244,8 @@ impl BandSlices {
     /// Fill the rows `rows(slot)` (border-padded, at most `rows_per_slice`, clipped to the
     /// slice) of every slice of `slices` (lattice, ≤ [`BATCH_SLICES`]): densities from
     /// `densities` (and T_in from `light` if lit), plane counts by `rule`. Call it under
-    /// [`pulp`]'s dispatch (the conversion vectorises).
+    /// [`pulp`]'s dispatch (the conversion vectorises). Rows holding a solid cube are recorded
+    /// in `solids` if given (smooth normals of a streamed render).
     #[inline(always)]
     pub fn fill(
         &mut self,
@@ -252,6 +254,7 @@ impl BandSlices {
         densities: &dyn SliceRows,
         light: Option<&dyn SliceRows>,
         rule: PlaneRule,
+        solids: Option<SolidRecording<'_>>,
     ) -> Result<(), FormatError> {
         let [nb, nc] = self.extent;
         let width = nb + 2;
@@ -290,6 +293,15 @@ impl BandSlices {
                     &mut self.solid[at + 1..at + 1 + nb],
                 );
                 bad |= found.bad;
+                if found.has_solid
+                    && let Some(record) = solids
+                {
+                    record.recorder.record(
+                        s * record.stride[0] + (c - 1) * record.stride[2],
+                        record.stride[1],
+                        &self.solid[at + 1..at + 1 + nb],
+                    );
+                }
                 self.occupied[flag] = found.occupied;
                 self.has_solid[flag] = found.has_solid;
                 if let Some(field) = field {
@@ -303,6 +315,16 @@ impl BandSlices {
         }
         Ok(())
     }
+}
+
+/// Where [`BandSlices::fill`] records the solid cubes it converts: the recorder and the voxel
+/// index strides (i fastest) of the principal axis, b and c.
+#[derive(Debug, Clone, Copy)]
+pub struct SolidRecording<'a> {
+    /// The mask being recorded.
+    pub recorder: &'a SolidRecorder,
+    /// Voxel index strides of a slice, a row's b and a slice's c.
+    pub stride: [usize; 3],
 }
 
 /// A worker's buffers for rows it copies or reads.

@@ -720,3 +720,63 @@ fn shear_warp_matches_exact_on_the_smoothed_plume() {
         }
     }
 }
+
+/// `--normals smooth` streams: the solid voxels are recorded as the slices are converted (no
+/// second read, no volume in memory), and the picture is the in-memory render's, bit for bit,
+/// also with solid voxels on every edge and corner of the lattice (rows only one band reads).
+#[test]
+fn smooth_normals_stream_to_the_in_memory_bits() {
+    use formats::raw::{RawFormat, RawReader};
+    use volume::normals::Normals;
+    let mut vol = deep_patchwork();
+    let dims = vol.dims();
+    let (nx, ny, nz) = (dims.nx, dims.ny, dims.nz);
+    let mut data = vol.data().to_vec();
+    for k in [0, 1, 63, 64, nz - 1] {
+        for j in 0..ny {
+            for i in 0..nx {
+                let edge = i == 0 || j == 0 || i == nx - 1 || j == ny - 1;
+                if edge && (i + j + k) % 3 != 0 {
+                    data[i + nx * (j + ny * k)] = f32::INFINITY;
+                }
+            }
+        }
+    }
+    vol = Volume::new(dims, data).unwrap();
+    let bytes: Vec<u8> = vol.data().iter().flat_map(|d| d.to_le_bytes()).collect();
+    let path = scratch_file("smooth.raw", &bytes);
+    for (yaw, pitch) in [(30.0, 20.0), (170.0, -10.0), (-40.0, 35.0)] {
+        let o = RotatedOptions {
+            normals: Normals::Smooth,
+            ..options(yaw, pitch, Method::ShearWarp)
+        };
+        let (whole, stats) = render_shear_warp(&vol, &o).unwrap();
+        assert!(!stats.streamed && stats.axis == 2);
+        let facets = render_shear_warp(
+            &vol,
+            &RotatedOptions {
+                normals: Normals::Facets,
+                ..o
+            },
+        )
+        .unwrap()
+        .0;
+        assert_ne!(
+            bits(&facets),
+            bits(&whole),
+            "the normals change the picture"
+        );
+        let mut planes = PlanesRead {
+            inner: vol.planes(),
+            read: Vec::new(),
+        };
+        let (streamed, stats) = render_shear_warp_source(&mut planes, &o).unwrap();
+        assert!(stats.streamed);
+        assert_eq!(planes.read.len(), nz, "each plane read once");
+        assert_eq!(bits(&streamed), bits(&whole), "{yaw} {pitch}: plane source");
+        let mut reader = RawReader::open(&path, dims, RawFormat::default()).unwrap();
+        let (streamed, stats) = render_shear_warp_source(&mut reader, &o).unwrap();
+        assert!(stats.streamed);
+        assert_eq!(bits(&streamed), bits(&whole), "{yaw} {pitch}: raw file");
+    }
+}
