@@ -28,7 +28,7 @@
 //! is vectorised over the pixels of an intermediate row; its rounding (≈ 10⁻⁵ of I after a
 //! thousand slices) is far below the method's resampling error.
 
-use super::fast_exp32::expm1_neg;
+use super::fast_exp32::exp2m1_neg;
 use super::geometry::{ShearGeometry, SliceOffset};
 use super::slices::{BandSlices, PlaneRule, SliceRow, SliceRows, SolidRecording};
 use crate::bricks::FoldTree;
@@ -66,8 +66,8 @@ pub enum Lighting {
 /// The per-sample constants of one view.
 #[derive(Debug, Clone, Copy)]
 pub struct SampleOptics {
-    /// 2ℓ·ln(1−α): R(Nℓ) = −expm1(N·this)/(2 − α).
-    exponent: f32,
+    /// 2ℓ·ln(1−α)·log₂e: R(Nℓ) = −(2^{N·this} − 1)/(2 − α).
+    exponent_log2: f32,
     /// −1/(2 − α).
     minus_inv_denominator: f32,
     lighting: Lighting,
@@ -77,7 +77,8 @@ impl SampleOptics {
     /// The constants for `readings` and a path of `path` cube edges per slice.
     pub fn new(readings: &ReportReadings, path: f64, lighting: Lighting) -> Self {
         Self {
-            exponent: (2.0 * path * (-readings.alpha).ln_1p()) as f32,
+            exponent_log2: (2.0 * path * (-readings.alpha).ln_1p() * std::f64::consts::LOG2_E)
+                as f32,
             minus_inv_denominator: (-1.0 / (2.0 - readings.alpha)) as f32,
             lighting,
         }
@@ -586,13 +587,26 @@ const EYE_DIMMED: u8 = 1;
 const SEPARATE: u8 = 2;
 
 impl SampleOptics {
-    /// The report's loop for one pixel through a slab path holding `planes` planes per cube
-    /// edge times the path fraction (Σ weight·N), lit by `lit` (T_in; only under a separate
-    /// light): R = −expm1(planes·2ℓ·ln(1−α))/(2 − α), then the step of the module docs.
+    /// What multiplies Σ weight·N (planes per cube edge times the path fraction) into the
+    /// argument y of [`Self::step`]: 2ℓ·ln(1−α)·log₂e with the light at the eye (y for
+    /// 2^y − 1 = expm1(2Nℓ·ln(1−α))), half of it otherwise (y for the one exponential of B).
+    /// The compositor folds it into its tap weights.
     #[inline(always)]
-    fn step<const MODE: u8>(&self, planes: f32, lit: f32, r: &mut f32, t: &mut f32, b: &mut f32) {
+    fn log2_scale<const MODE: u8>(&self) -> f32 {
         if MODE == EYE {
-            let reflect = expm1_neg(planes * self.exponent) * self.minus_inv_denominator;
+            self.exponent_log2
+        } else {
+            0.5 * self.exponent_log2
+        }
+    }
+
+    /// The report's loop for one pixel through a slab path whose planes give the argument
+    /// `y` ([`Self::log2_scale`] times Σ weight·N), lit by `lit` (T_in; only under a separate
+    /// light): R = −expm1(2Nℓ·ln(1−α))/(2 − α), then the step of the module docs.
+    #[inline(always)]
+    fn step<const MODE: u8>(&self, y: f32, lit: f32, r: &mut f32, t: &mut f32, b: &mut f32) {
+        if MODE == EYE {
+            let reflect = exp2m1_neg(y) * self.minus_inv_denominator;
             let ir = reflect * *t;
             *r += ir;
             *t -= ir;
@@ -600,7 +614,7 @@ impl SampleOptics {
         }
         // One exponential for both: with m = expm1(Nℓ·ln(1−α)), B = 1 + m and
         // expm1(2Nℓ·ln(1−α)) = m·(m + 2), which keeps its relative precision for small m.
-        let m = expm1_neg(planes * (0.5 * self.exponent));
+        let m = exp2m1_neg(y);
         let reflect = m * (m + 2.0) * self.minus_inv_denominator;
         let back = 1.0 + m;
         match MODE {
@@ -762,7 +776,8 @@ impl BatchContext<'_> {
                     &mut band.transmitted[x],
                     &mut band.returned[x],
                 );
-                self.optics.step::<MODE>(planes, lit, r, t_, b);
+                let y = planes * self.optics.log2_scale::<MODE>();
+                self.optics.step::<MODE>(y, lit, r, t_, b);
             }
             let mut voxel = [0; 3];
             voxel[g.axis] = s;
@@ -819,7 +834,9 @@ impl BatchContext<'_> {
             &row(k).planes[at(k)..at(k) + n]
         };
         let (p0, p1, p2) = (tap_of(0), tap_of(1), tap_of(2));
-        let [w0, w1, w2] = taps.weight;
+        // The path fractions times the exponent's scale: Σ w·N is the argument y itself.
+        let scale = self.optics.log2_scale::<MODE>();
+        let [w0, w1, w2] = taps.weight.map(|w| w * scale);
         let r = &mut band.reflected[pixels.clone()];
         let t = &mut band.transmitted[pixels.clone()];
         let b = &mut band.returned[pixels];
@@ -830,16 +847,17 @@ impl BatchContext<'_> {
                 &row(k).light[at(k)..at(k) + n]
             };
             let (l0, l1, l2) = (light_of(0), light_of(1), light_of(2));
+            let [f0, f1, f2] = taps.weight;
             for i in 0..n {
                 let mut sum = w0 * p0[i];
-                let mut lit = w0 * l0[i];
+                let mut lit = f0 * l0[i];
                 if K > 1 {
-                    sum += w1 * p1[i];
-                    lit += w1 * l1[i];
+                    sum = w1.mul_add(p1[i], sum);
+                    lit = f1.mul_add(l1[i], lit);
                 }
                 if K > 2 {
-                    sum += w2 * p2[i];
-                    lit += w2 * l2[i];
+                    sum = w2.mul_add(p2[i], sum);
+                    lit = f2.mul_add(l2[i], lit);
                 }
                 optics.step::<MODE>(sum, lit, &mut r[i], &mut t[i], &mut b[i]);
             }
@@ -847,10 +865,10 @@ impl BatchContext<'_> {
             for i in 0..n {
                 let mut sum = w0 * p0[i];
                 if K > 1 {
-                    sum += w1 * p1[i];
+                    sum = w1.mul_add(p1[i], sum);
                 }
                 if K > 2 {
-                    sum += w2 * p2[i];
+                    sum = w2.mul_add(p2[i], sum);
                 }
                 optics.step::<MODE>(sum, 0.0, &mut r[i], &mut t[i], &mut b[i]);
             }

@@ -42,21 +42,29 @@ pub const EXPM1_F32_TOLERANCE: f32 = 1.2e-6;
 /// e^x − 1 for x ≤ 0 (x > 0 is not expected; NaN gives NaN), to [`EXPM1_F32_TOLERANCE`].
 #[inline(always)]
 pub fn expm1_neg(x: f32) -> f32 {
-    let y = x * LOG2_E;
+    exp2m1_neg(x * LOG2_E)
+}
+
+/// 2^y − 1 for y ≤ 0 (the reduction of [`expm1_neg`] from y = x·log₂e on: callers that fold
+/// log₂e into their own constants save the product), to [`EXPM1_F32_TOLERANCE`]. The
+/// polynomial and the reconstruction use fused multiply-adds (one rounding each; `vfmadd`
+/// under the AVX2 + FMA dispatch the compositor runs in).
+#[inline(always)]
+pub fn exp2m1_neg(y: f32) -> f32 {
     // A compare and select (`maxps`): `f32::max` would add NaN handling.
     let y = if y < LOWEST_OCTAVE { LOWEST_OCTAVE } else { y };
     let shifted = y + ROUND_MAGIC;
     let k = shifted - ROUND_MAGIC;
     let f = y - k;
     let f2 = f * f;
-    let low = C[0] + C[1] * f;
-    let high = C[2] + C[3] * f + C[4] * f2;
-    let p = f * (low + f2 * high);
+    let low = C[1].mul_add(f, C[0]);
+    let high = C[4].mul_add(f2, C[3].mul_add(f, C[2]));
+    let p = f * f2.mul_add(high, low);
     // 2ᵏ from its exponent bits (k ∈ [−126, 0]): k is the low mantissa bits of `shifted`
     // (integer arithmetic, so it vectorises; Rust's saturating `as i32` would not).
     let k_bits = shifted.to_bits().wrapping_sub(ROUND_MAGIC.to_bits());
     let two_k = f32::from_bits(k_bits.wrapping_add(127) << 23);
-    two_k * p + (two_k - 1.0)
+    two_k.mul_add(p, two_k - 1.0)
 }
 
 #[cfg(test)]
