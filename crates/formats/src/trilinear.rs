@@ -18,10 +18,21 @@
 //! node is 0 where their weights sum to less than ½ (so the edge of the data follows the
 //! trilinear 50 % level of "has data", not the blocks of the nearest node).
 //!
-//! Memory: two source planes and one output plane; the rows of an output plane are blended
-//! in parallel. Output plane k′ reads source planes
-//! ⌊z⌋ and ⌊z⌋ + 1 once each when the planes are asked for in order (either direction); the
-//! planes are cached, so each source plane is read about once per pass.
+//! **Separable blend.** Where none of a node's 8 corners is solid (or "no data" under
+//! [`Trilinear::outside_empty`]), the blend is the plain trilinear one and runs axis by axis:
+//! the two source planes around the output plane are blended along z once per source node,
+//! every source row of that is blended along x once per output column, and each output node is
+//! the blend along y of the two rows around it (two multiply-adds per output node instead of
+//! eight corners). All in f64, the result rounded to f32 once, so it is the 8-corner blend up to
+//! f64 rounding (a linear field stays exact). Nodes with a solid or empty corner take the
+//! 8-corner rule above; a flag per source node and output column finds them.
+//!
+//! Memory: two source planes, their z blend, its x blend (source rows × output columns, f64)
+//! and one output plane; the rows of a large output plane ([`PARALLEL_PLANE_NODES`]) are
+//! blended in parallel. Output plane k′
+//! reads source planes ⌊z⌋ and ⌊z⌋ + 1 once each when the planes are asked for in order
+//! (either direction); the planes are cached, so each source plane is read about once per
+//! pass.
 
 use crate::error::FormatError;
 use crate::source::{Dims, PlaneSource};
@@ -33,6 +44,12 @@ pub fn upsampled_dims(dims: Dims, factor: usize) -> Result<Dims, FormatError> {
     let up = |n: usize| if n <= 1 { 1 } else { factor * (n - 1) + 1 };
     Dims::new(up(dims.nx), up(dims.ny), up(dims.nz))
 }
+
+/// Output planes of at least this many nodes have their rows blended in parallel; smaller
+/// ones on the calling thread (a plane of 253² nodes takes about 0.1 ms, less than waking the
+/// pool on a loaded machine: in the `pictures` bench, parallel rows made `--upsample 4` of 64³
+/// 2.6× slower than blending on one thread).
+pub const PARALLEL_PLANE_NODES: usize = 1 << 18;
 
 /// One axis' sampling: for every output index, the lower source index and the weight of the
 /// upper one.
@@ -62,6 +79,14 @@ pub struct Trilinear<S> {
     cache: [(Option<usize>, Vec<f32>); 2],
     /// 0 is "no data", kept out of the blend ([`Self::outside_empty`]).
     zero_is_empty: bool,
+    /// The z blend of the cached planes for the output plane being made, per source node.
+    along_z: Vec<f64>,
+    /// Per source node: solid, or "no data", in either cached plane.
+    special: Vec<bool>,
+    /// The x blend of `along_z`, `[source row][output column]`.
+    along_x: Vec<f64>,
+    /// Per source row and output column: a corner of the x pair is special.
+    special_x: Vec<bool>,
 }
 
 impl<S: PlaneSource> Trilinear<S> {
@@ -78,6 +103,10 @@ impl<S: PlaneSource> Trilinear<S> {
             dims,
             cache: [(None, vec![0.0; plane]), (None, vec![0.0; plane])],
             zero_is_empty: false,
+            along_z: Vec::new(),
+            special: Vec::new(),
+            along_x: Vec::new(),
+            special_x: Vec::new(),
         }
     }
 
@@ -125,30 +154,89 @@ impl<S: PlaneSource> PlaneSource for Trilinear<S> {
         let (k0, wz) = self.z[k];
         self.load(k0)?;
         let k1 = (k0 + 1).min(self.source.nz - 1);
+        let (snx, sny) = (self.source.nx, self.source.ny);
+        let (x1max, y1max) = (snx - 1, sny - 1);
+        let nx = self.dims.nx;
+        let empty = self.zero_is_empty;
+        let is_special = |d: f32| d == f32::INFINITY || (empty && d == 0.0);
+        // Along z, once per source node (module docs).
+        {
+            let slot0 = usize::from(self.cache[0].0 != Some(k0));
+            let slot1 = usize::from(self.cache[0].0 != Some(k1));
+            let (p0, p1) = (&self.cache[slot0].1, &self.cache[slot1].1);
+            self.along_z.clear();
+            self.special.clear();
+            for (&a, &b) in p0.iter().zip(p1) {
+                self.along_z.push(a as f64 * (1.0 - wz) + b as f64 * wz);
+                self.special.push(is_special(a) || is_special(b));
+            }
+        }
+        // Along x, once per source row and output column.
+        self.along_x.clear();
+        self.special_x.clear();
+        for j in 0..sny {
+            let (row, flags) = (
+                &self.along_z[j * snx..(j + 1) * snx],
+                &self.special[j * snx..(j + 1) * snx],
+            );
+            for &(i0, wx) in &self.x {
+                let i1 = (i0 + 1).min(x1max);
+                self.along_x.push(row[i0] * (1.0 - wx) + row[i1] * wx);
+                self.special_x.push(flags[i0] || flags[i1]);
+            }
+        }
         let (p0, p1) = (self.plane(k0), self.plane(k1));
-        let nx = self.source.nx;
-        let (x1max, y1max) = (nx - 1, self.source.ny - 1);
-        let (xs, empty) = (&self.x, self.zero_is_empty);
-        // rows in parallel (each output row is its own blend of the same two source planes)
-        out.par_chunks_mut(self.dims.nx)
-            .zip(self.y.par_iter())
-            .for_each(|(row, &(j0, wy))| {
-                let j1 = (j0 + 1).min(y1max);
-                for (o, &(i0, wx)) in row.iter_mut().zip(xs) {
-                    let i1 = (i0 + 1).min(x1max);
-                    let corners = [
-                        (p0[j0 * nx + i0], (1.0 - wx) * (1.0 - wy) * (1.0 - wz)),
-                        (p0[j0 * nx + i1], wx * (1.0 - wy) * (1.0 - wz)),
-                        (p0[j1 * nx + i0], (1.0 - wx) * wy * (1.0 - wz)),
-                        (p0[j1 * nx + i1], wx * wy * (1.0 - wz)),
-                        (p1[j0 * nx + i0], (1.0 - wx) * (1.0 - wy) * wz),
-                        (p1[j0 * nx + i1], wx * (1.0 - wy) * wz),
-                        (p1[j1 * nx + i0], (1.0 - wx) * wy * wz),
-                        (p1[j1 * nx + i1], wx * wy * wz),
-                    ];
-                    *o = blend(&corners, wx, wy, wz, empty);
+        let (xs, along_x, special_x) = (&self.x, &self.along_x, &self.special_x);
+        // Per source row: any special node in the x blend's pairs.
+        let row_special: Vec<bool> = special_x
+            .chunks(nx.max(1))
+            .map(|r| r.contains(&true))
+            .collect();
+        // Along y: each output row is its own blend of two x-blended rows.
+        let blend_row = |(row, &(j0, wy)): (&mut [f32], &(usize, f64))| {
+            let j1 = (j0 + 1).min(y1max);
+            let (a, b) = (
+                &along_x[j0 * nx..(j0 + 1) * nx],
+                &along_x[j1 * nx..(j1 + 1) * nx],
+            );
+            let (fa, fb) = (
+                &special_x[j0 * nx..(j0 + 1) * nx],
+                &special_x[j1 * nx..(j1 + 1) * nx],
+            );
+            // The plain blend everywhere (branch-free, so it vectorises), then the nodes with
+            // a special corner again by the 8-corner rule.
+            for ((o, &x0), &x1) in row.iter_mut().zip(a).zip(b) {
+                *o = (x0 * (1.0 - wy) + x1 * wy) as f32;
+            }
+            if !(row_special[j0] || row_special[j1]) {
+                return;
+            }
+            for (c, o) in row.iter_mut().enumerate() {
+                if !(fa[c] || fb[c]) {
+                    continue;
                 }
-            });
+                let (i0, wx) = xs[c];
+                let i1 = (i0 + 1).min(x1max);
+                let corners = [
+                    (p0[j0 * snx + i0], (1.0 - wx) * (1.0 - wy) * (1.0 - wz)),
+                    (p0[j0 * snx + i1], wx * (1.0 - wy) * (1.0 - wz)),
+                    (p0[j1 * snx + i0], (1.0 - wx) * wy * (1.0 - wz)),
+                    (p0[j1 * snx + i1], wx * wy * (1.0 - wz)),
+                    (p1[j0 * snx + i0], (1.0 - wx) * (1.0 - wy) * wz),
+                    (p1[j0 * snx + i1], wx * (1.0 - wy) * wz),
+                    (p1[j1 * snx + i0], (1.0 - wx) * wy * wz),
+                    (p1[j1 * snx + i1], wx * wy * wz),
+                ];
+                *o = blend(&corners, wx, wy, wz, empty);
+            }
+        };
+        if out.len() >= PARALLEL_PLANE_NODES {
+            out.par_chunks_mut(nx)
+                .zip(self.y.par_iter())
+                .for_each(blend_row);
+        } else {
+            out.chunks_mut(nx).zip(self.y.iter()).for_each(blend_row);
+        }
         Ok(())
     }
 }
@@ -259,6 +347,83 @@ mod tests {
         // and inside the field both are the same blend
         for x in 0..=8 {
             assert_eq!(a[x], b[x], "x = {x}");
+        }
+    }
+
+    /// The 8-corner rule of the module docs for output node (i, j, k), as written out.
+    fn eight_corner(up: &Trilinear<Volume>, vol: &Volume, i: usize, j: usize, k: usize) -> f32 {
+        let s = vol.dims();
+        let (i0, wx) = up.x[i];
+        let (j0, wy) = up.y[j];
+        let (k0, wz) = up.z[k];
+        let (i1, j1, k1) = (
+            (i0 + 1).min(s.nx - 1),
+            (j0 + 1).min(s.ny - 1),
+            (k0 + 1).min(s.nz - 1),
+        );
+        let d = |i: usize, j: usize, k: usize| vol.data()[i + s.nx * (j + s.ny * k)];
+        let corners = [
+            (d(i0, j0, k0), (1.0 - wx) * (1.0 - wy) * (1.0 - wz)),
+            (d(i1, j0, k0), wx * (1.0 - wy) * (1.0 - wz)),
+            (d(i0, j1, k0), (1.0 - wx) * wy * (1.0 - wz)),
+            (d(i1, j1, k0), wx * wy * (1.0 - wz)),
+            (d(i0, j0, k1), (1.0 - wx) * (1.0 - wy) * wz),
+            (d(i1, j0, k1), wx * (1.0 - wy) * wz),
+            (d(i0, j1, k1), (1.0 - wx) * wy * wz),
+            (d(i1, j1, k1), wx * wy * wz),
+        ];
+        blend(&corners, wx, wy, wz, up.zero_is_empty)
+    }
+
+    /// The separable blend is the 8-corner one to f32 rounding (one unit in the last place at
+    /// most; measured: equal on all but a few nodes), and bit for bit at every node with a
+    /// solid or empty corner, for either rule and any resampled size.
+    #[test]
+    fn the_separable_blend_is_the_eight_corner_blend() {
+        let src = Dims::new(9, 7, 6).unwrap();
+        let vol = volume(src, |i, j, k| {
+            let h = (i * 73 + j * 151 + k * 283) % 17;
+            match h {
+                0 => f32::INFINITY,
+                1 => 0.0,
+                _ => h as f32 * 0.37 + 1.0 + (i as f32).sin(),
+            }
+        });
+        for dims in [
+            upsampled_dims(src, 3).unwrap(),
+            Dims::new(20, 5, 11).unwrap(),
+        ] {
+            for empty in [false, true] {
+                let mut up = if empty {
+                    Trilinear::outside_empty(vol.clone(), dims)
+                } else {
+                    Trilinear::new(vol.clone(), dims)
+                };
+                let mut plane = vec![0.0; dims.plane_len()];
+                let (mut special, mut differ) = (0, 0);
+                for k in 0..dims.nz {
+                    up.read_plane(k, &mut plane).unwrap();
+                    for (n, &got) in plane.iter().enumerate() {
+                        let (i, j) = (n % dims.nx, n / dims.nx);
+                        let want = eight_corner(&up, &vol, i, j, k);
+                        if got.to_bits() != want.to_bits() {
+                            differ += 1;
+                            assert!(
+                                want.is_finite() && (got - want).abs() <= want.abs() * 1.2e-7,
+                                "{dims:?} empty {empty} ({i},{j},{k}): {got} vs {want}"
+                            );
+                        }
+                        if want == f32::INFINITY || want == 0.0 {
+                            special += 1;
+                            assert_eq!(got.to_bits(), want.to_bits());
+                        }
+                    }
+                }
+                assert!(
+                    special > 0 && differ * 100 < dims.len(),
+                    "{special} {differ}"
+                );
+            }
         }
     }
 

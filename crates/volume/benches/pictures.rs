@@ -49,6 +49,16 @@ fn upsample(c: &mut Criterion) {
     g.bench_function("render 253³ from memory", |b| {
         b.iter(|| black_box(render_volume(&fine, &options).unwrap()))
     });
+    g.bench_function("upsample 4 of 64³ alone", |b| {
+        let mut plane = vec![0.0f32; fine_dims.plane_len()];
+        b.iter(|| {
+            let mut source = Trilinear::new(coarse.clone(), fine_dims);
+            for k in 0..fine_dims.nz {
+                formats::PlaneSource::read_plane(&mut source, k, &mut plane).unwrap();
+            }
+            black_box(&plane);
+        })
+    });
     g.bench_function("upsample 4 of 64³ and render", |b| {
         b.iter(|| {
             let mut source = Trilinear::new(coarse.clone(), fine_dims);
