@@ -83,13 +83,8 @@ impl LightField {
         let step_in = Bilinear::new(nb, nc, off_b, off_c);
         let plane = nb * nc;
         let across_x = a == 0;
-        let gathered;
-        let src: &[f32] = if across_x {
-            gathered = gather_x_planes(volume.data(), dims, parallel);
-            &gathered
-        } else {
-            volume.data()
-        };
+        let gathered = across_x.then(|| gather_x_planes(volume.data(), dims, parallel));
+        let src: &[f32] = gathered.as_deref().unwrap_or(volume.data());
         // Start of row ic of plane m, in `src` and in `stored` (the same layout).
         let row_start = |m: usize, ic: usize| {
             if a == 1 {
@@ -174,6 +169,9 @@ impl LightField {
             }
             std::mem::swap(&mut prev, &mut cur);
         }
+        // The gathered copy is done with: free it before the scatter makes the voxel-order
+        // field, so at most two volume-sized copies are alive besides the volume (not three).
+        drop(gathered);
         let incoming = if across_x {
             scatter_x_planes(&stored, dims, parallel)
         } else {
