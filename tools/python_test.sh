@@ -17,7 +17,7 @@ started=$SECONDS
 echo "== python: virtualenv $venv"
 [ -x "$venv/bin/python" ] || python3 -m venv "$venv"
 "$venv/bin/python" -m pip install --quiet --disable-pip-version-check \
-  maturin pytest numpy pillow nbclient nbformat ipykernel
+  maturin pytest numpy pillow pandas nbclient nbformat ipykernel
 
 echo "== python: lint the binding crate (outside the workspace's fmt and clippy)"
 cargo fmt --manifest-path crates/python/Cargo.toml -- --check

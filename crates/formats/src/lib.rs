@@ -16,6 +16,7 @@
 //! | [`detect`] | [`Format`]: which format a path holds (extension, PLOT3D pairing, PLOT3D content) |
 //! | [`open`](mod@open) | [`open::open`](fn@open::open): every volume input → one [`open::BoxedSource`] (density and mask arrays, sentinel, threshold, resampling, packing); [`open::open_lattice`]: one named array on its lattice, for converters |
 //! | [`raw`] | the report's raw file (i fastest), f32/u8/u16, either byte order, streamed |
+//! | [`raw_slice`] | raw samples borrowed from memory (a numpy array): read as a raw file's bytes are, without a copy of the volume |
 //! | [`vtk_legacy`] | VTK legacy STRUCTURED_POINTS / RECTILINEAR_GRID / STRUCTURED_GRID |
 //! | [`vti`] | VTK XML ImageData (.vti): XML scan (`vti::xml`), binary blocks (`vti::blocks`), inline or appended, raw or base64, zlib |
 //! | [`samples`] | the one decoder of VTK numeric samples (both byte orders) shared by `vti` and `vtk_legacy` |
@@ -52,6 +53,7 @@ pub mod open;
 pub mod pages;
 pub mod plot3d;
 pub mod raw;
+pub mod raw_slice;
 pub mod resample;
 pub mod samples;
 pub mod sequence;

@@ -592,13 +592,13 @@ fn with_array_mask(
 /// [`open`] calls it; call it directly for generated volumes.
 pub fn compose(base: BoxedSource, options: &OpenOptions) -> Result<BoxedSource, FormatError> {
     options.validate()?;
-    let with_mask: BoxedSource = match &options.mask {
+    let mask: Option<BoxedSource> = match &options.mask {
         Some(MaskSource::RawFile { path, sample }) => {
             let meta = std::fs::metadata(path).map_err(|e| FormatError::io(path, e))?;
             if meta.is_dir() {
                 return Err(FormatError::IsDirectory { path: path.clone() });
             }
-            let mask = RawReader::open(
+            Some(Box::new(RawReader::open(
                 path,
                 base.dims(),
                 RawFormat {
@@ -607,12 +607,28 @@ pub fn compose(base: BoxedSource, options: &OpenOptions) -> Result<BoxedSource, 
                     obstacle_sentinel: None,
                     clamp_negative: false,
                 },
-            )?;
-            Box::new(MaskedObstacles::new(base, mask, options.solid_value)?)
+            )?))
         }
-        _ => base,
+        _ => None,
     };
-    let with_threshold: BoxedSource = match options.threshold {
+    compose_with_mask(base, mask, options)
+}
+
+/// The adapters of [`compose`] around a density source that may borrow its samples (a
+/// [`crate::raw_slice::RawSlice`] over a caller's array), with `mask` as the obstacle mask
+/// (solid where non-zero, or equal to `options.solid_value`) instead of `options.mask`; then
+/// the threshold and packing of `options`.
+pub fn compose_with_mask<'a>(
+    base: Box<dyn PlaneSource + Send + 'a>,
+    mask: Option<Box<dyn PlaneSource + Send + 'a>>,
+    options: &OpenOptions,
+) -> Result<Box<dyn PlaneSource + Send + 'a>, FormatError> {
+    options.validate()?;
+    let with_mask: Box<dyn PlaneSource + Send + 'a> = match mask {
+        Some(mask) => Box::new(MaskedObstacles::new(base, mask, options.solid_value)?),
+        None => base,
+    };
+    let with_threshold: Box<dyn PlaneSource + Send + 'a> = match options.threshold {
         Some(t) => Box::new(ThresholdObstacles::new(with_mask, t)),
         None => with_mask,
     };

@@ -115,25 +115,7 @@ impl<R: Read + Seek> RawReader<R> {
         dims: Dims,
         format: RawFormat,
     ) -> Result<Self, FormatError> {
-        let expected = (dims.len() as u64)
-            .checked_mul(format.sample.size() as u64)
-            .ok_or(FormatError::BadDims {
-                nx: dims.nx,
-                ny: dims.ny,
-                nz: dims.nz,
-                reason: "the byte count of the samples overflows 64 bits",
-            })?;
-        if len != expected {
-            return Err(FormatError::SizeMismatch {
-                path: path.to_path_buf(),
-                expected,
-                actual: len,
-                nx: dims.nx,
-                ny: dims.ny,
-                nz: dims.nz,
-                sample: format.sample.name(),
-            });
-        }
+        check_length(len, path, dims, format)?;
         Ok(Self {
             inner,
             path: path.to_path_buf(),
@@ -149,6 +131,35 @@ impl<R: Read + Seek> RawReader<R> {
     pub fn plane_bytes(&self) -> usize {
         self.bytes.len()
     }
+}
+
+/// A raw volume of `len` bytes must hold exactly the samples of `dims` in `format`.
+pub(crate) fn check_length(
+    len: u64,
+    path: &Path,
+    dims: Dims,
+    format: RawFormat,
+) -> Result<(), FormatError> {
+    let expected = (dims.len() as u64)
+        .checked_mul(format.sample.size() as u64)
+        .ok_or(FormatError::BadDims {
+            nx: dims.nx,
+            ny: dims.ny,
+            nz: dims.nz,
+            reason: "the byte count of the samples overflows 64 bits",
+        })?;
+    if len != expected {
+        return Err(FormatError::SizeMismatch {
+            path: path.to_path_buf(),
+            expected,
+            actual: len,
+            nx: dims.nx,
+            ny: dims.ny,
+            nz: dims.nz,
+            sample: format.sample.name(),
+        });
+    }
+    Ok(())
 }
 
 impl<R: Read + Seek> PlaneSource for RawReader<R> {
@@ -196,16 +207,7 @@ impl ConcurrentPlanes for PositionedRaw {
         out: &mut [f32],
     ) -> Result<(), FormatError> {
         self.read_part_unchecked_at(k, first, scratch, out)?;
-        let size = self.format.sample.size() as u64;
-        let plane_offset = k as u64 * self.plane_bytes as u64;
-        check_plane_part(
-            &self.path,
-            self.dims,
-            k,
-            first,
-            out,
-            Some((plane_offset, size)),
-        )
+        check_raw_part(&self.path, self.dims, self.format, k, first, out)
     }
 
     /// [`ConcurrentPlanes::read_part_at`] without the NaN/negative check: the bytes read, put in
@@ -247,6 +249,21 @@ impl ConcurrentPlanes for PositionedRaw {
     }
 }
 
+/// The NaN/negative check of the samples of plane `k` from sample `first` of a raw volume,
+/// naming the voxel and its byte offset in the raw bytes.
+pub(crate) fn check_raw_part(
+    path: &Path,
+    dims: Dims,
+    format: RawFormat,
+    k: usize,
+    first: usize,
+    out: &[f32],
+) -> Result<(), FormatError> {
+    let size = format.sample.size() as u64;
+    let plane_offset = k as u64 * dims.plane_len() as u64 * size;
+    check_plane_part(path, dims, k, first, out, Some((plane_offset, size)))
+}
+
 /// Fill `target` (plane `k`, starting at byte `offset`) with `read(rest, bytes_so_far)`,
 /// retrying interrupted reads; a short file is [`FormatError::Truncated`].
 fn fill(
@@ -276,7 +293,7 @@ fn fill(
 }
 
 /// f32 samples without sentinel or clamping: read straight into the f32 plane's bytes.
-fn is_plain_f32(format: RawFormat) -> bool {
+pub(crate) fn is_plain_f32(format: RawFormat) -> bool {
     format.sample == SampleType::F32 && format.obstacle_sentinel.is_none() && !format.clamp_negative
 }
 
@@ -295,7 +312,7 @@ fn finish_plain_f32(
 }
 
 /// f32 samples read as bytes of `endian` order into `out`, put in the machine's order.
-fn to_native_f32(endian: Endian, out: &mut [f32]) {
+pub(crate) fn to_native_f32(endian: Endian, out: &mut [f32]) {
     let native = if cfg!(target_endian = "little") {
         Endian::Little
     } else {
@@ -309,7 +326,7 @@ fn to_native_f32(endian: Endian, out: &mut [f32]) {
 }
 
 /// Decode samples, sentinel → +∞, optional clamp (everything but the check).
-fn convert_samples(format: RawFormat, bytes: &[u8], out: &mut [f32]) {
+pub(crate) fn convert_samples(format: RawFormat, bytes: &[u8], out: &mut [f32]) {
     decode_samples(bytes, format, out);
     if let Some(s) = format.obstacle_sentinel {
         for d in out.iter_mut() {

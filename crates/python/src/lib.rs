@@ -5,6 +5,7 @@
 //! The extension module is `tunnelvis._tunnelvis`; the package `tunnelvis` (`python/tunnelvis`)
 //! re-exports it with its type stubs. The API is documented in `docs/python.md`.
 
+mod animate;
 mod errors;
 mod grid;
 mod maps;
@@ -12,6 +13,7 @@ mod picture;
 mod readers;
 mod send;
 mod tek;
+mod volume;
 
 use pyo3::prelude::*;
 
@@ -36,6 +38,10 @@ fn _tunnelvis(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(tek::decode, m)?)?;
     m.add_function(wrap_pyfunction!(tek::transcript, m)?)?;
     m.add_function(wrap_pyfunction!(tek::view, m)?)?;
+    m.add_function(wrap_pyfunction!(volume::volume_picture, m)?)?;
+    m.add_function(wrap_pyfunction!(animate::movie_part, m)?)?;
+    m.add_function(wrap_pyfunction!(animate::movie_join, m)?)?;
+    m.add_function(wrap_pyfunction!(volume::borrowed_address, m)?)?;
     m.add("__version__", env!("CARGO_PKG_VERSION"))?;
     Ok(())
 }

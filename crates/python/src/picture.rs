@@ -16,6 +16,9 @@ use scene::Scene;
 use scene::svg::SvgRasters;
 use tek4115::SceneEncodeOptions;
 
+use volume::display::{BitDepth, DisplayImage};
+use volume::job::{PictureJob, PngPicture};
+
 use crate::errors::{invalid, to_py};
 
 /// A picture: `to_numpy()`, `save(path)`, `tek_bytes()`, `svg_bytes()`, `png_bytes()`, shown
@@ -37,6 +40,14 @@ enum Content {
     /// A terminal screen of `tek.view` (kept in `rgb`) and the stream that drew it, which is
     /// its `.tek` form; it has no vector form.
     Screen { stream: Vec<u8> },
+    /// A volume picture of `volume()`: its screen image drawn by its job (the CLI's `.png`
+    /// and `.tek` of `tunnelvis volume`); it has no vector form.
+    Volume {
+        job: Box<PictureJob>,
+        image: DisplayImage,
+        tek: SceneEncodeOptions,
+        summary: String,
+    },
 }
 
 impl Picture {
@@ -56,6 +67,35 @@ impl Picture {
         }
     }
 
+    /// A volume picture: `image` drawn by `job` (`.tek` encoded with `tek`); `summary` is
+    /// the line `tunnelvis volume` prints after its render.
+    pub fn volume(
+        job: PictureJob,
+        image: DisplayImage,
+        tek: SceneEncodeOptions,
+        summary: String,
+    ) -> Self {
+        Self {
+            content: Content::Volume {
+                job: Box::new(job),
+                image,
+                tek,
+                summary,
+            },
+            rgb: OnceLock::new(),
+        }
+    }
+
+    /// A volume picture's job, screen image and `.tek` options (`None` for other pictures).
+    pub fn volume_parts(&self) -> Option<(&PictureJob, &DisplayImage, &SceneEncodeOptions)> {
+        match &self.content {
+            Content::Volume {
+                job, image, tek, ..
+            } => Some((job, image, tek)),
+            _ => None,
+        }
+    }
+
     /// The direct render (the CLI's `.png`), made once.
     fn rgb(&self, py: Python<'_>) -> &image::RgbImage {
         if let Some(img) = self.rgb.get() {
@@ -65,6 +105,7 @@ impl Picture {
             Content::Scene { scene, .. } => py.detach(|| scene.render_rgb()),
             // a screen's image is set when it is made
             Content::Screen { .. } => image::RgbImage::new(0, 0),
+            Content::Volume { job, image, .. } => py.detach(|| volume_rgb(job, image)),
         };
         self.rgb.get_or_init(|| img)
     }
@@ -79,6 +120,21 @@ impl Picture {
                 })
                 .map_err(to_py),
             Content::Screen { stream } => Ok(stream.clone()),
+            Content::Volume {
+                job, image, tek, ..
+            } => {
+                if job.drawing.depth == BitDepth::Sixteen {
+                    // the CLI refuses `--bits 16` with a `.tek` output
+                    volume::job::check_drawing(16, &job.picture, job.drawing.placement, true)
+                        .map_err(to_py)?;
+                }
+                let page = py.detach(|| job.page(image)).map_err(to_py)?;
+                py.detach(|| {
+                    let mut out = Vec::new();
+                    tek4115::encode_scene(&page, tek, &mut out).map(|_| out)
+                })
+                .map_err(to_py)
+            }
         }
     }
 
@@ -95,6 +151,10 @@ impl Picture {
                 "an emulated terminal screen is a raster with no vector form: save it as .png, \
                  or as .tek (the stream that drew it)",
             )),
+            Content::Volume { .. } => Err(invalid(
+                "a volume picture is a raster with no vector form: save it as .png or .tek \
+                 (as tunnelvis volume writes it)",
+            )),
         }
     }
 
@@ -102,7 +162,7 @@ impl Picture {
     fn size(&self, py: Python<'_>) -> (u32, u32) {
         match &self.content {
             Content::Scene { scene, .. } => (scene.width, scene.height),
-            Content::Screen { .. } => {
+            Content::Screen { .. } | Content::Volume { .. } => {
                 let img = self.rgb(py);
                 (img.width(), img.height())
             }
@@ -112,8 +172,38 @@ impl Picture {
     /// The `.png` file, encoded as the CLI encodes it (the `image` crate's PNG encoder, its
     /// defaults).
     fn png(&self, py: Python<'_>) -> PyResult<Vec<u8>> {
+        if let Content::Volume { job, image, .. } = &self.content {
+            return py
+                .detach(|| match job.png_picture(image)? {
+                    PngPicture::Rgb(rgb) => png_bytes(&rgb).map_err(volume::VolumeError::Png),
+                    PngPicture::Grey(depth) => {
+                        let mut out = Vec::new();
+                        volume::display::encode_png(image, job.drawing.zoom, depth, &mut out)
+                            .map(|()| out)
+                    }
+                })
+                .map_err(to_py);
+        }
         let img = self.rgb(py);
         py.detach(|| png_bytes(img)).map_err(to_py)
+    }
+}
+
+/// The pixels of a volume picture: its RGB PNG's, or the grey viewport's 8-bit levels
+/// (a 16-bit PNG's samples rounded to the terminal's 256 levels) in all three channels.
+fn volume_rgb(job: &PictureJob, image: &DisplayImage) -> image::RgbImage {
+    match job.png_picture(image) {
+        Ok(PngPicture::Rgb(rgb)) => rgb,
+        // the picture was checked when it was made, so that its viewport fits
+        Ok(PngPicture::Grey(_)) | Err(_) => {
+            let zoom = job.drawing.zoom;
+            let levels = image.levels();
+            let (w, h) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
+            image::RgbImage::from_fn(w, h, |x, y| {
+                let l = levels[(y as usize / zoom) * image.width + x as usize / zoom];
+                image::Rgb([l, l, l])
+            })
+        }
     }
 }
 
@@ -218,6 +308,16 @@ impl Picture {
         };
         py.detach(|| write_atomic(&path, &bytes))
             .map_err(|e| PyOSError::new_err(format!("writing {}: {e}", path.display())))
+    }
+
+    /// The line `tunnelvis volume` prints after rendering this picture (its lattice, display
+    /// units, obstacle units, render time and rate); `None` for other pictures.
+    #[getter]
+    fn summary(&self) -> Option<String> {
+        match &self.content {
+            Content::Volume { summary, .. } => Some(summary.clone()),
+            _ => None,
+        }
     }
 
     fn __repr__(&self, py: Python<'_>) -> String {

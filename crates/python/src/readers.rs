@@ -22,7 +22,7 @@ use pyo3::types::PyDict;
 use crate::errors::{invalid, to_py};
 
 /// `--type`'s names (and numpy's) for a raw sample type.
-fn sample_type(name: &str) -> PyResult<SampleType> {
+pub(crate) fn sample_type(name: &str) -> PyResult<SampleType> {
     match name {
         "f32" | "float32" => Ok(SampleType::F32),
         "u8" | "uint8" => Ok(SampleType::U8),
@@ -33,7 +33,8 @@ fn sample_type(name: &str) -> PyResult<SampleType> {
     }
 }
 
-fn endian(name: &str) -> PyResult<Endian> {
+/// `--endian`'s names for a byte order.
+pub(crate) fn endian(name: &str) -> PyResult<Endian> {
     match name {
         "little" => Ok(Endian::Little),
         "big" => Ok(Endian::Big),

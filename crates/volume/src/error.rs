@@ -48,6 +48,10 @@ pub enum VolumeError {
     /// A picture option (issue 24: window, exposure, colour, annotations) that cannot be used.
     #[error("{0}")]
     Picture(String),
+    /// A combination of view or picture choices that cannot be used together (the message
+    /// names the CLI's flags, as the Python package's keywords are named).
+    #[error("{0}")]
+    Request(String),
     /// A rotated / lit view's renderer refused the view (the cause says why).
     #[error("rotated view")]
     RotatedView(#[source] Box<VolumeError>),

@@ -330,6 +330,43 @@ impl PictureJob {
     }
 }
 
+/// Refuse a drawing that cannot be made (before the picture is rendered): a palette or
+/// annotations with 16-bit samples (an annotated picture is an 8-bit RGB PNG), annotations
+/// anywhere but centred, a title the 4115 stroke font cannot draw, and 16-bit samples in a
+/// `.tek` stream or a whole-screen PNG (`tek_or_screen`).
+pub fn check_drawing(
+    bits: u8,
+    picture: &PictureOptions,
+    placement: Placement,
+    tek_or_screen: bool,
+) -> Result<(), VolumeError> {
+    if bits != 8 && picture.draws() {
+        return Err(VolumeError::Request(format!(
+            "--bits {bits}: a picture with --palette, --colorbar or --title is an 8-bit RGB PNG"
+        )));
+    }
+    if picture.colorbar || picture.title.is_some() {
+        if placement != Placement::Centred {
+            return Err(VolumeError::Request(
+                "--placement: an annotated picture (--colorbar, --title) is always centred with its annotations".into(),
+            ));
+        }
+        if let Some(t) = &picture.title
+            && !t.chars().all(|c| c.is_ascii_graphic() || c == ' ')
+        {
+            return Err(VolumeError::Request(format!(
+                "--title {t:?}: the 4115 stroke font has printable ASCII only"
+            )));
+        }
+    }
+    if bits != 8 && tek_or_screen {
+        return Err(VolumeError::Request(format!(
+            "--bits {bits}: only the viewport PNG has 16-bit samples (the .tek stream and --screen use the terminal's 256 grey levels)"
+        )));
+    }
+    Ok(())
+}
+
 /// The line `volume` prints after rendering (size, obstacle units, time and rate).
 pub fn render_summary(dims: Dims, rendering: &Rendering, seconds: f64, rate: &str) -> String {
     let solid = rendering

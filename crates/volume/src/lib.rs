@@ -20,6 +20,7 @@
 //! | [`normals`] | issue 24's smooth obstacle normals: the gradient of the B-spline-smoothed solid occupancy at each hit (`--normals smooth`) |
 //! | [`render`] | the streamed front-to-back renderer: driver (`render`), display frame (`render::frame`), column kernel (`render::kernel`) |
 //! | [`view`] | Ch. 5.2 viewing geometry: yaw/pitch/roll or a view direction, spacing, the picture grid |
+//! | [`view_choice`] | a rotated / lit view as asked for (the CLI's Ch. 5.2 flags, the Python keywords), checked into the job's view |
 //! | [`dda`] | the 3-D DDA: cubes a ray crosses and the length inside each |
 //! | [`fast_exp`] | branch-free e^x − 1 and e^x for x ≤ 0 (the plane rule of rotated views) |
 //! | [`rotated`] | Ch. 5.2 rotated views, methods `exact` (DDA, fractional plane rule) and `nearest` |
@@ -69,6 +70,7 @@ pub mod rotated;
 pub mod shear_warp;
 pub mod transfer;
 pub mod view;
+pub mod view_choice;
 
 pub use error::VolumeError;
 pub use formats::{Dims, PlaneSource, Volume};

@@ -18,18 +18,13 @@ use formats::open::{MaskSource, OpenOptions};
 use formats::synthetic::{Body, PlumeParams};
 use volume::display::BitDepth;
 use volume::exposure::GreyDiagnostics;
-use volume::job::{Drawing, PictureJob, RotatedView};
-use volume::method::ShearWarpOptions;
+use volume::job::{Drawing, PictureJob, check_drawing};
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
-use volume::normals::Normals;
-use volume::picture::PictureOptions;
 use volume::render::{Axis, ViewAxis};
-use volume::rotated::RotatedOptions;
 
 use crate::flags::picture::NormalsArg;
 use crate::flags::raw::{RawInputArgs, SampleArg};
 use crate::flags::tek::{ColorCoordinatesArg, PlacementArg, RunlengthArg};
-use crate::flags::view::MethodArg;
 use crate::job::volume::{MAX_ZOOM, TekStyle, VolumeJob};
 use crate::output::{self, Destination};
 
@@ -354,16 +349,6 @@ fn synthetic_params(args: &VolumeArgs) -> anyhow::Result<Option<PlumeParams>> {
     }))
 }
 
-/// The obstacle normals of a rotated / lit view: `--normals` as given, else smooth in a turned
-/// view or under a separate light (issue 24) and the report's facets at rotation 0.
-fn normals_for(given: Option<NormalsArg>, options: &RotatedOptions) -> Normals {
-    match given {
-        Some(n) => n.normals(),
-        None if !options.view.rotation.is_identity() || options.light.is_some() => Normals::Smooth,
-        None => Normals::Facets,
-    }
-}
-
 impl VolumeArgs {
     /// The job these flags describe: the readings validated, the synthetic plume's flags and
     /// the rotated view's checked (every check of the flags alone, before any file is read).
@@ -376,20 +361,10 @@ impl VolumeArgs {
             );
         }
         let synthetic = synthetic_params(self)?;
-        let mut rotated =
-            if self.chapter5.active() || self.picture.normals == Some(NormalsArg::Smooth) {
-                Some(RotatedView {
-                    options: self.chapter5.options(readings, || Ok(glam::DVec3::ONE))?,
-                    shear_warp: ShearWarpOptions {
-                        auto: self.chapter5.method == MethodArg::Auto,
-                    },
-                })
-            } else {
-                None
-            };
-        if let Some(view) = rotated.as_mut() {
-            view.options.normals = normals_for(self.picture.normals, &view.options);
-        }
+        let rotated = self
+            .chapter5
+            .choice(self.picture.normals.map(NormalsArg::normals))?
+            .rotated_view(readings)?;
         Ok(VolumeJob {
             input: self.input.clone(),
             synthetic,
@@ -409,14 +384,7 @@ impl VolumeArgs {
                     screen: self.screen,
                     placement: self.placement.placement(),
                 },
-                picture: PictureOptions {
-                    window: self.picture.window,
-                    auto_exposure: self.picture.exposure.is_some(),
-                    upsample: self.picture.upsample,
-                    palette: self.picture.palette,
-                    colorbar: self.picture.colorbar,
-                    title: self.picture.title.clone(),
-                },
+                picture: self.picture.options(),
             },
             tek: TekStyle {
                 runlength: self.runlength,
@@ -446,31 +414,12 @@ pub(crate) fn check_output_type(args: &VolumeArgs, ext: &str) -> anyhow::Result<
     if ext == "tek" && args.screen {
         bail!("--screen applies to .png output (a .tek stream always paints the whole screen)");
     }
-    if args.bits != 8 && args.picture.draws() {
-        bail!(
-            "--bits {}: a picture with --palette, --colorbar or --title is an 8-bit RGB PNG",
-            args.bits
-        );
-    }
-    if args.picture.colorbar || args.picture.title.is_some() {
-        if !matches!(args.placement, PlacementArg::Centre) {
-            bail!(
-                "--placement: an annotated picture (--colorbar, --title) is always centred with its annotations"
-            );
-        }
-        if let Some(t) = &args.picture.title
-            && !t.chars().all(|c| c.is_ascii_graphic() || c == ' ')
-        {
-            bail!("--title {t:?}: the 4115 stroke font has printable ASCII only");
-        }
-    }
-    if args.bits != 8 && (ext == "tek" || args.screen) {
-        bail!(
-            "--bits {}: only the viewport PNG has 16-bit samples (the .tek stream and --screen use the terminal's 256 grey levels)",
-            args.bits
-        );
-    }
-    Ok(())
+    Ok(check_drawing(
+        args.bits,
+        &args.picture.options(),
+        args.placement.placement(),
+        ext == "tek" || args.screen,
+    )?)
 }
 
 /// Run `tunnelvis volume`.

@@ -4,7 +4,7 @@
 //! model and picture are unchanged, bit for bit.
 
 use scene::palette::Palette;
-use volume::picture::WindowChoice;
+use volume::picture::{PictureOptions, WindowChoice};
 use volume::transfer::Window;
 
 /// `--exposure auto`.
@@ -82,10 +82,16 @@ impl PictureArgs {
             || self.title.is_some()
     }
 
-    /// True when a flag changes how the picture is drawn (palette or annotations), not only
-    /// its intensities.
-    pub fn draws(&self) -> bool {
-        self.palette.is_some() || self.colorbar || self.title.is_some()
+    /// The library's picture options of these flags.
+    pub fn options(&self) -> PictureOptions {
+        PictureOptions {
+            window: self.window,
+            auto_exposure: self.exposure.is_some(),
+            upsample: self.upsample,
+            palette: self.palette,
+            colorbar: self.colorbar,
+            title: self.title.clone(),
+        }
     }
 }
 

@@ -6,10 +6,10 @@
 use anyhow::bail;
 use clap::ValueEnum;
 use glam::DVec3;
-use volume::model::ReportReadings;
-use volume::phase::PhaseFunction;
-use volume::rotated::{Light, Method, RotatedOptions};
-use volume::view::{Rotation, ViewSetup};
+use volume::normals::Normals;
+use volume::rotated::Method;
+use volume::view::Rotation;
+use volume::view_choice::{PhaseChoice, ViewChoice};
 
 /// Rotated views and a separate light (report Ch. 5.2).
 #[derive(clap::Args, Debug, Clone, Default)]
@@ -67,12 +67,13 @@ pub enum MethodArg {
 }
 
 impl MethodArg {
-    /// The renderer's method (`auto` is resolved per volume: exact until then).
-    pub fn method(self) -> Method {
+    /// The renderer's method; `None` for `auto` (resolved for each volume).
+    pub fn method(self) -> Option<Method> {
         match self {
-            Self::Auto | Self::Exact => Method::Exact,
-            Self::Nearest => Method::Nearest,
-            Self::ShearWarp => Method::ShearWarp,
+            Self::Auto => None,
+            Self::Exact => Some(Method::Exact),
+            Self::Nearest => Some(Method::Nearest),
+            Self::ShearWarp => Some(Method::ShearWarp),
         }
     }
 }
@@ -129,69 +130,37 @@ fn parse_vector(s: &str) -> Result<DVec3, String> {
 }
 
 impl ViewFlags {
-    /// True when any Chapter-5.2 flag asks for the rotated / lit renderer.
-    pub fn active(&self) -> bool {
-        self.rotate.is_some()
-            || self.view_dir.is_some()
-            || self.light.is_some()
-            || self.phase.is_some()
-            || self.g.is_some()
-            || self.spacing.is_some()
-            || !matches!(self.method, MethodArg::Auto | MethodArg::Exact)
-            || self.ray_spacing != 1.0
-            || self.oversample != 1
-    }
-
-    /// The rotated-renderer options for `readings`; `file_spacing` answers `--spacing file`.
-    pub fn options(
-        &self,
-        readings: ReportReadings,
-        file_spacing: impl FnOnce() -> anyhow::Result<DVec3>,
-    ) -> anyhow::Result<RotatedOptions> {
-        let rotation = match (self.rotate, self.view_dir) {
-            (Some(r), _) => r,
-            (None, Some(d)) => Rotation::from_view_dir(d)?,
-            (None, None) => Rotation::default(),
-        };
+    /// The view these flags ask for, with the obstacle normals `--normals` gives
+    /// (`volume::view_choice`, which checks it); `--spacing file` stands as (1, 1, 1) until
+    /// the job reads the input's own spacing.
+    pub fn choice(&self, normals: Option<Normals>) -> anyhow::Result<ViewChoice> {
         let spacing = match self.spacing.as_deref() {
-            None => DVec3::ONE,
-            Some("file") => file_spacing()?,
+            None => None,
+            Some("file") => Some(DVec3::ONE),
             Some(s) => {
                 let v = numbers(s).map_err(anyhow::Error::msg)?;
                 match v.as_slice() {
-                    [x, y, z] if *x > 0.0 && *y > 0.0 && *z > 0.0 => DVec3::new(*x, *y, *z),
+                    [x, y, z] if *x > 0.0 && *y > 0.0 && *z > 0.0 => Some(DVec3::new(*x, *y, *z)),
                     _ => {
                         bail!("--spacing {s:?}: expected three positive numbers SX,SY,SZ or `file`")
                     }
                 }
             }
         };
-        let phase = match (self.phase, self.g) {
-            (Some(PhaseArg::Isotropic), Some(g)) if g != 0.0 => {
-                bail!("--g {g} needs --phase hg (isotropic scattering has no asymmetry)")
-            }
-            (Some(PhaseArg::Isotropic), _) | (None, None) => PhaseFunction::Isotropic,
-            (Some(PhaseArg::Hg), g) | (None, g @ Some(_)) => PhaseFunction::HenyeyGreenstein {
-                g: g.unwrap_or(0.0),
-            },
-        };
-        if (self.phase.is_some() || self.g.is_some()) && self.light.is_none() {
-            bail!("--phase and --g apply to a separate light: give --light X,Y,Z");
-        }
-        phase.validate()?;
-        Ok(RotatedOptions {
-            readings,
-            view: ViewSetup {
-                rotation,
-                spacing,
-                ray_spacing: self.ray_spacing,
-            },
+        Ok(ViewChoice {
+            rotate: self.rotate,
+            view_dir: self.view_dir,
             method: self.method.method(),
-            light: self.light.map(|toward| Light { toward, phase }),
+            spacing,
+            ray_spacing: self.ray_spacing,
             oversample: self.oversample,
-            parallel: true,
-            // chosen with `--normals` by the job (`cmd::volume::normals_for`)
-            normals: volume::normals::Normals::Facets,
+            light: self.light,
+            phase: self.phase.map(|p| match p {
+                PhaseArg::Isotropic => PhaseChoice::Isotropic,
+                PhaseArg::Hg => PhaseChoice::HenyeyGreenstein,
+            }),
+            g: self.g,
+            normals,
         })
     }
 }

@@ -1,7 +1,7 @@
 """Type stubs of `tunnelvis` (the API is documented in docs/python.md)."""
 
 from os import PathLike
-from typing import Any, Dict, List, Literal, Optional, Sequence, Tuple, Union
+from typing import Any, Callable, Dict, Iterable, List, Literal, Optional, Sequence, Tuple, Union
 
 from . import tek as tek
 
@@ -55,13 +55,22 @@ class Picture:
     def save(self, path: _Path) -> None:
         """Write .png, .svg or .tek by the extension (atomically)."""
     def _repr_png_(self) -> bytes: ...
+    @property
+    def summary(self) -> Optional[str]:
+        """The line `tunnelvis volume` prints after its render (volume pictures only)."""
 
 _Source = Union[Grid, Tuple[_Floats, _Floats, _Floats]]
 _Planform = Optional[Tuple[_Floats, _Floats, _Floats]]
 
 def read_taps(
-    path: _Path, x: str = "x", y: str = "y", z: str = "z", filter: Sequence[str] = ()
-) -> Tuple[npt.NDArray[np.float64], npt.NDArray[np.float64], npt.NDArray[np.float64]]: ...
+    path: _Path,
+    x: str = "x",
+    y: str = "y",
+    z: str = "z",
+    filter: Sequence[str] = (),
+    as_frame: Union[bool, Literal["auto"]] = False,
+) -> Any:
+    """(x, y, z) float64 arrays; a pandas DataFrame with as_frame=True (or "auto" with pandas)."""
 def read_grid(path: _Path, x: str = "x", y: str = "y") -> Grid: ...
 def grid(
     x: _Floats,
@@ -169,3 +178,67 @@ def send(
     strict: bool = False,
 ) -> Dict[str, float]:
     """Write a .tek stream to a serial port as `tunnelvis send` does; the delivery report."""
+
+_Samples = Union[npt.NDArray[np.float32], npt.NDArray[np.uint8], npt.NDArray[np.uint16]]
+_Vector = Tuple[float, float, float]
+
+def volume(
+    density: _Samples,
+    obstacle: Optional[_Samples] = None,
+    *,
+    rotate: Optional[Union[Tuple[float, float], Tuple[float, float, float]]] = None,
+    view_dir: Optional[_Vector] = None,
+    light: Optional[_Vector] = None,
+    phase: Optional[Literal["isotropic", "hg"]] = None,
+    g: Optional[float] = None,
+    method: Literal["auto", "exact", "nearest", "shear-warp"] = "auto",
+    spacing: Optional[_Vector] = None,
+    ray_spacing: float = 1.0,
+    oversample: int = 1,
+    normals: Optional[Literal["smooth", "facets"]] = None,
+    window: Optional[Union[Tuple[float, float], Literal["auto"]]] = None,
+    exposure: Optional[Literal["auto"]] = None,
+    upsample: int = 1,
+    palette: Optional[_Palette] = None,
+    colorbar: bool = False,
+    title: Optional[str] = None,
+    zoom: int = 3,
+    bits: Literal[8, 16] = 8,
+    screen: bool = False,
+    runlength: Literal["report", "rows", "auto"] = "report",
+    color_coordinates: Literal["percent", "machine"] = "percent",
+    placement: Literal["centre", "lower-left"] = "centre",
+    view_axis: Optional[Literal["x", "y", "z", "-x", "-y", "-z"]] = None,
+    orientation: Literal["rows", "xy"] = "rows",
+    alpha: float = 0.005,
+    approx: float = 1.0,
+    density_scale: Optional[float] = None,
+    intensity: float = 255.0,
+    fractional_planes: bool = False,
+    return_attenuation: bool = False,
+    facets: Literal["t", "s"] = "t",
+    sigma: float = 0.35,
+    w1: float = 1.0,
+    w2: Optional[float] = None,
+    cutoff_degrees: float = 90.0,
+    obstacle_light: Literal["transmitted", "source"] = "transmitted",
+    sentinel: Optional[float] = None,
+    clamp_negative: bool = False,
+    solid_value: Optional[float] = None,
+    obstacle_threshold: Optional[float] = None,
+    pack: int = 1,
+    progress: Union[None, bool, Callable[[int, int], Any]] = None,
+) -> Picture:
+    """The picture `tunnelvis volume` renders from the same samples (docs/python.md)."""
+
+def animate(
+    frames: Union[Iterable[_Samples], npt.NDArray[Any]],
+    path: Optional[_Path] = None,
+    *,
+    kind: Optional[Literal["gif", "apng", "tek"]] = None,
+    fps: int = 16,
+    label: Optional[Literal["time", "frame"]] = None,
+    progress: Union[bool, Callable[[int, Optional[int]], Any]] = False,
+    **options: Any,
+) -> Optional[bytes]:
+    """The movie `tunnelvis animate` writes from the same frames; bytes without a path."""
