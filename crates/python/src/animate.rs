@@ -48,7 +48,7 @@ pub fn movie_part<'py>(
         .ok_or_else(|| invalid("a movie frame is a volume() picture"))?;
     if matches!(kind, MovieKind::Tek) && job.drawing.depth == volume::display::BitDepth::Sixteen {
         // the CLI refuses `--bits 16` for a `.tek` movie's frames
-        volume::job::check_drawing(16, &job.picture, job.drawing.placement, true).map_err(to_py)?;
+        volume::job::check_drawing(job.drawing_request(16, true)).map_err(to_py)?;
     }
     let (bytes, commands) = py
         .detach(|| -> Result<(Vec<u8>, u64), String> {

@@ -125,8 +125,7 @@ impl Picture {
             } => {
                 if job.drawing.depth == BitDepth::Sixteen {
                     // the CLI refuses `--bits 16` with a `.tek` output
-                    volume::job::check_drawing(16, &job.picture, job.drawing.placement, true)
-                        .map_err(to_py)?;
+                    volume::job::check_drawing(job.drawing_request(16, true)).map_err(to_py)?;
                 }
                 let page = py.detach(|| job.page(image)).map_err(to_py)?;
                 py.detach(|| {

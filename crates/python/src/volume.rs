@@ -488,9 +488,10 @@ pub fn volume_picture(
             palette,
             colorbar,
             title,
+            axes: None,
         },
     };
-    check_drawing(bits, &job.picture, placement, screen).map_err(to_py)?;
+    check_drawing(job.drawing_request(bits, screen)).map_err(to_py)?;
     let raster = choice(
         "runlength",
         runlength,

@@ -17,7 +17,8 @@ use formats::{Dims, PlaneSource, Volume};
 use scene::Scene;
 
 use crate::VolumeError;
-use crate::annotate;
+use crate::annotate::{self, Annotations, AxesRequest};
+use crate::axes::PictureGeometry;
 use crate::display::{self, BitDepth, DisplayImage, Placement};
 use crate::method::{self, ShearWarpOptions};
 use crate::model::ReportReadings;
@@ -166,6 +167,31 @@ impl PictureJob {
         Ok(Some((options, view.shear_warp.label(options.method))))
     }
 
+    /// The palette and annotations of the picture ([`PictureOptions::annotations`]) with the
+    /// axes box of `picture.axes` in the job's view: the axis view's frame, or the rotated
+    /// grid of the lattice (Ch. 5.2).
+    pub fn annotations(&self) -> Result<Annotations, VolumeError> {
+        let mut annotations = self.picture.annotations();
+        if let Some(lattice) = &self.picture.axes {
+            let geometry = match &self.rotated {
+                Some(view) => PictureGeometry::Rotated(crate::view::ViewGrid::new(
+                    lattice.dims,
+                    &view.options.view,
+                )?),
+                None => PictureGeometry::Axis {
+                    dims: lattice.dims,
+                    view: self.view_axis,
+                },
+            };
+            annotations.axes = Some(AxesRequest {
+                geometry,
+                orientation: self.readings.orientation,
+                world: lattice.world.clone(),
+            });
+        }
+        Ok(annotations)
+    }
+
     /// The picture's display units (width, height on screen) for a volume of `dims`, known
     /// before the render: the rotated grid of Ch. 5.2 or the axis view's frame.
     pub fn picture_size(&self, dims: Dims) -> Result<(usize, usize), VolumeError> {
@@ -187,7 +213,7 @@ impl PictureJob {
     /// [`display::MAX_VIEWPORT_EDGE`], else the picture on the screen (`.tek`, `--screen`).
     pub fn check_picture(&self, dims: Dims, png: bool) -> Result<(), VolumeError> {
         let (width, height) = self.picture_size(dims)?;
-        let annotations = self.picture.annotations();
+        let annotations = self.annotations()?;
         let zoom = self.drawing.zoom;
         if annotations.decorates() {
             // the annotated page must fit the screen: lay it out for an empty picture
@@ -297,7 +323,7 @@ impl PictureJob {
     /// The 4115 page of `image`: the grey raster as the report draws it, or through the
     /// palette with the annotations ([`PictureOptions`]); `.tek` and `--screen` show it.
     pub fn page(&self, image: &DisplayImage) -> Result<Scene, VolumeError> {
-        let annotations = self.picture.annotations();
+        let annotations = self.annotations()?;
         let Drawing {
             zoom, placement, ..
         } = self.drawing;
@@ -314,7 +340,7 @@ impl PictureJob {
     /// screen ([`Self::page`]) with `screen`; with annotations the page cut to the picture and
     /// its annotations; with a palette the viewport in its colours; else the grey viewport.
     pub fn png_picture(&self, image: &DisplayImage) -> Result<PngPicture, VolumeError> {
-        let annotations = self.picture.annotations();
+        let annotations = self.annotations()?;
         let zoom = self.drawing.zoom;
         Ok(if self.drawing.screen {
             PngPicture::Rgb(self.page(image)?.render_rgb())
@@ -330,28 +356,42 @@ impl PictureJob {
     }
 }
 
+/// What [`check_drawing`] checks: the drawing asked for, before any lattice is known (`--axes`
+/// is a flag then, its lattice comes with the source).
+#[derive(Debug, Clone, Copy)]
+pub struct DrawingRequest<'a> {
+    /// `--bits`: 8 or 16.
+    pub bits: u8,
+    /// A palette or annotations (`--palette`, `--colorbar`, `--title`, `--axes`).
+    pub draws: bool,
+    /// Annotations (`--colorbar`, `--title`, `--axes`).
+    pub annotates: bool,
+    /// `--title`.
+    pub title: Option<&'a str>,
+    /// `--placement`.
+    pub placement: Placement,
+    /// The output is a `.tek` stream or a whole-screen PNG.
+    pub tek_or_screen: bool,
+}
+
 /// Refuse a drawing that cannot be made (before the picture is rendered): a palette or
 /// annotations with 16-bit samples (an annotated picture is an 8-bit RGB PNG), annotations
 /// anywhere but centred, a title the 4115 stroke font cannot draw, and 16-bit samples in a
-/// `.tek` stream or a whole-screen PNG (`tek_or_screen`).
-pub fn check_drawing(
-    bits: u8,
-    picture: &PictureOptions,
-    placement: Placement,
-    tek_or_screen: bool,
-) -> Result<(), VolumeError> {
-    if bits != 8 && picture.draws() {
+/// `.tek` stream or a whole-screen PNG.
+pub fn check_drawing(request: DrawingRequest<'_>) -> Result<(), VolumeError> {
+    let bits = request.bits;
+    if bits != 8 && request.draws {
         return Err(VolumeError::Request(format!(
-            "--bits {bits}: a picture with --palette, --colorbar or --title is an 8-bit RGB PNG"
+            "--bits {bits}: a picture with --palette, --colorbar, --title or --axes is an 8-bit RGB PNG"
         )));
     }
-    if picture.colorbar || picture.title.is_some() {
-        if placement != Placement::Centred {
+    if request.annotates {
+        if request.placement != Placement::Centred {
             return Err(VolumeError::Request(
-                "--placement: an annotated picture (--colorbar, --title) is always centred with its annotations".into(),
+                "--placement: an annotated picture (--colorbar, --title, --axes) is always centred with its annotations".into(),
             ));
         }
-        if let Some(t) = &picture.title
+        if let Some(t) = request.title
             && !t.chars().all(|c| c.is_ascii_graphic() || c == ' ')
         {
             return Err(VolumeError::Request(format!(
@@ -359,12 +399,27 @@ pub fn check_drawing(
             )));
         }
     }
-    if bits != 8 && tek_or_screen {
+    if bits != 8 && request.tek_or_screen {
         return Err(VolumeError::Request(format!(
             "--bits {bits}: only the viewport PNG has 16-bit samples (the .tek stream and --screen use the terminal's 256 grey levels)"
         )));
     }
     Ok(())
+}
+
+impl PictureJob {
+    /// The [`DrawingRequest`] of this job at `bits` per sample, for a `.tek` stream or a
+    /// whole-screen PNG when `tek_or_screen`.
+    pub fn drawing_request(&self, bits: u8, tek_or_screen: bool) -> DrawingRequest<'_> {
+        DrawingRequest {
+            bits,
+            draws: self.picture.draws(),
+            annotates: self.picture.annotates(),
+            title: self.picture.title.as_deref(),
+            placement: self.drawing.placement,
+            tek_or_screen,
+        }
+    }
 }
 
 /// The line `volume` prints after rendering (size, obstacle units, time and rate).

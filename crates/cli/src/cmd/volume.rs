@@ -18,7 +18,7 @@ use formats::open::{MaskSource, OpenOptions};
 use formats::synthetic::{Body, PlumeParams};
 use volume::display::BitDepth;
 use volume::exposure::GreyDiagnostics;
-use volume::job::{Drawing, PictureJob, check_drawing};
+use volume::job::{Drawing, DrawingRequest, PictureJob, check_drawing};
 use volume::model::{FacetHeights, ObstacleLight, Orientation, PlaneCount, ReportReadings};
 use volume::render::{Axis, ViewAxis};
 
@@ -414,12 +414,14 @@ pub(crate) fn check_output_type(args: &VolumeArgs, ext: &str) -> anyhow::Result<
     if ext == "tek" && args.screen {
         bail!("--screen applies to .png output (a .tek stream always paints the whole screen)");
     }
-    Ok(check_drawing(
-        args.bits,
-        &args.picture.options(),
-        args.placement.placement(),
-        ext == "tek" || args.screen,
-    )?)
+    Ok(check_drawing(DrawingRequest {
+        bits: args.bits,
+        draws: args.picture.draws(),
+        annotates: args.picture.annotates(),
+        title: args.picture.title.as_deref(),
+        placement: args.placement.placement(),
+        tek_or_screen: ext == "tek" || args.screen,
+    })?)
 }
 
 /// Run `tunnelvis volume`.
@@ -444,8 +446,11 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         .collect();
         crate::output::inputs::check_not_inputs(&[out], &inputs)?;
     }
-    let job = args.job()?;
-    let source = job.open()?;
+    let mut job = args.job()?;
+    let (source, opened) = job.open_parts()?;
+    if args.picture.axes {
+        job.picture_job.picture.axes = Some(job.axes_lattice(opened, source.dims())?);
+    }
     // The picture's size is known before the render: fail now, not after it.
     job.check_picture(source.dims(), &ext)?;
     let (image, summary) = job.render(source, true)?;
