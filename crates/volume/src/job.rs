@@ -421,6 +421,72 @@ impl PictureJob {
     }
 }
 
+/// What [`check_drawing`] checks: the drawing asked for, before any lattice is known (`--axes`
+/// is a flag then, its lattice comes with the source).
+#[derive(Debug, Clone, Copy)]
+pub struct DrawingRequest<'a> {
+    /// `--bits`: 8 or 16.
+    pub bits: u8,
+    /// A palette or annotations (`--palette`, `--colorbar`, `--title`, `--axes`).
+    pub draws: bool,
+    /// Annotations (`--colorbar`, `--title`, `--axes`).
+    pub annotates: bool,
+    /// `--title`.
+    pub title: Option<&'a str>,
+    /// `--placement`.
+    pub placement: Placement,
+    /// The output is a `.tek` stream or a whole-screen PNG.
+    pub tek_or_screen: bool,
+}
+
+/// Refuse a drawing that cannot be made (before the picture is rendered): a palette or
+/// annotations with 16-bit samples (an annotated picture is an 8-bit RGB PNG), annotations
+/// anywhere but centred, a title the 4115 stroke font cannot draw, and 16-bit samples in a
+/// `.tek` stream or a whole-screen PNG.
+pub fn check_drawing(request: DrawingRequest<'_>) -> Result<(), VolumeError> {
+    let bits = request.bits;
+    if bits != 8 && request.draws {
+        return Err(VolumeError::Request(format!(
+            "--bits {bits}: a picture with --palette, --colorbar, --title or --axes is an 8-bit RGB PNG"
+        )));
+    }
+    if request.annotates {
+        if request.placement != Placement::Centred {
+            return Err(VolumeError::Request(
+                "--placement: an annotated picture (--colorbar, --title, --axes) is always centred with its annotations".into(),
+            ));
+        }
+        if let Some(t) = request.title
+            && !t.chars().all(|c| c.is_ascii_graphic() || c == ' ')
+        {
+            return Err(VolumeError::Request(format!(
+                "--title {t:?}: the 4115 stroke font has printable ASCII only"
+            )));
+        }
+    }
+    if bits != 8 && request.tek_or_screen {
+        return Err(VolumeError::Request(format!(
+            "--bits {bits}: only the viewport PNG has 16-bit samples (the .tek stream and --screen use the terminal's 256 grey levels)"
+        )));
+    }
+    Ok(())
+}
+
+impl PictureJob {
+    /// The [`DrawingRequest`] of this job at `bits` per sample, for a `.tek` stream or a
+    /// whole-screen PNG when `tek_or_screen`.
+    pub fn drawing_request(&self, bits: u8, tek_or_screen: bool) -> DrawingRequest<'_> {
+        DrawingRequest {
+            bits,
+            draws: self.picture.draws(),
+            annotates: self.picture.annotates(),
+            title: self.picture.title.as_deref(),
+            placement: self.drawing.placement,
+            tek_or_screen,
+        }
+    }
+}
+
 /// The line `volume` prints after rendering (size, obstacle units, time and rate).
 pub fn render_summary(dims: Dims, rendering: &Rendering, seconds: f64, rate: &str) -> String {
     let solid = rendering

@@ -95,6 +95,12 @@ impl PictureOptions {
         self.palette.is_some() || self.colorbar || self.title.is_some() || self.axes.is_some()
     }
 
+    /// True when the picture is annotated (a colour bar, a title or the axes box: drawn
+    /// centred on the page with its annotations).
+    pub fn annotates(&self) -> bool {
+        self.colorbar || self.title.is_some() || self.axes.is_some()
+    }
+
     /// True when a value is chosen from the data (`auto`): the volume is read into memory.
     pub fn chooses(&self) -> bool {
         self.window == Some(WindowChoice::Auto) || self.auto_exposure
