@@ -227,8 +227,9 @@ def animate(frames, path=None, *, kind=None, fps=16, label=None, progress=False,
     on ``sys.stderr``; a callable is called with ``(frames_done, total)`` (``total`` is
     ``None`` for an iterable without a length).
 
-    As in the CLI, ``window="auto"`` and ``exposure="auto"`` (values chosen per picture) and
-    ``palette``, ``colorbar``, ``title`` (the movie's frames are grey) are refused.
+    ``palette``, ``colorbar`` and ``title`` colour and annotate every frame as the CLI's do. As
+    in the CLI, ``window="auto"`` and ``exposure="auto"`` (values chosen per picture) are
+    refused.
     """
     if fps < 1:
         raise TunnelvisError("--fps must be at least 1")
@@ -253,11 +254,6 @@ def animate(frames, path=None, *, kind=None, fps=16, label=None, progress=False,
             "--window auto and --exposure auto choose their values per picture, so the frames of "
             "a movie would each differ: run `tunnelvis volume` on one frame with them and give "
             "the values it prints (--window LO:HI --density-scale S) to animate"
-        )
-    if options.get("palette") is not None or options.get("colorbar") or options.get("title") is not None:
-        raise TunnelvisError(
-            "--palette, --colorbar and --title are not available in animate yet (its GIF and "
-            "APNG frames are grey); render single frames with `tunnelvis volume`"
         )
     if options.get("screen"):
         raise TunnelvisError(
