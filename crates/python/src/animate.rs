@@ -53,23 +53,32 @@ pub fn movie_part<'py>(
     let (bytes, commands) = py
         .detach(|| -> Result<(Vec<u8>, u64), String> {
             let zoom = job.drawing.zoom;
-            let grey = || {
-                let mut frame = GreyFrame::zoomed(image.width, image.height, &image.levels(), zoom);
+            // the viewport PNG's pixels as indices: grey levels, or the page's colour map with
+            // a palette and annotations (no quantisation), as the CLI's frames
+            let indexed = || -> Result<GreyFrame, String> {
+                let mut frame = match job.indexed_picture(image).map_err(|e| errors_text(&e))? {
+                    Some(p) => GreyFrame {
+                        width: p.width,
+                        height: p.height,
+                        pixels: p.indices,
+                        palette: Some(p.colors),
+                    },
+                    None => GreyFrame::zoomed(image.width, image.height, &image.levels(), zoom),
+                };
                 if let Some(text) = &caption {
                     frame.caption(text);
                 }
-                frame
+                Ok(frame)
             };
             match kind {
-                MovieKind::Gif => movie::gif::gif_part(n, fps, &grey(), &path)
+                MovieKind::Gif => movie::gif::gif_part(n, fps, &indexed()?, &path)
                     .map(|b| (b, 0))
                     .map_err(|e| errors_text(&e)),
-                MovieKind::Apng => movie::apng::apng_part(fps, &grey(), &path)
+                MovieKind::Apng => movie::apng::apng_part(fps, &indexed()?, &path)
                     .map(|b| (b, 0))
                     .map_err(|e| errors_text(&e)),
                 _ => {
-                    let scene = volume::display::to_scene(image, zoom, job.drawing.placement)
-                        .map_err(|e| errors_text(&e))?;
+                    let scene = job.page(image).map_err(|e| errors_text(&e))?;
                     let mut bytes = Vec::new();
                     let stats = tek4115::encode_scene(&scene, tek, &mut bytes)
                         .map_err(|e| errors_text(&e))?;

@@ -35,6 +35,10 @@ def cli_movie(tmp_path, frames, name, flags):
         ("m.gif", ["--fps", "7", "--label", "frame", "--rotate", "20,10"], {"fps": 7, "label": "frame", "rotate": (20, 10)}),
         ("m.png", ["--label", "time", "--zoom", "2"], {"label": "time", "zoom": 2}),
         ("m.tek", ["--runlength", "rows"], {"runlength": "rows"}),
+        ("m.gif", ["--palette", "viridis", "--colorbar", "--title", "plume"],
+         {"palette": "viridis", "colorbar": True, "title": "plume"}),
+        ("m.png", ["--palette", "diverging"], {"palette": "diverging"}),
+        ("m.tek", ["--palette", "viridis", "--title", "t"], {"palette": "viridis", "title": "t"}),
     ],
 )
 def test_animate_is_the_clis_movie(tmp_path, name, flags, keywords):
@@ -63,7 +67,6 @@ def test_animate_refuses_what_the_cli_refuses(tmp_path):
         f.tofile(files[-1])
     dims = ["--dims", f"{NX},{NY},{NZ}"]
     for flags, keywords, name in (
-        (["--palette", "viridis"], {"palette": "viridis"}, "m.gif"),
         (["--exposure", "auto"], {"exposure": "auto"}, "m.gif"),
         (["--label", "frame"], {"label": "frame"}, "m.tek"),
         (["--fps", "0"], {"fps": 0}, "m.gif"),
