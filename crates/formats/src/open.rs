@@ -595,15 +595,11 @@ pub fn file_lattice(
                     origin[a] = first;
                 }
                 if axis.len() >= 2 {
-                    let step = axis[1] - axis[0];
-                    let uniform = axis
-                        .windows(2)
-                        .all(|w| ((w[1] - w[0]) - step).abs() <= SPACING_UNIFORMITY * step.abs());
-                    if !uniform {
-                        // no lattice in world coordinates: the picture's samples are the
-                        // grid's nodes, evenly spaced on screen
+                    // uneven steps: no lattice in world coordinates (the picture's samples are
+                    // the grid's nodes, evenly spaced on screen)
+                    let Some(step) = uniform_step(axis) else {
                         return Ok(None);
-                    }
+                    };
                     spacing[a] = step;
                 }
             }
@@ -633,18 +629,14 @@ pub fn file_spacing(path: &Path, options: &OpenOptions) -> Result<[f64; 3], Form
             let mut s = [1.0; 3];
             for (a, axis) in grid.axes.iter().enumerate() {
                 if axis.len() >= 2 {
-                    let step = axis[1] - axis[0];
-                    let uniform = axis
-                        .windows(2)
-                        .all(|w| ((w[1] - w[0]) - step).abs() <= SPACING_UNIFORMITY * step.abs());
-                    if !uniform {
+                    let Some(step) = uniform_step(axis) else {
                         return Err(FormatError::Input {
                             path: path.to_path_buf(),
                             message: format!(
                                 "axis {a} is not uniformly spaced; give --spacing SX,SY,SZ"
                             ),
                         });
-                    }
+                    };
                     s[a] = step.abs();
                 }
             }
@@ -656,6 +648,15 @@ pub fn file_spacing(path: &Path, options: &OpenOptions) -> Result<[f64; 3], Form
                 .into(),
         }),
     }
+}
+
+/// The step of an axis of at least two coordinates whose steps all equal the first within
+/// [`SPACING_UNIFORMITY`] of it; `None` for uneven steps.
+fn uniform_step(axis: &[f64]) -> Option<f64> {
+    let step = axis[1] - axis[0];
+    axis.windows(2)
+        .all(|w| ((w[1] - w[0]) - step).abs() <= SPACING_UNIFORMITY * step.abs())
+        .then_some(step)
 }
 
 /// Relative difference of axis steps still read as one spacing (coordinates printed with 6–8
