@@ -115,11 +115,13 @@ pub fn install() -> anyhow::Result<()> {
 /// gives 130/143 — even when the main thread finishes before the handler thread wakes — and one
 /// that comes after the check finds the process already exiting.
 pub fn exit_with(code: u8) -> ! {
-    let held = in_flight();
+    let mut held = in_flight();
     let signalled = PENDING.get().map_or(0, |p| p.load(Ordering::SeqCst));
     if signalled != 0 {
-        drop(held);
-        let _held = remove_where(|_| true);
+        // as the handler thread would, without letting go of the lock in between
+        for temp in held.drain(..) {
+            let _ = std::fs::remove_file(temp);
+        }
         std::process::exit(signalled as i32);
     }
     std::process::exit(i32::from(code));
