@@ -9,9 +9,16 @@
 //!   max(|Δx|, |Δy|) + 1 points rounded to pixels; the font's y axis points up, the frame's down.
 //! * Text that would not fit in the frame is cut at its edge (never an error: a caption does
 //!   not change the picture below its box).
+//!
+//! A `.tek` movie's page carries the same caption as terminal primitives
+//! ([`caption_primitives`]): the black box as a panel and the text as a graphic-text label of
+//! the same character height, at the same place on the picture's raster. The terminal draws the
+//! strokes with its own font, so its pixels are the emulator's (and the page's direct render),
+//! not the DDA's above: the text, its height and the box are the same.
 
 use crate::frame::GreyFrame;
 use scene::font::{TextStyle, layout_text};
+use scene::{IndexedRaster, Panel, Point, Primitive, TextLabel};
 
 /// Grey level of the caption's strokes.
 pub const CAPTION_INK: u8 = 255;
@@ -72,9 +79,84 @@ impl GreyFrame {
     }
 }
 
+/// The caption of a `.tek` page (module docs): a panel of index [`CAPTION_PAPER`] and the text
+/// in index [`CAPTION_INK`], at the top-left corner of `picture` (the page's raster of the
+/// frame; screen coordinates, y up), sized by the raster's height in pixels as
+/// [`GreyFrame::caption`] sizes it. Paint them after the raster.
+pub fn caption_primitives(picture: &IndexedRaster, text: &str) -> [Primitive; 2] {
+    let zoom = picture.pixel_size.max(1);
+    let (width, height) = (
+        f64::from(picture.width * zoom),
+        f64::from(picture.height * zoom),
+    );
+    let h = caption_height(height as usize) as f64;
+    let margin = (h / 3.0).ceil();
+    let n = text.len() as f64;
+    let box_w = (n * (h * 2.0 / 3.0 + h / 3.0) - h / 3.0 + 2.0 * margin)
+        .ceil()
+        .min(width);
+    let box_h = (h + 2.0 * margin).ceil().min(height);
+    let (left, top) = (
+        f64::from(picture.left),
+        f64::from(picture.bottom) + height - 1.0,
+    );
+    let corner = |x: f64, y: f64| Point::new(left + x, top - y);
+    let right = (box_w - 1.0).max(0.0);
+    let lower = (box_h - 1.0).max(0.0);
+    [
+        Primitive::Panel(Panel {
+            points: vec![
+                corner(0.0, 0.0),
+                corner(right, 0.0),
+                corner(right, lower),
+                corner(0.0, lower),
+            ],
+            fill: CAPTION_PAPER,
+            outline: None,
+        }),
+        Primitive::Text(TextLabel {
+            origin: corner(margin, margin + h),
+            height: h,
+            rotation_degrees: 0.0,
+            color: CAPTION_INK,
+            text: text.to_string(),
+        }),
+    ]
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn a_page_caption_is_a_box_and_the_text_at_the_rasters_top_left() {
+        let raster = IndexedRaster::new(100, 50, 80, 60, 2, vec![9; 80 * 60]).unwrap();
+        let [panel, label] = caption_primitives(&raster, "t = 0.25 s");
+        let h = caption_height(120) as f64; // 8
+        let Primitive::Panel(p) = panel else {
+            panic!("a panel first")
+        };
+        assert_eq!(p.fill, CAPTION_PAPER);
+        // the box hangs from the raster's top-left pixel (50 + 120 − 1 = 169)
+        assert_eq!(p.points[0], Point::new(100.0, 169.0));
+        let ys: Vec<f64> = p.points.iter().map(|q| q.y).collect();
+        assert!(ys.iter().all(|&y| y <= 169.0 && y >= 169.0 - h - 8.0));
+        let Primitive::Text(t) = label else {
+            panic!("the text second")
+        };
+        assert_eq!(
+            (t.text.as_str(), t.height, t.color),
+            ("t = 0.25 s", h, CAPTION_INK)
+        );
+        // the text sits inside the box
+        let xs: Vec<f64> = p.points.iter().map(|q| q.x).collect();
+        let (x0, x1) = (
+            xs.iter().cloned().fold(f64::MAX, f64::min),
+            xs.iter().cloned().fold(f64::MIN, f64::max),
+        );
+        assert!(t.origin.x > x0 && t.origin.x < x1);
+        assert!(t.origin.y > 169.0 - h - 8.0 && t.origin.y < 169.0 - h / 2.0);
+    }
 
     #[test]
     fn a_caption_draws_white_strokes_on_a_black_box_and_leaves_the_rest() {

@@ -55,6 +55,49 @@ impl GreyFrame {
     }
 }
 
+impl GreyFrame {
+    /// The frame as a PNG into `w`: 8-bit grey when it has no palette (then the pixels are
+    /// the bytes `tunnelvis volume` writes for the viewport), else 8-bit RGB through its
+    /// palette (the colours of `volume`'s RGB PNG). Numbered frames with a caption use it.
+    pub fn encode_png(&self, w: &mut impl std::io::Write) -> Result<(), crate::MovieError> {
+        let (width, height) = (
+            u32::try_from(self.width).map_err(|_| too_large(self))?,
+            u32::try_from(self.height).map_err(|_| too_large(self))?,
+        );
+        let mut encoder = png::Encoder::new(&mut *w, width, height);
+        encoder.set_depth(png::BitDepth::Eight);
+        encoder.set_compression(png::Compression::Fast);
+        encoder.set_filter(png::Filter::Adaptive);
+        let data = match &self.palette {
+            None => {
+                encoder.set_color(png::ColorType::Grayscale);
+                std::borrow::Cow::Borrowed(&self.pixels[..])
+            }
+            Some(colors) => {
+                encoder.set_color(png::ColorType::Rgb);
+                std::borrow::Cow::Owned(
+                    self.pixels
+                        .iter()
+                        .flat_map(|&i| colors.get(usize::from(i)).copied().unwrap_or([0; 3]))
+                        .collect(),
+                )
+            }
+        };
+        let mut writer = encoder.write_header()?;
+        writer.write_image_data(&data)?;
+        writer.finish()?;
+        w.flush()?;
+        Ok(())
+    }
+}
+
+fn too_large(frame: &GreyFrame) -> crate::MovieError {
+    crate::MovieError::Part(format!(
+        "a {}×{} frame is too large for a PNG",
+        frame.width, frame.height
+    ))
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;
@@ -65,6 +108,39 @@ mod tests {
         assert_eq!((f.width, f.height), (4, 2));
         assert_eq!(f.pixels, vec![10, 10, 200, 200, 10, 10, 200, 200]);
         assert_eq!(GreyFrame::zoomed(2, 1, &[1, 2], 0).pixels, vec![1, 2]);
+    }
+
+    #[test]
+    fn a_frame_png_holds_its_greys_or_its_palettes_colours() {
+        let decode = |bytes: &[u8]| {
+            let mut reader = png::Decoder::new(std::io::Cursor::new(bytes.to_vec()))
+                .read_info()
+                .unwrap();
+            let mut buf = vec![0; reader.output_buffer_size().unwrap()];
+            let info = reader.next_frame(&mut buf).unwrap();
+            buf.truncate(info.buffer_size());
+            (info.color_type, info.width, info.height, buf)
+        };
+        let grey = GreyFrame::zoomed(2, 1, &[10, 200], 1);
+        let mut bytes = Vec::new();
+        grey.encode_png(&mut bytes).unwrap();
+        assert_eq!(
+            decode(&bytes),
+            (png::ColorType::Grayscale, 2, 1, vec![10, 200])
+        );
+        let coloured = grey.with_palette(
+            &[[0, 0, 0]; 10]
+                .iter()
+                .chain(&[[1, 2, 3]])
+                .copied()
+                .collect::<Vec<_>>(),
+        );
+        let mut bytes = Vec::new();
+        coloured.encode_png(&mut bytes).unwrap();
+        assert_eq!(
+            decode(&bytes),
+            (png::ColorType::Rgb, 2, 1, vec![1, 2, 3, 0, 0, 0])
+        );
     }
 
     #[test]

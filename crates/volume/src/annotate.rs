@@ -143,13 +143,35 @@ fn bar_room(bar: Option<&ColorBar>) -> u32 {
     })
 }
 
-/// Pixels above the picture that the title takes (0 without one).
-fn title_room(annotations: &Annotations) -> u32 {
+/// Where the title goes, relative to the picture's lower-left corner (x of its first cell,
+/// y of its baseline), or `None` without one. It is centred over the picture, [`TITLE_GAP`]
+/// above the picture and its axes; a title wider than the picture that would reach into the
+/// colour bar's column while standing as low as the bar's name is lifted above that name (a
+/// small picture with a long title: the two texts never overlap).
+fn title_place(annotations: &Annotations, pw: u32, ph: u32, axes: [u32; 4]) -> Option<(f64, f64)> {
+    let title = annotations.title.as_ref()?;
+    let [_, _, axes_right, axes_top] = axes;
+    let w = text_width(title.len(), TITLE_HEIGHT);
+    let x = (f64::from(pw) - w).max(0.0) / 2.0;
+    let mut y = f64::from(ph + axes_top + TITLE_GAP);
+    if annotations.colorbar.is_some() {
+        let bar_x = f64::from(pw + axes_right + BAR_GAP);
+        // the bar's name: baseline 8 px above the bar's top row, LABEL_HEIGHT tall
+        let name_top = f64::from(ph.clamp(2, BAR_MAX_HEIGHT) - 1) + 8.0 + LABEL_HEIGHT;
+        if x + w > bar_x && y < name_top + 4.0 {
+            y = name_top + f64::from(TITLE_GAP) / 2.0;
+        }
+    }
+    Some((x, y))
+}
+
+/// Pixels above the picture (and its axes) that the title and the bar's name take (0 with
+/// neither).
+fn title_room(annotations: &Annotations, pw: u32, ph: u32, axes: [u32; 4]) -> u32 {
     let bar_name = annotations.colorbar.is_some() as u32 * (LABEL_HEIGHT as u32 + 8);
-    let title = annotations
-        .title
-        .as_ref()
-        .map_or(0, |_| TITLE_GAP + TITLE_HEIGHT as u32);
+    let title = title_place(annotations, pw, ph, axes).map_or(0, |(_, y)| {
+        ((y + TITLE_HEIGHT).ceil() as u32).saturating_sub(ph + axes[3])
+    });
     title.max(bar_name)
 }
 
@@ -210,10 +232,10 @@ pub fn annotated_scene(
 ) -> Result<(Scene, [u32; 4]), VolumeError> {
     check_fits_screen(image.width, image.height, zoom)?;
     let (pw, ph) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
-    let [axes_left, axes_bottom, axes_right, axes_top] =
-        axes_room(annotations.axes.as_ref(), zoom, pw, ph);
+    let axes = axes_room(annotations.axes.as_ref(), zoom, pw, ph);
+    let [axes_left, axes_bottom, axes_right, axes_top] = axes;
     let right = axes_right + bar_room(annotations.colorbar.as_ref());
-    let top = axes_top + title_room(annotations);
+    let top = axes_top + title_room(annotations, pw, ph, axes);
     let title_w = annotations
         .title
         .as_ref()
@@ -250,13 +272,13 @@ pub fn annotated_scene(
         let axes = axes_at(request, zoom, f64::from(left), f64::from(bottom));
         page.items.extend(axes.primitives(INK));
     }
-    if let Some(title) = &annotations.title {
-        let w = text_width(title.len(), TITLE_HEIGHT);
-        let x = f64::from(left) + (f64::from(pw) - w).max(0.0) / 2.0;
+    if let (Some(title), Some((x, y))) =
+        (&annotations.title, title_place(annotations, pw, ph, axes))
+    {
         page.items.push(text(
             title,
-            x,
-            f64::from(bottom + ph + axes_top + TITLE_GAP),
+            f64::from(left) + x,
+            f64::from(bottom) + y,
             TITLE_HEIGHT,
         ));
     }
@@ -287,7 +309,8 @@ fn push_bar(page: &mut Scene, bar: &ColorBar, x: u32, bottom: u32, picture_heigh
     let d = decimals_for(step);
     for v in ticks {
         let t = if hi == lo { 0.0 } else { (v - lo) / (hi - lo) };
-        let y = y0 + t * (y1 - y0);
+        // whole pixels, so that the terminal draws the ticks where the direct render does
+        let y = (y0 + t * (y1 - y0)).round();
         page.items.push(line(&[(x1, y), (x1 + 4.0, y)]));
         page.items.push(text(
             &format_number(v, d),
@@ -374,6 +397,69 @@ mod tests {
         let ink = (left + 180 + BAR_GAP + BAR_WIDTH + 8..cx + w)
             .any(|x| (0..h).any(|y| rgb.get_pixel(x - cx, y).0 == [c1.r, c1.g, c1.b]));
         assert!(ink);
+    }
+
+    /// The text boxes (x0, y0, x1, y1) of a page's labels, in screen pixels.
+    fn text_boxes(page: &Scene) -> Vec<(String, [f64; 4])> {
+        page.items
+            .iter()
+            .filter_map(|item| match item {
+                Primitive::Text(t) => {
+                    let w = text_width(t.text.len(), t.height);
+                    let (x, y) = (t.origin.x, t.origin.y);
+                    Some((t.text.clone(), [x, y, x + w, y + t.height]))
+                }
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_title_never_overlaps_the_colour_bars_name() {
+        let bar = ColorBar {
+            label: "intensity".into(),
+            lo: 0.0,
+            hi: 255.0,
+        };
+        let mut lifted = 0;
+        for (w, h, zoom) in [
+            (8, 6, 1),
+            (20, 12, 2),
+            (30, 30, 3),
+            (60, 40, 3),
+            (200, 150, 1),
+        ] {
+            for title in [
+                "t",
+                "combustor density",
+                "a long title over a small picture",
+            ] {
+                let ann = Annotations {
+                    palette: None,
+                    title: Some(title.into()),
+                    colorbar: Some(bar.clone()),
+                    axes: None,
+                };
+                let (page, [bx, by, bw, bh]) = annotated_scene(&ramp(w, h), zoom, &ann).unwrap();
+                let boxes = text_boxes(&page);
+                let find = |s: &str| boxes.iter().find(|(t, _)| t == s).unwrap().1;
+                let (t, n) = (find(title), find("intensity"));
+                let apart = t[2] <= n[0] || n[2] <= t[0] || t[3] <= n[1] || n[3] <= t[1];
+                assert!(
+                    apart,
+                    "{w}×{h} at {zoom}, {title:?}: title {t:?} over name {n:?}"
+                );
+                // both stay inside the block
+                for b in [t, n] {
+                    assert!(b[0] >= f64::from(bx) - 0.5 && b[2] <= f64::from(bx + bw) + 0.5);
+                    assert!(b[1] >= f64::from(by) - 0.5 && b[3] <= f64::from(by + bh) + 0.5);
+                }
+                let top = f64::from(by) + (h * zoom) as f64 + f64::from(TITLE_GAP);
+                lifted += usize::from(t[1] > top + 1.0);
+            }
+        }
+        // small pictures with long titles are the ones lifted
+        assert!(lifted > 0);
     }
 
     #[test]

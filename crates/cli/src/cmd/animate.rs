@@ -62,9 +62,11 @@ pub struct AnimateArgs {
     /// is traced once, each frame carrying the particles on from the last).
     #[arg(long, default_value_t = 20)]
     pub frame_count: usize,
-    /// A caption in each frame's top-left corner (GIF and APNG): `frame` writes
-    /// `frame N/TOTAL`, `time` the synthetic plume's time `t = ADVANCE` (fraction of its
-    /// release) or, for files, the frame's time in the movie `t = N/FPS s`.
+    /// A caption in each frame's top-left corner: `frame` writes `frame N/TOTAL`, `time` the
+    /// synthetic plume's time `t = ADVANCE` (fraction of its release) or, for files, the
+    /// frame's time in the movie `t = N/FPS s`. GIF, APNG and numbered PNG frames have it
+    /// burnt into their pixels (white on a black box); a `.tek` movie's pages carry it as a
+    /// panel and graphic text, drawn by the terminal's font.
     #[arg(long, value_enum, value_name = "time|frame")]
     pub label: Option<LabelArg>,
 }
@@ -163,20 +165,22 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
     if frame_ext == "png" && args.volume.screen && !kind.numbered_pngs() {
         bail!("--screen applies to frame PNGs (frames/%04d.png), not to a GIF or APNG movie");
     }
-    if args.label.is_some() && !matches!(kind, MovieKind::Gif | MovieKind::Apng) {
-        bail!(
-            "--label captions GIF and APNG movies; numbered PNG frames and .tek movies have no caption yet (write movie.gif or movie.png)"
-        );
+    if args.label.is_some() && kind.numbered_pngs() {
+        if args.volume.screen {
+            bail!(
+                "--label captions the frame's picture; with --screen a frame PNG is the whole 4115 screen: leave out --screen, or write a .tek movie and view it"
+            );
+        }
+        if args.volume.bits == 16 {
+            bail!(
+                "--label burns an 8-bit caption into each frame: --bits 16 frames have none (leave out --label or --bits 16)"
+            );
+        }
     }
     let volume = args.volume.job()?;
     if volume.picture_job.picture.chooses() {
         bail!(
             "--window auto and --exposure auto choose their values per picture, so the frames of a movie would each differ: run `tunnelvis volume` on one frame with them and give the values it prints (--window LO:HI --density-scale S) to animate"
-        );
-    }
-    if args.volume.picture.axes {
-        bail!(
-            "--axes is not available in animate yet (the box is laid out from each frame's lattice); render single frames with `tunnelvis volume --axes`"
         );
     }
     let frames = list_sources(args)?;
@@ -224,6 +228,7 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
             LabelArg::Time => Label::Time,
             LabelArg::Frame => Label::Frame,
         }),
+        axes: args.volume.picture.axes,
     })
 }
 
@@ -276,9 +281,9 @@ pub fn run(args: AnimateArgs) -> anyhow::Result<()> {
             .par_iter()
             .zip(plumes)
             .map(|(&n, plume)| {
-                let image = plan.render_frame(n, plume)?;
-                let pixels = (image.width * zoom, image.height * zoom);
-                let part = plan.frame_part(n, &image)?;
+                let frame = plan.render_frame(n, plume)?;
+                let pixels = (frame.image.width * zoom, frame.image.height * zoom);
+                let part = plan.frame_part(n, &frame)?;
                 Ok(RenderedFrame { pixels, part })
             })
             .collect();

@@ -357,7 +357,7 @@ impl VolumeArgs {
         readings.validate()?;
         if self.mpi && self.picture.active() {
             bail!(
-                "--window, --exposure, --upsample, --palette, --colorbar and --title are not available under --mpi yet (the ranks render slabs of a volume none of them holds whole); render without --mpi"
+                "--window, --exposure, --upsample, --palette, --colorbar, --title and --axes are not available under --mpi yet (the ranks render slabs of a volume none of them holds whole); render without --mpi"
             );
         }
         let synthetic = synthetic_params(self)?;

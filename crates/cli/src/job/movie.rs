@@ -11,6 +11,8 @@ use anyhow::Context;
 use formats::open::Frame;
 use formats::synthetic::PlumeTracer;
 use movie::{GreyFrame, MovieJoin, MovieKind};
+use scene::Primitive;
+use volume::axes::AxesLattice;
 use volume::display::DisplayImage;
 
 use super::volume::VolumeJob;
@@ -46,6 +48,17 @@ pub struct MovieJob {
     pub volume: VolumeJob,
     /// `--label`: the caption of every frame, if any.
     pub label: Option<Label>,
+    /// `--axes`: every frame carries the box of its own lattice.
+    pub axes: bool,
+}
+
+/// A rendered frame: its screen image and, with `--axes`, the lattice its box labels (the
+/// frame's own file, as `tunnelvis volume --axes` labels it).
+pub struct FrameImage {
+    /// The frame's picture.
+    pub image: DisplayImage,
+    /// What `--axes` labels for this frame.
+    pub axes: Option<AxesLattice>,
 }
 
 /// What a frame's caption says (`animate --label`).
@@ -100,32 +113,39 @@ impl MovieJob {
         &self,
         n: usize,
         plume: Option<formats::Volume>,
-    ) -> anyhow::Result<DisplayImage> {
-        let (job, source) = match &self.frames[n] {
+    ) -> anyhow::Result<FrameImage> {
+        let (job, (source, opened)) = match &self.frames[n] {
             FrameSource::Read(frame) => {
                 let job = self.volume.for_input(match frame {
                     Frame::File(p) | Frame::Packed { path: p, .. } => p,
                 });
-                let source = job.open_frame(frame)?;
-                (job, source)
+                let parts = job.open_frame_parts(frame)?;
+                (job, parts)
             }
             FrameSource::Synthetic { advance } => {
                 let job = self.volume.at_advance(*advance);
-                let source = match plume {
-                    Some(volume) => job.open_plume(volume)?,
-                    None => job.open()?,
+                let parts = match plume {
+                    Some(volume) => job.open_plume_parts(volume)?,
+                    None => job.open_parts()?,
                 };
-                (job, source)
+                (job, parts)
             }
+        };
+        let axes = match self.axes {
+            true => Some(
+                job.axes_lattice(opened, source.dims())
+                    .with_context(|| format!("frame {n}"))?,
+            ),
+            false => None,
         };
         let (image, _) = job
             .render(source, false)
             .with_context(|| format!("frame {n}"))?;
-        Ok(image)
+        Ok(FrameImage { image, axes })
     }
 
     /// Render frame `n` with `tracer` for a synthetic plume.
-    pub fn render(&self, tracer: &mut Tracer, n: usize) -> anyhow::Result<DisplayImage> {
+    pub fn render(&self, tracer: &mut Tracer, n: usize) -> anyhow::Result<FrameImage> {
         let plume = self.synthetic_frame(tracer, n);
         self.render_frame(n, plume)
     }
@@ -147,14 +167,24 @@ impl MovieJob {
     /// renamed yet ([`EncodedFrame::File`]: the caller renames every frame of the run together,
     /// `output::group::FileGroup`, so a failed or killed run replaces none). Called on the core
     /// that rendered the frame, so that the frames of a batch are compressed in parallel.
-    pub fn frame_part(&self, n: usize, image: &DisplayImage) -> anyhow::Result<EncodedFrame> {
-        let drawing = &self.volume.picture_job.drawing;
-        let tek = &self.volume.tek;
+    pub fn frame_part(&self, n: usize, frame: &FrameImage) -> anyhow::Result<EncodedFrame> {
+        let image = &frame.image;
+        let job = match &frame.axes {
+            Some(lattice) => {
+                let mut job = self.volume.clone();
+                job.picture_job.picture.axes = Some(lattice.clone());
+                std::borrow::Cow::Owned(job)
+            }
+            None => std::borrow::Cow::Borrowed(&self.volume),
+        };
+        let drawing = &job.picture_job.drawing;
+        let tek = &job.tek;
         let out_path: &Path = &self.out_path;
+        let caption = self.caption(n);
         // the viewport PNG's pixels as indices: grey levels, or the page's colour map with a
-        // palette and annotations (no quantisation)
+        // palette and annotations (no quantisation), with the caption burnt in
         let indexed = || -> anyhow::Result<GreyFrame> {
-            let mut frame = match self.volume.resolved()?.indexed_picture(image)? {
+            let mut frame = match job.resolved()?.indexed_picture(image)? {
                 Some(p) => GreyFrame {
                     width: p.width,
                     height: p.height,
@@ -163,8 +193,8 @@ impl MovieJob {
                 },
                 None => GreyFrame::zoomed(image.width, image.height, &image.levels(), drawing.zoom),
             };
-            if let Some(text) = self.caption(n) {
-                frame.caption(&text);
+            if let Some(text) = &caption {
+                frame.caption(text);
             }
             Ok(frame)
         };
@@ -172,14 +202,23 @@ impl MovieJob {
             MovieKind::Gif => (movie::gif::gif_part(n, self.fps, &indexed()?, out_path)?, 0),
             MovieKind::Apng => (movie::apng::apng_part(self.fps, &indexed()?, out_path)?, 0),
             MovieKind::Tek => {
-                let scene = self.volume.resolved()?.page(image)?;
+                let mut scene = job.resolved()?.page(image)?;
+                if let Some(text) = &caption {
+                    // the frame's raster is the page's first (a colour bar's comes later)
+                    let picture = scene.items.iter().find_map(|item| match item {
+                        Primitive::Raster(r) => Some(r.clone()),
+                        _ => None,
+                    });
+                    if let Some(picture) = picture {
+                        scene
+                            .items
+                            .extend(movie::caption::caption_primitives(&picture, text));
+                    }
+                }
                 let mut bytes = Vec::new();
-                let commands = tek4115::encode_scene(
-                    &scene,
-                    &self.volume.scene_options(tek.runlength),
-                    &mut bytes,
-                )?
-                .commands;
+                let commands =
+                    tek4115::encode_scene(&scene, &job.scene_options(tek.runlength), &mut bytes)?
+                        .commands;
                 (bytes, commands)
             }
             MovieKind::Pngs(_) => {
@@ -189,9 +228,14 @@ impl MovieJob {
                         .with_context(|| format!("cannot create {}", dir.display()))?;
                 }
                 let mut file = AtomicFile::create(&path)?;
-                self.volume
-                    .encode_png(image, &mut file)
-                    .with_context(|| format!("cannot write {}", path.display()))?;
+                let written = match caption {
+                    // the GIF's frame, caption and all
+                    Some(_) => indexed()?
+                        .encode_png(&mut file)
+                        .map_err(anyhow::Error::from),
+                    None => job.encode_png(image, &mut file),
+                };
+                written.with_context(|| format!("cannot write {}", path.display()))?;
                 file.finish_writing()?;
                 return Ok(EncodedFrame::File(file));
             }

@@ -73,12 +73,7 @@ impl VolumeJob {
 
     /// The plane source: `formats::open` for a file (every format it detects, PLOT3D and
     /// curvilinear VTK resampled as asked), the plume composed with the same adapters for the
-    /// synthetic plume.
-    pub fn open(&self) -> anyhow::Result<BoxedSource> {
-        Ok(self.open_parts()?.0)
-    }
-
-    /// [`Self::open`], and the dims of the lattice as opened (packed, before any resampling
+    /// synthetic plume; and the dims of the lattice as opened (packed, before any resampling
     /// or upsampling of the job), which [`Self::axes_lattice`] needs.
     pub fn open_parts(&self) -> anyhow::Result<(BoxedSource, Dims)> {
         if let Some(params) = &self.synthetic {
@@ -168,17 +163,19 @@ impl VolumeJob {
 
     /// A generated plume volume composed with the adapters the job asks for (as a file would
     /// be).
-    pub fn open_plume(&self, plume: Volume) -> anyhow::Result<BoxedSource> {
-        self.resized(formats::open::compose(Box::new(plume), &self.open)?)
+    /// Also the dims as opened (for [`Self::axes_lattice`]).
+    pub fn open_plume_parts(&self, plume: Volume) -> anyhow::Result<(BoxedSource, Dims)> {
+        let opened = formats::open::compose(Box::new(plume), &self.open)?;
+        let dims = opened.dims();
+        Ok((self.resized(opened)?, dims))
     }
 
-    /// One frame of a sequence (a file, or a frame of a multi-frame raw file).
-    pub fn open_frame(&self, frame: &Frame) -> anyhow::Result<BoxedSource> {
-        self.resized(formats::open::open_frame(
-            frame,
-            &self.open,
-            &mut output::print_notice,
-        )?)
+    /// One frame of a sequence (a file, or a frame of a multi-frame raw file), and the dims as
+    /// opened (for [`Self::axes_lattice`]).
+    pub fn open_frame_parts(&self, frame: &Frame) -> anyhow::Result<(BoxedSource, Dims)> {
+        let opened = formats::open::open_frame(frame, &self.open, &mut output::print_notice)?;
+        let dims = opened.dims();
+        Ok((self.resized(opened)?, dims))
     }
 
     /// The library's picture job for this job's input: `--spacing file` read from it.

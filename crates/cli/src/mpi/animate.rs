@@ -37,8 +37,8 @@ pub fn run(plan: anyhow::Result<MovieJob>) -> anyhow::Result<()> {
         plan.range.clone(),
         !plan.numbered_pngs(),
         &mut |n| {
-            let image = plan.render(&mut tracer, n)?;
-            Ok(match plan.frame_part(n, &image)? {
+            let frame = plan.render(&mut tracer, n)?;
+            Ok(match plan.frame_part(n, &frame)? {
                 EncodedFrame::Part(bytes, commands) => Some(FramePart { bytes, commands }),
                 EncodedFrame::File(file) => {
                     frame_files.push(file);

@@ -221,9 +221,18 @@ fn palette_and_annotated_frames_are_the_volume_pictures_in_gif_apng_and_tek() {
     for t in 0..3 {
         std::fs::write(dir.path(&format!("f{t}.raw")), frame_bytes(t)).unwrap();
     }
-    let looks: [&[&str]; 2] = [
+    let looks: [&[&str]; 4] = [
         &["--palette", "viridis"],
         &["--palette", "diverging", "--title", "plume", "--colorbar"],
+        &["--axes"],
+        &[
+            "--axes",
+            "--rotate",
+            "30,20",
+            "--palette",
+            "viridis",
+            "--colorbar",
+        ],
     ];
     for (l, look) in looks.iter().enumerate() {
         let common = [&["--dims", DIMS, "--zoom", "3"][..], look].concat();
@@ -566,10 +575,92 @@ fn labels_caption_each_frame_in_its_corner_and_nothing_else() {
             "{label}: the captions are the same"
         );
     }
+    // numbered PNG frames carry the GIF's frames, caption and all
+    ok_with(
+        &dir,
+        &[
+            "animate",
+            "f%d.raw",
+            "-o",
+            "pngs/%02d.png",
+            "--label",
+            "frame",
+        ],
+        &common,
+    );
+    ok_with(
+        &dir,
+        &["animate", "f%d.raw", "-o", "p.gif", "--label", "frame"],
+        &common,
+    );
+    let mut options = gif::DecodeOptions::new();
+    options.set_color_output(gif::ColorOutput::Indexed);
+    let gif_bytes = read(&dir, "p.gif");
+    let mut decoder = options.read_info(gif_bytes.as_slice()).expect("a GIF");
+    for t in 0..3 {
+        let frame = decoder.read_next_frame().unwrap().expect("a GIF frame");
+        let png = image::load_from_memory(&read(&dir, &format!("pngs/{t:02}.png")))
+            .unwrap()
+            .to_luma8();
+        assert_eq!(
+            (u32::from(frame.width), u32::from(frame.height)),
+            png.dimensions()
+        );
+        assert!(
+            png.as_raw()[..] == frame.buffer[..],
+            "numbered PNG {t} is not the GIF's frame"
+        );
+    }
+    // a .tek movie's pages carry the caption as a panel and text: the emulated page differs
+    // from the plain page only inside the caption's box at the picture's top-left corner
+    let machine = ["--color-coordinates", "machine", "--frames", "1..2"];
+    for (name, label) in [("plain.tek", None), ("label.tek", Some("frame"))] {
+        let mut args = vec!["animate", "f%d.raw", "-o", name];
+        args.extend(label.map(|l| ["--label", l]).into_iter().flatten());
+        ok_with(&dir, &args, &[&common[..], &machine].concat());
+    }
+    let plain = tek4115::emulator::render_stream(&read(&dir, "plain.tek")).unwrap();
+    let labelled = tek4115::emulator::render_stream(&read(&dir, "label.tek")).unwrap();
+    // the picture's top-left pixel on the screen: the corner of the plain page's lit pixels
+    let lit: Vec<(u32, u32)> = plain
+        .enumerate_pixels()
+        .filter(|(_, _, p)| p.0 != [0, 0, 0])
+        .map(|(x, y, _)| (x, y))
+        .collect();
+    let x0 = lit
+        .iter()
+        .map(|p| p.0)
+        .min()
+        .expect("a picture on the page");
+    let y0 = lit
+        .iter()
+        .map(|p| p.1)
+        .min()
+        .expect("a picture on the page");
+    let (pw, ph) = (12 * 12, 10 * 12); // 12×10 display units at zoom 12
+    let h = movie::caption::caption_height(ph) as u32;
+    let box_h = h + 2 * h.div_ceil(3) + 1;
+    let mut ink = 0;
+    for (x, y, p) in labelled.enumerate_pixels() {
+        if p != plain.get_pixel(x, y) {
+            assert!(
+                (x0..x0 + pw as u32).contains(&x) && (y0..y0 + box_h).contains(&y),
+                "a changed pixel at ({x}, {y}) outside the caption box"
+            );
+            ink += usize::from(p.0 == [255, 255, 255]);
+        }
+    }
+    assert!(ink > 30, "{ink} ink pixels in the .tek caption");
+    let transcript = tunnelvis(Some(&dir.0), &["transcript", "label.tek"], None);
+    assert!(
+        transcript.ok && transcript.stdout.contains("frame 2/3"),
+        "{}",
+        transcript.stderr
+    );
     let out = tunnelvis(
         Some(&dir.0),
         &[
-            "animate", "f%d.raw", "--dims", DIMS, "-o", "m.tek", "--label", "frame",
+            "animate", "f%d.raw", "--dims", DIMS, "-o", "s/%d.png", "--screen", "--label", "frame",
         ],
         None,
     );

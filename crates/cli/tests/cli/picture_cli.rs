@@ -373,10 +373,10 @@ fn drawing_flags_that_do_not_apply_are_errors() {
             [
                 &["animate"][..],
                 &s,
-                &["--frames", "0..2", "--axes", "-o", gif],
+                &["--frames", "0..2", "--axes", "--bits", "16", "-o", gif],
             ]
             .concat(),
-            "--axes is not available in animate",
+            "8-bit RGB",
         ),
         (
             [&["volume"][..], &s, &["--palette", "jet", "-o", png]].concat(),
