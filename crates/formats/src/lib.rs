@@ -27,6 +27,7 @@
 //! | [`vti_writer`] | write one lattice array as `.vti`, legacy `.vtk` or raw + NRRD `.nhdr` |
 //! | [`sequence`] | Ch. 5.3 time sequences: frames from a directory, glob or numbered pattern, natural order |
 //! | [`trilinear`] | a lattice resampled trilinearly onto another (`--resample` of lattices, `--upsample`), streamed with two planes |
+//! | [`values`] | a second named array (`--color-by`) on the density's lattice, values as stored |
 //! | [`synthetic`] | a smoke plume past an obstacle in potential flow, for the demo |
 //! | [`pages`], [`aligned`] | page-backed sample storage and page-aligned read buffers of the raw reader |
 //! | [`input_file`] | inputs are regular files: a FIFO or a device is refused before it is opened |
@@ -60,6 +61,7 @@ pub mod sequence;
 pub mod source;
 pub mod synthetic;
 pub mod trilinear;
+pub mod values;
 pub mod vti;
 pub mod vti_writer;
 pub mod vtk_legacy;

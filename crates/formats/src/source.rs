@@ -358,6 +358,11 @@ impl MaskGrid {
         check_in_memory_len(dims, &data)?;
         Ok(Self { dims, data })
     }
+
+    /// The samples, i fastest (as read, unchecked).
+    pub fn samples(&self) -> &[f32] {
+        &self.data
+    }
 }
 
 impl PlaneSource for MaskGrid {

@@ -489,6 +489,7 @@ pub fn volume_picture(
             colorbar,
             title,
             axes: None,
+            color_by: None,
         },
     };
     check_drawing(job.drawing_request(bits, screen)).map_err(to_py)?;

@@ -104,14 +104,39 @@ pub fn palette_rgb(
     zoom: usize,
     palette: Option<&Palette>,
 ) -> image::RgbImage {
+    let (w, h) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
+    if let Some(colors) = image.colors() {
+        // a tinted picture: its own colours, full RGB
+        return image::RgbImage::from_fn(w, h, |x, y| {
+            image::Rgb(colors[(y as usize / zoom) * image.width + x as usize / zoom])
+        });
+    }
     let map = palette_color_map(palette);
     let levels = image.levels();
-    let (w, h) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
     image::RgbImage::from_fn(w, h, |x, y| {
         let l = levels[(y as usize / zoom) * image.width + x as usize / zoom];
         let c = map.get(l);
         image::Rgb([c.r, c.g, c.b])
     })
+}
+
+/// The colour indices of a picture's display units, the page's colour map and the index the
+/// colour bar draws level l (0…255) with: the grey levels under `palette`'s map, or for a
+/// tinted picture its median-cut map ([`crate::quantise`]) with the bar in `palette`'s steps.
+pub fn page_raster(
+    image: &DisplayImage,
+    palette: Option<&Palette>,
+) -> (Vec<u8>, ColorMap, fn(u8) -> u8) {
+    match image.colors() {
+        Some(colors) => {
+            let q = crate::quantise::quantise(
+                &colors,
+                palette.unwrap_or(&crate::tint::DEFAULT_PALETTE),
+            );
+            (q.indices, q.colors, crate::quantise::bar_index)
+        }
+        None => (image.levels(), palette_color_map(palette), |l| l),
+    }
 }
 
 /// The plain page of [`crate::display::to_scene`] (placement kept) with the palette's colour
@@ -123,7 +148,13 @@ pub fn palette_scene(
     palette: Option<&Palette>,
 ) -> Result<Scene, VolumeError> {
     let mut page = crate::display::to_scene(image, zoom, placement)?;
-    page.colors = palette_color_map(palette);
+    let (indices, colors, _) = page_raster(image, palette);
+    if image.rgb.is_some()
+        && let Some(Primitive::Raster(r)) = page.items.first_mut()
+    {
+        r.pixels = indices;
+    }
+    page.colors = colors;
     Ok(page)
 }
 
@@ -235,14 +266,15 @@ pub fn annotated_scene(
     let block_left = (TEK4115_WIDTH - bw) / 2;
     let block_bottom = (TEK4115_HEIGHT - bh) / 2;
     let (left, bottom) = (block_left + axes_left, block_bottom + axes_bottom);
-    let mut page = Scene::tek4115(palette_color_map(annotations.palette.as_ref()));
+    let (indices, colors, bar_index) = page_raster(image, annotations.palette.as_ref());
+    let mut page = Scene::tek4115(colors);
     let raster = IndexedRaster::new(
         left,
         bottom,
         image.width as u32,
         image.height as u32,
         zoom as u32,
-        image.levels(),
+        indices,
     )
     .ok_or_else(|| VolumeError::Picture("an empty picture".into()))?;
     page.items.push(Primitive::Raster(raster));
@@ -261,18 +293,28 @@ pub fn annotated_scene(
         ));
     }
     if let Some(bar) = &annotations.colorbar {
-        push_bar(&mut page, bar, left + pw + axes_right + BAR_GAP, bottom, ph);
+        push_bar(
+            &mut page,
+            bar,
+            [left + pw + axes_right + BAR_GAP, bottom, ph],
+            bar_index,
+        );
     }
     Ok((page, [block_left, block_bottom, bw, bh]))
 }
 
 /// The colour bar at (x, bottom), as tall as the picture up to [`BAR_MAX_HEIGHT`].
-fn push_bar(page: &mut Scene, bar: &ColorBar, x: u32, bottom: u32, picture_height: u32) {
+fn push_bar(
+    page: &mut Scene,
+    bar: &ColorBar,
+    [x, bottom, picture_height]: [u32; 3],
+    bar_index: fn(u8) -> u8,
+) {
     let h = picture_height.clamp(2, BAR_MAX_HEIGHT);
     let pixels: Vec<u8> = (0..h)
         .flat_map(|r| {
             let level = ((h - 1 - r) as f64 / (h - 1) as f64 * 255.0).round() as u8;
-            std::iter::repeat_n(level, BAR_WIDTH as usize)
+            std::iter::repeat_n(bar_index(level), BAR_WIDTH as usize)
         })
         .collect();
     if let Some(r) = IndexedRaster::new(x, bottom, BAR_WIDTH, h, 1, pixels) {
@@ -311,6 +353,42 @@ pub fn crop_box(block: [u32; 4]) -> [u32; 4] {
     [x0, TEK4115_HEIGHT - y_top, x1 - x0, y_top - y_bottom]
 }
 
+/// The viewport PNG's image of an annotated picture of `image`: [`annotated_rgb`], except that
+/// the display units of a tinted picture keep their full RGB colours wherever the page shows
+/// the raster (not where a line or text is drawn over it).
+pub fn annotated_picture_rgb(
+    image: &DisplayImage,
+    scene: &Scene,
+    block: [u32; 4],
+) -> image::RgbImage {
+    let (Some(colors), Some(Primitive::Raster(r))) = (image.colors(), scene.items.first()) else {
+        return annotated_rgb(scene, block);
+    };
+    let [x0, y0, w, h] = crop_box(block);
+    let indices = scene.render_indices();
+    let page_w = scene.width as usize;
+    let zoom = r.pixel_size as usize;
+    let (rl, rw, rh) = (
+        r.left as usize,
+        r.screen_width() as usize,
+        r.screen_height() as usize,
+    );
+    // the raster's top row on the page image (rows from the top)
+    let rt = TEK4115_HEIGHT as usize - (r.bottom as usize + rh);
+    image::RgbImage::from_fn(w, h, |x, y| {
+        let (px, py) = (x0 as usize + x as usize, y0 as usize + y as usize);
+        let i = indices[py * page_w + px];
+        if (rl..rl + rw).contains(&px) && (rt..rt + rh).contains(&py) {
+            let unit = ((py - rt) / zoom) * r.width as usize + (px - rl) / zoom;
+            if r.pixels[unit] == i {
+                return image::Rgb(colors[unit]);
+            }
+        }
+        let c = scene.colors.get(i);
+        image::Rgb([c.r, c.g, c.b])
+    })
+}
+
 /// The viewport PNG's image of an annotated picture: the page's direct render cut to its block
 /// ([`crop_box`]).
 pub fn annotated_rgb(scene: &Scene, block: [u32; 4]) -> image::RgbImage {
@@ -329,6 +407,7 @@ mod tests {
             intensity: (0..w * h)
                 .map(|n| (n % w) as f64 * 255.0 / (w - 1) as f64)
                 .collect(),
+            rgb: None,
         }
     }
 

@@ -21,8 +21,12 @@ pub struct DisplayImage {
     pub width: usize,
     /// Display units down.
     pub height: usize,
-    /// Intensities in grey levels, `row · width + col`, row 0 at the top.
+    /// Intensities in grey levels, `row · width + col`, row 0 at the top (of a tinted
+    /// picture: the luma 0.299·R + 0.587·G + 0.114·B of [`Self::rgb`]).
     pub intensity: Vec<f64>,
+    /// A tinted picture's (`--color-by`, [`crate::tint`]) red, green and blue intensities per
+    /// display unit, in the same order; `None` for a grey picture.
+    pub rgb: Option<Vec<[f64; 3]>>,
 }
 
 impl DisplayImage {
@@ -34,6 +38,7 @@ impl DisplayImage {
                 width: r.cols,
                 height: r.rows,
                 intensity: r.intensity,
+                rgb: None,
             },
             Orientation::IRightJUp => Self::from_rendering(&r),
         }
@@ -46,6 +51,7 @@ impl DisplayImage {
                 width: r.cols,
                 height: r.rows,
                 intensity: r.intensity.clone(),
+                rgb: None,
             },
             Orientation::IRightJUp => {
                 let (w, h) = (r.rows, r.cols);
@@ -59,9 +65,37 @@ impl DisplayImage {
                     width: w,
                     height: h,
                     intensity,
+                    rgb: None,
                 }
             }
         }
+    }
+
+    /// A tinted picture from the grey pictures of its red, green and blue channels (same size).
+    pub fn from_channels([r, g, b]: [DisplayImage; 3]) -> Self {
+        let rgb: Vec<[f64; 3]> = r
+            .intensity
+            .iter()
+            .zip(&g.intensity)
+            .zip(&b.intensity)
+            .map(|((&r, &g), &b)| [r, g, b])
+            .collect();
+        Self {
+            width: r.width,
+            height: r.height,
+            intensity: rgb
+                .iter()
+                .map(|[r, g, b]| 0.299 * r + 0.587 * g + 0.114 * b)
+                .collect(),
+            rgb: Some(rgb),
+        }
+    }
+
+    /// A tinted picture's colours, each channel round(clamp(I, 0, 255)); `None` for grey.
+    pub fn colors(&self) -> Option<Vec<[u8; 3]>> {
+        self.rgb
+            .as_ref()
+            .map(|rgb| rgb.iter().map(|c| c.map(grey_level)).collect())
     }
 
     /// Grey levels 0…255 (the colour indices of [`grey_color_map`]).
@@ -326,6 +360,7 @@ mod tests {
             width: 64,
             height: 64,
             intensity: vec![1.0; 64 * 64],
+            rgb: None,
         };
         let mut out = Vec::new();
         assert!(encode_png(&img, 67_108_865, BitDepth::Eight, &mut out).is_err());
@@ -338,6 +373,7 @@ mod tests {
             width: 3,
             height: 2,
             intensity: vec![0.0, 127.5, 255.0, 300.0, -1.0, 51.0],
+            rgb: None,
         };
         let mut out = Vec::new();
         encode_png(&img, 2, BitDepth::Eight, &mut out).unwrap();
@@ -384,6 +420,7 @@ mod tests {
             width: 150,
             height: 150,
             intensity: vec![300.0; 150 * 150],
+            rgb: None,
         };
         let s = to_scene(&img, 3, Placement::Centred).unwrap();
         let Primitive::Raster(r) = &s.items[0] else {

@@ -235,6 +235,7 @@ impl PictureJob {
                 width,
                 height,
                 intensity: vec![0.0; width * height],
+                rgb: None,
             };
             annotate::annotated_scene(&blank, zoom, &annotations)?;
         } else if png && !self.drawing.screen {
@@ -264,6 +265,109 @@ impl PictureJob {
             progress.chosen(flags);
         }
         self.render_with(transferred.source, transferred.readings, progress)
+    }
+
+    /// Issue 24's `--color-by` ([`crate::tint`]): `source` (the density) tinted by `values`
+    /// (C, on the same lattice, read without the density checks). The window and `auto`
+    /// apply to the density first, as in [`Self::render`]; C's range is `--color-range` or its
+    /// min–max over the non-obstacle voxels; the values chosen go to
+    /// [`RenderProgress::chosen`] as the flags that reproduce them (`--color-by NAME
+    /// --color-range LO:HI`, after any `--window`/`--density-scale`). Each channel is then one
+    /// grey render of its channel volume by the job's renderer. Returns the picture, the
+    /// summary line and the range used (for the colour bar: set it in
+    /// `picture.color_by.range` before [`Self::page`] or [`Self::png_picture`]).
+    pub fn render_color_by(
+        &self,
+        source: Source<'_>,
+        mut values: Source<'_>,
+        progress: &mut dyn RenderProgress,
+    ) -> Result<(DisplayImage, String, (f64, f64)), VolumeError> {
+        let Some(color_by) = &self.picture.color_by else {
+            return Err(VolumeError::Request(
+                "render_color_by needs picture.color_by".into(),
+            ));
+        };
+        crate::tint::check_readings(&self.readings)?;
+        let (dims, value_dims) = (source.dims(), values.dims());
+        if dims != value_dims {
+            return Err(VolumeError::Picture(format!(
+                "--color-by {}: its lattice is {}×{}×{}, the density's {}×{}×{}",
+                color_by.name,
+                value_dims.nx,
+                value_dims.ny,
+                value_dims.nz,
+                dims.nx,
+                dims.ny,
+                dims.nz
+            )));
+        }
+        let transferred = self
+            .picture
+            .transfer(self.readings, source, &mut |vol, r| {
+                self.render_rendering(vol, r)
+            })?;
+        let readings = transferred.readings;
+        let mut density_source = transferred.source;
+        let density = Volume::read_from(density_source.as_mut())?;
+        drop(density_source);
+        let plane = dims.plane_len();
+        let mut c = vec![0.0f32; dims.len()];
+        for (k, out) in c.chunks_exact_mut(plane).enumerate() {
+            values.read_plane(k, out)?;
+        }
+        drop(values);
+        let range = match color_by.range {
+            Some(r) => r,
+            None => {
+                // 4 significant digits, as `--window auto`: the printed flag reproduces it
+                let (lo, hi) = crate::tint::value_range(&density, &c)?;
+                let digits = crate::transfer::AUTO_DIGITS;
+                use crate::transfer::round_significant;
+                (round_significant(lo, digits), round_significant(hi, digits))
+            }
+        };
+        let mut chosen: Vec<String> = transferred.chosen.into_iter().collect();
+        chosen.push(format!(
+            "--color-by {} {}",
+            color_by.name,
+            crate::tint::range_flag(range)
+        ));
+        progress.chosen(&chosen.join(" "));
+        let start = std::time::Instant::now();
+        let channels = crate::tint::channel_volumes(
+            &density,
+            &c,
+            &readings,
+            &color_by.palette,
+            range,
+            self.rotated.is_some(),
+        )?;
+        drop((density, c));
+        let channel_readings = crate::tint::channel_readings(&readings);
+        let mut images = Vec::with_capacity(3);
+        let mut first = String::new();
+        for (n, vol) in channels.into_iter().enumerate() {
+            let (image, summary) = if n == 0 {
+                self.render_with(Box::new(vol), channel_readings, progress)?
+            } else {
+                self.render_with(Box::new(vol), channel_readings, &mut Quiet)?
+            };
+            if n == 0 {
+                first = summary;
+            }
+            images.push(image);
+        }
+        let Ok(images) = <[DisplayImage; 3]>::try_from(images) else {
+            unreachable!("three channels")
+        };
+        let summary = format!(
+            "{first}; tinted by {} over {}:{} (3 channel renders, {:.3} s in all)",
+            color_by.name,
+            range.0,
+            range.1,
+            start.elapsed().as_secs_f64()
+        );
+        Ok((DisplayImage::from_channels(images), summary, range))
     }
 
     /// Render `source` with `readings` (the job's, or the exposure's): the screen image and
@@ -360,7 +464,7 @@ impl PictureJob {
             PngPicture::Rgb(self.page(image)?.render_rgb())
         } else if annotations.decorates() {
             let (page, block) = annotate::annotated_scene(image, zoom, &annotations)?;
-            PngPicture::Rgb(annotate::annotated_rgb(&page, block))
+            PngPicture::Rgb(annotate::annotated_picture_rgb(image, &page, block))
         } else if let Some(palette) = &annotations.palette {
             display::viewport_pixels(image.width, image.height, zoom)?;
             PngPicture::Rgb(annotate::palette_rgb(image, zoom, Some(palette)))
@@ -379,6 +483,11 @@ impl PictureJob {
         &self,
         image: &DisplayImage,
     ) -> Result<Option<IndexedPicture>, VolumeError> {
+        if image.rgb.is_some() {
+            return Err(VolumeError::Request(
+                "a tinted (--color-by) picture has no indexed movie frame yet".into(),
+            ));
+        }
         let annotations = self.annotations()?;
         let zoom = self.drawing.zoom;
         let colors = |map: &scene::ColorMap| -> Vec<[u8; 3]> {

@@ -28,6 +28,8 @@
 //! | [`lighting`] | Ch. 5.2 case 2: the light reaching every cube from a separate source, shadows |
 //! | [`phase`] | isotropic and Henyey–Greenstein phase functions for single scattering |
 //! | [`transfer`] | issue 24's transfer window D′ = clamp((D − LO)/(HI − LO), 0, 1), streamed, and `--window auto` |
+//! | [`tint`] | issue 24's `--color-by`: the smoke tinted by a second scalar, α_c = α·p_c(C) per channel, as one grey render per channel |
+//! | [`quantise`] | the 4115 colour map of a tinted picture: median cut, the colour bar's steps, the ink |
 //! | [`exposure`] | `--exposure auto` (bisection on the density scale) and the grey-level warnings |
 //! | [`picture`] | issue 24's picture options (window, exposure, upsampling, palette, annotations) and the transfer they make of a source |
 //! | [`method`] | which renderer draws a rotated view: `--method auto` (shear-warp when its bound holds, else exact) and the method's name |
@@ -67,9 +69,11 @@ pub mod obstacle;
 pub mod particles;
 pub mod phase;
 pub mod picture;
+pub mod quantise;
 pub mod render;
 pub mod rotated;
 pub mod shear_warp;
+pub mod tint;
 pub mod transfer;
 pub mod view;
 pub mod view_choice;

@@ -14,6 +14,7 @@ use crate::exposure::auto_exposure;
 use crate::job::Source;
 use crate::model::ReportReadings;
 use crate::render::Rendering;
+use crate::tint::ColorBy;
 use crate::transfer::{Window, Windowed, auto_window};
 
 /// `--window LO:HI` or `--window auto`.
@@ -43,6 +44,9 @@ pub struct PictureOptions {
     /// `--axes`: the box of this lattice (the rendered one, with its world coordinates) over
     /// the picture ([`crate::axes`]); the caller fills it in once the source is open.
     pub axes: Option<AxesLattice>,
+    /// `--color-by ARRAY`: tint the smoke by a second scalar ([`crate::tint`]); its values come
+    /// with the render (`PictureJob::render_color_by`).
+    pub color_by: Option<ColorBy>,
 }
 
 /// What the picture options make of a source: the source and readings to render, and the
@@ -66,6 +70,7 @@ impl Default for PictureOptions {
             colorbar: false,
             title: None,
             axes: None,
+            color_by: None,
         }
     }
 }
@@ -75,24 +80,43 @@ pub type RenderInMemory<'a> =
     dyn FnMut(&Volume, ReportReadings) -> Result<Rendering, VolumeError> + 'a;
 
 impl PictureOptions {
-    /// The palette and annotations of the picture (a colour bar of the grey levels 0–255),
-    /// without the axes box (which needs the view: `PictureJob::annotations`).
+    /// The palette and annotations of the picture (a colour bar of the grey levels 0–255; with
+    /// `--color-by` the tint's palette and a bar of the array over its range, 0–1 until the
+    /// range is known), without the axes box (which needs the view: `PictureJob::annotations`).
     pub fn annotations(&self) -> Annotations {
-        Annotations {
-            palette: self.palette,
-            title: self.title.clone(),
-            colorbar: self.colorbar.then(|| ColorBar {
+        let bar = match &self.color_by {
+            Some(c) => {
+                let (lo, hi) = c.range.unwrap_or((0.0, 1.0));
+                ColorBar {
+                    label: c.name.clone(),
+                    lo,
+                    hi,
+                }
+            }
+            None => ColorBar {
                 label: "grey level".into(),
                 lo: 0.0,
                 hi: 255.0,
-            }),
+            },
+        };
+        Annotations {
+            palette: match &self.color_by {
+                Some(c) => Some(c.palette),
+                None => self.palette,
+            },
+            title: self.title.clone(),
+            colorbar: self.colorbar.then_some(bar),
             axes: None,
         }
     }
 
     /// True when the picture is drawn other than as the report's grey raster.
     pub fn draws(&self) -> bool {
-        self.palette.is_some() || self.colorbar || self.title.is_some() || self.axes.is_some()
+        self.palette.is_some()
+            || self.colorbar
+            || self.title.is_some()
+            || self.axes.is_some()
+            || self.color_by.is_some()
     }
 
     /// True when the picture is annotated (a colour bar, a title or the axes box: drawn

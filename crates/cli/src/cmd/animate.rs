@@ -179,6 +179,7 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
             "--axes is not available in animate yet (the box is laid out from each frame's lattice); render single frames with `tunnelvis volume --axes`"
         );
     }
+    super::volume::refuse_color_by_in_animate(&args.volume)?;
     let frames = list_sources(args)?;
     let range = match &args.frames {
         Some(t) => parse_range(t, frames.len())?,

@@ -355,10 +355,18 @@ impl VolumeArgs {
     pub fn job(&self) -> anyhow::Result<VolumeJob> {
         let readings = self.readings();
         readings.validate()?;
+        if self.mpi && self.picture.color_by.is_some() {
+            bail!(
+                "--color-by is not available under --mpi (the ranks render slabs of a volume none of them holds whole); render without --mpi: every method (the axis view, shear-warp, exact, nearest, --light) tints"
+            );
+        }
         if self.mpi && self.picture.active() {
             bail!(
                 "--window, --exposure, --upsample, --palette, --colorbar and --title are not available under --mpi yet (the ranks render slabs of a volume none of them holds whole); render without --mpi"
             );
+        }
+        if self.picture.color_by.is_some() {
+            volume::tint::check_readings(&readings)?;
         }
         let synthetic = synthetic_params(self)?;
         let rotated = self
@@ -424,8 +432,22 @@ pub(crate) fn check_output_type(args: &VolumeArgs, ext: &str) -> anyhow::Result<
     })?)
 }
 
+/// `animate` does not tint yet: `--color-by` is refused there with what does work.
+pub(crate) fn refuse_color_by_in_animate(args: &VolumeArgs) -> anyhow::Result<()> {
+    if let Some(name) = &args.picture.color_by {
+        bail!(
+            "--color-by {name} is not available in animate yet (each frame would need its second array); render single frames with `tunnelvis volume --color-by {name}`"
+        );
+    }
+    Ok(())
+}
+
 /// Run `tunnelvis volume`.
 pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
+    if args.mpi && args.picture.color_by.is_some() {
+        // before MPI starts (every rank refuses alike), in builds with and without MPI
+        args.job()?;
+    }
     if args.mpi {
         return crate::mpi::volume(
             args.output()
@@ -444,16 +466,29 @@ pub fn run(args: VolumeArgs) -> anyhow::Result<()> {
         .flatten()
         .map(|p| p.as_path())
         .collect();
+        let mut inputs = inputs;
+        let raw_values = match (&args.input, &args.picture.color_by) {
+            (Some(input), Some(values))
+                if open_options(&args).format_of(input) == formats::Format::Raw =>
+            {
+                Some(std::path::PathBuf::from(values))
+            }
+            _ => None,
+        };
+        inputs.extend(raw_values.as_deref());
         crate::output::inputs::check_not_inputs(&[out], &inputs)?;
     }
     let mut job = args.job()?;
-    let (source, opened) = job.open_parts()?;
+    let (source, opened, values) = job.open_with_values()?;
     if args.picture.axes {
         job.picture_job.picture.axes = Some(job.axes_lattice(opened, source.dims())?);
     }
     // The picture's size is known before the render: fail now, not after it.
     job.check_picture(source.dims(), &ext)?;
-    let (image, summary) = job.render(source, true)?;
+    let (image, summary) = match values {
+        Some(values) => job.render_color_by(source, values, true)?,
+        None => job.render(source, true)?,
+    };
     eprintln!("{summary}");
     for warning in GreyDiagnostics::of_levels(&image.levels()).warnings() {
         eprintln!("tunnelvis: warning: {warning}");

@@ -74,6 +74,18 @@ pub struct PictureArgs {
     /// `smooth` in the axis-aligned view renders it by rays (`--method exact` at rotation 0).
     #[arg(long, value_enum)]
     pub normals: Option<NormalsArg>,
+    /// Tint the smoke by a second scalar C of the same lattice: each channel follows Eq. 3.1–3.3
+    /// with α scaled by that channel of the --palette colour (default diverging: red high, blue
+    /// low) at the voxel's C; N still comes from the density. ARRAY is an array of the same VTK
+    /// or .vti file (kitchen: p1 u1 v1 w1 ke ep h1 c1 c11), a PLOT3D Q variable (as --array),
+    /// or for raw input a second raw file read with the same --dims/--type/--endian. Read into
+    /// memory; resampled, packed and upsampled node on node with the density.
+    #[arg(long, value_name = "ARRAY")]
+    pub color_by: Option<String>,
+    /// The values of --color-by that map onto the ends of the palette (default: min–max of C
+    /// over the non-obstacle voxels; the summary prints the range used).
+    #[arg(long, value_name = "LO:HI", value_parser = parse_color_range, allow_hyphen_values = true, requires = "color_by")]
+    pub color_range: Option<(f64, f64)>,
 }
 
 impl PictureArgs {
@@ -87,6 +99,7 @@ impl PictureArgs {
             || self.colorbar
             || self.title.is_some()
             || self.axes
+            || self.color_by.is_some()
     }
 
     /// The library's picture options of these flags.
@@ -100,13 +113,22 @@ impl PictureArgs {
             title: self.title.clone(),
             // the lattice is known once the input is open (`cmd::volume::run`)
             axes: None,
+            color_by: self.color_by.as_ref().map(|name| volume::tint::ColorBy {
+                name: name.clone(),
+                palette: self.palette.unwrap_or(volume::tint::DEFAULT_PALETTE),
+                range: self.color_range,
+            }),
         }
     }
 
     /// True when a flag changes how the picture is drawn (palette or annotations), not only
     /// its intensities.
     pub fn draws(&self) -> bool {
-        self.palette.is_some() || self.colorbar || self.title.is_some() || self.axes
+        self.palette.is_some()
+            || self.colorbar
+            || self.title.is_some()
+            || self.axes
+            || self.color_by.is_some()
     }
 
     /// True when the picture is annotated (drawn centred on the page with its annotations).
@@ -124,6 +146,22 @@ fn parse_upsample(s: &str) -> Result<usize, String> {
 
 fn parse_palette(s: &str) -> Result<Palette, String> {
     Palette::by_name(s).ok_or_else(|| format!("{s:?}: expected one of {}", Palette::names()))
+}
+
+fn parse_color_range(s: &str) -> Result<(f64, f64), String> {
+    let (lo, hi) = s
+        .split_once(':')
+        .ok_or_else(|| format!("{s:?}: expected LO:HI (e.g. 0:0.2)"))?;
+    let number = |t: &str| {
+        t.trim()
+            .parse::<f64>()
+            .map_err(|_| format!("{s:?}: {t:?} is not a number; expected LO:HI"))
+    };
+    let (lo, hi) = (number(lo)?, number(hi)?);
+    if !(lo.is_finite() && hi.is_finite() && hi > lo) {
+        return Err(format!("{s:?}: expected finite LO < HI"));
+    }
+    Ok((lo, hi))
 }
 
 fn parse_window(s: &str) -> Result<WindowChoice, String> {
@@ -162,6 +200,9 @@ mod tests {
         assert!(parse_window("0.7").unwrap_err().contains("LO:HI"));
         assert!(parse_window("a:1").unwrap_err().contains("not a number"));
         assert_eq!(parse_palette("Viridis").unwrap().name, "viridis");
+        assert_eq!(parse_color_range("-1:2.5").unwrap(), (-1.0, 2.5));
+        assert!(parse_color_range("2:1").unwrap_err().contains("LO < HI"));
+        assert!(parse_color_range("2").unwrap_err().contains("LO:HI"));
         assert!(
             parse_palette("jet")
                 .unwrap_err()

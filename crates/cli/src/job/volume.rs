@@ -81,11 +81,18 @@ impl VolumeJob {
     /// [`Self::open`], and the dims of the lattice as opened (packed, before any resampling
     /// or upsampling of the job), which [`Self::axes_lattice`] needs.
     pub fn open_parts(&self) -> anyhow::Result<(BoxedSource, Dims)> {
+        let (source, opened, _) = self.open_resampled()?;
+        Ok((source, opened))
+    }
+
+    /// [`Self::open_parts`], and whether the input was resampled from a curvilinear grid
+    /// (which then gets the automatic upsampling, [`Self::at_least_min_edge`]).
+    fn open_resampled(&self) -> anyhow::Result<(BoxedSource, Dims, bool)> {
         if let Some(params) = &self.synthetic {
             let opened =
                 formats::open::compose(Box::new(formats::synthetic::plume(params)), &self.open)?;
             let dims = opened.dims();
-            return Ok((self.resized(opened)?, dims));
+            return Ok((self.resized(opened)?, dims, false));
         }
         let input = self
             .input
@@ -99,9 +106,39 @@ impl VolumeJob {
         let opened = source.dims();
         let source = self.resized(source)?;
         if resampled {
-            return Ok((self.at_least_min_edge(source)?, opened));
+            return Ok((self.at_least_min_edge(source, true)?, opened, true));
         }
-        Ok((source, opened))
+        Ok((source, opened, false))
+    }
+
+    /// The density and, with `--color-by ARRAY`, the values of C on the same lattice: opened by
+    /// `formats::values::open_values` (the array of the same file, a PLOT3D Q variable, or a
+    /// second raw file; the density's mask and packing) and then resampled and upsampled as the
+    /// density is (`--resample`, `--upsample`, the automatic upsampling of resampled
+    /// curvilinear input), so that C lies node on node with the density.
+    pub fn open_with_values(&self) -> anyhow::Result<(BoxedSource, Dims, Option<BoxedSource>)> {
+        let (source, opened, resampled) = self.open_resampled()?;
+        let Some(color_by) = &self.picture_job.picture.color_by else {
+            return Ok((source, opened, None));
+        };
+        if self.synthetic.is_some() {
+            anyhow::bail!(
+                "--color-by {}: the synthetic plume has one array; give a VTK, .vti, PLOT3D or raw file",
+                color_by.name
+            );
+        }
+        let input = self
+            .input
+            .as_ref()
+            .context("--color-by needs an input file")?;
+        let values = formats::values::open_values(input, &color_by.name, &self.open)?;
+        let values = self.resize(values, false)?;
+        let values = if resampled {
+            self.at_least_min_edge(values, false)?
+        } else {
+            values
+        };
+        Ok((source, opened, Some(values)))
     }
 
     /// What `--axes` labels: the rendered lattice (`rendered` dims) with world coordinates —
@@ -131,7 +168,7 @@ impl VolumeJob {
     /// outside the grid, kept out of the blend: [`Trilinear::outside_empty`]) so that the
     /// picture's long side is at least [`MIN_PICTURE_EDGE`] pixels; a line says so.
     /// `--resample` or `--upsample` chooses instead (then nothing changes).
-    fn at_least_min_edge(&self, source: BoxedSource) -> anyhow::Result<BoxedSource> {
+    fn at_least_min_edge(&self, source: BoxedSource, say: bool) -> anyhow::Result<BoxedSource> {
         if self.open.resample.lattice.is_some() {
             return Ok(source);
         }
@@ -139,10 +176,12 @@ impl VolumeJob {
         let Some((k, dims)) = self.resolved()?.min_edge_upsample(from)? else {
             return Ok(source);
         };
-        eprintln!(
-            "upsampled the resampled {}×{}×{} lattice {k}× onto {}×{}×{} (trilinear) for a picture of at least {MIN_PICTURE_EDGE} pixels; --resample or --upsample chooses",
-            from.nx, from.ny, from.nz, dims.nx, dims.ny, dims.nz
-        );
+        if say {
+            eprintln!(
+                "upsampled the resampled {}×{}×{} lattice {k}× onto {}×{}×{} (trilinear) for a picture of at least {MIN_PICTURE_EDGE} pixels; --resample or --upsample chooses",
+                from.nx, from.ny, from.nz, dims.nx, dims.ny, dims.nz
+            );
+        }
         Ok(Box::new(Trilinear::outside_empty(source, dims)))
     }
 
@@ -151,16 +190,23 @@ impl VolumeJob {
     /// then have these dims), then `--upsample K`; both trilinear and streamed
     /// ([`formats::trilinear`]).
     pub fn resized(&self, source: BoxedSource) -> anyhow::Result<BoxedSource> {
+        self.resize(source, true)
+    }
+
+    /// [`Self::resized`], saying so on stderr when `say`.
+    fn resize(&self, source: BoxedSource, say: bool) -> anyhow::Result<BoxedSource> {
         let mut source = source;
         if let Some([nx, ny, nz]) = self.open.resample.lattice
             && source.dims().tuple() != (nx, ny, nz)
         {
             let from = source.dims();
             let dims = Dims::new(nx, ny, nz)?;
-            eprintln!(
-                "resampled the {}×{}×{} lattice onto {nx}×{ny}×{nz} (trilinear)",
-                from.nx, from.ny, from.nz
-            );
+            if say {
+                eprintln!(
+                    "resampled the {}×{}×{} lattice onto {nx}×{ny}×{nz} (trilinear)",
+                    from.nx, from.ny, from.nz
+                );
+            }
             source = Box::new(Trilinear::new(source, dims));
         }
         Ok(self.picture_job.upsampled(source)?)
@@ -229,6 +275,25 @@ impl VolumeJob {
             bar: None,
         };
         Ok(self.resolved()?.render(source, &mut bar)?)
+    }
+
+    /// [`Self::render`] of the density tinted by `values` (`--color-by`,
+    /// `PictureJob::render_color_by`); the range of C used becomes the colour bar's.
+    pub fn render_color_by(
+        &mut self,
+        source: BoxedSource,
+        values: BoxedSource,
+        progress: bool,
+    ) -> anyhow::Result<(DisplayImage, String)> {
+        let mut bar = PlanesBar {
+            shown: progress,
+            bar: None,
+        };
+        let (image, summary, range) = self.resolved()?.render_color_by(source, values, &mut bar)?;
+        if let Some(c) = self.picture_job.picture.color_by.as_mut() {
+            c.range = Some(range);
+        }
+        Ok((image, summary))
     }
 
     /// The scene encoder's options of this job's colour coordinates for a raster choice.

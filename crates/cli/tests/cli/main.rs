@@ -7,6 +7,7 @@
 mod common;
 
 mod animate_cli;
+mod color_by_cli;
 mod contour_cli;
 mod demo_cli;
 mod hostile_cli;

@@ -327,6 +327,7 @@ fn palette_and_annotations_in_tek_emulate_to_the_screen_png() {
         width: 24,
         height: 24,
         intensity: vec![0.0; 24 * 24],
+        rgb: None,
     };
     let annotations = volume::annotate::Annotations {
         palette: scene::palette::Palette::by_name("viridis"),
