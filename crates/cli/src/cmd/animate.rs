@@ -183,6 +183,7 @@ fn plan(args: &AnimateArgs) -> anyhow::Result<MovieJob> {
             "--window auto and --exposure auto choose their values per picture, so the frames of a movie would each differ: run `tunnelvis volume` on one frame with them and give the values it prints (--window LO:HI --density-scale S) to animate"
         );
     }
+    super::volume::refuse_color_by_in_animate(&args.volume)?;
     let frames = list_sources(args)?;
     let range = match &args.frames {
         Some(t) => parse_range(t, frames.len())?,
