@@ -42,6 +42,51 @@ pub enum ParamValue<'a> {
     CharArray(Cow<'a, [u8]>),
 }
 
+/// The most parameters any command in [`OPCODES`] takes (SET SEGMENT IMAGE TRANSFORM's five).
+pub const MAX_PARAMS: usize = 5;
+
+/// A command's parameters in wire order ([`Command::to_params`]), held inline: the encoder asks
+/// for them for every command it writes, and a heap list per command showed in the profile.
+#[derive(Debug, Clone, PartialEq, Eq)]
+pub struct Params<'a> {
+    len: usize,
+    items: [ParamValue<'a>; MAX_PARAMS],
+}
+
+impl<'a, const N: usize> From<[ParamValue<'a>; N]> for Params<'a> {
+    /// The parameters `values` (N ≤ [`MAX_PARAMS`], checked at compile time).
+    fn from(values: [ParamValue<'a>; N]) -> Self {
+        const { assert!(N <= MAX_PARAMS) };
+        let mut items = std::array::from_fn(|_| ParamValue::Int(0));
+        for (slot, v) in items.iter_mut().zip(values) {
+            *slot = v;
+        }
+        Params { len: N, items }
+    }
+}
+
+impl<'a> Params<'a> {
+    /// The parameters as a slice.
+    pub fn as_slice(&self) -> &[ParamValue<'a>] {
+        &self.items[..self.len]
+    }
+}
+
+impl<'a> std::ops::Deref for Params<'a> {
+    type Target = [ParamValue<'a>];
+    fn deref(&self) -> &Self::Target {
+        self.as_slice()
+    }
+}
+
+impl<'a> IntoIterator for Params<'a> {
+    type Item = ParamValue<'a>;
+    type IntoIter = std::iter::Take<std::array::IntoIter<ParamValue<'a>, MAX_PARAMS>>;
+    fn into_iter(self) -> Self::IntoIter {
+        self.items.into_iter().take(self.len)
+    }
+}
+
 /// One row of the opcode table.
 #[derive(Debug, Clone, Copy, PartialEq, Eq)]
 pub struct OpcodeInfo {
@@ -143,18 +188,25 @@ pub fn lookup(opcode: &[u8]) -> Option<&'static OpcodeInfo> {
     OPCODES.iter().find(|o| o.opcode == opcode)
 }
 
-fn info(opcode: &'static [u8]) -> &'static OpcodeInfo {
-    // Every opcode passed here is a literal from OPCODES (checked by a test).
-    // (the first byte and the length reject almost every row without a slice comparison: the
-    // encoder asks for every command it emits)
-    OPCODES
-        .iter()
-        .find(|o| {
-            o.opcode.len() == opcode.len()
-                && o.opcode.first() == opcode.first()
-                && o.opcode == opcode
-        })
-        .unwrap_or(&OPCODES[0])
+/// The index of `opcode`'s row in [`OPCODES`], computed at compile time by
+/// [`Command::opcode_info`] (`const { row(b"LG") }`), so the encoder's per-command lookup is a
+/// jump table rather than a search; an opcode missing from the table fails the build.
+const fn row(opcode: &[u8]) -> usize {
+    let mut i = 0;
+    while i < OPCODES.len() {
+        let code = OPCODES[i].opcode;
+        if code.len() == opcode.len() {
+            let mut k = 0;
+            while k < code.len() && code[k] == opcode[k] {
+                k += 1;
+            }
+            if k == code.len() {
+                return i;
+            }
+        }
+        i += 1;
+    }
+    panic!("opcode missing from OPCODES")
 }
 
 /// Why parameters do not form a command (the decoder reports it with the command's offset).
@@ -170,75 +222,75 @@ impl Command {
     /// The table row of an ESC command, `None` for GS/US/FS, vector addresses, alpha text and
     /// [`Command::Unknown`].
     pub fn opcode_info(&self) -> Option<&'static OpcodeInfo> {
-        let code: &'static [u8] = match self {
-            Command::SelectCode(_) => b"%!",
-            Command::Page => b"\x0c",
-            Command::Move(_) => b"LF",
-            Command::Draw(_) => b"LG",
-            Command::DrawMarker(_) => b"LH",
-            Command::GraphicText(_) => b"LT",
-            Command::BeginPanelBoundary { .. } => b"LP",
-            Command::EndPanel => b"LE",
-            Command::SetDialogAreaVisibility(_) => b"LV",
-            Command::SetDialogAreaLines(_) => b"LL",
-            Command::ClearDialogScroll => b"LZ",
-            Command::EnableDialogArea(_) => b"KA",
-            Command::SetLineIndex(_) => b"ML",
-            Command::SetLineStyle(_) => b"MV",
-            Command::SetMarkerType(_) => b"MM",
-            Command::SetFillPattern(_) => b"MP",
-            Command::SetTextIndex(_) => b"MT",
-            Command::SetGraphtextSize { .. } => b"MC",
-            Command::SetGraphtextRotation(_) => b"MR",
-            Command::SetGraphtextPrecision(_) => b"MQ",
-            Command::SetGraphtextFont(_) => b"MF",
-            Command::SetCharacterPath(_) => b"MN",
-            Command::SetGraphicsAreaWritingMode(_) => b"MG",
-            Command::SetBackgroundIndices(..) => b"MB",
-            Command::SetColorMode { .. } => b"TM",
-            Command::SetSurfaceColorMap { .. } => b"TG",
-            Command::SetBackgroundColor(..) => b"TB",
-            Command::SetGinCursorColor(..) => b"TC",
-            Command::SetWindow { .. } => b"RW",
-            Command::SetSurfaceDefinitions(_) => b"RD",
-            Command::SetBorderVisibility(_) => b"RE",
-            Command::SetFixupLevel(_) => b"RF",
-            Command::BeginPixelOperations { .. } => b"RU",
-            Command::SetPixelViewport { .. } => b"RS",
-            Command::SetPixelBeamPosition(_) => b"RH",
-            Command::RasterWrite { .. } => b"RP",
-            Command::RunlengthWrite(_) => b"RL",
-            Command::RenewView(_) => b"KN",
-            Command::ClearView(_) => b"RK",
-            Command::DeleteSegment(_) => b"SK",
-            Command::SetFlaggingMode(_) => b"NF",
-            Command::SetQueueSize(_) => b"NQ",
-            Command::SetIgnoreDeletes(_) => b"KI",
-            Command::SetEcho(_) => b"KE",
-            Command::Cancel => b"KC",
-            Command::HardCopy => b"\x17",
-            Command::EnterGinMode => b"\x1a",
-            Command::StatusEnquiry => b"\x05",
-            Command::EndTekMode => b"\x03",
-            Command::SetDialogAreaIndex { .. } => b"LI",
-            Command::SetDialogAreaColorMap(_) => b"TF",
-            Command::SetDialogAreaChars(_) => b"LC",
-            Command::BeginSegment(_) => b"SO",
-            Command::EndSegment => b"SC",
-            Command::SetPivotPoint(_) => b"SP",
-            Command::SetSegmentPosition { .. } => b"SX",
-            Command::SetSegmentImageTransform { .. } => b"SI",
-            Command::SetSegmentVisibility { .. } => b"SV",
-            Command::SetSegmentHighlighting { .. } => b"SH",
-            Command::SetSegmentPriority { .. } => b"SS",
-            Command::SetSegmentDetectability { .. } => b"SD",
-            Command::SetSegmentWritingMode { .. } => b"SM",
-            Command::RenameSegment { .. } => b"SR",
-            Command::SelectView(_) => b"RC",
-            Command::SetViewport { .. } => b"RV",
-            Command::SetViewAttributes { .. } => b"RA",
-            Command::BeginFillPattern { .. } => b"MD",
-            Command::EndFillPattern => b"ME",
+        let row = match self {
+            Command::SelectCode(_) => const { row(b"%!") },
+            Command::Page => const { row(b"\x0c") },
+            Command::Move(_) => const { row(b"LF") },
+            Command::Draw(_) => const { row(b"LG") },
+            Command::DrawMarker(_) => const { row(b"LH") },
+            Command::GraphicText(_) => const { row(b"LT") },
+            Command::BeginPanelBoundary { .. } => const { row(b"LP") },
+            Command::EndPanel => const { row(b"LE") },
+            Command::SetDialogAreaVisibility(_) => const { row(b"LV") },
+            Command::SetDialogAreaLines(_) => const { row(b"LL") },
+            Command::ClearDialogScroll => const { row(b"LZ") },
+            Command::EnableDialogArea(_) => const { row(b"KA") },
+            Command::SetLineIndex(_) => const { row(b"ML") },
+            Command::SetLineStyle(_) => const { row(b"MV") },
+            Command::SetMarkerType(_) => const { row(b"MM") },
+            Command::SetFillPattern(_) => const { row(b"MP") },
+            Command::SetTextIndex(_) => const { row(b"MT") },
+            Command::SetGraphtextSize { .. } => const { row(b"MC") },
+            Command::SetGraphtextRotation(_) => const { row(b"MR") },
+            Command::SetGraphtextPrecision(_) => const { row(b"MQ") },
+            Command::SetGraphtextFont(_) => const { row(b"MF") },
+            Command::SetCharacterPath(_) => const { row(b"MN") },
+            Command::SetGraphicsAreaWritingMode(_) => const { row(b"MG") },
+            Command::SetBackgroundIndices(..) => const { row(b"MB") },
+            Command::SetColorMode { .. } => const { row(b"TM") },
+            Command::SetSurfaceColorMap { .. } => const { row(b"TG") },
+            Command::SetBackgroundColor(..) => const { row(b"TB") },
+            Command::SetGinCursorColor(..) => const { row(b"TC") },
+            Command::SetWindow { .. } => const { row(b"RW") },
+            Command::SetSurfaceDefinitions(_) => const { row(b"RD") },
+            Command::SetBorderVisibility(_) => const { row(b"RE") },
+            Command::SetFixupLevel(_) => const { row(b"RF") },
+            Command::BeginPixelOperations { .. } => const { row(b"RU") },
+            Command::SetPixelViewport { .. } => const { row(b"RS") },
+            Command::SetPixelBeamPosition(_) => const { row(b"RH") },
+            Command::RasterWrite { .. } => const { row(b"RP") },
+            Command::RunlengthWrite(_) => const { row(b"RL") },
+            Command::RenewView(_) => const { row(b"KN") },
+            Command::ClearView(_) => const { row(b"RK") },
+            Command::DeleteSegment(_) => const { row(b"SK") },
+            Command::SetFlaggingMode(_) => const { row(b"NF") },
+            Command::SetQueueSize(_) => const { row(b"NQ") },
+            Command::SetIgnoreDeletes(_) => const { row(b"KI") },
+            Command::SetEcho(_) => const { row(b"KE") },
+            Command::Cancel => const { row(b"KC") },
+            Command::HardCopy => const { row(b"\x17") },
+            Command::EnterGinMode => const { row(b"\x1a") },
+            Command::StatusEnquiry => const { row(b"\x05") },
+            Command::EndTekMode => const { row(b"\x03") },
+            Command::SetDialogAreaIndex { .. } => const { row(b"LI") },
+            Command::SetDialogAreaColorMap(_) => const { row(b"TF") },
+            Command::SetDialogAreaChars(_) => const { row(b"LC") },
+            Command::BeginSegment(_) => const { row(b"SO") },
+            Command::EndSegment => const { row(b"SC") },
+            Command::SetPivotPoint(_) => const { row(b"SP") },
+            Command::SetSegmentPosition { .. } => const { row(b"SX") },
+            Command::SetSegmentImageTransform { .. } => const { row(b"SI") },
+            Command::SetSegmentVisibility { .. } => const { row(b"SV") },
+            Command::SetSegmentHighlighting { .. } => const { row(b"SH") },
+            Command::SetSegmentPriority { .. } => const { row(b"SS") },
+            Command::SetSegmentDetectability { .. } => const { row(b"SD") },
+            Command::SetSegmentWritingMode { .. } => const { row(b"SM") },
+            Command::RenameSegment { .. } => const { row(b"SR") },
+            Command::SelectView(_) => const { row(b"RC") },
+            Command::SetViewport { .. } => const { row(b"RV") },
+            Command::SetViewAttributes { .. } => const { row(b"RA") },
+            Command::BeginFillPattern { .. } => const { row(b"MD") },
+            Command::EndFillPattern => const { row(b"ME") },
             Command::EnterVectorMode
             | Command::EnterMarkerMode
             | Command::EnterAlphaMode
@@ -251,7 +303,7 @@ impl Command {
             | Command::AlphaText(_)
             | Command::Unknown { .. } => return None,
         };
-        Some(info(code))
+        Some(&OPCODES[row])
     }
 
     /// The command's name: the spec's name for ESC commands, and "ENTER VECTOR MODE",
@@ -276,7 +328,7 @@ impl Command {
     }
 
     /// The parameters of an ESC command in wire order (empty for the others).
-    pub fn to_params(&self) -> Vec<ParamValue<'_>> {
+    pub fn to_params(&self) -> Params<'_> {
         use ParamValue as P;
         match self {
             Command::SelectCode(v)
@@ -303,10 +355,10 @@ impl Command {
             | Command::SetGraphicsAreaWritingMode(v)
             | Command::SetDialogAreaChars(v)
             | Command::BeginSegment(v)
-            | Command::SelectView(v) => vec![P::Int(*v)],
-            Command::SetPivotPoint(p) => vec![P::Xy(*p)],
+            | Command::SelectView(v) => Params::from([P::Int(*v)]),
+            Command::SetPivotPoint(p) => Params::from([P::Xy(*p)]),
             Command::SetSegmentPosition { segment, position } => {
-                vec![P::Int(*segment), P::Xy(*position)]
+                Params::from([P::Int(*segment), P::Xy(*position)])
             }
             Command::SetSegmentImageTransform {
                 segment,
@@ -314,13 +366,13 @@ impl Command {
                 y_scale,
                 rotation,
                 position,
-            } => vec![
+            } => Params::from([
                 P::Int(*segment),
                 P::Real(*x_scale),
                 P::Real(*y_scale),
                 P::Real(*rotation),
                 P::Xy(*position),
-            ],
+            ]),
             Command::SetSegmentVisibility {
                 segment: a,
                 visible: b,
@@ -341,11 +393,11 @@ impl Command {
                 segment: a,
                 mode: b,
             }
-            | Command::RenameSegment { old: a, new: b } => vec![P::Int(*a), P::Int(*b)],
+            | Command::RenameSegment { old: a, new: b } => Params::from([P::Int(*a), P::Int(*b)]),
             Command::SetViewport {
                 lower_left,
                 upper_right,
-            } => vec![P::Xy(*lower_left), P::Xy(*upper_right)],
+            } => Params::from([P::Xy(*lower_left), P::Xy(*upper_right)]),
             Command::SetViewAttributes {
                 surface: a,
                 wipe_index: b,
@@ -360,59 +412,63 @@ impl Command {
                 character: a,
                 character_background: b,
                 background: c,
-            } => vec![P::Int(*a), P::Int(*b), P::Int(*c)],
+            } => Params::from([P::Int(*a), P::Int(*b), P::Int(*c)]),
             Command::SetDialogAreaColorMap(entries) => {
                 let flat: Vec<i16> = entries
                     .iter()
                     .flat_map(|e| [e.index, e.c1, e.c2, e.c3])
                     .collect();
-                vec![P::IntArray(Cow::Owned(flat))]
+                Params::from([P::IntArray(Cow::Owned(flat))])
             }
-            Command::Move(p) | Command::Draw(p) | Command::DrawMarker(p) => vec![P::Xy(*p)],
-            Command::SetPixelBeamPosition(p) => vec![P::Xy(*p)],
-            Command::GraphicText(t) => vec![P::CharArray(Cow::Borrowed(t))],
+            Command::Move(p) | Command::Draw(p) | Command::DrawMarker(p) => {
+                Params::from([P::Xy(*p)])
+            }
+            Command::SetPixelBeamPosition(p) => Params::from([P::Xy(*p)]),
+            Command::GraphicText(t) => Params::from([P::CharArray(Cow::Borrowed(t))]),
             Command::BeginPanelBoundary {
                 start,
                 draw_boundary,
-            } => vec![P::Xy(*start), P::Int(*draw_boundary)],
+            } => Params::from([P::Xy(*start), P::Int(*draw_boundary)]),
             Command::SetGraphtextSize {
                 width,
                 height,
                 spacing,
-            } => vec![P::Int(*width), P::Int(*height), P::Int(*spacing)],
-            Command::SetGraphtextRotation(r) => vec![P::Real(*r)],
-            Command::SetBackgroundIndices(a, b) => vec![P::Int(*a), P::Int(*b)],
+            } => Params::from([P::Int(*width), P::Int(*height), P::Int(*spacing)]),
+            Command::SetGraphtextRotation(r) => Params::from([P::Real(*r)]),
+            Command::SetBackgroundIndices(a, b) => Params::from([P::Int(*a), P::Int(*b)]),
             Command::SetColorMode {
                 coordinates,
                 overlay,
                 grey,
-            } => vec![P::Int(*coordinates), P::Int(*overlay), P::Int(*grey)],
+            } => Params::from([P::Int(*coordinates), P::Int(*overlay), P::Int(*grey)]),
             Command::SetSurfaceColorMap { surface, entries } => {
                 let flat: Vec<i16> = entries
                     .iter()
                     .flat_map(|e| [e.index, e.c1, e.c2, e.c3])
                     .collect();
-                vec![P::Int(*surface), P::IntArray(Cow::Owned(flat))]
+                Params::from([P::Int(*surface), P::IntArray(Cow::Owned(flat))])
             }
             Command::SetBackgroundColor(a, b, c) | Command::SetGinCursorColor(a, b, c) => {
-                vec![P::Int(*a), P::Int(*b), P::Int(*c)]
+                Params::from([P::Int(*a), P::Int(*b), P::Int(*c)])
             }
             Command::SetWindow {
                 lower_left,
                 upper_right,
-            } => vec![P::Xy(*lower_left), P::Xy(*upper_right)],
-            Command::SetSurfaceDefinitions(v) => vec![P::IntArray(Cow::Borrowed(v))],
+            } => Params::from([P::Xy(*lower_left), P::Xy(*upper_right)]),
+            Command::SetSurfaceDefinitions(v) => Params::from([P::IntArray(Cow::Borrowed(v))]),
             Command::BeginPixelOperations {
                 surface,
                 alu_mode,
                 bits_per_pixel,
-            } => vec![P::Int(*surface), P::Int(*alu_mode), P::Int(*bits_per_pixel)],
-            Command::SetPixelViewport { first, second } => vec![P::Xy(*first), P::Xy(*second)],
+            } => Params::from([P::Int(*surface), P::Int(*alu_mode), P::Int(*bits_per_pixel)]),
+            Command::SetPixelViewport { first, second } => {
+                Params::from([P::Xy(*first), P::Xy(*second)])
+            }
             Command::RasterWrite {
                 pixel_count,
                 packed,
-            } => vec![P::Int(*pixel_count), P::CharArray(Cow::Borrowed(packed))],
-            Command::RunlengthWrite(v) => vec![P::IntArray(Cow::Borrowed(v))],
+            } => Params::from([P::Int(*pixel_count), P::CharArray(Cow::Borrowed(packed))]),
+            Command::RunlengthWrite(v) => Params::from([P::IntArray(Cow::Borrowed(v))]),
             Command::Page
             | Command::EndPanel
             | Command::ClearDialogScroll
@@ -433,7 +489,7 @@ impl Command {
             | Command::AnsiSequence(_)
             | Command::VectorAddress(_)
             | Command::AlphaText(_)
-            | Command::Unknown { .. } => Vec::new(),
+            | Command::Unknown { .. } => Params::from([]),
         }
     }
 
@@ -679,7 +735,7 @@ mod tests {
                 .unwrap_or_else(|e| panic!("{}: {e:?}", a.name));
             assert_eq!(c.opcode_info(), Some(a), "{}", a.name);
             assert_eq!(c.name(), a.name);
-            assert_eq!(c.to_params(), params, "{}", a.name);
+            assert_eq!(c.to_params().as_slice(), params.as_slice(), "{}", a.name);
         }
     }
 }
