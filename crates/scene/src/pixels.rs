@@ -27,16 +27,40 @@ pub struct PixelPath {
 /// A run of horizontally adjacent pixels of one row, left to right: `(x_left, y, colours)`.
 pub type HorizontalRun = (u32, u32, Vec<u8>);
 
-/// Split `points` into maximal runs of consecutive points on one row with consecutive columns
-/// (in either direction; a right-to-left run is returned left to right with its colours
-/// reversed, which paints the same pixels because they are distinct). A point repeated on the
-/// same pixel starts a new run, so painting order is kept.
-pub fn horizontal_runs(points: &[PixelPoint]) -> Vec<HorizontalRun> {
-    let mut out: Vec<HorizontalRun> = Vec::new();
+/// One maximal run of [`horizontal_runs`] as a span of the path's points, without copying
+/// its colours (the `tek4115` encoder reuses one buffer for all of them).
+#[derive(Debug, Clone, Copy, PartialEq, Eq)]
+pub struct RunSpan {
+    /// Column of the run's left pixel.
+    pub x_left: u32,
+    /// Row of the run.
+    pub y: u32,
+    /// The run's points are `points[start..end]`, in painting order.
+    pub start: usize,
+    /// End (exclusive) of the run's points.
+    pub end: usize,
+    /// The points go right to left (their colours read left to right are reversed).
+    pub reversed: bool,
+}
+
+impl RunSpan {
+    /// Replace `colors` with the run's colours, left to right.
+    pub fn colors_into(&self, points: &[PixelPoint], colors: &mut Vec<u8>) {
+        colors.clear();
+        let run = &points[self.start..self.end];
+        if self.reversed {
+            colors.extend(run.iter().rev().map(|p| p.color));
+        } else {
+            colors.extend(run.iter().map(|p| p.color));
+        }
+    }
+}
+
+/// The runs of [`horizontal_runs`] as spans of `points`, in order.
+pub fn run_spans(points: &[PixelPoint]) -> impl Iterator<Item = RunSpan> + '_ {
     let mut k = 0;
-    while k < points.len() {
-        let first = points[k];
-        let mut colors = vec![first.color];
+    std::iter::from_fn(move || {
+        let first = *points.get(k)?;
         let mut step = 0i64; // +1 right, −1 left, 0 undecided
         let mut last = first;
         let mut m = k + 1;
@@ -47,19 +71,33 @@ pub fn horizontal_runs(points: &[PixelPoint]) -> Vec<HorizontalRun> {
                 break;
             }
             step = dx;
-            colors.push(p.color);
             last = p;
             m += 1;
         }
-        if step < 0 {
-            colors.reverse();
-            out.push((last.x, first.y, colors));
-        } else {
-            out.push((first.x, first.y, colors));
-        }
+        let span = RunSpan {
+            x_left: if step < 0 { last.x } else { first.x },
+            y: first.y,
+            start: k,
+            end: m,
+            reversed: step < 0,
+        };
         k = m;
-    }
-    out
+        Some(span)
+    })
+}
+
+/// Split `points` into maximal runs of consecutive points on one row with consecutive columns
+/// (in either direction; a right-to-left run is returned left to right with its colours
+/// reversed, which paints the same pixels because they are distinct). A point repeated on the
+/// same pixel starts a new run, so painting order is kept.
+pub fn horizontal_runs(points: &[PixelPoint]) -> Vec<HorizontalRun> {
+    run_spans(points)
+        .map(|r| {
+            let mut colors = Vec::with_capacity(r.end - r.start);
+            r.colors_into(points, &mut colors);
+            (r.x_left, r.y, colors)
+        })
+        .collect()
 }
 
 #[cfg(test)]

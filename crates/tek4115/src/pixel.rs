@@ -143,12 +143,19 @@ pub const fn packed_len(count: usize, bpp: BitsPerPixel) -> usize {
 /// one bit stream, cut into 6-bit groups (the last padded with zero bits on the right), each sent
 /// as `0x20 + group`. Bits above `bpp` in a value are ignored.
 pub fn pack_pixels(values: &[u8], bpp: BitsPerPixel) -> Vec<u8> {
+    let mut out = Vec::with_capacity(packed_len(values.len(), bpp));
+    pack_pixels_into(values, bpp, &mut out);
+    out
+}
+
+/// [`pack_pixels`] appending to `out` (so a caller can reuse one buffer for many writes).
+pub fn pack_pixels_into(values: &[u8], bpp: BitsPerPixel, out: &mut Vec<u8>) {
     if bpp.0 == 8 {
-        return pack_8bpp(values);
+        return pack_8bpp(values, out);
     }
     let bits = u32::from(bpp.0);
     let mask = u32::from(bpp.max_value());
-    let mut out = Vec::with_capacity(packed_len(values.len(), bpp));
+    out.reserve(packed_len(values.len(), bpp));
     let mut acc: u32 = 0;
     let mut n: u32 = 0;
     for &v in values {
@@ -163,12 +170,12 @@ pub fn pack_pixels(values: &[u8], bpp: BitsPerPixel) -> Vec<u8> {
     if n > 0 {
         out.push(0x20 + ((acc << (6 - n)) & 0x3F) as u8);
     }
-    out
 }
 
-/// The 8-bit case of [`pack_pixels`] (our streams' depth): 3 pixels → 4 characters at a time.
-fn pack_8bpp(values: &[u8]) -> Vec<u8> {
-    let mut out = Vec::with_capacity(packed_len(values.len(), BitsPerPixel(8)));
+/// The 8-bit case of [`pack_pixels_into`] (our streams' depth): 3 pixels → 4 characters at a
+/// time.
+fn pack_8bpp(values: &[u8], out: &mut Vec<u8>) {
+    out.reserve(packed_len(values.len(), BitsPerPixel(8)));
     let mut chunks = values.chunks_exact(3);
     for c in &mut chunks {
         let w = u32::from(c[0]) << 16 | u32::from(c[1]) << 8 | u32::from(c[2]);
@@ -190,7 +197,6 @@ fn pack_8bpp(values: &[u8]) -> Vec<u8> {
             out.push(0x20 + ((w >> (18 - 6 * k)) & 0x3F) as u8);
         }
     }
-    out
 }
 
 /// Unpack `count` pixels from RASTER WRITE characters (inverse of [`pack_pixels`]). The array

@@ -148,36 +148,48 @@ fn pixel_path<W: io::Write>(
     enc: &mut Encoder<W>,
     path: &scene::PixelPath,
 ) -> Result<(), EncodeError> {
-    use crate::pixel::{ALU_REPLACE, PIXEL_SURFACE, SCENE_BITS_PER_PIXEL, pack_pixels};
+    use crate::pixel::{ALU_REPLACE, PIXEL_SURFACE, SCENE_BITS_PER_PIXEL, pack_pixels_into};
     let (w, h) = (scene::TEK4115_WIDTH, scene::TEK4115_HEIGHT);
-    let runs: Vec<_> = scene::pixels::horizontal_runs(&path.points)
-        .into_iter()
-        .filter(|r| r.0 < w && r.1 < h)
-        .collect();
     let Some((ul, lr)) = crate::pixel::viewport_corners(0, 0, w, h) else {
         return Ok(());
     };
-    if runs.is_empty() {
-        return Ok(());
-    }
     let bpp = SCENE_BITS_PER_PIXEL;
-    enc.command(&Command::BeginPixelOperations {
-        surface: PIXEL_SURFACE,
-        alu_mode: ALU_REPLACE,
-        bits_per_pixel: i16::from(bpp.get()),
-    })?;
-    enc.command(&Command::SetPixelViewport {
-        first: ul,
-        second: lr,
-    })?;
-    for (x, y, colors) in runs {
-        let n = colors.len().min((w - x) as usize);
+    // one colour buffer and one packed buffer for all runs (the RASTER WRITE command lends
+    // its array back after each write): a software mesh has ~10⁵ runs
+    let mut colors = Vec::new();
+    let mut packed = Vec::new();
+    let mut started = false;
+    let on_screen = scene::pixels::run_spans(&path.points).filter(|r| r.x_left < w && r.y < h);
+    for run in on_screen {
+        if !started {
+            enc.command(&Command::BeginPixelOperations {
+                surface: PIXEL_SURFACE,
+                alu_mode: ALU_REPLACE,
+                bits_per_pixel: i16::from(bpp.get()),
+            })?;
+            enc.command(&Command::SetPixelViewport {
+                first: ul,
+                second: lr,
+            })?;
+            started = true;
+        }
+        run.colors_into(&path.points, &mut colors);
+        let n = colors.len().min((w - run.x_left) as usize);
         // x < 1280, y < 1024 and n ≤ 1280 fit the 12-bit and i16 ranges
-        enc.command(&Command::SetPixelBeamPosition(Xy::new(x as u16, y as u16)))?;
-        enc.command(&Command::RasterWrite {
+        enc.command(&Command::SetPixelBeamPosition(Xy::new(
+            run.x_left as u16,
+            run.y as u16,
+        )))?;
+        packed.clear();
+        pack_pixels_into(&colors[..n], bpp, &mut packed);
+        let write = Command::RasterWrite {
             pixel_count: n as i16,
-            packed: pack_pixels(&colors[..n], bpp),
-        })?;
+            packed: std::mem::take(&mut packed),
+        };
+        enc.command(&write)?;
+        if let Command::RasterWrite { packed: lent, .. } = write {
+            packed = lent;
+        }
     }
     Ok(())
 }
