@@ -30,7 +30,7 @@
 
 use super::fast_exp32::exp2m1_neg;
 use super::geometry::{ShearGeometry, SliceOffset};
-use super::slices::{BandSlices, PlaneRule, SliceRow, SliceRows, SolidRecording};
+use super::slices::{BATCH_SLICES, BandSlices, PlaneRule, SliceRow, SliceRows, SolidRecording};
 use crate::bricks::FoldTree;
 use crate::model::ReportReadings;
 use crate::normals::SolidRecorder;
@@ -410,6 +410,17 @@ struct BatchContext<'a> {
     optics: SampleOptics,
     width: usize,
     solids: Option<SolidRecording<'a>>,
+    /// [`ShearGeometry::slice_offset`] of each slice of the batch (computed once, not per
+    /// band).
+    offsets: [SliceOffset; BATCH_SLICES],
+}
+
+impl BatchContext<'_> {
+    /// The offset of lattice slice `s` of the batch.
+    #[inline(always)]
+    fn offset(&self, s: usize) -> &SliceOffset {
+        &self.offsets[s - self.slices.start]
+    }
 }
 
 /// Every worker's [`BandSlices`], one per thread of the pool, kept from batch to batch (fresh
@@ -462,8 +473,11 @@ pub fn composite_batch(
     let width = image.width;
     let band_rows = pool.band_rows;
     let chunk = (band_rows * width).max(1);
-    for s in slices.clone() {
+    debug_assert!(slices.len() <= BATCH_SLICES);
+    let mut offsets = [geometry.slice_offset(slices.start); BATCH_SLICES];
+    for (slot, s) in slices.clone().enumerate() {
         let offset = geometry.slice_offset(s);
+        offsets[slot] = offset;
         if !offset.pixels(0, geometry.slice_extent[0], width).is_empty() {
             image.touch(offset.pixels(1, geometry.slice_extent[1], geometry.image[1]));
         }
@@ -488,6 +502,7 @@ pub fn composite_batch(
                 ],
             }
         }),
+        offsets,
     };
     let bands: Vec<Band<'_>> = image
         .reflected
@@ -559,7 +574,7 @@ impl pulp::WithSimd for BandJob<'_, '_> {
         local.fill(
             context.slices.clone(),
             |slot| {
-                let offset = g.slice_offset(first_slice + slot);
+                let offset = context.offset(first_slice + slot);
                 let inside = offset.pixels(1, g.slice_extent[1], g.image[1]);
                 let (q0, q1) = (inside.start.max(first_row), inside.end.min(last_row));
                 if q0 >= q1 {
@@ -645,7 +660,7 @@ impl BatchContext<'_> {
         let rows = band.reflected.len() / width.max(1);
         let mut samples = 0;
         for s in g.view_order(self.slices.clone()) {
-            let offset = g.slice_offset(s);
+            let offset = self.offset(s);
             let columns = offset.pixels(0, g.slice_extent[0], width);
             let slice_rows = offset.pixels(1, g.slice_extent[1], g.image[1]);
             let first = slice_rows.start.max(band.first_row);
@@ -653,7 +668,7 @@ impl BatchContext<'_> {
             if columns.is_empty() {
                 continue;
             }
-            let taps = Taps::of(&offset);
+            let taps = Taps::of(offset);
             // Border-padded index of pixel `columns.start`'s lower cube along b.
             let tap = (columns.start as isize + offset.shift[0] + 1) as usize;
             for q in first..last {
@@ -667,7 +682,7 @@ impl BatchContext<'_> {
                         band,
                         s,
                         q,
-                        &offset,
+                        offset,
                         columns.start,
                         tap,
                         &rows,

@@ -78,25 +78,12 @@ impl PlaneRule {
         // float max reduction would not vectorise), so both vectorise.
         let mut any = 0u32;
         let mut bad = 0u32;
-        if self.exact_in_f32 {
-            let scale = self.planes_per_density as f32;
-            for (&d, n) in densities.iter().zip(planes.iter_mut()) {
-                let x = d * scale;
-                let x = if self.floor { x.floor() } else { x };
-                bad |= u32::from(d.is_nan() || d < 0.0);
-                let x = if x > 0.0 { x } else { 0.0 };
-                // The floor's ceiling of 2⁶⁴ (the fractional reading passes x on).
-                let x = if !self.floor || x < MAX_PLANES as f32 {
-                    x
-                } else {
-                    MAX_PLANES as f32
-                };
-                let count = if d == f32::INFINITY { 0.0 } else { x };
-                *n = count;
-                any |= count.to_bits();
-            }
-        } else {
-            self.convert_row_f64(densities, planes, &mut any, &mut bad);
+        // One monomorphic loop per reading (the floor a constant, not a branch in the loop).
+        match (self.exact_in_f32, self.floor) {
+            (true, true) => self.convert_row_f32::<true>(densities, planes, &mut any, &mut bad),
+            (true, false) => self.convert_row_f32::<false>(densities, planes, &mut any, &mut bad),
+            (false, true) => self.convert_row_f64::<true>(densities, planes, &mut any, &mut bad),
+            (false, false) => self.convert_row_f64::<false>(densities, planes, &mut any, &mut bad),
         }
         let mut solids = 0u8;
         for (&d, m) in densities.iter().zip(solid.iter_mut()) {
@@ -111,17 +98,56 @@ impl PlaneRule {
         }
     }
 
+    /// [`Self::convert_row`]'s plane counts through the f32 product (s/a a power of two, so
+    /// the product is exact): `FLOOR` is the floor of Eq. 3.1, else the fractional reading A5.
+    #[inline(always)]
+    fn convert_row_f32<const FLOOR: bool>(
+        &self,
+        densities: &[f32],
+        planes: &mut [f32],
+        any: &mut u32,
+        bad: &mut u32,
+    ) {
+        let scale = self.planes_per_density as f32;
+        let (mut seen, mut wrong) = (0u32, 0u32);
+        for (&d, n) in densities.iter().zip(planes.iter_mut()) {
+            // NaN and negatives (not −0): flagged, as the readers' check does.
+            wrong |= u32::from(d.is_nan() || d < 0.0);
+            let x = d * scale;
+            let x = if FLOOR { x.floor() } else { x };
+            let x = if x > 0.0 { x } else { 0.0 };
+            // The floor's ceiling of 2⁶⁴ (the fractional reading passes x on).
+            let x = if !FLOOR || x < MAX_PLANES as f32 {
+                x
+            } else {
+                MAX_PLANES as f32
+            };
+            let count = if d == f32::INFINITY { 0.0 } else { x };
+            *n = count;
+            // count ≥ +0, so its bits are non-zero exactly when N > 0.
+            seen |= count.to_bits();
+        }
+        *any |= seen;
+        *bad |= wrong;
+    }
+
     /// [`Self::convert_row`]'s plane counts through the f64 product (any s/a).
     #[inline(always)]
-    fn convert_row_f64(&self, densities: &[f32], planes: &mut [f32], any: &mut u32, bad: &mut u32) {
+    fn convert_row_f64<const FLOOR: bool>(
+        &self,
+        densities: &[f32],
+        planes: &mut [f32],
+        any: &mut u32,
+        bad: &mut u32,
+    ) {
         let (mut seen, mut wrong) = (0u32, 0u32);
         for (&d, n) in densities.iter().zip(planes.iter_mut()) {
             let x = d as f64 * self.planes_per_density;
-            let x = if self.floor { x.floor() } else { x };
+            let x = if FLOOR { x.floor() } else { x };
             // NaN and negatives compare false: 0 (and flagged, as the readers' check does).
             wrong |= u32::from(d.is_nan() || d < 0.0);
             let x = if x > 0.0 { x } else { 0.0 };
-            let x = if !self.floor || x < MAX_PLANES {
+            let x = if !FLOOR || x < MAX_PLANES {
                 x
             } else {
                 MAX_PLANES
