@@ -237,7 +237,16 @@ pub fn open_with(
                     ));
                 }
                 let r = &options.resample;
-                Box::new(grid.resampled(&name, r.lattice, r.outside, options.clamp_negative)?)
+                let (volume, report) = grid.resampled_with_report(
+                    &name,
+                    r.lattice,
+                    r.outside,
+                    options.clamp_negative,
+                )?;
+                if let Some(report) = report {
+                    notice(Notice::Resampled(report));
+                }
+                Box::new(volume)
             } else {
                 let density = grid.volume(&name, options.clamp_negative)?;
                 match array_mask {

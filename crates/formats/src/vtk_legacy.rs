@@ -62,9 +62,24 @@ impl LegacyGrid {
         outside: crate::resample::Outside,
         clamp_negative: bool,
     ) -> Result<Volume, FormatError> {
+        Ok(self
+            .resampled_with_report(name, n, outside, clamp_negative)?
+            .0)
+    }
+
+    /// [`Self::resampled`], and the resampling's report for a curvilinear grid (`None` for a
+    /// lattice), which `formats::open` hands on as [`crate::Notice::Resampled`].
+    pub fn resampled_with_report(
+        &self,
+        name: &str,
+        n: Option<[usize; 3]>,
+        outside: crate::resample::Outside,
+        clamp_negative: bool,
+    ) -> Result<(Volume, Option<crate::notice::ResampleReport>), FormatError> {
         let Some([x, y, z]) = &self.curvilinear else {
-            return self.node_volume(name, clamp_negative);
+            return Ok((self.node_volume(name, clamp_negative)?, None));
         };
+        let start = std::time::Instant::now();
         let values = self.arrays.get(name).ok_or_else(|| FormatError::Parse {
             path: self.path.clone(),
             location: "POINT_DATA".into(),
@@ -91,7 +106,15 @@ impl LegacyGrid {
         for (k, plane) in r.values.chunks_exact(lattice.dims.plane_len()).enumerate() {
             crate::source::check_plane(&self.path, lattice.dims, k, plane, None)?;
         }
-        Volume::new(lattice.dims, r.values)
+        let report = crate::notice::ResampleReport {
+            blocks: 1,
+            dims: lattice.dims,
+            inside: r.inside,
+            blanked: r.blanked,
+            outside: r.outside,
+            seconds: start.elapsed().as_secs_f64(),
+        };
+        Ok((Volume::new(lattice.dims, r.values)?, Some(report)))
     }
 
     /// The array on the nodes, indexed as a lattice.
@@ -440,6 +463,20 @@ pub fn parse_vtk_legacy(
             | "COLOR_SCALARS"
             | "LOOKUP_TABLE"
             | "FIELD" => {
+                if section.is_none() && upper == "FIELD" {
+                    // dataset field data (VTK 9 writes it before the geometry, e.g. a
+                    // TimeValue): arrays of any tuple count that belong to no point; skipped
+                    c.expect_token("a field name")?;
+                    let na: usize = c.number("an array count")?;
+                    for _ in 0..na {
+                        c.expect_token("an array name")?;
+                        let ncomp: usize = c.number("a component count")?;
+                        let nt: usize = c.number("a tuple count")?;
+                        let ty = c.data_type()?;
+                        read_values(&mut c, binary, ty, ncomp.saturating_mul(nt), false)?;
+                    }
+                    continue;
+                }
                 let (point, n) =
                     section.ok_or_else(|| c.err(format!("{tok} outside POINT_DATA/CELL_DATA")))?;
                 match upper.as_str() {
@@ -686,6 +723,34 @@ mod tests {
             );
             assert_eq!(g.arrays["m"], vec![1.0, 0.0, 1.0, 0.0, 0.0, 0.0, 0.0, 0.0]);
             assert_eq!(g.axes[2], vec![0.0, 2.0]);
+        }
+    }
+
+    /// VTK 9's writers put dataset field data (a `FIELD` block such as a TimeValue) before the
+    /// geometry: it is skipped, in ASCII and binary, and the file reads as without it.
+    #[test]
+    fn dataset_field_data_before_the_geometry_is_skipped() {
+        for binary in [false, true] {
+            let plain = structured_points(binary);
+            let at = plain.windows(8).position(|w| w == b"DIMENSIO").unwrap();
+            let mut with_field = plain[..at].to_vec();
+            with_field.extend(b"FIELD FieldData 2\nTimeValue 1 1 double\n");
+            if binary {
+                with_field.extend(2.5f64.to_be_bytes());
+                with_field.extend(b"\nnames 2 2 int\n");
+                for v in [1i32, 2, 3, 4] {
+                    with_field.extend(v.to_be_bytes());
+                }
+                with_field.extend(b"\n");
+            } else {
+                with_field.extend(b"2.5\nnames 2 2 int\n1 2 3 4\n");
+            }
+            with_field.extend(&plain[at..]);
+            let a = parse_vtk_legacy(&plain, Path::new("t.vtk"), &["d"]).unwrap();
+            let b = parse_vtk_legacy(&with_field, Path::new("t.vtk"), &["d"]).unwrap();
+            assert_eq!(a.arrays, b.arrays, "binary {binary}");
+            assert_eq!(a.axes, b.axes);
+            assert_eq!(a.available, b.available);
         }
     }
 

@@ -725,7 +725,52 @@ fn curvilinear_vtk_structured_grid_is_resampled() {
         "-o",
         png.to_str().unwrap(),
     ]);
-    run_ok(&["volume", &vtk, "-o", png.to_str().unwrap()]);
+    // like PLOT3D, a resampled curvilinear VTK grid says so and is upsampled for a picture of
+    // at least 400 pixels on its long side (issue 24), unless --resample or --upsample chooses
+    let done = run_ok(&["volume", &vtk, "-o", png.to_str().unwrap()]);
+    assert!(
+        done.stderr.contains("resampled 1 block(s)")
+            && done.stderr.contains("for a picture of at least 400 pixels"),
+        "{}",
+        done.stderr
+    );
+    // the least K that reaches 400 pixels, at most MAX_AUTO_UPSAMPLE (this tiny grid needs it)
+    let (w, h) = image::image_dimensions(&png).unwrap();
+    let k: usize = done
+        .stderr
+        .split(" lattice ")
+        .nth(1)
+        .and_then(|t| t.split('×').next())
+        .and_then(|t| t.trim().parse().ok())
+        .unwrap_or_else(|| panic!("no factor in {}", done.stderr));
+    assert!(
+        w.max(h) >= 400 || k == volume::job::MAX_AUTO_UPSAMPLE,
+        "{w}×{h} at {k}×"
+    );
+    assert!(k >= 2, "{w}×{h} at {k}×");
+    let default_png = std::fs::read(&png).unwrap();
+    let chosen = run_ok(&[
+        "volume",
+        &vtk,
+        "--upsample",
+        "2",
+        "-o",
+        png.to_str().unwrap(),
+    ]);
+    assert!(!chosen.stderr.contains("at least 400"), "{}", chosen.stderr);
+    // VTK 9 writes dataset field data before the geometry (version 5.1): read as without it
+    let vtk9 = text.replacen("Version 3.0", "Version 5.1", 1).replacen(
+        "DATASET STRUCTURED_GRID\n",
+        "DATASET STRUCTURED_GRID\nFIELD FieldData 1\nTimeValue 1 1 double\n0.5\n",
+        1,
+    );
+    let vtk9 = dir.write("bent9.vtk", vtk9.as_bytes());
+    let png9 = dir.path("bent9.png");
+    run_ok(&["volume", &vtk9, "-o", png9.to_str().unwrap()]);
+    assert!(
+        std::fs::read(&png9).unwrap() == default_png,
+        "the VTK 9 file renders differently"
+    );
 }
 
 #[test]
