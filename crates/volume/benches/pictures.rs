@@ -4,6 +4,9 @@
 //!   render of the same 253³ lattice (4·63 + 1 nodes per axis) from memory. Bound: ≤ 3×.
 //! * `normals_150`: a turned view (yaw 35°, pitch 25°, exact) of a 150³ volume with a solid
 //!   sphere, `--normals smooth` beside the report's facets.
+//! * `color_by_256`: `--color-by` (the three channel volumes of `volume::tint` and their three
+//!   grey renders, as `PictureJob::render_color_by` makes them) beside the grey render of the
+//!   same 256³ volume, in the axis view and a turned shear-warp view. Bound: ≤ 2×.
 //!
 //! `cargo bench -p tunnelvis-volume --features bench --bench pictures -- --warm-up-time 1 --measurement-time 3`
 
@@ -94,5 +97,97 @@ fn normals(c: &mut Criterion) {
     g.finish();
 }
 
-criterion_group!(benches, upsample, normals);
+fn color_by(c: &mut Criterion) {
+    let vol = test_volume(256);
+    let n = 256;
+    // C: a smooth field over the palette
+    let values: Vec<f32> = (0..vol.dims().len())
+        .map(|idx| {
+            let (i, j, k) = (idx % n, (idx / n) % n, idx / (n * n));
+            ((0.02 * i as f64).sin() + (0.03 * j as f64 + 0.01 * k as f64).cos()) as f32
+        })
+        .collect();
+    let palette = volume::tint::DEFAULT_PALETTE;
+    let readings = volume::ReportReadings::default();
+    let channel = volume::tint::channel_readings(&readings);
+    let mut g = c.benchmark_group("color_by_256");
+    g.sample_size(10);
+    let axis = RenderOptions::default();
+    g.bench_function("axis grey", |b| {
+        b.iter(|| black_box(render_volume(&vol, &axis).unwrap()))
+    });
+    g.bench_function("axis --color-by (one pass)", |b| {
+        b.iter(|| {
+            black_box(
+                volume::render::tinted::render_tinted_z(
+                    &vol,
+                    &values,
+                    &readings,
+                    axis.view,
+                    &palette,
+                    (-2.0, 2.0),
+                )
+                .unwrap(),
+            )
+        })
+    });
+    g.bench_function("axis --color-by (3 channel renders)", |b| {
+        let options = RenderOptions {
+            readings: channel,
+            ..axis
+        };
+        b.iter(|| {
+            let channels = volume::tint::channel_volumes(
+                &vol,
+                &values,
+                &readings,
+                &palette,
+                (-2.0, 2.0),
+                false,
+            )
+            .unwrap();
+            for v in &channels {
+                black_box(render_volume(v, &options).unwrap());
+            }
+        })
+    });
+    let turned = RotatedOptions {
+        view: ViewSetup {
+            rotation: Rotation {
+                yaw: 30.0,
+                pitch: 20.0,
+                roll: 0.0,
+            },
+            ..Default::default()
+        },
+        method: Method::ShearWarp,
+        ..Default::default()
+    };
+    g.bench_function("shear-warp grey", |b| {
+        b.iter(|| black_box(render_rotated(&vol, &turned).unwrap()))
+    });
+    g.bench_function("shear-warp --color-by", |b| {
+        let options = RotatedOptions {
+            readings: channel,
+            ..turned
+        };
+        b.iter(|| {
+            let channels = volume::tint::channel_volumes(
+                &vol,
+                &values,
+                &readings,
+                &palette,
+                (-2.0, 2.0),
+                true,
+            )
+            .unwrap();
+            for v in &channels {
+                black_box(render_rotated(v, &options).unwrap());
+            }
+        })
+    });
+    g.finish();
+}
+
+criterion_group!(benches, upsample, normals, color_by);
 criterion_main!(benches);

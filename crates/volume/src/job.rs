@@ -334,6 +334,33 @@ impl PictureJob {
         ));
         progress.chosen(&chosen.join(" "));
         let start = std::time::Instant::now();
+        if self.rotated.is_none()
+            && crate::render::tinted::tints_in_one_pass(self.view_axis, &readings)
+        {
+            // the report's view along ±z: all three channels in one pass
+            let renderings = crate::render::tinted::render_tinted_z(
+                &density,
+                &c,
+                &readings,
+                self.view_axis,
+                &color_by.palette,
+                range,
+            )?;
+            let seconds = start.elapsed().as_secs_f64();
+            let rate = format!(
+                "{:.1} Mvoxel/s, 3 channels in one pass",
+                dims.len() as f64 / seconds.max(1e-9) / 1e6
+            );
+            let summary = format!(
+                "{}; tinted by {} over {}:{}",
+                render_summary(dims, &renderings[0], seconds, &rate),
+                color_by.name,
+                range.0,
+                range.1
+            );
+            let images = renderings.map(DisplayImage::from_owned_rendering);
+            return Ok((DisplayImage::from_channels(images), summary, range));
+        }
         let channels = crate::tint::channel_volumes(
             &density,
             &c,

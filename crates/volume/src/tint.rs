@@ -150,16 +150,17 @@ pub fn channel_planes_turned(alpha: f64, p: f64, planes: f64) -> f64 {
     (planes * ((-alpha * p).ln_1p() / (-alpha).ln_1p())).clamp(0.0, planes)
 }
 
-/// The palette level of C: round(255·clamp((C − LO)/(HI − LO), 0, 1)); the middle level for
-/// an empty range (LO = HI).
+/// The palette level of C: ⌊255·clamp((C − LO)/(HI − LO), 0, 1) + ½⌋ (the nearest level);
+/// the middle level for an empty range (LO = HI). `inv_span` is 1/(HI − LO).
 #[inline]
-fn level(c: f32, lo: f64, inv_span: f64) -> usize {
+pub fn level(c: f32, lo: f64, inv_span: f64) -> usize {
     let t = if inv_span.is_finite() {
         (f64::from(c) - lo) * inv_span
     } else {
         0.5
     };
-    (t.clamp(0.0, 1.0) * 255.0).round() as usize
+    // no libm call: t·255 + ½ ≥ 0, so truncation is the floor
+    ((t.clamp(0.0, 1.0) * 255.0 + 0.5) as usize).min(255)
 }
 
 /// The three channel volumes of the module docs: x_c for every cube of `density` (the windowed
@@ -191,11 +192,12 @@ pub fn channel_volumes(
     let per_density = readings.density_scale / readings.approx;
     let floor = readings.planes == PlaneCount::Floor;
     let alpha = readings.alpha;
-    let rule = if turned {
-        channel_planes_turned
-    } else {
-        channel_planes
-    };
+    // per level and channel: the turned rule's ratio ln(1 − α_c)/ln(1 − α) (one multiply per
+    // cube), or p_c for the axis rule
+    let ratios: Vec<[f64; 3]> = levels
+        .iter()
+        .map(|p| p.map(|p| channel_planes_turned(alpha, p, 1.0)))
+        .collect();
     let mut channels = [
         vec![0.0f32; dims.len()],
         vec![0.0f32; dims.len()],
@@ -215,14 +217,18 @@ pub fn channel_volumes(
                     continue;
                 }
                 let x = f64::from(d[n]) * per_density;
-                let planes = if floor { x.floor() } else { x };
+                // N = ⌊s·D/a⌋ as `CubeOptics::plane_count` (0 for NaN and negatives)
+                let planes = if floor { (x as u64) as f64 } else { x };
                 if planes.is_nan() || planes <= 0.0 {
                     continue;
                 }
-                let p = &levels[level(c[n], lo, inv_span)];
-                r[n] = rule(alpha, p[0], planes) as f32;
-                g[n] = rule(alpha, p[1], planes) as f32;
-                b[n] = rule(alpha, p[2], planes) as f32;
+                let q = level(c[n], lo, inv_span);
+                let x = if turned {
+                    ratios[q].map(|ratio| planes * ratio)
+                } else {
+                    levels[q].map(|p| channel_planes(alpha, p, planes))
+                };
+                (r[n], g[n], b[n]) = (x[0] as f32, x[1] as f32, x[2] as f32);
             }
         });
     let [r, g, b] = channels;

@@ -43,6 +43,7 @@
 //! | `frame` | view axes and the display frame |
 //! | `kernel` | the per-plane column update and the fast kernel |
 //! | [`slab`] | brick ranges rendered apart and composed; the raw-file column-block workers |
+//! | [`tinted`] | `--color-by` along ±z in one pass: three channels per column |
 //!
 //! [`column_serial`]: crate::particles::column_serial
 
@@ -55,6 +56,7 @@ mod shade;
 pub mod slab;
 #[cfg(test)]
 mod tests;
+pub mod tinted;
 
 use frame::natural_to_display_from;
 pub use frame::{Axis, ViewAxis, display_shape};
