@@ -362,7 +362,7 @@ impl VolumeArgs {
         }
         if self.mpi && self.picture.active() {
             bail!(
-                "--window, --exposure, --upsample, --palette, --colorbar and --title are not available under --mpi yet (the ranks render slabs of a volume none of them holds whole); render without --mpi"
+                "--window, --exposure, --upsample, --palette, --colorbar, --title and --axes are not available under --mpi yet (the ranks render slabs of a volume none of them holds whole); render without --mpi"
             );
         }
         if self.picture.color_by.is_some() {
