@@ -34,6 +34,8 @@ use clap::Parser;
 const ONERA_CSV: &[u8] = include_bytes!("../../../../fixtures/data/onera_m6_test2308_cp.csv");
 /// The kitchen pollutant concentration c1, 28×24×17 float32 little-endian, x fastest.
 const KITCHEN_C1: &[u8] = include_bytes!("../../../../fixtures/data/kitchen_c1_28x24x17_f32le.raw");
+/// The kitchen array h1, 28×24×17 float32 little-endian, x fastest (`--color-by`).
+const KITCHEN_H1: &[u8] = include_bytes!("../../../../fixtures/data/kitchen_h1_28x24x17_f32le.raw");
 /// The kitchen solid mask (1 where `vpor == 0`), 28×24×17 bytes.
 const KITCHEN_SOLID: &[u8] =
     include_bytes!("../../../../fixtures/data/kitchen_solid_vpor0_28x24x17_u8.raw");
@@ -192,6 +194,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     eprintln!("tunnelvis demo → {}/", dir.display());
     write_input(dir, "onera_m6_test2308_cp.csv", ONERA_CSV)?;
     write_input(dir, "kitchen_c1_28x24x17_f32le.raw", KITCHEN_C1)?;
+    write_input(dir, "kitchen_h1_28x24x17_f32le.raw", KITCHEN_H1)?;
     write_input(dir, "kitchen_solid_28x24x17_u8.raw", KITCHEN_SOLID)?;
     write_input(dir, "combxyz.bin", COMBUSTOR_XYZ)?;
     write_input(dir, "combq.bin", COMBUSTOR_Q)?;
@@ -387,6 +390,33 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     )?;
     step(
         dir,
+        "the kitchen's pollutant tinted by h1 (--color-by: α scaled per channel by the palette at each voxel's h1), red high, blue low",
+        &[
+            "volume",
+            "kitchen_c1_28x24x17_f32le.raw",
+            "--dims",
+            "28,24,17",
+            "--obstacle",
+            "kitchen_solid_28x24x17_u8.raw",
+            "--clamp-negative",
+            "--upsample",
+            "4",
+            "--view-dir=-1,0.4,0.5",
+            "--window",
+            "auto",
+            "--exposure",
+            "auto",
+            "--color-by",
+            "kitchen_h1_28x24x17_f32le.raw",
+            "--color-range",
+            "19000:24000",
+            "--colorbar",
+            "-o",
+            "kitchen_color_by.png",
+        ],
+    )?;
+    step(
+        dir,
         "the combustor with its background removed: --window auto --exposure auto (the default lattice upsampled to >= 400 px)",
         &[
             "volume",
@@ -542,7 +572,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
 
     eprintln!(
         "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/plume_rotated.png, \
-         {0}/plume_lit.png, {0}/plume.gif, {0}/kitchen.png, {0}/kitchen_best.png, {0}/combustor.png, \
+         {0}/plume_lit.png, {0}/plume.gif, {0}/kitchen.png, {0}/kitchen_best.png, {0}/kitchen_color_by.png, {0}/combustor.png, \
          {0}/combustor_window.png, {0}/onera_cp.png, \
          {0}/onera_cp.svg, {0}/onera_cp_screen.png; \
          the grids are {0}/onera_grid.csv and {0}/onera_fine.csv.\n\

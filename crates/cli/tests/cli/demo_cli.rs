@@ -99,6 +99,7 @@ fn demo_writes_everything_and_its_commands_rerun() {
         "kitchen_screen.png",
         "combustor.png",
         "kitchen_best.png",
+        "kitchen_color_by.png",
         "combustor_window.png",
         "onera_grid.csv",
         "onera_fine.csv",
