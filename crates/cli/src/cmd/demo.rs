@@ -34,6 +34,8 @@ use clap::Parser;
 const ONERA_CSV: &[u8] = include_bytes!("../../../../fixtures/data/onera_m6_test2308_cp.csv");
 /// The kitchen pollutant concentration c1, 28×24×17 float32 little-endian, x fastest.
 const KITCHEN_C1: &[u8] = include_bytes!("../../../../fixtures/data/kitchen_c1_28x24x17_f32le.raw");
+/// The kitchen array h1, 28×24×17 float32 little-endian, x fastest (`--color-by`).
+const KITCHEN_H1: &[u8] = include_bytes!("../../../../fixtures/data/kitchen_h1_28x24x17_f32le.raw");
 /// The kitchen solid mask (1 where `vpor == 0`), 28×24×17 bytes.
 const KITCHEN_SOLID: &[u8] =
     include_bytes!("../../../../fixtures/data/kitchen_solid_vpor0_28x24x17_u8.raw");
@@ -192,6 +194,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
     eprintln!("tunnelvis demo → {}/", dir.display());
     write_input(dir, "onera_m6_test2308_cp.csv", ONERA_CSV)?;
     write_input(dir, "kitchen_c1_28x24x17_f32le.raw", KITCHEN_C1)?;
+    write_input(dir, "kitchen_h1_28x24x17_f32le.raw", KITCHEN_H1)?;
     write_input(dir, "kitchen_solid_28x24x17_u8.raw", KITCHEN_SOLID)?;
     write_input(dir, "combxyz.bin", COMBUSTOR_XYZ)?;
     write_input(dir, "combq.bin", COMBUSTOR_Q)?;
@@ -357,33 +360,57 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
 
     // 2c. The same real data as an engineer would show them (issue 24): the kitchen upsampled,
     // turned, obstacles with smooth normals, windowed and exposed from its own densities, in a
-    // colour map with its bar; the combustor with its background removed by --window auto.
+    // colour map with its bar; the same view tinted by h1 (--color-by); the combustor with its
+    // background removed by --window auto.
+    let kitchen_turned = [
+        "volume",
+        "kitchen_c1_28x24x17_f32le.raw",
+        "--dims",
+        "28,24,17",
+        "--obstacle",
+        "kitchen_solid_28x24x17_u8.raw",
+        "--clamp-negative",
+        "--upsample",
+        "4",
+        "--view-dir=-1,0.4,0.5",
+        "--window",
+        "auto",
+        "--exposure",
+        "auto",
+    ];
     step(
         dir,
         "the kitchen at its best: upsampled 4x, turned, smooth obstacles, --window/--exposure auto, viridis with a colour bar",
         &[
-            "volume",
-            "kitchen_c1_28x24x17_f32le.raw",
-            "--dims",
-            "28,24,17",
-            "--obstacle",
-            "kitchen_solid_28x24x17_u8.raw",
-            "--clamp-negative",
-            "--upsample",
-            "4",
-            "--view-dir=-1,0.4,0.5",
-            "--window",
-            "auto",
-            "--exposure",
-            "auto",
-            "--palette",
-            "viridis",
-            "--colorbar",
-            "--zoom",
-            "3",
-            "-o",
-            "kitchen_best.png",
-        ],
+            &kitchen_turned[..],
+            &[
+                "--palette",
+                "viridis",
+                "--colorbar",
+                "--zoom",
+                "3",
+                "-o",
+                "kitchen_best.png",
+            ],
+        ]
+        .concat(),
+    )?;
+    step(
+        dir,
+        "the kitchen's pollutant tinted by h1 (--color-by: α scaled per channel by the palette at each voxel's h1), red high, blue low",
+        &[
+            &kitchen_turned[..],
+            &[
+                "--color-by",
+                "kitchen_h1_28x24x17_f32le.raw",
+                "--color-range",
+                "19000:24000",
+                "--colorbar",
+                "-o",
+                "kitchen_color_by.png",
+            ],
+        ]
+        .concat(),
     )?;
     step(
         dir,
@@ -542,7 +569,7 @@ pub fn run(args: DemoArgs) -> anyhow::Result<()> {
 
     eprintln!(
         "\nDone. Open {0}/plume.png, {0}/plume_screen.png, {0}/plume_rotated.png, \
-         {0}/plume_lit.png, {0}/plume.gif, {0}/kitchen.png, {0}/kitchen_best.png, {0}/combustor.png, \
+         {0}/plume_lit.png, {0}/plume.gif, {0}/kitchen.png, {0}/kitchen_best.png, {0}/kitchen_color_by.png, {0}/combustor.png, \
          {0}/combustor_window.png, {0}/onera_cp.png, \
          {0}/onera_cp.svg, {0}/onera_cp_screen.png; \
          the grids are {0}/onera_grid.csv and {0}/onera_fine.csv.\n\
