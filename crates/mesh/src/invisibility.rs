@@ -169,6 +169,9 @@ pub(crate) struct Invisibility<'s> {
     /// Nodes whose 1-ring hides no segment leaving them (module docs).
     proper: Vec<bool>,
     contours: Vec<ContourEdge>,
+    /// Each contour edge's depth key when built by [`Self::with_depth_keys`] (the contour
+    /// edges then in decreasing key order), else empty.
+    keys: Vec<u32>,
     bins: SegmentBins,
     per_triangle: OnceLock<PerTriangle>,
     counters: Counters,
@@ -182,6 +185,27 @@ impl<'s> Invisibility<'s> {
     /// [`Self::new`] with the contour edges' bins sized for at most `listings` listings per
     /// edge ([`SegmentBins::with_listings`]): finer bins for many short queries.
     pub(crate) fn with_listings(surface: &'s Surface, listings: f64) -> Self {
+        Self::build(surface, listings, None)
+    }
+
+    /// [`Self::with_listings`] with a **depth key** per contour edge, `key(p, q)` for the edge
+    /// p–q: the caller guarantees that an edge of key < k is never in front of a segment it
+    /// passes [`Self::crossings_near`] with `front_of = Some(k)` (the horizon's cell keys:
+    /// cells of smaller key lie behind). The contour edges are numbered in decreasing key, so
+    /// every bin lists them that way and a walk leaves a bin at the first edge behind.
+    pub(crate) fn with_depth_keys(
+        surface: &'s Surface,
+        listings: f64,
+        key: impl Fn(NodeId, NodeId) -> u32,
+    ) -> Self {
+        Self::build(surface, listings, Some(&key))
+    }
+
+    fn build(
+        surface: &'s Surface,
+        listings: f64,
+        key: Option<&dyn Fn(NodeId, NodeId) -> u32>,
+    ) -> Self {
         let (nx, ny) = (surface.nx(), surface.ny());
         let nodes = surface.nodes();
         let cells_x = nx.saturating_sub(1);
@@ -208,6 +232,7 @@ impl<'s> Invisibility<'s> {
             orientation,
             proper: Vec::new(),
             contours: Vec::new(),
+            keys: Vec::new(),
             bins: SegmentBins::new((0.0, 0.0, 0.0, 0.0), &[]),
             per_triangle: OnceLock::new(),
             counters: Counters::default(),
@@ -217,6 +242,13 @@ impl<'s> Invisibility<'s> {
             .map(|n| inv.is_proper(n))
             .collect();
         inv.contours = inv.contour_edges();
+        if let Some(key) = key {
+            // decreasing key, the fixed order within a key (a stable sort)
+            let mut keyed: Vec<(u32, ContourEdge)> =
+                inv.contours.iter().map(|&e| (key(e.p, e.q), e)).collect();
+            keyed.sort_by_key(|x| std::cmp::Reverse(x.0));
+            (inv.keys, inv.contours) = keyed.into_iter().unzip();
+        }
         let segs: Vec<PlaneSegment> = inv
             .contours
             .iter()
@@ -426,7 +458,7 @@ impl<'s> Invisibility<'s> {
     /// The QI changes along `seg` where it passes behind contour edges, unsorted.
     fn crossings(&self, seg: Segment, scratch: &mut Scratch) -> Result<(), Tie> {
         let (a, b) = (self.node(seg.a), self.node(seg.b));
-        self.crossings_near(seg, [a[0], a[1]], [b[0], b[1]], None, scratch)
+        self.crossings_near(seg, [a[0], a[1]], [b[0], b[1]], None, None, scratch)
     }
 
     /// [`Self::crossings`] with the contour edges found along the part `from`–`to` of `seg`
@@ -439,12 +471,19 @@ impl<'s> Invisibility<'s> {
     /// side test, is passed over before the exact predicates, and the depth test (`orient3d`)
     /// runs only for crossings in [t0, t1]. The crossings kept are those of the whole
     /// segment's test; a tie found is one of it too, but ties outside the window go unseen.
+    ///
+    /// With `front_of` = Some(k) (only after [`Self::with_depth_keys`]), the contour edges of
+    /// key < k, which cannot be in front of `seg`, are not looked at: each bin's walk stops at
+    /// the first of them. They would only give crossings the depth test drops, or a tie that
+    /// sends the segment to the per-triangle test; without them the count decides it, exactly
+    /// as well.
     pub(crate) fn crossings_near(
         &self,
         seg: Segment,
         from: [f64; 2],
         to: [f64; 2],
         keep: Option<(f64, f64)>,
+        front_of: Option<u32>,
         scratch: &mut Scratch,
     ) -> Result<(), Tie> {
         let (a, b) = (self.node(seg.a), self.node(seg.b));
@@ -459,13 +498,26 @@ impl<'s> Invisibility<'s> {
             scratch.stamp = 1;
         }
         let (near, seen, stamp) = (&mut scratch.near, &mut scratch.seen, scratch.stamp);
-        self.bins.for_each_near(from, to, |e| {
+        let mut note = |e: u32| {
             let mark = &mut seen[e as usize];
             if *mark != stamp {
                 *mark = stamp;
                 near.push(e);
             }
-        });
+        };
+        match front_of {
+            Some(k) if !self.keys.is_empty() => {
+                let keys = &self.keys;
+                self.bins.for_each_near_while(from, to, |e| {
+                    let in_front = keys[e as usize] >= k;
+                    if in_front {
+                        note(e);
+                    }
+                    in_front
+                });
+            }
+            _ => self.bins.for_each_near(from, to, note),
+        }
         // only the walked part can meet the edges wanted
         let (umin, umax) = (from[0].min(to[0]), from[0].max(to[0]));
         let (vmin, vmax) = (from[1].min(to[1]), from[1].max(to[1]));

@@ -266,6 +266,20 @@ impl SegmentBins {
         });
     }
 
+    /// [`Self::for_each_near`] that leaves a bin at the first item for which `f` returns
+    /// `false` (the rest of that bin is skipped, the walk goes on with the next bin): for items
+    /// numbered so that, in every bin, those a query wants come first (they are listed in
+    /// increasing item order).
+    pub fn for_each_near_while(&self, a: [f64; 2], b: [f64; 2], mut f: impl FnMut(u32) -> bool) {
+        self.cover.cover(a, b, |k| {
+            for &item in &self.items[self.start[k] as usize..self.start[k + 1] as usize] {
+                if !f(item) {
+                    break;
+                }
+            }
+        });
+    }
+
     /// Number of bins.
     pub fn bin_count(&self) -> usize {
         self.cover.cols * self.cover.rows
@@ -350,6 +364,30 @@ mod tests {
                 }
             }
         }
+    }
+
+    #[test]
+    fn a_walk_that_stops_early_sees_each_bins_leading_items() {
+        // ten parallel horizontal segments over one row of bins; a query along them stops at
+        // item 4 in every bin, so it sees items 0..=4 and nothing after
+        let segs: Vec<PlaneSegment> = (0..10)
+            .map(|k| ([0.0, 0.01 * f64::from(k)], [1.0, 0.01 * f64::from(k)]))
+            .collect();
+        let bins = SegmentBins::with_side((0.0, 0.0, 1.0, 0.09), &segs, 0.1);
+        assert!(bins.bin_count() >= 10);
+        let mut seen = Vec::new();
+        bins.for_each_near_while([0.0, 0.0], [1.0, 0.09], |i| {
+            seen.push(i);
+            i < 4
+        });
+        seen.sort_unstable();
+        seen.dedup();
+        assert_eq!(seen, vec![0, 1, 2, 3, 4]);
+        let mut all = Vec::new();
+        bins.for_each_near([0.0, 0.0], [1.0, 0.09], |i| all.push(i));
+        all.sort_unstable();
+        all.dedup();
+        assert_eq!(all.len(), 10);
     }
 
     #[test]

@@ -56,7 +56,10 @@
 //! the visible outline, not every fold behind it: a long thin grid's millions of crossings
 //! between hidden layers are skipped, and inside a window only the contour edges whose lines
 //! meet the window's part of the segment reach the exact predicates (the depth test only for
-//! crossings inside it; `Invisibility::crossings_near`). The envelope costs about a
+//! crossings inside it; `Invisibility::crossings_near`). The contour edges are numbered by
+//! decreasing key (an edge's key: the largest of its cells'), so each bin lists them front to
+//! back and a window's walk leaves a bin at the first edge of key below its segment's own
+//! cell, which lies behind it ([`Order::edge_key`]). The envelope costs about a
 //! logarithm per edge and per segment away from the places they touch it. What remains at
 //! 20 000 × 3 is walking the contour bins under the windows, where thousands of long, nearly
 //! parallel fold edges pass; on square grids the windows' bin walks and the envelope cost
@@ -195,6 +198,33 @@ impl Order {
     fn key(&self, ci: isize, cj: isize) -> usize {
         (self.mi(ci) + self.mj(cj) + 2) as usize
     }
+    /// The view's order of `surface`'s grid.
+    fn of(surface: &Surface) -> Self {
+        let e = surface.projector().basis().toward_viewer;
+        Order {
+            nx: surface.nx(),
+            ny: surface.ny(),
+            ahead_x: e.x > 0.0,
+            ahead_y: e.y > 0.0,
+        }
+    }
+    /// The depth key of the grid edge p–q (p < q: a row edge, a column edge or a cell
+    /// diagonal): the largest key of the cells beside it (virtual ones included, which only
+    /// raises it). No part of the edge lies in front of a segment whose own cell has a larger
+    /// key, since it belongs to cells behind that segment (module docs, "Model").
+    fn edge_key(&self, p: NodeId, q: NodeId) -> u32 {
+        let nx = self.nx;
+        let (p, q) = (p as usize, q as usize);
+        let (i, j) = ((p % nx) as isize, (p / nx) as isize);
+        let key = if q == p + 1 {
+            self.key(i, j).max(self.key(i, j - 1))
+        } else if q == p + nx {
+            self.key(i, j).max(self.key(i - 1, j))
+        } else {
+            self.key(i, j)
+        };
+        key as u32
+    }
     /// The own cell of `seg` (module docs) and its key; the cell only if it exists.
     fn own_cell(&self, seg: Segment) -> (Option<(usize, usize)>, usize) {
         let nx = self.nx;
@@ -249,8 +279,9 @@ impl Order {
 /// Remove hidden lines from `surface` with the horizon in front of quantitative invisibility
 /// (module docs); the caller checks [`applies`].
 pub fn visible_pieces(surface: &Surface) -> Visibility {
-    let inv = Invisibility::with_listings(surface, CONTOUR_LISTINGS);
-    let (plans, stretches, decided) = classify(surface);
+    let order = Order::of(surface);
+    let inv = Invisibility::with_depth_keys(surface, CONTOUR_LISTINGS, |p, q| order.edge_key(p, q));
+    let (plans, stretches, decided) = classify(surface, &order);
     let segments = surface.segments();
     let results: Vec<(Vec<VisiblePiece>, u64, u64)> = segments
         .par_chunks(SEGMENTS_PER_TASK)
@@ -264,6 +295,7 @@ pub fn visible_pieces(surface: &Surface) -> Visibility {
                 let resolved = Resolver {
                     inv: &inv,
                     seg,
+                    key: order.own_cell(seg).1 as u32,
                     index: index as u32,
                     stretches: &stretches,
                 }
@@ -306,15 +338,8 @@ pub fn visible_pieces(surface: &Surface) -> Visibility {
 /// Classifies every segment against the envelopes of the cells in front of it, key by key
 /// from the viewer back: the plans, their shared stretches, and how many segments were wholly
 /// decided.
-fn classify(surface: &Surface) -> (Vec<Plan>, Vec<Stretch>, u64) {
+fn classify(surface: &Surface, order: &Order) -> (Vec<Plan>, Vec<Stretch>, u64) {
     let (nx, ny) = (surface.nx(), surface.ny());
-    let e = surface.projector().basis().toward_viewer;
-    let order = Order {
-        nx,
-        ny,
-        ahead_x: e.x > 0.0,
-        ahead_y: e.y > 0.0,
-    };
     let nodes = surface.nodes();
     let segments = surface.segments();
     let keys = nx + ny + 1;
@@ -351,7 +376,7 @@ fn classify(surface: &Surface) -> (Vec<Plan>, Vec<Stretch>, u64) {
                 let i = if order.ahead_x { mi } else { nx - 1 - mi };
                 let j = if order.ahead_y { mj } else { ny - 1 - mj };
                 let n = j * nx + i;
-                clear[n] = env.point_clear(nodes[n]) && !own_cell_covers(&order, nodes, i, j);
+                clear[n] = env.point_clear(nodes[n]) && !own_cell_covers(order, nodes, i, j);
             }
         }
         for &s in &by_key[start[key] as usize..start[key + 1] as usize] {

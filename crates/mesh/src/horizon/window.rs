@@ -11,6 +11,8 @@ use crate::surface::Segment;
 pub(super) struct Resolver<'a, 's> {
     pub(super) inv: &'a Invisibility<'s>,
     pub(super) seg: Segment,
+    /// The key of the segment's own cell: contour edges of smaller key are behind it.
+    pub(super) key: u32,
     pub(super) index: u32,
     pub(super) stretches: &'a [Stretch],
 }
@@ -158,7 +160,14 @@ impl Resolver<'_, '_> {
                 [a[0] + t * (b[0] - a[0]), a[1] + t * (b[1] - a[1])]
             }
         };
-        inv.crossings_near(self.seg, at(w0), at(w1), Some((f0, f1)), scratch)?;
+        inv.crossings_near(
+            self.seg,
+            at(w0),
+            at(w1),
+            Some((f0, f1)),
+            Some(self.key),
+            scratch,
+        )?;
         let crossings = &mut scratch.crossings;
         crossings.retain(|&(t, _)| f0 <= t && t <= f1);
         crossings.sort_unstable_by(|x, y| x.0.total_cmp(&y.0));
