@@ -280,8 +280,11 @@ impl Order {
 /// (module docs); the caller checks [`applies`].
 pub fn visible_pieces(surface: &Surface) -> Visibility {
     let order = Order::of(surface);
-    let inv = Invisibility::with_depth_keys(surface, CONTOUR_LISTINGS, |p, q| order.edge_key(p, q));
-    let (plans, stretches, decided) = classify(surface, &order);
+    // the sweep is sequential; the contour edges and their bins are built beside it
+    let (inv, (plans, stretches, decided)) = rayon::join(
+        || Invisibility::with_depth_keys(surface, CONTOUR_LISTINGS, |p, q| order.edge_key(p, q)),
+        || classify(surface, &order),
+    );
     let segments = surface.segments();
     let results: Vec<(Vec<VisiblePiece>, u64, u64)> = segments
         .par_chunks(SEGMENTS_PER_TASK)
