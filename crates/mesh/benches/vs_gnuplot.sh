@@ -81,7 +81,12 @@ GP
     printf "%10s %12.3f %12.3f %12s %12s %9s %9s\n" "$name" "$tw" "$tc" ">$GNUPLOT_TIMEOUT" \
       "-" ">$(echo "$GNUPLOT_TIMEOUT / $tw" | bc -l | cut -d. -f1)" "-"
   else
-    printf "%10s %12.3f %12.3f %12.3f %12.3f %9.1f %9.1f\n" "$name" "$tw" "$tc" "$gw" "$gc" \
-      "$(echo "$gw / $tw" | bc -l)" "$(echo "$gc / $tc" | bc -l)"
+    # CPU below /usr/bin/time's 10 ms resolution reads 0: no CPU ratio then
+    cpu_x=-
+    if [ "$(echo "$tc > 0" | bc -l)" = 1 ]; then
+      cpu_x=$(printf "%.1f" "$(echo "$gc / $tc" | bc -l)")
+    fi
+    printf "%10s %12.3f %12.3f %12.3f %12.3f %9.1f %9s\n" "$name" "$tw" "$tc" "$gw" "$gc" \
+      "$(echo "$gw / $tw" | bc -l)" "$cpu_x"
   fi
 done
