@@ -104,14 +104,39 @@ pub fn palette_rgb(
     zoom: usize,
     palette: Option<&Palette>,
 ) -> image::RgbImage {
+    let (w, h) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
+    if let Some(colors) = image.colors() {
+        // a tinted picture: its own colours, full RGB
+        return image::RgbImage::from_fn(w, h, |x, y| {
+            image::Rgb(colors[(y as usize / zoom) * image.width + x as usize / zoom])
+        });
+    }
     let map = palette_color_map(palette);
     let levels = image.levels();
-    let (w, h) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
     image::RgbImage::from_fn(w, h, |x, y| {
         let l = levels[(y as usize / zoom) * image.width + x as usize / zoom];
         let c = map.get(l);
         image::Rgb([c.r, c.g, c.b])
     })
+}
+
+/// The colour indices of a picture's display units, the page's colour map and the index the
+/// colour bar draws level l (0…255) with: the grey levels under `palette`'s map, or for a
+/// tinted picture its median-cut map ([`crate::quantise`]) with the bar in `palette`'s steps.
+pub fn page_raster(
+    image: &DisplayImage,
+    palette: Option<&Palette>,
+) -> (Vec<u8>, ColorMap, fn(u8) -> u8) {
+    match image.colors() {
+        Some(colors) => {
+            let q = crate::quantise::quantise(
+                &colors,
+                palette.unwrap_or(&crate::tint::DEFAULT_PALETTE),
+            );
+            (q.indices, q.colors, crate::quantise::bar_index)
+        }
+        None => (image.levels(), palette_color_map(palette), |l| l),
+    }
 }
 
 /// The plain page of [`crate::display::to_scene`] (placement kept) with the palette's colour
@@ -123,7 +148,13 @@ pub fn palette_scene(
     palette: Option<&Palette>,
 ) -> Result<Scene, VolumeError> {
     let mut page = crate::display::to_scene(image, zoom, placement)?;
-    page.colors = palette_color_map(palette);
+    let (indices, colors, _) = page_raster(image, palette);
+    if image.rgb.is_some()
+        && let Some(Primitive::Raster(r)) = page.items.first_mut()
+    {
+        r.pixels = indices;
+    }
+    page.colors = colors;
     Ok(page)
 }
 
@@ -143,13 +174,35 @@ fn bar_room(bar: Option<&ColorBar>) -> u32 {
     })
 }
 
-/// Pixels above the picture that the title takes (0 without one).
-fn title_room(annotations: &Annotations) -> u32 {
+/// Where the title goes, relative to the picture's lower-left corner (x of its first cell,
+/// y of its baseline), or `None` without one. It is centred over the picture, [`TITLE_GAP`]
+/// above the picture and its axes; a title wider than the picture that would reach into the
+/// colour bar's column while standing as low as the bar's name is lifted above that name (a
+/// small picture with a long title: the two texts never overlap).
+fn title_place(annotations: &Annotations, pw: u32, ph: u32, axes: [u32; 4]) -> Option<(f64, f64)> {
+    let title = annotations.title.as_ref()?;
+    let [_, _, axes_right, axes_top] = axes;
+    let w = text_width(title.len(), TITLE_HEIGHT);
+    let x = (f64::from(pw) - w).max(0.0) / 2.0;
+    let mut y = f64::from(ph + axes_top + TITLE_GAP);
+    if annotations.colorbar.is_some() {
+        let bar_x = f64::from(pw + axes_right + BAR_GAP);
+        // the bar's name: baseline 8 px above the bar's top row, LABEL_HEIGHT tall
+        let name_top = f64::from(ph.clamp(2, BAR_MAX_HEIGHT) - 1) + 8.0 + LABEL_HEIGHT;
+        if x + w > bar_x && y < name_top + 4.0 {
+            y = name_top + f64::from(TITLE_GAP) / 2.0;
+        }
+    }
+    Some((x, y))
+}
+
+/// Pixels above the picture (and its axes) that the title and the bar's name take (0 with
+/// neither).
+fn title_room(annotations: &Annotations, pw: u32, ph: u32, axes: [u32; 4]) -> u32 {
     let bar_name = annotations.colorbar.is_some() as u32 * (LABEL_HEIGHT as u32 + 8);
-    let title = annotations
-        .title
-        .as_ref()
-        .map_or(0, |_| TITLE_GAP + TITLE_HEIGHT as u32);
+    let title = title_place(annotations, pw, ph, axes).map_or(0, |(_, y)| {
+        ((y + TITLE_HEIGHT).ceil() as u32).saturating_sub(ph + axes[3])
+    });
     title.max(bar_name)
 }
 
@@ -210,10 +263,10 @@ pub fn annotated_scene(
 ) -> Result<(Scene, [u32; 4]), VolumeError> {
     check_fits_screen(image.width, image.height, zoom)?;
     let (pw, ph) = ((image.width * zoom) as u32, (image.height * zoom) as u32);
-    let [axes_left, axes_bottom, axes_right, axes_top] =
-        axes_room(annotations.axes.as_ref(), zoom, pw, ph);
+    let axes = axes_room(annotations.axes.as_ref(), zoom, pw, ph);
+    let [axes_left, axes_bottom, axes_right, axes_top] = axes;
     let right = axes_right + bar_room(annotations.colorbar.as_ref());
-    let top = axes_top + title_room(annotations);
+    let top = axes_top + title_room(annotations, pw, ph, axes);
     let title_w = annotations
         .title
         .as_ref()
@@ -235,14 +288,15 @@ pub fn annotated_scene(
     let block_left = (TEK4115_WIDTH - bw) / 2;
     let block_bottom = (TEK4115_HEIGHT - bh) / 2;
     let (left, bottom) = (block_left + axes_left, block_bottom + axes_bottom);
-    let mut page = Scene::tek4115(palette_color_map(annotations.palette.as_ref()));
+    let (indices, colors, bar_index) = page_raster(image, annotations.palette.as_ref());
+    let mut page = Scene::tek4115(colors);
     let raster = IndexedRaster::new(
         left,
         bottom,
         image.width as u32,
         image.height as u32,
         zoom as u32,
-        image.levels(),
+        indices,
     )
     .ok_or_else(|| VolumeError::Picture("an empty picture".into()))?;
     page.items.push(Primitive::Raster(raster));
@@ -250,29 +304,39 @@ pub fn annotated_scene(
         let axes = axes_at(request, zoom, f64::from(left), f64::from(bottom));
         page.items.extend(axes.primitives(INK));
     }
-    if let Some(title) = &annotations.title {
-        let w = text_width(title.len(), TITLE_HEIGHT);
-        let x = f64::from(left) + (f64::from(pw) - w).max(0.0) / 2.0;
+    if let (Some(title), Some((x, y))) =
+        (&annotations.title, title_place(annotations, pw, ph, axes))
+    {
         page.items.push(text(
             title,
-            x,
-            f64::from(bottom + ph + axes_top + TITLE_GAP),
+            f64::from(left) + x,
+            f64::from(bottom) + y,
             TITLE_HEIGHT,
         ));
     }
     if let Some(bar) = &annotations.colorbar {
-        push_bar(&mut page, bar, left + pw + axes_right + BAR_GAP, bottom, ph);
+        push_bar(
+            &mut page,
+            bar,
+            [left + pw + axes_right + BAR_GAP, bottom, ph],
+            bar_index,
+        );
     }
     Ok((page, [block_left, block_bottom, bw, bh]))
 }
 
 /// The colour bar at (x, bottom), as tall as the picture up to [`BAR_MAX_HEIGHT`].
-fn push_bar(page: &mut Scene, bar: &ColorBar, x: u32, bottom: u32, picture_height: u32) {
+fn push_bar(
+    page: &mut Scene,
+    bar: &ColorBar,
+    [x, bottom, picture_height]: [u32; 3],
+    bar_index: fn(u8) -> u8,
+) {
     let h = picture_height.clamp(2, BAR_MAX_HEIGHT);
     let pixels: Vec<u8> = (0..h)
         .flat_map(|r| {
             let level = ((h - 1 - r) as f64 / (h - 1) as f64 * 255.0).round() as u8;
-            std::iter::repeat_n(level, BAR_WIDTH as usize)
+            std::iter::repeat_n(bar_index(level), BAR_WIDTH as usize)
         })
         .collect();
     if let Some(r) = IndexedRaster::new(x, bottom, BAR_WIDTH, h, 1, pixels) {
@@ -287,7 +351,8 @@ fn push_bar(page: &mut Scene, bar: &ColorBar, x: u32, bottom: u32, picture_heigh
     let d = decimals_for(step);
     for v in ticks {
         let t = if hi == lo { 0.0 } else { (v - lo) / (hi - lo) };
-        let y = y0 + t * (y1 - y0);
+        // whole pixels, so that the terminal draws the ticks where the direct render does
+        let y = (y0 + t * (y1 - y0)).round();
         page.items.push(line(&[(x1, y), (x1 + 4.0, y)]));
         page.items.push(text(
             &format_number(v, d),
@@ -311,6 +376,42 @@ pub fn crop_box(block: [u32; 4]) -> [u32; 4] {
     [x0, TEK4115_HEIGHT - y_top, x1 - x0, y_top - y_bottom]
 }
 
+/// The viewport PNG's image of an annotated picture of `image`: [`annotated_rgb`], except that
+/// the display units of a tinted picture keep their full RGB colours wherever the page shows
+/// the raster (not where a line or text is drawn over it).
+pub fn annotated_picture_rgb(
+    image: &DisplayImage,
+    scene: &Scene,
+    block: [u32; 4],
+) -> image::RgbImage {
+    let (Some(colors), Some(Primitive::Raster(r))) = (image.colors(), scene.items.first()) else {
+        return annotated_rgb(scene, block);
+    };
+    let [x0, y0, w, h] = crop_box(block);
+    let indices = scene.render_indices();
+    let page_w = scene.width as usize;
+    let zoom = r.pixel_size as usize;
+    let (rl, rw, rh) = (
+        r.left as usize,
+        r.screen_width() as usize,
+        r.screen_height() as usize,
+    );
+    // the raster's top row on the page image (rows from the top)
+    let rt = TEK4115_HEIGHT as usize - (r.bottom as usize + rh);
+    image::RgbImage::from_fn(w, h, |x, y| {
+        let (px, py) = (x0 as usize + x as usize, y0 as usize + y as usize);
+        let i = indices[py * page_w + px];
+        if (rl..rl + rw).contains(&px) && (rt..rt + rh).contains(&py) {
+            let unit = ((py - rt) / zoom) * r.width as usize + (px - rl) / zoom;
+            if r.pixels[unit] == i {
+                return image::Rgb(colors[unit]);
+            }
+        }
+        let c = scene.colors.get(i);
+        image::Rgb([c.r, c.g, c.b])
+    })
+}
+
 /// The viewport PNG's image of an annotated picture: the page's direct render cut to its block
 /// ([`crop_box`]).
 pub fn annotated_rgb(scene: &Scene, block: [u32; 4]) -> image::RgbImage {
@@ -329,6 +430,7 @@ mod tests {
             intensity: (0..w * h)
                 .map(|n| (n % w) as f64 * 255.0 / (w - 1) as f64)
                 .collect(),
+            rgb: None,
         }
     }
 
@@ -374,6 +476,69 @@ mod tests {
         let ink = (left + 180 + BAR_GAP + BAR_WIDTH + 8..cx + w)
             .any(|x| (0..h).any(|y| rgb.get_pixel(x - cx, y).0 == [c1.r, c1.g, c1.b]));
         assert!(ink);
+    }
+
+    /// The text boxes (x0, y0, x1, y1) of a page's labels, in screen pixels.
+    fn text_boxes(page: &Scene) -> Vec<(String, [f64; 4])> {
+        page.items
+            .iter()
+            .filter_map(|item| match item {
+                Primitive::Text(t) => {
+                    let w = text_width(t.text.len(), t.height);
+                    let (x, y) = (t.origin.x, t.origin.y);
+                    Some((t.text.clone(), [x, y, x + w, y + t.height]))
+                }
+                _ => None,
+            })
+            .collect()
+    }
+
+    #[test]
+    fn the_title_never_overlaps_the_colour_bars_name() {
+        let bar = ColorBar {
+            label: "intensity".into(),
+            lo: 0.0,
+            hi: 255.0,
+        };
+        let mut lifted = 0;
+        for (w, h, zoom) in [
+            (8, 6, 1),
+            (20, 12, 2),
+            (30, 30, 3),
+            (60, 40, 3),
+            (200, 150, 1),
+        ] {
+            for title in [
+                "t",
+                "combustor density",
+                "a long title over a small picture",
+            ] {
+                let ann = Annotations {
+                    palette: None,
+                    title: Some(title.into()),
+                    colorbar: Some(bar.clone()),
+                    axes: None,
+                };
+                let (page, [bx, by, bw, bh]) = annotated_scene(&ramp(w, h), zoom, &ann).unwrap();
+                let boxes = text_boxes(&page);
+                let find = |s: &str| boxes.iter().find(|(t, _)| t == s).unwrap().1;
+                let (t, n) = (find(title), find("intensity"));
+                let apart = t[2] <= n[0] || n[2] <= t[0] || t[3] <= n[1] || n[3] <= t[1];
+                assert!(
+                    apart,
+                    "{w}×{h} at {zoom}, {title:?}: title {t:?} over name {n:?}"
+                );
+                // both stay inside the block
+                for b in [t, n] {
+                    assert!(b[0] >= f64::from(bx) - 0.5 && b[2] <= f64::from(bx + bw) + 0.5);
+                    assert!(b[1] >= f64::from(by) - 0.5 && b[3] <= f64::from(by + bh) + 0.5);
+                }
+                let top = f64::from(by) + (h * zoom) as f64 + f64::from(TITLE_GAP);
+                lifted += usize::from(t[1] > top + 1.0);
+            }
+        }
+        // small pictures with long titles are the ones lifted
+        assert!(lifted > 0);
     }
 
     #[test]
