@@ -24,6 +24,14 @@
 //! (first hit wins), image by image ([`ImageFold`]). So any cut of the principal axis into
 //! brick ranges (threads, MPI ranks) gives the same bits.
 //!
+//! **Opaque front.** The fold also keeps the front segment's values where its T·B is below
+//! [`OPAQUE_BELOW`] (2⁻¹⁶): whatever lies behind would add at most that fraction of the
+//! incident light (times the phase factor under a separate light), a 256th of one of the
+//! picture's 256 grey levels at exposure 1. It is part of the fold, so every cut of the axis
+//! gives the same bits; and because of it a single sweep front to back skips the pixels whose
+//! front runs already decide them ([`FrontDone`]): their later runs are discarded by the fold
+//! whatever they hold, so leaving them uncomposited changes no bit.
+//!
 //! Arithmetic in f32 (eight lanes of AVX2, through [`pulp`]'s run-time dispatch): the slice loop
 //! is vectorised over the pixels of an intermediate row; its rounding (≈ 10⁻⁵ of I after a
 //! thousand slices) is far below the method's resampling error.
@@ -48,6 +56,125 @@ pub const BAND_ROWS: usize = 8;
 /// Pixels whose solid masks [`BatchContext::stop_at_solids`] tests at once before looking at
 /// each pixel.
 const SOLID_SCAN: usize = 32;
+
+/// The fold's opaque front (module docs): a front segment whose T·B is below this keeps its
+/// values, as a hit does.
+pub const OPAQUE_BELOW: f32 = 1.0 / 65536.0;
+
+/// True when the segment values `hit`, `transmitted` and `returned` of a front segment decide
+/// the pixel whatever lies behind ([`RayImage::then`]: a hit, or the opaque front).
+#[inline(always)]
+fn decides(hit: f32, transmitted: f32, returned: f32) -> bool {
+    hit.is_finite() || transmitted * returned < OPAQUE_BELOW
+}
+
+/// The pixels that the runs folded so far decide (a hit, or T·B below [`OPAQUE_BELOW`]): every
+/// later run's values there are discarded by the fold, so a sweep front to back need not
+/// composite them. Per intermediate row, the columns still live ([`LiveSpans`]).
+#[derive(Debug, Clone)]
+pub struct FrontDone {
+    width: usize,
+    decided: Vec<bool>,
+    live: Vec<LiveSpans>,
+}
+
+/// Stretches of undecided pixels of one intermediate row, at most [`LiveSpans::MAX`]: gaps of
+/// fewer than [`LiveSpans::MIN_GAP`] decided pixels are not cut out, and the last stretch takes
+/// in any beyond the maximum (so they cover every undecided pixel, and some decided ones).
+#[derive(Debug, Clone, Copy, Default)]
+pub struct LiveSpans {
+    count: usize,
+    spans: [(usize, usize); LiveSpans::MAX],
+}
+
+impl LiveSpans {
+    /// Stretches kept per row.
+    pub const MAX: usize = 4;
+    /// Decided pixels a gap needs to be cut out (shorter ones cost less to composite than a
+    /// second loop).
+    pub const MIN_GAP: usize = 16;
+
+    /// The whole row of `width` pixels.
+    fn whole(width: usize) -> Self {
+        let mut s = Self::default();
+        s.push(0, width);
+        s
+    }
+
+    /// Add the stretch `lo..hi` (to the right of every one before).
+    fn push(&mut self, lo: usize, hi: usize) {
+        if lo >= hi {
+            return;
+        }
+        if self.count > 0 {
+            let last = &mut self.spans[self.count - 1];
+            if lo < last.1 + Self::MIN_GAP || self.count == Self::MAX {
+                last.1 = hi;
+                return;
+            }
+        }
+        self.spans[self.count] = (lo, hi);
+        self.count += 1;
+    }
+
+    /// The stretches, left to right.
+    pub fn spans(&self) -> &[(usize, usize)] {
+        &self.spans[..self.count]
+    }
+}
+
+impl FrontDone {
+    /// Nothing decided in an image of `width` × `height` pixels.
+    pub fn new(width: usize, height: usize) -> Self {
+        Self {
+            width,
+            decided: vec![false; width * height],
+            live: vec![LiveSpans::whole(width); height],
+        }
+    }
+
+    /// Add the pixels that `front`, a segment in front of every run still to come (the
+    /// fold's newest entry: the ones before it were added already), decides.
+    pub fn add(&mut self, front: &RayImage) {
+        let w = self.width;
+        for q in front.rows.clone() {
+            let row = q * w..(q + 1) * w;
+            let mut spans = LiveSpans::default();
+            let mut start = None;
+            for (x, (((d, &h), &t), &b)) in self.decided[row.clone()]
+                .iter_mut()
+                .zip(&front.hit[row.clone()])
+                .zip(&front.transmitted[row.clone()])
+                .zip(&front.returned[row])
+                .enumerate()
+            {
+                *d = *d || decides(h, t, b);
+                match (*d, start) {
+                    (false, None) => start = Some(x),
+                    (true, Some(lo)) => {
+                        spans.push(lo, x);
+                        start = None;
+                    }
+                    _ => {}
+                }
+            }
+            if let Some(lo) = start {
+                spans.push(lo, w);
+            }
+            self.live[q] = spans;
+        }
+    }
+
+    /// Per intermediate row, the columns still live.
+    pub fn live(&self) -> &[LiveSpans] {
+        &self.live
+    }
+
+    /// Bytes held.
+    pub fn bytes(&self) -> usize {
+        self.decided.len() + self.live.len() * std::mem::size_of::<LiveSpans>()
+    }
+}
 
 /// What each sample does with the light (module docs).
 #[derive(Debug, Clone, Copy, PartialEq)]
@@ -245,7 +372,8 @@ impl RayImage {
     }
 
     /// `self` in front of `behind` (both segments), pixel by pixel: (R₁ + T₁·B₁·R₂, T₁·T₂,
-    /// B₁·B₂), and a pixel that stopped in front keeps its values (first hit wins).
+    /// B₁·B₂), and a pixel that stopped in front keeps its values (first hit wins), as does one
+    /// whose T₁·B₁ is below [`OPAQUE_BELOW`] (the opaque front, module docs).
     pub fn then(mut self, behind: &RayImage, parallel: bool) -> Self {
         debug_assert_eq!(self.len(), behind.len());
         // Only `behind`'s rows: elsewhere it is the identity and changes nothing.
@@ -278,8 +406,8 @@ impl RayImage {
             let (h2, l2) = (&behind.hit[range.clone()], &behind.hit_light[range]);
             // Branch-free (selects), so it vectorises.
             for x in 0..rows.reflected.len() {
-                let front = rows.hit[x].is_finite();
                 let (r, t, b) = (rows.reflected[x], rows.transmitted[x], rows.returned[x]);
+                let front = decides(rows.hit[x], t, b);
                 rows.reflected[x] = if front { r } else { r + t * b * r2[x] };
                 rows.transmitted[x] = if front { t } else { t * t2[x] };
                 rows.returned[x] = if front { b } else { b * b2[x] };
@@ -340,6 +468,12 @@ impl ImageFold {
     pub fn bytes(&self) -> usize {
         self.stack.iter().map(|(_, i)| i.bytes()).sum::<usize>()
             + self.spare.as_ref().map_or(0, RayImage::bytes)
+    }
+
+    /// The newest entry: the fold of the runs pushed last, in front of every run to come
+    /// (for [`FrontDone::add`]).
+    pub fn newest(&self) -> Option<&RayImage> {
+        self.stack.last().map(|(_, image)| image)
     }
 
     /// An image the fold no longer needs, for the next run to reuse.
@@ -413,6 +547,9 @@ struct BatchContext<'a> {
     /// [`ShearGeometry::slice_offset`] of each slice of the batch (computed once, not per
     /// band).
     offsets: [SliceOffset; BATCH_SLICES],
+    /// Per intermediate row, the columns not decided by the runs in front ([`FrontDone`]);
+    /// None: all.
+    live: Option<&'a [LiveSpans]>,
 }
 
 impl BatchContext<'_> {
@@ -420,6 +557,13 @@ impl BatchContext<'_> {
     #[inline(always)]
     fn offset(&self, s: usize) -> &SliceOffset {
         &self.offsets[s - self.slices.start]
+    }
+
+    /// The columns of intermediate row `q` still to composite, as stretches.
+    #[inline(always)]
+    fn live_columns(&self, q: usize) -> &[(usize, usize)] {
+        const ALL: [(usize, usize); 1] = [(0, usize::MAX)];
+        self.live.map_or(&ALL, |l| l[q].spans())
     }
 }
 
@@ -455,7 +599,10 @@ impl BandPool {
 /// `image` (its pixels' values at their hits in `live`), the rows of every slice from `densities` (and T_in from `light`), each band of
 /// intermediate rows converting the rows it reads into a buffer of `pool`; returns the samples
 /// taken (pixel × slice pairs in occupied rows). The solid cubes of the rows read are
-/// recorded in `solids` if given.
+/// recorded in `solids` if given. Only the columns `undecided[q]` of each row q are composited when
+/// `undecided` is given (the pixels the runs in front have not decided, [`FrontDone`]); a band
+/// with none still reads its rows (checking them, recording their solids) but converts and
+/// composites nothing.
 #[allow(clippy::too_many_arguments)]
 pub fn composite_batch(
     image: &mut RayImage,
@@ -469,6 +616,7 @@ pub fn composite_batch(
     pool: &BandPool,
     parallel: bool,
     solids: Option<&SolidRecorder>,
+    undecided: Option<&[LiveSpans]>,
 ) -> Result<u64, FormatError> {
     let width = image.width;
     let band_rows = pool.band_rows;
@@ -503,6 +651,7 @@ pub fn composite_batch(
             }
         }),
         offsets,
+        live: undecided,
     };
     let bands: Vec<Band<'_>> = image
         .reflected
@@ -569,6 +718,9 @@ impl pulp::WithSimd for BandJob<'_, '_> {
         let rows = band.reflected.len() / context.width.max(1);
         let (first_row, last_row) = (band.first_row, band.first_row + rows);
         let first_slice = context.slices.start;
+        // A band whose pixels the runs in front all decided only reads (and checks, and
+        // records the solids of) its rows.
+        let convert = (first_row..last_row).any(|q| !context.live_columns(q).is_empty());
         // Of every slice, the rows the band's pixels read: (border-padded) lower taps of the
         // band's rows inside the slice's footprint, and one more for the upper taps.
         local.fill(
@@ -587,7 +739,11 @@ impl pulp::WithSimd for BandJob<'_, '_> {
             context.light,
             context.rule,
             context.solids,
+            convert,
         )?;
+        if !convert {
+            return Ok(0);
+        }
         Ok(match context.optics.lighting {
             Lighting::Eye => context.band::<EYE>(&mut band, local),
             Lighting::EyeDimmed => context.band::<EYE_DIMMED>(&mut band, local),
@@ -676,24 +832,32 @@ impl BatchContext<'_> {
                 let c0 = (q as isize + offset.shift[1] + 1) as usize;
                 let rows = [local.row(s, c0), local.row(s, c0 + 1)];
                 let local = (q - band.first_row) * width;
-                let pixels = local + columns.start..local + columns.end;
-                if rows[0].has_solid || rows[1].has_solid {
-                    self.stop_at_solids::<MODE>(
-                        band,
-                        s,
-                        q,
-                        offset,
-                        columns.start,
-                        tap,
-                        &rows,
-                        pixels.clone(),
-                    );
+                // Only the columns the runs in front left undecided.
+                for &(from, to) in self.live_columns(q) {
+                    let (lo, hi) = (columns.start.max(from), columns.end.min(to));
+                    if lo >= hi {
+                        continue;
+                    }
+                    let tap = tap + (lo - columns.start);
+                    let pixels = local + lo..local + hi;
+                    if rows[0].has_solid || rows[1].has_solid {
+                        self.stop_at_solids::<MODE>(
+                            band,
+                            s,
+                            q,
+                            offset,
+                            lo,
+                            tap,
+                            &rows,
+                            pixels.clone(),
+                        );
+                    }
+                    if !(rows[0].occupied || rows[1].occupied) {
+                        continue;
+                    }
+                    samples += pixels.len() as u64;
+                    self.row::<MODE>(band, pixels, tap, &rows, &taps);
                 }
-                if !(rows[0].occupied || rows[1].occupied) {
-                    continue;
-                }
-                samples += pixels.len() as u64;
-                self.row::<MODE>(band, pixels, tap, &rows, &taps);
             }
         }
         samples

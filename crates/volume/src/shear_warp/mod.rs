@@ -67,7 +67,9 @@ use crate::normals::{Normals, SolidMask, SolidRecorder};
 use crate::render::Rendering;
 use crate::rotated::{MarchStats, Method, RotatedOptions};
 use crate::view::ViewGrid;
-use composite::{BandPool, ImageFold, Lighting, LiveHits, RayImage, SampleOptics, composite_batch};
+use composite::{
+    BandPool, FrontDone, ImageFold, Lighting, LiveHits, RayImage, SampleOptics, composite_batch,
+};
 use formats::source::{Dims, PlaneSource, Volume};
 use geometry::ShearGeometry;
 use glam::DVec3;
@@ -228,6 +230,10 @@ impl Plan {
         let g = &self.geometry;
         let pool = BandPool::new(g.slice_extent, light.is_some());
         let mut live = LiveHits::new(g.image_len());
+        // The pixels the runs folded so far decide, when the sink folds them front to back
+        // (the whole view in one sweep): later runs skip them (composite::FrontDone).
+        let whole = runs.start == 0 && sink.folds_in_front() && sink.newest().is_none();
+        let mut front = whole.then(|| FrontDone::new(g.image[0], g.image[1]));
         let mut samples = 0;
         let mut peak = 0;
         for run in runs {
@@ -259,6 +265,7 @@ impl Plan {
                         &pool,
                         self.parallel,
                         solids,
+                        front.as_ref().map(FrontDone::live),
                     )?;
                     Ok(())
                 };
@@ -273,9 +280,16 @@ impl Plan {
                     },
                 )?;
             }
-            let held = image.bytes() + live.bytes() + pool.bytes() + sink.bytes();
+            let held = image.bytes()
+                + live.bytes()
+                + pool.bytes()
+                + sink.bytes()
+                + front.as_ref().map_or(0, FrontDone::bytes);
             peak = peak.max(held);
             sink.push(run, image.close(&live));
+            if let (Some(front), Some(newest)) = (front.as_mut(), sink.newest()) {
+                front.add(newest);
+            }
         }
         Ok((samples, peak))
     }
@@ -413,6 +427,15 @@ trait RunSink {
     fn spare(&mut self) -> Option<RayImage>;
     /// Bytes held.
     fn bytes(&self) -> usize;
+    /// True when the sink folds every run of the view front to back from the first, so that
+    /// its newest entry is in front of every run to come ([`ImageFold`]).
+    fn folds_in_front(&self) -> bool {
+        false
+    }
+    /// The fold's newest entry ([`ImageFold::newest`]), when [`Self::folds_in_front`].
+    fn newest(&self) -> Option<&RayImage> {
+        None
+    }
 }
 
 impl RunSink for ImageFold {
@@ -424,6 +447,12 @@ impl RunSink for ImageFold {
     }
     fn bytes(&self) -> usize {
         ImageFold::bytes(self)
+    }
+    fn folds_in_front(&self) -> bool {
+        true
+    }
+    fn newest(&self) -> Option<&RayImage> {
+        ImageFold::newest(self)
     }
 }
 

@@ -85,16 +85,37 @@ impl PlaneRule {
             (false, true) => self.convert_row_f64::<true>(densities, planes, &mut any, &mut bad),
             (false, false) => self.convert_row_f64::<false>(densities, planes, &mut any, &mut bad),
         }
+        RowFlags {
+            occupied: any != 0,
+            has_solid: Self::solid_row(densities, solid),
+            bad: bad != 0,
+        }
+    }
+
+    /// The solid mask of one row of densities; returns whether it holds a solid cube.
+    #[inline(always)]
+    fn solid_row(densities: &[f32], solid: &mut [u8]) -> bool {
         let mut solids = 0u8;
         for (&d, m) in densities.iter().zip(solid.iter_mut()) {
             let is_solid = u8::from(d == f32::INFINITY);
             *m = is_solid;
             solids |= is_solid;
         }
+        solids != 0
+    }
+
+    /// [`Self::convert_row`] without the plane counts (a row read for its checks and solids
+    /// only): the solid mask, and the flags with `occupied` false.
+    #[inline(always)]
+    fn check_row(densities: &[f32], solid: &mut [u8]) -> RowFlags {
+        let mut wrong = 0u32;
+        for &d in densities {
+            wrong |= u32::from(d.is_nan() || d < 0.0);
+        }
         RowFlags {
-            occupied: any != 0,
-            has_solid: solids != 0,
-            bad: bad != 0,
+            occupied: false,
+            has_solid: Self::solid_row(densities, solid),
+            bad: wrong != 0,
         }
     }
 
@@ -271,8 +292,11 @@ impl BandSlices {
     /// slice) of every slice of `slices` (lattice, ≤ [`BATCH_SLICES`]): densities from
     /// `densities` (and T_in from `light` if lit), plane counts by `rule`. Call it under
     /// [`pulp`]'s dispatch (the conversion vectorises). Rows holding a solid cube are recorded
-    /// in `solids` if given (smooth normals of a streamed render).
+    /// in `solids` if given (smooth normals of a streamed render). Without `convert` the rows
+    /// are read, checked and their solids recorded, but no plane count is made (every row
+    /// then reads as empty).
     #[inline(always)]
+    #[allow(clippy::too_many_arguments)]
     pub fn fill(
         &mut self,
         slices: Range<usize>,
@@ -281,6 +305,7 @@ impl BandSlices {
         light: Option<&dyn SliceRows>,
         rule: PlaneRule,
         solids: Option<SolidRecording<'_>>,
+        convert: bool,
     ) -> Result<(), FormatError> {
         let [nb, nc] = self.extent;
         let width = nb + 2;
@@ -313,11 +338,18 @@ impl BandSlices {
                     continue;
                 }
                 let n = c - 1 - lattice.start;
-                let found = rule.convert_row(
-                    &values[n * nb..(n + 1) * nb],
-                    &mut self.planes[at + 1..at + 1 + nb],
-                    &mut self.solid[at + 1..at + 1 + nb],
-                );
+                let found = if convert {
+                    rule.convert_row(
+                        &values[n * nb..(n + 1) * nb],
+                        &mut self.planes[at + 1..at + 1 + nb],
+                        &mut self.solid[at + 1..at + 1 + nb],
+                    )
+                } else {
+                    PlaneRule::check_row(
+                        &values[n * nb..(n + 1) * nb],
+                        &mut self.solid[at + 1..at + 1 + nb],
+                    )
+                };
                 bad |= found.bad;
                 if found.has_solid
                     && let Some(record) = solids

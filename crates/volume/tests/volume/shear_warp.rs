@@ -410,6 +410,63 @@ fn strips_of_slab_parts_compose_to_the_same_bits() {
     }
 }
 
+/// The opaque front (`composite::OPAQUE_BELOW`): a single sweep skips the pixels its front
+/// runs decide (a hit, or T·B below 2⁻¹⁶), and that changes no bit: the same picture as the
+/// parts of any cut into slabs, which composite every pixel of their runs. The volume is dense
+/// enough for the fold of its first four runs (of five) to be opaque for most rays, with
+/// obstacles in front (seen) and far behind (hidden), and a thin corner where rays stay
+/// transparent.
+#[test]
+fn the_opaque_front_skips_work_and_changes_no_bit() {
+    let dims = Dims::new(60, 50, 320).unwrap();
+    let data = (0..dims.len())
+        .map(|n| {
+            let (i, j, k) = (n % 60, n / 60 % 50, n / (60 * 50));
+            let front_block =
+                (10..20).contains(&i) && (15..30).contains(&j) && (30..40).contains(&k);
+            let hidden_block =
+                (30..50).contains(&i) && (20..40).contains(&j) && (280..300).contains(&k);
+            if front_block || hidden_block {
+                f32::INFINITY
+            } else if i + j < 6 {
+                0.0
+            } else {
+                ((i * 7 + j * 3 + k * 5) % 11) as f32 * 4.0 + 20.0
+            }
+        })
+        .collect();
+    let vol = Volume::new(dims, data).unwrap();
+    for (yaw, pitch) in [(8.0, 5.0), (-6.0, 10.0)] {
+        let o = options(yaw, pitch, Method::ShearWarp);
+        let (whole, stats) = render_shear_warp(&vol, &o).unwrap();
+        let runs = run_count(vol.dims(), &o).unwrap();
+        assert_eq!(runs, 5);
+        for slabs in 1..=runs {
+            let parts: Vec<_> = (0..slabs)
+                .map(|r| render_run_range(&vol, &o, r * runs / slabs..(r + 1) * runs / slabs))
+                .collect::<Result<_, _>>()
+                .unwrap();
+            let composited: u64 = parts.iter().map(|p| p.samples).sum();
+            // The parts composite every pixel; the sweep skipped most of the last run (the
+            // fold's node of the first four is opaque), at least 15 % of the samples.
+            assert!(
+                20 * stats.samples < 17 * composited,
+                "{yaw} {pitch}: {} of {composited}",
+                stats.samples
+            );
+            let (composed, _) = compose_parts(parts, vol.dims(), &o).unwrap();
+            assert_eq!(
+                bits(&composed),
+                bits(&whole),
+                "{yaw} {pitch}: {slabs} slabs"
+            );
+            assert_eq!(composed.surface, whole.surface);
+        }
+        // The front obstacle is seen, the one behind the opaque smoke is not.
+        assert!(whole.surface.iter().any(|&s| s != u32::MAX));
+    }
+}
+
 fn scratch_file(name: &str, bytes: &[u8]) -> std::path::PathBuf {
     let dir = std::env::temp_dir().join(format!("volume-shear-warp-{}", std::process::id()));
     std::fs::create_dir_all(&dir).unwrap();
