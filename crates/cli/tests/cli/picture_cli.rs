@@ -327,6 +327,7 @@ fn palette_and_annotations_in_tek_emulate_to_the_screen_png() {
         width: 24,
         height: 24,
         intensity: vec![0.0; 24 * 24],
+        rgb: None,
     };
     let annotations = volume::annotate::Annotations {
         palette: scene::palette::Palette::by_name("viridis"),
@@ -373,10 +374,10 @@ fn drawing_flags_that_do_not_apply_are_errors() {
             [
                 &["animate"][..],
                 &s,
-                &["--frames", "0..2", "--axes", "-o", gif],
+                &["--frames", "0..2", "--axes", "--bits", "16", "-o", gif],
             ]
             .concat(),
-            "--axes is not available in animate",
+            "8-bit RGB",
         ),
         (
             [&["volume"][..], &s, &["--palette", "jet", "-o", png]].concat(),
