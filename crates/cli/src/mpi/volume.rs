@@ -48,7 +48,7 @@ pub fn run(prepared: anyhow::Result<(String, Destination, VolumeJob)>) -> anyhow
                 bail!(refusal);
             }
         }
-        let source = job.open()?;
+        let source = job.open_parts()?.0;
         job.check_picture(source.dims(), &ext)?;
         let rotated = job
             .resolved_rotated_options(source.dims())?
