@@ -124,6 +124,19 @@ pub fn caption_primitives(picture: &IndexedRaster, text: &str) -> [Primitive; 2]
     ]
 }
 
+/// Caption a `.tek` movie's page: [`caption_primitives`] at the top-left corner of the page's
+/// first raster (the frame's picture; a colour bar's raster comes later), painted last. A page
+/// without a raster is left as it is.
+pub fn caption_page(page: &mut scene::Scene, text: &str) {
+    let picture = page.items.iter().find_map(|item| match item {
+        Primitive::Raster(r) => Some(r.clone()),
+        _ => None,
+    });
+    if let Some(picture) = picture {
+        page.items.extend(caption_primitives(&picture, text));
+    }
+}
+
 #[cfg(test)]
 mod tests {
     use super::*;

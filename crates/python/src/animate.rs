@@ -78,7 +78,10 @@ pub fn movie_part<'py>(
                     .map(|b| (b, 0))
                     .map_err(|e| errors_text(&e)),
                 _ => {
-                    let scene = job.page(image).map_err(|e| errors_text(&e))?;
+                    let mut scene = job.page(image).map_err(|e| errors_text(&e))?;
+                    if let Some(text) = &caption {
+                        movie::caption::caption_page(&mut scene, text);
+                    }
                     let mut bytes = Vec::new();
                     let stats = tek4115::encode_scene(&scene, tek, &mut bytes)
                         .map_err(|e| errors_text(&e))?;

@@ -39,6 +39,7 @@ def cli_movie(tmp_path, frames, name, flags):
          {"palette": "viridis", "colorbar": True, "title": "plume"}),
         ("m.png", ["--palette", "diverging"], {"palette": "diverging"}),
         ("m.tek", ["--palette", "viridis", "--title", "t"], {"palette": "viridis", "title": "t"}),
+        ("m.tek", ["--label", "frame"], {"label": "frame"}),
     ],
 )
 def test_animate_is_the_clis_movie(tmp_path, name, flags, keywords):
@@ -68,7 +69,6 @@ def test_animate_refuses_what_the_cli_refuses(tmp_path):
     dims = ["--dims", f"{NX},{NY},{NZ}"]
     for flags, keywords, name in (
         (["--exposure", "auto"], {"exposure": "auto"}, "m.gif"),
-        (["--label", "frame"], {"label": "frame"}, "m.tek"),
         (["--fps", "0"], {"fps": 0}, "m.gif"),
     ):
         expected = cli_error("animate", *files, *dims, *flags, "-o", tmp_path / name)

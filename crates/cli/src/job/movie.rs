@@ -11,7 +11,6 @@ use anyhow::Context;
 use formats::open::Frame;
 use formats::synthetic::PlumeTracer;
 use movie::{GreyFrame, MovieJoin, MovieKind};
-use scene::Primitive;
 use volume::axes::AxesLattice;
 use volume::display::DisplayImage;
 
@@ -204,16 +203,7 @@ impl MovieJob {
             MovieKind::Tek => {
                 let mut scene = job.resolved()?.page(image)?;
                 if let Some(text) = &caption {
-                    // the frame's raster is the page's first (a colour bar's comes later)
-                    let picture = scene.items.iter().find_map(|item| match item {
-                        Primitive::Raster(r) => Some(r.clone()),
-                        _ => None,
-                    });
-                    if let Some(picture) = picture {
-                        scene
-                            .items
-                            .extend(movie::caption::caption_primitives(&picture, text));
-                    }
+                    movie::caption::caption_page(&mut scene, text);
                 }
                 let mut bytes = Vec::new();
                 let commands =

@@ -222,8 +222,9 @@ def animate(frames, path=None, *, kind=None, fps=16, label=None, progress=False,
     (default), ``"apng"`` or ``"tek"``.
 
     ``fps``: frames per second (the report's 16). ``label``: ``"frame"`` (``frame N/TOTAL``) or
-    ``"time"`` (``t = N/FPS s``) burnt into each GIF/APNG frame's corner (a generator is listed
-    first for ``"frame"``, to know its total). ``progress``: ``True`` prints ``frame N`` lines
+    ``"time"`` (``t = N/FPS s``) in each frame's corner: burnt into a GIF/APNG frame, a panel
+    and graphic text on a ``.tek`` page, as the CLI's (a generator is listed first for
+    ``"frame"``, to know its total). ``progress``: ``True`` prints ``frame N`` lines
     on ``sys.stderr``; a callable is called with ``(frames_done, total)`` (``total`` is
     ``None`` for an iterable without a length).
 
@@ -244,11 +245,6 @@ def animate(frames, path=None, *, kind=None, fps=16, label=None, progress=False,
     tek_movie = str(name).lower().endswith(".tek")
     if label not in (None, "time", "frame"):
         raise TunnelvisError(f'label={label!r}: expected "time", "frame" or None')
-    if label is not None and tek_movie:
-        raise TunnelvisError(
-            "--label captions GIF and APNG movies; numbered PNG frames and .tek movies have no "
-            "caption yet (write movie.gif or movie.png)"
-        )
     if options.get("window") == "auto" or options.get("exposure") is not None:
         raise TunnelvisError(
             "--window auto and --exposure auto choose their values per picture, so the frames of "
