@@ -108,7 +108,7 @@ impl Default for OpenOptions {
     }
 }
 
-fn invalid(option: &'static str, message: impl Into<String>) -> FormatError {
+pub(crate) fn invalid(option: &'static str, message: impl Into<String>) -> FormatError {
     FormatError::InvalidOption {
         option,
         message: message.into(),
@@ -116,6 +116,16 @@ fn invalid(option: &'static str, message: impl Into<String>) -> FormatError {
 }
 
 impl OpenOptions {
+    /// `--dims` of a raw volume at `path`, or the error that asks for it.
+    pub(crate) fn raw_dims(&self, path: &Path) -> Result<Dims, FormatError> {
+        self.dims.ok_or_else(|| {
+            invalid(
+                "--dims",
+                format!("{}: a raw volume needs --dims NX,NY,NZ", path.display()),
+            )
+        })
+    }
+
     /// Reject options that would silently do nothing: NaN values (NaN equals no sample, and
     /// `D ≥ NaN` is never true) and a pack factor of 0.
     pub fn validate(&self) -> Result<(), FormatError> {
@@ -210,12 +220,7 @@ pub fn open_with(
                     ),
                 ));
             }
-            let dims = options.dims.ok_or_else(|| {
-                invalid(
-                    "--dims",
-                    format!("{}: a raw volume needs --dims NX,NY,NZ", path.display()),
-                )
-            })?;
+            let dims = options.raw_dims(path)?;
             Box::new(RawReader::open(path, dims, options.raw_format())?)
         }
         Format::VtkLegacy => {
@@ -499,12 +504,7 @@ pub fn open_lattice(
             })
         }
         Format::Raw => {
-            let dims = options.dims.ok_or_else(|| {
-                invalid(
-                    "--dims",
-                    format!("{}: a raw volume needs --dims NX,NY,NZ", path.display()),
-                )
-            })?;
+            let dims = options.raw_dims(path)?;
             let format = RawFormat {
                 obstacle_sentinel: None,
                 clamp_negative: false,

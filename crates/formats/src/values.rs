@@ -31,13 +31,6 @@ use crate::source::{Dims, MaskGrid, MaskedObstacles, Packed, PlaneSource};
 use crate::{vti, vtk_legacy};
 use std::path::Path;
 
-fn invalid(option: &'static str, message: impl Into<String>) -> FormatError {
-    FormatError::InvalidOption {
-        option,
-        message: message.into(),
-    }
-}
-
 /// The scalar C of `--color-by`: for a raw density, `values` is the path of a second raw file
 /// read with the density's `--dims/--type/--endian`; for every other input `values` names an
 /// array (VTK/`.vti` array, PLOT3D Q variable or function) of the density's file `path`.
@@ -56,12 +49,7 @@ pub fn open_values(
     };
     let (base, mask): (MaskGrid, Option<MaskGrid>) = match format {
         Format::Raw => {
-            let dims = options.dims.ok_or_else(|| {
-                invalid(
-                    "--dims",
-                    format!("{}: a raw volume needs --dims NX,NY,NZ", path.display()),
-                )
-            })?;
+            let dims = options.raw_dims(path)?;
             (raw_values(Path::new(values), dims, options)?, None)
         }
         Format::VtkLegacy => {
